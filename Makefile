@@ -1,0 +1,52 @@
+# caustab -- see README.md. Targets: all (default), demo, test, bench, clean.
+CC      ?= cc
+CFLAGS  ?= -O3 -march=native
+CFLAGS  += -std=c11 -Wall -Wextra -Wno-unused-function -D_DEFAULT_SOURCE
+LDLIBS   = -lfftw3f -lfftw3 -lpng -lm -lpthread
+PYTHON  ?= /usr/bin/python3
+B        = build
+
+LIB_SRC  = $(filter-out src/main.c src/cli_%.c,$(wildcard src/*.c))
+LIB_OBJ  = $(LIB_SRC:src/%.c=$(B)/obj/%.o)
+CLI_SRC  = src/main.c $(wildcard src/cli_*.c)
+CLI_OBJ  = $(CLI_SRC:src/%.c=$(B)/obj/%.o)
+TEST_SRC = $(wildcard tests/test_*.c)
+TEST_BIN = $(TEST_SRC:tests/%.c=$(B)/tests/%)
+
+.PHONY: all demo test bench clean setup
+
+all: $(B)/caustab $(TEST_BIN) $(B)/bench_slice
+
+$(B)/obj/%.o: src/%.c $(wildcard src/*.h) | $(B)/obj
+	$(CC) $(CFLAGS) -c $< -o $@
+
+$(B)/libcaustab.a: $(LIB_OBJ)
+	ar rcs $@ $^
+
+$(B)/caustab: $(CLI_OBJ) $(B)/libcaustab.a
+	$(CC) $(CFLAGS) $(CLI_OBJ) $(B)/libcaustab.a $(LDLIBS) -o $@
+
+$(B)/tests/%: tests/%.c tests/check.h $(B)/libcaustab.a | $(B)/tests
+	$(CC) $(CFLAGS) -Isrc $< $(B)/libcaustab.a $(LDLIBS) -o $@
+
+$(B)/bench_slice: scripts/bench_slice.c $(B)/libcaustab.a
+	$(CC) $(CFLAGS) -Isrc $< $(B)/libcaustab.a $(LDLIBS) -o $@
+
+$(B)/obj $(B)/tests:
+	mkdir -p $@
+
+setup:
+	bash scripts/setup.sh
+
+# The two commands of README.md.
+demo: setup all
+	bash scripts/demo.sh
+
+test: setup all
+	bash tests/run.sh
+
+bench: setup all
+	bash scripts/bench.sh
+
+clean:
+	rm -rf $(B)

@@ -1,0 +1,22 @@
+#!/usr/bin/env bash
+# Installs the Debian packages caustab needs to build, test and demo.
+# As root it installs what is missing; otherwise it prints the apt-get line.
+set -euo pipefail
+packages=(
+  build-essential pkg-config
+  libfftw3-dev libpng-dev            # the library
+  python3-numpy python3-scipy        # test glue and the NumPy reference
+)
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+[ ${#missing[@]} -eq 0 ] && exit 0
+if [ "$(id -u)" -ne 0 ]; then
+  echo "caustab needs: sudo apt-get install -y ${missing[*]}" >&2
+  exit 1
+fi
+echo "setup: installing ${missing[*]}" >&2
+export DEBIAN_FRONTEND=noninteractive
+apt-get update -qq
+apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null

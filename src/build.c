@@ -1,0 +1,190 @@
+/*
+ * build.c -- the whole job: surface -> screen -> depth stack -> writers.
+ * This is the only module that knows the order of the stages; each stage
+ * is its own object (surface.c, screen.c, propagate.c, stack.c, writer.c).
+ */
+#include "internal.h"
+
+#include <math.h>
+#include <stdarg.h>
+#include <stdlib.h>
+#include <string.h>
+
+void ct_job_default(ct_job *job)
+{
+    memset(job, 0, sizeof *job);
+    ct_surface_params_default(&job->surface);
+    job->wavelength_rule = CT_WAVELENGTH_AUTO;
+    job->ior = 1.333;
+    job->propagator = CT_PROP_ASM;
+    job->precision = CT_FLOAT;
+    job->effort = CT_PLAN_MEASURE;
+    job->threads = 1;
+}
+
+struct run {
+    const ct_job *job;
+    const ct_job_hooks *hooks;
+    ct_job_result *res;
+    ct_surface *surface;
+    ct_propagator *prop;
+    ct_writer **writers;
+    double *h;
+    size_t frame, done, total;
+    ct_status sink_status;
+};
+
+static ct_status check_job(const ct_job *j)
+{
+    if (j->depth_count < 1 || !j->depths) CT_FAIL(CT_EINVAL, "no depths to build");
+    if (j->frame_count < 1 || !j->times) CT_FAIL(CT_EINVAL, "no frames to build");
+    if (j->output_count < 1) CT_FAIL(CT_EINVAL, "no output files given");
+    for (size_t d = 0; d < j->depth_count; d++)
+        if (!(j->depths[d] >= 0) || !isfinite(j->depths[d]))
+            CT_FAIL(CT_EINVAL, "depth %g m: depths must be finite and >= 0", j->depths[d]);
+    for (size_t f = 0; f < j->frame_count; f++)
+        if (!isfinite(j->times[f])) CT_FAIL(CT_EINVAL, "time %g s: must be finite", j->times[f]);
+    for (size_t o = 0; o < j->output_count; o++)
+        if (!ct_writer_supports(j->outputs[o]))
+            CT_FAIL(CT_EINVAL, "%s: unknown output format (accepted: %s)", j->outputs[o], ct_writer_formats());
+    return CT_OK;
+}
+
+static void warn(struct run *r, ct_warning kind, const char *fmt, ...) __attribute__((format(printf, 3, 4)));
+static void warn(struct run *r, ct_warning kind, const char *fmt, ...)
+{
+    char msg[400];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(msg, sizeof msg, fmt, ap);
+    va_end(ap);
+    if (r->res->warnings++ == 0 && r->job->strict) ct_fail(CT_EINVAL, "%s (refused under --strict)", msg);
+    if (r->hooks && r->hooks->warning) r->hooks->warning(r->hooks->user, kind, msg);
+}
+
+/* Largest slope over every frame: the sampling rule must hold for all. */
+static ct_status max_slope_over_frames(struct run *r, double *slope)
+{
+    size_t n = r->job->surface.n;
+    *slope = 0;
+    for (size_t f = 0; f < r->job->frame_count; f++) {
+        double s, rms;
+        CT_TRY(ct_surface_heights(r->surface, r->job->times[f], r->h));
+        CT_TRY(ct_slope_stats(r->h, n, r->job->surface.tile, &s, &rms));
+        if (s > *slope) *slope = s;
+    }
+    return CT_OK;
+}
+
+static void check_warnings(struct run *r)
+{
+    const ct_job *j = r->job;
+    const ct_screen_report *rep = &r->res->report;
+    double zmax = 0, dx = j->surface.tile / (double)j->surface.n;
+    for (size_t d = 0; d < j->depth_count; d++) zmax = fmax(zmax, j->depths[d]);
+    double lambda_min = 2.0 * dx * (j->ior - 1.0) / j->ior * r->res->max_slope;
+    if (r->res->wavelength < lambda_min)
+        warn(r, CT_WARN_ALIASING, "the screen aliases: max slope %.3g needs a wavelength >= %.4g m "
+             "(have %.4g m); use --wavelength auto, or --size %zu at this wavelength",
+             r->res->max_slope, lambda_min, r->res->wavelength,
+             (size_t)ceil(CT_SAMPLING_MARGIN * 2.0 * j->surface.tile * (j->ior - 1.0) / j->ior *
+                          r->res->max_slope / r->res->wavelength));
+    if (rep->evanescent_share > CT_EVANESCENT_WARN)
+        warn(r, CT_WARN_EVANESCENT, "%.3g%% of the light is in evanescent bins and is lost with depth; "
+             "a wavelength below %.4g m (sqrt(2) dx) keeps it", 100 * rep->evanescent_share, sqrt(2.0) * dx);
+    if (j->propagator == CT_PROP_FRESNEL && rep->fresnel_error > CT_FRESNEL_WARN)
+        warn(r, CT_WARN_FRESNEL, "Fresnel is outside its validity: phase error %.3g rad at %g m "
+             "(limit %g); use --propagator asm", rep->fresnel_error, zmax, CT_FRESNEL_WARN);
+    if (r->res->stats.frozen_share > CT_FROZEN_WARN)
+        warn(r, CT_WARN_FROZEN, "--loop %g s freezes %zu modes (%.3g%% of the height variance) "
+             "slower than one cycle per loop; use a longer loop", j->surface.loop,
+             r->res->stats.frozen_modes, 100 * r->res->stats.frozen_share);
+}
+
+static ct_status prepare(struct run *r)
+{
+    const ct_job *j = r->job;
+    CT_TRY(ct_surface_create(&j->surface, &r->surface));
+    ct_surface_get_stats(r->surface, &r->res->stats);
+    size_t n = j->surface.n;
+    if (!(r->h = malloc(n * n * sizeof *r->h))) CT_FAIL(CT_ENOMEM, "heights: out of memory");
+    CT_TRY(max_slope_over_frames(r, &r->res->max_slope));
+    CT_TRY(ct_choose_wavelength(j->wavelength_rule, j->wavelength, r->res->max_slope, n,
+                                j->surface.tile, j->ior, &r->res->wavelength));
+    ct_optics o = {.n = n, .tile = j->surface.tile, .wavelength = r->res->wavelength,
+                   .ior = j->ior, .kind = j->propagator, .precision = j->precision,
+                   .effort = j->effort};
+    if (j->wisdom) ct_wisdom_load(j->wisdom);
+    CT_TRY(ct_propagator_create(&o, &r->prop));
+    if (j->wisdom) ct_wisdom_save(j->wisdom);  /* a cache: failure is harmless */
+    r->res->slice_bytes = ct_propagator_slice_bytes(r->prop);
+    CT_TRY(ct_surface_heights(r->surface, j->times[0], r->h));
+    CT_TRY(ct_propagator_set_heights(r->prop, r->h));
+    double zmax = 0;
+    for (size_t d = 0; d < j->depth_count; d++) zmax = fmax(zmax, j->depths[d]);
+    CT_TRY(ct_propagator_report(r->prop, r->h, zmax, &r->res->report));
+    size_t before = r->res->warnings;
+    check_warnings(r);
+    if (j->strict && r->res->warnings > before) return CT_EINVAL;  /* message set by warn() */
+    return CT_OK;
+}
+
+static int sink(void *user, size_t index, double z, const void *slice)
+{
+    (void)z;
+    struct run *r = user;
+    for (size_t o = 0; o < r->job->output_count; o++) {
+        r->sink_status = ct_writer_slice(r->writers[o], r->frame, index, slice);
+        if (r->sink_status != CT_OK) return 1;
+    }
+    r->done++;
+    if (r->hooks && r->hooks->progress) r->hooks->progress(r->hooks->user, r->done, r->total);
+    return 0;
+}
+
+static ct_status run_frames(struct run *r, const ct_table_info *info)
+{
+    const ct_job *j = r->job;
+    for (size_t o = 0; o < j->output_count; o++)
+        CT_TRY(ct_writer_open(j->outputs[o], info, &r->writers[o]));
+    r->total = j->frame_count * j->depth_count;
+    for (r->frame = 0; r->frame < j->frame_count; r->frame++) {
+        if (r->frame > 0) {
+            CT_TRY(ct_surface_heights(r->surface, j->times[r->frame], r->h));
+            CT_TRY(ct_propagator_set_heights(r->prop, r->h));
+        }
+        ct_status st = ct_stack_run(r->prop, j->depths, j->depth_count, j->threads, sink, r);
+        if (st == CT_ECANCELED && r->sink_status != CT_OK) return r->sink_status;
+        CT_TRY(st);
+    }
+    for (size_t o = 0; o < j->output_count; o++) CT_TRY(ct_writer_finish(r->writers[o]));
+    return CT_OK;
+}
+
+ct_status ct_job_run(const ct_job *job, const ct_job_hooks *hooks, ct_job_result *result)
+{
+    ct_job_result local;
+    struct run r = {.job = job, .hooks = hooks, .res = result ? result : &local};
+    memset(r.res, 0, sizeof *r.res);
+    CT_TRY(check_job(job));
+    r.writers = calloc(job->output_count, sizeof *r.writers);
+    ct_status st = r.writers ? prepare(&r) : ct_fail(CT_ENOMEM, "writers: out of memory");
+    ct_table_info info;  /* outlives the writers, which borrow it */
+    if (st == CT_OK) {
+        info = (ct_table_info){
+            .n = job->surface.n, .depth_count = job->depth_count, .depths = job->depths,
+            .frame_count = job->frame_count, .animated = job->animated, .times = job->times,
+            .tile = job->surface.tile, .dx = job->surface.tile / (double)job->surface.n,
+            .wavelength = r.res->wavelength, .ior = job->ior, .precision = job->precision,
+            .propagator = job->propagator, .wavelength_rule = job->wavelength_rule,
+            .surface = &job->surface, .heightmap = job->heightmap_path,
+        };
+        st = run_frames(&r, &info);
+    }
+    for (size_t o = 0; r.writers && o < job->output_count; o++) ct_writer_destroy(r.writers[o]);
+    free(r.writers);
+    free(r.h);
+    ct_propagator_destroy(r.prop);
+    ct_surface_destroy(r.surface);
+    return st;
+}

@@ -1,0 +1,391 @@
+/*
+ * caustab.h -- the public interface of libcaustab, a wave-optics builder of
+ * volumetric caustic tables (J. Stam, "Random Caustics", SIGGRAPH 96 sketch).
+ *
+ * The pipeline, one object per stage:
+ *
+ *   ct_surface     a tileable height field h(x, y, t) on an L x L tile
+ *   ct_screen_*    the phase screen psi0 = exp(i k (n-1)/n h), its sampling check
+ *   ct_propagator  FFTW plans + spectrum of psi0; intensity |psi|^2 at depth z
+ *   ct_stack_run   all depths of one frame, threaded, delivered in depth order
+ *   ct_writer      one output file (.npy, ...) fed slice by slice
+ *
+ * Conventions (everywhere in this header):
+ *   - lengths in meters, times in seconds, angles in degrees where named _deg;
+ *   - the tile is periodic with side L = tile, N samples per side, dx = L/N;
+ *     sample (i, j) sits at x = i*dx, y = j*dx;
+ *   - 2D arrays are [y][x] (x fastest), N*N values; a table is
+ *     [depth][y][x], and an animation [frame][depth][y][x];
+ *   - z is depth below the mean water level, positive down; the screen is at
+ *     z = 0 and light travels down;
+ *   - intensity is normalized to the incident irradiance: its mean is 1.
+ *
+ * Errors: every function that can fail returns a ct_status (CT_OK = 0).
+ * ct_status_name() names a code; ct_last_error() returns a one-line
+ * description of the most recent failure on the calling thread (which value,
+ * what is accepted). The library never prints, exits or aborts.
+ *
+ * Ownership: objects are created by *_create and released by *_destroy;
+ * destroy(NULL) does nothing. Arrays passed in are copied unless a function
+ * says otherwise; arrays passed out are owned by the caller.
+ *
+ * Threads: distinct objects may be used from distinct threads. One object may
+ * not be used from two threads at once, except where a function says so.
+ * FFTW planning is not thread-safe: create propagators from one thread.
+ */
+#ifndef CAUSTAB_H
+#define CAUSTAB_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#define CT_VERSION "0.1.0"
+
+/* ------------------------------------------------------------------ errors */
+
+typedef enum ct_status {
+    CT_OK = 0,
+    CT_EINVAL,    /* an argument or parameter is out of range or malformed */
+    CT_EFORMAT,   /* an input file is corrupt or of an unsupported kind */
+    CT_ENOENT,    /* an input file does not exist or cannot be opened */
+    CT_EIO,       /* reading or writing a file failed (disk full, permission) */
+    CT_ENOMEM,    /* an allocation failed */
+    CT_ELIMIT,    /* a size or count past what this build supports */
+    CT_EFFTW,     /* FFTW could not make a plan */
+    CT_ETHREAD,   /* a thread could not be started */
+    CT_ECANCELED  /* a callback asked to stop */
+} ct_status;
+
+/* Short constant name of a code, e.g. "invalid argument". Never NULL. */
+const char *ct_status_name(ct_status status);
+
+/* The last failure on this thread as one line without a newline, e.g.
+ * "sine period 0.3 m does not divide the 1 m tile (try 0.25 or 0.333333)".
+ * Valid until the next failing call on this thread. "" if none. */
+const char *ct_last_error(void);
+
+/* ---------------------------------------------------------------- surfaces */
+
+typedef enum ct_surface_kind {
+    CT_SURFACE_OCEAN = 0,  /* spectral synthesis, animated, loops exactly */
+    CT_SURFACE_SINE,       /* A cos(Kx) or A (cos Kx + cos Ky) */
+    CT_SURFACE_BUMP,       /* Gaussian A exp(-r^2 / (2 R^2)), tile centre */
+    CT_SURFACE_STEP,       /* +A/2 for L/4 <= x < 3L/4, -A/2 elsewhere */
+    CT_SURFACE_HEIGHTMAP   /* heights given by the caller (see below) */
+} ct_surface_kind;
+
+typedef enum ct_spectrum {
+    CT_SPECTRUM_PHILLIPS = 0, /* Tessendorf's Phillips spectrum */
+    CT_SPECTRUM_JONSWAP       /* JONSWAP (gamma 3.3), Pierson-Moskowitz peak */
+} ct_spectrum;
+
+typedef struct ct_surface_params {
+    ct_surface_kind kind;
+    size_t n;              /* samples per side, >= 4 (set from the heightmap) */
+    double tile;           /* L [m], > 0 */
+
+    /* sine, bump, step */
+    double amplitude;      /* A [m] */
+    double sine_period;    /* [m]; must divide L (the tile stays periodic) */
+    int sine_dims;         /* 1: cos Kx; 2: cos Kx + cos Ky */
+    double radius;         /* bump R [m] */
+
+    /* ocean */
+    ct_spectrum spectrum;
+    double wind;           /* wind speed [m/s], > 0 */
+    double direction_deg;  /* wind direction, degrees from +x towards +y */
+    double rms_height;     /* normalize to this rms height [m]; or 0 and */
+    double rms_slope;      /* normalize to this rms slope [1]; one of the two */
+    double cutoff;         /* small-wave damping length l [m] (exp(-k^2 l^2)) */
+    double water_depth;    /* for the dispersion tanh(k d) [m]; 0 = deep */
+    uint64_t seed;         /* same seed, same surface */
+    double loop;           /* period T [s] of an exact loop; 0 = no loop */
+
+    /* heightmap: n*n heights [m], [y][x]; copied by ct_surface_create */
+    const double *heights;
+} ct_surface_params;
+
+/* Defaults: the pool-like ripple surface on a 1 m tile, N = 512. */
+void ct_surface_params_default(ct_surface_params *params);
+
+typedef struct ct_surface ct_surface;
+
+/* Plans and synthesizes; the surface keeps a copy of what it needs. */
+ct_status ct_surface_create(const ct_surface_params *params, ct_surface **out);
+void ct_surface_destroy(ct_surface *surface);
+
+size_t ct_surface_size(const ct_surface *surface);   /* N */
+double ct_surface_tile(const ct_surface *surface);   /* L [m] */
+
+/* Heights at time t [s] into h[N*N], [y][x], meters. Only the ocean moves;
+ * with a loop T, h(t + T) == h(t) bit for bit. */
+ct_status ct_surface_heights(ct_surface *surface, double t, double *h);
+
+typedef struct ct_surface_stats {
+    double rms_height;         /* [m] expected over time (ocean) or exact */
+    double rms_slope;          /* [1] */
+    size_t modes;              /* nonzero spectral modes (ocean) */
+    size_t frozen_modes;       /* modes quantized to zero frequency by the loop */
+    double frozen_share;       /* share of height variance in frozen modes */
+} ct_surface_stats;
+
+void ct_surface_get_stats(const ct_surface *surface, ct_surface_stats *stats);
+
+/* Heightmap files. The array is [y][x], N*N doubles, malloc'd for the caller
+ * (free()). .npy: 2D square float32/float64, either byte order, C order.
+ * PNG: 8- or 16-bit grayscale; height = value / max * height_scale [m].
+ * Errors: CT_ENOENT (cannot open), CT_EFORMAT (corrupt, not square, NaN/Inf,
+ * unsupported type), CT_ENOMEM. */
+ct_status ct_heightmap_load(const char *path, double height_scale,
+                            double **heights, size_t *n);
+
+/* ------------------------------------------------------------ phase screen */
+
+typedef enum ct_propagator_kind {
+    CT_PROP_ASM = 0,   /* angular spectrum: exact scalar propagation */
+    CT_PROP_FRESNEL    /* paraxial: exp(-i z q^2 / (2k)) */
+} ct_propagator_kind;
+
+typedef enum ct_precision { CT_FLOAT = 0, CT_DOUBLE } ct_precision;
+
+/* How the wavelength in water is chosen. */
+typedef enum ct_wavelength_rule {
+    CT_WAVELENGTH_MORAVEC = 0, /* lambda = 2 dx (Moravec 81, Stam 96) */
+    CT_WAVELENGTH_AUTO,        /* smallest lambda the sampling rule allows */
+    CT_WAVELENGTH_GIVEN        /* a value in meters */
+} ct_wavelength_rule;
+
+/* The sampling rule: the screen exp(i phi) is resolved while its local
+ * frequency |grad phi| = k (n-1)/n |grad h| stays below Nyquist pi/dx, i.e.
+ *     lambda >= lambda_min = 2 dx (n-1)/n max|grad h|.
+ * AUTO takes lambda = CT_SAMPLING_MARGIN * lambda_min (2 dx if h is flat). */
+#define CT_SAMPLING_MARGIN 2.0
+
+typedef struct ct_screen_report {
+    double max_slope;       /* max |grad h| (spectral derivative) [1] */
+    double lambda_min;      /* sampling limit [m] */
+    double margin;          /* lambda / lambda_min (inf if flat) */
+    int aliased;            /* lambda < lambda_min: the screen aliases */
+    size_t n_needed;        /* smallest N that resolves the screen at this
+                               lambda (with the margin); 0 if none needed */
+    double evanescent_share;/* share of |psi0|^2 in evanescent bins (ASM) */
+    double fresnel_error;   /* max phase error [rad] of Fresnel vs exact over
+                               the spectrum's 1e-6 energy support, deepest z */
+} ct_screen_report;
+
+/* Maximum |grad h| over [y][x] heights on an N x N tile of side L. */
+ct_status ct_max_slope(const double *h, size_t n, double tile, double *slope);
+
+/* Wavelength in water [m] for a rule; given is used by CT_WAVELENGTH_GIVEN. */
+ct_status ct_choose_wavelength(ct_wavelength_rule rule, double given,
+                               double max_slope, size_t n, double tile,
+                               double ior, double *lambda);
+
+/* -------------------------------------------------------------- propagator */
+
+typedef enum ct_plan_effort {
+    CT_PLAN_ESTIMATE = 0, /* no measuring: instant, slower transforms */
+    CT_PLAN_MEASURE,      /* FFTW_MEASURE (default; fast with wisdom) */
+    CT_PLAN_PATIENT
+} ct_plan_effort;
+
+typedef struct ct_optics {
+    size_t n;                 /* samples per side */
+    double tile;              /* L [m] */
+    double wavelength;        /* in water [m], > 0 */
+    double ior;               /* refractive index of water, > 1 */
+    ct_propagator_kind kind;
+    ct_precision precision;
+    ct_plan_effort effort;
+} ct_optics;
+
+typedef struct ct_propagator ct_propagator;
+
+/* Plans the transforms (FFTW; wisdom loaded with ct_wisdom_load is used) and
+ * allocates the aligned spectrum and the per-depth tables. */
+ct_status ct_propagator_create(const ct_optics *optics, ct_propagator **out);
+void ct_propagator_destroy(ct_propagator *prop);
+
+size_t ct_propagator_size(const ct_propagator *prop);            /* N */
+ct_precision ct_propagator_precision(const ct_propagator *prop);
+/* Bytes of one intensity slice: N*N floats or doubles. */
+size_t ct_propagator_slice_bytes(const ct_propagator *prop);
+
+/* Sets psi0 = exp(i k (n-1)/n h) from heights h[N*N] [m] (phase formed in
+ * double and reduced mod 2 pi) and transforms it once. */
+ct_status ct_propagator_set_heights(ct_propagator *prop, const double *h);
+
+/* Sets an arbitrary field psi0[N*N] (interleaved re, im; doubles). */
+ct_status ct_propagator_set_field(ct_propagator *prop, const double *psi0);
+
+/* Screen diagnostics for the current heights (sampling, evanescent energy,
+ * Fresnel validity up to depth z_max). */
+ct_status ct_propagator_report(const ct_propagator *prop, const double *h,
+                               double z_max, ct_screen_report *report);
+
+/* Per-thread scratch for the calls below (one complex N x N buffer). */
+typedef struct ct_workspace ct_workspace;
+ct_status ct_workspace_create(const ct_propagator *prop, ct_workspace **out);
+void ct_workspace_destroy(ct_workspace *ws);
+
+/* Intensity |psi(z)|^2 into out[N*N], [y][x]: float* for CT_FLOAT, double*
+ * for CT_DOUBLE. Safe to call from several threads at once on the same
+ * propagator, each with its own workspace. z may be negative. */
+ct_status ct_propagator_intensity(const ct_propagator *prop, double z,
+                                  ct_workspace *ws, void *out);
+
+/* Field psi(z) into out[2*N*N] (interleaved re, im; doubles). */
+ct_status ct_propagator_field(const ct_propagator *prop, double z,
+                              ct_workspace *ws, double *out);
+
+/* Load / save FFTW wisdom for both precisions (path + ".f" / ".d").
+ * Load of a missing file is CT_ENOENT and harmless. */
+ct_status ct_wisdom_load(const char *path);
+ct_status ct_wisdom_save(const char *path);
+
+/* ------------------------------------------------------------- depth stack */
+
+/* Called once per depth, in depth order, from the thread that called
+ * ct_stack_run. slice is N*N float or double (the precision); it is valid
+ * only during the call. A nonzero return stops the run (CT_ECANCELED). */
+typedef int (*ct_slice_fn)(void *user, size_t index, double z,
+                           const void *slice);
+
+/* Intensity at every depth z[0..count-1]. threads >= 1 split the depths;
+ * results are bitwise identical for any thread count. */
+ct_status ct_stack_run(const ct_propagator *prop, const double *z,
+                       size_t count, int threads, ct_slice_fn fn, void *user);
+
+/* ------------------------------------------------------------------- names */
+
+/* The names the CLI accepts and the files record, one set per enum. */
+typedef enum ct_name_set {
+    CT_NAMES_SURFACE = 0,  /* ct_surface_kind: ocean sine bump step heightmap */
+    CT_NAMES_SPECTRUM,     /* ct_spectrum: phillips jonswap */
+    CT_NAMES_PROPAGATOR,   /* ct_propagator_kind: asm fresnel */
+    CT_NAMES_PRECISION,    /* ct_precision: float double */
+    CT_NAMES_WAVELENGTH,   /* ct_wavelength_rule: moravec auto given */
+    CT_NAMES_PLAN          /* ct_plan_effort: estimate measure patient */
+} ct_name_set;
+
+/* Name of an enum value, or "?" if out of range. */
+const char *ct_name(ct_name_set set, int value);
+/* Enum value of a name (exact, lower case), or -1. */
+int ct_name_lookup(ct_name_set set, const char *name);
+/* The accepted names joined by '|', e.g. "asm|fresnel". */
+const char *ct_name_list(ct_name_set set);
+
+/* ----------------------------------------------------------------- writers */
+
+/* Everything a file records about the table. Pointers are borrowed. */
+typedef struct ct_table_info {
+    size_t n;                  /* N */
+    size_t depth_count;
+    const double *depths;      /* [m], depth_count values */
+    size_t frame_count;        /* frames (1 for a still) */
+    int animated;              /* nonzero: files get a frame axis / number */
+    const double *times;       /* [s], frame_count values */
+    double tile, dx;           /* [m] */
+    double wavelength, ior;    /* [m] in water, [1] */
+    ct_precision precision;
+    ct_propagator_kind propagator;
+    ct_wavelength_rule wavelength_rule;
+    const ct_surface_params *surface;
+    const char *heightmap;     /* path of a heightmap file, or NULL */
+} ct_table_info;
+
+typedef struct ct_writer ct_writer;
+
+/* info and everything it points to must stay valid until the writer is
+ * destroyed. */
+
+/* Opens a writer for path, chosen by the extension. The file appears at path
+ * only when ct_writer_finish succeeds; until then it is a temporary file in
+ * the same directory, removed by ct_writer_destroy on failure. */
+ct_status ct_writer_open(const char *path, const ct_table_info *info,
+                         ct_writer **out);
+/* Slices in order: frame by frame, depth by depth. */
+ct_status ct_writer_slice(ct_writer *w, size_t frame, size_t depth,
+                          const void *slice);
+ct_status ct_writer_finish(ct_writer *w);
+void ct_writer_destroy(ct_writer *w);  /* removes an unfinished file */
+
+/* Nonzero if the extension of path names a supported output format. */
+int ct_writer_supports(const char *path);
+/* Comma-separated supported extensions, e.g. ".npy". */
+const char *ct_writer_formats(void);
+
+/* -------------------------------------------------------------------- jobs */
+
+/* A whole build: surface -> screen -> depth stack -> every output file,
+ * frame by frame. What ct_job_run does, in order: make the surface; take
+ * the heights of every frame to find the largest slope (for the sampling
+ * rule and AUTO); choose the wavelength; plan the propagator; report
+ * warnings (refusing under strict before any file is opened); then for each
+ * frame set the screen and stream its depth slices into every writer. */
+typedef struct ct_job {
+    ct_surface_params surface;
+    const char *heightmap_path;  /* recorded in metadata; NULL if none */
+    ct_wavelength_rule wavelength_rule;
+    double wavelength;           /* [m], for CT_WAVELENGTH_GIVEN */
+    double ior;
+    ct_propagator_kind propagator;
+    ct_precision precision;
+    ct_plan_effort effort;
+    const double *depths;        /* [m] >= 0 */
+    size_t depth_count;
+    const double *times;         /* [s], one per frame */
+    size_t frame_count;
+    int animated;                /* outputs get a frame axis */
+    int threads;                 /* >= 1 */
+    const char *const *outputs;  /* paths; the extension picks the format */
+    size_t output_count;
+    int strict;                  /* warnings become errors (CT_EINVAL) */
+    const char *wisdom;          /* FFTW wisdom file prefix, or NULL */
+} ct_job;
+
+/* Defaults: the pool surface, auto wavelength, water, ASM in float,
+ * FFTW_MEASURE, one thread; no depths, times or outputs. */
+void ct_job_default(ct_job *job);
+
+typedef enum ct_warning {
+    CT_WARN_ALIASING = 0,  /* slope past the sampling limit */
+    CT_WARN_EVANESCENT,    /* energy lost to evanescent bins */
+    CT_WARN_FRESNEL,       /* Fresnel phase error too large */
+    CT_WARN_FROZEN         /* loop quantization froze modes */
+} ct_warning;
+
+/* Thresholds of the warnings. */
+#define CT_EVANESCENT_WARN 1e-3   /* share of energy */
+#define CT_FRESNEL_WARN 0.1       /* phase error [rad] at the deepest depth */
+#define CT_FROZEN_WARN 1e-6       /* share of height variance */
+
+typedef struct ct_job_hooks {
+    /* Each warning as one line (no newline). May be NULL. */
+    void (*warning)(void *user, ct_warning kind, const char *message);
+    /* After every slice: done of total slices. May be NULL. */
+    void (*progress)(void *user, size_t done, size_t total);
+    void *user;
+} ct_job_hooks;
+
+typedef struct ct_job_result {
+    double wavelength;       /* [m], as chosen */
+    double max_slope;        /* over all frames */
+    ct_screen_report report; /* of frame 0 */
+    ct_surface_stats stats;
+    size_t warnings;
+    size_t slice_bytes;      /* bytes of one slice */
+} ct_job_result;
+
+/* Runs the job. hooks and result may be NULL. On failure no output file is
+ * left at any output path. */
+ct_status ct_job_run(const ct_job *job, const ct_job_hooks *hooks, ct_job_result *result);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

@@ -1,0 +1,249 @@
+/*
+ * heightmap.c -- height fields from files: NumPy .npy (2D, square,
+ * float32/float64 of either byte order, C order) and grayscale PNG (8 or
+ * 16 bit; value / max * scale meters). Row j is y = j*dx, x fastest, the
+ * same layout as the tables. Every rejection names the file and the reason.
+ */
+#define _POSIX_C_SOURCE 200809L
+#include "internal.h"
+
+#include <errno.h>
+#include <math.h>
+#include <png.h>
+#include <stdlib.h>
+#include <string.h>
+#include <strings.h>
+
+/* ------------------------------------------------------------------ npy */
+
+struct npy_header {
+    int width;          /* 4 or 8 */
+    int big_endian;
+    size_t rows, cols;
+};
+
+/* Finds 'key': in the header dict and returns the text after the colon. */
+static const char *dict_value(const char *dict, const char *key)
+{
+    const char *p = strstr(dict, key);
+    if (!p) return NULL;
+    p = strchr(p + strlen(key), ':');
+    if (!p) return NULL;
+    for (p++; *p == ' '; p++) {}
+    return p;
+}
+
+static ct_status parse_shape(const char *path, const char *v, struct npy_header *h)
+{
+    unsigned long long dims[3];
+    int count = 0;
+    if (!v || *v != '(') CT_FAIL(CT_EFORMAT, "%s: npy header has no shape", path);
+    for (v++; count < 3;) {
+        while (*v == ' ') v++;
+        if (*v == ')') break;
+        char *end;
+        errno = 0;
+        dims[count] = strtoull(v, &end, 10);
+        if (end == v || errno) CT_FAIL(CT_EFORMAT, "%s: npy shape is malformed", path);
+        count++;
+        v = end;
+        while (*v == ' ') v++;
+        if (*v == ',') v++;
+    }
+    if (count != 2)
+        CT_FAIL(CT_EFORMAT, "%s: heightmap must be a 2D array, this one has %d dimensions", path, count);
+    if (dims[0] != dims[1])
+        CT_FAIL(CT_EFORMAT, "%s: heightmap must be square, this one is %llu x %llu (rows x columns)",
+                path, dims[0], dims[1]);
+    if (dims[0] < 4 || dims[0] > CT_MAX_N)
+        CT_FAIL(dims[0] > CT_MAX_N ? CT_ELIMIT : CT_EFORMAT,
+                "%s: heightmap side %llu: accepted 4 .. %d", path, dims[0], CT_MAX_N);
+    h->rows = h->cols = (size_t)dims[0];
+    return CT_OK;
+}
+
+static ct_status parse_npy_header(const char *path, FILE *fp, struct npy_header *h, char **dict_out)
+{
+    unsigned char pre[10];
+    if (fread(pre, 1, 8, fp) != 8 || memcmp(pre, "\x93NUMPY", 6) != 0)
+        CT_FAIL(CT_EFORMAT, "%s: not a .npy file (no \\x93NUMPY magic)", path);
+    size_t len;
+    if (pre[6] == 1) {
+        if (fread(pre + 8, 1, 2, fp) != 2) CT_FAIL(CT_EFORMAT, "%s: truncated npy header", path);
+        len = pre[8] | (size_t)pre[9] << 8;
+    } else if (pre[6] == 2 || pre[6] == 3) {
+        unsigned char b[4];
+        if (fread(b, 1, 4, fp) != 4) CT_FAIL(CT_EFORMAT, "%s: truncated npy header", path);
+        len = b[0] | (size_t)b[1] << 8 | (size_t)b[2] << 16 | (size_t)b[3] << 24;
+    } else {
+        CT_FAIL(CT_EFORMAT, "%s: npy format version %d is not supported (1, 2, 3 are)", path, pre[6]);
+    }
+    if (len > 65536) CT_FAIL(CT_EFORMAT, "%s: npy header of %zu bytes is implausible", path, len);
+    char *dict = malloc(len + 1);
+    if (!dict) CT_FAIL(CT_ENOMEM, "%s: out of memory", path);
+    *dict_out = dict;
+    if (fread(dict, 1, len, fp) != len) CT_FAIL(CT_EFORMAT, "%s: truncated npy header", path);
+    dict[len] = 0;
+    const char *descr = dict_value(dict, "'descr'");
+    if (!descr || strlen(descr) < 5 || descr[0] != '\'' ||
+        !strchr("<>|=", descr[1]) || descr[2] != 'f' || !strchr("48", descr[3]) || descr[4] != '\'')
+        CT_FAIL(CT_EFORMAT, "%s: heightmap dtype must be float32 or float64 ('<f4', '<f8', '>f4', '>f8')", path);
+    h->width = descr[3] - '0';
+    h->big_endian = descr[1] == '>';
+    const char *fo = dict_value(dict, "'fortran_order'");
+    if (!fo || strncmp(fo, "False", 5) != 0)
+        CT_FAIL(CT_EFORMAT, "%s: heightmap must be in C order (fortran_order False)", path);
+    return parse_shape(path, dict_value(dict, "'shape'"), h);
+}
+
+static double decode(const unsigned char *p, int width, int swap)
+{
+    unsigned char b[8];
+    for (int i = 0; i < width; i++) b[i] = swap ? p[width - 1 - i] : p[i];
+    if (width == 4) {
+        float f;
+        memcpy(&f, b, 4);
+        return f;
+    }
+    double d;
+    memcpy(&d, b, 8);
+    return d;
+}
+
+static ct_status read_npy_data(const char *path, FILE *fp, const struct npy_header *h, double *out)
+{
+    const uint16_t one = 1;
+    int host_big = *(const uint8_t *)&one == 0;
+    int swap = h->big_endian != host_big;
+    size_t count = h->rows * h->cols;
+    unsigned char buf[8];
+    for (size_t i = 0; i < count; i++) {
+        if (fread(buf, 1, (size_t)h->width, fp) != (size_t)h->width)
+            CT_FAIL(CT_EFORMAT, "%s: truncated: %zu of %zu values present", path, i, count);
+        out[i] = decode(buf, h->width, swap);
+        if (!isfinite(out[i]))
+            CT_FAIL(CT_EFORMAT, "%s: value at row %zu, column %zu is %g (must be finite)",
+                    path, i / h->cols, i % h->cols, out[i]);
+    }
+    if (fgetc(fp) != EOF) CT_FAIL(CT_EFORMAT, "%s: trailing bytes after the array", path);
+    return CT_OK;
+}
+
+static ct_status load_npy(const char *path, FILE *fp, double **heights, size_t *n)
+{
+    struct npy_header h = {0};
+    char *dict = NULL;
+    ct_status st = parse_npy_header(path, fp, &h, &dict);
+    free(dict);
+    CT_TRY(st);
+    double *out = malloc(h.rows * h.cols * sizeof *out);
+    if (!out) CT_FAIL(CT_ENOMEM, "%s: out of memory for %zu x %zu heights", path, h.rows, h.cols);
+    st = read_npy_data(path, fp, &h, out);
+    if (st != CT_OK) {
+        free(out);
+        return st;
+    }
+    *heights = out;
+    *n = h.rows;
+    return CT_OK;
+}
+
+/* ------------------------------------------------------------------ png */
+
+/* Lives on the heap: after a longjmp out of libpng, only memory reached
+ * through an unmodified pointer is reliable. */
+struct png_ctx {
+    char message[200];
+    unsigned char *row;
+    double *out;
+};
+
+static void png_error_fn(png_structp png, png_const_charp msg)
+{
+    struct png_ctx *c = png_get_error_ptr(png);
+    snprintf(c->message, sizeof c->message, "%s", msg);
+    png_longjmp(png, 1);
+}
+
+static void png_warning_fn(png_structp png, png_const_charp msg) { (void)png, (void)msg; }
+
+static ct_status png_check(const char *path, png_structp png, png_infop info)
+{
+    png_uint_32 w = png_get_image_width(png, info), h = png_get_image_height(png, info);
+    int depth = png_get_bit_depth(png, info), type = png_get_color_type(png, info);
+    if (type != PNG_COLOR_TYPE_GRAY)
+        CT_FAIL(CT_EFORMAT, "%s: heightmap PNG must be grayscale without alpha (8 or 16 bit)", path);
+    if (depth != 8 && depth != 16)
+        CT_FAIL(CT_EFORMAT, "%s: heightmap PNG bit depth %d: accepted 8 or 16", path, depth);
+    if (w != h) CT_FAIL(CT_EFORMAT, "%s: heightmap must be square, this one is %u x %u", path, w, h);
+    if (w < 4 || w > CT_MAX_N)
+        CT_FAIL(CT_EFORMAT, "%s: heightmap side %u: accepted 4 .. %d", path, w, CT_MAX_N);
+    if (png_get_interlace_type(png, info) != PNG_INTERLACE_NONE)
+        CT_FAIL(CT_EFORMAT, "%s: interlaced PNG heightmaps are not supported", path);
+    return CT_OK;
+}
+
+static void png_decode(png_structp png, struct png_ctx *c, size_t side, int depth, double scale)
+{
+    double max = depth == 16 ? 65535.0 : 255.0;
+    for (size_t j = 0; j < side; j++) {
+        png_read_row(png, c->row, NULL);
+        for (size_t i = 0; i < side; i++) {
+            unsigned v = depth == 16 ? (unsigned)c->row[2 * i] << 8 | c->row[2 * i + 1] : c->row[i];
+            c->out[j * side + i] = v / max * scale;
+        }
+    }
+    png_read_end(png, NULL);
+}
+
+static ct_status load_png(const char *path, FILE *fp, double scale, double **heights, size_t *n)
+{
+    struct png_ctx *c = calloc(1, sizeof *c);
+    png_structp png = c ? png_create_read_struct(PNG_LIBPNG_VER_STRING, c, png_error_fn, png_warning_fn) : NULL;
+    png_infop info = png ? png_create_info_struct(png) : NULL;
+    ct_status st = info ? CT_OK : ct_fail(CT_ENOMEM, "%s: out of memory", path);
+    if (st == CT_OK && setjmp(png_jmpbuf(png))) {
+        st = ct_fail(CT_EFORMAT, "%s: corrupt PNG: %s", path, c->message);
+    } else if (st == CT_OK) {
+        png_init_io(png, fp);
+        png_read_info(png, info);
+        st = png_check(path, png, info);
+        if (st == CT_OK) {
+            size_t side = png_get_image_width(png, info);
+            int depth = png_get_bit_depth(png, info);
+            c->row = malloc(side * (size_t)(depth / 8));
+            c->out = malloc(side * side * sizeof *c->out);
+            if (!c->row || !c->out) st = ct_fail(CT_ENOMEM, "%s: out of memory", path);
+            else png_decode(png, c, side, depth, scale);
+            *n = side;
+        }
+    }
+    if (png) png_destroy_read_struct(&png, info ? &info : NULL, NULL);
+    if (c) {
+        free(c->row);
+        if (st == CT_OK) *heights = c->out;
+        else free(c->out);
+        free(c);
+    }
+    return st;
+}
+
+/* ------------------------------------------------------------ interface */
+
+ct_status ct_heightmap_load(const char *path, double height_scale, double **heights, size_t *n)
+{
+    *heights = NULL;
+    *n = 0;
+    const char *dot = strrchr(path, '.');
+    int is_png = dot && strcasecmp(dot, ".png") == 0, is_npy = dot && strcasecmp(dot, ".npy") == 0;
+    if (!is_png && !is_npy)
+        CT_FAIL(CT_EFORMAT, "%s: heightmap must be .npy or .png", path);
+    if (is_png && (!(height_scale > 0) || !isfinite(height_scale)))
+        CT_FAIL(CT_EINVAL, "height scale %g m: must be > 0 for a PNG heightmap", height_scale);
+    FILE *fp = fopen(path, "rb");
+    if (!fp) CT_FAIL(CT_ENOENT, "%s: cannot open: %s", path, strerror(errno));
+    ct_status st = is_png ? load_png(path, fp, height_scale, heights, n)
+                          : load_npy(path, fp, heights, n);
+    fclose(fp);
+    return st;
+}

@@ -1,0 +1,71 @@
+/*
+ * internal.h -- helpers shared by the library's modules; not installed.
+ * Error paths stay one line long: CT_FAIL(code, fmt, ...) records the
+ * message for ct_last_error() and returns the code; CT_TRY forwards a code.
+ */
+#ifndef CT_INTERNAL_H
+#define CT_INTERNAL_H
+
+#include "caustab.h"
+#include <stdio.h>
+
+#define CT_PI 3.14159265358979323846
+#define CT_TWO_PI 6.28318530717958647692
+
+/* Records a printf-style message for ct_last_error(); returns status. */
+ct_status ct_fail(ct_status status, const char *fmt, ...)
+    __attribute__((format(printf, 2, 3)));
+
+#define CT_FAIL(status, ...) return ct_fail((status), __VA_ARGS__)
+#define CT_TRY(expr)                                                         \
+    do {                                                                     \
+        ct_status ct_try_status_ = (expr);                                   \
+        if (ct_try_status_ != CT_OK) return ct_try_status_;                  \
+    } while (0)
+
+/* n*m*k with overflow check; 0 on overflow. */
+size_t ct_mul_size(size_t a, size_t b);
+
+/* Largest N this build accepts (table index arithmetic stays in size_t). */
+#define CT_MAX_N 65536
+
+/* Reduces x (cycles) to [-0.5, 0.5]: the fractional part that sin/cos need. */
+static inline double ct_frac_cycles(double x) { return x - __builtin_rint(x); }
+
+/* A file written under a temporary name and renamed into place when done. */
+typedef struct ct_tmpfile {
+    FILE *fp;
+    char *path;      /* final path */
+    char *tmp_path;  /* temporary path in the same directory */
+} ct_tmpfile;
+
+ct_status ct_tmpfile_open(ct_tmpfile *t, const char *path);
+ct_status ct_tmpfile_write(ct_tmpfile *t, const void *data, size_t bytes);
+/* Flushes, syncs, closes and renames; on failure removes the temporary. */
+ct_status ct_tmpfile_commit(ct_tmpfile *t);
+/* Closes and removes the temporary if not committed; frees names. */
+void ct_tmpfile_discard(ct_tmpfile *t);
+
+/* Max and rms |grad h| by spectral differentiation (screen.c). */
+ct_status ct_slope_stats(const double *h, size_t n, double tile,
+                         double *max_slope, double *rms_slope);
+
+/* One screen sample exp(i 2 pi h c), c = (n-1)/(n lambda) cycles per meter:
+ * the phase is formed in cycles in double and reduced before sin/cos. */
+static inline void ct_screen_sample(double h, double cycles_per_meter,
+                                    double *re, double *im)
+{
+    double cyc = ct_frac_cycles(h * cycles_per_meter);
+    *re = __builtin_cos(CT_TWO_PI * cyc);
+    *im = __builtin_sin(CT_TWO_PI * cyc);
+}
+
+static inline double ct_screen_cycles_per_meter(double wavelength, double ior)
+{
+    return (ior - 1.0) / (ior * wavelength);
+}
+
+/* JSON sidecar with every parameter of the table (sidecar.c). */
+ct_status ct_sidecar_write(const char *path, const ct_table_info *info);
+
+#endif

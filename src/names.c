@@ -1,0 +1,47 @@
+/*
+ * names.c -- one table of names per enum, shared by the CLI (parsing, help)
+ * and the writers (metadata), so a name is spelled in exactly one place.
+ */
+#include "internal.h"
+
+#include <string.h>
+
+#define MAX_NAMES 6
+
+static const char *const names[][MAX_NAMES] = {
+    [CT_NAMES_SURFACE] = {"ocean", "sine", "bump", "step", "heightmap"},
+    [CT_NAMES_SPECTRUM] = {"phillips", "jonswap"},
+    [CT_NAMES_PROPAGATOR] = {"asm", "fresnel"},
+    [CT_NAMES_PRECISION] = {"float", "double"},
+    [CT_NAMES_WAVELENGTH] = {"moravec", "auto", "given"},
+    [CT_NAMES_PLAN] = {"estimate", "measure", "patient"},
+};
+#define SET_COUNT (sizeof names / sizeof names[0])
+
+const char *ct_name(ct_name_set set, int value)
+{
+    if ((unsigned)set >= SET_COUNT || value < 0 || value >= MAX_NAMES || !names[set][value])
+        return "?";
+    return names[set][value];
+}
+
+int ct_name_lookup(ct_name_set set, const char *name)
+{
+    if ((unsigned)set >= SET_COUNT || !name) return -1;
+    for (int i = 0; i < MAX_NAMES && names[set][i]; i++)
+        if (strcmp(names[set][i], name) == 0) return i;
+    return -1;
+}
+
+const char *ct_name_list(ct_name_set set)
+{
+    static char lists[SET_COUNT][80];
+    if ((unsigned)set >= SET_COUNT) return "";
+    char *list = lists[set];
+    if (!list[0])
+        for (int i = 0; i < MAX_NAMES && names[set][i]; i++) {
+            if (i) strcat(list, "|");
+            strcat(list, names[set][i]);
+        }
+    return list;
+}

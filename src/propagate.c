@@ -1,0 +1,343 @@
+/*
+ * propagate.c -- free-space propagation of the screen to any depth.
+ *
+ * psi(z) = IFFT( FFT(psi0) * H(z) ) on the periodic tile. The tile's
+ * periodicity is the physics (a tiled pool), so there is no padding and no
+ * band limit: H is exact at every DFT frequency at any depth.
+ *   angular spectrum: H = exp(i z (kz - k)), z (kz - k) = -z q^2 / (k + kz),
+ *                     evanescent (q > k): H = exp(-z sqrt(q^2 - k^2) - i k z);
+ *   Fresnel:          H = exp(-i z q^2 / (2k)).
+ * Both are "phase rate x depth": the depth-independent rate (cycles per
+ * meter) of each bin is tabulated once in double; per depth the phase
+ * z * rate is reduced to [-1/2, 1/2] cycles in double before sin/cos, which
+ * keeps float results exact to rounding at z = 10^4 L (physics.md s. 3).
+ * The object owns its FFTW plans and aligned buffers; plans are made once
+ * and executed with the new-array interface from any number of threads.
+ */
+#define _POSIX_C_SOURCE 200809L
+#include "internal.h"
+
+#include <fftw3.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+struct ct_propagator;
+struct ct_workspace;
+
+/* The precision-specific part, a table of functions (propagate_kernels.h). */
+struct kernels {
+    size_t element;  /* sizeof(REAL) */
+    void (*intensity)(const struct ct_propagator *, double, struct ct_workspace *, void *);
+    void (*field)(const struct ct_propagator *, double, struct ct_workspace *, double *);
+    void (*load_heights)(struct ct_propagator *, const double *);
+    void (*load_field)(struct ct_propagator *, const double *);
+    double (*bin_energy)(const struct ct_propagator *, size_t);
+    ct_status (*plan)(struct ct_propagator *);
+    void (*unplan)(struct ct_propagator *);
+    void *(*alloc)(size_t);
+    void (*free)(void *);
+};
+
+struct ct_propagator {
+    ct_optics o;
+    const struct kernels *kern;
+    size_t n, nq;       /* N, and N/2 + 1 (the quadrant side) */
+    double k;           /* wavenumber in water [rad/m] */
+    double scale;       /* 1/N^2 */
+    double *rate;       /* [l][m] quadrant: phase rate [cycles/m] */
+    double *decay;      /* [l][m] quadrant: evanescent decay [1/m] */
+    size_t *prop_end;   /* per row l: first evanescent m */
+    void *spectrum;     /* FFT(psi0), N*N complex REAL */
+    void *plan_fwd, *plan_inv;
+    int has_screen;
+};
+
+struct ct_workspace {
+    const struct ct_propagator *owner;
+    void *work;         /* N*N complex REAL, FFTW-aligned like the plan's */
+    void *hq, *hfull;   /* one quadrant row and one full row of H */
+};
+
+#define KSUFFIX f
+#define KFLOAT 1
+#define REAL float
+#define FFTW(x) fftwf_##x
+#include "propagate_kernels.h"
+#undef KSUFFIX
+#undef KFLOAT
+#undef REAL
+#undef FFTW
+
+#define KSUFFIX d
+#define KFLOAT 0
+#define REAL double
+#define FFTW(x) fftw_##x
+#include "propagate_kernels.h"
+#undef KSUFFIX
+#undef KFLOAT
+#undef REAL
+#undef FFTW
+
+static const struct kernels *const kernel_tables[] = {
+    [CT_FLOAT] = &kernels_f,
+    [CT_DOUBLE] = &kernels_d,
+};
+
+/* Phase rate [cycles/m] of a bin with q^2 = kx^2 + ky^2 < k^2, per kind. */
+static double rate_asm(double q2, double k) { return -q2 / (k + sqrt(k * k - q2)) / CT_TWO_PI; }
+static double rate_fresnel(double q2, double k) { return -q2 / (2.0 * k) / CT_TWO_PI; }
+
+typedef double (*rate_fn)(double q2, double k);
+static const struct {
+    rate_fn rate;
+    int evanescent;  /* bins with q > k decay */
+} kinds[] = {
+    [CT_PROP_ASM] = {rate_asm, 1},
+    [CT_PROP_FRESNEL] = {rate_fresnel, 0},
+};
+
+static void fill_tables(ct_propagator *p)
+{
+    double dk = CT_TWO_PI / p->o.tile, k2 = p->k * p->k;
+    rate_fn rate = kinds[p->o.kind].rate;
+    for (size_t l = 0; l < p->nq; l++) {
+        p->prop_end[l] = p->nq;
+        for (size_t m = 0; m < p->nq; m++) {
+            double q2 = dk * dk * ((double)m * m + (double)l * l);
+            size_t b = l * p->nq + m;
+            int ev = kinds[p->o.kind].evanescent && q2 >= k2;
+            p->rate[b] = ev ? 0 : rate(q2, p->k);
+            p->decay[b] = ev ? sqrt(q2 - k2) : 0;
+            if (ev && p->prop_end[l] == p->nq) p->prop_end[l] = m;
+        }
+    }
+}
+
+static ct_status check_optics(const ct_optics *o)
+{
+    if (o->n < 2 || o->n > CT_MAX_N)
+        CT_FAIL(o->n > CT_MAX_N ? CT_ELIMIT : CT_EINVAL,
+                "grid size %zu: accepted 2 .. %d", o->n, CT_MAX_N);
+    if (!(o->tile > 0) || !isfinite(o->tile))
+        CT_FAIL(CT_EINVAL, "tile %g m: must be > 0", o->tile);
+    if (!(o->wavelength > 0) || !isfinite(o->wavelength))
+        CT_FAIL(CT_EINVAL, "wavelength %g m: must be > 0", o->wavelength);
+    if (!(o->ior > 1) || !isfinite(o->ior))
+        CT_FAIL(CT_EINVAL, "refractive index %g: must be > 1", o->ior);
+    if ((unsigned)o->kind > CT_PROP_FRESNEL)
+        CT_FAIL(CT_EINVAL, "unknown propagator %d", (int)o->kind);
+    if ((unsigned)o->precision > CT_DOUBLE)
+        CT_FAIL(CT_EINVAL, "unknown precision %d", (int)o->precision);
+    if ((unsigned)o->effort > CT_PLAN_PATIENT)
+        CT_FAIL(CT_EINVAL, "unknown planning effort %d", (int)o->effort);
+    return CT_OK;
+}
+
+ct_status ct_propagator_create(const ct_optics *optics, ct_propagator **out)
+{
+    *out = NULL;
+    CT_TRY(check_optics(optics));
+    ct_propagator *p = calloc(1, sizeof *p);
+    if (!p) CT_FAIL(CT_ENOMEM, "propagator: out of memory");
+    p->o = *optics;
+    p->kern = kernel_tables[optics->precision];
+    p->n = optics->n;
+    p->nq = optics->n / 2 + 1;
+    p->k = CT_TWO_PI / optics->wavelength;
+    p->scale = 1.0 / ((double)p->n * (double)p->n);
+    p->rate = malloc(p->nq * p->nq * sizeof *p->rate);
+    p->decay = malloc(p->nq * p->nq * sizeof *p->decay);
+    p->prop_end = malloc(p->nq * sizeof *p->prop_end);
+    ct_status st = CT_OK;
+    if (!p->rate || !p->decay || !p->prop_end)
+        st = ct_fail(CT_ENOMEM, "propagator %zu x %zu: out of memory", p->n, p->n);
+    if (st == CT_OK) st = p->kern->plan(p);
+    if (st != CT_OK) {
+        ct_propagator_destroy(p);
+        return st;
+    }
+    fill_tables(p);
+    *out = p;
+    return CT_OK;
+}
+
+void ct_propagator_destroy(ct_propagator *p)
+{
+    if (!p) return;
+    p->kern->unplan(p);
+    free(p->rate);
+    free(p->decay);
+    free(p->prop_end);
+    free(p);
+}
+
+size_t ct_propagator_size(const ct_propagator *p) { return p->n; }
+ct_precision ct_propagator_precision(const ct_propagator *p) { return p->o.precision; }
+size_t ct_propagator_slice_bytes(const ct_propagator *p)
+{
+    return p->n * p->n * p->kern->element;
+}
+
+ct_status ct_propagator_set_heights(ct_propagator *p, const double *h)
+{
+    p->kern->load_heights(p, h);
+    p->has_screen = 1;
+    return CT_OK;
+}
+
+ct_status ct_propagator_set_field(ct_propagator *p, const double *psi0)
+{
+    p->kern->load_field(p, psi0);
+    p->has_screen = 1;
+    return CT_OK;
+}
+
+ct_status ct_workspace_create(const ct_propagator *p, ct_workspace **out)
+{
+    *out = NULL;
+    ct_workspace *ws = calloc(1, sizeof *ws);
+    if (!ws) CT_FAIL(CT_ENOMEM, "workspace: out of memory");
+    size_t e = p->kern->element;
+    ws->owner = p;
+    ws->work = p->kern->alloc(2 * e * p->n * p->n);
+    ws->hq = p->kern->alloc(2 * e * p->nq);
+    ws->hfull = p->kern->alloc(2 * e * p->n);
+    if (!ws->work || !ws->hq || !ws->hfull) {
+        ct_workspace_destroy(ws);
+        CT_FAIL(CT_ENOMEM, "workspace %zu x %zu: out of memory", p->n, p->n);
+    }
+    return *out = ws, CT_OK;
+}
+
+void ct_workspace_destroy(ct_workspace *ws)
+{
+    if (!ws) return;
+    const struct kernels *kern = ws->owner->kern;
+    kern->free(ws->work);
+    kern->free(ws->hq);
+    kern->free(ws->hfull);
+    free(ws);
+}
+
+static ct_status check_call(const ct_propagator *p, double z, const ct_workspace *ws)
+{
+    if (!p->has_screen) CT_FAIL(CT_EINVAL, "propagator has no screen: set heights or a field first");
+    if (!ws || ws->owner != p) CT_FAIL(CT_EINVAL, "workspace belongs to another propagator");
+    if (!isfinite(z)) CT_FAIL(CT_EINVAL, "depth %g m: must be finite", z);
+    return CT_OK;
+}
+
+ct_status ct_propagator_intensity(const ct_propagator *p, double z, ct_workspace *ws, void *out)
+{
+    CT_TRY(check_call(p, z, ws));
+    p->kern->intensity(p, z, ws, out);
+    return CT_OK;
+}
+
+ct_status ct_propagator_field(const ct_propagator *p, double z, ct_workspace *ws, double *out)
+{
+    CT_TRY(check_call(p, z, ws));
+    p->kern->field(p, z, ws, out);
+    return CT_OK;
+}
+
+/* ------------------------------------------------------------- reporting */
+
+/* q^2 of bin b = j*N + i of the full (unshifted) grid. */
+static double bin_q2(const ct_propagator *p, size_t b)
+{
+    size_t i = b % p->n, j = b / p->n;
+    double m = (double)(i <= p->n / 2 ? i : p->n - i), l = (double)(j <= p->n / 2 ? j : p->n - j);
+    double dk = CT_TWO_PI / p->o.tile;
+    return dk * dk * (m * m + l * l);
+}
+
+/* Radius q_s [rad/m] outside which the spectrum holds < 1e-6 of its energy. */
+static double support_radius(const ct_propagator *p, double total)
+{
+    size_t shells = p->nq * 2, nn = p->n * p->n;
+    double *e = calloc(shells, sizeof *e), dk = CT_TWO_PI / p->o.tile, q = 0;
+    if (!e) return INFINITY;
+    for (size_t b = 0; b < nn; b++) {
+        size_t s = (size_t)(sqrt(bin_q2(p, b)) / dk);
+        e[s < shells ? s : shells - 1] += p->kern->bin_energy(p, b);
+    }
+    double outside = 0;
+    for (size_t s = shells; s-- > 0;) {
+        outside += e[s];
+        if (outside > 1e-6 * total) {
+            q = (double)(s + 1) * dk;
+            break;
+        }
+    }
+    free(e);
+    return q;
+}
+
+ct_status ct_propagator_report(const ct_propagator *p, const double *h,
+                               double z_max, ct_screen_report *r)
+{
+    memset(r, 0, sizeof *r);
+    if (!p->has_screen) CT_FAIL(CT_EINVAL, "propagator has no screen to report on");
+    double rms;
+    CT_TRY(ct_slope_stats(h, p->n, p->o.tile, &r->max_slope, &rms));
+    double dx = p->o.tile / (double)p->n, ratio = (p->o.ior - 1.0) / p->o.ior;
+    r->lambda_min = 2.0 * dx * ratio * r->max_slope;
+    r->margin = r->lambda_min > 0 ? p->o.wavelength / r->lambda_min : INFINITY;
+    r->aliased = r->margin < 1.0;
+    double need = CT_SAMPLING_MARGIN * 2.0 * p->o.tile * ratio * r->max_slope / p->o.wavelength;
+    r->n_needed = (size_t)ceil(need);
+
+    size_t nn = p->n * p->n;
+    double total = 0, ev = 0, k2 = p->k * p->k;
+    for (size_t b = 0; b < nn; b++) {
+        double e = p->kern->bin_energy(p, b);
+        total += e;
+        if (kinds[p->o.kind].evanescent && bin_q2(p, b) >= k2) ev += e;
+    }
+    r->evanescent_share = total > 0 ? ev / total : 0;
+    double qs = support_radius(p, total), q2 = qs * qs;
+    r->fresnel_error = q2 >= k2 ? INFINITY
+                       : fabs(z_max) * fabs(q2 / (2 * p->k) - q2 / (p->k + sqrt(k2 - q2)));
+    return CT_OK;
+}
+
+/* ---------------------------------------------------------------- wisdom */
+
+static ct_status wisdom_path(const char *path, const char *suffix, char *buf, size_t size)
+{
+    if ((size_t)snprintf(buf, size, "%s%s", path, suffix) >= size)
+        CT_FAIL(CT_EINVAL, "wisdom path too long: %s", path);
+    return CT_OK;
+}
+
+ct_status ct_wisdom_load(const char *path)
+{
+    char f[4096], d[4096];
+    CT_TRY(wisdom_path(path, ".f", f, sizeof f));
+    CT_TRY(wisdom_path(path, ".d", d, sizeof d));
+    int ok_f = fftwf_import_wisdom_from_filename(f);
+    int ok_d = fftw_import_wisdom_from_filename(d);
+    if (!ok_f && !ok_d) CT_FAIL(CT_ENOENT, "%s: no FFTW wisdom there yet", path);
+    return CT_OK;
+}
+
+ct_status ct_wisdom_save(const char *path)
+{
+    char f[4096], d[4096], tf[4200], td[4200];
+    CT_TRY(wisdom_path(path, ".f", f, sizeof f));
+    CT_TRY(wisdom_path(path, ".d", d, sizeof d));
+    /* write then rename: concurrent runs never see a half-written file */
+    snprintf(tf, sizeof tf, "%s.%ld.tmp", f, (long)getpid());
+    snprintf(td, sizeof td, "%s.%ld.tmp", d, (long)getpid());
+    int ok = fftwf_export_wisdom_to_filename(tf) && fftw_export_wisdom_to_filename(td);
+    ok = ok && rename(tf, f) == 0 && rename(td, d) == 0;
+    if (!ok) {
+        remove(tf);
+        remove(td);
+        CT_FAIL(CT_EIO, "%s: cannot save FFTW wisdom", path);
+    }
+    return CT_OK;
+}

@@ -1,0 +1,89 @@
+/*
+ * sidecar.c -- the JSON file beside a table that records every parameter
+ * needed to rebuild it or to place it in a scene: grid, depths, times,
+ * optics, surface and program version.
+ */
+#define _POSIX_C_SOURCE 200809L
+#include "internal.h"
+
+#include <stdarg.h>
+#include <stdlib.h>
+#include <string.h>
+
+struct out {
+    ct_tmpfile file;
+    int failed;
+};
+
+static void put(struct out *o, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
+static void put(struct out *o, const char *fmt, ...)
+{
+    va_list ap;
+    va_start(ap, fmt);
+    if (!o->failed && vfprintf(o->file.fp, fmt, ap) < 0) o->failed = 1;
+    va_end(ap);
+}
+
+static void put_string(struct out *o, const char *s)
+{
+    put(o, "\"");
+    for (; s && *s; s++) {
+        unsigned char c = (unsigned char)*s;
+        if (c == '"' || c == '\\') put(o, "\\%c", c);
+        else if (c < 0x20) put(o, "\\u%04x", c);
+        else put(o, "%c", c);
+    }
+    put(o, "\"");
+}
+
+static void put_array(struct out *o, const double *v, size_t count)
+{
+    put(o, "[");
+    for (size_t i = 0; i < count; i++) put(o, "%s%.17g", i ? ", " : "", v[i]);
+    put(o, "]");
+}
+
+static void put_surface(struct out *o, const ct_table_info *in)
+{
+    const ct_surface_params *s = in->surface;
+    put(o, "  \"surface\": {\"kind\": ");
+    put_string(o, ct_name(CT_NAMES_SURFACE, s->kind));
+    put(o, ", \"amplitude\": %.17g, \"sine_period\": %.17g, \"sine_dims\": %d, \"radius\": %.17g,\n",
+        s->amplitude, s->sine_period, s->sine_dims, s->radius);
+    put(o, "    \"spectrum\": ");
+    put_string(o, ct_name(CT_NAMES_SPECTRUM, s->spectrum));
+    put(o, ", \"wind\": %.17g, \"direction_deg\": %.17g, \"rms_height\": %.17g, "
+        "\"rms_slope\": %.17g, \"cutoff\": %.17g, \"water_depth\": %.17g,\n",
+        s->wind, s->direction_deg, s->rms_height, s->rms_slope, s->cutoff, s->water_depth);
+    put(o, "    \"seed\": %llu, \"loop\": %.17g, \"heightmap\": ", (unsigned long long)s->seed, s->loop);
+    if (in->heightmap) put_string(o, in->heightmap);
+    else put(o, "null");
+    put(o, "},\n");
+}
+
+ct_status ct_sidecar_write(const char *path, const ct_table_info *in)
+{
+    struct out o = {0};
+    CT_TRY(ct_tmpfile_open(&o.file, path));
+    put(&o, "{\n  \"program\": \"caustab\", \"version\": \"%s\",\n", CT_VERSION);
+    put(&o, "  \"layout\": \"%s\", \"dtype\": \"%s\",\n",
+        in->animated ? "[frame][depth][y][x]" : "[depth][y][x]",
+        in->precision == CT_DOUBLE ? "<f8" : "<f4");
+    put(&o, "  \"n\": %zu, \"tile\": %.17g, \"dx\": %.17g,\n", in->n, in->tile, in->dx);
+    put(&o, "  \"depths\": ");
+    put_array(&o, in->depths, in->depth_count);
+    put(&o, ",\n  \"times\": ");
+    put_array(&o, in->times, in->frame_count);
+    put(&o, ",\n  \"frames\": %zu, \"wavelength\": %.17g, \"wavelength_rule\": ", in->frame_count, in->wavelength);
+    put_string(&o, ct_name(CT_NAMES_WAVELENGTH, in->wavelength_rule));
+    put(&o, ", \"ior\": %.17g,\n  \"propagator\": ", in->ior);
+    put_string(&o, ct_name(CT_NAMES_PROPAGATOR, in->propagator));
+    put(&o, ", \"precision\": ");
+    put_string(&o, ct_name(CT_NAMES_PRECISION, in->precision));
+    put(&o, ",\n");
+    if (in->surface) put_surface(&o, in);
+    put(&o, "  \"units\": {\"length\": \"m\", \"time\": \"s\", \"intensity\": \"incident irradiance\"}\n}\n");
+    ct_status st = o.failed ? ct_fail(CT_EIO, "%s: write failed", path) : ct_tmpfile_commit(&o.file);
+    ct_tmpfile_discard(&o.file);
+    return st;
+}

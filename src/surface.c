@@ -1,0 +1,444 @@
+/*
+ * surface.c -- tileable height fields h(x, y, t) [m] on an L x L tile.
+ *
+ * The ocean is spectral synthesis (Tessendorf, "Simulating Ocean Water",
+ * SIGGRAPH course notes 2001): h~(k,t) = h0(k) e^{iwt} + conj(h0(-k)) e^{-iwt},
+ * Hermitian by construction, so one complex-to-real FFT gives real heights.
+ * Each mode's random amplitude is drawn from a hash of (seed, m, l), the
+ * mode's integer wave numbers, so a surface keeps its modes when N changes:
+ * the same seed on a finer grid is the same sea, better resolved.
+ * With a loop T the frequencies are quantized to multiples of 2 pi / T, and
+ * phases are computed in cycles of T, so h(T) == h(0) bit for bit.
+ * The analytic surfaces (sine, bump, step) and heightmaps are static.
+ */
+#include "internal.h"
+
+#include <fftw3.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define GRAVITY 9.81                /* [m/s^2] */
+#define SURFACE_TENSION 7.28e-5     /* sigma/rho of water [m^3/s^2] */
+#define JONSWAP_GAMMA 3.3
+
+struct ct_surface {
+    ct_surface_params p;
+    size_t n;
+    double *static_h;       /* analytic / heightmap heights, or NULL */
+    /* ocean: per half-spectrum bin (N x (N/2+1)): amplitudes and rates */
+    fftw_complex *h0_pos;   /* h0(k) */
+    fftw_complex *h0_neg;   /* conj(h0(-k)) */
+    double *rate;           /* w [rad/s], or loop harmonics q (cycles/T) */
+    fftw_complex *spec;     /* scratch half spectrum */
+    double *out;            /* c2r output */
+    fftw_plan plan;
+    ct_surface_stats stats;
+};
+
+void ct_surface_params_default(ct_surface_params *p)
+{
+    memset(p, 0, sizeof *p);
+    p->kind = CT_SURFACE_OCEAN;
+    p->n = 512;
+    p->tile = 1.0;
+    p->amplitude = 0.002;
+    p->sine_period = 0.1;
+    p->sine_dims = 1;
+    p->radius = 0.05;
+    p->spectrum = CT_SPECTRUM_PHILLIPS;
+    p->wind = 2.0;
+    p->direction_deg = 30.0;
+    p->rms_slope = 0.08;
+    p->cutoff = 0.004;
+    p->seed = 1;
+}
+
+/* ------------------------------------------------------------ randomness */
+
+static uint64_t splitmix64(uint64_t x)
+{
+    x += 0x9E3779B97F4A7C15ull;
+    x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
+    x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
+    return x ^ (x >> 31);
+}
+
+/* Uniform in (0, 1], from the 53 high bits. */
+static double unit_uniform(uint64_t bits)
+{
+    return ((double)(bits >> 11) + 1.0) * (1.0 / 9007199254740992.0);
+}
+
+/* Two independent standard normals for mode (m, l): Box-Muller on a hash. */
+static void mode_gaussians(uint64_t seed, long m, long l, double *g1, double *g2)
+{
+    uint64_t key = splitmix64(seed);
+    key = splitmix64(key ^ (uint64_t)(int64_t)m);
+    key = splitmix64(key ^ ((uint64_t)(int64_t)l << 1));
+    double u1 = unit_uniform(splitmix64(key ^ 1));
+    double u2 = unit_uniform(splitmix64(key ^ 2));
+    double r = sqrt(-2.0 * log(u1));
+    *g1 = r * cos(CT_TWO_PI * u2);
+    *g2 = r * sin(CT_TWO_PI * u2);
+}
+
+/* ------------------------------------------------------------- the ocean */
+
+static double omega_of(double k, double depth)
+{
+    double w2 = GRAVITY * k + SURFACE_TENSION * k * k * k;
+    if (depth > 0) w2 *= tanh(k * depth);
+    return sqrt(w2);
+}
+
+static double domega_dk(double k, double depth)
+{
+    double w = omega_of(k, depth);
+    double a = GRAVITY + 3.0 * SURFACE_TENSION * k * k;
+    if (depth <= 0) return a / (2.0 * w);
+    double t = tanh(k * depth);
+    double b = (GRAVITY * k + SURFACE_TENSION * k * k * k) * depth * (1.0 - t * t);
+    return (a * t + b) / (2.0 * w);
+}
+
+/* Directional factor |khat . what|^2 (waves along the wind, both ways). */
+static double directional(double kx, double ky, double k, const ct_surface_params *p)
+{
+    double a = p->direction_deg * (CT_PI / 180.0);
+    double c = (kx * cos(a) + ky * sin(a)) / k;
+    return c * c;
+}
+
+static double phillips(double k, const ct_surface_params *p)
+{
+    double lw = p->wind * p->wind / GRAVITY;
+    double kl = k * lw;
+    return exp(-1.0 / (kl * kl)) / (k * k * k * k);
+}
+
+static double jonswap(double k, const ct_surface_params *p)
+{
+    double w = omega_of(k, p->water_depth);
+    double wp = 0.855 * GRAVITY / p->wind;   /* Pierson-Moskowitz peak */
+    double s = w <= wp ? 0.07 : 0.09;
+    double r = exp(-(w - wp) * (w - wp) / (2.0 * s * s * wp * wp));
+    double sw = GRAVITY * GRAVITY / pow(w, 5.0) *
+                exp(-1.25 * pow(wp / w, 4.0)) * pow(JONSWAP_GAMMA, r);
+    return sw * domega_dk(k, p->water_depth) / k;  /* S(w) dw/dk / k */
+}
+
+typedef double (*spectrum_fn)(double k, const ct_surface_params *p);
+static const spectrum_fn spectra[] = {
+    [CT_SPECTRUM_PHILLIPS] = phillips,
+    [CT_SPECTRUM_JONSWAP] = jonswap,
+};
+
+/* Power of mode (m, l) before normalization. */
+static double mode_power(long m, long l, const ct_surface_params *p)
+{
+    double dk = CT_TWO_PI / p->tile;
+    double kx = m * dk, ky = l * dk, k = hypot(kx, ky);
+    if (k == 0) return 0;
+    double damp = exp(-k * k * p->cutoff * p->cutoff);
+    return spectra[p->spectrum](k, p) * directional(kx, ky, k, p) * damp;
+}
+
+static long signed_index(size_t i, size_t n) { return i <= n / 2 ? (long)i : (long)i - (long)n; }
+
+/* Complex amplitude h0 of mode (m, l), unnormalized. */
+static void mode_amplitude(long m, long l, const ct_surface_params *p, double *re, double *im)
+{
+    double g1, g2, a = sqrt(mode_power(m, l, p) / 2.0);
+    mode_gaussians(p->seed, m, l, &g1, &g2);
+    *re = a * g1;
+    *im = a * g2;
+}
+
+static double mode_rate(long m, long l, const ct_surface_params *p)
+{
+    double dk = CT_TWO_PI / p->tile;
+    double w = omega_of(hypot(m * dk, l * dk), p->water_depth);
+    if (p->loop <= 0) return w;
+    return floor(w * p->loop / CT_TWO_PI);   /* loop harmonic q: w' = q w0 */
+}
+
+/* Fills the half spectrum's amplitudes and rates; Nyquist rows/columns and
+ * the mean stay zero so the field is a real trigonometric polynomial. */
+static void ocean_fill(ct_surface *s)
+{
+    size_t n = s->n, nh = n / 2 + 1;
+    const ct_surface_params *p = &s->p;
+    for (size_t j = 0; j < n; j++) {
+        long l = signed_index(j, n);
+        for (size_t i = 0; i < nh; i++) {
+            long m = (long)i;
+            size_t b = j * nh + i;
+            int nyquist = (n % 2 == 0) && ((size_t)labs(m) == n / 2 || (size_t)labs(l) == n / 2);
+            if (nyquist || (m == 0 && l == 0)) {
+                s->h0_pos[b][0] = s->h0_pos[b][1] = 0;
+                s->h0_neg[b][0] = s->h0_neg[b][1] = 0;
+                s->rate[b] = 0;
+                continue;
+            }
+            double re, im;
+            mode_amplitude(m, l, p, &re, &im);
+            s->h0_pos[b][0] = re;
+            s->h0_pos[b][1] = im;
+            mode_amplitude(-m, -l, p, &re, &im);
+            s->h0_neg[b][0] = re;    /* conj(h0(-k)) */
+            s->h0_neg[b][1] = -im;
+            s->rate[b] = mode_rate(m, l, p);
+        }
+    }
+}
+
+/* Time-averaged variance of heights and slopes (a frozen mode keeps its
+ * cross term); scales h0 so the requested rms holds. */
+static ct_status ocean_normalize(ct_surface *s)
+{
+    size_t n = s->n, nh = n / 2 + 1;
+    double dk = CT_TWO_PI / s->p.tile;
+    double var_h = 0, var_s = 0, frozen = 0;
+    size_t modes = 0, frozen_modes = 0;
+    for (size_t j = 0; j < n; j++) {
+        long l = signed_index(j, n);
+        for (size_t i = 0; i < nh; i++) {
+            size_t b = j * nh + i;
+            const double *a = s->h0_pos[b], *c = s->h0_neg[b];
+            double e = a[0] * a[0] + a[1] * a[1] + c[0] * c[0] + c[1] * c[1];
+            if (e == 0) continue;
+            int is_frozen = s->rate[b] == 0;
+            if (is_frozen) {
+                double re = a[0] + c[0], im = a[1] + c[1];
+                e = re * re + im * im;
+            }
+            /* bins with 0 < i < n/2 stand for their mirror image too */
+            double weight = (i == 0 || (n % 2 == 0 && i == n / 2)) ? 1.0 : 2.0;
+            double k2 = dk * dk * ((double)i * i + (double)l * l);
+            var_h += weight * e;
+            var_s += weight * e * k2;
+            frozen += is_frozen ? weight * e : 0;
+            modes += (size_t)weight;
+            frozen_modes += is_frozen ? (size_t)weight : 0;
+        }
+    }
+    if (var_h <= 0)
+        CT_FAIL(CT_EINVAL, "ocean spectrum is empty on this tile (wind %g m/s, "
+                "cutoff %g m): raise --wind or --tile, or lower --cutoff",
+                s->p.wind, s->p.cutoff);
+    double scale = s->p.rms_height > 0 ? s->p.rms_height / sqrt(var_h)
+                                       : s->p.rms_slope / sqrt(var_s);
+    size_t bins = n * nh;
+    for (size_t b = 0; b < bins; b++)
+        for (int c = 0; c < 2; c++) {
+            s->h0_pos[b][c] *= scale;
+            s->h0_neg[b][c] *= scale;
+        }
+    s->stats.rms_height = sqrt(var_h) * scale;
+    s->stats.rms_slope = sqrt(var_s) * scale;
+    s->stats.modes = modes;
+    s->stats.frozen_modes = frozen_modes;
+    s->stats.frozen_share = frozen / var_h;
+    return CT_OK;
+}
+
+static ct_status ocean_create(ct_surface *s)
+{
+    const ct_surface_params *p = &s->p;
+    if (!(p->wind > 0) || !isfinite(p->wind))
+        CT_FAIL(CT_EINVAL, "wind speed %g m/s: must be > 0", p->wind);
+    if ((p->rms_height > 0) == (p->rms_slope > 0))
+        CT_FAIL(CT_EINVAL, "ocean: give exactly one of rms height and rms slope (> 0)");
+    if (!(p->cutoff >= 0) || !isfinite(p->cutoff))
+        CT_FAIL(CT_EINVAL, "cutoff %g m: must be >= 0", p->cutoff);
+    if (!(p->water_depth >= 0))
+        CT_FAIL(CT_EINVAL, "water depth %g m: must be >= 0 (0 = deep)", p->water_depth);
+    if (!(p->loop >= 0) || !isfinite(p->loop))
+        CT_FAIL(CT_EINVAL, "loop period %g s: must be >= 0 (0 = no loop)", p->loop);
+    if ((unsigned)p->spectrum >= sizeof spectra / sizeof spectra[0])
+        CT_FAIL(CT_EINVAL, "unknown spectrum %d", (int)p->spectrum);
+    size_t n = s->n, bins = n * (n / 2 + 1);
+    s->h0_pos = fftw_alloc_complex(bins);
+    s->h0_neg = fftw_alloc_complex(bins);
+    s->spec = fftw_alloc_complex(bins);
+    s->rate = fftw_alloc_real(bins);
+    s->out = fftw_alloc_real(n * n);
+    if (!s->h0_pos || !s->h0_neg || !s->spec || !s->rate || !s->out)
+        CT_FAIL(CT_ENOMEM, "ocean surface %zu x %zu: out of memory", n, n);
+    s->plan = fftw_plan_dft_c2r_2d((int)n, (int)n, s->spec, s->out, FFTW_ESTIMATE);
+    if (!s->plan) CT_FAIL(CT_EFFTW, "ocean surface: FFTW c2r plan %zu x %zu failed", n, n);
+    ocean_fill(s);
+    return ocean_normalize(s);
+}
+
+static void ocean_heights(ct_surface *s, double t, double *h)
+{
+    size_t bins = s->n * (s->n / 2 + 1);
+    int looped = s->p.loop > 0;
+    /* cycles per unit rate: t/T for loop harmonics, t/(2 pi) for w [rad/s] */
+    double u = looped ? t / s->p.loop : t / CT_TWO_PI;
+    for (size_t b = 0; b < bins; b++) {
+        double cyc = ct_frac_cycles(s->rate[b] * u);
+        double c = cos(CT_TWO_PI * cyc), sn = sin(CT_TWO_PI * cyc);
+        const double *a = s->h0_pos[b], *m = s->h0_neg[b];
+        /* a e^{i theta} + m e^{-i theta} */
+        s->spec[b][0] = (a[0] + m[0]) * c - (a[1] - m[1]) * sn;
+        s->spec[b][1] = (a[1] + m[1]) * c + (a[0] - m[0]) * sn;
+    }
+    fftw_execute(s->plan);
+    memcpy(h, s->out, s->n * s->n * sizeof *h);
+}
+
+/* ------------------------------------------------- static height fields */
+
+static ct_status sine_fill(const ct_surface_params *p, size_t n, double *h)
+{
+    if (!(p->sine_period > 0) || !isfinite(p->sine_period))
+        CT_FAIL(CT_EINVAL, "sine period %g m: must be > 0", p->sine_period);
+    double periods = p->tile / p->sine_period, m = round(periods);
+    if (m < 1 || fabs(periods - m) > 1e-9 * periods)
+        CT_FAIL(CT_EINVAL, "sine period %g m does not divide the %g m tile: "
+                "use tile/M for a whole number M (e.g. %g)", p->sine_period,
+                p->tile, p->tile / (m < 1 ? 1 : m));
+    if (2 * m >= (double)n)
+        CT_FAIL(CT_EINVAL, "sine period %g m is below 2 samples at N = %zu: "
+                "use a period >= %g m or a larger --size", p->sine_period, n,
+                2.0 * p->tile / (double)n);
+    if (p->sine_dims != 1 && p->sine_dims != 2)
+        CT_FAIL(CT_EINVAL, "sine dimensions %d: accepted 1 or 2", p->sine_dims);
+    /* phase in whole cycles keeps the tile exactly periodic */
+    long mm = (long)m;
+    for (size_t j = 0; j < n; j++)
+        for (size_t i = 0; i < n; i++) {
+            double cx = cos(CT_TWO_PI * (double)((mm * (long)i) % (long)n) / (double)n);
+            double cy = cos(CT_TWO_PI * (double)((mm * (long)j) % (long)n) / (double)n);
+            h[j * n + i] = p->amplitude * (p->sine_dims == 2 ? cx + cy : cx);
+        }
+    return CT_OK;
+}
+
+static ct_status bump_fill(const ct_surface_params *p, size_t n, double *h)
+{
+    if (!(p->radius > 0) || !isfinite(p->radius))
+        CT_FAIL(CT_EINVAL, "bump radius %g m: must be > 0", p->radius);
+    double L = p->tile, dx = L / (double)n, c = L / 2;
+    int images = (int)ceil(8.0 * p->radius / L);   /* periodic images */
+    for (size_t j = 0; j < n; j++)
+        for (size_t i = 0; i < n; i++) {
+            double sum = 0;
+            for (int b = -images; b <= images; b++)
+                for (int a = -images; a <= images; a++) {
+                    double x = (double)i * dx - c + a * L, y = (double)j * dx - c + b * L;
+                    sum += exp(-(x * x + y * y) / (2 * p->radius * p->radius));
+                }
+            h[j * n + i] = p->amplitude * sum;
+        }
+    return CT_OK;
+}
+
+static ct_status step_fill(const ct_surface_params *p, size_t n, double *h)
+{
+    for (size_t j = 0; j < n; j++)
+        for (size_t i = 0; i < n; i++) {
+            int up = 4 * i >= n && 4 * i < 3 * n;
+            h[j * n + i] = (up ? 0.5 : -0.5) * p->amplitude;
+        }
+    return CT_OK;
+}
+
+static ct_status heightmap_fill(const ct_surface_params *p, size_t n, double *h)
+{
+    if (!p->heights) CT_FAIL(CT_EINVAL, "heightmap surface without heights");
+    for (size_t i = 0; i < n * n; i++)
+        if (!isfinite(p->heights[i]))
+            CT_FAIL(CT_EFORMAT, "heightmap value %zu (x %zu, y %zu) is not finite",
+                    i, i % n, i / n);
+    memcpy(h, p->heights, n * n * sizeof *h);
+    return CT_OK;
+}
+
+typedef ct_status (*fill_fn)(const ct_surface_params *p, size_t n, double *h);
+static const fill_fn static_fills[] = {
+    [CT_SURFACE_SINE] = sine_fill,
+    [CT_SURFACE_BUMP] = bump_fill,
+    [CT_SURFACE_STEP] = step_fill,
+    [CT_SURFACE_HEIGHTMAP] = heightmap_fill,
+};
+
+/* rms height and slope of a static field (slope: spectral derivative). */
+static ct_status static_stats(ct_surface *s)
+{
+    size_t nn = s->n * s->n;
+    double mean = 0, var = 0;
+    for (size_t i = 0; i < nn; i++) mean += s->static_h[i];
+    mean /= (double)nn;
+    for (size_t i = 0; i < nn; i++) var += (s->static_h[i] - mean) * (s->static_h[i] - mean);
+    s->stats.rms_height = sqrt(var / (double)nn);
+    double max_slope;
+    return ct_slope_stats(s->static_h, s->n, s->p.tile, &max_slope, &s->stats.rms_slope);
+}
+
+static ct_status static_create(ct_surface *s)
+{
+    s->static_h = malloc(s->n * s->n * sizeof *s->static_h);
+    if (!s->static_h) CT_FAIL(CT_ENOMEM, "surface %zu x %zu: out of memory", s->n, s->n);
+    CT_TRY(static_fills[s->p.kind](&s->p, s->n, s->static_h));
+    return static_stats(s);
+}
+
+/* ------------------------------------------------------------ interface */
+
+ct_status ct_surface_create(const ct_surface_params *params, ct_surface **out)
+{
+    *out = NULL;
+    if (params->n < 4 || params->n > CT_MAX_N)
+        CT_FAIL(params->n > CT_MAX_N ? CT_ELIMIT : CT_EINVAL,
+                "grid size %zu: accepted 4 .. %d", params->n, CT_MAX_N);
+    if (!(params->tile > 0) || !isfinite(params->tile))
+        CT_FAIL(CT_EINVAL, "tile %g m: must be > 0", params->tile);
+    if (!isfinite(params->amplitude))
+        CT_FAIL(CT_EINVAL, "amplitude %g m: must be finite", params->amplitude);
+    if ((unsigned)params->kind > CT_SURFACE_HEIGHTMAP)
+        CT_FAIL(CT_EINVAL, "unknown surface kind %d", (int)params->kind);
+    ct_surface *s = calloc(1, sizeof *s);
+    if (!s) CT_FAIL(CT_ENOMEM, "surface: out of memory");
+    s->p = *params;
+    s->p.heights = NULL;
+    s->n = params->n;
+    ct_status st = params->kind == CT_SURFACE_OCEAN ? ocean_create(s) : static_create(s);
+    if (st != CT_OK) {
+        ct_surface_destroy(s);
+        return st;
+    }
+    *out = s;
+    return CT_OK;
+}
+
+void ct_surface_destroy(ct_surface *s)
+{
+    if (!s) return;
+    if (s->plan) fftw_destroy_plan(s->plan);
+    fftw_free(s->h0_pos);
+    fftw_free(s->h0_neg);
+    fftw_free(s->spec);
+    fftw_free(s->rate);
+    fftw_free(s->out);
+    free(s->static_h);
+    free(s);
+}
+
+size_t ct_surface_size(const ct_surface *s) { return s->n; }
+double ct_surface_tile(const ct_surface *s) { return s->p.tile; }
+
+ct_status ct_surface_heights(ct_surface *s, double t, double *h)
+{
+    if (!isfinite(t)) CT_FAIL(CT_EINVAL, "time %g s: must be finite", t);
+    if (s->static_h)
+        memcpy(h, s->static_h, s->n * s->n * sizeof *h);
+    else
+        ocean_heights(s, t, h);
+    return CT_OK;
+}
+
+void ct_surface_get_stats(const ct_surface *s, ct_surface_stats *stats) { *stats = s->stats; }

@@ -1,0 +1,99 @@
+/*
+ * writer.c -- picks the output format by the path's extension and checks
+ * that slices arrive in order (frame by frame, depth by depth).
+ */
+#define _POSIX_C_SOURCE 200809L
+#include "writer.h"
+
+#include <stdlib.h>
+#include <string.h>
+#include <strings.h>
+
+static const struct ct_format *const formats[] = {
+    &ct_format_npy,
+};
+#define FORMAT_COUNT (sizeof formats / sizeof formats[0])
+
+struct ct_writer {
+    const struct ct_format *format;
+    void *state;
+    size_t next_frame, next_depth, depth_count, frame_count;
+    int finished;
+};
+
+static const struct ct_format *format_for(const char *path)
+{
+    const char *dot = strrchr(path, '.');
+    const char *slash = strrchr(path, '/');
+    if (!dot || (slash && dot < slash)) return NULL;
+    for (size_t i = 0; i < FORMAT_COUNT; i++)
+        if (strcasecmp(dot, formats[i]->extension) == 0) return formats[i];
+    return NULL;
+}
+
+int ct_writer_supports(const char *path) { return format_for(path) != NULL; }
+
+const char *ct_writer_formats(void)
+{
+    static char list[128];
+    if (!list[0])
+        for (size_t i = 0; i < FORMAT_COUNT; i++) {
+            if (i) strcat(list, ", ");
+            strcat(list, formats[i]->extension);
+        }
+    return list;
+}
+
+static ct_status check_info(const ct_table_info *info)
+{
+    if (info->n < 1 || info->depth_count < 1 || info->frame_count < 1)
+        CT_FAIL(CT_EINVAL, "table %zu x %zu, %zu depths, %zu frames: all must be >= 1",
+                info->n, info->n, info->depth_count, info->frame_count);
+    if (!info->depths || !info->times) CT_FAIL(CT_EINVAL, "table info without depths or times");
+    return CT_OK;
+}
+
+ct_status ct_writer_open(const char *path, const ct_table_info *info, ct_writer **out)
+{
+    *out = NULL;
+    const struct ct_format *f = format_for(path);
+    if (!f) CT_FAIL(CT_EINVAL, "%s: unknown output format (accepted: %s)", path, ct_writer_formats());
+    CT_TRY(check_info(info));
+    ct_writer *w = calloc(1, sizeof *w);
+    if (!w) CT_FAIL(CT_ENOMEM, "%s: out of memory", path);
+    w->format = f;
+    w->depth_count = info->depth_count;
+    w->frame_count = info->frame_count;
+    ct_status st = f->open(path, info, &w->state);
+    if (st != CT_OK) {
+        free(w);
+        return st;
+    }
+    return *out = w, CT_OK;
+}
+
+ct_status ct_writer_slice(ct_writer *w, size_t frame, size_t depth, const void *slice)
+{
+    if (frame != w->next_frame || depth != w->next_depth || frame >= w->frame_count)
+        CT_FAIL(CT_EINVAL, "writer got slice (frame %zu, depth %zu), expected (%zu, %zu)",
+                frame, depth, w->next_frame, w->next_depth);
+    CT_TRY(w->format->slice(w->state, frame, depth, slice));
+    if (++w->next_depth == w->depth_count) w->next_depth = 0, w->next_frame++;
+    return CT_OK;
+}
+
+ct_status ct_writer_finish(ct_writer *w)
+{
+    if (w->next_frame != w->frame_count)
+        CT_FAIL(CT_EINVAL, "writer finished after %zu of %zu frames", w->next_frame, w->frame_count);
+    CT_TRY(w->format->finish(w->state));
+    w->finished = 1;
+    return CT_OK;
+}
+
+void ct_writer_destroy(ct_writer *w)
+{
+    if (!w) return;
+    w->format->destroy(w->state);
+    free(w);
+}

@@ -1,0 +1,30 @@
+/*
+ * writer.h -- the interface every output format implements (not installed).
+ * A format is one file write_<fmt>.c defining a const struct ct_format and
+ * one line in the table in writer.c; nothing else changes.
+ */
+#ifndef CT_WRITER_H
+#define CT_WRITER_H
+
+#include "internal.h"
+
+struct ct_format {
+    const char *extension;   /* ".npy" */
+    /* Allocates *state and opens the temporary file(s). */
+    ct_status (*open)(const char *path, const ct_table_info *info, void **state);
+    ct_status (*slice)(void *state, size_t frame, size_t depth, const void *slice);
+    /* Completes the file(s) and renames them into place. */
+    ct_status (*finish)(void *state);
+    /* Frees state; removes unfinished temporaries. */
+    void (*destroy)(void *state);
+};
+
+extern const struct ct_format ct_format_npy;
+
+/* Bytes of one slice of the table's precision. */
+static inline size_t ct_info_slice_bytes(const ct_table_info *info)
+{
+    return info->n * info->n * (info->precision == CT_DOUBLE ? sizeof(double) : sizeof(float));
+}
+
+#endif
