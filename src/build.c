@@ -32,6 +32,7 @@ struct run {
     double *h;
     size_t frame, done, total;
     ct_status sink_status;
+    char sink_message[512];  /* the writer's error, kept across the stack's */
 };
 
 static ct_status check_job(const ct_job *j)
@@ -58,18 +59,41 @@ static void warn(struct run *r, ct_warning kind, const char *fmt, ...)
     va_start(ap, fmt);
     vsnprintf(msg, sizeof msg, fmt, ap);
     va_end(ap);
-    if (r->res->warnings++ == 0 && r->job->strict) ct_fail(CT_EINVAL, "%s (refused under --strict)", msg);
+    if (r->job->strict) {  /* the first warning becomes the error */
+        if (r->res->warnings++ == 0) ct_fail(CT_EINVAL, "%s (refused under --strict)", msg);
+        return;
+    }
+    r->res->warnings++;
     if (r->hooks && r->hooks->warning) r->hooks->warning(r->hooks->user, kind, msg);
 }
 
-/* Largest slope over every frame: the sampling rule must hold for all. */
+/* Times at which the sampling rule is checked. A looped ocean is sampled at
+ * CT_LOOP_SLOPE_SAMPLES times over its loop whatever frames are asked for,
+ * so every frame of an animation, built in one run or one frame per run,
+ * gets the same AUTO wavelength; otherwise the frames themselves. */
+#define CT_LOOP_SLOPE_SAMPLES 16
+
+static double slope_time(const ct_job *j, size_t i)
+{
+    if (j->surface.kind == CT_SURFACE_OCEAN && j->surface.loop > 0)
+        return j->surface.loop * (double)i / CT_LOOP_SLOPE_SAMPLES;
+    return j->times[i];
+}
+
+static size_t slope_time_count(const ct_job *j)
+{
+    if (j->surface.kind != CT_SURFACE_OCEAN) return 1;
+    return j->surface.loop > 0 ? CT_LOOP_SLOPE_SAMPLES : j->frame_count;
+}
+
+/* Largest slope the screen will have: the sampling rule must hold for all. */
 static ct_status max_slope_over_frames(struct run *r, double *slope)
 {
-    size_t n = r->job->surface.n;
+    size_t n = r->job->surface.n, count = slope_time_count(r->job);
     *slope = 0;
-    for (size_t f = 0; f < r->job->frame_count; f++) {
+    for (size_t f = 0; f < count; f++) {
         double s, rms;
-        CT_TRY(ct_surface_heights(r->surface, r->job->times[f], r->h));
+        CT_TRY(ct_surface_heights(r->surface, slope_time(r->job, f), r->h));
         CT_TRY(ct_slope_stats(r->h, n, r->job->surface.tile, &s, &rms));
         if (s > *slope) *slope = s;
     }
@@ -135,7 +159,10 @@ static int sink(void *user, size_t index, double z, const void *slice)
     struct run *r = user;
     for (size_t o = 0; o < r->job->output_count; o++) {
         r->sink_status = ct_writer_slice(r->writers[o], r->frame, index, slice);
-        if (r->sink_status != CT_OK) return 1;
+        if (r->sink_status != CT_OK) {
+            snprintf(r->sink_message, sizeof r->sink_message, "%s", ct_last_error());
+            return 1;
+        }
     }
     r->done++;
     if (r->hooks && r->hooks->progress) r->hooks->progress(r->hooks->user, r->done, r->total);
@@ -154,7 +181,8 @@ static ct_status run_frames(struct run *r, const ct_table_info *info)
             CT_TRY(ct_propagator_set_heights(r->prop, r->h));
         }
         ct_status st = ct_stack_run(r->prop, j->depths, j->depth_count, j->threads, sink, r);
-        if (st == CT_ECANCELED && r->sink_status != CT_OK) return r->sink_status;
+        if (st == CT_ECANCELED && r->sink_status != CT_OK)
+            CT_FAIL(r->sink_status, "%s", r->sink_message);
         CT_TRY(st);
     }
     for (size_t o = 0; o < j->output_count; o++) CT_TRY(ct_writer_finish(r->writers[o]));

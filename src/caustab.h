@@ -136,7 +136,8 @@ typedef struct ct_surface_stats {
 void ct_surface_get_stats(const ct_surface *surface, ct_surface_stats *stats);
 
 /* Heightmap files. The array is [y][x], N*N doubles, malloc'd for the caller
- * (free()). .npy: 2D square float32/float64, either byte order, C order.
+ * (free()). .npy: 2D square float32/float64, either byte order, C or Fortran
+ * order.
  * PNG: 8- or 16-bit grayscale; height = value / max * height_scale [m].
  * Errors: CT_ENOENT (cannot open), CT_EFORMAT (corrupt, not square, NaN/Inf,
  * unsupported type), CT_ENOMEM. */

@@ -1,6 +1,6 @@
 /*
  * heightmap.c -- height fields from files: NumPy .npy (2D, square,
- * float32/float64 of either byte order, C order) and grayscale PNG (8 or
+ * float32/float64 of either byte order, C or Fortran order) and grayscale PNG (8 or
  * 16 bit; value / max * scale meters). Row j is y = j*dx, x fastest, the
  * same layout as the tables. Every rejection names the file and the reason.
  */
@@ -19,6 +19,7 @@
 struct npy_header {
     int width;          /* 4 or 8 */
     int big_endian;
+    int fortran;        /* column-major data (NumPy writes it for F-ordered arrays) */
     size_t rows, cols;
 };
 
@@ -91,8 +92,9 @@ static ct_status parse_npy_header(const char *path, FILE *fp, struct npy_header 
     h->width = descr[3] - '0';
     h->big_endian = descr[1] == '>';
     const char *fo = dict_value(dict, "'fortran_order'");
-    if (!fo || strncmp(fo, "False", 5) != 0)
-        CT_FAIL(CT_EFORMAT, "%s: heightmap must be in C order (fortran_order False)", path);
+    if (!fo || (strncmp(fo, "False", 5) != 0 && strncmp(fo, "True", 4) != 0))
+        CT_FAIL(CT_EFORMAT, "%s: npy header has no valid fortran_order", path);
+    h->fortran = fo[0] == 'T';
     return parse_shape(path, dict_value(dict, "'shape'"), h);
 }
 
@@ -120,10 +122,12 @@ static ct_status read_npy_data(const char *path, FILE *fp, const struct npy_head
     for (size_t i = 0; i < count; i++) {
         if (fread(buf, 1, (size_t)h->width, fp) != (size_t)h->width)
             CT_FAIL(CT_EFORMAT, "%s: truncated: %zu of %zu values present", path, i, count);
-        out[i] = decode(buf, h->width, swap);
-        if (!isfinite(out[i]))
-            CT_FAIL(CT_EFORMAT, "%s: value at row %zu, column %zu is %g (must be finite)",
-                    path, i / h->cols, i % h->cols, out[i]);
+        /* file order i -> [row][col]: C order as is, Fortran order transposed */
+        size_t row = h->fortran ? i % h->rows : i / h->cols, col = h->fortran ? i / h->rows : i % h->cols;
+        double v = decode(buf, h->width, swap);
+        if (!isfinite(v))
+            CT_FAIL(CT_EFORMAT, "%s: value at row %zu, column %zu is %g (must be finite)", path, row, col, v);
+        out[row * h->cols + col] = v;
     }
     if (fgetc(fp) != EOF) CT_FAIL(CT_EFORMAT, "%s: trailing bytes after the array", path);
     return CT_OK;

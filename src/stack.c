@@ -2,8 +2,10 @@
  * stack.c -- the depth stack: every depth of one screen, delivered in order.
  *
  * Worker threads claim depths in increasing order and compute each slice
- * into a slot of a ring (two slots per worker); the calling thread hands
- * the slots to the callback strictly in depth order and frees them. A slice
+ * into a slot of a ring (two slots per worker); depth d may only use slot
+ * d mod slots after depth d - slots has been delivered from it, so a fast
+ * worker cannot overtake a slow one. The calling thread hands the slots to
+ * the callback strictly in depth order and frees them. A slice
  * is computed by the same code whichever thread runs it, so the output is
  * bitwise identical for any thread count. Memory: 2 x threads slices plus
  * one complex workspace per thread; the table itself is never held.
@@ -19,7 +21,8 @@ enum slot_state { SLOT_FREE, SLOT_BUSY, SLOT_READY };
 
 struct slot {
     void *slice;
-    size_t index;
+    size_t index;   /* depth held when READY */
+    size_t expect;  /* depth the slot takes next: claims must not overtake */
     enum slot_state state;
 };
 
@@ -49,7 +52,8 @@ static void *worker_main(void *arg)
     while (!r->stop && r->next < r->count) {
         size_t idx = r->next++;
         struct slot *s = &r->slots[idx % r->nslots];
-        while (!r->stop && s->state != SLOT_FREE) pthread_cond_wait(&r->freed, &r->lock);
+        while (!r->stop && !(s->state == SLOT_FREE && s->expect == idx))
+            pthread_cond_wait(&r->freed, &r->lock);
         if (r->stop) break;
         s->state = SLOT_BUSY;
         pthread_mutex_unlock(&r->lock);
@@ -75,6 +79,7 @@ static ct_status deliver(struct run *r, ct_slice_fn fn, void *user)
             st = ct_fail(CT_ECANCELED, "depth stack stopped by its consumer at depth %zu", d);
         pthread_mutex_lock(&r->lock);
         s->state = SLOT_FREE;
+        s->expect = d + r->nslots;
         if (st != CT_OK) r->stop = 1;
         pthread_cond_broadcast(&r->freed);
         pthread_mutex_unlock(&r->lock);
@@ -106,9 +111,11 @@ static ct_status run_threads(const ct_propagator *p, const double *z, size_t cou
     struct worker *w = calloc((size_t)threads, sizeof *w);
     r.slots = calloc(r.nslots, sizeof *r.slots);
     ct_status st = (w && r.slots) ? CT_OK : ct_fail(CT_ENOMEM, "depth stack: out of memory");
-    for (size_t i = 0; st == CT_OK && i < r.nslots; i++)
+    for (size_t i = 0; st == CT_OK && i < r.nslots; i++) {
+        r.slots[i].expect = i;
         if (!(r.slots[i].slice = malloc(ct_propagator_slice_bytes(p))))
             st = ct_fail(CT_ENOMEM, "depth stack slots: out of memory");
+    }
     for (int t = 0; st == CT_OK && t < threads; t++) st = ct_workspace_create(p, &w[t].ws);
     pthread_mutex_init(&r.lock, NULL);
     pthread_cond_init(&r.ready, NULL);

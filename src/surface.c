@@ -404,9 +404,9 @@ ct_status ct_surface_create(const ct_surface_params *params, ct_surface **out)
     ct_surface *s = calloc(1, sizeof *s);
     if (!s) CT_FAIL(CT_ENOMEM, "surface: out of memory");
     s->p = *params;
-    s->p.heights = NULL;
     s->n = params->n;
     ct_status st = params->kind == CT_SURFACE_OCEAN ? ocean_create(s) : static_create(s);
+    s->p.heights = NULL;  /* copied; the caller's array is not kept */
     if (st != CT_OK) {
         ct_surface_destroy(s);
         return st;

@@ -1,0 +1,41 @@
+/*
+ * check.h -- the tiny harness of the C tests. Each CHECK prints one line,
+ * "PASS name" or "FAIL name: detail", which tests/run.sh counts; main
+ * returns nonzero if any failed.
+ */
+#ifndef CT_CHECK_H
+#define CT_CHECK_H
+
+#include <stdio.h>
+
+static int check_failed, check_passed;
+
+#define CHECK(cond, name, ...)                                               \
+    do {                                                                     \
+        if (cond) {                                                          \
+            check_passed++;                                                  \
+            printf("PASS %s\n", name);                                       \
+        } else {                                                             \
+            check_failed++;                                                  \
+            printf("FAIL %s: ", name);                                       \
+            printf(__VA_ARGS__);                                             \
+            printf("\n");                                                    \
+        }                                                                    \
+        fflush(stdout);                                                      \
+    } while (0)
+
+/* Aborts the test program when a library call fails: nothing after it can
+ * be trusted. */
+#define MUST(expr)                                                           \
+    do {                                                                     \
+        ct_status must_st_ = (expr);                                         \
+        if (must_st_ != CT_OK) {                                             \
+            printf("FAIL %s:%d %s: %s\n", __FILE__, __LINE__, #expr,         \
+                   ct_last_error());                                         \
+            return 1;                                                        \
+        }                                                                    \
+    } while (0)
+
+#define CHECK_DONE() return check_failed ? 1 : 0
+
+#endif

@@ -1,0 +1,130 @@
+#!/usr/bin/env bash
+# The command-line contract: every bad input exits with the documented
+# code and one line naming the flag or file and what is accepted, and
+# nothing (not even a temporary) is left at the output path; good runs
+# are bitwise identical for any --threads.
+set -u
+cd "$(dirname "$0")/.."
+CT="$PWD/build/caustab"
+T=$(mktemp -d)
+trap 'rm -rf "$T"' EXIT
+PY=/usr/bin/python3
+
+pass() { echo "PASS $1"; }
+fail() { echo "FAIL $1: $2"; }
+
+# expect CODE PATTERN NAME -- ARGS... : exit code, one-line message, no output
+expect() {
+  local code=$1 pattern=$2 name=$3
+  shift 4
+  rm -rf "$T/out"; mkdir -p "$T/out"
+  "$CT" build --quiet --size 32 "$@" 2>"$T/err" >/dev/null
+  local rc=$?
+  local lines
+  lines=$(wc -l <"$T/err")
+  if [ "$rc" -ne "$code" ]; then fail "$name" "exit $rc, wanted $code ($(head -c 300 "$T/err"))"; return; fi
+  if ! grep -qE -- "$pattern" "$T/err"; then fail "$name" "message '$(cat "$T/err")' lacks /$pattern/"; return; fi
+  if [ "$lines" -ne 1 ]; then fail "$name" "$lines lines of message: $(cat "$T/err")"; return; fi
+  if [ -n "$(ls -A "$T/out")" ]; then fail "$name" "left files: $(ls -A "$T/out")"; return; fi
+  pass "$name"
+}
+
+O="$T/out/t.npy"
+expect 2 '--size.*4 \.\. 65536' "size 0" -- --size 0 -o "$O"
+expect 2 '--size' "size negative" -- --size -3 -o "$O"
+expect 2 '--size' "size not a number" -- --size abc -o "$O"
+expect 2 '--tile.*> 0' "tile zero" -- --tile 0 -o "$O"
+expect 2 '--tile.*> 0' "tile negative" -- --tile -1 -o "$O"
+expect 2 '--tile.*not a finite' "tile NaN" -- --tile nan -o "$O"
+expect 2 '--depths.*malformed.*Z0:Z1:COUNT' "depths missing count" -- --depths 1:2 -o "$O"
+expect 2 '--depths.*not a finite' "depths letters" -- --depths a,b -o "$O"
+expect 2 '--depths.*malformed' "depths empty item" -- --depths 1,,2 -o "$O"
+expect 2 '--depths.*>= 0' "depths negative" -- --depths -1 -o "$O"
+expect 2 '--depths.*whole number' "depths count zero" -- --depths 0:1:0 -o "$O"
+expect 2 '--depth.*not a finite' "depth inf" -- --depth inf -o "$O"
+expect 2 '--surface.*ocean\|sine\|bump\|step' "unknown surface" -- --surface lake -o "$O"
+expect 2 '--spectrum.*phillips\|jonswap' "unknown spectrum" -- --spectrum pm -o "$O"
+expect 2 '--propagator.*asm\|fresnel' "unknown propagator" -- --propagator ray2 -o "$O"
+expect 2 '--precision.*float\|double' "unknown precision" -- --precision half -o "$O"
+expect 2 '--wavelength.*moravec, auto' "bad wavelength name" -- --wavelength blue -o "$O"
+expect 2 '--wavelength.*moravec, auto' "negative wavelength" -- --wavelength -0.001 -o "$O"
+expect 2 '--threads.*1 \.\. 1024' "threads zero" -- --threads 0 -o "$O"
+expect 2 '--ior.*> 1' "ior below 1" -- --ior 0.9 -o "$O"
+expect 2 '--rms-slope.*> 0' "rms slope zero" -- --rms-slope 0 -o "$O"
+expect 2 '--frames.*--loop' "frames without loop" -- --frames 4 -o "$O"
+expect 2 'sine period.*divide' "sine period not dividing the tile" -- --surface sine --sine-period 0.3 -o "$O"
+expect 2 'unknown option' "unknown option" -- --colour red -o "$O"
+expect 2 '--seed needs a value' "missing value" -- -o "$O" --seed
+expect 2 'unknown output format.*\.npy' "unknown output format" -- -o "$T/out/t.txt"
+expect 2 'no output' "no output" --
+expect 2 'given twice' "same output twice" -- -o "$O" -o "$O"
+
+# heightmap files
+"$PY" - "$T" <<'PYEOF'
+import sys, numpy as np
+t = sys.argv[1]
+np.save(t + "/rect.npy", np.zeros((32, 16)))
+np.save(t + "/cube.npy", np.zeros((4, 4, 4)))
+np.save(t + "/int.npy", np.zeros((32, 32), dtype=np.int32))
+a = np.zeros((32, 32)); a[3, 7] = np.nan; np.save(t + "/nan.npy", a)
+a = np.zeros((32, 32)); a[1, 2] = np.inf; np.save(t + "/inf.npy", a)
+np.save(t + "/good.npy", 0.001 * np.cos(2 * np.pi * np.arange(32) / 8)[None, :].repeat(32, 0))
+raw = open(t + "/good.npy", "rb").read()
+open(t + "/trunc.npy", "wb").write(raw[: len(raw) - 100])
+open(t + "/junk.npy", "wb").write(b"this is not numpy data at all" * 4)
+open(t + "/junk.png", "wb").write(b"\x89PNG\r\n\x1a\n" + b"garbage" * 10)
+PYEOF
+expect 2 'rect.npy.*square.*32 x 16' "heightmap not square" -- --heightmap "$T/rect.npy" -o "$O"
+expect 2 'cube.npy.*2D' "heightmap 3D" -- --heightmap "$T/cube.npy" -o "$O"
+expect 2 'int.npy.*float32 or float64' "heightmap integer dtype" -- --heightmap "$T/int.npy" -o "$O"
+expect 2 'nan.npy.*row 3, column 7.*finite' "heightmap NaN" -- --heightmap "$T/nan.npy" -o "$O"
+expect 2 'inf.npy.*finite' "heightmap Inf" -- --heightmap "$T/inf.npy" -o "$O"
+expect 2 'trunc.npy.*truncated' "heightmap truncated" -- --heightmap "$T/trunc.npy" -o "$O"
+expect 2 'junk.npy.*not a .npy' "heightmap not npy" -- --heightmap "$T/junk.npy" -o "$O"
+expect 2 'junk.png.*corrupt PNG' "heightmap corrupt PNG" -- --heightmap "$T/junk.png" --height-scale 0.01 -o "$O"
+expect 2 'junk.png.*--height-scale' "PNG heightmap without scale" -- --heightmap "$T/junk.png" -o "$O"
+expect 2 'missing.npy.*No such file' "heightmap missing" -- --heightmap "$T/missing.npy" -o "$O"
+expect 2 '--size 64 contradicts' "size contradicts heightmap" -- --size 64 --heightmap "$T/good.npy" -o "$O"
+
+# strict: a steep grating at a fixed long wavelength aliases
+expect 2 'aliases.*--strict' "strict refuses an aliased screen" -- --surface sine --sine-period 0.125 \
+  --amplitude 0.05 --wavelength 0.0001 --strict -o "$O"
+
+# I/O failures: exit 1 with the path and the reason
+expect 1 'nodir/t.npy.*No such file or directory' "output directory missing" -- -o "$T/out/nodir/t.npy"
+touch "$T/afile"
+expect 1 'afile/t.npy.*Not a directory' "output under a file" -- -o "$T/afile/t.npy"
+# a full disk: a 64 KiB tmpfs (needs root); the 32^2 x 20 table is 80 KiB
+mkdir -p "$T/small"
+if mount -t tmpfs -o size=64k tmpfs "$T/small" 2>/dev/null; then
+  "$CT" build --quiet --size 32 --depths 0:1:20 -o "$T/small/t.npy" 2>"$T/err"
+  rc=$?
+  if [ $rc -eq 1 ] && grep -q 'small/t.npy.*No space left' "$T/err" && [ -z "$(ls -A "$T/small")" ]; then
+    pass "full disk exits 1, names the path, leaves nothing"
+  else fail "full disk exits 1, names the path, leaves nothing" "rc $rc: $(cat "$T/err"); left: $(ls -A "$T/small")"; fi
+  umount "$T/small"
+else
+  echo "# full-disk test skipped: cannot mount a tmpfs (not root)"
+fi
+
+# threads: bitwise identical tables
+"$CT" build --quiet --size 96 --depths 0:1.5:9 --threads 1 -o "$T/t1.npy" &&
+"$CT" build --quiet --size 96 --depths 0:1.5:9 --threads 2 -o "$T/t2.npy" &&
+"$CT" build --quiet --size 96 --depths 0:1.5:9 --threads 5 -o "$T/t5.npy"
+if cmp -s "$T/t1.npy" "$T/t2.npy" && cmp -s "$T/t1.npy" "$T/t5.npy"; then pass "bitwise identical for 1, 2, 5 threads"
+else fail "bitwise identical for 1, 2, 5 threads" "tables differ"; fi
+"$CT" build --quiet --size 64 --depths 0:1:4 --loop 2 --frames 3 --threads 1 --precision double -o "$T/f1.npy" &&
+"$CT" build --quiet --size 64 --depths 0:1:4 --loop 2 --frames 3 --threads 2 --precision double -o "$T/f2.npy"
+if cmp -s "$T/f1.npy" "$T/f2.npy"; then pass "bitwise identical animation for 1, 2 threads (double)"
+else fail "bitwise identical animation for 1, 2 threads (double)" "tables differ"; fi
+
+# help documents every flag it parses
+"$CT" build --help >"$T/help"
+missing=""
+for f in --size --tile --depths --depth --surface --heightmap --height-scale --amplitude --sine-period \
+         --sine-dims --radius --wind --direction --rms-height --rms-slope --spectrum --seed --time --loop \
+         --frames --ior --wavelength --propagator --precision --threads --quiet --strict; do
+  grep -q -- "$f" "$T/help" || missing="$missing $f"
+done
+[ -z "$missing" ] && pass "--help lists every flag" || fail "--help lists every flag" "missing$missing"
+"$CT" --version | grep -qE '^caustab [0-9]+\.[0-9]+' && pass "--version" || fail "--version" "no version"

@@ -1,0 +1,35 @@
+#!/usr/bin/env bash
+# Runs every test of caustab and ends with the line "N passed, N failed".
+# Each test prints "PASS name" / "FAIL name: detail" lines; a test program
+# that exits nonzero without a FAIL line counts as one failure.
+set -u
+cd "$(dirname "$0")/.."
+export CAUSTAB_WISDOM="$PWD/build/test-wisdom"
+PY=/usr/bin/python3
+passed=0
+failed=0
+
+run() {
+  local out rc p f
+  echo "== $*"
+  out=$("$@" 2>&1)
+  rc=$?
+  printf '%s\n' "$out" | grep -E '^(FAIL|#)' || true
+  p=$(printf '%s\n' "$out" | grep -c '^PASS')
+  f=$(printf '%s\n' "$out" | grep -c '^FAIL')
+  if [ "$rc" -ne 0 ] && [ "$f" -eq 0 ]; then
+    printf '%s\n' "$out" | tail -5
+    echo "FAIL $*: exit status $rc"
+    f=1
+  fi
+  echo "   $p passed, $f failed"
+  passed=$((passed + p))
+  failed=$((failed + f))
+}
+
+for t in build/tests/test_*; do run "$t"; done
+run bash tests/cli.sh
+run "$PY" tests/test_reference.py
+
+echo "$passed passed, $failed failed"
+[ "$failed" -eq 0 ]

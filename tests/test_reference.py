@@ -1,0 +1,144 @@
+"""caustab against an independent NumPy implementation and reader.
+
+The .npy files are read with numpy.load (not our code); the reference is a
+straightforward complex128 NumPy angular-spectrum propagator written from
+physics.md alone. Also: the JSON sidecar, the 4D animation layout, the PNG
+heightmap path (a 16-bit PNG written here byte by byte) and the evanescent
+warning. Prints PASS/FAIL lines for tests/run.sh.
+"""
+import json, os, struct, subprocess, sys, tempfile, zlib
+import numpy as np
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+CT = os.path.join(ROOT, "build", "caustab")
+failed = 0
+
+
+def check(cond, name, detail=""):
+    global failed
+    print(("PASS " if cond else "FAIL ") + name + ("" if cond else ": " + detail))
+    failed += 0 if cond else 1
+
+
+def build(*args):
+    r = subprocess.run([CT, "build", "--quiet", *args], capture_output=True, text=True)
+    if r.returncode != 0:
+        raise RuntimeError(r.stderr)
+    return r
+
+
+def reference(h, tile, lam, ior, depths):
+    """|IFFT(FFT(exp(i k (n-1)/n h)) H(z))|^2, H exact with evanescent bins."""
+    n = h.shape[0]
+    k = 2 * np.pi / lam
+    psi0 = np.exp(1j * k * (ior - 1) / ior * h)
+    spec = np.fft.fft2(psi0)
+    f = np.fft.fftfreq(n, d=tile / n) * 2 * np.pi
+    kx, ky = np.meshgrid(f, f)
+    q2 = kx**2 + ky**2
+    kz = np.sqrt((k * k - q2).astype(complex))
+    out = []
+    for z in depths:
+        H = np.exp(1j * z * (kz - k))  # evanescent: kz imaginary
+        out.append(np.abs(np.fft.ifft2(spec * H)) ** 2)
+    return np.array(out)
+
+
+def rel_l2(a, b):
+    return float(np.linalg.norm((a - b).ravel()) / np.linalg.norm(b.ravel()))
+
+
+def smooth_random(n, seed, rms):
+    rng = np.random.default_rng(seed)
+    f = np.fft.fftfreq(n) * n
+    kx, ky = np.meshgrid(f, f)
+    spec = (rng.normal(size=(n, n)) + 1j * rng.normal(size=(n, n))) * np.exp(-(kx**2 + ky**2) / 60.0)
+    h = np.real(np.fft.ifft2(spec))
+    return h / h.std() * rms
+
+
+def write_png16(path, values):
+    """Grayscale 16-bit PNG, no filter, from a uint16 array."""
+    rows = b"".join(b"\x00" + v.astype(">u2").tobytes() for v in values)
+    def chunk(kind, data):
+        return struct.pack(">I", len(data)) + kind + data + struct.pack(">I", zlib.crc32(kind + data) & 0xFFFFFFFF)
+    h, w = values.shape
+    png = b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", struct.pack(">IIBBBBB", w, h, 16, 0, 0, 0, 0))
+    png += chunk(b"IDAT", zlib.compress(rows)) + chunk(b"IEND", b"")
+    open(path, "wb").write(png)
+
+
+def main():
+    t = tempfile.mkdtemp()
+    n, tile, ior = 128, 0.5, 1.333
+    h = smooth_random(n, 4, 0.002)
+    hp = os.path.join(t, "h.npy")
+    np.save(hp, h)
+    depths = [0.0, 0.05, 0.3, 1.0, 4.0]
+    dspec = ",".join(str(z) for z in depths)
+    lam = 0.0011  # > 2 dx: some bins are evanescent, the reference keeps them
+    ref = reference(h, tile, lam, ior, depths)
+
+    for prec, tol in (("double", 1e-11), ("float", 1e-5)):
+        out = os.path.join(t, "t_%s.npy" % prec)
+        build("--heightmap", hp, "--tile", str(tile), "--depths", dspec, "--wavelength", str(lam),
+              "--precision", prec, "-o", out)
+        a = np.load(out)
+        want_dtype = np.float64 if prec == "double" else np.float32
+        check(a.shape == (len(depths), n, n) and a.dtype == want_dtype, "npy layout (%s)" % prec,
+              "shape %s dtype %s" % (a.shape, a.dtype))
+        e = rel_l2(a.astype(np.float64), ref)
+        print("# %s vs NumPy complex128 reference: rel L2 %.3g" % (prec, e))
+        check(e <= tol, "table equals the NumPy reference (%s)" % prec, "rel L2 %.3g > %g" % (e, tol))
+
+    side = json.load(open(os.path.join(t, "t_double.json")))
+    ok = (side["n"] == n and abs(side["dx"] - tile / n) < 1e-15 and side["depths"] == depths
+          and abs(side["wavelength"] - lam) < 1e-15 and side["ior"] == ior
+          and side["surface"]["kind"] == "heightmap" and side["surface"]["heightmap"] == hp
+          and side["layout"] == "[depth][y][x]" and "version" in side)
+    check(ok, "sidecar JSON records the parameters", json.dumps(side)[:300])
+
+    # row j is y: a heightmap varying along y only gives a table varying along y only
+    hy = np.repeat(np.cos(2 * np.pi * 4 * np.arange(n) / n)[:, None], n, axis=1) * 0.003
+    np.save(os.path.join(t, "hy.npy"), hy)
+    build("--heightmap", os.path.join(t, "hy.npy"), "--depth", "0.4", "--precision", "double",
+          "-o", os.path.join(t, "ty.npy"))
+    a = np.load(os.path.join(t, "ty.npy"))[0]
+    check(np.ptp(a, axis=1).max() < 1e-9 and np.ptp(a, axis=0).max() > 0.1,
+          "axis order [y][x] follows the heightmap", "x range %.3g y range %.3g" % (np.ptp(a, axis=1).max(), np.ptp(a, axis=0).max()))
+
+    # PNG heightmap: value / 65535 * scale meters, same table as the npy
+    rng = np.random.default_rng(1)
+    v = (smooth_random(64, 9, 1.0) * 8000 + 32768).clip(0, 65535).astype(np.uint16)
+    write_png16(os.path.join(t, "h.png"), v)
+    np.save(os.path.join(t, "hpng.npy"), v.astype(np.float64) / 65535 * 0.01)
+    build("--heightmap", os.path.join(t, "h.png"), "--height-scale", "0.01", "--depths", "0.2,0.6",
+          "--precision", "double", "-o", os.path.join(t, "p1.npy"))
+    build("--heightmap", os.path.join(t, "hpng.npy"), "--depths", "0.2,0.6",
+          "--precision", "double", "-o", os.path.join(t, "p2.npy"))
+    a, b = np.load(os.path.join(t, "p1.npy")), np.load(os.path.join(t, "p2.npy"))
+    check(rel_l2(a, b) < 1e-12, "16-bit PNG heightmap equals its npy", "rel L2 %.3g" % rel_l2(a, b))
+
+    # animation: (frames, depths, N, N), frames differ, one loop
+    out = os.path.join(t, "anim.npy")
+    build("--size", "64", "--depths", "0.1:0.5:3", "--loop", "2", "--frames", "4", "-o", out)
+    a = np.load(out)
+    side = json.load(open(os.path.join(t, "anim.json")))
+    check(a.shape == (4, 3, 64, 64) and side["layout"] == "[frame][depth][y][x]" and side["times"] == [0, 0.5, 1, 1.5],
+          "animation layout (frames, depths, N, N)", "shape %s times %s" % (a.shape, side["times"]))
+    check(rel_l2(a[1], a[0]) > 1e-3, "animation frames differ", "frames equal")
+    # a still at t = T equals frame 0 (auto picks the same wavelength for
+    # one frame as for the whole animation of a looped surface)
+    build("--size", "64", "--depths", "0.1:0.5:3", "--loop", "2", "--time", "2", "-o", os.path.join(t, "t2.npy"))
+    c = np.load(os.path.join(t, "t2.npy"))
+    check(np.array_equal(c, a[0]), "caustics loop exactly: I(t = T) == I(0)", "rel L2 %.3g" % rel_l2(c, a[0]))
+
+    # evanescent energy warning at a long wavelength on a rough screen
+    r = subprocess.run([CT, "build", "--surface", "step", "--amplitude", "0.03", "--size", "64", "--depth", "0.1",
+                        "--wavelength", "0.06", "-o", os.path.join(t, "ev.npy")], capture_output=True, text=True)
+    check(r.returncode == 0 and "evanescent" in r.stderr, "warns of evanescent energy", r.stderr)
+    return 1 if failed else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
