@@ -21,6 +21,7 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/mman.h>
 #include <unistd.h>
 
 struct ct_propagator;
@@ -36,8 +37,6 @@ struct kernels {
     double (*bin_energy)(const struct ct_propagator *, size_t);
     ct_status (*plan)(struct ct_propagator *);
     void (*unplan)(struct ct_propagator *);
-    void *(*alloc)(size_t);
-    void (*free)(void *);
 };
 
 struct ct_propagator {
@@ -50,15 +49,38 @@ struct ct_propagator {
     double *decay;      /* [l][m] quadrant: evanescent decay [1/m] */
     size_t *prop_end;   /* per row l: first evanescent m */
     void *spectrum;     /* FFT(psi0), N*N complex REAL */
-    void *plan_fwd, *plan_inv;
+    size_t ld;          /* row stride of a workspace: N rounded up to 64 bytes */
+    size_t block;       /* columns per strip of the column pass */
+    void *plan_fwd;     /* 2D forward, in place on the spectrum */
+    void *plan_row;     /* 1D inverse of one row, in place */
+    void *plan_col;     /* block columns of a strip, in place */
+    void *plan_col_rest;/* the last, narrower strip (N % block columns) */
     int has_screen;
 };
 
 struct ct_workspace {
     const struct ct_propagator *owner;
-    void *work;         /* N*N complex REAL, FFTW-aligned like the plan's */
+    void *work;         /* N rows of ld complex REAL: psi after the row pass */
+    void *block;        /* one strip, N x block complex REAL */
     void *hq, *hfull;   /* one quadrant row and one full row of H */
 };
+
+/* Large buffers: 2 MiB aligned and marked for transparent huge pages (the
+ * column pass strides through N rows; huge pages spare the TLB). Small
+ * ones: 64-byte aligned, which satisfies every FFTW SIMD codelet, so plans
+ * made on one buffer run on any other. */
+static void *ct_alloc_big(size_t bytes)
+{
+    size_t align = bytes >= ((size_t)4 << 20) ? ((size_t)2 << 20) : 64;
+    void *ptr = NULL;
+    if (bytes == 0 || posix_memalign(&ptr, align, bytes) != 0) return NULL;
+#ifdef MADV_HUGEPAGE
+    if (align > 64) madvise(ptr, bytes, MADV_HUGEPAGE);
+#endif
+    return ptr;
+}
+
+static void ct_free_big(void *ptr) { free(ptr); }
 
 #define KSUFFIX f
 #define KFLOAT 1
@@ -147,6 +169,12 @@ ct_status ct_propagator_create(const ct_optics *optics, ct_propagator **out)
     p->nq = optics->n / 2 + 1;
     p->k = CT_TWO_PI / optics->wavelength;
     p->scale = 1.0 / ((double)p->n * (double)p->n);
+    size_t per_line = 64 / (2 * (optics->precision == CT_DOUBLE ? sizeof(double) : sizeof(float)));
+    p->ld = (p->n + per_line - 1) / per_line * per_line;
+    /* column strips of 4 cache lines, 8 from N = 1024 (measured best by
+     * scripts/bench_slice on this machine kind; the strip buffer stays in L2) */
+    size_t lines = p->n >= 1024 ? 8 : 4;
+    p->block = p->n < lines * per_line ? p->n : lines * per_line;
     p->rate = malloc(p->nq * p->nq * sizeof *p->rate);
     p->decay = malloc(p->nq * p->nq * sizeof *p->decay);
     p->prop_end = malloc(p->nq * sizeof *p->prop_end);
@@ -201,10 +229,11 @@ ct_status ct_workspace_create(const ct_propagator *p, ct_workspace **out)
     if (!ws) CT_FAIL(CT_ENOMEM, "workspace: out of memory");
     size_t e = p->kern->element;
     ws->owner = p;
-    ws->work = p->kern->alloc(2 * e * p->n * p->n);
-    ws->hq = p->kern->alloc(2 * e * p->nq);
-    ws->hfull = p->kern->alloc(2 * e * p->n);
-    if (!ws->work || !ws->hq || !ws->hfull) {
+    ws->work = ct_alloc_big(2 * e * p->n * p->ld);
+    ws->block = ct_alloc_big(2 * e * p->n * p->block);
+    ws->hq = ct_alloc_big(2 * e * p->nq);
+    ws->hfull = ct_alloc_big(2 * e * p->n);
+    if (!ws->work || !ws->block || !ws->hq || !ws->hfull) {
         ct_workspace_destroy(ws);
         CT_FAIL(CT_ENOMEM, "workspace %zu x %zu: out of memory", p->n, p->n);
     }
@@ -214,10 +243,10 @@ ct_status ct_workspace_create(const ct_propagator *p, ct_workspace **out)
 void ct_workspace_destroy(ct_workspace *ws)
 {
     if (!ws) return;
-    const struct kernels *kern = ws->owner->kern;
-    kern->free(ws->work);
-    kern->free(ws->hq);
-    kern->free(ws->hfull);
+    ct_free_big(ws->work);
+    ct_free_big(ws->block);
+    ct_free_big(ws->hq);
+    ct_free_big(ws->hfull);
     free(ws);
 }
 

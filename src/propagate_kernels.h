@@ -5,31 +5,38 @@
  *
  * One depth slice is: build the transfer function H row by row (only the
  * quadrant |m|, |l| <= N/2 is computed: H depends on |kx|, |ky|), multiply
- * the stored spectrum by it into the workspace, one inverse FFT in place,
- * then |psi|^2. The 1/N^2 of the unnormalized FFT pair is folded into H.
+ * the stored spectrum by it and transform each row while it is in cache,
+ * then transform the columns in strips and emit |psi|^2 from each strip.
+ * The 1/N^2 of the unnormalized FFT pair is folded into H.
  */
 #define KNAME_(a, b) a##_##b
 #define KNAME(a, b) KNAME_(a, b)
 #define K(name) KNAME(name, KSUFFIX)
 
-/* sin and cos of 2 pi f for f in [-1/2, 1/2]: octant reduction, then
- * Taylor polynomials on [-pi/4, pi/4] (float: error < 1e-7; double: libm). */
+/* sin and cos of 2 pi f for f in [-1/2, 1/2]: reduction to an octant in
+ * double, then Taylor polynomials on [-pi/4, pi/4] (float: terms to t^9,
+ * error < 1e-7; double: terms to t^17, error < 1e-16). Branch-free, so the
+ * loops over a row vectorize. */
 static inline void K(sincos_cycles)(double f, REAL *s_out, REAL *c_out)
 {
-#if KFLOAT
     double q = __builtin_rint(4.0 * f);
-    float t = (float)(CT_TWO_PI * (f - 0.25 * q));
-    float t2 = t * t;
-    float s = t * (1.0f + t2 * (-1.0f / 6 + t2 * (1.0f / 120 + t2 * (-1.0f / 5040 + t2 * (1.0f / 362880)))));
-    float c = 1.0f + t2 * (-0.5f + t2 * (1.0f / 24 + t2 * (-1.0f / 720 + t2 * (1.0f / 40320))));
+    REAL t = (REAL)(CT_TWO_PI * (f - 0.25 * q));
+    REAL t2 = t * t;
+#if KFLOAT
+    REAL s = t * (1.0f + t2 * (-1.0f / 6 + t2 * (1.0f / 120 + t2 * (-1.0f / 5040 + t2 * (1.0f / 362880)))));
+    REAL c = 1.0f + t2 * (-0.5f + t2 * (1.0f / 24 + t2 * (-1.0f / 720 + t2 * (1.0f / 40320))));
+#else
+    REAL s = t * (1 + t2 * (-1.0 / 6 + t2 * (1.0 / 120 + t2 * (-1.0 / 5040 + t2 * (1.0 / 362880 +
+             t2 * (-1.0 / 39916800 + t2 * (1.0 / 6227020800.0 + t2 * (-1.0 / 1307674368000.0 +
+             t2 * (1.0 / 355687428096000.0)))))))));
+    REAL c = 1 + t2 * (-0.5 + t2 * (1.0 / 24 + t2 * (-1.0 / 720 + t2 * (1.0 / 40320 +
+             t2 * (-1.0 / 3628800 + t2 * (1.0 / 479001600 + t2 * (-1.0 / 87178291200.0 +
+             t2 * (1.0 / 20922789888000.0))))))));
+#endif
     int qi = (int)q & 3;
-    float so = (qi & 1) ? c : s, co = (qi & 1) ? s : c;
+    REAL so = (qi & 1) ? c : s, co = (qi & 1) ? s : c;
     *s_out = (qi & 2) ? -so : so;
     *c_out = ((qi + 1) & 2) ? -co : co;
-#else
-    *s_out = __builtin_sin(CT_TWO_PI * f);
-    *c_out = __builtin_cos(CT_TWO_PI * f);
-#endif
 }
 
 /* Transfer function for quadrant row l at depth z into hq[0..nq-1]
@@ -49,7 +56,7 @@ static void K(transfer_row)(const ct_propagator *p, size_t l, double z, REAL *hq
      * for z < 0, where it would grow without bound */
     double cut = KFLOAT ? 104.0 : 745.0;
     size_t m = pe;
-    if (z >= 0) {
+    if (z >= 0 && m < nq) {
         double ev_cyc = ct_frac_cycles(-z * p->k / CT_TWO_PI);
         double ec = cos(CT_TWO_PI * ev_cyc) * p->scale, es = sin(CT_TWO_PI * ev_cyc) * p->scale;
         for (; m < nq && z * decay[m] < cut; m++) {
@@ -61,11 +68,12 @@ static void K(transfer_row)(const ct_propagator *p, size_t l, double z, REAL *hq
     for (; m < nq; m++) hq[2 * m] = hq[2 * m + 1] = 0;
 }
 
-/* out = spec * H for rows l and n-l (mirror columns use hq[n-i]). */
-static void K(apply_rows)(const ct_propagator *p, size_t l, const REAL *hq,
-                          REAL *restrict hfull, REAL *restrict work)
+/* Row pass: for rows l and n-l, W = S * H (mirror columns use hq[n-i]),
+ * then the inverse FFT of each row while it is in cache. */
+static void K(row_pass)(const ct_propagator *p, size_t l, const REAL *hq, ct_workspace *ws)
 {
     size_t n = p->n, nq = p->nq;
+    REAL *restrict hfull = (REAL *)ws->hfull;
     for (size_t i = 0; i < nq; i++) {
         hfull[2 * i] = hq[2 * i];
         hfull[2 * i + 1] = hq[2 * i + 1];
@@ -79,41 +87,72 @@ static void K(apply_rows)(const ct_propagator *p, size_t l, const REAL *hq,
     int count = (rows[1] == rows[0]) ? 1 : 2;
     for (int r = 0; r < count; r++) {
         const REAL *restrict s = spec + 2 * rows[r] * n;
-        REAL *restrict w = work + 2 * rows[r] * n;
+        REAL *restrict w = (REAL *)ws->work + 2 * rows[r] * p->ld;
         for (size_t i = 0; i < n; i++) {
             REAL a = s[2 * i], b = s[2 * i + 1];
             REAL c = hfull[2 * i], d = hfull[2 * i + 1];
             w[2 * i] = a * c - b * d;
             w[2 * i + 1] = a * d + b * c;
         }
+        FFTW(execute_dft)((FFTW(plan))p->plan_row, (FFTW(complex) *)w, (FFTW(complex) *)w);
     }
 }
 
-/* psi(z) into the workspace buffer. */
-static void K(propagate)(const ct_propagator *p, double z, ct_workspace *ws)
+/* Column pass for columns [i0, i0 + width): gather the strip into the
+ * block buffer (rows of width values), inverse FFT its columns (FFTW runs
+ * them side by side, stride width), then emit |psi|^2 (out_real) or psi
+ * (out_field, doubles) from the buffer while it is in cache; nothing is
+ * written back to the workspace. (Measured: FFTW planning the strided
+ * columns of the workspace itself, in or out of place, is 2x slower.) */
+static void K(column_block)(const ct_propagator *p, size_t i0, size_t width, ct_workspace *ws,
+                            REAL *out_real, double *out_field)
 {
-    REAL *work = (REAL *)ws->work, *hq = (REAL *)ws->hq, *hfull = (REAL *)ws->hfull;
+    size_t n = p->n, ld = p->ld;
+    const REAL *restrict w = (const REAL *)ws->work;
+    REAL *restrict buf = (REAL *)ws->block;
+    for (size_t j = 0; j < n; j++) {
+        const REAL *restrict src = w + 2 * (j * ld + i0);
+        REAL *restrict dst = buf + 2 * j * width;
+        for (size_t b = 0; b < 2 * width; b++) dst[b] = src[b];
+    }
+    void *plan = width == p->block ? p->plan_col : p->plan_col_rest;
+    FFTW(execute_dft)((FFTW(plan))plan, (FFTW(complex) *)buf, (FFTW(complex) *)buf);
+    for (size_t j = 0; j < n; j++) {
+        const REAL *restrict src = buf + 2 * j * width;
+        if (out_real) {
+            REAL *restrict o = out_real + j * n + i0;
+            for (size_t b = 0; b < width; b++) o[b] = src[2 * b] * src[2 * b] + src[2 * b + 1] * src[2 * b + 1];
+        } else {
+            double *o = out_field + 2 * (j * n + i0);
+            for (size_t b = 0; b < 2 * width; b++) o[b] = (double)src[b];
+        }
+    }
+}
+
+/* psi(z) = IFFT2(S H): the 2D inverse transform as row transforms (with
+ * the multiply fused in) then column transforms in strips (with |psi|^2
+ * fused in), so the slice costs two passes over memory instead of four. */
+static void K(propagate)(const ct_propagator *p, double z, ct_workspace *ws, REAL *out_real, double *out_field)
+{
+    REAL *hq = (REAL *)ws->hq;
     for (size_t l = 0; l < p->nq; l++) {
         K(transfer_row)(p, l, z, hq);
-        K(apply_rows)(p, l, hq, hfull, work);
+        K(row_pass)(p, l, hq, ws);
     }
-    FFTW(execute_dft)((FFTW(plan))p->plan_inv, (FFTW(complex) *)work, (FFTW(complex) *)work);
+    for (size_t i0 = 0; i0 < p->n; i0 += p->block) {
+        size_t width = p->n - i0 < p->block ? p->n - i0 : p->block;
+        K(column_block)(p, i0, width, ws, out_real, out_field);
+    }
 }
 
 static void K(intensity)(const ct_propagator *p, double z, ct_workspace *ws, void *out)
 {
-    K(propagate)(p, z, ws);
-    const REAL *restrict w = (const REAL *)ws->work;
-    REAL *restrict o = (REAL *)out;
-    size_t nn = p->n * p->n;
-    for (size_t i = 0; i < nn; i++) o[i] = w[2 * i] * w[2 * i] + w[2 * i + 1] * w[2 * i + 1];
+    K(propagate)(p, z, ws, (REAL *)out, NULL);
 }
 
 static void K(field)(const ct_propagator *p, double z, ct_workspace *ws, double *out)
 {
-    K(propagate)(p, z, ws);
-    const REAL *w = (const REAL *)ws->work;
-    for (size_t i = 0; i < 2 * p->n * p->n; i++) out[i] = (double)w[i];
+    K(propagate)(p, z, ws, NULL, out);
 }
 
 /* Stores psi0 (from heights, or given) and transforms it forward. */
@@ -146,32 +185,37 @@ static double K(bin_energy)(const ct_propagator *p, size_t b)
 static ct_status K(plan)(ct_propagator *p)
 {
     static const unsigned efforts[] = {FFTW_ESTIMATE, FFTW_MEASURE, FFTW_PATIENT};
-    int n = (int)p->n;
-    size_t bytes = p->n * p->n * sizeof(FFTW(complex));
-    p->spectrum = FFTW(malloc)(bytes);
-    FFTW(complex) *tmp = FFTW(malloc)(bytes);
-    if (!p->spectrum || !tmp) {
-        FFTW(free)(tmp);
-        CT_FAIL(CT_ENOMEM, "propagator %d x %d: out of memory", n, n);
-    }
+    int n = (int)p->n, b = (int)p->block, rest = (int)(p->n % p->block);
     unsigned flags = efforts[p->o.effort];
-    p->plan_fwd = FFTW(plan_dft_2d)(n, n, p->spectrum, p->spectrum, FFTW_FORWARD, flags);
-    p->plan_inv = FFTW(plan_dft_2d)(n, n, tmp, tmp, FFTW_BACKWARD, flags);
-    FFTW(free)(tmp);
-    if (!p->plan_fwd || !p->plan_inv)
-        CT_FAIL(CT_EFFTW, "FFTW could not plan a %d x %d transform", n, n);
-    return CT_OK;
+    size_t elem = sizeof(FFTW(complex));
+    p->spectrum = ct_alloc_big(p->n * p->n * elem);
+    /* planning scratch (MEASURE overwrites it) */
+    FFTW(complex) *row = ct_alloc_big(p->ld * elem), *blk = ct_alloc_big(p->n * p->block * elem);
+    ct_status st = (p->spectrum && row && blk) ? CT_OK : ct_fail(CT_ENOMEM, "propagator %d x %d: out of memory", n, n);
+    if (st == CT_OK) {
+        p->plan_fwd = FFTW(plan_dft_2d)(n, n, p->spectrum, p->spectrum, FFTW_FORWARD, flags);
+        p->plan_row = FFTW(plan_dft_1d)(n, row, row, FFTW_BACKWARD, flags);
+        /* the columns of a strip: width transforms side by side, stride width */
+        p->plan_col = FFTW(plan_many_dft)(1, &n, b, blk, NULL, b, 1, blk, NULL, b, 1, FFTW_BACKWARD, flags);
+        if (rest)
+            p->plan_col_rest = FFTW(plan_many_dft)(1, &n, rest, blk, NULL, rest, 1, blk, NULL, rest, 1,
+                                                   FFTW_BACKWARD, flags);
+        if (!p->plan_fwd || !p->plan_row || !p->plan_col || (rest && !p->plan_col_rest))
+            st = ct_fail(CT_EFFTW, "FFTW could not plan a %d x %d transform", n, n);
+    }
+    ct_free_big(row);
+    ct_free_big(blk);
+    return st;
 }
 
 static void K(unplan)(ct_propagator *p)
 {
-    if (p->plan_fwd) FFTW(destroy_plan)((FFTW(plan))p->plan_fwd);
-    if (p->plan_inv) FFTW(destroy_plan)((FFTW(plan))p->plan_inv);
-    FFTW(free)(p->spectrum);
+    void *plans[] = {p->plan_fwd, p->plan_row, p->plan_col, p->plan_col_rest};
+    for (size_t i = 0; i < sizeof plans / sizeof plans[0]; i++)
+        if (plans[i]) FFTW(destroy_plan)((FFTW(plan))plans[i]);
+    ct_free_big(p->spectrum);
 }
 
-static void *K(alloc)(size_t bytes) { return FFTW(malloc)(bytes); }
-static void K(free)(void *ptr) { FFTW(free)(ptr); }
 
 static const struct kernels K(kernels) = {
     .element = sizeof(REAL),
@@ -182,8 +226,6 @@ static const struct kernels K(kernels) = {
     .bin_energy = K(bin_energy),
     .plan = K(plan),
     .unplan = K(unplan),
-    .alloc = K(alloc),
-    .free = K(free),
 };
 
 #undef K
