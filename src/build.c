@@ -3,12 +3,21 @@
  * This is the only module that knows the order of the stages; each stage
  * is its own object (surface.c, screen.c, propagate.c, stack.c, writer.c).
  */
+#define _POSIX_C_SOURCE 200809L
 #include "internal.h"
 
 #include <math.h>
 #include <stdarg.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
+
+static double wall_seconds(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
 
 void ct_job_default(ct_job *job)
 {
@@ -82,7 +91,6 @@ static double slope_time(const ct_job *j, size_t i)
 
 static size_t slope_time_count(const ct_job *j)
 {
-    if (j->surface.kind != CT_SURFACE_OCEAN) return 1;
     return j->surface.loop > 0 ? CT_LOOP_SLOPE_SAMPLES : j->frame_count;
 }
 
@@ -91,6 +99,10 @@ static ct_status max_slope_over_frames(struct run *r, double *slope)
 {
     size_t n = r->job->surface.n, count = slope_time_count(r->job);
     *slope = 0;
+    if (r->job->surface.kind != CT_SURFACE_OCEAN) {  /* static: known since creation */
+        *slope = r->res->stats.max_slope;
+        return CT_OK;
+    }
     for (size_t f = 0; f < count; f++) {
         double s, rms;
         CT_TRY(ct_surface_heights(r->surface, slope_time(r->job, f), r->h));
@@ -146,7 +158,7 @@ static ct_status prepare(struct run *r)
     CT_TRY(ct_propagator_set_heights(r->prop, r->h));
     double zmax = 0;
     for (size_t d = 0; d < j->depth_count; d++) zmax = fmax(zmax, j->depths[d]);
-    CT_TRY(ct_propagator_report(r->prop, r->h, zmax, &r->res->report));
+    CT_TRY(ct_propagator_report(r->prop, r->res->max_slope, zmax, &r->res->report));
     size_t before = r->res->warnings;
     check_warnings(r);
     if (j->strict && r->res->warnings > before) return CT_EINVAL;  /* message set by warn() */
@@ -180,7 +192,9 @@ static ct_status run_frames(struct run *r, const ct_table_info *info)
             CT_TRY(ct_surface_heights(r->surface, j->times[r->frame], r->h));
             CT_TRY(ct_propagator_set_heights(r->prop, r->h));
         }
+        double t0 = wall_seconds();
         ct_status st = ct_stack_run(r->prop, j->depths, j->depth_count, j->threads, sink, r);
+        r->res->compute_seconds += wall_seconds() - t0;
         if (st == CT_ECANCELED && r->sink_status != CT_OK)
             CT_FAIL(r->sink_status, "%s", r->sink_message);
         CT_TRY(st);

@@ -128,6 +128,7 @@ ct_status ct_surface_heights(ct_surface *surface, double t, double *h);
 typedef struct ct_surface_stats {
     double rms_height;         /* [m] expected over time (ocean) or exact */
     double rms_slope;          /* [1] */
+    double max_slope;          /* [1] max |grad h|; static surfaces only, else 0 */
     size_t modes;              /* nonzero spectral modes (ocean) */
     size_t frozen_modes;       /* modes quantized to zero frequency by the loop */
     double frozen_share;       /* share of height variance in frozen modes */
@@ -223,9 +224,10 @@ ct_status ct_propagator_set_heights(ct_propagator *prop, const double *h);
 /* Sets an arbitrary field psi0[N*N] (interleaved re, im; doubles). */
 ct_status ct_propagator_set_field(ct_propagator *prop, const double *psi0);
 
-/* Screen diagnostics for the current heights (sampling, evanescent energy,
- * Fresnel validity up to depth z_max). */
-ct_status ct_propagator_report(const ct_propagator *prop, const double *h,
+/* Screen diagnostics for the current screen, whose heights have the given
+ * max slope (ct_max_slope): sampling, evanescent energy, Fresnel validity
+ * up to depth z_max. */
+ct_status ct_propagator_report(const ct_propagator *prop, double max_slope,
                                double z_max, ct_screen_report *report);
 
 /* Per-thread scratch for the calls below (one complex N x N buffer). */
@@ -256,8 +258,9 @@ ct_status ct_wisdom_save(const char *path);
 typedef int (*ct_slice_fn)(void *user, size_t index, double z,
                            const void *slice);
 
-/* Intensity at every depth z[0..count-1]. threads >= 1 split the depths;
- * results are bitwise identical for any thread count. */
+/* Intensity at every depth z[0..count-1]. threads >= 1 compute threads
+ * split the depths while the calling thread runs fn (so fn's I/O overlaps
+ * the transforms); results are bitwise identical for any thread count. */
 ct_status ct_stack_run(const ct_propagator *prop, const double *z,
                        size_t count, int threads, ct_slice_fn fn, void *user);
 
@@ -380,6 +383,8 @@ typedef struct ct_job_result {
     ct_surface_stats stats;
     size_t warnings;
     size_t slice_bytes;      /* bytes of one slice */
+    double compute_seconds;  /* wall time in the depth stacks (slices, and
+                                the writers they feed), setup excluded */
 } ct_job_result;
 
 /* Runs the job. hooks and result may be NULL. On failure no output file is

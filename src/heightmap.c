@@ -117,20 +117,27 @@ static ct_status read_npy_data(const char *path, FILE *fp, const struct npy_head
     const uint16_t one = 1;
     int host_big = *(const uint8_t *)&one == 0;
     int swap = h->big_endian != host_big;
-    size_t count = h->rows * h->cols;
-    unsigned char buf[8];
-    for (size_t i = 0; i < count; i++) {
-        if (fread(buf, 1, (size_t)h->width, fp) != (size_t)h->width)
-            CT_FAIL(CT_EFORMAT, "%s: truncated: %zu of %zu values present", path, i, count);
+    size_t count = h->rows * h->cols, width = (size_t)h->width;
+    unsigned char *raw = malloc(count * width);
+    if (!raw) CT_FAIL(CT_ENOMEM, "%s: out of memory", path);
+    size_t got = fread(raw, width, count, fp);
+    if (got != count) {
+        free(raw);
+        CT_FAIL(CT_EFORMAT, "%s: truncated: %zu of %zu values present", path, got, count);
+    }
+    ct_status st = CT_OK;
+    for (size_t i = 0; i < count && st == CT_OK; i++) {
+        const unsigned char *buf = raw + i * width;
         /* file order i -> [row][col]: C order as is, Fortran order transposed */
         size_t row = h->fortran ? i % h->rows : i / h->cols, col = h->fortran ? i / h->rows : i % h->cols;
         double v = decode(buf, h->width, swap);
         if (!isfinite(v))
-            CT_FAIL(CT_EFORMAT, "%s: value at row %zu, column %zu is %g (must be finite)", path, row, col, v);
+            st = ct_fail(CT_EFORMAT, "%s: value at row %zu, column %zu is %g (must be finite)", path, row, col, v);
         out[row * h->cols + col] = v;
     }
-    if (fgetc(fp) != EOF) CT_FAIL(CT_EFORMAT, "%s: trailing bytes after the array", path);
-    return CT_OK;
+    free(raw);
+    if (st == CT_OK && fgetc(fp) != EOF) st = ct_fail(CT_EFORMAT, "%s: trailing bytes after the array", path);
+    return st;
 }
 
 static ct_status load_npy(const char *path, FILE *fp, double **heights, size_t *n)

@@ -439,11 +439,11 @@ static void print_summary(const struct cli *c, const ct_job_result *res, double 
 {
     const ct_job *j = &c->job;
     size_t slices = j->depth_count * j->frame_count;
-    fprintf(stderr, "caustab: %zu x %zu, %zu depths x %zu frames, wavelength %.4g mm (%s), %s %s; "
-            "%zu slices in %.2f s (%.2f ms/slice)\n", j->surface.n, j->surface.n, j->depth_count,
-            j->frame_count, res->wavelength * 1e3, ct_name(CT_NAMES_WAVELENGTH, j->wavelength_rule),
+    fprintf(stderr, "caustab: %zu x %zu, %zu depths x %zu frames, wavelength %.4g mm (%s), %s %s, "
+            "%d threads; %zu slices in %.3f s (%.3f ms/slice), %.3f s in all\n", j->surface.n, j->surface.n,
+            j->depth_count, j->frame_count, res->wavelength * 1e3, ct_name(CT_NAMES_WAVELENGTH, j->wavelength_rule),
             ct_name(CT_NAMES_PROPAGATOR, j->propagator), ct_name(CT_NAMES_PRECISION, j->precision),
-            slices, seconds, 1e3 * seconds / (double)slices);
+            j->threads, slices, res->compute_seconds, 1e3 * res->compute_seconds / (double)slices, seconds);
     for (size_t o = 0; o < c->output_count; o++) fprintf(stderr, "caustab: wrote %s\n", c->outputs[o]);
 }
 

@@ -71,7 +71,7 @@ struct ct_workspace {
  * made on one buffer run on any other. */
 static void *ct_alloc_big(size_t bytes)
 {
-    size_t align = bytes >= ((size_t)4 << 20) ? ((size_t)2 << 20) : 64;
+    size_t align = bytes >= ((size_t)2 << 20) ? ((size_t)2 << 20) : 64;
     void *ptr = NULL;
     if (bytes == 0 || posix_memalign(&ptr, align, bytes) != 0) return NULL;
 #ifdef MADV_HUGEPAGE
@@ -305,13 +305,12 @@ static double support_radius(const ct_propagator *p, double total)
     return q;
 }
 
-ct_status ct_propagator_report(const ct_propagator *p, const double *h,
+ct_status ct_propagator_report(const ct_propagator *p, double max_slope,
                                double z_max, ct_screen_report *r)
 {
     memset(r, 0, sizeof *r);
     if (!p->has_screen) CT_FAIL(CT_EINVAL, "propagator has no screen to report on");
-    double rms;
-    CT_TRY(ct_slope_stats(h, p->n, p->o.tile, &r->max_slope, &rms));
+    r->max_slope = max_slope;
     double dx = p->o.tile / (double)p->n, ratio = (p->o.ior - 1.0) / p->o.ior;
     r->lambda_min = 2.0 * dx * ratio * r->max_slope;
     r->margin = r->lambda_min > 0 ? p->o.wavelength / r->lambda_min : INFINITY;

@@ -7,8 +7,11 @@
  * worker cannot overtake a slow one. The calling thread hands the slots to
  * the callback strictly in depth order and frees them. A slice
  * is computed by the same code whichever thread runs it, so the output is
- * bitwise identical for any thread count. Memory: 2 x threads slices plus
- * one complex workspace per thread; the table itself is never held.
+ * bitwise identical for any thread count. The calling thread only
+ * delivers, so even with one compute thread the writers' I/O overlaps the
+ * transforms (at N = 512 writing a slice costs more than computing it on
+ * this machine kind). Memory: 2 x threads slices plus one workspace per
+ * compute thread; the table itself is never held.
  */
 #define _POSIX_C_SOURCE 200809L
 #include "internal.h"
@@ -153,6 +156,6 @@ ct_status ct_stack_run(const ct_propagator *p, const double *z, size_t count,
     for (size_t d = 0; d < count; d++)
         if (!isfinite(z[d])) CT_FAIL(CT_EINVAL, "depth %zu is not finite", d);
     if ((size_t)threads > count) threads = (int)(count ? count : 1);
-    if (threads == 1) return run_serial(p, z, count, fn, user);
+    if (count == 1) return run_serial(p, z, count, fn, user);  /* nothing to overlap */
     return run_threads(p, z, count, threads, fn, user);
 }

@@ -128,3 +128,20 @@ for f in --size --tile --depths --depth --surface --heightmap --height-scale --a
 done
 [ -z "$missing" ] && pass "--help lists every flag" || fail "--help lists every flag" "missing$missing"
 "$CT" --version | grep -qE '^caustab [0-9]+\.[0-9]+' && pass "--version" || fail "--version" "no version"
+
+# warnings: Fresnel outside its validity, loop modes frozen (and refused under --strict)
+"$CT" build --size 64 --surface step --amplitude 0.01 --propagator fresnel --depth 5 -o "$T/fr.npy" 2>"$T/err"
+grep -q 'warning: Fresnel is outside its validity.*--propagator asm' "$T/err" && pass "warns when Fresnel is invalid" \
+  || fail "warns when Fresnel is invalid" "$(cat "$T/err")"
+"$CT" build --size 64 --depth 0.5 --loop 0.05 --frames 2 -o "$T/fz.npy" 2>"$T/err"
+grep -q 'warning: --loop 0.05 s freezes [0-9]* modes' "$T/err" && pass "warns of frozen loop modes" \
+  || fail "warns of frozen loop modes" "$(cat "$T/err")"
+expect 2 'freezes.*--strict' "strict refuses frozen loop modes" -- --depth 0.5 --loop 0.05 --frames 2 --strict -o "$O"
+
+# progress: a line on a terminal, none when stderr is a file
+if command -v script >/dev/null; then
+  script -qec "$CT build --size 64 --depths 0:1:30 -o $T/pr.npy" /dev/null >"$T/tty" 2>&1
+  grep -q 'slice 30/30 (100%)' "$T/tty" && pass "progress line on a terminal" || fail "progress line on a terminal" "$(tail -c 300 "$T/tty")"
+fi
+"$CT" build --size 64 --depths 0:1:30 -o "$T/pr.npy" 2>"$T/err"
+grep -q 'slice [0-9]*/30' "$T/err" && fail "no progress line into a file" "$(cat "$T/err")" || pass "no progress line into a file"

@@ -1,0 +1,49 @@
+#!/usr/bin/env bash
+# make bench: speed against the floor and against NumPy, into out/bench/.
+#   slice.csv  per-slice time vs one bare single-precision FFTW inverse
+#              transform of the same size (medians of alternating batches)
+#   numpy.csv  a whole 64-depth N = 512 build vs scripts/numpy_build.py
+# QUICK=1 runs a reduced sweep.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+mkdir -p out/bench
+export CAUSTAB_WISDOM="${CAUSTAB_WISDOM-$HOME/.cache/caustab/fftw-wisdom}"
+sizes="256 512 1024"
+[ "${QUICK:-0}" = 1 ] && sizes="256 512"
+echo "bench: per-slice time vs bare FFT (one thread), N = $sizes"
+./build/bench_slice $sizes | tee out/bench/slice.csv
+
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+n=512
+/usr/bin/python3 -c "
+import numpy as np
+rng = np.random.default_rng(1)
+f = np.fft.fftfreq($n) * $n
+kx, ky = np.meshgrid(f, f)
+s = (rng.normal(size=($n, $n)) + 1j * rng.normal(size=($n, $n))) * np.exp(-(kx**2 + ky**2) / 800.0)
+h = np.real(np.fft.ifft2(s)); np.save('$tmp/h.npy', np.ascontiguousarray(h / h.std() * 0.002))"
+lam=0.001
+runs=3
+[ "${QUICK:-0}" = 1 ] && runs=1
+median() { sort -g | awk '{a[NR]=$1} END {print a[int((NR+1)/2)]}'; }
+timeit() { local s e; s=$(date +%s.%N); "$@" >/dev/null 2>&1; e=$(date +%s.%N); echo "$e - $s" | bc -l; }
+ct() { ./build/caustab build --threads "$1" --heightmap "$tmp/h.npy" --depths 0.05:2:64 --wavelength $lam -o "$tmp/c.npy"; }
+ct 1 >/dev/null 2>&1   # plans once, fills the wisdom cache
+c=$(for i in $(seq $runs); do timeit ct 1; done | median)
+c2=$(for i in $(seq $runs); do timeit ct 2; done | median)
+p=$(for i in $(seq $runs); do timeit /usr/bin/python3 scripts/numpy_build.py "$tmp/h.npy" 1 $lam 0.05 2 64 "$tmp/p.npy"; done | median)
+pc=$(/usr/bin/python3 scripts/numpy_build.py "$tmp/h.npy" 1 $lam 0.05 2 64 "$tmp/p.npy" | awk '/compute_seconds/ {print $2}')
+sc=$(awk -F, '$1 == 512 && $2 == "float" && $3 == "asm" {print $5 * 64 / 1000}' out/bench/slice.csv)
+err=$(/usr/bin/python3 -c "
+import numpy as np; a = np.load('$tmp/c.npy').astype(float); b = np.load('$tmp/p.npy').astype(float)
+print('%.3g' % (np.linalg.norm(a - b) / np.linalg.norm(b)))")
+ratio() { echo "$1 / $2" | bc -l | xargs printf %.1f; }
+{
+  echo "what,n,depths,seconds,speedup_vs_numpy,rel_l2_vs_numpy"
+  echo "numpy complex128 end to end,$n,64,$p,1,0"
+  echo "caustab 1 thread end to end,$n,64,$c,$(ratio "$p" "$c"),$err"
+  echo "caustab 2 threads end to end,$n,64,$c2,$(ratio "$p" "$c2"),$err"
+  echo "numpy complex128 depth loop only,$n,64,$pc,1,0"
+  echo "caustab 1 thread slices only (bench_slice x 64),$n,64,$sc,$(ratio "$pc" "$sc"),$err"
+} | tee out/bench/numpy.csv
