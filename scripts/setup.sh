@@ -5,7 +5,7 @@ set -euo pipefail
 packages=(
   build-essential pkg-config
   libfftw3-dev libpng-dev            # the library
-  python3-numpy python3-scipy        # test glue and the NumPy reference
+  python3-numpy bc                   # test glue, the NumPy yardstick, bench arithmetic
 )
 missing=()
 for p in "${packages[@]}"; do

@@ -6,6 +6,8 @@
 #ifndef CT_CHECK_H
 #define CT_CHECK_H
 
+#include <math.h>
+#include <stddef.h>
 #include <stdio.h>
 
 static int check_failed, check_passed;
@@ -35,6 +37,17 @@ static int check_failed, check_passed;
             return 1;                                                        \
         }                                                                    \
     } while (0)
+
+/* Relative L2 distance |a - b| / |b|. */
+static double rel_l2(const double *a, const double *b, size_t count)
+{
+    double num = 0, den = 0;
+    for (size_t i = 0; i < count; i++) {
+        num += (a[i] - b[i]) * (a[i] - b[i]);
+        den += b[i] * b[i];
+    }
+    return sqrt(num / den);
+}
 
 #define CHECK_DONE() return check_failed ? 1 : 0
 

@@ -84,16 +84,6 @@ static void reference(const struct grating *g, double z, double *out)
     free(field);
 }
 
-static double rel_l2(const double *a, const double *b, size_t count)
-{
-    double num = 0, den = 0;
-    for (size_t i = 0; i < count; i++) {
-        num += (a[i] - b[i]) * (a[i] - b[i]);
-        den += b[i] * b[i];
-    }
-    return sqrt(num / den);
-}
-
 /* Worst rel L2 error of the library over depths, for the grating. */
 static int run(const struct grating *g, ct_precision prec, const double *depths, size_t nd, double *worst)
 {

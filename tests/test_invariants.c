@@ -15,16 +15,6 @@
 #include <stdlib.h>
 #include <string.h>
 
-static double rel_l2(const double *a, const double *b, size_t count)
-{
-    double num = 0, den = 0;
-    for (size_t i = 0; i < count; i++) {
-        num += (a[i] - b[i]) * (a[i] - b[i]);
-        den += b[i] * b[i];
-    }
-    return sqrt(num / den);
-}
-
 static int make(ct_precision prec, ct_propagator_kind kind, const double *h, size_t n,
                 double lambda, ct_propagator **p, ct_workspace **ws)
 {
