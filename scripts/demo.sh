@@ -1,9 +1,18 @@
 #!/usr/bin/env bash
 # make demo: the main job on the default scene -- the pool-like ripple
-# surface on a 1 m tile, 41 depths from 0 to 2 m -- written into out/.
+# surface on a 1 m tile, 41 depths from 0 to 2 m -- written into out/ in
+# every format, and a short looping animation.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-mkdir -p out
-./build/caustab build --depths 0:2:41 -o out/pool.npy
+mkdir -p out/exr out/png
+./build/caustab build --depths 0:2:41 -o out/pool.npy -o out/pool.vdb -o out/exr/pool.exr \
+  -o out/pool.df3 -o out/png/pool.png
 ./build/caustab build --size 256 --depths 0.1:1:10 --loop 2 --frames 8 --quiet -o out/pool_loop.npy
-echo "demo: out/pool.npy (41 x 512 x 512, sidecar out/pool.json), out/pool_loop.npy (8 frames)"
+cat <<EOT
+demo: out/pool.npy + out/pool.json   the table, 41 x 512 x 512 float32, and its parameters
+      out/pool.vdb                   OpenVDB fog volume "density"
+      out/exr/pool.dNNNN.exr         one EXR slice per depth
+      out/pool.df3 + out/pool.inc    POV-Ray density file and its include
+      out/png/pool.png               contact sheet (slices: out/png/pool.dNNNN.png)
+      out/pool_loop.npy              8 frames of an exact 2 s loop, 10 depths, 256^2
+EOT

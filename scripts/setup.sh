@@ -4,8 +4,13 @@
 set -euo pipefail
 packages=(
   build-essential pkg-config
-  libfftw3-dev libpng-dev            # the library
-  python3-numpy bc                   # test glue, the NumPy yardstick, bench arithmetic
+  libfftw3-dev libpng-dev zlib1g-dev            # the library
+  libopenexr-dev                                # EXR writer (OpenEXR core C API)
+  libopenvdb-dev libboost-dev libtbb-dev        # VDB writer (the C++ shim)
+  python3-numpy bc                              # test glue, the NumPy yardstick, bench arithmetic
+  openexr python3-openimageio                   # independent EXR/PNG readers (exrheader, OpenImageIO)
+  python3-openvdb libopenvdb-tools              # independent VDB readers (pyopenvdb, vdb_print, vdb_render)
+  povray                                        # POV-Ray reads the df3 and renders the scenes
 )
 missing=()
 for p in "${packages[@]}"; do

@@ -220,6 +220,7 @@ ct_status ct_job_run(const ct_job *job, const ct_job_hooks *hooks, ct_job_result
             .wavelength = r.res->wavelength, .ior = job->ior, .precision = job->precision,
             .propagator = job->propagator, .wavelength_rule = job->wavelength_rule,
             .surface = &job->surface, .heightmap = job->heightmap_path,
+            .options = job->options,
         };
         st = run_frames(&r, &info);
     }

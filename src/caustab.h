@@ -285,6 +285,16 @@ const char *ct_name_list(ct_name_set set);
 
 /* ----------------------------------------------------------------- writers */
 
+/* Format options; zero is the default for each. */
+typedef struct ct_output_options {
+    int exr_half;          /* EXR: HALF channel instead of FLOAT */
+    int exr_multipart;     /* EXR: one file per frame, one part per depth */
+    int df3_bits;          /* df3: 16 (0 = default) or 8 */
+    double png_exposure;   /* PNG: stops applied before normalization */
+    double png_percentile; /* PNG: percentile of a slice mapped to white
+                              (0 = default 99.5; 100 = the maximum) */
+} ct_output_options;
+
 /* Everything a file records about the table. Pointers are borrowed. */
 typedef struct ct_table_info {
     size_t n;                  /* N */
@@ -300,6 +310,7 @@ typedef struct ct_table_info {
     ct_wavelength_rule wavelength_rule;
     const ct_surface_params *surface;
     const char *heightmap;     /* path of a heightmap file, or NULL */
+    ct_output_options options;
 } ct_table_info;
 
 typedef struct ct_writer ct_writer;
@@ -320,8 +331,29 @@ void ct_writer_destroy(ct_writer *w);  /* removes an unfinished file */
 
 /* Nonzero if the extension of path names a supported output format. */
 int ct_writer_supports(const char *path);
+/* The files -o path produces, e.g. "out/t.dDDDD.exr" (D: depth index from
+ * 0, F: frame number from 1), into buf. */
+void ct_writer_files(const char *path, int animated, int exr_multipart, char *buf, size_t size);
 /* Comma-separated supported extensions, e.g. ".npy". */
 const char *ct_writer_formats(void);
+
+/* -------------------------------------------------------------------- info */
+
+/* What a table file holds, read back by `caustab info`. */
+typedef struct ct_file_info {
+    const char *format;      /* "npy", "vdb", "exr", "df3" */
+    int ndim;
+    size_t dims[4];          /* as stored, slowest axis first */
+    char layout[48];         /* what the axes are, e.g. "[depth][y][x]" */
+    double dx, dz;           /* sample spacing [m], 0 where the file does not say */
+    double min, max, mean;   /* over every value (df3: stored 0..1 values) */
+    char *metadata;          /* "key: value" lines; free with ct_file_info_free */
+} ct_file_info;
+
+/* Reads path (.npy with its .json sidecar, .vdb, .exr, .df3 with its .inc).
+ * Errors: CT_ENOENT, CT_EFORMAT, CT_ENOMEM. */
+ct_status ct_file_info_read(const char *path, ct_file_info *info);
+void ct_file_info_free(ct_file_info *info);
 
 /* -------------------------------------------------------------------- jobs */
 
@@ -350,6 +382,7 @@ typedef struct ct_job {
     size_t output_count;
     int strict;                  /* warnings become errors (CT_EINVAL) */
     const char *wisdom;          /* FFTW wisdom file prefix, or NULL */
+    ct_output_options options;   /* per-format options of the outputs */
 } ct_job;
 
 /* Defaults: the pool surface, auto wavelength, water, ASM in float,

@@ -16,108 +16,11 @@
 
 /* ------------------------------------------------------------------ npy */
 
-struct npy_header {
-    int width;          /* 4 or 8 */
-    int big_endian;
-    int fortran;        /* column-major data (NumPy writes it for F-ordered arrays) */
-    size_t rows, cols;
-};
-
-/* Finds 'key': in the header dict and returns the text after the colon. */
-static const char *dict_value(const char *dict, const char *key)
+static ct_status read_npy_data(const char *path, FILE *fp, const ct_npy_header *h, double *out)
 {
-    const char *p = strstr(dict, key);
-    if (!p) return NULL;
-    p = strchr(p + strlen(key), ':');
-    if (!p) return NULL;
-    for (p++; *p == ' '; p++) {}
-    return p;
-}
-
-static ct_status parse_shape(const char *path, const char *v, struct npy_header *h)
-{
-    unsigned long long dims[3];
-    int count = 0;
-    if (!v || *v != '(') CT_FAIL(CT_EFORMAT, "%s: npy header has no shape", path);
-    for (v++; count < 3;) {
-        while (*v == ' ') v++;
-        if (*v == ')') break;
-        char *end;
-        errno = 0;
-        dims[count] = strtoull(v, &end, 10);
-        if (end == v || errno) CT_FAIL(CT_EFORMAT, "%s: npy shape is malformed", path);
-        count++;
-        v = end;
-        while (*v == ' ') v++;
-        if (*v == ',') v++;
-    }
-    if (count != 2)
-        CT_FAIL(CT_EFORMAT, "%s: heightmap must be a 2D array, this one has %d dimensions", path, count);
-    if (dims[0] != dims[1])
-        CT_FAIL(CT_EFORMAT, "%s: heightmap must be square, this one is %llu x %llu (rows x columns)",
-                path, dims[0], dims[1]);
-    if (dims[0] < 4 || dims[0] > CT_MAX_N)
-        CT_FAIL(dims[0] > CT_MAX_N ? CT_ELIMIT : CT_EFORMAT,
-                "%s: heightmap side %llu: accepted 4 .. %d", path, dims[0], CT_MAX_N);
-    h->rows = h->cols = (size_t)dims[0];
-    return CT_OK;
-}
-
-static ct_status parse_npy_header(const char *path, FILE *fp, struct npy_header *h, char **dict_out)
-{
-    unsigned char pre[10];
-    if (fread(pre, 1, 8, fp) != 8 || memcmp(pre, "\x93NUMPY", 6) != 0)
-        CT_FAIL(CT_EFORMAT, "%s: not a .npy file (no \\x93NUMPY magic)", path);
-    size_t len;
-    if (pre[6] == 1) {
-        if (fread(pre + 8, 1, 2, fp) != 2) CT_FAIL(CT_EFORMAT, "%s: truncated npy header", path);
-        len = pre[8] | (size_t)pre[9] << 8;
-    } else if (pre[6] == 2 || pre[6] == 3) {
-        unsigned char b[4];
-        if (fread(b, 1, 4, fp) != 4) CT_FAIL(CT_EFORMAT, "%s: truncated npy header", path);
-        len = b[0] | (size_t)b[1] << 8 | (size_t)b[2] << 16 | (size_t)b[3] << 24;
-    } else {
-        CT_FAIL(CT_EFORMAT, "%s: npy format version %d is not supported (1, 2, 3 are)", path, pre[6]);
-    }
-    if (len > 65536) CT_FAIL(CT_EFORMAT, "%s: npy header of %zu bytes is implausible", path, len);
-    char *dict = malloc(len + 1);
-    if (!dict) CT_FAIL(CT_ENOMEM, "%s: out of memory", path);
-    *dict_out = dict;
-    if (fread(dict, 1, len, fp) != len) CT_FAIL(CT_EFORMAT, "%s: truncated npy header", path);
-    dict[len] = 0;
-    const char *descr = dict_value(dict, "'descr'");
-    if (!descr || strlen(descr) < 5 || descr[0] != '\'' ||
-        !strchr("<>|=", descr[1]) || descr[2] != 'f' || !strchr("48", descr[3]) || descr[4] != '\'')
-        CT_FAIL(CT_EFORMAT, "%s: heightmap dtype must be float32 or float64 ('<f4', '<f8', '>f4', '>f8')", path);
-    h->width = descr[3] - '0';
-    h->big_endian = descr[1] == '>';
-    const char *fo = dict_value(dict, "'fortran_order'");
-    if (!fo || (strncmp(fo, "False", 5) != 0 && strncmp(fo, "True", 4) != 0))
-        CT_FAIL(CT_EFORMAT, "%s: npy header has no valid fortran_order", path);
-    h->fortran = fo[0] == 'T';
-    return parse_shape(path, dict_value(dict, "'shape'"), h);
-}
-
-static double decode(const unsigned char *p, int width, int swap)
-{
-    unsigned char b[8];
-    for (int i = 0; i < width; i++) b[i] = swap ? p[width - 1 - i] : p[i];
-    if (width == 4) {
-        float f;
-        memcpy(&f, b, 4);
-        return f;
-    }
-    double d;
-    memcpy(&d, b, 8);
-    return d;
-}
-
-static ct_status read_npy_data(const char *path, FILE *fp, const struct npy_header *h, double *out)
-{
-    const uint16_t one = 1;
-    int host_big = *(const uint8_t *)&one == 0;
-    int swap = h->big_endian != host_big;
-    size_t count = h->rows * h->cols, width = (size_t)h->width;
+    int swap = ct_npy_needs_swap(h);
+    size_t rows = h->dims[0], cols = h->dims[1];
+    size_t count = rows * cols, width = (size_t)h->width;
     unsigned char *raw = malloc(count * width);
     if (!raw) CT_FAIL(CT_ENOMEM, "%s: out of memory", path);
     size_t got = fread(raw, width, count, fp);
@@ -129,11 +32,11 @@ static ct_status read_npy_data(const char *path, FILE *fp, const struct npy_head
     for (size_t i = 0; i < count && st == CT_OK; i++) {
         const unsigned char *buf = raw + i * width;
         /* file order i -> [row][col]: C order as is, Fortran order transposed */
-        size_t row = h->fortran ? i % h->rows : i / h->cols, col = h->fortran ? i / h->rows : i % h->cols;
-        double v = decode(buf, h->width, swap);
+        size_t row = h->fortran ? i % rows : i / cols, col = h->fortran ? i / rows : i % cols;
+        double v = ct_npy_decode(buf, h->width, swap);
         if (!isfinite(v))
             st = ct_fail(CT_EFORMAT, "%s: value at row %zu, column %zu is %g (must be finite)", path, row, col, v);
-        out[row * h->cols + col] = v;
+        out[row * cols + col] = v;
     }
     free(raw);
     if (st == CT_OK && fgetc(fp) != EOF) st = ct_fail(CT_EFORMAT, "%s: trailing bytes after the array", path);
@@ -142,20 +45,25 @@ static ct_status read_npy_data(const char *path, FILE *fp, const struct npy_head
 
 static ct_status load_npy(const char *path, FILE *fp, double **heights, size_t *n)
 {
-    struct npy_header h = {0};
-    char *dict = NULL;
-    ct_status st = parse_npy_header(path, fp, &h, &dict);
-    free(dict);
-    CT_TRY(st);
-    double *out = malloc(h.rows * h.cols * sizeof *out);
-    if (!out) CT_FAIL(CT_ENOMEM, "%s: out of memory for %zu x %zu heights", path, h.rows, h.cols);
-    st = read_npy_data(path, fp, &h, out);
+    ct_npy_header h;
+    CT_TRY(ct_npy_read_header(path, fp, &h));
+    if (h.ndim != 2)
+        CT_FAIL(CT_EFORMAT, "%s: heightmap must be a 2D array, this one has %d dimensions", path, h.ndim);
+    if (h.dims[0] != h.dims[1])
+        CT_FAIL(CT_EFORMAT, "%s: heightmap must be square, this one is %zu x %zu (rows x columns)",
+                path, h.dims[0], h.dims[1]);
+    if (h.dims[0] < 4 || h.dims[0] > CT_MAX_N)
+        CT_FAIL(h.dims[0] > CT_MAX_N ? CT_ELIMIT : CT_EFORMAT,
+                "%s: heightmap side %zu: accepted 4 .. %d", path, h.dims[0], CT_MAX_N);
+    double *out = malloc(h.dims[0] * h.dims[1] * sizeof *out);
+    if (!out) CT_FAIL(CT_ENOMEM, "%s: out of memory for %zu x %zu heights", path, h.dims[0], h.dims[1]);
+    ct_status st = read_npy_data(path, fp, &h, out);
     if (st != CT_OK) {
         free(out);
         return st;
     }
     *heights = out;
-    *n = h.rows;
+    *n = h.dims[0];
     return CT_OK;
 }
 

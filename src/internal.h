@@ -46,6 +46,39 @@ ct_status ct_tmpfile_commit(ct_tmpfile *t);
 /* Closes and removes the temporary if not committed; frees names. */
 void ct_tmpfile_discard(ct_tmpfile *t);
 
+/* Several files that appear together: each is written under its temporary
+ * name (created empty by ct_fileset_add); commit syncs and renames them
+ * all, discard removes every temporary. */
+typedef struct ct_fileset {
+    char **final_paths, **tmp_paths;
+    size_t count, capacity;
+} ct_fileset;
+
+ct_status ct_fileset_add(ct_fileset *s, const char *path, char **tmp_path);
+ct_status ct_fileset_commit(ct_fileset *s);
+void ct_fileset_discard(ct_fileset *s);
+/* fsync a file written under tmp (path names it in messages). */
+ct_status ct_fsync_path(const char *tmp, const char *path);
+
+/* path with its extension replaced: "a/b.exr" + ".d0003.exr" -> "a/b.d0003.exr"
+ * (malloc'd; NULL when out of memory). */
+char *ct_path_with_suffix(const char *path, const char *suffix);
+
+/* The header of a .npy file (npy.c); ct_npy_read_header leaves fp at the
+ * first value. */
+#define CT_NPY_MAX_DIMS 4
+typedef struct ct_npy_header {
+    int width;       /* bytes per value: 4 or 8 (float32 / float64) */
+    int big_endian;
+    int fortran;     /* column-major data */
+    int ndim;
+    size_t dims[CT_NPY_MAX_DIMS];
+} ct_npy_header;
+
+ct_status ct_npy_read_header(const char *path, FILE *fp, ct_npy_header *h);
+int ct_npy_needs_swap(const ct_npy_header *h);
+double ct_npy_decode(const unsigned char *p, int width, int swap);
+
 /* Max and rms |grad h| by spectral differentiation (screen.c). */
 ct_status ct_slope_stats(const double *h, size_t n, double tile,
                          double *max_slope, double *rms_slope);

@@ -277,6 +277,11 @@ static const struct option options[] = {
     OPT("--precision", OPT_NAME, AT(job.precision), "NAME", "float (default) | double", .names = CT_NAMES_PRECISION),
     OPT("--plan", OPT_NAME, AT(job.effort), "NAME", "FFTW planning: estimate|measure (default)|patient", .names = CT_NAMES_PLAN),
     OPT("--threads", OPT_INT, AT(job.threads), "K", "threads splitting the depths (default: all cores)", .lo = 1, .hi = 1024),
+    OPT("--exr-half", OPT_FLAG, AT(job.options.exr_half), NULL, "EXR slices in HALF instead of FLOAT"),
+    OPT("--exr-multipart", OPT_FLAG, AT(job.options.exr_multipart), NULL, "one EXR per frame, one part per depth"),
+    OPT("--df3-bits", OPT_INT, AT(job.options.df3_bits), "8|16", "POV-Ray df3 voxel width (default 16)", .lo = 8, .hi = 16),
+    OPT("--png-exposure", OPT_REAL, AT(job.options.png_exposure), "STOPS", "PNG: brighten by 2^STOPS (default 0)"),
+    OPT("--png-percentile", OPT_POSITIVE, AT(job.options.png_percentile), "P", "PNG: this percentile maps to white (default 99.5)"),
     OPT("--quiet", OPT_FLAG, AT(quiet), NULL, "no progress line or summary"),
     OPT("--strict", OPT_FLAG, AT(job.strict), NULL, "warnings become errors (exit 2)"),
 };
@@ -444,7 +449,11 @@ static void print_summary(const struct cli *c, const ct_job_result *res, double 
             j->depth_count, j->frame_count, res->wavelength * 1e3, ct_name(CT_NAMES_WAVELENGTH, j->wavelength_rule),
             ct_name(CT_NAMES_PROPAGATOR, j->propagator), ct_name(CT_NAMES_PRECISION, j->precision),
             j->threads, slices, res->compute_seconds, 1e3 * res->compute_seconds / (double)slices, seconds);
-    for (size_t o = 0; o < c->output_count; o++) fprintf(stderr, "caustab: wrote %s\n", c->outputs[o]);
+    for (size_t o = 0; o < c->output_count; o++) {
+        char files[600];
+        ct_writer_files(c->outputs[o], j->animated, j->options.exr_multipart, files, sizeof files);
+        fprintf(stderr, "caustab: wrote %s\n", files);
+    }
 }
 
 static int cmd_build(int argc, char **argv)
@@ -477,10 +486,46 @@ static int cmd_build(int argc, char **argv)
     return rc;
 }
 
+static int cmd_info(int argc, char **argv)
+{
+    if (argc < 1 || !strcmp(argv[0], "--help") || !strcmp(argv[0], "-h")) {
+        fprintf(argc < 1 ? stderr : stdout, "usage: caustab info FILE...   (.npy, .vdb, .exr, .df3)\n");
+        return argc < 1 ? EXIT_USAGE : 0;
+    }
+    int rc = 0;
+    for (int i = 0; i < argc; i++) {
+        ct_file_info in;
+        ct_status st = ct_file_info_read(argv[i], &in);
+        if (st != CT_OK) {
+            fprintf(stderr, "caustab: %s\n", ct_last_error());
+            rc = exit_code(st);
+            continue;
+        }
+        printf("%s: %s", argv[i], in.format);
+        for (int d = 0; d < in.ndim; d++) printf("%s%zu", d ? " x " : ", ", in.dims[d]);
+        printf(" %s\n", in.layout);
+        if (in.dx > 0) printf("  dx %.6g m", in.dx);
+        if (in.dz > 0) printf(", dz %.6g m", in.dz);
+        printf("%s  values min %.6g, max %.6g, mean %.6g\n", in.dx > 0 ? "\n" : "", in.min, in.max, in.mean);
+        if (in.metadata) {
+            printf("  metadata:\n");
+            for (const char *p = in.metadata; *p;) {
+                const char *e = strchr(p, '\n');
+                int len = e ? (int)(e - p) : (int)strlen(p);
+                printf("    %.*s\n", len, p);
+                p += len + (e ? 1 : 0);
+            }
+        }
+        ct_file_info_free(&in);
+    }
+    return rc;
+}
+
 static void print_help(FILE *fp)
 {
     fprintf(fp, "caustab %s -- volumetric caustic tables by wave optics (Stam, Random Caustics, 1996)\n\n"
                 "usage: caustab build [options] -o OUT.npy   build a table (see caustab build --help)\n"
+                "       caustab info FILE...                 what a .npy/.vdb/.exr/.df3 table holds\n"
                 "       caustab --version | --help\n", CT_VERSION);
 }
 
@@ -491,5 +536,6 @@ int main(int argc, char **argv)
         return print_help(stdout), 0;
     if (!strcmp(argv[1], "--version")) return printf("caustab %s\n", CT_VERSION), 0;
     if (!strcmp(argv[1], "build")) return cmd_build(argc - 2, argv + 2);
-    return usage_error("unknown command '%s' (accepted: build; see caustab --help)", argv[1]);
+    if (!strcmp(argv[1], "info")) return cmd_info(argc - 2, argv + 2);
+    return usage_error("unknown command '%s' (accepted: build, info; see caustab --help)", argv[1]);
 }

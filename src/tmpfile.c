@@ -8,6 +8,7 @@
 #include "internal.h"
 
 #include <errno.h>
+#include <fcntl.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
@@ -81,4 +82,92 @@ void ct_tmpfile_discard(ct_tmpfile *t)
     free(t->tmp_path);
     free(t->path);
     memset(t, 0, sizeof *t);
+}
+
+/* ------------------------------------------------------------ file sets */
+
+ct_status ct_fileset_add(ct_fileset *s, const char *path, char **tmp_out)
+{
+    *tmp_out = NULL;
+    if (s->count == s->capacity) {
+        size_t cap = s->capacity ? 2 * s->capacity : 8;
+        char **f = realloc(s->final_paths, cap * sizeof *f), **t = NULL;
+        if (f) s->final_paths = f;
+        t = f ? realloc(s->tmp_paths, cap * sizeof *t) : NULL;
+        if (!f || !t) CT_FAIL(CT_ENOMEM, "%s: out of memory", path);
+        s->tmp_paths = t;
+        s->capacity = cap;
+    }
+    size_t len = strlen(path);
+    char *fin = strdup(path), *tmp = malloc(len + sizeof ".tmp.XXXXXX");
+    if (!fin || !tmp) {
+        free(fin), free(tmp);
+        CT_FAIL(CT_ENOMEM, "%s: out of memory", path);
+    }
+    memcpy(tmp, path, len);
+    memcpy(tmp + len, ".tmp.XXXXXX", sizeof ".tmp.XXXXXX");
+    int fd = mkstemp(tmp);
+    if (fd < 0) {
+        int err = errno;
+        free(fin), free(tmp);
+        CT_FAIL(CT_EIO, "%s: cannot create: %s", path, strerror(err));
+    }
+    fchmod(fd, default_mode());
+    close(fd);
+    s->final_paths[s->count] = fin;
+    s->tmp_paths[s->count] = tmp;
+    s->count++;
+    *tmp_out = tmp;
+    return CT_OK;
+}
+
+ct_status ct_fsync_path(const char *tmp, const char *path)
+{
+    int fd = open(tmp, O_RDONLY);
+    if (fd < 0 || fsync(fd) != 0) {
+        int err = errno;
+        if (fd >= 0) close(fd);
+        CT_FAIL(CT_EIO, "%s: write failed: %s", path, strerror(err));
+    }
+    close(fd);
+    return CT_OK;
+}
+
+ct_status ct_fileset_commit(ct_fileset *s)
+{
+    for (size_t i = 0; i < s->count; i++)
+        CT_TRY(ct_fsync_path(s->tmp_paths[i], s->final_paths[i]));
+    for (size_t i = 0; i < s->count; i++) {
+        if (rename(s->tmp_paths[i], s->final_paths[i]) != 0) {
+            int err = errno;
+            for (size_t k = 0; k < i; k++) unlink(s->final_paths[k]);  /* all or nothing */
+            CT_FAIL(CT_EIO, "%s: cannot rename into place: %s", s->final_paths[i], strerror(err));
+        }
+        free(s->tmp_paths[i]);
+        s->tmp_paths[i] = NULL;
+    }
+    return CT_OK;
+}
+
+void ct_fileset_discard(ct_fileset *s)
+{
+    for (size_t i = 0; i < s->count; i++) {
+        if (s->tmp_paths[i]) unlink(s->tmp_paths[i]);
+        free(s->tmp_paths[i]);
+        free(s->final_paths[i]);
+    }
+    free(s->tmp_paths);
+    free(s->final_paths);
+    memset(s, 0, sizeof *s);
+}
+
+char *ct_path_with_suffix(const char *path, const char *suffix)
+{
+    const char *dot = strrchr(path, '.'), *slash = strrchr(path, '/');
+    size_t stem = (dot && (!slash || dot > slash)) ? (size_t)(dot - path) : strlen(path);
+    char *out = malloc(stem + strlen(suffix) + 1);
+    if (!out) return NULL;
+    memcpy(out, path, stem);
+    strcpy(out + stem, suffix);
+    return out;
 }

@@ -118,6 +118,8 @@ static ct_status npy_finish(void *state)
 
 const struct ct_format ct_format_npy = {
     .extension = ".npy",
+    .files_still = "NAME.npy + NAME.json",
+    .files_animated = "NAME.npy + NAME.json",
     .open = npy_open,
     .slice = npy_slice,
     .finish = npy_finish,

@@ -8,9 +8,14 @@
 #include <stdlib.h>
 #include <string.h>
 #include <strings.h>
+#include <math.h>
 
 static const struct ct_format *const formats[] = {
     &ct_format_npy,
+    &ct_format_exr,
+    &ct_format_df3,
+    &ct_format_png,
+    &ct_format_vdb,
 };
 #define FORMAT_COUNT (sizeof formats / sizeof formats[0])
 
@@ -32,6 +37,24 @@ static const struct ct_format *format_for(const char *path)
 }
 
 int ct_writer_supports(const char *path) { return format_for(path) != NULL; }
+
+void ct_writer_files(const char *path, int animated, int exr_multipart, char *buf, size_t size)
+{
+    const struct ct_format *f = format_for(path);
+    const char *pattern = !f ? "?" : animated ? f->files_animated : f->files_still;
+    if (f == &ct_format_exr && exr_multipart) pattern = animated ? "NAME.FFFF.exr (one part per depth)" : "NAME.exr (one part per depth)";
+    const char *dot = strrchr(path, '.'), *slash = strrchr(path, '/');
+    size_t stem = (dot && (!slash || dot > slash)) ? (size_t)(dot - path) : strlen(path), o = 0;
+    for (const char *p = pattern; *p && o + 1 < size; p++) {
+        if (strncmp(p, "NAME", 4) == 0) {
+            for (size_t i = 0; i < stem && o + 1 < size; i++) buf[o++] = path[i];
+            p += 3;
+        } else {
+            buf[o++] = *p;
+        }
+    }
+    if (size) buf[o] = 0;
+}
 
 const char *ct_writer_formats(void)
 {
@@ -96,4 +119,18 @@ void ct_writer_destroy(ct_writer *w)
     if (!w) return;
     w->format->destroy(w->state);
     free(w);
+}
+
+ct_status ct_info_uniform_dz(const char *path, const char *fmt, const ct_table_info *in, double *dz)
+{
+    *dz = in->dx;
+    if (in->depth_count < 2) return CT_OK;
+    double z0 = in->depths[0];
+    *dz = (in->depths[in->depth_count - 1] - z0) / (double)(in->depth_count - 1);
+    if (!(*dz > 0))
+        CT_FAIL(CT_EINVAL, "%s: %s needs increasing, uniformly spaced depths (use --depths Z0:Z1:COUNT)", path, fmt);
+    for (size_t d = 0; d < in->depth_count; d++)
+        if (fabs(in->depths[d] - (z0 + *dz * (double)d)) > 1e-9 * fmax(1.0, fabs(z0) + *dz * (double)d))
+            CT_FAIL(CT_EINVAL, "%s: %s needs uniformly spaced depths (use --depths Z0:Z1:COUNT)", path, fmt);
+    return CT_OK;
 }

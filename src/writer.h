@@ -10,6 +10,9 @@
 
 struct ct_format {
     const char *extension;   /* ".npy" */
+    /* What -o NAME.ext produces, for a still and for an animation, with
+     * NAME standing for the path without its extension. */
+    const char *files_still, *files_animated;
     /* Allocates *state and opens the temporary file(s). */
     ct_status (*open)(const char *path, const ct_table_info *info, void **state);
     ct_status (*slice)(void *state, size_t frame, size_t depth, const void *slice);
@@ -20,11 +23,19 @@ struct ct_format {
 };
 
 extern const struct ct_format ct_format_npy;
+extern const struct ct_format ct_format_exr;
+extern const struct ct_format ct_format_df3;
+extern const struct ct_format ct_format_png;
+extern const struct ct_format ct_format_vdb;
 
 /* Bytes of one slice of the table's precision. */
 static inline size_t ct_info_slice_bytes(const ct_table_info *info)
 {
     return info->n * info->n * (info->precision == CT_DOUBLE ? sizeof(double) : sizeof(float));
 }
+
+/* Depth spacing of a volume format (df3, vdb): the depths must increase
+ * uniformly; a single depth gets dz = dx. fmt names the format in errors. */
+ct_status ct_info_uniform_dz(const char *path, const char *fmt, const ct_table_info *info, double *dz);
 
 #endif

@@ -30,6 +30,7 @@ run() {
 for t in build/tests/test_*; do run "$t"; done
 run bash tests/cli.sh
 run "$PY" tests/test_reference.py
+run "$PY" tests/test_exports.py
 
 echo "$passed passed, $failed failed"
 [ "$failed" -eq 0 ]

@@ -1,0 +1,289 @@
+/*
+ * info.c -- `caustab info`: what a table file holds, read back from the file
+ * itself (and its sidecar: .json beside a .npy, .inc beside a .df3), one
+ * reader per format in a table, like the writers.
+ */
+#define _POSIX_C_SOURCE 200809L
+#include "internal.h"
+#include "vdb_shim.h"
+
+#include <errno.h>
+#include <stdarg.h>
+#include <math.h>
+#include <openexr.h>
+#include <stdlib.h>
+#include <string.h>
+#include <strings.h>
+
+struct stats { double min, max, sum; size_t count; };
+
+static void stats_add(struct stats *s, double v)
+{
+    if (s->count == 0 || v < s->min) s->min = v;
+    if (s->count == 0 || v > s->max) s->max = v;
+    s->sum += v;
+    s->count++;
+}
+
+static void stats_store(const struct stats *s, ct_file_info *in)
+{
+    in->min = s->min, in->max = s->max, in->mean = s->count ? s->sum / (double)s->count : 0;
+}
+
+/* The whole text file at path, or NULL. */
+static char *slurp(const char *path)
+{
+    FILE *fp = fopen(path, "rb");
+    if (!fp) return NULL;
+    char *buf = NULL;
+    size_t len = 0, cap = 0, got;
+    char chunk[4096];
+    while ((got = fread(chunk, 1, sizeof chunk, fp)) > 0) {
+        if (len + got + 1 > cap) {
+            cap = 2 * (len + got + 1);
+            char *b = realloc(buf, cap);
+            if (!b) break;
+            buf = b;
+        }
+        memcpy(buf + len, chunk, got);
+        len += got;
+    }
+    fclose(fp);
+    if (buf) buf[len] = 0;
+    return buf;
+}
+
+/* ------------------------------------------------------------------ npy */
+
+static ct_status info_npy(const char *path, FILE *fp, ct_file_info *in)
+{
+    ct_npy_header h;
+    CT_TRY(ct_npy_read_header(path, fp, &h));
+    in->ndim = h.ndim;
+    size_t count = 1;
+    for (int i = 0; i < h.ndim; i++) in->dims[i] = h.dims[i], count *= h.dims[i];
+    static const char *const layouts[] = {"", "[x]", "[y][x]", "[depth][y][x]", "[frame][depth][y][x]"};
+    snprintf(in->layout, sizeof in->layout, "%s", layouts[h.ndim]);
+    unsigned char buf[8];
+    struct stats s = {0};
+    int swap = ct_npy_needs_swap(&h);
+    for (size_t i = 0; i < count; i++) {
+        if (fread(buf, 1, (size_t)h.width, fp) != (size_t)h.width)
+            CT_FAIL(CT_EFORMAT, "%s: truncated: %zu of %zu values present", path, i, count);
+        stats_add(&s, ct_npy_decode(buf, h.width, swap));
+    }
+    stats_store(&s, in);
+    char *side = ct_path_with_suffix(path, ".json");
+    in->metadata = side ? slurp(side) : NULL;
+    free(side);
+    return CT_OK;
+}
+
+/* ------------------------------------------------------------------ df3 */
+
+static ct_status info_df3(const char *path, FILE *fp, ct_file_info *in)
+{
+    unsigned char head[6];
+    if (fread(head, 1, 6, fp) != 6) CT_FAIL(CT_EFORMAT, "%s: truncated df3 header", path);
+    size_t nx = (size_t)head[0] << 8 | head[1], ny = (size_t)head[2] << 8 | head[3], nz = (size_t)head[4] << 8 | head[5];
+    fseek(fp, 0, SEEK_END);
+    long size = ftell(fp);
+    fseek(fp, 6, SEEK_SET);
+    size_t voxels = nx * ny * nz, bytes = size > 6 ? (size_t)size - 6 : 0;
+    size_t width = voxels ? bytes / voxels : 0;
+    if (!voxels || (width != 1 && width != 2 && width != 4) || width * voxels != bytes)
+        CT_FAIL(CT_EFORMAT, "%s: df3 of %zu x %zu x %zu voxels cannot hold %zu bytes", path, nx, ny, nz, bytes);
+    in->ndim = 3;
+    in->dims[0] = nz, in->dims[1] = ny, in->dims[2] = nx;
+    snprintf(in->layout, sizeof in->layout, "[depth][y][x], %zu-bit", 8 * width);
+    double top = width == 1 ? 255.0 : width == 2 ? 65535.0 : 4294967295.0;
+    struct stats s = {0};
+    unsigned char b[4];
+    for (size_t i = 0; i < voxels; i++) {
+        if (fread(b, 1, width, fp) != width) CT_FAIL(CT_EFORMAT, "%s: truncated", path);
+        unsigned long v = 0;
+        for (size_t k = 0; k < width; k++) v = v << 8 | b[k];
+        stats_add(&s, (double)v / top);
+    }
+    stats_store(&s, in);
+    /* NAME.inc beside NAME.df3, or beside NAME.FFFF.df3 */
+    char *stem = ct_path_with_suffix(path, ""), *inc = stem ? ct_path_with_suffix(path, ".inc") : NULL;
+    in->metadata = inc ? slurp(inc) : NULL;
+    if (!in->metadata && stem) {
+        free(inc);
+        inc = ct_path_with_suffix(stem, ".inc");
+        in->metadata = inc ? slurp(inc) : NULL;
+    }
+    free(stem), free(inc);
+    return CT_OK;
+}
+
+/* ------------------------------------------------------------------ exr */
+
+static void quiet(exr_const_context_t c, exr_result_t code, const char *msg) { (void)c, (void)code, (void)msg; }
+
+static void append(char **text, size_t *len, const char *fmt, ...) __attribute__((format(printf, 3, 4)));
+static void append(char **text, size_t *len, const char *fmt, ...)
+{
+    char line[512];
+    va_list ap;
+    va_start(ap, fmt);
+    int n = vsnprintf(line, sizeof line, fmt, ap);
+    va_end(ap);
+    if (n < 0) return;
+    if ((size_t)n >= sizeof line) n = sizeof line - 1;
+    char *t = realloc(*text, *len + (size_t)n + 1);
+    if (!t) return;
+    memcpy(t + *len, line, (size_t)n + 1);
+    *text = t;
+    *len += (size_t)n;
+}
+
+static void exr_attributes(exr_context_t c, int part, char **text, size_t *len)
+{
+    int32_t count = 0;
+    exr_get_attribute_count(c, part, &count);
+    for (int32_t i = 0; i < count; i++) {
+        const exr_attribute_t *a;
+        if (exr_get_attribute_by_index(c, part, EXR_ATTR_LIST_FILE_ORDER, i, &a) != EXR_ERR_SUCCESS) continue;
+        if (a->type == EXR_ATTR_DOUBLE) append(text, len, "%s: %.17g\n", a->name, a->d);
+        else if (a->type == EXR_ATTR_FLOAT) append(text, len, "%s: %.9g\n", a->name, (double)a->f);
+        else if (a->type == EXR_ATTR_INT) append(text, len, "%s: %d\n", a->name, a->i);
+        else if (a->type == EXR_ATTR_STRING) append(text, len, "%s: %s\n", a->name, a->string->str);
+        else if (a->type == EXR_ATTR_COMPRESSION) append(text, len, "%s: %d\n", a->name, (int)a->uc);
+    }
+}
+
+static ct_status exr_part_stats(const char *path, exr_context_t c, int part, int w, int h, struct stats *s)
+{
+    int32_t per = 0;
+    exr_get_scanlines_per_chunk(c, part, &per);
+    float *buf = malloc((size_t)w * (size_t)(per > 0 ? per : 1) * sizeof *buf);
+    if (!buf) CT_FAIL(CT_ENOMEM, "%s: out of memory", path);
+    exr_decode_pipeline_t dec = EXR_DECODE_PIPELINE_INITIALIZER;
+    ct_status st = CT_OK;
+    int started = 0;
+    for (int y = 0; y < h && st == CT_OK; y += per) {
+        exr_chunk_info_t ci;
+        exr_result_t rv = exr_read_scanline_chunk_info(c, part, y, &ci);
+        if (rv == EXR_ERR_SUCCESS) rv = started ? exr_decoding_update(c, part, &ci, &dec) : exr_decoding_initialize(c, part, &ci, &dec);
+        if (rv == EXR_ERR_SUCCESS) {
+            exr_coding_channel_info_t *ch = &dec.channels[0];
+            ch->decode_to_ptr = (uint8_t *)buf;
+            ch->user_pixel_stride = sizeof(float);
+            ch->user_line_stride = (int32_t)(sizeof(float) * (size_t)w);
+            ch->user_bytes_per_element = sizeof(float);
+            ch->user_data_type = EXR_PIXEL_FLOAT;
+            if (!started) rv = exr_decoding_choose_default_routines(c, part, &dec);
+            started = 1;
+        }
+        if (rv == EXR_ERR_SUCCESS) rv = exr_decoding_run(c, part, &dec);
+        if (rv != EXR_ERR_SUCCESS) {
+            st = ct_fail(CT_EFORMAT, "%s: OpenEXR decoding failed: %s", path, exr_get_default_error_message(rv));
+            break;
+        }
+        for (int i = 0; i < ci.height * w; i++) stats_add(s, buf[i]);
+    }
+    if (started) exr_decoding_destroy(c, &dec);
+    free(buf);
+    return st;
+}
+
+static ct_status info_exr(const char *path, FILE *fp, ct_file_info *in)
+{
+    (void)fp;
+    exr_context_initializer_t init = EXR_DEFAULT_CONTEXT_INITIALIZER;
+    init.error_handler_fn = quiet;
+    exr_context_t c;
+    exr_result_t rv = exr_start_read(&c, path, &init);
+    if (rv != EXR_ERR_SUCCESS)
+        CT_FAIL(CT_EFORMAT, "%s: not a readable OpenEXR file: %s", path, exr_get_default_error_message(rv));
+    int parts = 0;
+    exr_get_count(c, &parts);
+    exr_attr_box2i_t dw = {0};
+    exr_get_data_window(c, 0, &dw);
+    int w = dw.max.x - dw.min.x + 1, h = dw.max.y - dw.min.y + 1;
+    in->ndim = 3;
+    in->dims[0] = (size_t)parts, in->dims[1] = (size_t)h, in->dims[2] = (size_t)w;
+    snprintf(in->layout, sizeof in->layout, "[part][y][x]");
+    struct stats s = {0};
+    size_t len = 0;
+    ct_status st = CT_OK;
+    for (int p = 0; p < parts && st == CT_OK; p++) {
+        if (parts > 1) append(&in->metadata, &len, "-- part %d\n", p);
+        exr_attributes(c, p, &in->metadata, &len);
+        st = exr_part_stats(path, c, p, w, h, &s);
+    }
+    exr_finish(&c);
+    stats_store(&s, in);
+    return st;
+}
+
+/* ------------------------------------------------------------------ vdb */
+
+static ct_status info_vdb(const char *path, FILE *fp, ct_file_info *in)
+{
+    (void)fp;
+    size_t dims[3];
+    double voxel[3], st[3];
+    char err[256];
+    if (ct_vdb_read_info(path, dims, voxel, st, &in->metadata, err, sizeof err) != 0)
+        CT_FAIL(CT_EFORMAT, "%s: not a readable OpenVDB file: %s", path, err);
+    in->ndim = 3;
+    in->dims[0] = dims[0], in->dims[1] = dims[1], in->dims[2] = dims[2];
+    snprintf(in->layout, sizeof in->layout, "(i, j, k) = (x, y, depth)");
+    in->dx = voxel[0], in->dz = voxel[2];
+    in->min = st[0], in->max = st[1], in->mean = st[2];
+    return CT_OK;
+}
+
+/* ------------------------------------------------------------ interface */
+
+typedef ct_status (*info_fn)(const char *path, FILE *fp, ct_file_info *in);
+static const struct { const char *ext; info_fn read; } readers[] = {
+    {".npy", info_npy}, {".df3", info_df3}, {".exr", info_exr}, {".vdb", info_vdb},
+};
+
+/* dx and dz from the sidecar text where the format has no fields of its own. */
+static double meta_number(const char *text, const char *key)
+{
+    const char *p = text ? strstr(text, key) : NULL;
+    if (!p) return 0;
+    p += strlen(key);
+    while (*p == '"' || *p == ':' || *p == ' ' || *p == '=') p++;
+    return strtod(p, NULL);
+}
+
+ct_status ct_file_info_read(const char *path, ct_file_info *in)
+{
+    memset(in, 0, sizeof *in);
+    const char *dot = strrchr(path, '.');
+    for (size_t r = 0; dot && r < sizeof readers / sizeof readers[0]; r++) {
+        if (strcasecmp(dot, readers[r].ext) != 0) continue;
+        FILE *fp = fopen(path, "rb");
+        if (!fp) CT_FAIL(CT_ENOENT, "%s: cannot open: %s", path, strerror(errno));
+        in->format = readers[r].ext + 1;
+        ct_status st = readers[r].read(path, fp, in);
+        fclose(fp);
+        if (st != CT_OK) {
+            ct_file_info_free(in);
+            return st;
+        }
+        static const struct { const char *format, *dx, *dz; } keys[] = {
+            {"npy", "\"dx\"", NULL}, {"exr", "\ndx:", NULL}, {"df3", "#declare CT_Dx", "#declare CT_Dz"},
+        };
+        for (size_t k = 0; k < sizeof keys / sizeof keys[0]; k++) {
+            if (strcmp(keys[k].format, in->format) != 0) continue;
+            if (in->dx == 0) in->dx = meta_number(in->metadata, keys[k].dx);
+            if (in->dz == 0 && keys[k].dz) in->dz = meta_number(in->metadata, keys[k].dz);
+        }
+        return CT_OK;
+    }
+    CT_FAIL(CT_EFORMAT, "%s: unknown table format (accepted: .npy, .vdb, .exr, .df3)", path);
+}
+
+void ct_file_info_free(ct_file_info *in)
+{
+    free(in->metadata);
+    in->metadata = NULL;
+}

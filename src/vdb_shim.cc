@@ -1,0 +1,138 @@
+// vdb_shim.cc -- the only C++ in caustab: a FloatGrid filled slice by slice
+// (tools::copyFromDense of one z plane at a time, so the dense table is
+// never held) and written with Blosc. Exceptions stop at this boundary.
+#include "vdb_shim.h"
+
+#include <openvdb/openvdb.h>
+#include <openvdb/tools/Dense.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <stdexcept>
+#include <string>
+#include <exception>
+#include <mutex>
+
+struct ct_vdb {
+    openvdb::FloatGrid::Ptr grid;
+    size_t nx, ny, nz;
+};
+
+namespace {
+
+int fail(char *err, size_t errlen, const char *what)
+{
+    if (err && errlen) std::snprintf(err, errlen, "%s", what);
+    return -1;
+}
+
+template <class F> int guarded(char *err, size_t errlen, F &&body)
+{
+    try {
+        body();
+        return 0;
+    } catch (const std::exception &e) {
+        return fail(err, errlen, e.what());
+    } catch (...) {
+        return fail(err, errlen, "unknown OpenVDB exception");
+    }
+}
+
+}  // namespace
+
+extern "C" int ct_vdb_create(ct_vdb **out, size_t nx, size_t ny, size_t nz, double dx, double dz,
+                             double z0, char *err, size_t errlen)
+{
+    *out = nullptr;
+    return guarded(err, errlen, [&] {
+        static std::once_flag once;
+        std::call_once(once, [] { openvdb::initialize(); });
+        auto *v = new ct_vdb{openvdb::FloatGrid::create(0.0f), nx, ny, nz};
+        openvdb::math::Mat4d m(dx, 0.0, 0.0, 0.0, 0.0, dx, 0.0, 0.0, 0.0, 0.0, dz, 0.0, 0.0, 0.0, z0, 1.0);
+        v->grid->setTransform(openvdb::math::Transform::createLinearTransform(m));
+        v->grid->setName("density");
+        v->grid->setGridClass(openvdb::GRID_FOG_VOLUME);
+        *out = v;
+    });
+}
+
+extern "C" int ct_vdb_add_slice(ct_vdb *v, size_t k, const float *slice, char *err, size_t errlen)
+{
+    return guarded(err, errlen, [&] {
+        openvdb::CoordBBox box(openvdb::Coord(0, 0, (int)k),
+                               openvdb::Coord((int)v->nx - 1, (int)v->ny - 1, (int)k));
+        // LayoutXYZ: x varies fastest, as in the table ([y][x] within a slice)
+        openvdb::tools::Dense<const float, openvdb::tools::LayoutXYZ> dense(box, slice);
+        openvdb::tools::copyFromDense(dense, *v->grid, 0.0f);
+    });
+}
+
+extern "C" int ct_vdb_meta_double(ct_vdb *v, const char *name, double value, char *err, size_t errlen)
+{
+    return guarded(err, errlen, [&] { v->grid->insertMeta(name, openvdb::DoubleMetadata(value)); });
+}
+
+extern "C" int ct_vdb_meta_int(ct_vdb *v, const char *name, long value, char *err, size_t errlen)
+{
+    return guarded(err, errlen, [&] { v->grid->insertMeta(name, openvdb::Int64Metadata(value)); });
+}
+
+extern "C" int ct_vdb_meta_string(ct_vdb *v, const char *name, const char *value, char *err, size_t errlen)
+{
+    return guarded(err, errlen, [&] { v->grid->insertMeta(name, openvdb::StringMetadata(value)); });
+}
+
+extern "C" int ct_vdb_write(ct_vdb *v, const char *path, char *err, size_t errlen)
+{
+    return guarded(err, errlen, [&] {
+        openvdb::io::File file(path);
+        file.setCompression(openvdb::io::COMPRESS_BLOSC | openvdb::io::COMPRESS_ACTIVE_MASK);
+        openvdb::GridPtrVec grids{v->grid};
+        file.write(grids);
+        file.close();
+    });
+}
+
+extern "C" int ct_vdb_read_info(const char *path, size_t dims[3], double voxel[3], double stats[3],
+                                char **meta, char *err, size_t errlen)
+{
+    *meta = nullptr;
+    return guarded(err, errlen, [&] {
+        static std::once_flag once;
+        std::call_once(once, [] { openvdb::initialize(); });
+        openvdb::io::File file(path);
+        file.open();
+        openvdb::GridPtrVecPtr grids = file.getGrids();
+        file.close();
+        openvdb::FloatGrid::Ptr grid;
+        for (auto &g : *grids)
+            if ((grid = openvdb::gridPtrCast<openvdb::FloatGrid>(g))) break;
+        if (!grid) throw std::runtime_error("no float grid in the file");
+        openvdb::CoordBBox box = grid->evalActiveVoxelBoundingBox();
+        openvdb::Coord d = box.dim();
+        for (int i = 0; i < 3; i++) dims[i] = (size_t)d[i], voxel[i] = grid->voxelSize()[i];
+        double lo = 0, hi = 0, sum = 0;
+        size_t count = 0;
+        for (auto it = grid->cbeginValueOn(); it; ++it) {
+            double v = *it;
+            lo = count ? std::min(lo, v) : v;
+            hi = count ? std::max(hi, v) : v;
+            sum += v * (double)it.getVoxelCount();
+            count += it.getVoxelCount();
+        }
+        stats[0] = lo, stats[1] = hi, stats[2] = count ? sum / (double)count : 0;
+        std::string text = "grid: " + grid->getName() + "\nclass: " + openvdb::GridBase::gridClassToString(grid->getGridClass()) + "\n";
+        for (auto it = grid->beginMeta(); it != grid->endMeta(); ++it)
+            if (it->first != openvdb::GridBase::META_GRID_CLASS && it->first != openvdb::GridBase::META_GRID_NAME)
+                text += it->first + ": " + it->second->str() + "\n";
+        *meta = static_cast<char *>(std::malloc(text.size() + 1));
+        if (!*meta) throw std::bad_alloc();
+        std::memcpy(*meta, text.c_str(), text.size() + 1);
+    });
+}
+
+extern "C" size_t ct_vdb_memory(const ct_vdb *v) { return v ? (size_t)v->grid->memUsage() : 0; }
+
+extern "C" void ct_vdb_destroy(ct_vdb *v) { delete v; }

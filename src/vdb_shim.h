@@ -1,0 +1,42 @@
+/*
+ * vdb_shim.h -- the C face of the one C++ translation unit (vdb_shim.cc)
+ * that talks to OpenVDB. Every function catches every exception and returns
+ * 0 on success or -1 with a message in err (at most errlen bytes).
+ * A ct_vdb is one FloatGrid "density" (fog volume, background 0) being
+ * filled slice by slice: index (i, j, k) = (x, y, depth index).
+ */
+#ifndef CT_VDB_SHIM_H
+#define CT_VDB_SHIM_H
+
+#include <stddef.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+typedef struct ct_vdb ct_vdb;
+
+/* A grid of nx x ny x nz voxels of size (dx, dx, dz) [m], world origin at
+ * (0, 0, z0): world (x, y, z) = (i dx, j dx, z0 + k dz), +z down. */
+int ct_vdb_create(ct_vdb **out, size_t nx, size_t ny, size_t nz, double dx, double dz, double z0,
+                  char *err, size_t errlen);
+/* Copies slice k (nx*ny floats, [y][x]) into the tree. */
+int ct_vdb_add_slice(ct_vdb *v, size_t k, const float *slice, char *err, size_t errlen);
+int ct_vdb_meta_double(ct_vdb *v, const char *name, double value, char *err, size_t errlen);
+int ct_vdb_meta_int(ct_vdb *v, const char *name, long value, char *err, size_t errlen);
+int ct_vdb_meta_string(ct_vdb *v, const char *name, const char *value, char *err, size_t errlen);
+/* Writes the grid (Blosc compressed) to path. */
+int ct_vdb_write(ct_vdb *v, const char *path, char *err, size_t errlen);
+/* Reads the first float grid of path: active bounding box dims, voxel size,
+ * min/max/mean of the active values, and its metadata as "key: value"
+ * lines (malloc'd, for free()). */
+int ct_vdb_read_info(const char *path, size_t dims[3], double voxel[3], double stats[3], char **meta,
+                     char *err, size_t errlen);
+/* Bytes held by the tree. */
+size_t ct_vdb_memory(const ct_vdb *v);
+void ct_vdb_destroy(ct_vdb *v);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

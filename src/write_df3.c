@@ -1,0 +1,194 @@
+/*
+ * write_df3.c -- POV-Ray density files. A df3 is three big-endian uint16
+ * (nx, ny, nz) and then big-endian 8- or 16-bit voxels, x fastest, then y,
+ * then z; POV-Ray maps them to 0..1 over the unit cube. Here x, y are the
+ * tile and z is the depth index, so the depths must be uniformly spaced.
+ * Voxels are I / max(I) over the whole table (every frame: one scale, so
+ * an animation does not flicker); as the maximum is known only at the end,
+ * slices stream as floats into an unlinked scratch file beside the output
+ * and are quantized at finish (memory stays O(N^2)). Files, for -o NAME.df3:
+ *   NAME.df3 (still) or NAME.FFFF.df3 (frame FFFF from 1), and NAME.inc,
+ * the include that declares the scale, dimensions and extent in meters.
+ */
+#define _POSIX_C_SOURCE 200809L
+#include "writer.h"
+
+#include <errno.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+struct df3 {
+    const ct_table_info *info;
+    const char *path;
+    int bits;
+    FILE *scratch;
+    double max;
+    float *slice;       /* one slice as float */
+    unsigned char *out; /* one slice quantized */
+    ct_fileset files;
+};
+
+static FILE *open_scratch(const char *path)
+{
+    char *name = ct_path_with_suffix(path, ".df3.scratch.XXXXXX");
+    if (!name) return NULL;
+    int fd = mkstemp(name);
+    if (fd >= 0) unlink(name);  /* gone from the directory, whatever happens next */
+    free(name);
+    return fd >= 0 ? fdopen(fd, "w+b") : NULL;
+}
+
+static void df3_destroy(void *state)
+{
+    struct df3 *s = state;
+    if (!s) return;
+    if (s->scratch) fclose(s->scratch);
+    ct_fileset_discard(&s->files);
+    free(s->slice);
+    free(s->out);
+    free(s);
+}
+
+static ct_status df3_open(const char *path, const ct_table_info *info, void **state)
+{
+    int bits = info->options.df3_bits ? info->options.df3_bits : 16;
+    if (bits != 8 && bits != 16) CT_FAIL(CT_EINVAL, "--df3-bits %d: accepted 8 or 16", bits);
+    if (info->n > 65535 || info->depth_count > 65535)
+        CT_FAIL(CT_ELIMIT, "%s: df3 dimensions are 16-bit: N and the depth count must be <= 65535", path);
+    double dz;
+    CT_TRY(ct_info_uniform_dz(path, "df3", info, &dz));
+    struct df3 *s = calloc(1, sizeof *s);
+    if (!s) CT_FAIL(CT_ENOMEM, "%s: out of memory", path);
+    s->info = info;
+    s->path = path;
+    s->bits = bits;
+    size_t nn = info->n * info->n;
+    s->slice = malloc(nn * sizeof *s->slice);
+    s->out = malloc(nn * 2);
+    s->scratch = open_scratch(path);
+    if (!s->slice || !s->out || !s->scratch) {
+        int err = errno;
+        df3_destroy(s);
+        CT_FAIL(CT_EIO, "%s: cannot create scratch file: %s", path, strerror(err));
+    }
+    return *state = s, CT_OK;
+}
+
+static ct_status df3_slice(void *state, size_t frame, size_t depth, const void *slice)
+{
+    (void)frame, (void)depth;
+    struct df3 *s = state;
+    size_t nn = s->info->n * s->info->n;
+    for (size_t i = 0; i < nn; i++) {
+        float v = s->info->precision == CT_DOUBLE ? (float)((const double *)slice)[i] : ((const float *)slice)[i];
+        s->slice[i] = v;
+        if (v > s->max) s->max = v;
+    }
+    if (fwrite(s->slice, sizeof *s->slice, nn, s->scratch) != nn)
+        CT_FAIL(CT_EIO, "%s: scratch write failed: %s", s->path, strerror(errno));
+    return CT_OK;
+}
+
+static ct_status write_all(FILE *fp, const void *data, size_t bytes, const char *path)
+{
+    if (fwrite(data, 1, bytes, fp) != bytes) CT_FAIL(CT_EIO, "%s: write failed: %s", path, strerror(errno));
+    return CT_OK;
+}
+
+/* One frame: header, then every depth quantized from the scratch file. */
+static ct_status write_frame(struct df3 *s, FILE *fp, const char *path)
+{
+    const ct_table_info *in = s->info;
+    size_t nn = in->n * in->n, width = (size_t)s->bits / 8;
+    unsigned char head[6];
+    uint16_t dims[3] = {(uint16_t)in->n, (uint16_t)in->n, (uint16_t)in->depth_count};
+    for (int i = 0; i < 3; i++) head[2 * i] = (unsigned char)(dims[i] >> 8), head[2 * i + 1] = (unsigned char)dims[i];
+    CT_TRY(write_all(fp, head, sizeof head, path));
+    double top = s->bits == 16 ? 65535.0 : 255.0, scale = s->max > 0 ? top / s->max : 0;
+    for (size_t d = 0; d < in->depth_count; d++) {
+        if (fread(s->slice, sizeof *s->slice, nn, s->scratch) != nn)
+            CT_FAIL(CT_EIO, "%s: scratch read failed", path);
+        for (size_t i = 0; i < nn; i++) {
+            unsigned v = (unsigned)lrint(fmin(top, fmax(0.0, s->slice[i] * scale)));
+            if (width == 2) s->out[2 * i] = (unsigned char)(v >> 8), s->out[2 * i + 1] = (unsigned char)v;
+            else s->out[i] = (unsigned char)v;
+        }
+        CT_TRY(write_all(fp, s->out, nn * width, path));
+    }
+    return CT_OK;
+}
+
+static ct_status write_frame_file(struct df3 *s, size_t frame)
+{
+    char suffix[32];
+    if (s->info->animated) snprintf(suffix, sizeof suffix, ".%04zu.df3", frame + 1);
+    else snprintf(suffix, sizeof suffix, ".df3");
+    char *path = ct_path_with_suffix(s->path, suffix), *tmp;
+    if (!path) CT_FAIL(CT_ENOMEM, "%s: out of memory", s->path);
+    ct_status st = ct_fileset_add(&s->files, path, &tmp);
+    FILE *fp = st == CT_OK ? fopen(tmp, "wb") : NULL;
+    if (st == CT_OK && !fp) st = ct_fail(CT_EIO, "%s: cannot open: %s", path, strerror(errno));
+    if (st == CT_OK) st = write_frame(s, fp, path);
+    if (fp && fclose(fp) != 0 && st == CT_OK) st = ct_fail(CT_EIO, "%s: write failed: %s", path, strerror(errno));
+    free(path);
+    return st;
+}
+
+/* NAME.inc: what a scene needs to place and scale the volume. */
+static ct_status write_include(struct df3 *s)
+{
+    const ct_table_info *in = s->info;
+    char *path = ct_path_with_suffix(s->path, ".inc"), *tmp;
+    if (!path) CT_FAIL(CT_ENOMEM, "%s: out of memory", s->path);
+    ct_status st = ct_fileset_add(&s->files, path, &tmp);
+    FILE *fp = st == CT_OK ? fopen(tmp, "w") : NULL;
+    if (st == CT_OK && !fp) st = ct_fail(CT_EIO, "%s: cannot open: %s", path, strerror(errno));
+    if (fp) {
+        const char *slash = strrchr(s->path, '/');
+        char *stem = ct_path_with_suffix(slash ? slash + 1 : s->path, "");
+        double z0 = in->depths[0], z1 = in->depths[in->depth_count - 1];
+        double dz;
+        ct_info_uniform_dz(s->path, "df3", in, &dz);
+        fprintf(fp, "// caustab %s: caustic table %s, a POV-Ray density file.\n"
+                    "// Voxel value v in 0..1 is intensity v * CT_Scale (mean intensity 1).\n"
+                    "// Axes: df3 x = tile x, df3 y = tile y, df3 z = depth (down). Voxel (i, j, k) is the\n"
+                    "// sample at x = i CT_Dx, y = j CT_Dx, depth CT_Z0 + k CT_Dz, the centre of its cell: map the\n"
+                    "// unit cube to the box CT_Min .. CT_Max (meters) and the samples fall in place.\n"
+                    "#declare CT_File = \"%s%s\";\n"
+                    "#declare CT_Scale = %.9g;\n#declare CT_Dims = <%zu, %zu, %zu>;\n"
+                    "#declare CT_Tile = %.9g;\n#declare CT_Dx = %.9g;\n#declare CT_Z0 = %.9g;\n#declare CT_Z1 = %.9g;\n"
+                    "#declare CT_Dz = %.9g;\n#declare CT_Min = <%.9g, %.9g, %.9g>;\n#declare CT_Max = <%.9g, %.9g, %.9g>;\n"
+                    "#declare CT_Frames = %zu; // files %s.FFFF.df3 with FFFF from 0001 when animated\n"
+                    "#declare CT_Loop = %.9g; // seconds\n#declare CT_Wavelength = %.9g;\n#declare CT_Bits = %d;\n",
+                CT_VERSION, stem ? stem : "", stem ? stem : "", in->animated ? ".0001.df3" : ".df3",
+                s->max, in->n, in->n, in->depth_count, in->tile, in->dx, z0, z1, dz, -in->dx / 2, -in->dx / 2,
+                z0 - dz / 2, in->tile - in->dx / 2, in->tile - in->dx / 2, z1 + dz / 2,
+                in->frame_count, stem ? stem : "", in->surface ? in->surface->loop : 0.0, in->wavelength, s->bits);
+        free(stem);
+        if (ferror(fp) | (fclose(fp) != 0)) st = ct_fail(CT_EIO, "%s: write failed: %s", path, strerror(errno));
+    }
+    free(path);
+    return st;
+}
+
+static ct_status df3_finish(void *state)
+{
+    struct df3 *s = state;
+    if (fflush(s->scratch) != 0 || fseek(s->scratch, 0, SEEK_SET) != 0)
+        CT_FAIL(CT_EIO, "%s: scratch file failed: %s", s->path, strerror(errno));
+    for (size_t f = 0; f < s->info->frame_count; f++) CT_TRY(write_frame_file(s, f));
+    CT_TRY(write_include(s));
+    return ct_fileset_commit(&s->files);
+}
+
+const struct ct_format ct_format_df3 = {
+    .extension = ".df3",
+    .files_still = "NAME.df3 + NAME.inc",
+    .files_animated = "NAME.FFFF.df3 + NAME.inc",
+    .open = df3_open,
+    .slice = df3_slice,
+    .finish = df3_finish,
+    .destroy = df3_destroy,
+};

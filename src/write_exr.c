@@ -1,0 +1,192 @@
+/*
+ * write_exr.c -- OpenEXR slices through the OpenEXR core C API.
+ * Each depth slice is a single-channel "Y" scanline image, ZIP compressed,
+ * FLOAT (or HALF with exr_half), N x N, image row j = table row j (y = j dx,
+ * so +y points down the image). Files, for -o NAME.exr:
+ *   still:          NAME.dDDDD.exr          DDDD = depth index from 0
+ *   animation:      NAME.FFFF.dDDDD.exr     FFFF = frame number from 1
+ *   exr_multipart:  NAME.exr / NAME.FFFF.exr, one part "dDDDD" per depth
+ * Attributes (doubles): depth [m], tile [m], dx [m], wavelength [m], ior,
+ * time [s]; plus the part index and program version. All files appear
+ * together when the table is complete.
+ */
+#define _POSIX_C_SOURCE 200809L
+#include "writer.h"
+
+#include <openexr.h>
+#include <stdlib.h>
+#include <string.h>
+
+struct exr {
+    const ct_table_info *info;
+    const char *path;
+    ct_fileset files;
+    exr_context_t ctxt;  /* the open file, or NULL */
+    const char *cur;     /* its final path, for messages */
+    float *buf;          /* a slice as float (double tables convert) */
+};
+
+static void quiet_handler(exr_const_context_t ctxt, exr_result_t code, const char *msg)
+{
+    (void)ctxt, (void)code, (void)msg;  /* the library reports through codes */
+}
+
+static ct_status exr_fail(struct exr *s, exr_result_t rv, const char *what)
+{
+    CT_FAIL(CT_EIO, "%s: OpenEXR %s failed: %s", s->cur ? s->cur : s->path, what,
+            exr_get_default_error_message(rv));
+}
+
+#define EXR_TRY(s, call, what)                                               \
+    do {                                                                     \
+        exr_result_t exr_rv_ = (call);                                       \
+        if (exr_rv_ != EXR_ERR_SUCCESS) return exr_fail((s), exr_rv_, (what)); \
+    } while (0)
+
+static ct_status add_part(struct exr *s, size_t depth, double time)
+{
+    const ct_table_info *in = s->info;
+    char name[32];
+    snprintf(name, sizeof name, "d%04zu", depth);
+    int idx;
+    EXR_TRY(s, exr_add_part(s->ctxt, name, EXR_STORAGE_SCANLINE, &idx), "add_part");
+    EXR_TRY(s, exr_initialize_required_attr_simple(s->ctxt, idx, (int32_t)in->n, (int32_t)in->n,
+                                                   EXR_COMPRESSION_ZIP), "header");
+    exr_pixel_type_t type = in->options.exr_half ? EXR_PIXEL_HALF : EXR_PIXEL_FLOAT;
+    EXR_TRY(s, exr_add_channel(s->ctxt, idx, "Y", type, EXR_PERCEPTUALLY_LINEAR, 1, 1), "add_channel");
+    const struct { const char *name; double value; } attrs[] = {
+        {"depth", in->depths[depth]}, {"tile", in->tile}, {"dx", in->dx},
+        {"wavelength", in->wavelength}, {"ior", in->ior}, {"time", time},
+    };
+    for (size_t a = 0; a < sizeof attrs / sizeof attrs[0]; a++)
+        EXR_TRY(s, exr_attr_set_double(s->ctxt, idx, attrs[a].name, attrs[a].value), "attribute");
+    EXR_TRY(s, exr_attr_set_int(s->ctxt, idx, "depthIndex", (int32_t)depth), "attribute");
+    EXR_TRY(s, exr_attr_set_string(s->ctxt, idx, "software", "caustab " CT_VERSION), "attribute");
+    return CT_OK;
+}
+
+static char *file_name(const struct exr *s, size_t frame, size_t depth)
+{
+    char suffix[64];
+    int multi = s->info->options.exr_multipart;
+    if (multi && !s->info->animated) snprintf(suffix, sizeof suffix, ".exr");
+    else if (multi) snprintf(suffix, sizeof suffix, ".%04zu.exr", frame + 1);
+    else if (!s->info->animated) snprintf(suffix, sizeof suffix, ".d%04zu.exr", depth);
+    else snprintf(suffix, sizeof suffix, ".%04zu.d%04zu.exr", frame + 1, depth);
+    return ct_path_with_suffix(s->path, suffix);
+}
+
+static ct_status close_file(struct exr *s)
+{
+    if (!s->ctxt) return CT_OK;
+    exr_result_t rv = exr_finish(&s->ctxt);
+    s->ctxt = NULL;
+    if (rv != EXR_ERR_SUCCESS) return exr_fail(s, rv, "finish");
+    return CT_OK;
+}
+
+/* Opens the file that slice (frame, depth) starts, defining its parts. */
+static ct_status open_file(struct exr *s, size_t frame, size_t depth)
+{
+    free((void *)s->cur);
+    s->cur = file_name(s, frame, depth);
+    char *tmp;
+    if (!s->cur) CT_FAIL(CT_ENOMEM, "%s: out of memory", s->path);
+    CT_TRY(ct_fileset_add(&s->files, s->cur, &tmp));
+    exr_context_initializer_t init = EXR_DEFAULT_CONTEXT_INITIALIZER;
+    init.error_handler_fn = quiet_handler;
+    EXR_TRY(s, exr_start_write(&s->ctxt, tmp, EXR_WRITE_FILE_DIRECTLY, &init), "open");
+    size_t parts = s->info->options.exr_multipart ? s->info->depth_count : 1;
+    for (size_t p = 0; p < parts; p++)
+        CT_TRY(add_part(s, parts > 1 ? p : depth, s->info->times[frame]));
+    EXR_TRY(s, exr_write_header(s->ctxt), "write header");
+    return CT_OK;
+}
+
+static ct_status write_part(struct exr *s, int part, const float *data)
+{
+    int32_t n = (int32_t)s->info->n, per_chunk;
+    EXR_TRY(s, exr_get_scanlines_per_chunk(s->ctxt, part, &per_chunk), "chunk size");
+    exr_encode_pipeline_t enc = EXR_ENCODE_PIPELINE_INITIALIZER;
+    ct_status st = CT_OK;
+    int started = 0;
+    for (int32_t y = 0; y < n && st == CT_OK; y += per_chunk) {
+        exr_chunk_info_t cinfo;
+        exr_result_t rv = exr_write_scanline_chunk_info(s->ctxt, part, y, &cinfo);
+        if (rv == EXR_ERR_SUCCESS)
+            rv = started ? exr_encoding_update(s->ctxt, part, &cinfo, &enc)
+                         : exr_encoding_initialize(s->ctxt, part, &cinfo, &enc);
+        if (rv == EXR_ERR_SUCCESS) {
+            exr_coding_channel_info_t *ch = &enc.channels[0];
+            ch->encode_from_ptr = (const uint8_t *)(data + (size_t)y * (size_t)n);
+            ch->user_pixel_stride = sizeof(float);
+            ch->user_line_stride = (int32_t)(sizeof(float) * (size_t)n);
+            ch->user_bytes_per_element = sizeof(float);
+            ch->user_data_type = EXR_PIXEL_FLOAT;
+            if (!started) rv = exr_encoding_choose_default_routines(s->ctxt, part, &enc);
+            started = 1;
+        }
+        if (rv == EXR_ERR_SUCCESS) rv = exr_encoding_run(s->ctxt, part, &enc);
+        if (rv != EXR_ERR_SUCCESS) st = exr_fail(s, rv, "write");
+    }
+    if (started) exr_encoding_destroy(s->ctxt, &enc);
+    return st;
+}
+
+static void exr_destroy(void *state)
+{
+    struct exr *s = state;
+    if (!s) return;
+    if (s->ctxt) exr_finish(&s->ctxt);
+    ct_fileset_discard(&s->files);
+    free((void *)s->cur);
+    free(s->buf);
+    free(s);
+}
+
+static ct_status exr_open(const char *path, const ct_table_info *info, void **state)
+{
+    if (info->n > 0x7fffffff / 4) CT_FAIL(CT_ELIMIT, "%s: N = %zu is too large for EXR", path, info->n);
+    struct exr *s = calloc(1, sizeof *s);
+    if (!s) CT_FAIL(CT_ENOMEM, "%s: out of memory", path);
+    s->info = info;
+    s->path = path;
+    if (info->precision == CT_DOUBLE && !(s->buf = malloc(info->n * info->n * sizeof *s->buf))) {
+        exr_destroy(s);
+        CT_FAIL(CT_ENOMEM, "%s: out of memory", path);
+    }
+    return *state = s, CT_OK;
+}
+
+static ct_status exr_slice(void *state, size_t frame, size_t depth, const void *slice)
+{
+    struct exr *s = state;
+    int multi = s->info->options.exr_multipart;
+    if (!multi || depth == 0) CT_TRY(open_file(s, frame, depth));
+    const float *data = slice;
+    if (s->buf) {
+        const double *d = slice;
+        for (size_t i = 0; i < s->info->n * s->info->n; i++) s->buf[i] = (float)d[i];
+        data = s->buf;
+    }
+    CT_TRY(write_part(s, multi ? (int)depth : 0, data));
+    if (!multi || depth + 1 == s->info->depth_count) CT_TRY(close_file(s));
+    return CT_OK;
+}
+
+static ct_status exr_complete(void *state)
+{
+    struct exr *s = state;
+    CT_TRY(close_file(s));
+    return ct_fileset_commit(&s->files);
+}
+
+const struct ct_format ct_format_exr = {
+    .extension = ".exr",
+    .files_still = "NAME.dDDDD.exr",
+    .files_animated = "NAME.FFFF.dDDDD.exr",
+    .open = exr_open,
+    .slice = exr_slice,
+    .finish = exr_complete,
+    .destroy = exr_destroy,
+};

@@ -1,0 +1,255 @@
+/*
+ * write_png.c -- 16-bit grayscale PNG previews with gAMA 1.0 (linear, so
+ * POV-Ray and viewers do not apply an sRGB curve). Each slice is tone
+ * mapped by itself: I * 2^exposure / (its P-th percentile), clipped to 1.
+ * For -o NAME.png: one image per depth, NAME.dDDDD.png (animations:
+ * NAME.FFFF.dDDDD.png, frame FFFF from 1), and NAME.png (NAME.FFFF.png)
+ * itself is a contact sheet of the depth stack, like Figure 1 of Stam's
+ * paper: thumbnails (box-filtered to <= 256 px) left to right, top to
+ * bottom, each labelled with its depth in meters. All appear at the end.
+ */
+#define _POSIX_C_SOURCE 200809L
+#include "writer.h"
+
+#include <errno.h>
+#include <math.h>
+#include <png.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define THUMB_MAX 256
+#define GAP 6
+#define LABEL 14
+#define GLYPH_W 5
+#define GLYPH_H 7
+
+/* 5x7 glyphs, one row per byte, bit 4 = leftmost column. */
+static const struct { char c; unsigned char rows[GLYPH_H]; } glyphs[] = {
+    {'0', {14, 17, 19, 21, 25, 17, 14}}, {'1', {4, 12, 4, 4, 4, 4, 14}},
+    {'2', {14, 17, 1, 2, 4, 8, 31}},     {'3', {30, 1, 1, 14, 1, 1, 30}},
+    {'4', {2, 6, 10, 18, 31, 2, 2}},     {'5', {31, 16, 30, 1, 1, 17, 14}},
+    {'6', {6, 8, 16, 30, 17, 17, 14}},   {'7', {31, 1, 2, 4, 8, 8, 8}},
+    {'8', {14, 17, 17, 14, 17, 17, 14}}, {'9', {14, 17, 17, 15, 1, 2, 12}},
+    {'.', {0, 0, 0, 0, 0, 12, 12}},      {'m', {0, 0, 26, 21, 21, 21, 21}},
+    {'-', {0, 0, 0, 31, 0, 0, 0}},       {'e', {0, 0, 14, 17, 31, 16, 14}},
+    {'+', {0, 4, 4, 31, 4, 4, 0}},
+};
+
+struct sheet {
+    size_t thumb, factor, cols, rows, width, height;
+    uint16_t *pixels;
+};
+
+struct pngw {
+    const ct_table_info *info;
+    const char *path;
+    ct_fileset files;
+    float *sorted;      /* scratch for the percentile */
+    uint16_t *image;    /* one tone-mapped slice */
+    struct sheet sheet;
+};
+
+/* ------------------------------------------------------------ encoding */
+
+struct png_err { char message[200]; };
+
+static void on_error(png_structp png, png_const_charp msg)
+{
+    struct png_err *e = png_get_error_ptr(png);
+    snprintf(e->message, sizeof e->message, "%s", msg);
+    png_longjmp(png, 1);
+}
+
+static void on_warning(png_structp png, png_const_charp msg) { (void)png, (void)msg; }
+
+/* Writes a 16-bit gray image with gAMA 1.0 to tmp (path names it). */
+static ct_status write_gray16(const char *tmp, const char *path, const uint16_t *px, size_t w, size_t h)
+{
+    FILE *fp = fopen(tmp, "wb");
+    if (!fp) CT_FAIL(CT_EIO, "%s: cannot open: %s", path, strerror(errno));
+    struct png_err *err = calloc(1, sizeof *err);
+    unsigned char *row = malloc(2 * w);
+    png_structp png = err && row ? png_create_write_struct(PNG_LIBPNG_VER_STRING, err, on_error, on_warning) : NULL;
+    png_infop info = png ? png_create_info_struct(png) : NULL;
+    ct_status st = info ? CT_OK : ct_fail(CT_ENOMEM, "%s: out of memory", path);
+    if (st == CT_OK && setjmp(png_jmpbuf(png))) {
+        st = ct_fail(CT_EIO, "%s: PNG write failed: %s (%s)", path, err->message, strerror(errno));
+    } else if (st == CT_OK) {
+        png_init_io(png, fp);
+        png_set_IHDR(png, info, (png_uint_32)w, (png_uint_32)h, 16, PNG_COLOR_TYPE_GRAY, PNG_INTERLACE_NONE,
+                     PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
+        png_set_gAMA(png, info, 1.0);
+        png_write_info(png, info);
+        for (size_t j = 0; j < h; j++) {
+            for (size_t i = 0; i < w; i++) {  /* PNG is big-endian */
+                row[2 * i] = (unsigned char)(px[j * w + i] >> 8);
+                row[2 * i + 1] = (unsigned char)px[j * w + i];
+            }
+            png_write_row(png, row);
+        }
+        png_write_end(png, NULL);
+    }
+    if (png) png_destroy_write_struct(&png, info ? &info : NULL);
+    free(row);
+    free(err);
+    if (fclose(fp) != 0 && st == CT_OK) st = ct_fail(CT_EIO, "%s: write failed: %s", path, strerror(errno));
+    return st;
+}
+
+static ct_status add_image(struct pngw *s, const char *suffix, const uint16_t *px, size_t w, size_t h)
+{
+    char *path = ct_path_with_suffix(s->path, suffix), *tmp;
+    if (!path) CT_FAIL(CT_ENOMEM, "%s: out of memory", s->path);
+    ct_status st = ct_fileset_add(&s->files, path, &tmp);
+    if (st == CT_OK) st = write_gray16(tmp, path, px, w, h);
+    free(path);
+    return st;
+}
+
+/* --------------------------------------------------------- tone mapping */
+
+/* The k-th smallest of v[0..n-1] (Hoare's selection; v is reordered). */
+static float select_kth(float *v, size_t n, size_t k)
+{
+    size_t lo = 0, hi = n - 1;
+    while (lo < hi) {
+        float pivot = v[lo + (hi - lo) / 2];
+        size_t i = lo, j = hi;
+        while (i <= j) {
+            while (v[i] < pivot) i++;
+            while (v[j] > pivot) j--;
+            if (i <= j) {
+                float t = v[i];
+                v[i] = v[j], v[j] = t;
+                i++;
+                if (j-- == 0) break;
+            }
+        }
+        if (k <= j) hi = j;
+        else if (k >= i) lo = i;
+        else break;
+    }
+    return v[k];
+}
+
+static void tone_map(struct pngw *s, const void *slice)
+{
+    size_t nn = s->info->n * s->info->n;
+    for (size_t i = 0; i < nn; i++)
+        s->sorted[i] = s->info->precision == CT_DOUBLE ? (float)((const double *)slice)[i] : ((const float *)slice)[i];
+    double pct = s->info->options.png_percentile > 0 ? s->info->options.png_percentile : 99.5;
+    size_t k = (size_t)fmin((double)(nn - 1), floor(pct / 100.0 * (double)(nn - 1) + 0.5));
+    double q = select_kth(s->sorted, nn, k), white = q > 0 ? q : 1.0;
+    double gain = exp2(s->info->options.png_exposure) / white * 65535.0;
+    for (size_t i = 0; i < nn; i++) {
+        double v = (s->info->precision == CT_DOUBLE ? ((const double *)slice)[i] : ((const float *)slice)[i]) * gain;
+        s->image[i] = (uint16_t)lrint(fmin(65535.0, fmax(0.0, v)));
+    }
+}
+
+/* ------------------------------------------------------------ the sheet */
+
+static void sheet_layout(struct sheet *sh, size_t n, size_t depths)
+{
+    sh->factor = (n + THUMB_MAX - 1) / THUMB_MAX;
+    sh->thumb = (n + sh->factor - 1) / sh->factor;
+    sh->cols = (size_t)ceil(sqrt((double)depths));
+    sh->rows = (depths + sh->cols - 1) / sh->cols;
+    sh->width = sh->cols * (sh->thumb + GAP) + GAP;
+    sh->height = sh->rows * (sh->thumb + GAP + LABEL) + GAP;
+}
+
+static void draw_text(struct sheet *sh, size_t x0, size_t y0, const char *text)
+{
+    for (size_t c = 0; text[c]; c++)
+        for (size_t g = 0; g < sizeof glyphs / sizeof glyphs[0]; g++) {
+            if (glyphs[g].c != text[c]) continue;
+            for (size_t r = 0; r < GLYPH_H; r++)
+                for (size_t b = 0; b < GLYPH_W; b++) {
+                    size_t x = x0 + c * (GLYPH_W + 1) + b, y = y0 + r;
+                    if ((glyphs[g].rows[r] >> (GLYPH_W - 1 - b)) & 1 && x < sh->width && y < sh->height)
+                        sh->pixels[y * sh->width + x] = 65535;
+                }
+        }
+}
+
+/* Box-filters the tone-mapped slice into its cell and labels it. */
+static void sheet_add(struct pngw *s, size_t depth)
+{
+    struct sheet *sh = &s->sheet;
+    size_t n = s->info->n, f = sh->factor;
+    size_t cx = GAP + (depth % sh->cols) * (sh->thumb + GAP);
+    size_t cy = GAP + (depth / sh->cols) * (sh->thumb + GAP + LABEL);
+    for (size_t ty = 0; ty < sh->thumb; ty++)
+        for (size_t tx = 0; tx < sh->thumb; tx++) {
+            double sum = 0;
+            size_t count = 0;
+            for (size_t j = ty * f; j < ty * f + f && j < n; j++)
+                for (size_t i = tx * f; i < tx * f + f && i < n; i++) sum += s->image[j * n + i], count++;
+            sh->pixels[(cy + ty) * sh->width + cx + tx] = (uint16_t)lrint(sum / (double)count);
+        }
+    char label[32];
+    snprintf(label, sizeof label, "%.4g m", s->info->depths[depth]);
+    draw_text(sh, cx, cy + sh->thumb + 3, label);
+}
+
+/* ------------------------------------------------------------ interface */
+
+static void png_destroy(void *state)
+{
+    struct pngw *s = state;
+    if (!s) return;
+    ct_fileset_discard(&s->files);
+    free(s->sorted);
+    free(s->image);
+    free(s->sheet.pixels);
+    free(s);
+}
+
+static ct_status png_open(const char *path, const ct_table_info *info, void **state)
+{
+    if (info->n > 0x7fffffff / 2) CT_FAIL(CT_ELIMIT, "%s: N = %zu is too large for PNG", path, info->n);
+    struct pngw *s = calloc(1, sizeof *s);
+    if (!s) CT_FAIL(CT_ENOMEM, "%s: out of memory", path);
+    s->info = info;
+    s->path = path;
+    size_t nn = info->n * info->n;
+    sheet_layout(&s->sheet, info->n, info->depth_count);
+    s->sorted = malloc(nn * sizeof *s->sorted);
+    s->image = malloc(nn * sizeof *s->image);
+    s->sheet.pixels = calloc(s->sheet.width * s->sheet.height, sizeof *s->sheet.pixels);
+    if (!s->sorted || !s->image || !s->sheet.pixels) {
+        png_destroy(s);
+        CT_FAIL(CT_ENOMEM, "%s: out of memory", path);
+    }
+    return *state = s, CT_OK;
+}
+
+static ct_status png_slice(void *state, size_t frame, size_t depth, const void *slice)
+{
+    struct pngw *s = state;
+    char suffix[48];
+    tone_map(s, slice);
+    if (s->info->animated) snprintf(suffix, sizeof suffix, ".%04zu.d%04zu.png", frame + 1, depth);
+    else snprintf(suffix, sizeof suffix, ".d%04zu.png", depth);
+    CT_TRY(add_image(s, suffix, s->image, s->info->n, s->info->n));
+    sheet_add(s, depth);
+    if (depth + 1 < s->info->depth_count) return CT_OK;
+    if (s->info->animated) snprintf(suffix, sizeof suffix, ".%04zu.png", frame + 1);
+    else snprintf(suffix, sizeof suffix, ".png");
+    CT_TRY(add_image(s, suffix, s->sheet.pixels, s->sheet.width, s->sheet.height));
+    memset(s->sheet.pixels, 0, s->sheet.width * s->sheet.height * sizeof *s->sheet.pixels);
+    return CT_OK;
+}
+
+static ct_status png_finish(void *state) { return ct_fileset_commit(&((struct pngw *)state)->files); }
+
+const struct ct_format ct_format_png = {
+    .extension = ".png",
+    .files_still = "NAME.png (contact sheet) + NAME.dDDDD.png",
+    .files_animated = "NAME.FFFF.png (contact sheets) + NAME.FFFF.dDDDD.png",
+    .open = png_open,
+    .slice = png_slice,
+    .finish = png_finish,
+    .destroy = png_destroy,
+};

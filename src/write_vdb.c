@@ -1,0 +1,138 @@
+/*
+ * write_vdb.c -- OpenVDB volumes through the C shim (vdb_shim.h).
+ * One FloatGrid "density", grid class fog volume, background 0, Blosc;
+ * index (i, j, k) = (x, y, depth index), voxel size (dx, dx, dz), world
+ * (x, y, z) = (i dx, j dx, depth): world +z points down from the water
+ * surface (rotate by 180 degrees about x for a z-up scene). Slices go into
+ * the tree as they arrive. Files, for -o NAME.vdb: NAME.vdb, or one per
+ * frame NAME.FFFF.vdb (FFFF from 0001), as Houdini and Blender expect for
+ * sequences. Metadata: tile, dx, dz, depths, wavelength, ior, surface and
+ * its parameters, seed, time, loop, program version.
+ */
+#define _POSIX_C_SOURCE 200809L
+#include "writer.h"
+#include "vdb_shim.h"
+
+#include <stdlib.h>
+#include <string.h>
+
+struct vdb {
+    const ct_table_info *info;
+    const char *path;
+    double dz;
+    ct_vdb *grid;
+    float *buf;
+    ct_fileset files;
+    char err[256];
+};
+
+#define VDB_TRY(s, call)                                                     \
+    do {                                                                     \
+        if ((call) != 0) CT_FAIL(CT_EIO, "%s: OpenVDB: %s", (s)->path, (s)->err); \
+    } while (0)
+
+static ct_status add_metadata(struct vdb *s, size_t frame)
+{
+    const ct_table_info *in = s->info;
+    const ct_surface_params *sp = in->surface;
+    const struct { const char *name; double value; } reals[] = {
+        {"tile", in->tile}, {"dx", in->dx}, {"dz", s->dz}, {"depth_first", in->depths[0]},
+        {"depth_last", in->depths[in->depth_count - 1]}, {"wavelength", in->wavelength}, {"ior", in->ior},
+        {"time", in->times[frame]}, {"loop", sp ? sp->loop : 0}, {"amplitude", sp ? sp->amplitude : 0},
+        {"sine_period", sp ? sp->sine_period : 0}, {"radius", sp ? sp->radius : 0},
+        {"wind", sp ? sp->wind : 0}, {"direction_deg", sp ? sp->direction_deg : 0},
+        {"rms_height", sp ? sp->rms_height : 0}, {"rms_slope", sp ? sp->rms_slope : 0},
+        {"cutoff", sp ? sp->cutoff : 0},
+    };
+    for (size_t i = 0; i < sizeof reals / sizeof reals[0]; i++)
+        VDB_TRY(s, ct_vdb_meta_double(s->grid, reals[i].name, reals[i].value, s->err, sizeof s->err));
+    VDB_TRY(s, ct_vdb_meta_int(s->grid, "depth_count", (long)in->depth_count, s->err, sizeof s->err));
+    VDB_TRY(s, ct_vdb_meta_int(s->grid, "frame", (long)frame + 1, s->err, sizeof s->err));
+    VDB_TRY(s, ct_vdb_meta_int(s->grid, "seed", sp ? (long)sp->seed : 0, s->err, sizeof s->err));
+    const struct { const char *name, *value; } strings[] = {
+        {"surface", sp ? ct_name(CT_NAMES_SURFACE, sp->kind) : "?"},
+        {"spectrum", sp ? ct_name(CT_NAMES_SPECTRUM, sp->spectrum) : "?"},
+        {"propagator", ct_name(CT_NAMES_PROPAGATOR, in->propagator)},
+        {"wavelength_rule", ct_name(CT_NAMES_WAVELENGTH, in->wavelength_rule)},
+        {"heightmap", in->heightmap ? in->heightmap : ""},
+        {"depth_axis", "+z down: world z = depth below the mean water level [m]"},
+        {"units", "meters; intensity relative to the incident irradiance (mean 1)"},
+        {"program", "caustab " CT_VERSION},
+    };
+    for (size_t i = 0; i < sizeof strings / sizeof strings[0]; i++)
+        VDB_TRY(s, ct_vdb_meta_string(s->grid, strings[i].name, strings[i].value, s->err, sizeof s->err));
+    return CT_OK;
+}
+
+static void vdb_destroy(void *state)
+{
+    struct vdb *s = state;
+    if (!s) return;
+    ct_vdb_destroy(s->grid);
+    ct_fileset_discard(&s->files);
+    free(s->buf);
+    free(s);
+}
+
+static ct_status vdb_open(const char *path, const ct_table_info *info, void **state)
+{
+    if (info->n > 0x7fffffff || info->depth_count > 0x7fffffff)
+        CT_FAIL(CT_ELIMIT, "%s: too large for OpenVDB coordinates", path);
+    struct vdb *s = calloc(1, sizeof *s);
+    if (!s) CT_FAIL(CT_ENOMEM, "%s: out of memory", path);
+    s->info = info;
+    s->path = path;
+    ct_status st = ct_info_uniform_dz(path, "vdb", info, &s->dz);
+    if (st == CT_OK && info->precision == CT_DOUBLE && !(s->buf = malloc(info->n * info->n * sizeof *s->buf)))
+        st = ct_fail(CT_ENOMEM, "%s: out of memory", path);
+    if (st != CT_OK) {
+        vdb_destroy(s);
+        return st;
+    }
+    return *state = s, CT_OK;
+}
+
+static ct_status finish_frame(struct vdb *s, size_t frame)
+{
+    char suffix[32], *tmp;
+    if (s->info->animated) snprintf(suffix, sizeof suffix, ".%04zu.vdb", frame + 1);
+    else snprintf(suffix, sizeof suffix, ".vdb");
+    char *path = ct_path_with_suffix(s->path, suffix);
+    if (!path) CT_FAIL(CT_ENOMEM, "%s: out of memory", s->path);
+    ct_status st = ct_fileset_add(&s->files, path, &tmp);
+    if (st == CT_OK) st = add_metadata(s, frame);
+    if (st == CT_OK && ct_vdb_write(s->grid, tmp, s->err, sizeof s->err) != 0)
+        st = ct_fail(CT_EIO, "%s: OpenVDB: %s", path, s->err);
+    free(path);
+    ct_vdb_destroy(s->grid);
+    s->grid = NULL;
+    return st;
+}
+
+static ct_status vdb_slice(void *state, size_t frame, size_t depth, const void *slice)
+{
+    struct vdb *s = state;
+    const ct_table_info *in = s->info;
+    if (depth == 0)
+        VDB_TRY(s, ct_vdb_create(&s->grid, in->n, in->n, in->depth_count, in->dx, s->dz, in->depths[0],
+                                 s->err, sizeof s->err));
+    const float *data = slice;
+    if (s->buf) {
+        for (size_t i = 0; i < in->n * in->n; i++) s->buf[i] = (float)((const double *)slice)[i];
+        data = s->buf;
+    }
+    VDB_TRY(s, ct_vdb_add_slice(s->grid, depth, data, s->err, sizeof s->err));
+    return depth + 1 == in->depth_count ? finish_frame(s, frame) : CT_OK;
+}
+
+static ct_status vdb_finish(void *state) { return ct_fileset_commit(&((struct vdb *)state)->files); }
+
+const struct ct_format ct_format_vdb = {
+    .extension = ".vdb",
+    .files_still = "NAME.vdb",
+    .files_animated = "NAME.FFFF.vdb",
+    .open = vdb_open,
+    .slice = vdb_slice,
+    .finish = vdb_finish,
+    .destroy = vdb_destroy,
+};

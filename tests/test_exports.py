@@ -1,0 +1,202 @@
+"""Every output format read back by an independent reader.
+
+  .exr  OpenImageIO (python3-openimageio) and exrheader
+  .vdb  OpenVDB's Python module (pyopenvdb), vdb_print, vdb_render
+  .df3  POV-Ray itself parses and renders a scene that reads it; the bytes
+        are also decoded here from the format's definition
+  .png  OpenImageIO
+Values must equal the .npy of the same run (float exactly; HALF within
+1e-3 relative; df3 within its quantization step). Prints PASS/FAIL lines.
+"""
+import glob, json, os, re, shutil, subprocess, sys, tempfile
+import numpy as np
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+CT = os.path.join(ROOT, "build", "caustab")
+failed = 0
+
+
+def check(cond, name, detail=""):
+    global failed
+    print(("PASS " if cond else "FAIL ") + name + ("" if cond else ": " + str(detail)[:400]))
+    failed += 0 if cond else 1
+
+
+def run(*args):
+    return subprocess.run([CT, "build", "--quiet", *args], capture_output=True, text=True)
+
+
+def build(*args):
+    r = run(*args)
+    if r.returncode != 0:
+        raise RuntimeError(r.stderr)
+
+
+def read_oiio(path, subimage=0):
+    import OpenImageIO as oiio
+    inp = oiio.ImageInput.open(path)
+    if inp is None:
+        raise RuntimeError(oiio.geterror())
+    inp.seek_subimage(subimage, 0)
+    spec = inp.spec()
+    pix = inp.read_image(subimage, 0, 0, spec.nchannels, oiio.FLOAT)
+    inp.close()
+    return spec, np.asarray(pix).reshape(spec.height, spec.width, spec.nchannels)
+
+
+def test_vdb(t, table, depths):
+    import pyopenvdb as vdb
+    grids, meta = vdb.readAll(os.path.join(t, "a.vdb"))
+    g = grids[0]
+    check(g.name == "density" and g.gridClass == vdb.GridClass.FOG_VOLUME and len(grids) == 1,
+          "VDB: one FloatGrid 'density', fog volume", (g.name, g.gridClass))
+    dz = (depths[-1] - depths[0]) / (len(depths) - 1)
+    vs = g.transform.voxelSize()
+    check(abs(vs[0] - 1 / 64) < 1e-12 and abs(vs[2] - dz) < 1e-12, "VDB voxel size (dx, dx, dz)", vs)
+    world = g.transform.indexToWorld((3, 5, 2))
+    check(abs(world[2] - depths[2]) < 1e-12 and abs(world[0] - 3 / 64) < 1e-12,
+          "VDB index (i, j, k) -> world (x, y, depth)", world)
+    arr = np.zeros((64, 64, len(depths)), dtype=np.float32)  # [x][y][z] from copyToArray
+    g.copyToArray(arr, ijk=(0, 0, 0))
+    check(np.array_equal(np.transpose(arr, (2, 1, 0)), table), "VDB values equal the npy exactly (pyopenvdb)")
+    m = g.metadata
+    check(abs(m["wavelength"] - json.load(open(os.path.join(t, "a.json")))["wavelength"]) < 1e-15
+          and m["surface"] == "ocean" and m["seed"] == 1 and "caustab" in m["program"] and m["depth_count"] == 4,
+          "VDB metadata: wavelength, surface, seed, version", m)
+    p = subprocess.run(["vdb_print", "-l", "-m", os.path.join(t, "a.vdb")], capture_output=True, text=True).stdout
+    check("blosc" in p and "fog volume" in p, "vdb_print: Blosc compression, fog volume", p[:200])
+    # vdb_render traces only cubic voxels: a table with dz = dx
+    cube = os.path.join(t, "cube.vdb")
+    build("--size", "64", "--depths", "0.1:%r:32" % (0.1 + 31 / 64), "-o", cube)
+    img = os.path.join(t, "render.exr")
+    r = subprocess.run(["vdb_render", cube, img, "-res", "96x64", "-cpus", "1"], capture_output=True, text=True)
+    ok = r.returncode == 0 and os.path.exists(img)
+    if ok:
+        _, px = read_oiio(img)
+        ok = px[:, :, :3].max() > 0.01
+    check(ok, "vdb_render renders the table to a non-empty image", r.stderr)
+
+
+def test_df3(t, table, depths):
+    raw = open(os.path.join(t, "a.df3"), "rb").read()
+    nx, ny, nz = np.frombuffer(raw[:6], dtype=">u2")
+    vox = np.frombuffer(raw[6:], dtype=">u2").reshape(nz, ny, nx).astype(float) / 65535
+    inc = open(os.path.join(t, "a.inc")).read()
+    scale = float(re.search(r"CT_Scale = ([0-9.e+-]+);", inc).group(1))
+    err = np.abs(vox * scale - table).max()
+    check((nx, ny, nz) == (64, 64, len(depths)) and err <= scale / 65535 * 0.51,
+          "df3 voxels equal the npy within one 16-bit step", "dims %s err %.3g step %.3g" % ((nx, ny, nz), err, scale / 65535))
+    check(abs(scale - table.max()) <= 1e-6 * scale, "df3 include declares the scale (max intensity)", scale)
+    scene = os.path.join(t, "df3.pov")
+    open(scene, "w").write('''#version 3.7;
+#include "a.inc"
+global_settings { assumed_gamma 1 }
+camera { orthographic location <0.5, 0.5, -2> look_at <0.5, 0.5, 0> right x up y }
+box { 0, 1 hollow pigment { rgbt 1 }
+  interior { media { emission 2 density { density_file df3 CT_File interpolate 1 } } }
+  scale CT_Max - CT_Min translate CT_Min }
+background { rgb 0 }
+''')
+    r = subprocess.run(["povray", "-D", "+I" + scene, "+O" + os.path.join(t, "df3.png"), "+W48", "+H48", "-GA"],
+                       cwd=t, capture_output=True, text=True)
+    ok = r.returncode == 0 and os.path.exists(os.path.join(t, "df3.png"))
+    if ok:
+        _, px = read_oiio(os.path.join(t, "df3.png"))
+        ok = px.max() > 0.05 and px.std() > 0.001
+    check(ok, "POV-Ray parses and renders a scene reading the df3", r.stderr[-400:])
+    build("--size", "64", "--depths", "0.1:0.6:3", "--df3-bits", "8", "-o", os.path.join(t, "b8.df3"))
+    check(os.path.getsize(os.path.join(t, "b8.df3")) == 6 + 64 * 64 * 3, "df3 8-bit: one byte per voxel")
+
+
+def test_png(t, table, depths):
+    spec, px = read_oiio(os.path.join(t, "a.d0001.png"))
+    s = np.sort(table[1].ravel())
+    white = s[int(np.floor(99.5 / 100 * (s.size - 1) + 0.5))]
+    want = np.clip(table[1] / white, 0, 1)
+    gamma = spec.get_float_attribute("oiio:Gamma", 0)
+    check(spec.format == "uint16" and spec.nchannels == 1, "PNG: 16-bit grayscale", spec.format)
+    check(abs(gamma - 1.0) < 1e-6, "PNG: gAMA 1.0 (linear)", gamma)
+    check(np.abs(px[:, :, 0] - want).max() <= 1.01 / 65535, "PNG values are I / P99.5, clipped",
+          np.abs(px[:, :, 0] - want).max())
+    sheet, sp = read_oiio(os.path.join(t, "a.png"))
+    check(sheet.width > 2 * 64 and sheet.height > 2 * 64 and sp.max() > 0.5, "PNG contact sheet of the depth stack",
+          (sheet.width, sheet.height))
+
+
+def test_sequences_and_failures(t):
+    build("--size", "32", "--depths", "0.1:0.3:2", "--loop", "1", "--frames", "3",
+          "-o", os.path.join(t, "s.vdb"), "-o", os.path.join(t, "s.exr"), "-o", os.path.join(t, "s.df3"))
+    names = sorted(os.path.basename(p) for p in glob.glob(os.path.join(t, "s.*")))
+    want = ["s.0001.d0000.exr", "s.0001.d0001.exr", "s.0001.df3", "s.0001.vdb", "s.0002.d0000.exr",
+            "s.0002.d0001.exr", "s.0002.df3", "s.0002.vdb", "s.0003.d0000.exr", "s.0003.d0001.exr",
+            "s.0003.df3", "s.0003.vdb", "s.inc"]
+    check(names == want, "animations: numbered sequences name.0001.vdb ...", names)
+    d = os.path.join(t, "fail")
+    os.mkdir(d)
+    r = run("--size", "32", "--depths", "0.1,0.2,0.5", "-o", os.path.join(d, "x.npy"), "-o", os.path.join(d, "x.vdb"))
+    check(r.returncode == 2 and "uniformly spaced" in r.stderr and os.listdir(d) == [],
+          "VDB refuses non-uniform depths, nothing written", (r.returncode, r.stderr, os.listdir(d)))
+    r = run("--size", "32", "--depths", "0.1:0.2:2", "-o", os.path.join(d, "x.npy"), "-o", os.path.join(d, "no/x.exr"))
+    check(r.returncode == 1 and "no/x.d0000.exr" in r.stderr and os.listdir(d) == [],
+          "a failing writer leaves no other output behind", (r.returncode, r.stderr, os.listdir(d)))
+
+
+def test_exr(t, table, table3, depths):
+    spec, px = read_oiio(os.path.join(t, "a.d0002.exr"))
+    attrs = {a.name: a.value for a in spec.extra_attribs}
+    check(spec.channelnames == ("Y",) and spec.format == "float", "EXR: one FLOAT channel Y", spec.channelnames)
+    same = all(np.array_equal(read_oiio(os.path.join(t, "a.d%04d.exr" % d))[1][:, :, 0], table[d])
+               for d in range(len(depths)))
+    check(same, "EXR FLOAT slices equal the npy exactly (OpenImageIO)")
+    check(abs(attrs.get("depth", -1) - depths[2]) < 1e-12 and abs(attrs.get("dx", 0) - 1 / 64) < 1e-15,
+          "EXR attributes depth and dx", attrs)
+    hdr = subprocess.run(["exrheader", os.path.join(t, "a.d0000.exr")], capture_output=True, text=True).stdout
+    check("zip" in hdr and "wavelength (type double)" in hdr and "ior (type double)" in hdr,
+          "exrheader: ZIP compression, wavelength and ior", hdr[:300])
+    build("--size", "64", "--depths", "0.1:0.6:3", "--exr-half", "-o", os.path.join(t, "h.exr"))
+    spec, px = read_oiio(os.path.join(t, "h.d0001.exr"))
+    err = np.abs(px[:, :, 0] - table3[1]).max() / np.abs(table3[1]).max()
+    check(spec.format == "half" and err < 1e-3, "EXR HALF within 1e-3 relative", "%s %.3g" % (spec.format, err))
+    build("--size", "64", "--depths", "0.1:0.6:3", "--exr-multipart", "-o", os.path.join(t, "m.exr"))
+    same = all(np.array_equal(read_oiio(os.path.join(t, "m.exr"), d)[1][:, :, 0], table3[d]) for d in range(3))
+    check(same and not glob.glob(os.path.join(t, "m.d*.exr")), "EXR multi-part: one part per depth, equal values")
+
+
+def test_info(t, table):
+    """caustab info reads each format back: dims and value range."""
+    for name, dims in (("a.npy", "4 x 64 x 64"), ("a.vdb", "64 x 64 x 4"), ("a.d0002.exr", "1 x 64 x 64"),
+                       ("a.df3", "4 x 64 x 64")):
+        r = subprocess.run([CT, "info", os.path.join(t, name)], capture_output=True, text=True)
+        m = re.search(r"values min ([0-9.e+-]+), max ([0-9.e+-]+)", r.stdout)
+        want = table[2] if name.endswith(".exr") else table
+        lo, hi = (want.min() / want.max(), 1.0) if name.endswith(".df3") else (want.min(), want.max())
+        ok = r.returncode == 0 and dims in r.stdout and m and abs(float(m.group(1)) - lo) <= 1e-4 * hi \
+            and abs(float(m.group(2)) - hi) <= 1e-5 * hi
+        check(ok, "caustab info %s: dims and value range" % name, r.stdout[:300] + r.stderr)
+    r = subprocess.run([CT, "info", os.path.join(t, "a.json")], capture_output=True, text=True)
+    check(r.returncode == 2 and "accepted: .npy, .vdb, .exr, .df3" in r.stderr, "caustab info rejects other files",
+          r.stderr)
+
+
+def main():
+    t = tempfile.mkdtemp()
+    depths = [0.1, 0.3, 0.5, 0.7]
+    build("--size", "64", "--depths", "0.1:0.7:4", *[a for f in ("npy", "exr", "vdb", "df3", "png")
+                                                     for a in ("-o", os.path.join(t, "a." + f))])
+    table = np.load(os.path.join(t, "a.npy"))
+    build("--size", "64", "--depths", "0.1:0.6:3", "-o", os.path.join(t, "h.npy"))
+    table3 = np.load(os.path.join(t, "h.npy"))
+    tests = (("exr", lambda: test_exr(t, table, table3, depths)), ("vdb", lambda: test_vdb(t, table, depths)),
+             ("df3", lambda: test_df3(t, table, depths)), ("png", lambda: test_png(t, table, depths)),
+             ("info", lambda: test_info(t, table)), ("sequences", lambda: test_sequences_and_failures(t)))
+    for name, fn in tests:
+        try:
+            fn()
+        except Exception as e:  # a reader that cannot even open the file is a failure
+            check(False, "%s: readers ran" % name, repr(e))
+    shutil.rmtree(t)
+    return 1 if failed else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
