@@ -54,6 +54,10 @@ static ct_status add_part(struct exr *s, size_t depth, double time)
                                                    EXR_COMPRESSION_ZIP), "header");
     exr_pixel_type_t type = in->options.exr_half ? EXR_PIXEL_HALF : EXR_PIXEL_FLOAT;
     EXR_TRY(s, exr_add_channel(s->ctxt, idx, "Y", type, EXR_PERCEPTUALLY_LINEAR, 1, 1), "add_channel");
+    /* float intensities barely compress (measured: ~1% smaller at any
+     * level); zlib level 1 keeps ZIP, and its readers, at a fraction of the
+     * time of the default level */
+    EXR_TRY(s, exr_set_zip_compression_level(s->ctxt, idx, 1), "zip level");
     const struct { const char *name; double value; } attrs[] = {
         {"depth", in->depths[depth]}, {"tile", in->tile}, {"dx", in->dx},
         {"wavelength", in->wavelength}, {"ior", in->ior}, {"time", time},

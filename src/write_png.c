@@ -79,6 +79,7 @@ static ct_status write_gray16(const char *tmp, const char *path, const uint16_t 
         png_set_IHDR(png, info, (png_uint_32)w, (png_uint_32)h, 16, PNG_COLOR_TYPE_GRAY, PNG_INTERLACE_NONE,
                      PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
         png_set_gAMA(png, info, 1.0);
+        png_set_compression_level(png, 3);  /* previews: speed over the last few percent */
         png_write_info(png, info);
         for (size_t j = 0; j < h; j++) {
             for (size_t i = 0; i < w; i++) {  /* PNG is big-endian */
