@@ -54,9 +54,14 @@ static ct_status check_job(const ct_job *j)
             CT_FAIL(CT_EINVAL, "depth %g m: depths must be finite and >= 0", j->depths[d]);
     for (size_t f = 0; f < j->frame_count; f++)
         if (!isfinite(j->times[f])) CT_FAIL(CT_EINVAL, "time %g s: must be finite", j->times[f]);
-    for (size_t o = 0; o < j->output_count; o++)
+    for (size_t o = 0; o < j->output_count; o++) {
         if (!ct_writer_supports(j->outputs[o]))
             CT_FAIL(CT_EINVAL, "%s: unknown output format (accepted: %s)", j->outputs[o], ct_writer_formats());
+        for (size_t p = 0; p < o; p++)
+            if (ct_writer_conflict(j->outputs[p], j->outputs[o]))
+                CT_FAIL(CT_EINVAL, "-o %s and -o %s would write the same file (NAME.inc): give them different names",
+                        j->outputs[p], j->outputs[o]);
+    }
     return CT_OK;
 }
 

@@ -331,6 +331,9 @@ void ct_writer_destroy(ct_writer *w);  /* removes an unfinished file */
 
 /* Nonzero if the extension of path names a supported output format. */
 int ct_writer_supports(const char *path);
+/* Nonzero if outputs a and b would write the same file (the same path, or
+ * NAME.exr and NAME.df3, which both write NAME.inc). */
+int ct_writer_conflict(const char *a, const char *b);
 /* The files -o path produces, e.g. "out/t.dDDDD.exr" (D: depth index from
  * 0, F: frame number from 1), into buf. */
 void ct_writer_files(const char *path, int animated, int exr_multipart, char *buf, size_t size);

@@ -194,8 +194,12 @@ static int opt_output(struct cli *c, const struct option *o, const char *arg)
     if (c->output_count >= MAX_OUTPUTS) return usage_error("%s: at most %d outputs", o->name, MAX_OUTPUTS);
     if (!ct_writer_supports(arg))
         return usage_error("%s %s: unknown output format (accepted: %s)", o->name, arg, ct_writer_formats());
-    for (size_t i = 0; i < c->output_count; i++)
+    for (size_t i = 0; i < c->output_count; i++) {
         if (strcmp(c->outputs[i], arg) == 0) return usage_error("%s %s: given twice", o->name, arg);
+        if (ct_writer_conflict(c->outputs[i], arg))
+            return usage_error("-o %s and -o %s would both write the POV-Ray include (NAME.inc): "
+                               "give them different names", c->outputs[i], arg);
+    }
     c->outputs[c->output_count++] = arg;
     return 0;
 }

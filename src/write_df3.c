@@ -8,7 +8,8 @@
  * slices stream as floats into an unlinked scratch file beside the output
  * and are quantized at finish (memory stays O(N^2)). Files, for -o NAME.df3:
  *   NAME.df3 (still) or NAME.FFFF.df3 (frame FFFF from 1), and NAME.inc,
- * the include that declares the scale, dimensions and extent in meters.
+ * the include (pov_include.c) that declares the scale, dimensions and
+ * extent in meters.
  */
 #define _POSIX_C_SOURCE 200809L
 #include "writer.h"
@@ -136,41 +137,25 @@ static ct_status write_frame_file(struct df3 *s, size_t frame)
     return st;
 }
 
-/* NAME.inc: what a scene needs to place and scale the volume. */
-static ct_status write_include(struct df3 *s)
+/* The df3 part of NAME.inc: the scale and the box that puts each voxel
+ * centre on its sample (voxel (i, j, k) is x = i dx, y = j dx, depth
+ * z0 + k dz, and POV-Ray puts voxel i at the centre of cell i of the unit
+ * cube). */
+static void df3_extra(FILE *fp, const char *p, const char *stem, void *user)
 {
+    const struct df3 *s = user;
     const ct_table_info *in = s->info;
-    char *path = ct_path_with_suffix(s->path, ".inc"), *tmp;
-    if (!path) CT_FAIL(CT_ENOMEM, "%s: out of memory", s->path);
-    ct_status st = ct_fileset_add(&s->files, path, &tmp);
-    FILE *fp = st == CT_OK ? fopen(tmp, "w") : NULL;
-    if (st == CT_OK && !fp) st = ct_fail(CT_EIO, "%s: cannot open: %s", path, strerror(errno));
-    if (fp) {
-        const char *slash = strrchr(s->path, '/');
-        char *stem = ct_path_with_suffix(slash ? slash + 1 : s->path, "");
-        double z0 = in->depths[0], z1 = in->depths[in->depth_count - 1];
-        double dz;
-        ct_info_uniform_dz(s->path, "df3", in, &dz);
-        fprintf(fp, "// caustab %s: caustic table %s, a POV-Ray density file.\n"
-                    "// Voxel value v in 0..1 is intensity v * CT_Scale (mean intensity 1).\n"
-                    "// Axes: df3 x = tile x, df3 y = tile y, df3 z = depth (down). Voxel (i, j, k) is the\n"
-                    "// sample at x = i CT_Dx, y = j CT_Dx, depth CT_Z0 + k CT_Dz, the centre of its cell: map the\n"
-                    "// unit cube to the box CT_Min .. CT_Max (meters) and the samples fall in place.\n"
-                    "#declare CT_File = \"%s%s\";\n"
-                    "#declare CT_Scale = %.9g;\n#declare CT_Dims = <%zu, %zu, %zu>;\n"
-                    "#declare CT_Tile = %.9g;\n#declare CT_Dx = %.9g;\n#declare CT_Z0 = %.9g;\n#declare CT_Z1 = %.9g;\n"
-                    "#declare CT_Dz = %.9g;\n#declare CT_Min = <%.9g, %.9g, %.9g>;\n#declare CT_Max = <%.9g, %.9g, %.9g>;\n"
-                    "#declare CT_Frames = %zu; // files %s.FFFF.df3 with FFFF from 0001 when animated\n"
-                    "#declare CT_Loop = %.9g; // seconds\n#declare CT_Wavelength = %.9g;\n#declare CT_Bits = %d;\n",
-                CT_VERSION, stem ? stem : "", stem ? stem : "", in->animated ? ".0001.df3" : ".df3",
-                s->max, in->n, in->n, in->depth_count, in->tile, in->dx, z0, z1, dz, -in->dx / 2, -in->dx / 2,
-                z0 - dz / 2, in->tile - in->dx / 2, in->tile - in->dx / 2, z1 + dz / 2,
-                in->frame_count, stem ? stem : "", in->surface ? in->surface->loop : 0.0, in->wavelength, s->bits);
-        free(stem);
-        if (ferror(fp) | (fclose(fp) != 0)) st = ct_fail(CT_EIO, "%s: write failed: %s", path, strerror(errno));
-    }
-    free(path);
-    return st;
+    double dz, z0 = in->depths[0], z1 = in->depths[in->depth_count - 1];
+    ct_info_uniform_dz(s->path, "df3", in, &dz);
+    fprintf(fp, "// df3 voxel value v in 0..1 is intensity v * %s_Scale; df3 x, y = tile x, y; df3 z = depth (down)\n"
+                "#declare %s_Scale = %.9g;\n#declare %s_Dims = <%zu, %zu, %zu>;\n#declare %s_Dz = %.9g;\n"
+                "#declare %s_Min = <%.9g, %.9g, %.9g>;\n#declare %s_Max = <%.9g, %.9g, %.9g>;\n#declare %s_Bits = %d;\n",
+            p, p, s->max, p, in->n, in->n, in->depth_count, p, dz, p, -in->dx / 2, -in->dx / 2, z0 - dz / 2,
+            p, in->tile - in->dx / 2, in->tile - in->dx / 2, z1 + dz / 2, p, s->bits);
+    if (in->animated)
+        fprintf(fp, "#macro %s_File(Frame) concat(%s_Stem, \".\", str(Frame + 1, -4, 0), \".df3\") #end\n", p, p);
+    else
+        fprintf(fp, "#macro %s_File(Frame) \"%s.df3\" #end\n", p, stem);
 }
 
 static ct_status df3_finish(void *state)
@@ -179,12 +164,13 @@ static ct_status df3_finish(void *state)
     if (fflush(s->scratch) != 0 || fseek(s->scratch, 0, SEEK_SET) != 0)
         CT_FAIL(CT_EIO, "%s: scratch file failed: %s", s->path, strerror(errno));
     for (size_t f = 0; f < s->info->frame_count; f++) CT_TRY(write_frame_file(s, f));
-    CT_TRY(write_include(s));
+    CT_TRY(ct_pov_include(&s->files, s->path, s->info, "caustic table, POV-Ray density file", df3_extra, s));
     return ct_fileset_commit(&s->files);
 }
 
 const struct ct_format ct_format_df3 = {
     .extension = ".df3",
+    .writes_include = 1,
     .files_still = "NAME.df3 + NAME.inc",
     .files_animated = "NAME.FFFF.df3 + NAME.inc",
     .open = df3_open,

@@ -7,8 +7,9 @@
  *   animation:      NAME.FFFF.dDDDD.exr     FFFF = frame number from 1
  *   exr_multipart:  NAME.exr / NAME.FFFF.exr, one part "dDDDD" per depth
  * Attributes (doubles): depth [m], tile [m], dx [m], wavelength [m], ior,
- * time [s]; plus the part index and program version. All files appear
- * together when the table is complete.
+ * time [s]; plus the part index and program version. NAME.inc declares
+ * what a POV-Ray scene needs (pov_include.c). All files appear together
+ * when the table is complete.
  */
 #define _POSIX_C_SOURCE 200809L
 #include "writer.h"
@@ -178,17 +179,38 @@ static ct_status exr_slice(void *state, size_t frame, size_t depth, const void *
     return CT_OK;
 }
 
+/* The EXR part of NAME.inc: a macro naming the slice file of a frame and
+ * depth index, for image_map { exr ... }. */
+static void exr_extra(FILE *fp, const char *p, const char *stem, void *user)
+{
+    const struct exr *s = user;
+    (void)stem;
+    fprintf(fp, "#declare %s_Half = %d;\n", p, s->info->options.exr_half ? 1 : 0);
+    if (s->info->options.exr_multipart) {
+        fprintf(fp, "// one multi-part file per frame; POV-Ray reads only part 0 of such a file\n");
+        return;
+    }
+    if (s->info->animated)
+        fprintf(fp, "#macro %s_Slice(Frame, Depth) concat(%s_Stem, \".\", str(Frame + 1, -4, 0), \".d\", "
+                    "str(Depth, -4, 0), \".exr\") #end\n", p, p);
+    else
+        fprintf(fp, "#macro %s_Slice(Frame, Depth) concat(%s_Stem, \".d\", str(Depth, -4, 0), \".exr\") #end\n",
+                p, p);
+}
+
 static ct_status exr_complete(void *state)
 {
     struct exr *s = state;
     CT_TRY(close_file(s));
+    CT_TRY(ct_pov_include(&s->files, s->path, s->info, "caustic slices, OpenEXR", exr_extra, s));
     return ct_fileset_commit(&s->files);
 }
 
 const struct ct_format ct_format_exr = {
     .extension = ".exr",
-    .files_still = "NAME.dDDDD.exr",
-    .files_animated = "NAME.FFFF.dDDDD.exr",
+    .writes_include = 1,
+    .files_still = "NAME.dDDDD.exr + NAME.inc",
+    .files_animated = "NAME.FFFF.dDDDD.exr + NAME.inc",
     .open = exr_open,
     .slice = exr_slice,
     .finish = exr_complete,

@@ -38,6 +38,22 @@ static const struct ct_format *format_for(const char *path)
 
 int ct_writer_supports(const char *path) { return format_for(path) != NULL; }
 
+/* Same path without its extension? */
+static int same_stem(const char *a, const char *b)
+{
+    const char *da = strrchr(a, '.'), *db = strrchr(b, '.');
+    size_t la = da ? (size_t)(da - a) : strlen(a), lb = db ? (size_t)(db - b) : strlen(b);
+    return la == lb && strncmp(a, b, la) == 0;
+}
+
+int ct_writer_conflict(const char *a, const char *b)
+{
+    const struct ct_format *fa = format_for(a), *fb = format_for(b);
+    if (!fa || !fb) return 0;
+    if (strcmp(a, b) == 0) return 1;
+    return same_stem(a, b) && fa->writes_include && fb->writes_include;
+}
+
 void ct_writer_files(const char *path, int animated, int exr_multipart, char *buf, size_t size)
 {
     const struct ct_format *f = format_for(path);

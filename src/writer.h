@@ -13,6 +13,7 @@ struct ct_format {
     /* What -o NAME.ext produces, for a still and for an animation, with
      * NAME standing for the path without its extension. */
     const char *files_still, *files_animated;
+    int writes_include;      /* also writes NAME.inc (POV-Ray) */
     /* Allocates *state and opens the temporary file(s). */
     ct_status (*open)(const char *path, const ct_table_info *info, void **state);
     ct_status (*slice)(void *state, size_t frame, size_t depth, const void *slice);
@@ -37,5 +38,10 @@ static inline size_t ct_info_slice_bytes(const ct_table_info *info)
 /* Depth spacing of a volume format (df3, vdb): the depths must increase
  * uniformly; a single depth gets dz = dx. fmt names the format in errors. */
 ct_status ct_info_uniform_dz(const char *path, const char *fmt, const ct_table_info *info, double *dz);
+
+/* Writes NAME.inc for -o NAME.ext into files (pov_include.c): common
+ * declarations prefixed by the stem, then extra(fp, prefix, stem, user). */
+ct_status ct_pov_include(ct_fileset *files, const char *out_path, const ct_table_info *info, const char *what,
+                         void (*extra)(FILE *fp, const char *prefix, const char *stem, void *user), void *user);
 
 #endif

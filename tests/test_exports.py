@@ -78,23 +78,23 @@ def test_vdb(t, table, depths):
 
 
 def test_df3(t, table, depths):
-    raw = open(os.path.join(t, "a.df3"), "rb").read()
+    raw = open(os.path.join(t, "v.df3"), "rb").read()
     nx, ny, nz = np.frombuffer(raw[:6], dtype=">u2")
     vox = np.frombuffer(raw[6:], dtype=">u2").reshape(nz, ny, nx).astype(float) / 65535
-    inc = open(os.path.join(t, "a.inc")).read()
-    scale = float(re.search(r"CT_Scale = ([0-9.e+-]+);", inc).group(1))
+    inc = open(os.path.join(t, "v.inc")).read()
+    scale = float(re.search(r"v_Scale = ([0-9.e+-]+);", inc).group(1))
     err = np.abs(vox * scale - table).max()
     check((nx, ny, nz) == (64, 64, len(depths)) and err <= scale / 65535 * 0.51,
           "df3 voxels equal the npy within one 16-bit step", "dims %s err %.3g step %.3g" % ((nx, ny, nz), err, scale / 65535))
     check(abs(scale - table.max()) <= 1e-6 * scale, "df3 include declares the scale (max intensity)", scale)
     scene = os.path.join(t, "df3.pov")
     open(scene, "w").write('''#version 3.7;
-#include "a.inc"
+#include "v.inc"
 global_settings { assumed_gamma 1 }
 camera { orthographic location <0.5, 0.5, -2> look_at <0.5, 0.5, 0> right x up y }
 box { 0, 1 hollow pigment { rgbt 1 }
-  interior { media { emission 2 density { density_file df3 CT_File interpolate 1 } } }
-  scale CT_Max - CT_Min translate CT_Min }
+  interior { media { emission 2 density { density_file df3 v_File(0) interpolate 1 } } }
+  scale v_Max - v_Min translate v_Min }
 background { rgb 0 }
 ''')
     r = subprocess.run(["povray", "-D", "+I" + scene, "+O" + os.path.join(t, "df3.png"), "+W48", "+H48", "-GA"],
@@ -125,12 +125,15 @@ def test_png(t, table, depths):
 
 def test_sequences_and_failures(t):
     build("--size", "32", "--depths", "0.1:0.3:2", "--loop", "1", "--frames", "3",
-          "-o", os.path.join(t, "s.vdb"), "-o", os.path.join(t, "s.exr"), "-o", os.path.join(t, "s.df3"))
-    names = sorted(os.path.basename(p) for p in glob.glob(os.path.join(t, "s.*")))
-    want = ["s.0001.d0000.exr", "s.0001.d0001.exr", "s.0001.df3", "s.0001.vdb", "s.0002.d0000.exr",
-            "s.0002.d0001.exr", "s.0002.df3", "s.0002.vdb", "s.0003.d0000.exr", "s.0003.d0001.exr",
-            "s.0003.df3", "s.0003.vdb", "s.inc"]
+          "-o", os.path.join(t, "s.vdb"), "-o", os.path.join(t, "s.exr"), "-o", os.path.join(t, "w.df3"))
+    names = sorted(os.path.basename(p) for p in glob.glob(os.path.join(t, "[sw].*")))
+    want = ["s.0001.d0000.exr", "s.0001.d0001.exr", "s.0001.vdb", "s.0002.d0000.exr", "s.0002.d0001.exr",
+            "s.0002.vdb", "s.0003.d0000.exr", "s.0003.d0001.exr", "s.0003.vdb", "s.inc",
+            "w.0001.df3", "w.0002.df3", "w.0003.df3", "w.inc"]
     check(names == want, "animations: numbered sequences name.0001.vdb ...", names)
+    r = run("--size", "32", "--depth", "0.1", "-o", os.path.join(t, "c.exr"), "-o", os.path.join(t, "c.df3"))
+    check(r.returncode == 2 and "NAME.inc" in r.stderr and not glob.glob(os.path.join(t, "c.*")),
+          "NAME.exr and NAME.df3 together are refused (both write NAME.inc)", r.stderr)
     d = os.path.join(t, "fail")
     os.mkdir(d)
     r = run("--size", "32", "--depths", "0.1,0.2,0.5", "-o", os.path.join(d, "x.npy"), "-o", os.path.join(d, "x.vdb"))
@@ -165,7 +168,7 @@ def test_exr(t, table, table3, depths):
 def test_info(t, table):
     """caustab info reads each format back: dims and value range."""
     for name, dims in (("a.npy", "4 x 64 x 64"), ("a.vdb", "64 x 64 x 4"), ("a.d0002.exr", "1 x 64 x 64"),
-                       ("a.df3", "4 x 64 x 64")):
+                       ("v.df3", "4 x 64 x 64")):
         r = subprocess.run([CT, "info", os.path.join(t, name)], capture_output=True, text=True)
         m = re.search(r"values min ([0-9.e+-]+), max ([0-9.e+-]+)", r.stdout)
         want = table[2] if name.endswith(".exr") else table
@@ -181,8 +184,9 @@ def test_info(t, table):
 def main():
     t = tempfile.mkdtemp()
     depths = [0.1, 0.3, 0.5, 0.7]
-    build("--size", "64", "--depths", "0.1:0.7:4", *[a for f in ("npy", "exr", "vdb", "df3", "png")
-                                                     for a in ("-o", os.path.join(t, "a." + f))])
+    # a.exr and a.df3 would both write a.inc: the volume is v.df3
+    build("--size", "64", "--depths", "0.1:0.7:4", *[a for f in ("a.npy", "a.exr", "a.vdb", "v.df3", "a.png")
+                                                     for a in ("-o", os.path.join(t, f))])
     table = np.load(os.path.join(t, "a.npy"))
     build("--size", "64", "--depths", "0.1:0.6:3", "-o", os.path.join(t, "h.npy"))
     table3 = np.load(os.path.join(t, "h.npy"))
