@@ -38,6 +38,8 @@ struct run {
     ct_surface *surface;
     ct_propagator *prop;
     ct_writer **writers;
+    ct_resampler *resampler;  /* when out_size < N */
+    void *small;              /* the resampled slice */
     double *h;
     size_t frame, done, total;
     ct_status sink_status;
@@ -49,6 +51,8 @@ static ct_status check_job(const ct_job *j)
     if (j->depth_count < 1 || !j->depths) CT_FAIL(CT_EINVAL, "no depths to build");
     if (j->frame_count < 1 || !j->times) CT_FAIL(CT_EINVAL, "no frames to build");
     if (j->output_count < 1) CT_FAIL(CT_EINVAL, "no output files given");
+    if (j->out_size && (j->out_size < 4 || j->out_size > j->surface.n))
+        CT_FAIL(CT_EINVAL, "--out-size %zu: accepted 4 .. N = %zu (the simulation grid)", j->out_size, j->surface.n);
     for (size_t d = 0; d < j->depth_count; d++)
         if (!(j->depths[d] >= 0) || !isfinite(j->depths[d]))
             CT_FAIL(CT_EINVAL, "depth %g m: depths must be finite and >= 0", j->depths[d]);
@@ -174,6 +178,10 @@ static int sink(void *user, size_t index, double z, const void *slice)
 {
     (void)z;
     struct run *r = user;
+    if (r->resampler) {
+        ct_resampler_run(r->resampler, slice, r->small);
+        slice = r->small;
+    }
     for (size_t o = 0; o < r->job->output_count; o++) {
         r->sink_status = ct_writer_slice(r->writers[o], r->frame, index, slice);
         if (r->sink_status != CT_OK) {
@@ -189,6 +197,10 @@ static int sink(void *user, size_t index, double z, const void *slice)
 static ct_status run_frames(struct run *r, const ct_table_info *info)
 {
     const ct_job *j = r->job;
+    if (info->n != j->surface.n) {
+        CT_TRY(ct_resampler_create(j->surface.n, info->n, j->precision, &r->resampler));
+        if (!(r->small = malloc(info->n * info->n * sizeof(double)))) CT_FAIL(CT_ENOMEM, "slice: out of memory");
+    }
     for (size_t o = 0; o < j->output_count; o++)
         CT_TRY(ct_writer_open(j->outputs[o], info, &r->writers[o]));
     r->total = j->frame_count * j->depth_count;
@@ -219,9 +231,9 @@ ct_status ct_job_run(const ct_job *job, const ct_job_hooks *hooks, ct_job_result
     ct_table_info info;  /* outlives the writers, which borrow it */
     if (st == CT_OK) {
         info = (ct_table_info){
-            .n = job->surface.n, .depth_count = job->depth_count, .depths = job->depths,
+            .n = job->out_size ? job->out_size : job->surface.n, .sim_n = job->surface.n, .depth_count = job->depth_count, .depths = job->depths,
             .frame_count = job->frame_count, .animated = job->animated, .times = job->times,
-            .tile = job->surface.tile, .dx = job->surface.tile / (double)job->surface.n,
+            .tile = job->surface.tile, .dx = job->surface.tile / (double)(job->out_size ? job->out_size : job->surface.n),
             .wavelength = r.res->wavelength, .ior = job->ior, .precision = job->precision,
             .propagator = job->propagator, .wavelength_rule = job->wavelength_rule,
             .surface = &job->surface, .heightmap = job->heightmap_path,
@@ -231,6 +243,8 @@ ct_status ct_job_run(const ct_job *job, const ct_job_hooks *hooks, ct_job_result
     }
     for (size_t o = 0; r.writers && o < job->output_count; o++) ct_writer_destroy(r.writers[o]);
     free(r.writers);
+    ct_resampler_destroy(r.resampler);
+    free(r.small);
     free(r.h);
     ct_propagator_destroy(r.prop);
     ct_surface_destroy(r.surface);

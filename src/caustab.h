@@ -297,7 +297,8 @@ typedef struct ct_output_options {
 
 /* Everything a file records about the table. Pointers are borrowed. */
 typedef struct ct_table_info {
-    size_t n;                  /* N */
+    size_t n;                  /* samples per side of the slices written */
+    size_t sim_n;              /* N of the simulation (> n when downsampled) */
     size_t depth_count;
     const double *depths;      /* [m], depth_count values */
     size_t frame_count;        /* frames (1 for a still) */
@@ -386,6 +387,9 @@ typedef struct ct_job {
     int strict;                  /* warnings become errors (CT_EINVAL) */
     const char *wisdom;          /* FFTW wisdom file prefix, or NULL */
     ct_output_options options;   /* per-format options of the outputs */
+    size_t out_size;             /* lateral samples of the outputs, <= N: slices
+                                    are low-passed (band-limited, mean kept) and
+                                    resampled; 0 = N */
 } ct_job;
 
 /* Defaults: the pool surface, auto wavelength, water, ASM in float,

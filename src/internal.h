@@ -79,6 +79,12 @@ ct_status ct_npy_read_header(const char *path, FILE *fp, ct_npy_header *h);
 int ct_npy_needs_swap(const ct_npy_header *h);
 double ct_npy_decode(const unsigned char *p, int width, int swap);
 
+/* Band-limited downsampling of N x N slices to M x M (resample.c). */
+typedef struct ct_resampler ct_resampler;
+ct_status ct_resampler_create(size_t n, size_t m, ct_precision precision, ct_resampler **out);
+void ct_resampler_run(ct_resampler *r, const void *slice, void *out);
+void ct_resampler_destroy(ct_resampler *r);
+
 /* Max and rms |grad h| by spectral differentiation (screen.c). */
 ct_status ct_slope_stats(const double *h, size_t n, double tile,
                          double *max_slope, double *rms_slope);

@@ -254,6 +254,7 @@ static int opt_wavelength(struct cli *c, const struct option *o, const char *arg
 static const struct option options[] = {
     OPT("-o", OPT_CUSTOM, 0, "PATH", "output file, repeatable; the extension picks the format", .custom = opt_output),
     OPT("--size", OPT_CUSTOM, AT(job.surface.n), "N", "samples per tile side (default 512)", .lo = 4, .hi = 65536, .custom = opt_size),
+    OPT("--out-size", OPT_SIZE, AT(job.out_size), "M", "outputs M x M: band-limited downsampling of each slice", .lo = 4, .hi = 65536),
     OPT("--tile", OPT_POSITIVE, AT(job.surface.tile), "L", "tile side in meters (default 1)"),
     OPT("--depths", OPT_CUSTOM, 0, "SPEC", "Z0:Z1:COUNT, or Z1,Z2,... in meters (default 0:2:41)", .custom = opt_depths),
     OPT("--depth", OPT_CUSTOM, 0, "Z", "a single depth in meters", .custom = opt_depths),

@@ -69,7 +69,8 @@ ct_status ct_sidecar_write(const char *path, const ct_table_info *in)
     put(&o, "  \"layout\": \"%s\", \"dtype\": \"%s\",\n",
         in->animated ? "[frame][depth][y][x]" : "[depth][y][x]",
         in->precision == CT_DOUBLE ? "<f8" : "<f4");
-    put(&o, "  \"n\": %zu, \"tile\": %.17g, \"dx\": %.17g,\n", in->n, in->tile, in->dx);
+    put(&o, "  \"n\": %zu, \"simulation_n\": %zu, \"tile\": %.17g, \"dx\": %.17g,\n", in->n,
+        in->sim_n ? in->sim_n : in->n, in->tile, in->dx);
     put(&o, "  \"depths\": ");
     put_array(&o, in->depths, in->depth_count);
     put(&o, ",\n  \"times\": ");

@@ -133,6 +133,23 @@ def main():
     c = np.load(os.path.join(t, "t2.npy"))
     check(np.array_equal(c, a[0]), "caustics loop exactly: I(t = T) == I(0)", "rel L2 %.3g" % rel_l2(c, a[0]))
 
+    # --out-size: the band-limited downsample equals a low-passed full table
+    build("--size", "128", "--depths", "0.3,0.9", "--precision", "double", "-o", os.path.join(t, "full.npy"))
+    build("--size", "128", "--depths", "0.3,0.9", "--precision", "double", "--out-size", "32",
+          "-o", os.path.join(t, "small.npy"))
+    full, small = np.load(os.path.join(t, "full.npy")), np.load(os.path.join(t, "small.npy"))
+    F = np.fft.fft2(full)
+    keep = np.zeros((128, 128), bool)
+    idx = np.r_[0:16, 128 - 15:128]
+    keep[np.ix_(idx, idx)] = True
+    want = np.array([np.real(np.fft.ifft2(np.where(keep, f, 0)))[::4, ::4] for f in F])
+    meta = json.load(open(os.path.join(t, "small.json")))
+    check(small.shape == (2, 32, 32) and rel_l2(small, want) < 1e-12 and meta["simulation_n"] == 128
+          and abs(meta["dx"] - 1 / 32) < 1e-15, "--out-size 32 equals the low-passed 128 table",
+          "rel L2 %.3g" % rel_l2(small, want))
+    check(rel_l2(small, full[:, ::4, ::4]) > 1e-3, "and differs from plain decimation (|psi|^2 has 2x the bandwidth)",
+          rel_l2(small, full[:, ::4, ::4]))
+
     # evanescent energy warning at a long wavelength on a rough screen
     r = subprocess.run([CT, "build", "--surface", "step", "--amplitude", "0.03", "--size", "64", "--depth", "0.1",
                         "--wavelength", "0.06", "-o", os.path.join(t, "ev.npy")], capture_output=True, text=True)
