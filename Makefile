@@ -16,7 +16,7 @@ CLI_OBJ  = $(CLI_SRC:src/%.c=$(B)/obj/%.o)
 TEST_SRC = $(wildcard tests/test_*.c)
 TEST_BIN = $(TEST_SRC:tests/%.c=$(B)/tests/%)
 
-.PHONY: all demo test bench clean setup
+.PHONY: all demo test bench render clean setup
 
 all: $(B)/caustab $(TEST_BIN) $(B)/bench_slice
 
@@ -54,6 +54,10 @@ test: setup all
 
 bench: setup all
 	bash scripts/bench.sh
+
+# POV-Ray renders of scenes/ into out/render (FULL=1, ANIM=1: see the script)
+render: setup all
+	bash scripts/render.sh
 
 clean:
 	rm -rf $(B)

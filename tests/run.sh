@@ -31,6 +31,7 @@ for t in build/tests/test_*; do run "$t"; done
 run bash tests/cli.sh
 run "$PY" tests/test_reference.py
 run "$PY" tests/test_exports.py
+run "$PY" tests/test_scenes.py
 
 echo "$passed passed, $failed failed"
 [ "$failed" -eq 0 ]
