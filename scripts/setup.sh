@@ -11,6 +11,7 @@ packages=(
   openexr python3-openimageio                   # independent EXR/PNG readers (exrheader, OpenImageIO)
   python3-openvdb libopenvdb-tools              # independent VDB readers (pyopenvdb, vdb_print, vdb_render)
   povray                                        # POV-Ray reads the df3 and renders the scenes
+  gnuplot-nox                                   # scripts/plot.sh: slice maps and focusing curves
 )
 missing=()
 for p in "${packages[@]}"; do

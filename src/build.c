@@ -4,7 +4,7 @@
  * is its own object (surface.c, screen.c, propagate.c, stack.c, writer.c).
  */
 #define _POSIX_C_SOURCE 200809L
-#include "internal.h"
+#include "writer.h"
 
 #include <math.h>
 #include <stdarg.h>
@@ -220,6 +220,71 @@ static ct_status run_frames(struct run *r, const ct_table_info *info)
     return CT_OK;
 }
 
+static ct_table_info table_info(const ct_job *job, const ct_job_result *res)
+{
+    size_t n = job->out_size ? job->out_size : job->surface.n;
+    return (ct_table_info){
+        .n = n, .sim_n = job->surface.n, .depth_count = job->depth_count, .depths = job->depths,
+        .frame_count = job->frame_count, .animated = job->animated, .times = job->times,
+        .tile = job->surface.tile, .dx = job->surface.tile / (double)n, .wavelength = res->wavelength,
+        .ior = job->ior, .precision = job->precision, .propagator = job->propagator,
+        .wavelength_rule = job->wavelength_rule, .surface = &job->surface, .heightmap = job->heightmap_path,
+        .options = job->options,
+    };
+}
+
+/* The slice: every depth of one line into a depths x N array, then the
+ * files (small: written whole at the end). */
+static ct_status run_line(struct run *r, int axis, double position, ct_table_info *info)
+{
+    const ct_job *j = r->job;
+    size_t n = j->surface.n, elem = j->precision == CT_DOUBLE ? sizeof(double) : sizeof(float);
+    ct_line *ln;
+    CT_TRY(ct_line_create(r->prop, axis == 'x' ? 0 : 1, position, &ln));
+    unsigned char *data = malloc(j->depth_count * n * elem);
+    ct_status st = data ? CT_OK : ct_fail(CT_ENOMEM, "slice: out of memory");
+    double t0 = wall_seconds();
+    for (size_t d = 0; d < j->depth_count && st == CT_OK; d++) {
+        st = ct_line_intensity(ln, j->depths[d], data + d * n * elem);
+        if (r->hooks && r->hooks->progress) r->hooks->progress(r->hooks->user, d + 1, j->depth_count);
+    }
+    r->res->compute_seconds = wall_seconds() - t0;
+    for (size_t o = 0; o < j->output_count && st == CT_OK; o++) st = ct_line_write(j->outputs[o], info, data);
+    free(data);
+    ct_line_destroy(ln);
+    return st;
+}
+
+ct_status ct_slice_run(const ct_job *job, int axis, double position, const ct_job_hooks *hooks, ct_job_result *result)
+{
+    ct_job_result local;
+    struct run r = {.job = job, .hooks = hooks, .res = result ? result : &local};
+    memset(r.res, 0, sizeof *r.res);
+    if (axis != 'x' && axis != 'y') CT_FAIL(CT_EINVAL, "slice axis '%c': accepted 'x' or 'y'", axis);
+    if (!isfinite(position)) CT_FAIL(CT_EINVAL, "slice position %g m: must be finite", position);
+    if (job->frame_count != 1) CT_FAIL(CT_EINVAL, "a slice is one frame: use --time T");
+    if (job->out_size) CT_FAIL(CT_EINVAL, "--out-size is for tables, not slices");
+    for (size_t o = 0; o < job->output_count; o++)
+        if (!ct_line_format_supported(job->outputs[o]))
+            CT_FAIL(CT_EINVAL, "%s: unknown slice format (accepted: .npy, .exr, .png)", job->outputs[o]);
+    ct_job tables = *job;
+    static const char *const npy[] = {"slice.npy"};
+    tables.outputs = npy;  /* check_job wants table formats; the real outputs are checked above */
+    tables.output_count = 1;
+    CT_TRY(check_job(&tables));
+    ct_status st = prepare(&r);
+    if (st == CT_OK) {
+        ct_table_info info = table_info(job, r.res);
+        info.line_axis = axis;
+        info.line_position = position;
+        st = run_line(&r, axis, position, &info);
+    }
+    free(r.h);
+    ct_propagator_destroy(r.prop);
+    ct_surface_destroy(r.surface);
+    return st;
+}
+
 ct_status ct_job_run(const ct_job *job, const ct_job_hooks *hooks, ct_job_result *result)
 {
     ct_job_result local;
@@ -230,15 +295,7 @@ ct_status ct_job_run(const ct_job *job, const ct_job_hooks *hooks, ct_job_result
     ct_status st = r.writers ? prepare(&r) : ct_fail(CT_ENOMEM, "writers: out of memory");
     ct_table_info info;  /* outlives the writers, which borrow it */
     if (st == CT_OK) {
-        info = (ct_table_info){
-            .n = job->out_size ? job->out_size : job->surface.n, .sim_n = job->surface.n, .depth_count = job->depth_count, .depths = job->depths,
-            .frame_count = job->frame_count, .animated = job->animated, .times = job->times,
-            .tile = job->surface.tile, .dx = job->surface.tile / (double)(job->out_size ? job->out_size : job->surface.n),
-            .wavelength = r.res->wavelength, .ior = job->ior, .precision = job->precision,
-            .propagator = job->propagator, .wavelength_rule = job->wavelength_rule,
-            .surface = &job->surface, .heightmap = job->heightmap_path,
-            .options = job->options,
-        };
+        info = table_info(job, r.res);
         st = run_frames(&r, &info);
     }
     for (size_t o = 0; r.writers && o < job->output_count; o++) ct_writer_destroy(r.writers[o]);

@@ -245,6 +245,17 @@ ct_status ct_propagator_intensity(const ct_propagator *prop, double z,
 ct_status ct_propagator_field(const ct_propagator *prop, double z,
                               ct_workspace *ws, double *out);
 
+/* One line of the intensity at any depth, without the 2D transform: along
+ * x at y = position (axis 0) or along y at x = position (axis 1), position
+ * in meters (any value: the tile is periodic; off-grid positions are exact
+ * too, as the field is band-limited). Made from the propagator's current
+ * screen (recreate it after a new one); the propagator must outlive it. */
+typedef struct ct_line ct_line;
+ct_status ct_line_create(const ct_propagator *prop, int axis, double position, ct_line **out);
+/* N values (float or double, as the propagator) into out. */
+ct_status ct_line_intensity(ct_line *line, double z, void *out);
+void ct_line_destroy(ct_line *line);
+
 /* Load / save FFTW wisdom for both precisions (path + ".f" / ".d").
  * Load of a missing file is CT_ENOENT and harmless. */
 ct_status ct_wisdom_load(const char *path);
@@ -312,6 +323,9 @@ typedef struct ct_table_info {
     const ct_surface_params *surface;
     const char *heightmap;     /* path of a heightmap file, or NULL */
     ct_output_options options;
+    int line_axis;             /* a slice (caustab slice): 'x' or 'y' is the
+                                  axis the line runs along; 0 for tables */
+    double line_position;      /* [m] the other coordinate of the line */
 } ct_table_info;
 
 typedef struct ct_writer ct_writer;
@@ -358,6 +372,17 @@ typedef struct ct_file_info {
  * Errors: CT_ENOENT, CT_EFORMAT, CT_ENOMEM. */
 ct_status ct_file_info_read(const char *path, ct_file_info *info);
 void ct_file_info_free(ct_file_info *info);
+
+/* Focusing curves of a table or slice .npy ([depth][y][x] or [depth][x],
+ * depths from its .json sidecar, else the index): per depth the mean,
+ * maximum and scintillation index S^2 = <I^2>/<I>^2 - 1 of the intensity.
+ * The arrays are malloc'd for the caller (one free() each). */
+typedef struct ct_focus {
+    size_t count;
+    double *depth, *mean, *max, *scintillation;
+} ct_focus;
+ct_status ct_focus_read(const char *path, ct_focus *focus);
+void ct_focus_free(ct_focus *focus);
 
 /* -------------------------------------------------------------------- jobs */
 
@@ -426,6 +451,13 @@ typedef struct ct_job_result {
     double compute_seconds;  /* wall time in the depth stacks (slices, and
                                 the writers they feed), setup excluded */
 } ct_job_result;
+
+/* One vertical slice instead of the table: the line along x at y = position
+ * (axis 'x') or along y at x = position (axis 'y'), at every depth, written
+ * to job->outputs as a [depth][x] (or [depth][y]) image: .npy (shape
+ * (depths, N)), .exr, .png. One frame (job->times[0]). */
+ct_status ct_slice_run(const ct_job *job, int axis, double position, const ct_job_hooks *hooks,
+                       ct_job_result *result);
 
 /* Runs the job. hooks and result may be NULL. On failure no output file is
  * left at any output path. */

@@ -287,3 +287,73 @@ void ct_file_info_free(ct_file_info *in)
     free(in->metadata);
     in->metadata = NULL;
 }
+
+/* ------------------------------------------------------------ focusing */
+
+/* "depths": [a, b, ...] from a sidecar, into depth[0..count-1]; 0 if absent. */
+static size_t sidecar_depths(const char *text, double *depth, size_t count)
+{
+    const char *p = text ? strstr(text, "\"depths\"") : NULL;
+    if (!p || !(p = strchr(p, '['))) return 0;
+    size_t got = 0;
+    for (p++; got < count;) {
+        char *end;
+        double v = strtod(p, &end);
+        if (end == p) break;
+        depth[got++] = v;
+        p = end;
+        while (*p == ' ' || *p == ',') p++;
+    }
+    return got;
+}
+
+void ct_focus_free(ct_focus *f)
+{
+    free(f->depth), free(f->mean), free(f->max), free(f->scintillation);
+    memset(f, 0, sizeof *f);
+}
+
+ct_status ct_focus_read(const char *path, ct_focus *f)
+{
+    memset(f, 0, sizeof *f);
+    FILE *fp = fopen(path, "rb");
+    if (!fp) CT_FAIL(CT_ENOENT, "%s: cannot open: %s", path, strerror(errno));
+    ct_npy_header h;
+    ct_status st = ct_npy_read_header(path, fp, &h);
+    if (st == CT_OK && (h.ndim < 2 || h.ndim > 3 || h.fortran))
+        st = ct_fail(CT_EFORMAT, "%s: focusing curves need a C-order [depth][y][x] table or [depth][x] slice", path);
+    size_t count = st == CT_OK ? h.dims[0] : 0, per = 1;
+    for (int i = 1; st == CT_OK && i < h.ndim; i++) per *= h.dims[i];
+    f->count = count;
+    f->depth = calloc(count + 1, sizeof *f->depth), f->mean = calloc(count + 1, sizeof *f->mean);
+    f->max = calloc(count + 1, sizeof *f->max), f->scintillation = calloc(count + 1, sizeof *f->scintillation);
+    if (st == CT_OK && (!f->depth || !f->mean || !f->max || !f->scintillation))
+        st = ct_fail(CT_ENOMEM, "%s: out of memory", path);
+    int swap = st == CT_OK ? ct_npy_needs_swap(&h) : 0;
+    unsigned char b[8];
+    for (size_t d = 0; d < count && st == CT_OK; d++) {
+        double s1 = 0, s2 = 0, mx = 0;
+        for (size_t i = 0; i < per; i++) {
+            if (fread(b, 1, (size_t)h.width, fp) != (size_t)h.width) {
+                st = ct_fail(CT_EFORMAT, "%s: truncated", path);
+                break;
+            }
+            double v = ct_npy_decode(b, h.width, swap);
+            s1 += v, s2 += v * v;
+            if (i == 0 || v > mx) mx = v;
+        }
+        double mean = s1 / (double)per;
+        f->mean[d] = mean, f->max[d] = mx;
+        f->scintillation[d] = mean != 0 ? (s2 / (double)per) / (mean * mean) - 1 : 0;
+        f->depth[d] = (double)d;
+    }
+    fclose(fp);
+    if (st == CT_OK) {
+        char *side = ct_path_with_suffix(path, ".json"), *text = side ? slurp(side) : NULL;
+        sidecar_depths(text, f->depth, count);
+        free(side), free(text);
+    } else {
+        ct_focus_free(f);
+    }
+    return st;
+}

@@ -38,6 +38,9 @@ struct cli {
     double height_scale;
     int size_given, quiet;
     double *heights;
+    int slice_mode;       /* parsing for caustab slice */
+    int line_axis;        /* caustab slice: 'x' (--y Y) or 'y' (--x X) */
+    double line_position;
 };
 
 static int usage_error(const char *fmt, ...) __attribute__((format(printf, 1, 2)));
@@ -192,7 +195,11 @@ static int opt_depths(struct cli *c, const struct option *o, const char *arg)
 static int opt_output(struct cli *c, const struct option *o, const char *arg)
 {
     if (c->output_count >= MAX_OUTPUTS) return usage_error("%s: at most %d outputs", o->name, MAX_OUTPUTS);
-    if (!ct_writer_supports(arg))
+    const char *dot = strrchr(arg, '.');
+    int line_ok = dot && (!strcmp(dot, ".npy") || !strcmp(dot, ".exr") || !strcmp(dot, ".png"));
+    if (c->slice_mode && !line_ok)
+        return usage_error("%s %s: unknown slice format (accepted: .npy, .exr, .png)", o->name, arg);
+    if (!c->slice_mode && !ct_writer_supports(arg))
         return usage_error("%s %s: unknown output format (accepted: %s)", o->name, arg, ct_writer_formats());
     for (size_t i = 0; i < c->output_count; i++) {
         if (strcmp(c->outputs[i], arg) == 0) return usage_error("%s %s: given twice", o->name, arg);
@@ -248,6 +255,17 @@ static int opt_wavelength(struct cli *c, const struct option *o, const char *arg
     return 0;
 }
 
+/* --y Y: the slice runs along x at y = Y; --x X: along y at x = X. */
+static int opt_line(struct cli *c, const struct option *o, const char *arg)
+{
+    double v = 0;
+    if (parse_double(o->name, arg, &v)) return EXIT_USAGE;
+    if (c->line_axis) return usage_error("%s: give one of --x and --y", o->name);
+    c->line_axis = strcmp(o->name, "--y") == 0 ? 'x' : 'y';
+    c->line_position = v;
+    return 0;
+}
+
 #define AT(f) offsetof(struct cli, f)
 #define OPT(n, t, off, meta, text, ...) \
     {.name = n, .type = t, .offset = off, .metavar = meta, .help = text, __VA_ARGS__}
@@ -287,6 +305,8 @@ static const struct option options[] = {
     OPT("--df3-bits", OPT_INT, AT(job.options.df3_bits), "8|16", "POV-Ray df3 voxel width (default 16)", .lo = 8, .hi = 16),
     OPT("--png-exposure", OPT_REAL, AT(job.options.png_exposure), "STOPS", "PNG: brighten by 2^STOPS (default 0)"),
     OPT("--png-percentile", OPT_POSITIVE, AT(job.options.png_percentile), "P", "PNG: this percentile maps to white (default 99.5)"),
+    OPT("--y", OPT_CUSTOM, 0, "Y", "slice: the line along x at y = Y meters (wraps with the tile)", .custom = opt_line),
+    OPT("--x", OPT_CUSTOM, 0, "X", "slice: the line along y at x = X meters (wraps with the tile)", .custom = opt_line),
     OPT("--quiet", OPT_FLAG, AT(quiet), NULL, "no progress line or summary"),
     OPT("--strict", OPT_FLAG, AT(job.strict), NULL, "warnings become errors (exit 2)"),
 };
@@ -304,10 +324,15 @@ static int apply(struct cli *c, const struct option *o, const char *arg)
     return EXIT_USAGE;
 }
 
-static void print_build_help(FILE *fp)
+static void print_build_help(FILE *fp, int slice)
 {
-    fprintf(fp, "usage: caustab build [options] -o OUT.npy [-o ...]\n\n"
-                "Builds a caustic table I[depth][y][x] (mean 1) under a water surface by wave optics.\n\n");
+    if (slice)
+        fprintf(fp, "usage: caustab slice [options] --y Y | --x X -o OUT.npy|.exr|.png [-o ...]\n\n"
+                    "A vertical slice I[depth][x] at y = Y (or I[depth][y] at x = X) without the table:\n"
+                    "per depth N^2 multiply-adds and one 1D FFT instead of a 2D FFT. Same options as build.\n\n");
+    else
+        fprintf(fp, "usage: caustab build [options] -o OUT.npy [-o ...]\n\n"
+                    "Builds a caustic table I[depth][y][x] (mean 1) under a water surface by wave optics.\n\n");
     for (size_t i = 0; i < OPTION_COUNT; i++) {
         char left[40];
         snprintf(left, sizeof left, "%s%s%s", options[i].name, options[i].metavar ? " " : "",
@@ -361,9 +386,10 @@ static int load_heightmap(struct cli *c)
     return 0;
 }
 
-static int finish_job(struct cli *c)
+static int finish_job(struct cli *c, int slice)
 {
-    if (c->output_count == 0) return usage_error("no output: give -o OUT.npy (formats: %s)", ct_writer_formats());
+    if (c->output_count == 0)
+        return usage_error("no output: give -o OUT.npy (formats: %s)", slice ? ".npy, .exr, .png" : ct_writer_formats());
     const char *dot = c->heightmap ? strrchr(c->heightmap, '.') : NULL;
     if (dot && strcmp(dot, ".png") == 0 && !(c->height_scale > 0))
         return usage_error("--heightmap %s: a PNG heightmap needs --height-scale METERS", c->heightmap);
@@ -448,6 +474,15 @@ static int exit_code(ct_status st)
 static void print_summary(const struct cli *c, const ct_job_result *res, double seconds)
 {
     const ct_job *j = &c->job;
+    if (c->slice_mode) {
+        fprintf(stderr, "caustab: slice along %c at %c = %g m, N = %zu, %zu depths, wavelength %.4g mm (%s), %s %s; "
+                "%.3f ms/depth, %.3f s in all\n", c->line_axis, c->line_axis == 'x' ? 'y' : 'x', c->line_position,
+                j->surface.n, j->depth_count, res->wavelength * 1e3, ct_name(CT_NAMES_WAVELENGTH, j->wavelength_rule),
+                ct_name(CT_NAMES_PROPAGATOR, j->propagator), ct_name(CT_NAMES_PRECISION, j->precision),
+                1e3 * res->compute_seconds / (double)j->depth_count, seconds);
+        for (size_t o = 0; o < c->output_count; o++) fprintf(stderr, "caustab: wrote %s\n", c->outputs[o]);
+        return;
+    }
     size_t slices = j->depth_count * j->frame_count;
     fprintf(stderr, "caustab: %zu x %zu, %zu depths x %zu frames, wavelength %.4g mm (%s), %s %s, "
             "%d threads; %zu slices in %.3f s (%.3f ms/slice), %.3f s in all\n", j->surface.n, j->surface.n,
@@ -461,23 +496,27 @@ static void print_summary(const struct cli *c, const ct_job_result *res, double 
     }
 }
 
-static int cmd_build(int argc, char **argv)
+static int cmd_build(int argc, char **argv, int slice)
 {
     for (int i = 0; i < argc; i++)
-        if (strcmp(argv[i], "--help") == 0 || strcmp(argv[i], "-h") == 0) return print_build_help(stdout), 0;
-    struct cli c = {0};
+        if (strcmp(argv[i], "--help") == 0 || strcmp(argv[i], "-h") == 0) return print_build_help(stdout, slice), 0;
+    struct cli c = {.slice_mode = slice};
     ct_job_default(&c.job);
     long cores = sysconf(_SC_NPROCESSORS_ONLN);
     c.job.threads = cores > 0 ? (int)(cores < 64 ? cores : 64) : 1;
     int rc = parse_args(&c, argc, argv);
-    if (!rc) rc = finish_job(&c);
+    if (!rc && slice && !c.line_axis) rc = usage_error("slice needs --y Y (a line along x) or --x X (along y)");
+    if (!rc && !slice && c.line_axis) rc = usage_error("--x and --y are for caustab slice; build makes whole tables");
+    if (!rc && slice && c.frames) rc = usage_error("--frames: a slice is one frame (use --time T)");
+    if (!rc) rc = finish_job(&c, slice);
     if (!rc) {
         char buf[4200];
         c.job.wisdom = wisdom_path(buf, sizeof buf);
         struct report rep = {.start = now(), .tty = !c.quiet && isatty(2)};
         ct_job_hooks hooks = {.warning = on_warning, .progress = on_progress, .user = &rep};
         ct_job_result res;
-        ct_status st = ct_job_run(&c.job, &hooks, &res);
+        ct_status st = slice ? ct_slice_run(&c.job, c.line_axis, c.line_position, &hooks, &res)
+                             : ct_job_run(&c.job, &hooks, &res);
         if (st != CT_OK) {
             fprintf(stderr, "caustab: %s\n", ct_last_error());
             rc = exit_code(st);
@@ -526,11 +565,30 @@ static int cmd_info(int argc, char **argv)
     return rc;
 }
 
+static int cmd_focus(int argc, char **argv)
+{
+    if (argc != 1 || !strcmp(argv[0], "--help") || !strcmp(argv[0], "-h")) {
+        fprintf(argc == 1 ? stdout : stderr, "usage: caustab focus TABLE.npy|SLICE.npy   "
+                "CSV on stdout: depth, mean, max and scintillation index S^2 of the intensity\n");
+        return argc == 1 ? 0 : EXIT_USAGE;
+    }
+    ct_focus f;
+    ct_status st = ct_focus_read(argv[0], &f);
+    if (st != CT_OK) return fprintf(stderr, "caustab: %s\n", ct_last_error()), exit_code(st);
+    printf("depth_m,mean,max,scintillation\n");
+    for (size_t d = 0; d < f.count; d++)
+        printf("%.9g,%.9g,%.9g,%.9g\n", f.depth[d], f.mean[d], f.max[d], f.scintillation[d]);
+    ct_focus_free(&f);
+    return 0;
+}
+
 static void print_help(FILE *fp)
 {
     fprintf(fp, "caustab %s -- volumetric caustic tables by wave optics (Stam, Random Caustics, 1996)\n\n"
                 "usage: caustab build [options] -o OUT.npy   build a table (see caustab build --help)\n"
+                "       caustab slice [options] --y Y -o OUT.npy   a vertical slice I[depth][x] (see slice --help)\n"
                 "       caustab info FILE...                 what a .npy/.vdb/.exr/.df3 table holds\n"
+                "       caustab focus FILE.npy               focusing curves (CSV): max and scintillation vs depth\n"
                 "       caustab --version | --help\n", CT_VERSION);
 }
 
@@ -540,7 +598,9 @@ int main(int argc, char **argv)
     if (!strcmp(argv[1], "--help") || !strcmp(argv[1], "-h") || !strcmp(argv[1], "help"))
         return print_help(stdout), 0;
     if (!strcmp(argv[1], "--version")) return printf("caustab %s\n", CT_VERSION), 0;
-    if (!strcmp(argv[1], "build")) return cmd_build(argc - 2, argv + 2);
+    if (!strcmp(argv[1], "build")) return cmd_build(argc - 2, argv + 2, 0);
+    if (!strcmp(argv[1], "slice")) return cmd_build(argc - 2, argv + 2, 1);
     if (!strcmp(argv[1], "info")) return cmd_info(argc - 2, argv + 2);
-    return usage_error("unknown command '%s' (accepted: build, info; see caustab --help)", argv[1]);
+    if (!strcmp(argv[1], "focus")) return cmd_focus(argc - 2, argv + 2);
+    return usage_error("unknown command '%s' (accepted: build, slice, info, focus; see caustab --help)", argv[1]);
 }

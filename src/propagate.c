@@ -26,6 +26,7 @@
 
 struct ct_propagator;
 struct ct_workspace;
+struct ct_line;
 
 /* The precision-specific part, a table of functions (propagate_kernels.h). */
 struct kernels {
@@ -37,6 +38,10 @@ struct kernels {
     double (*bin_energy)(const struct ct_propagator *, size_t);
     ct_status (*plan)(struct ct_propagator *);
     void (*unplan)(struct ct_propagator *);
+    void (*line_intensity)(const struct ct_propagator *, struct ct_line *, double, void *);
+    void (*line_twist)(const struct ct_propagator *, struct ct_line *, double);
+    ct_status (*line_plan)(const struct ct_propagator *, struct ct_line *);
+    void (*line_unplan)(struct ct_line *);
 };
 
 struct ct_propagator {
@@ -63,6 +68,15 @@ struct ct_workspace {
     void *work;         /* N rows of ld complex REAL: psi after the row pass */
     void *block;        /* one strip, N x block complex REAL */
     void *hq, *hfull;   /* one quadrant row and one full row of H */
+};
+
+struct ct_line {
+    const struct ct_propagator *owner;
+    int axis;           /* 0: along x at fixed y; 1: along y at fixed x */
+    void *twisted;      /* N*N complex REAL: the spectrum times e^{i k position} */
+    void *hq, *hfull;   /* transfer rows */
+    void *g;            /* N complex REAL: the line's spectrum, then psi */
+    void *plan;         /* 1D inverse, in place on g */
 };
 
 /* Large buffers: 2 MiB aligned and marked for transparent huge pages (the
@@ -270,6 +284,51 @@ ct_status ct_propagator_field(const ct_propagator *p, double z, ct_workspace *ws
     CT_TRY(check_call(p, z, ws));
     p->kern->field(p, z, ws, out);
     return CT_OK;
+}
+
+/* ----------------------------------------------------------------- lines */
+
+ct_status ct_line_create(const ct_propagator *p, int axis, double position, ct_line **out)
+{
+    *out = NULL;
+    if (!p->has_screen) CT_FAIL(CT_EINVAL, "propagator has no screen: set heights or a field first");
+    if (axis != 0 && axis != 1) CT_FAIL(CT_EINVAL, "line axis %d: accepted 0 (along x) or 1 (along y)", axis);
+    if (!isfinite(position)) CT_FAIL(CT_EINVAL, "line position %g m: must be finite", position);
+    ct_line *ln = calloc(1, sizeof *ln);
+    if (!ln) CT_FAIL(CT_ENOMEM, "line: out of memory");
+    size_t e = p->kern->element;
+    ln->owner = p;
+    ln->axis = axis;
+    ln->twisted = ct_alloc_big(2 * e * p->n * p->n);
+    ln->hq = ct_alloc_big(2 * e * p->nq);
+    ln->hfull = ct_alloc_big(2 * e * p->n);
+    ln->g = ct_alloc_big(2 * e * p->n);
+    ct_status st = (ln->twisted && ln->hq && ln->hfull && ln->g) ? p->kern->line_plan(p, ln)
+                                                                 : ct_fail(CT_ENOMEM, "line: out of memory");
+    if (st != CT_OK) {
+        ct_line_destroy(ln);
+        return st;
+    }
+    p->kern->line_twist(p, ln, position);
+    return *out = ln, CT_OK;
+}
+
+ct_status ct_line_intensity(ct_line *ln, double z, void *out)
+{
+    if (!isfinite(z)) CT_FAIL(CT_EINVAL, "depth %g m: must be finite", z);
+    ln->owner->kern->line_intensity(ln->owner, ln, z, out);
+    return CT_OK;
+}
+
+void ct_line_destroy(ct_line *ln)
+{
+    if (!ln) return;
+    ln->owner->kern->line_unplan(ln);
+    ct_free_big(ln->twisted);
+    ct_free_big(ln->hq);
+    ct_free_big(ln->hfull);
+    ct_free_big(ln->g);
+    free(ln);
 }
 
 /* ------------------------------------------------------------- reporting */

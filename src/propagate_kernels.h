@@ -155,6 +155,89 @@ static void K(field)(const ct_propagator *p, double z, ct_workspace *ws, double 
     K(propagate)(p, z, ws, NULL, out);
 }
 
+/* One line of psi(z) without the 2D transform. Along x at y = Y:
+ *   psi(x_i, Y) = sum_m e^{2 pi i m i / N} G(m),  G(m) = sum_l T(m, l) H(m, l),
+ *   T(m, l) = S(m, l) e^{i ky(l) Y} (the twisted spectrum, made once);
+ * along y at x = X the roles of m and l swap (G(l) = sum_m T H). Per depth
+ * that is N^2 multiply-adds against the same transfer rows the full slice
+ * uses, and one 1D inverse FFT of length N. */
+static void K(line_intensity)(const ct_propagator *p, ct_line *ln, double z, void *out)
+{
+    size_t n = p->n, nq = p->nq;
+    REAL *hq = (REAL *)ln->hq, *restrict hfull = (REAL *)ln->hfull, *restrict g = (REAL *)ln->g;
+    const REAL *tw = (const REAL *)ln->twisted;
+    memset(g, 0, 2 * n * sizeof(REAL));
+    for (size_t l = 0; l < nq; l++) {
+        K(transfer_row)(p, l, z, hq);
+        for (size_t i = 0; i < n; i++) {
+            size_t m = i < nq ? i : n - i;
+            hfull[2 * i] = hq[2 * m];
+            hfull[2 * i + 1] = hq[2 * m + 1];
+        }
+        size_t rows[2] = {l, (n - l) % n};
+        for (int r = 0; r < (rows[1] == rows[0] ? 1 : 2); r++) {
+            const REAL *restrict t = tw + 2 * rows[r] * n;
+            if (ln->axis == 0) {
+                for (size_t i = 0; i < n; i++) {
+                    REAL a = t[2 * i], b = t[2 * i + 1], c = hfull[2 * i], d = hfull[2 * i + 1];
+                    g[2 * i] += a * c - b * d;
+                    g[2 * i + 1] += a * d + b * c;
+                }
+            } else {
+                REAL re = 0, im = 0;
+                for (size_t i = 0; i < n; i++) {
+                    REAL a = t[2 * i], b = t[2 * i + 1], c = hfull[2 * i], d = hfull[2 * i + 1];
+                    re += a * c - b * d;
+                    im += a * d + b * c;
+                }
+                g[2 * rows[r]] = re;
+                g[2 * rows[r] + 1] = im;
+            }
+        }
+    }
+    FFTW(execute_dft)((FFTW(plan))ln->plan, (FFTW(complex) *)g, (FFTW(complex) *)g);
+    for (size_t i = 0; i < n; i++) {
+        REAL v = g[2 * i] * g[2 * i] + g[2 * i + 1] * g[2 * i + 1];
+        if (KFLOAT) ((float *)out)[i] = (float)v;
+        else ((double *)out)[i] = (double)v;
+    }
+}
+
+/* T = S e^{i k Y} along the summed axis; the Nyquist bin of an even N
+ * takes cos (its sign is ambiguous off the grid). */
+static void K(line_twist)(const ct_propagator *p, ct_line *ln, double position)
+{
+    size_t n = p->n;
+    const REAL *s = (const REAL *)p->spectrum;
+    REAL *t = (REAL *)ln->twisted;
+    double u = position / p->o.tile;  /* cycles per unit wave number */
+    for (size_t j = 0; j < n; j++)
+        for (size_t i = 0; i < n; i++) {
+            size_t idx = ln->axis == 0 ? j : i;
+            long k = idx <= n / 2 ? (long)idx : (long)idx - (long)n;
+            double cyc = ct_frac_cycles((double)k * u), c = cos(CT_TWO_PI * cyc), sn = sin(CT_TWO_PI * cyc);
+            if (n % 2 == 0 && idx == n / 2) sn = 0;
+            size_t b = j * n + i;
+            double re = s[2 * b], im = s[2 * b + 1];
+            t[2 * b] = (REAL)(re * c - im * sn);
+            t[2 * b + 1] = (REAL)(re * sn + im * c);
+        }
+}
+
+static ct_status K(line_plan)(const ct_propagator *p, ct_line *ln)
+{
+    static const unsigned efforts[] = {FFTW_ESTIMATE, FFTW_MEASURE, FFTW_PATIENT};
+    ln->plan = FFTW(plan_dft_1d)((int)p->n, (FFTW(complex) *)ln->g, (FFTW(complex) *)ln->g, FFTW_BACKWARD,
+                                 efforts[p->o.effort]);
+    if (!ln->plan) CT_FAIL(CT_EFFTW, "FFTW could not plan a line of %zu", p->n);
+    return CT_OK;
+}
+
+static void K(line_unplan)(ct_line *ln)
+{
+    if (ln->plan) FFTW(destroy_plan)((FFTW(plan))ln->plan);
+}
+
 /* Stores psi0 (from heights, or given) and transforms it forward. */
 static void K(load_heights)(ct_propagator *p, const double *h)
 {
@@ -226,6 +309,10 @@ static const struct kernels K(kernels) = {
     .bin_energy = K(bin_energy),
     .plan = K(plan),
     .unplan = K(unplan),
+    .line_intensity = K(line_intensity),
+    .line_twist = K(line_twist),
+    .line_plan = K(line_plan),
+    .line_unplan = K(line_unplan),
 };
 
 #undef K

@@ -66,9 +66,12 @@ ct_status ct_sidecar_write(const char *path, const ct_table_info *in)
     struct out o = {0};
     CT_TRY(ct_tmpfile_open(&o.file, path));
     put(&o, "{\n  \"program\": \"caustab\", \"version\": \"%s\",\n", CT_VERSION);
-    put(&o, "  \"layout\": \"%s\", \"dtype\": \"%s\",\n",
-        in->animated ? "[frame][depth][y][x]" : "[depth][y][x]",
-        in->precision == CT_DOUBLE ? "<f8" : "<f4");
+    const char *layout = in->line_axis == 'x' ? "[depth][x]" : in->line_axis == 'y' ? "[depth][y]"
+                       : in->animated ? "[frame][depth][y][x]" : "[depth][y][x]";
+    put(&o, "  \"layout\": \"%s\", \"dtype\": \"%s\",\n", layout, in->precision == CT_DOUBLE ? "<f8" : "<f4");
+    if (in->line_axis)
+        put(&o, "  \"line\": {\"along\": \"%c\", \"%s\": %.17g},\n", in->line_axis,
+            in->line_axis == 'x' ? "y" : "x", in->line_position);
     put(&o, "  \"n\": %zu, \"simulation_n\": %zu, \"tile\": %.17g, \"dx\": %.17g,\n", in->n,
         in->sim_n ? in->sim_n : in->n, in->tile, in->dx);
     put(&o, "  \"depths\": ");

@@ -108,33 +108,61 @@ static ct_status open_file(struct exr *s, size_t frame, size_t depth)
     return CT_OK;
 }
 
-static ct_status write_part(struct exr *s, int part, const float *data)
+/* Encodes w x h floats (rows of w) into part of an open file. */
+static ct_status encode_rows(exr_context_t ctxt, int part, int32_t w, int32_t h, const float *data, const char *path)
 {
-    int32_t n = (int32_t)s->info->n, per_chunk;
-    EXR_TRY(s, exr_get_scanlines_per_chunk(s->ctxt, part, &per_chunk), "chunk size");
+    int32_t per_chunk;
+    exr_result_t rv = exr_get_scanlines_per_chunk(ctxt, part, &per_chunk);
     exr_encode_pipeline_t enc = EXR_ENCODE_PIPELINE_INITIALIZER;
-    ct_status st = CT_OK;
     int started = 0;
-    for (int32_t y = 0; y < n && st == CT_OK; y += per_chunk) {
+    for (int32_t y = 0; y < h && rv == EXR_ERR_SUCCESS; y += per_chunk) {
         exr_chunk_info_t cinfo;
-        exr_result_t rv = exr_write_scanline_chunk_info(s->ctxt, part, y, &cinfo);
+        rv = exr_write_scanline_chunk_info(ctxt, part, y, &cinfo);
         if (rv == EXR_ERR_SUCCESS)
-            rv = started ? exr_encoding_update(s->ctxt, part, &cinfo, &enc)
-                         : exr_encoding_initialize(s->ctxt, part, &cinfo, &enc);
+            rv = started ? exr_encoding_update(ctxt, part, &cinfo, &enc) : exr_encoding_initialize(ctxt, part, &cinfo, &enc);
         if (rv == EXR_ERR_SUCCESS) {
             exr_coding_channel_info_t *ch = &enc.channels[0];
-            ch->encode_from_ptr = (const uint8_t *)(data + (size_t)y * (size_t)n);
+            ch->encode_from_ptr = (const uint8_t *)(data + (size_t)y * (size_t)w);
             ch->user_pixel_stride = sizeof(float);
-            ch->user_line_stride = (int32_t)(sizeof(float) * (size_t)n);
+            ch->user_line_stride = (int32_t)(sizeof(float) * (size_t)w);
             ch->user_bytes_per_element = sizeof(float);
             ch->user_data_type = EXR_PIXEL_FLOAT;
-            if (!started) rv = exr_encoding_choose_default_routines(s->ctxt, part, &enc);
+            if (!started) rv = exr_encoding_choose_default_routines(ctxt, part, &enc);
             started = 1;
         }
-        if (rv == EXR_ERR_SUCCESS) rv = exr_encoding_run(s->ctxt, part, &enc);
-        if (rv != EXR_ERR_SUCCESS) st = exr_fail(s, rv, "write");
+        if (rv == EXR_ERR_SUCCESS) rv = exr_encoding_run(ctxt, part, &enc);
     }
-    if (started) exr_encoding_destroy(s->ctxt, &enc);
+    if (started) exr_encoding_destroy(ctxt, &enc);
+    if (rv != EXR_ERR_SUCCESS)
+        CT_FAIL(CT_EIO, "%s: OpenEXR write failed: %s", path, exr_get_default_error_message(rv));
+    return CT_OK;
+}
+
+static ct_status write_part(struct exr *s, int part, const float *data)
+{
+    int32_t n = (int32_t)s->info->n;
+    return encode_rows(s->ctxt, part, n, n, data, s->cur);
+}
+
+ct_status ct_exr_write_image(const char *tmp, const char *path, size_t w, size_t h, const float *data,
+                             const char *const *names, const double *values, size_t count)
+{
+    exr_context_initializer_t init = EXR_DEFAULT_CONTEXT_INITIALIZER;
+    init.error_handler_fn = quiet_handler;
+    exr_context_t ctxt;
+    int idx;
+    exr_result_t rv = exr_start_write(&ctxt, tmp, EXR_WRITE_FILE_DIRECTLY, &init);
+    if (rv != EXR_ERR_SUCCESS) CT_FAIL(CT_EIO, "%s: OpenEXR open failed: %s", path, exr_get_default_error_message(rv));
+    rv = exr_add_part(ctxt, "slice", EXR_STORAGE_SCANLINE, &idx);
+    if (rv == EXR_ERR_SUCCESS) rv = exr_initialize_required_attr_simple(ctxt, idx, (int32_t)w, (int32_t)h, EXR_COMPRESSION_ZIP);
+    if (rv == EXR_ERR_SUCCESS) rv = exr_add_channel(ctxt, idx, "Y", EXR_PIXEL_FLOAT, EXR_PERCEPTUALLY_LINEAR, 1, 1);
+    for (size_t a = 0; a < count && rv == EXR_ERR_SUCCESS; a++) rv = exr_attr_set_double(ctxt, idx, names[a], values[a]);
+    if (rv == EXR_ERR_SUCCESS) rv = exr_write_header(ctxt);
+    ct_status st = rv == EXR_ERR_SUCCESS ? encode_rows(ctxt, idx, (int32_t)w, (int32_t)h, data, path)
+                                         : ct_fail(CT_EIO, "%s: OpenEXR header failed: %s", path, exr_get_default_error_message(rv));
+    rv = exr_finish(&ctxt);
+    if (st == CT_OK && rv != EXR_ERR_SUCCESS)
+        st = ct_fail(CT_EIO, "%s: OpenEXR finish failed: %s", path, exr_get_default_error_message(rv));
     return st;
 }
 

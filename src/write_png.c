@@ -63,7 +63,7 @@ static void on_error(png_structp png, png_const_charp msg)
 static void on_warning(png_structp png, png_const_charp msg) { (void)png, (void)msg; }
 
 /* Writes a 16-bit gray image with gAMA 1.0 to tmp (path names it). */
-static ct_status write_gray16(const char *tmp, const char *path, const uint16_t *px, size_t w, size_t h)
+ct_status ct_png_write_gray16(const char *tmp, const char *path, const uint16_t *px, size_t w, size_t h)
 {
     FILE *fp = fopen(tmp, "wb");
     if (!fp) CT_FAIL(CT_EIO, "%s: cannot open: %s", path, strerror(errno));
@@ -102,7 +102,7 @@ static ct_status add_image(struct pngw *s, const char *suffix, const uint16_t *p
     char *path = ct_path_with_suffix(s->path, suffix), *tmp;
     if (!path) CT_FAIL(CT_ENOMEM, "%s: out of memory", s->path);
     ct_status st = ct_fileset_add(&s->files, path, &tmp);
-    if (st == CT_OK) st = write_gray16(tmp, path, px, w, h);
+    if (st == CT_OK) st = ct_png_write_gray16(tmp, path, px, w, h);
     free(path);
     return st;
 }

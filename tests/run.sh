@@ -32,6 +32,7 @@ run bash tests/cli.sh
 run "$PY" tests/test_reference.py
 run "$PY" tests/test_exports.py
 run "$PY" tests/test_scenes.py
+run "$PY" tests/test_slice.py
 
 echo "$passed passed, $failed failed"
 [ "$failed" -eq 0 ]

@@ -1,0 +1,68 @@
+#!/usr/bin/env bash
+# scripts/plot.sh FILE.npy [OUT]: labelled plots with gnuplot (pngcairo).
+#   a slice (caustab slice, [depth][x]): OUT.png, the x-z intensity map --
+#     x in meters across, depth in meters downward, a colour scale;
+#   a slice or a table: OUT_focus.png, the focusing curves -- the maximum
+#     intensity and the scintillation index S^2 = var(I)/<I>^2 against depth
+#     (caustab focus), which show the first focus.
+# OUT defaults to FILE without .npy. Reads FILE.json (the sidecar).
+set -euo pipefail
+here=$(cd "$(dirname "$0")/.." && pwd)
+npy=$1
+out=${2:-${npy%.npy}}
+json=${npy%.npy}.json
+[ -f "$npy" ] || { echo "plot: $npy: no such file" >&2; exit 2; }
+[ -f "$json" ] || { echo "plot: $json: no sidecar beside $npy (made by caustab build/slice)" >&2; exit 2; }
+command -v gnuplot >/dev/null || { echo "plot: gnuplot is not installed (apt-get install gnuplot-nox)" >&2; exit 1; }
+
+num() { sed -n "s/.*\"$1\": \([-0-9.eE+]*\).*/\1/p" "$json" | head -1; }
+layout=$(sed -n 's/.*"layout": "\([^"]*\)".*/\1/p' "$json")
+depths=$(sed -n 's/.*"depths": \[\([^]]*\)\].*/\1/p' "$json" | tr -d ' ')
+z0=${depths%%,*}
+z1=${depths##*,}
+count=$(echo "$depths" | tr ',' '\n' | wc -l)
+
+"$here/build/caustab" focus "$npy" >"$out.focus.csv"
+gnuplot <<EOT
+set terminal pngcairo size 900,500 font ",11"
+set output "${out}_focus.png"
+set datafile separator ","
+set key top left
+set xlabel "depth below the water surface [m]"
+set ylabel "maximum intensity (incident = 1)"
+set y2label "scintillation index var(I) / <I>^2"
+set ytics nomirror
+set y2tics
+set grid
+set title "Focusing with depth: $(basename "$npy")"
+plot "$out.focus.csv" using 1:3 skip 1 with lines lw 2 title "max I" axes x1y1, \
+     "" using 1:4 skip 1 with lines lw 2 dt 2 title "S^2" axes x1y2
+EOT
+echo "plot: ${out}_focus.png"
+
+case "$layout" in
+"[depth][x]"|"[depth][y]") ;;
+*) exit 0 ;;  # a table: the curves only
+esac
+n=$(num n)
+tile=$(num tile)
+dx=$(num dx)
+dtype=$(sed -n 's/.*"dtype": "<f\([48]\)".*/\1/p' "$json")
+fmt=$([ "$dtype" = 8 ] && echo "%double" || echo "%float")
+hl=$(od -An -tu2 -j8 -N2 "$npy" | tr -d ' ')
+along=$([ "$layout" = "[depth][x]" ] && echo x || echo y)
+dz=$(echo "if ($count > 1) ($z1 - $z0) / ($count - 1) else 1" | bc -l)
+gnuplot <<EOT
+set terminal pngcairo size 1000,560 font ",11"
+set output "$out.png"
+set title "Caustic intensity in a vertical slice (along $along): $(basename "$npy")"
+set xlabel "$along [m]"
+set ylabel "depth below the water surface [m]"
+set cblabel "intensity (incident = 1)"
+set xrange [0:$tile]
+set yrange [$z1:$z0]
+set palette defined (0 "black", 1 "#103060", 2.5 "#2080c0", 5 "#a0e0ff", 10 "white")
+set cbrange [0:*]
+plot "$npy" binary skip=$((10 + hl)) array=($n,$count) format="$fmt" dx=$dx dy=$dz origin=(0,$z0) with image notitle
+EOT
+echo "plot: $out.png"

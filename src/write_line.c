@@ -1,0 +1,112 @@
+/*
+ * write_line.c -- the outputs of `caustab slice`: one vertical slice, a
+ * depths x N image, row d = depth index d (shallow on top), column i = the
+ * i-th sample along the line. .npy: shape (depths, N) with the .json
+ * sidecar; .exr: one FLOAT "Y" image with position, tile, dx and the depth
+ * range as attributes; .png: 16-bit gray, gAMA 1.0, tone mapped like the
+ * table previews (the percentile over the whole image).
+ */
+#define _POSIX_C_SOURCE 200809L
+#include "writer.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include <strings.h>
+
+static double value(const ct_table_info *in, const void *data, size_t i)
+{
+    return in->precision == CT_DOUBLE ? ((const double *)data)[i] : ((const float *)data)[i];
+}
+
+static ct_status line_npy(const char *tmp, const char *path, const ct_table_info *in, const void *data)
+{
+    FILE *fp = fopen(tmp, "wb");
+    if (!fp) CT_FAIL(CT_EIO, "%s: cannot open", path);
+    char dict[160];
+    int len = snprintf(dict, sizeof dict, "{'descr': '<f%d', 'fortran_order': False, 'shape': (%zu, %zu), }",
+                       in->precision == CT_DOUBLE ? 8 : 4, in->depth_count, in->n);
+    size_t total = 10 + (size_t)len + 1, padded = (total + 63) / 64 * 64;
+    unsigned char head[10] = {0x93, 'N', 'U', 'M', 'P', 'Y', 1, 0, (unsigned char)((padded - 10) & 0xff),
+                              (unsigned char)((padded - 10) >> 8)};
+    size_t bytes = in->depth_count * in->n * (in->precision == CT_DOUBLE ? 8 : 4);
+    int ok = fwrite(head, 1, 10, fp) == 10 && fwrite(dict, 1, (size_t)len, fp) == (size_t)len;
+    for (size_t i = total; ok && i < padded; i++) ok = fputc(' ', fp) != EOF;
+    ok = ok && fputc('\n', fp) != EOF && fwrite(data, 1, bytes, fp) == bytes;  /* little-endian hosts */
+    ok = (fclose(fp) == 0) && ok;
+    if (!ok) CT_FAIL(CT_EIO, "%s: write failed", path);
+    return CT_OK;
+}
+
+static ct_status line_exr(const char *tmp, const char *path, const ct_table_info *in, const void *data)
+{
+    size_t count = in->depth_count * in->n;
+    float *f = malloc(count * sizeof *f);
+    if (!f) CT_FAIL(CT_ENOMEM, "%s: out of memory", path);
+    for (size_t i = 0; i < count; i++) f[i] = (float)value(in, data, i);
+    const char *names[] = {"position", "tile", "dx", "depth_first", "depth_last", "wavelength", "ior"};
+    double values[] = {in->line_position, in->tile, in->dx, in->depths[0], in->depths[in->depth_count - 1],
+                       in->wavelength, in->ior};
+    ct_status st = ct_exr_write_image(tmp, path, in->n, in->depth_count, f, names, values, 7);
+    free(f);
+    return st;
+}
+
+static int cmp_float(const void *a, const void *b)
+{
+    float x = *(const float *)a, y = *(const float *)b;
+    return (x > y) - (x < y);
+}
+
+static ct_status line_png(const char *tmp, const char *path, const ct_table_info *in, const void *data)
+{
+    size_t count = in->depth_count * in->n;
+    float *sorted = malloc(count * sizeof *sorted);
+    uint16_t *px = malloc(count * sizeof *px);
+    if (!sorted || !px) {
+        free(sorted), free(px);
+        CT_FAIL(CT_ENOMEM, "%s: out of memory", path);
+    }
+    for (size_t i = 0; i < count; i++) sorted[i] = (float)value(in, data, i);
+    qsort(sorted, count, sizeof *sorted, cmp_float);  /* small: depths x N */
+    double pct = in->options.png_percentile > 0 ? in->options.png_percentile : 99.5;
+    double white = sorted[(size_t)fmin((double)(count - 1), floor(pct / 100.0 * (double)(count - 1) + 0.5))];
+    double gain = exp2(in->options.png_exposure) / (white > 0 ? white : 1.0) * 65535.0;
+    for (size_t i = 0; i < count; i++) px[i] = (uint16_t)lrint(fmin(65535.0, fmax(0.0, value(in, data, i) * gain)));
+    ct_status st = ct_png_write_gray16(tmp, path, px, in->n, in->depth_count);
+    free(sorted), free(px);
+    return st;
+}
+
+typedef ct_status (*line_fn)(const char *tmp, const char *path, const ct_table_info *in, const void *data);
+static const struct { const char *ext; line_fn write; } line_formats[] = {
+    {".npy", line_npy}, {".exr", line_exr}, {".png", line_png},
+};
+
+int ct_line_format_supported(const char *path)
+{
+    const char *dot = strrchr(path, '.');
+    for (size_t f = 0; dot && f < sizeof line_formats / sizeof line_formats[0]; f++)
+        if (strcasecmp(dot, line_formats[f].ext) == 0) return 1;
+    return 0;
+}
+
+ct_status ct_line_write(const char *path, const ct_table_info *in, const void *data)
+{
+    const char *dot = strrchr(path, '.');
+    for (size_t f = 0; dot && f < sizeof line_formats / sizeof line_formats[0]; f++) {
+        if (strcasecmp(dot, line_formats[f].ext) != 0) continue;
+        ct_fileset files = {0};
+        char *tmp;
+        ct_status st = ct_fileset_add(&files, path, &tmp);
+        if (st == CT_OK) st = line_formats[f].write(tmp, path, in, data);
+        char *side = st == CT_OK && f == 0 ? ct_path_with_suffix(path, ".json") : NULL;
+        if (side) st = ct_sidecar_write(side, in);
+        if (st == CT_OK) st = ct_fileset_commit(&files);
+        if (st != CT_OK && side) remove(side);
+        free(side);
+        ct_fileset_discard(&files);
+        return st;
+    }
+    CT_FAIL(CT_EINVAL, "%s: unknown slice format (accepted: .npy, .exr, .png)", path);
+}
