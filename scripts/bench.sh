@@ -47,3 +47,22 @@ ratio() { echo "$1 / $2" | bc -l | xargs printf %.1f; }
   echo "numpy complex128 depth loop only,$n,64,$pc,1,0"
   echo "caustab 1 thread slices only (bench_slice x 64),$n,64,$sc,$(ratio "$pc" "$sc"),$err"
 } | tee out/bench/numpy.csv
+
+# caustab slice vs the full table for the same 256 depths, N = 512, one thread
+echo "bench: caustab slice vs caustab build, N = 512, 256 depths, one thread"
+sl() { ./build/caustab slice --threads 1 --y 0.30078125 --depths 0:2:256 -o "$tmp/sl.npy" 2>&1; }
+tb() { ./build/caustab build --threads 1 --depths 0:2:256 -o "$tmp/tb.npy" 2>&1; }
+tb >/dev/null
+s_ms=$(for i in $(seq $runs); do sl | sed -n 's/.*; \([0-9.]*\) ms\/depth.*/\1/p'; done | median)
+t_ms=$(for i in $(seq $runs); do tb | sed -n 's/.*(\([0-9.]*\) ms\/slice).*/\1/p'; done | median)
+f_ms=$(awk -F, '$1 == 512 && $2 == "float" && $3 == "asm" {print $5}' out/bench/slice.csv)
+e=$(/usr/bin/python3 -c "
+import numpy as np; s = np.load('$tmp/sl.npy').astype(float); t = np.load('$tmp/tb.npy')[:, 154, :].astype(float)
+print('%.3g' % (np.linalg.norm(s - t) / np.linalg.norm(t)))")
+{
+  echo "what,n,depths,ms_per_depth,speedup,rel_l2_vs_table_row"
+  echo "table build (compute + writing 1 MiB per slice),512,256,$t_ms,1,0"
+  echo "table slices only (bench_slice),512,256,$f_ms,$(ratio "$t_ms" "$f_ms"),0"
+  echo "caustab slice,512,256,$s_ms,$(ratio "$t_ms" "$s_ms"),$e"
+  echo "caustab slice vs slices only,512,256,$s_ms,$(ratio "$f_ms" "$s_ms"),$e"
+} | tee out/bench/line.csv

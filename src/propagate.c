@@ -73,7 +73,8 @@ struct ct_workspace {
 struct ct_line {
     const struct ct_propagator *owner;
     int axis;           /* 0: along x at fixed y; 1: along y at fixed x */
-    void *twisted;      /* N*N complex REAL: the spectrum times e^{i k position} */
+    void *twisted;      /* the spectrum times e^{i k position}, folded over
+                           the summed axis: (N/2+1) x N or N x (N/2+1) */
     void *hq, *hfull;   /* transfer rows */
     void *g;            /* N complex REAL: the line's spectrum, then psi */
     void *plan;         /* 1D inverse, in place on g */
@@ -299,7 +300,7 @@ ct_status ct_line_create(const ct_propagator *p, int axis, double position, ct_l
     size_t e = p->kern->element;
     ln->owner = p;
     ln->axis = axis;
-    ln->twisted = ct_alloc_big(2 * e * p->n * p->n);
+    ln->twisted = ct_alloc_big(2 * e * p->n * p->nq);
     ln->hq = ct_alloc_big(2 * e * p->nq);
     ln->hfull = ct_alloc_big(2 * e * p->n);
     ln->g = ct_alloc_big(2 * e * p->n);

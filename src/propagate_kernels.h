@@ -158,35 +158,37 @@ static void K(field)(const ct_propagator *p, double z, ct_workspace *ws, double 
 /* One line of psi(z) without the 2D transform. Along x at y = Y:
  *   psi(x_i, Y) = sum_m e^{2 pi i m i / N} G(m),  G(m) = sum_l T(m, l) H(m, l),
  *   T(m, l) = S(m, l) e^{i ky(l) Y} (the twisted spectrum, made once);
- * along y at x = X the roles of m and l swap (G(l) = sum_m T H). Per depth
- * that is N^2 multiply-adds against the same transfer rows the full slice
- * uses, and one 1D inverse FFT of length N. */
+ * along y at x = X the roles of m and l swap. H is even in each of kx, ky,
+ * so T is folded once over the summed axis (T(l) + T(-l)): per depth that
+ * leaves N (N/2 + 1) multiply-adds against the same transfer rows a full
+ * slice uses, and one 1D inverse FFT of length N. */
 static void K(line_intensity)(const ct_propagator *p, ct_line *ln, double z, void *out)
 {
     size_t n = p->n, nq = p->nq;
     REAL *hq = (REAL *)ln->hq, *restrict hfull = (REAL *)ln->hfull, *restrict g = (REAL *)ln->g;
-    const REAL *tw = (const REAL *)ln->twisted;
+    const REAL *tf = (const REAL *)ln->twisted;
     memset(g, 0, 2 * n * sizeof(REAL));
     for (size_t l = 0; l < nq; l++) {
         K(transfer_row)(p, l, z, hq);
-        for (size_t i = 0; i < n; i++) {
-            size_t m = i < nq ? i : n - i;
-            hfull[2 * i] = hq[2 * m];
-            hfull[2 * i + 1] = hq[2 * m + 1];
-        }
-        size_t rows[2] = {l, (n - l) % n};
-        for (int r = 0; r < (rows[1] == rows[0] ? 1 : 2); r++) {
-            const REAL *restrict t = tw + 2 * rows[r] * n;
-            if (ln->axis == 0) {
-                for (size_t i = 0; i < n; i++) {
-                    REAL a = t[2 * i], b = t[2 * i + 1], c = hfull[2 * i], d = hfull[2 * i + 1];
-                    g[2 * i] += a * c - b * d;
-                    g[2 * i + 1] += a * d + b * c;
-                }
-            } else {
+        if (ln->axis == 0) {  /* folded rows l = 0 .. N/2, each N long */
+            for (size_t i = 0; i < n; i++) {
+                size_t m = i < nq ? i : n - i;
+                hfull[2 * i] = hq[2 * m];
+                hfull[2 * i + 1] = hq[2 * m + 1];
+            }
+            const REAL *restrict t = tf + 2 * l * n;
+            for (size_t i = 0; i < n; i++) {
+                REAL a = t[2 * i], b = t[2 * i + 1], c = hfull[2 * i], d = hfull[2 * i + 1];
+                g[2 * i] += a * c - b * d;
+                g[2 * i + 1] += a * d + b * c;
+            }
+        } else {  /* rows l and N - l, each folded to N/2 + 1 columns */
+            size_t rows[2] = {l, (n - l) % n};
+            for (int r = 0; r < (rows[1] == rows[0] ? 1 : 2); r++) {
+                const REAL *restrict t = tf + 2 * rows[r] * nq;
                 REAL re = 0, im = 0;
-                for (size_t i = 0; i < n; i++) {
-                    REAL a = t[2 * i], b = t[2 * i + 1], c = hfull[2 * i], d = hfull[2 * i + 1];
+                for (size_t m = 0; m < nq; m++) {
+                    REAL a = t[2 * m], b = t[2 * m + 1], c = hq[2 * m], d = hq[2 * m + 1];
                     re += a * c - b * d;
                     im += a * d + b * c;
                 }
@@ -203,24 +205,39 @@ static void K(line_intensity)(const ct_propagator *p, ct_line *ln, double z, voi
     }
 }
 
-/* T = S e^{i k Y} along the summed axis; the Nyquist bin of an even N
- * takes cos (its sign is ambiguous off the grid). */
+/* S(m, l) e^{i k Y} for bin (row j, column i), in double. The Nyquist bin
+ * of an even N takes cos (its sign is ambiguous off the grid). */
+static void K(twist_bin)(const ct_propagator *p, const ct_line *ln, double u, size_t j, size_t i, double *re, double *im)
+{
+    size_t n = p->n, idx = ln->axis == 0 ? j : i, b = j * n + i;
+    const REAL *s = (const REAL *)p->spectrum;
+    long k = idx <= n / 2 ? (long)idx : (long)idx - (long)n;
+    double cyc = ct_frac_cycles((double)k * u), c = cos(CT_TWO_PI * cyc), sn = sin(CT_TWO_PI * cyc);
+    if (n % 2 == 0 && idx == n / 2) sn = 0;
+    *re = s[2 * b] * c - s[2 * b + 1] * sn;
+    *im = s[2 * b] * sn + s[2 * b + 1] * c;
+}
+
+/* The folded twisted spectrum: axis 0, rows l = 0 .. N/2 of
+ * T(l) + T(N - l); axis 1, every row with columns m = 0 .. N/2 of
+ * T(m) + T(N - m) (a bin that is its own mirror is taken once). */
 static void K(line_twist)(const ct_propagator *p, ct_line *ln, double position)
 {
-    size_t n = p->n;
-    const REAL *s = (const REAL *)p->spectrum;
+    size_t n = p->n, nq = p->nq;
     REAL *t = (REAL *)ln->twisted;
-    double u = position / p->o.tile;  /* cycles per unit wave number */
-    for (size_t j = 0; j < n; j++)
-        for (size_t i = 0; i < n; i++) {
-            size_t idx = ln->axis == 0 ? j : i;
-            long k = idx <= n / 2 ? (long)idx : (long)idx - (long)n;
-            double cyc = ct_frac_cycles((double)k * u), c = cos(CT_TWO_PI * cyc), sn = sin(CT_TWO_PI * cyc);
-            if (n % 2 == 0 && idx == n / 2) sn = 0;
-            size_t b = j * n + i;
-            double re = s[2 * b], im = s[2 * b + 1];
-            t[2 * b] = (REAL)(re * c - im * sn);
-            t[2 * b + 1] = (REAL)(re * sn + im * c);
+    double u = position / p->o.tile, a, b, c, d;
+    for (size_t r = 0; r < (ln->axis == 0 ? nq : n); r++)
+        for (size_t q = 0; q < (ln->axis == 0 ? n : nq); q++) {
+            size_t mirror = (n - (ln->axis == 0 ? r : q)) % n, self = ln->axis == 0 ? r : q;
+            K(twist_bin)(p, ln, u, r, q, &a, &b);  /* r is the row j, q the column i */
+            c = d = 0;
+            if (mirror != self) {
+                if (ln->axis == 0) K(twist_bin)(p, ln, u, mirror, q, &c, &d);
+                else K(twist_bin)(p, ln, u, r, mirror, &c, &d);
+            }
+            size_t w = ln->axis == 0 ? n : nq;
+            t[2 * (r * w + q)] = (REAL)(a + c);
+            t[2 * (r * w + q) + 1] = (REAL)(b + d);
         }
 }
 
