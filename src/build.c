@@ -128,13 +128,14 @@ static void check_warnings(struct run *r)
     double zmax = 0, dx = j->surface.tile / (double)j->surface.n;
     for (size_t d = 0; d < j->depth_count; d++) zmax = fmax(zmax, j->depths[d]);
     double lambda_min = 2.0 * dx * (j->ior - 1.0) / j->ior * r->res->max_slope;
-    if (r->res->wavelength < lambda_min)
+    int wave = j->propagator != CT_PROP_RAY;  /* rays have no screen to alias */
+    if (wave && r->res->wavelength < lambda_min)
         warn(r, CT_WARN_ALIASING, "the screen aliases: max slope %.3g needs a wavelength >= %.4g m "
              "(have %.4g m); use --wavelength auto, or --size %zu at this wavelength",
              r->res->max_slope, lambda_min, r->res->wavelength,
              (size_t)ceil(CT_SAMPLING_MARGIN * 2.0 * j->surface.tile * (j->ior - 1.0) / j->ior *
                           r->res->max_slope / r->res->wavelength));
-    if (rep->evanescent_share > CT_EVANESCENT_WARN)
+    if (wave && rep->evanescent_share > CT_EVANESCENT_WARN)
         warn(r, CT_WARN_EVANESCENT, "%.3g%% of the light is in evanescent bins and is lost with depth; "
              "a wavelength below %.4g m (sqrt(2) dx) keeps it", 100 * rep->evanescent_share, sqrt(2.0) * dx);
     if (j->propagator == CT_PROP_FRESNEL && rep->fresnel_error > CT_FRESNEL_WARN)
@@ -158,7 +159,7 @@ static ct_status prepare(struct run *r)
                                 j->surface.tile, j->ior, &r->res->wavelength));
     ct_optics o = {.n = n, .tile = j->surface.tile, .wavelength = r->res->wavelength,
                    .ior = j->ior, .kind = j->propagator, .precision = j->precision,
-                   .effort = j->effort};
+                   .effort = j->effort, .rays = j->rays, .sun_deg = j->sun_deg};
     if (j->wisdom) ct_wisdom_load(j->wisdom);
     CT_TRY(ct_propagator_create(&o, &r->prop));
     if (j->wisdom) ct_wisdom_save(j->wisdom);  /* a cache: failure is harmless */
@@ -264,6 +265,7 @@ ct_status ct_slice_run(const ct_job *job, int axis, double position, const ct_jo
     if (!isfinite(position)) CT_FAIL(CT_EINVAL, "slice position %g m: must be finite", position);
     if (job->frame_count != 1) CT_FAIL(CT_EINVAL, "a slice is one frame: use --time T");
     if (job->out_size) CT_FAIL(CT_EINVAL, "--out-size is for tables, not slices");
+    if (job->sun_deg > 0) CT_FAIL(CT_EINVAL, "--sun is for tables (the disk blurs across lines), not slices");
     for (size_t o = 0; o < job->output_count; o++)
         if (!ct_line_format_supported(job->outputs[o]))
             CT_FAIL(CT_EINVAL, "%s: unknown slice format (accepted: .npy, .exr, .png)", job->outputs[o]);

@@ -149,7 +149,9 @@ ct_status ct_heightmap_load(const char *path, double height_scale,
 
 typedef enum ct_propagator_kind {
     CT_PROP_ASM = 0,   /* angular spectrum: exact scalar propagation */
-    CT_PROP_FRESNEL    /* paraxial: exp(-i z q^2 / (2k)) */
+    CT_PROP_FRESNEL,   /* paraxial: exp(-i z q^2 / (2k)) */
+    CT_PROP_RAY        /* geometric optics: Snell-exact rays splatted into the
+                          grid (no wavelength: no diffraction) */
 } ct_propagator_kind;
 
 typedef enum ct_precision { CT_FLOAT = 0, CT_DOUBLE } ct_precision;
@@ -203,6 +205,11 @@ typedef struct ct_optics {
     ct_propagator_kind kind;
     ct_precision precision;
     ct_plan_effort effort;
+    size_t rays;              /* CT_PROP_RAY: rays per pixel side (0 = 1) */
+    double sun_deg;           /* angular radius of the sun in air [deg]; 0 = a
+                                 point source (a plane wave); the real sun
+                                 is 0.2665. Each slice is averaged over the
+                                 disk (a convolution, any propagator). */
 } ct_optics;
 
 typedef struct ct_propagator ct_propagator;
@@ -412,6 +419,8 @@ typedef struct ct_job {
     int strict;                  /* warnings become errors (CT_EINVAL) */
     const char *wisdom;          /* FFTW wisdom file prefix, or NULL */
     ct_output_options options;   /* per-format options of the outputs */
+    size_t rays;                 /* CT_PROP_RAY: rays per pixel side (0 = 1) */
+    double sun_deg;              /* sun's angular radius in air [deg], 0 = point */
     size_t out_size;             /* lateral samples of the outputs, <= N: slices
                                     are low-passed (band-limited, mean kept) and
                                     resampled; 0 = N */

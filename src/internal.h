@@ -85,6 +85,20 @@ ct_status ct_resampler_create(size_t n, size_t m, ct_precision precision, ct_res
 void ct_resampler_run(ct_resampler *r, const void *slice, void *out);
 void ct_resampler_destroy(ct_resampler *r);
 
+/* Geometric optics (rays.c): exact Snell refraction of a vertical beam,
+ * rays splatted into the grid at each depth. */
+typedef struct ct_rays ct_rays;
+ct_status ct_rays_create(size_t n, size_t supersample, double tile, double ior, ct_rays **out);
+ct_status ct_rays_set_heights(ct_rays *r, const double *h);
+void ct_rays_intensity(const ct_rays *r, double z, ct_precision precision, void *out);
+void ct_rays_destroy(ct_rays *r);
+
+/* The sun's disk as a convolution of each slice (sun.c). One per thread. */
+typedef struct ct_sun ct_sun;
+ct_status ct_sun_create(size_t n, double tile, double ior, double radius_deg, ct_plan_effort effort, ct_sun **out);
+void ct_sun_apply(ct_sun *s, double z, ct_precision precision, void *slice);
+void ct_sun_destroy(ct_sun *s);
+
 /* Max and rms |grad h| by spectral differentiation (screen.c). */
 ct_status ct_slope_stats(const double *h, size_t n, double tile,
                          double *max_slope, double *rms_slope);

@@ -60,6 +60,7 @@ struct ct_propagator {
     void *plan_row;     /* 1D inverse of one row, in place */
     void *plan_col;     /* block columns of a strip, in place */
     void *plan_col_rest;/* the last, narrower strip (N % block columns) */
+    ct_rays *rays;      /* CT_PROP_RAY only */
     int has_screen;
 };
 
@@ -68,6 +69,7 @@ struct ct_workspace {
     void *work;         /* N rows of ld complex REAL: psi after the row pass */
     void *block;        /* one strip, N x block complex REAL */
     void *hq, *hfull;   /* one quadrant row and one full row of H */
+    ct_sun *sun;        /* the sun-disk filter, when the optics ask for it */
 };
 
 struct ct_line {
@@ -133,6 +135,7 @@ static const struct {
 } kinds[] = {
     [CT_PROP_ASM] = {rate_asm, 1},
     [CT_PROP_FRESNEL] = {rate_fresnel, 0},
+    [CT_PROP_RAY] = {rate_fresnel, 0},  /* the wave tables serve only the screen report */
 };
 
 static void fill_tables(ct_propagator *p)
@@ -163,10 +166,12 @@ static ct_status check_optics(const ct_optics *o)
         CT_FAIL(CT_EINVAL, "wavelength %g m: must be > 0", o->wavelength);
     if (!(o->ior > 1) || !isfinite(o->ior))
         CT_FAIL(CT_EINVAL, "refractive index %g: must be > 1", o->ior);
-    if ((unsigned)o->kind > CT_PROP_FRESNEL)
+    if ((unsigned)o->kind > CT_PROP_RAY)
         CT_FAIL(CT_EINVAL, "unknown propagator %d", (int)o->kind);
     if ((unsigned)o->precision > CT_DOUBLE)
         CT_FAIL(CT_EINVAL, "unknown precision %d", (int)o->precision);
+    if (!(o->sun_deg >= 0) || !(o->sun_deg < 45))
+        CT_FAIL(CT_EINVAL, "sun radius %g degrees: accepted 0 (a point source) to 45", o->sun_deg);
     if ((unsigned)o->effort > CT_PLAN_PATIENT)
         CT_FAIL(CT_EINVAL, "unknown planning effort %d", (int)o->effort);
     return CT_OK;
@@ -197,6 +202,8 @@ ct_status ct_propagator_create(const ct_optics *optics, ct_propagator **out)
     if (!p->rate || !p->decay || !p->prop_end)
         st = ct_fail(CT_ENOMEM, "propagator %zu x %zu: out of memory", p->n, p->n);
     if (st == CT_OK) st = p->kern->plan(p);
+    if (st == CT_OK && optics->kind == CT_PROP_RAY)
+        st = ct_rays_create(p->n, optics->rays ? optics->rays : 1, optics->tile, optics->ior, &p->rays);
     if (st != CT_OK) {
         ct_propagator_destroy(p);
         return st;
@@ -210,6 +217,7 @@ void ct_propagator_destroy(ct_propagator *p)
 {
     if (!p) return;
     p->kern->unplan(p);
+    ct_rays_destroy(p->rays);
     free(p->rate);
     free(p->decay);
     free(p->prop_end);
@@ -225,6 +233,7 @@ size_t ct_propagator_slice_bytes(const ct_propagator *p)
 
 ct_status ct_propagator_set_heights(ct_propagator *p, const double *h)
 {
+    if (p->rays) CT_TRY(ct_rays_set_heights(p->rays, h));
     p->kern->load_heights(p, h);
     p->has_screen = 1;
     return CT_OK;
@@ -232,6 +241,7 @@ ct_status ct_propagator_set_heights(ct_propagator *p, const double *h)
 
 ct_status ct_propagator_set_field(ct_propagator *p, const double *psi0)
 {
+    if (p->rays) CT_FAIL(CT_EINVAL, "the ray propagator traces heights, not fields");
     p->kern->load_field(p, psi0);
     p->has_screen = 1;
     return CT_OK;
@@ -252,12 +262,20 @@ ct_status ct_workspace_create(const ct_propagator *p, ct_workspace **out)
         ct_workspace_destroy(ws);
         CT_FAIL(CT_ENOMEM, "workspace %zu x %zu: out of memory", p->n, p->n);
     }
+    if (p->o.sun_deg > 0) {
+        ct_status st = ct_sun_create(p->n, p->o.tile, p->o.ior, p->o.sun_deg, p->o.effort, &ws->sun);
+        if (st != CT_OK) {
+            ct_workspace_destroy(ws);
+            return st;
+        }
+    }
     return *out = ws, CT_OK;
 }
 
 void ct_workspace_destroy(ct_workspace *ws)
 {
     if (!ws) return;
+    ct_sun_destroy(ws->sun);
     ct_free_big(ws->work);
     ct_free_big(ws->block);
     ct_free_big(ws->hq);
@@ -276,13 +294,16 @@ static ct_status check_call(const ct_propagator *p, double z, const ct_workspace
 ct_status ct_propagator_intensity(const ct_propagator *p, double z, ct_workspace *ws, void *out)
 {
     CT_TRY(check_call(p, z, ws));
-    p->kern->intensity(p, z, ws, out);
+    if (p->rays) ct_rays_intensity(p->rays, z, p->o.precision, out);
+    else p->kern->intensity(p, z, ws, out);
+    if (ws->sun) ct_sun_apply(ws->sun, z, p->o.precision, out);
     return CT_OK;
 }
 
 ct_status ct_propagator_field(const ct_propagator *p, double z, ct_workspace *ws, double *out)
 {
     CT_TRY(check_call(p, z, ws));
+    if (p->rays) CT_FAIL(CT_EINVAL, "the ray propagator has intensities, not fields");
     p->kern->field(p, z, ws, out);
     return CT_OK;
 }
@@ -293,6 +314,7 @@ ct_status ct_line_create(const ct_propagator *p, int axis, double position, ct_l
 {
     *out = NULL;
     if (!p->has_screen) CT_FAIL(CT_EINVAL, "propagator has no screen: set heights or a field first");
+    if (p->rays) CT_FAIL(CT_EINVAL, "slices are computed by the wave propagators (asm, fresnel), not ray");
     if (axis != 0 && axis != 1) CT_FAIL(CT_EINVAL, "line axis %d: accepted 0 (along x) or 1 (along y)", axis);
     if (!isfinite(position)) CT_FAIL(CT_EINVAL, "line position %g m: must be finite", position);
     ct_line *ln = calloc(1, sizeof *ln);

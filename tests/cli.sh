@@ -145,3 +145,10 @@ if command -v script >/dev/null; then
 fi
 "$CT" build --size 64 --depths 0:1:30 -o "$T/pr.npy" 2>"$T/err"
 grep -q 'slice [0-9]*/30' "$T/err" && fail "no progress line into a file" "$(cat "$T/err")" || pass "no progress line into a file"
+
+# the ray propagator and the sun's disk
+expect 2 '--rays.*1 \.\. 16' "rays zero" -- --propagator ray --rays 0 -o "$O"
+expect 2 'sun.*accepted 0 .*45' "sun too large" -- --sun 50 -o "$O"
+expect 2 '--sun.*>= 0' "sun negative" -- --sun -1 -o "$O"
+"$CT" build --quiet --size 64 --depths 0:1:3 --propagator ray --rays 2 --sun 0.2665 -o "$T/ray.npy" &&
+  [ -s "$T/ray.npy" ] && pass "ray propagator with the sun's disk builds" || fail "ray propagator with the sun's disk builds" "no table"

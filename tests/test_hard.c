@@ -1,0 +1,254 @@
+/*
+ * test_hard.c -- hard cases and the non-wave optics.
+ *   - z = 10^4 L: float within 1e-4 of double (phases reduced in double);
+ *   - prime N = 257 and tiny N = 8: exact gratings / mean intensity 1;
+ *   - lambda > 2 dx: the energy lost equals the evanescent share reported;
+ *   - a long stack: the 1000th slice is the first one, bit for bit;
+ *   - the sun's disk: each harmonic of a grating's intensity scaled by
+ *     2 J1(q r)/(q r), r = z tan(asin(sin(theta)/n)), J1 by its power series;
+ *   - rays: a flat surface gives I = 1; energy is conserved; a grating before
+ *     its focus matches the Snell-exact ray map I = 1 / |dX/dx0| (Newton).
+ */
+#include "caustab.h"
+#include "check.h"
+
+#include <complex.h>
+#include <fftw3.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define TWO_PI 6.28318530717958647692
+
+static ct_propagator *make(size_t n, double lambda, ct_propagator_kind kind, ct_precision prec, const double *h,
+                           double sun, size_t rays, ct_workspace **ws)
+{
+    ct_optics o = {.n = n, .tile = 1, .wavelength = lambda, .ior = 1.333, .kind = kind, .precision = prec,
+                   .effort = CT_PLAN_ESTIMATE, .sun_deg = sun, .rays = rays};
+    ct_propagator *p = NULL;
+    if (ct_propagator_create(&o, &p) || ct_workspace_create(p, ws) || ct_propagator_set_heights(p, h)) {
+        printf("# make: %s\n", ct_last_error());
+        exit(1);
+    }
+    return p;
+}
+
+static void sine(size_t n, double amp, long periods, int dims, double *h)
+{
+    for (size_t j = 0; j < n; j++)
+        for (size_t i = 0; i < n; i++) {
+            double cx = cos(TWO_PI * (double)((periods * (long)i) % (long)n) / (double)n);
+            double cy = cos(TWO_PI * (double)((periods * (long)j) % (long)n) / (double)n);
+            h[j * n + i] = amp * (dims == 2 ? cx + cy : cx);
+        }
+}
+
+static void ocean(size_t n, double *h)
+{
+    ct_surface_params sp;
+    ct_surface_params_default(&sp);
+    sp.n = n;
+    sp.rms_slope = 0.15;
+    ct_surface *s;
+    if (ct_surface_create(&sp, &s) || ct_surface_heights(s, 0.1, h)) exit(1);
+    ct_surface_destroy(s);
+}
+
+static double j1_series(double x)
+{
+    double sum = 0, term = x / 2;  /* k = 0 */
+    for (int k = 0; k < 60; k++) {
+        sum += term;
+        term *= -(x / 2) * (x / 2) / ((double)(k + 1) * (double)(k + 2));
+    }
+    return sum;
+}
+
+static void to_double(const void *src, ct_precision prec, double *dst, size_t count)
+{
+    for (size_t i = 0; i < count; i++) dst[i] = prec == CT_FLOAT ? ((const float *)src)[i] : ((const double *)src)[i];
+}
+
+static void test_deep_float(void)
+{
+    size_t n = 128, nn = n * n;
+    double *h = malloc(nn * sizeof *h), *a = malloc(nn * sizeof *a), *b = malloc(nn * sizeof *b);
+    float *f = malloc(nn * sizeof *f);
+    ocean(n, h);
+    ct_workspace *wf, *wd;
+    ct_propagator *pf = make(n, 1.0 / n, CT_PROP_ASM, CT_FLOAT, h, 0, 0, &wf);
+    ct_propagator *pd = make(n, 1.0 / n, CT_PROP_ASM, CT_DOUBLE, h, 0, 0, &wd);
+    ct_propagator_intensity(pf, 1e4, wf, f);
+    ct_propagator_intensity(pd, 1e4, wd, a);
+    to_double(f, CT_FLOAT, b, nn);
+    double e = rel_l2(b, a, nn);
+    printf("# z = 10^4 L: float vs double rel L2 %.3g\n", e);
+    CHECK(e < 1e-4, "z = 10^4 L in float stays within 1e-4 of double", "rel L2 %.3g", e);
+    ct_workspace_destroy(wf), ct_workspace_destroy(wd), ct_propagator_destroy(pf), ct_propagator_destroy(pd);
+    free(h), free(a), free(b), free(f);
+}
+
+static void test_sizes(void)
+{
+    size_t sizes[] = {257, 8};
+    for (int s = 0; s < 2; s++) {
+        size_t n = sizes[s], nn = n * n;
+        double *h = malloc(nn * sizeof *h), *out = malloc(nn * sizeof *out), sum = 0;
+        ocean(n, h);
+        ct_workspace *ws;
+        ct_propagator *p = make(n, 0.9 / (double)n, CT_PROP_ASM, CT_DOUBLE, h, 0, 0, &ws);
+        ct_propagator_intensity(p, 0.7, ws, out);
+        for (size_t i = 0; i < nn; i++) sum += out[i];
+        char name[64];
+        snprintf(name, sizeof name, "N = %zu: finite, mean intensity 1", n);
+        CHECK(fabs(sum / (double)nn - 1) < 1e-12 && isfinite(sum), name, "mean %.17g", sum / (double)nn);
+        ct_workspace_destroy(ws), ct_propagator_destroy(p);
+        free(h), free(out);
+    }
+}
+
+static void test_evanescent(void)
+{
+    size_t n = 128, nn = n * n;
+    double *h = malloc(nn * sizeof *h), *out = malloc(nn * sizeof *out);
+    for (size_t i = 0; i < nn; i++) h[i] = ((i % n) * 4 >= n && (i % n) * 4 < 3 * n) ? 0.02 : 0;  /* a step */
+    ct_workspace *ws;
+    ct_propagator *p = make(n, 4.0 / (double)n, CT_PROP_ASM, CT_DOUBLE, h, 0, 0, &ws);  /* lambda = 4 dx */
+    ct_screen_report rep;
+    double slope;
+    ct_max_slope(h, n, 1, &slope);
+    ct_propagator_report(p, slope, 1, &rep);
+    ct_propagator_intensity(p, 50.0, ws, out);  /* evanescent bins have died */
+    double mean = 0;
+    for (size_t i = 0; i < nn; i++) mean += out[i] / (double)nn;
+    printf("# evanescent share %.4g, energy lost %.4g\n", rep.evanescent_share, 1 - mean);
+    CHECK(rep.evanescent_share > 1e-3 && fabs((1 - mean) - rep.evanescent_share) < 1e-9,
+          "energy lost with depth equals the evanescent share", "share %.6g lost %.6g", rep.evanescent_share, 1 - mean);
+    ct_workspace_destroy(ws), ct_propagator_destroy(p);
+    free(h), free(out);
+}
+
+struct first_last { size_t n; float *first; int same; };
+static int keep(void *user, size_t index, double z, const void *slice)
+{
+    (void)z;
+    struct first_last *fl = user;
+    if (index == 0) memcpy(fl->first, slice, fl->n * fl->n * sizeof(float));
+    if (index == 999) fl->same = memcmp(fl->first, slice, fl->n * fl->n * sizeof(float)) == 0;
+    return 0;
+}
+
+static void test_long_stack(void)
+{
+    size_t n = 64;
+    double *h = malloc(n * n * sizeof *h), z[1000];
+    ocean(n, h);
+    for (int i = 0; i < 1000; i++) z[i] = 0.8;
+    ct_workspace *ws;
+    ct_propagator *p = make(n, 1.0 / (double)n, CT_PROP_ASM, CT_FLOAT, h, 0, 0, &ws);
+    struct first_last fl = {n, malloc(n * n * sizeof(float)), 0};
+    ct_stack_run(p, z, 1000, 2, keep, &fl);
+    CHECK(fl.same, "a 1000-slice stack does not drift: slice 1000 == slice 1", "differs");
+    ct_workspace_destroy(ws), ct_propagator_destroy(p);
+    free(h), free(fl.first);
+}
+
+/* |FFT| of row 0 at harmonic k (the 1D grating varies along x only). */
+static double complex harmonic(const double *row, size_t n, long k)
+{
+    double complex s = 0;
+    for (size_t i = 0; i < n; i++) s += row[i] * cexp(-I * TWO_PI * (double)(k * (long)i % (long)n) / (double)n);
+    return s / (double)n;
+}
+
+static void test_sun(void)
+{
+    size_t n = 256, nn = n * n;
+    long periods = 4;
+    double *h = malloc(nn * sizeof *h), *plain = malloc(nn * sizeof *plain), *sunny = malloc(nn * sizeof *sunny);
+    sine(n, 0.003, periods, 1, h);
+    ct_workspace *w0, *w1;
+    double theta = 0.5, z = 0.6, ior = 1.333;
+    ct_propagator *p0 = make(n, 1.0 / (double)n, CT_PROP_ASM, CT_DOUBLE, h, 0, 0, &w0);
+    ct_propagator *p1 = make(n, 1.0 / (double)n, CT_PROP_ASM, CT_DOUBLE, h, theta, 0, &w1);
+    ct_propagator_intensity(p0, z, w0, plain);
+    ct_propagator_intensity(p1, z, w1, sunny);
+    double r = z * tan(asin(sin(theta * M_PI / 180) / ior)), worst = 0;
+    for (long m = 0; m <= 10; m++) {
+        double q = TWO_PI * (double)(m * periods), x = q * r, want = m ? 2 * j1_series(x) / x : 1;
+        double complex a = harmonic(plain, n, m * periods), b = harmonic(sunny, n, m * periods);
+        if (cabs(a) > 1e-6) worst = fmax(worst, cabs(b - want * a) / cabs(a));
+    }
+    printf("# sun disk r = %.3g mm: worst harmonic error %.3g\n", r * 1e3, worst);
+    CHECK(worst < 1e-9, "sun disk scales each harmonic by 2 J1(qr)/(qr)", "worst %.3g", worst);
+    double m0 = 0, m1 = 0;
+    for (size_t i = 0; i < nn; i++) m0 += plain[i], m1 += sunny[i];
+    CHECK(fabs(m1 - m0) / m0 < 1e-12, "sun disk keeps the mean", "%.3g", (m1 - m0) / m0);
+    ct_workspace_destroy(w0), ct_workspace_destroy(w1), ct_propagator_destroy(p0), ct_propagator_destroy(p1);
+    free(h), free(plain), free(sunny);
+}
+
+/* Snell-exact map of a 1D grating h = A cos(K x): X(x0) and dX/dx0. */
+static void ray_map(double x0, double z, double A, double K, double n, double *X, double *dX)
+{
+    double hh = A * cos(K * x0), g = -A * K * sin(K * x0), gg = -A * K * K * cos(K * x0);
+    double alpha = atan(fabs(g)), delta = alpha - asin(sin(alpha) / n);
+    double s = tan(delta) * (g > 0 ? 1 : g < 0 ? -1 : 0);  /* signed lateral slope */
+    *X = x0 + (z + hh) * s;
+    /* d/dx0 by a central difference of the exact map (smooth before the focus) */
+    double e = 1e-7, Xp, Xm, gp = -A * K * sin(K * (x0 + e)), gm = -A * K * sin(K * (x0 - e));
+    double ap = atan(fabs(gp)), am = atan(fabs(gm));
+    Xp = x0 + e + (z + A * cos(K * (x0 + e))) * tan(ap - asin(sin(ap) / n)) * (gp > 0 ? 1 : gp < 0 ? -1 : 0);
+    Xm = x0 - e + (z + A * cos(K * (x0 - e))) * tan(am - asin(sin(am) / n)) * (gm > 0 ? 1 : gm < 0 ? -1 : 0);
+    *dX = (Xp - Xm) / (2 * e);
+    (void)gg;
+}
+
+static void test_rays(void)
+{
+    size_t n = 256, nn = n * n;
+    double *h = calloc(nn, sizeof *h), *out = malloc(nn * sizeof *out);
+    ct_workspace *ws;
+    ct_propagator *p = make(n, 1.0 / (double)n, CT_PROP_RAY, CT_DOUBLE, h, 0, 1, &ws);
+    ct_propagator_intensity(p, 3.0, ws, out);
+    double worst = 0;
+    for (size_t i = 0; i < nn; i++) worst = fmax(worst, fabs(out[i] - 1));
+    CHECK(worst < 1e-12, "rays: a flat surface gives I = 1", "max |I - 1| = %.3g", worst);
+    ct_workspace_destroy(ws), ct_propagator_destroy(p);
+
+    long periods = 2;
+    double A = 0.01, K = TWO_PI * (double)periods, ior = 1.333, zf = ior / ((ior - 1) * A * K * K), z = 0.5 * zf;
+    sine(n, A, periods, 1, h);
+    p = make(n, 1.0 / (double)n, CT_PROP_RAY, CT_DOUBLE, h, 0, 4, &ws);
+    ct_propagator_intensity(p, z, ws, out);
+    double sum = 0;
+    for (size_t i = 0; i < nn; i++) sum += out[i];
+    CHECK(fabs(sum / (double)nn - 1) < 1e-12, "rays conserve energy (mean 1)", "mean %.17g", sum / (double)nn);
+    /* reference on row 0: invert X(x0) by Newton for each sample X = i dx */
+    double *ref = malloc(n * sizeof *ref), dx = 1.0 / (double)n;
+    for (size_t i = 0; i < n; i++) {
+        double X = (double)i * dx, x0 = X, Xc, d;
+        for (int it = 0; it < 50; it++) {
+            ray_map(x0, z, A, K, ior, &Xc, &d);
+            x0 -= (Xc - X) / d;
+        }
+        ray_map(x0, z, A, K, ior, &Xc, &d);
+        ref[i] = 1 / fabs(d);
+    }
+    double e = rel_l2(out, ref, n);
+    printf("# rays (4 x 4 per pixel) vs the Snell map at z = z_f/2: rel L2 %.3g\n", e);
+    CHECK(e < 2e-2, "rays match the Snell-exact map 1/|dX/dx0| before the focus", "rel L2 %.3g", e);
+    ct_workspace_destroy(ws), ct_propagator_destroy(p);
+    free(h), free(out), free(ref);
+}
+
+int main(void)
+{
+    test_deep_float();
+    test_sizes();
+    test_evanescent();
+    test_long_stack();
+    test_sun();
+    test_rays();
+    CHECK_DONE();
+}
