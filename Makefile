@@ -18,7 +18,7 @@ TEST_BIN = $(TEST_SRC:tests/%.c=$(B)/tests/%)
 
 .PHONY: all demo test bench render clean setup
 
-all: $(B)/caustab $(TEST_BIN) $(B)/bench_slice
+all: $(B)/caustab $(TEST_BIN) $(B)/bench_slice $(B)/bench_error
 
 $(B)/obj/%.o: src/%.c $(wildcard src/*.h) | $(B)/obj
 	$(CC) $(CFLAGS) -c $< -o $@
@@ -38,6 +38,9 @@ $(B)/tests/%: tests/%.c tests/check.h $(B)/libcaustab.a | $(B)/tests
 
 $(B)/bench_slice: scripts/bench_slice.c $(B)/libcaustab.a
 	$(CC) $(CFLAGS) -Isrc $< $(B)/libcaustab.a $(LDLIBS) -o $@
+
+$(B)/bench_error: scripts/bench_error.c $(B)/libcaustab.a
+	$(CC) $(CFLAGS) -Isrc -Itests $< $(B)/libcaustab.a $(LDLIBS) -o $@
 
 $(B)/obj $(B)/tests:
 	mkdir -p $@

@@ -66,3 +66,30 @@ print('%.3g' % (np.linalg.norm(s - t) / np.linalg.norm(t)))")
   echo "caustab slice,512,256,$s_ms,$(ratio "$t_ms" "$s_ms"),$e"
   echo "caustab slice vs slices only,512,256,$s_ms,$(ratio "$f_ms" "$s_ms"),$e"
 } | tee out/bench/line.csv
+
+# speed against error: every method, N, precision, 1 and 2 threads, three references
+echo "bench: speed against error (scripts/bench_error.c) -> out/bench/error.csv, error.png"
+./build/bench_error $([ "${QUICK:-0}" = 1 ] && echo quick) >out/bench/error.csv
+if command -v gnuplot >/dev/null; then
+  for ref in b c; do
+    col=$([ $ref = b ] && echo 9 || echo 10)
+    plots=""
+    for m in asm_moravec asm_auto asm_auto_double fresnel_auto ray_1 ray_2 ray_4; do
+      awk -F, -v m=$m '$1 == "ocean" && $2 == m && $5 == 1 && $6 == 0.5' out/bench/error.csv >"$tmp/$m.csv"
+      plots="$plots \"$tmp/$m.csv\" using 7:$col with linespoints lw 2 title \"$m\","
+    done
+    gnuplot <<EOT
+set terminal pngcairo size 900,600 font ",11" noenhanced
+set output "out/bench/error_$ref.png"
+set datafile separator ","
+set logscale xy
+set grid
+set key outside right
+set xlabel "seconds per 512^2-or-smaller slice, one thread (points: N = 128, 256, 512)"
+set ylabel "relative L2 error at 0.5 m"
+set title "Pool-like ocean: time against error vs reference ($ref: $([ $ref = b ] && echo converged fine-grid wave solution || echo sunlight: rays + sun disk))"
+plot ${plots%,}
+EOT
+  done
+  echo "bench: out/bench/error_b.png, out/bench/error_c.png"
+fi

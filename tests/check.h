@@ -10,7 +10,7 @@
 #include <stddef.h>
 #include <stdio.h>
 
-static int check_failed, check_passed;
+static int check_failed __attribute__((unused)), check_passed __attribute__((unused));
 
 #define CHECK(cond, name, ...)                                               \
     do {                                                                     \
