@@ -6,12 +6,13 @@
  *   a  numerics:       the same method and wavelength in double (for the
  *                      grating: the exact Jacobi-Anger solution is in make
  *                      test; here the double run stands in for it)
- *   b  discretization: the converged solution, ASM in double at N_ref with
- *                      its auto wavelength, low-passed to N (band-limited)
- *   c  the model:      real sunlight, geometric optics with 8 x 8 rays per
- *                      pixel at N_ref averaged over the sun's disk
- *                      (0.2665 deg), low-passed to N; the method is run with
- *                      the same sun disk
+ *   b  discretization: the converged solution, ASM in double at N_ref = 2048
+ *                      (quick: 512) with its auto wavelength, low-passed to
+ *                      N (band-limited)
+ *   c  the model:      real sunlight, geometric optics with 8192^2 rays on
+ *                      the tile (4 x 4 per pixel at N_ref) averaged over the
+ *                      sun's disk (0.2665 deg), low-passed to N; the method
+ *                      is run with the same sun disk
  * Prints CSV on stdout: surface,method,n,precision,threads,depth,
  * seconds_per_slice,err_a,err_b,err_c (fftw_floor rows: the bare transform).
  * usage: bench_error [quick]
@@ -156,7 +157,9 @@ int main(int argc, char **argv)
     int quick = argc > 1 && !strcmp(argv[1], "quick");
     const char *wisdom = getenv("CAUSTAB_WISDOM");
     if (wisdom && *wisdom) ct_wisdom_load(wisdom);
-    size_t sizes[] = {128, 256, 512}, nsizes = quick ? 2 : 3, n_ref = quick ? 512 : 1024;
+    size_t sizes[] = {128, 256, 512, 1024}, nsizes = quick ? 2 : 4, n_ref = quick ? 512 : 2048;
+    /* the sunlight reference keeps (8 x 1024)^2 rays on the tile at either N_ref */
+    size_t ref_rays = quick ? 8 : 4;
     const char *surfaces[] = {"ocean", "sine"};
     printf("surface,method,n,precision,threads,depth,seconds_per_slice,err_a,err_b,err_c\n");
     for (size_t si = 0; si < nsizes; si++) printf("-,fftw_floor,%zu,float,1,-,%.6g,,,\n", sizes[si], fft_floor(sizes[si]));
@@ -166,7 +169,7 @@ int main(int argc, char **argv)
         double *refb = malloc(ND * n_ref * n_ref * sizeof *refb), *refc = malloc(ND * n_ref * n_ref * sizeof *refc);
         surface_heights(surfaces[sf], n_ref, href, &tile);
         static const struct method asm_ref = {"ref", CT_PROP_ASM, CT_WAVELENGTH_AUTO, CT_DOUBLE, 0};
-        static const struct method ray_ref = {"ref", CT_PROP_RAY, CT_WAVELENGTH_AUTO, CT_DOUBLE, 8};
+        const struct method ray_ref = {"ref", CT_PROP_RAY, CT_WAVELENGTH_AUTO, CT_DOUBLE, ref_rays};
         slices(n_ref, tile, href, &asm_ref, CT_DOUBLE, 0, 0, refb, &lam);
         slices(n_ref, tile, href, &ray_ref, CT_DOUBLE, SUN, 0, refc, &lam);
         for (size_t si = 0; si < nsizes; si++) {

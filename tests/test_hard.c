@@ -11,6 +11,7 @@
  */
 #include "caustab.h"
 #include "check.h"
+#include "internal.h"  /* ct_resampler: the band-limited low-pass */
 
 #include <complex.h>
 #include <fftw3.h>
@@ -90,8 +91,8 @@ static void test_deep_float(void)
 
 static void test_sizes(void)
 {
-    size_t sizes[] = {257, 8};
-    for (int s = 0; s < 2; s++) {
+    size_t sizes[] = {257, 300, 8};
+    for (int s = 0; s < 3; s++) {
         size_t n = sizes[s], nn = n * n;
         double *h = malloc(nn * sizeof *h), *out = malloc(nn * sizeof *out), sum = 0;
         ocean(n, h);
@@ -242,9 +243,60 @@ static void test_rays(void)
     free(h), free(out), free(ref);
 }
 
+/* A surface sampled at N, propagated at a fixed wavelength (a fixed
+ * physical problem), at depth z: the table in double. */
+static double *table_at(ct_surface_kind kind, size_t n, double lambda, double z)
+{
+    ct_surface_params sp;
+    ct_surface_params_default(&sp);
+    sp.kind = kind, sp.n = n, sp.amplitude = 0.002, sp.radius = 0.02;
+    ct_surface *s;
+    double *h = malloc(n * n * sizeof *h), *out = malloc(n * n * sizeof *out);
+    if (ct_surface_create(&sp, &s) || ct_surface_heights(s, 0, h)) exit(1);
+    ct_workspace *ws;
+    ct_propagator *p = make(n, lambda, CT_PROP_ASM, CT_DOUBLE, h, 0, 0, &ws);
+    ct_propagator_intensity(p, z, ws, out);
+    ct_workspace_destroy(ws), ct_propagator_destroy(p), ct_surface_destroy(s);
+    free(h);
+    return out;
+}
+
+/* Errors of N = 64, 128, 256 against N = 512, each compared on its own
+ * grid after the band-limited low-pass of the fine table: they must fall,
+ * and the observed order is printed. */
+static void test_convergence(ct_surface_kind kind, const char *name, double min_order)
+{
+    double lambda = 0.004, z = 0.3;
+    size_t ref_n = 512, sizes[] = {64, 128, 256};
+    double *ref = table_at(kind, ref_n, lambda, z), err[3];
+    int finite = 1;
+    for (int s = 0; s < 3; s++) {
+        size_t n = sizes[s];
+        double *t = table_at(kind, n, lambda, z), *low = malloc(n * n * sizeof *low), mean = 0;
+        ct_resampler *r;
+        ct_resampler_create(ref_n, n, CT_DOUBLE, &r);
+        ct_resampler_run(r, ref, low);
+        ct_resampler_destroy(r);
+        for (size_t i = 0; i < n * n; i++) finite &= isfinite(t[i]), mean += t[i] / (double)(n * n);
+        err[s] = rel_l2(t, low, n * n);
+        finite &= fabs(mean - 1) < 1e-6 || kind == CT_SURFACE_STEP;  /* the step loses light to evanescence */
+        free(t), free(low);
+    }
+    double order = log2(err[1] / err[2]);
+    printf("# %s, lambda 4 mm, z 0.3 m: rel L2 vs N = 512: %.3g (64), %.3g (128), %.3g (256); observed order %.2f\n",
+           name, err[0], err[1], err[2], order);
+    char label[96];
+    snprintf(label, sizeof label, "%s: finite, energy kept, converges as N grows (order >= %.1f)", name, min_order);
+    CHECK(finite && err[1] < err[0] && err[2] < err[1] && order >= min_order, label,
+          "errors %.3g %.3g %.3g order %.2f", err[0], err[1], err[2], order);
+    free(ref);
+}
+
 int main(void)
 {
     test_deep_float();
+    test_convergence(CT_SURFACE_BUMP, "narrow bump (R = 2 cm)", 2.0);
+    test_convergence(CT_SURFACE_STEP, "sharp step", 0.3);
     test_sizes();
     test_evanescent();
     test_long_stack();
