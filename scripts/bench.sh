@@ -85,7 +85,7 @@ set datafile separator ","
 set logscale xy
 set grid
 set key outside right
-set xlabel "seconds per 512^2-or-smaller slice, one thread (points: N = 128, 256, 512)"
+set xlabel "seconds per slice, one thread (points: N = 128, 256, 512, 1024 in full, 128, 256 in QUICK)"
 set ylabel "relative L2 error at 0.5 m"
 set title "Pool-like ocean: time against error vs reference ($ref: $([ $ref = b ] && echo converged fine-grid wave solution || echo sunlight: rays + sun disk))"
 plot ${plots%,}
