@@ -221,6 +221,23 @@ static ct_status run_frames(struct run *r, const ct_table_info *info)
     return CT_OK;
 }
 
+static ct_status check_memory(const ct_job *job)
+{
+    size_t need = ct_job_memory(job);
+    int vdb = 0;
+    for (size_t o = 0; o < job->output_count; o++) {
+        const char *dot = strrchr(job->outputs[o], '.');
+        vdb |= dot && !strcmp(dot, ".vdb");
+    }
+    if (job->max_memory && need > job->max_memory)
+        CT_FAIL(CT_ELIMIT, "this build needs about %.2f GiB (N = %zu, %zu depths, %d threads), over --max-memory "
+                "%.2f GiB: lower --size, --out-size or --threads%s, or raise --max-memory",
+                (double)need / 1073741824.0, job->surface.n, job->depth_count, job->threads,
+                (double)job->max_memory / 1073741824.0,
+                vdb ? " or the depth count (a .vdb output holds the whole volume)" : "");
+    return CT_OK;
+}
+
 static ct_table_info table_info(const ct_job *job, const ct_job_result *res)
 {
     size_t n = job->out_size ? job->out_size : job->surface.n;
@@ -274,6 +291,7 @@ ct_status ct_slice_run(const ct_job *job, int axis, double position, const ct_jo
     tables.outputs = npy;  /* check_job wants table formats; the real outputs are checked above */
     tables.output_count = 1;
     CT_TRY(check_job(&tables));
+    CT_TRY(check_memory(job));
     ct_status st = prepare(&r);
     if (st == CT_OK) {
         ct_table_info info = table_info(job, r.res);
@@ -287,12 +305,28 @@ ct_status ct_slice_run(const ct_job *job, int axis, double position, const ct_jo
     return st;
 }
 
+ct_status ct_job_prepare_only(const ct_job *job, ct_job_result *result)
+{
+    struct run r = {.job = job, .res = result};
+    memset(result, 0, sizeof *result);
+    ct_job tables = *job;
+    static const char *const npy[] = {"plan.npy"};
+    if (tables.output_count == 0) tables.outputs = npy, tables.output_count = 1;
+    CT_TRY(check_job(&tables));
+    ct_status st = prepare(&r);
+    free(r.h);
+    ct_propagator_destroy(r.prop);
+    ct_surface_destroy(r.surface);
+    return st;
+}
+
 ct_status ct_job_run(const ct_job *job, const ct_job_hooks *hooks, ct_job_result *result)
 {
     ct_job_result local;
     struct run r = {.job = job, .hooks = hooks, .res = result ? result : &local};
     memset(r.res, 0, sizeof *r.res);
     CT_TRY(check_job(job));
+    CT_TRY(check_memory(job));  /* before any large allocation */
     r.writers = calloc(job->output_count, sizeof *r.writers);
     ct_status st = r.writers ? prepare(&r) : ct_fail(CT_ENOMEM, "writers: out of memory");
     ct_table_info info;  /* outlives the writers, which borrow it */

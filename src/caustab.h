@@ -421,6 +421,8 @@ typedef struct ct_job {
     ct_output_options options;   /* per-format options of the outputs */
     size_t rays;                 /* CT_PROP_RAY: rays per pixel side (0 = 1) */
     double sun_deg;              /* sun's angular radius in air [deg], 0 = point */
+    size_t max_memory;           /* refuse a build whose predicted peak memory
+                                    (ct_job_memory) is larger [bytes]; 0 = none */
     size_t out_size;             /* lateral samples of the outputs, <= N: slices
                                     are low-passed (band-limited, mean kept) and
                                     resampled; 0 = N */
@@ -471,6 +473,34 @@ ct_status ct_slice_run(const ct_job *job, int axis, double position, const ct_jo
 /* Runs the job. hooks and result may be NULL. On failure no output file is
  * left at any output path. */
 ct_status ct_job_run(const ct_job *job, const ct_job_hooks *hooks, ct_job_result *result);
+
+/* ---------------------------------------------------------------- planning */
+
+/* Predicted peak resident memory of ct_job_run [bytes], from the sizes
+ * alone (nothing is allocated): surface, propagator, one workspace and two
+ * slices per thread, rays, the sun filter, and what each writer holds (only
+ * VDB holds the volume). */
+size_t ct_job_memory(const ct_job *job);
+
+#define CT_PLAN_MAX_OUTPUTS 16
+typedef struct ct_plan {
+    double wavelength;            /* [m], as the build would choose it */
+    double max_slope, lambda_min; /* the sampling rule */
+    double margin;                /* wavelength / lambda_min */
+    double evanescent_share;      /* of frame 0's screen */
+    double fresnel_error;         /* [rad] at the deepest depth */
+    size_t slices;                /* frames x depths */
+    size_t transforms;            /* 2D FFT-sized transforms of the build */
+    size_t peak_memory_bytes;     /* ct_job_memory */
+    double calibration_seconds;   /* one 2D single-precision FFT of size N here */
+    double predicted_seconds;     /* the whole build */
+    size_t output_bytes[CT_PLAN_MAX_OUTPUTS]; /* per output, all its files */
+    size_t output_bytes_total;
+} ct_plan;
+
+/* What a build would do and cost, without building: chooses the wavelength
+ * and reports on frame 0's screen like ct_job_run, times one transform. */
+ct_status ct_job_plan(const ct_job *job, ct_plan *plan);
 
 #ifdef __cplusplus
 }

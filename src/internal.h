@@ -118,6 +118,10 @@ static inline double ct_screen_cycles_per_meter(double wavelength, double ior)
     return (ior - 1.0) / (ior * wavelength);
 }
 
+/* Everything ct_job_run does before the first slice (surface, wavelength,
+ * propagator, warnings), then frees it: for ct_job_plan (build.c). */
+ct_status ct_job_prepare_only(const ct_job *job, ct_job_result *result);
+
 /* JSON sidecar with every parameter of the table (sidecar.c). */
 ct_status ct_sidecar_write(const char *path, const ct_table_info *info);
 

@@ -39,6 +39,7 @@ struct cli {
     int size_given, quiet;
     double *heights;
     int slice_mode;       /* parsing for caustab slice */
+    int json;             /* caustab plan --json */
     int line_axis;        /* caustab slice: 'x' (--y Y) or 'y' (--x X) */
     double line_position;
 };
@@ -156,12 +157,16 @@ static int append_depth(struct cli *c, double z, const char *flag, const char *a
 /* Z0:Z1:COUNT (COUNT depths from Z0 to Z1 inclusive), Z1,Z2,..., or Z. */
 static int opt_depths(struct cli *c, const struct option *o, const char *arg)
 {
-    const char *accepted = "accepted Z0:Z1:COUNT, Z1,Z2,... or Z (meters)";
+    const char *accepted = "accepted Z0:Z1:COUNT, geom:Z0:Z1:COUNT, Z1,Z2,... or Z (meters)";
     c->depth_count = 0;
+    int geometric = strncmp(arg, "geom:", 5) == 0;
+    if (geometric) arg += 5;
     char *copy = strdup(arg), *save = NULL;
     if (!copy) return usage_error("out of memory");
     int rc = 0;
-    if (strchr(copy, ':')) {
+    if (geometric && !strchr(copy, ':')) {
+        rc = usage_error("%s: geom:%s is malformed (%s)", o->name, arg, accepted);
+    } else if (strchr(copy, ':')) {
         char *a = strtok_r(copy, ":", &save), *b = strtok_r(NULL, ":", &save);
         char *n = strtok_r(NULL, ":", &save), *extra = strtok_r(NULL, ":", &save);
         double z0 = 0, z1 = 0;
@@ -173,9 +178,13 @@ static int opt_depths(struct cli *c, const struct option *o, const char *arg)
             rc = EXIT_USAGE;
         } else if (!(z0 >= 0) || !(z1 >= 0)) {
             rc = usage_error("%s: '%s': depths must be >= 0 (meters below the surface)", o->name, arg);
+        } else if (geometric && !(z0 > 0 && z1 > 0)) {
+            rc = usage_error("%s: geom:%s: geometric spacing needs Z0, Z1 > 0", o->name, arg);
         } else {
+            /* uniform, or geometric (dense near the surface, where focusing changes fast) */
             for (size_t i = 0; i < count && !rc; i++) {
-                double z = count == 1 ? z0 : i + 1 == count ? z1 : z0 + (z1 - z0) * (double)i / (double)(count - 1);
+                double u = count == 1 ? 0 : (double)i / (double)(count - 1);
+                double z = i + 1 == count ? z1 : geometric ? z0 * pow(z1 / z0, u) : z0 + (z1 - z0) * u;
                 rc = append_depth(c, z, o->name, arg);
             }
         }
@@ -266,6 +275,21 @@ static int opt_line(struct cli *c, const struct option *o, const char *arg)
     return 0;
 }
 
+/* BYTES with an optional K, M, G or T suffix (powers of 1024). */
+static int opt_memory(struct cli *c, const struct option *o, const char *arg)
+{
+    char *end;
+    errno = 0;
+    double v = strtod(arg, &end);
+    static const char suffixes[] = "KMGT";
+    const char *s = *end ? strchr(suffixes, *end) : NULL;
+    if (s) v *= pow(1024.0, (double)(s - suffixes + 1)), end++;
+    if (end == arg || *end || errno || !(v >= 0) || v > 1.8e19)
+        return usage_error("%s: '%s' (accepted: bytes, optionally with K, M, G or T; 0 = no limit)", o->name, arg);
+    c->job.max_memory = (size_t)v;
+    return 0;
+}
+
 #define AT(f) offsetof(struct cli, f)
 #define OPT(n, t, off, meta, text, ...) \
     {.name = n, .type = t, .offset = off, .metavar = meta, .help = text, __VA_ARGS__}
@@ -274,7 +298,7 @@ static const struct option options[] = {
     OPT("--size", OPT_CUSTOM, AT(job.surface.n), "N", "samples per tile side (default 512)", .lo = 4, .hi = 65536, .custom = opt_size),
     OPT("--out-size", OPT_SIZE, AT(job.out_size), "M", "outputs M x M: band-limited downsampling of each slice", .lo = 4, .hi = 65536),
     OPT("--tile", OPT_POSITIVE, AT(job.surface.tile), "L", "tile side in meters (default 1)"),
-    OPT("--depths", OPT_CUSTOM, 0, "SPEC", "Z0:Z1:COUNT, or Z1,Z2,... in meters (default 0:2:41)", .custom = opt_depths),
+    OPT("--depths", OPT_CUSTOM, 0, "SPEC", "Z0:Z1:COUNT, geom:Z0:Z1:COUNT or Z1,Z2,... [m] (default 0:2:41)", .custom = opt_depths),
     OPT("--depth", OPT_CUSTOM, 0, "Z", "a single depth in meters", .custom = opt_depths),
     OPT("--surface", OPT_NAME, AT(job.surface.kind), "KIND", "ocean|sine|bump|step (default ocean)", .names = CT_NAMES_SURFACE),
     OPT("--heightmap", OPT_CUSTOM, 0, "PATH", "heights from .npy (meters) or gray PNG; sets N", .custom = opt_heightmap),
@@ -309,6 +333,8 @@ static const struct option options[] = {
     OPT("--png-percentile", OPT_POSITIVE, AT(job.options.png_percentile), "P", "PNG: this percentile maps to white (default 99.5)"),
     OPT("--y", OPT_CUSTOM, 0, "Y", "slice: the line along x at y = Y meters (wraps with the tile)", .custom = opt_line),
     OPT("--x", OPT_CUSTOM, 0, "X", "slice: the line along y at x = X meters (wraps with the tile)", .custom = opt_line),
+    OPT("--max-memory", OPT_CUSTOM, 0, "BYTES", "refuse builds predicted above this (K/M/G/T; default 80% of RAM)", .custom = opt_memory),
+    OPT("--json", OPT_FLAG, AT(json), NULL, "plan: print one JSON object"),
     OPT("--quiet", OPT_FLAG, AT(quiet), NULL, "no progress line or summary"),
     OPT("--strict", OPT_FLAG, AT(job.strict), NULL, "warnings become errors (exit 2)"),
 };
@@ -326,9 +352,13 @@ static int apply(struct cli *c, const struct option *o, const char *arg)
     return EXIT_USAGE;
 }
 
-static void print_build_help(FILE *fp, int slice)
+static void print_build_help(FILE *fp, int mode)
 {
-    if (slice)
+    if (mode == 2)
+        fprintf(fp, "usage: caustab plan [build options] [-o OUT ...] [--json]\n\n"
+                    "What the build would choose and cost, without building: wavelength and sampling margin,\n"
+                    "evanescent share, Fresnel validity, transforms, peak memory, time, output sizes.\n\n");
+    else if (mode == 1)
         fprintf(fp, "usage: caustab slice [options] --y Y | --x X -o OUT.npy|.exr|.png [-o ...]\n\n"
                     "A vertical slice I[depth][x] at y = Y (or I[depth][y] at x = X) without the table:\n"
                     "per depth N^2 multiply-adds and one 1D FFT instead of a 2D FFT. Same options as build.\n\n");
@@ -388,9 +418,9 @@ static int load_heightmap(struct cli *c)
     return 0;
 }
 
-static int finish_job(struct cli *c, int slice)
+static int finish_job(struct cli *c, int slice, int plan)
 {
-    if (c->output_count == 0)
+    if (c->output_count == 0 && !plan)
         return usage_error("no output: give -o OUT.npy (formats: %s)", slice ? ".npy, .exr, .png" : ct_writer_formats());
     const char *dot = c->heightmap ? strrchr(c->heightmap, '.') : NULL;
     if (dot && strcmp(dot, ".png") == 0 && !(c->height_scale > 0))
@@ -498,34 +528,96 @@ static void print_summary(const struct cli *c, const ct_job_result *res, double 
     }
 }
 
-static int cmd_build(int argc, char **argv, int slice)
+static int run_job(struct cli *c, int slice)
 {
+    char buf[4200];
+    c->job.wisdom = wisdom_path(buf, sizeof buf);
+    struct report rep = {.start = now(), .tty = !c->quiet && isatty(2)};
+    ct_job_hooks hooks = {.warning = on_warning, .progress = on_progress, .user = &rep};
+    ct_job_result res;
+    ct_status st = slice ? ct_slice_run(&c->job, c->line_axis, c->line_position, &hooks, &res)
+                         : ct_job_run(&c->job, &hooks, &res);
+    if (st != CT_OK) {
+        fprintf(stderr, "caustab: %s\n", ct_last_error());
+        return exit_code(st);
+    }
+    if (!c->quiet) print_summary(c, &res, now() - rep.start);
+    return 0;
+}
+
+static void plan_json(const struct cli *c, const ct_plan *p)
+{
+    const ct_job *j = &c->job;
+    printf("{\"n\": %zu, \"out_size\": %zu, \"depths\": %zu, \"frames\": %zu, \"slices\": %zu, "
+           "\"propagator\": \"%s\", \"precision\": \"%s\", \"wavelength_rule\": \"%s\", \"wavelength\": %.9g, "
+           "\"max_slope\": %.6g, \"lambda_min\": %.9g, \"sampling_margin\": %.6g, \"evanescent_share\": %.6g, "
+           "\"fresnel_error_rad\": %.6g, \"transforms\": %zu, \"peak_memory_bytes\": %zu, "
+           "\"max_memory_bytes\": %zu, \"calibration_seconds\": %.6g, \"predicted_seconds\": %.6g, "
+           "\"output_bytes\": %zu, \"outputs\": [",
+           j->surface.n, j->out_size ? j->out_size : j->surface.n, j->depth_count, j->frame_count, p->slices,
+           ct_name(CT_NAMES_PROPAGATOR, j->propagator), ct_name(CT_NAMES_PRECISION, j->precision),
+           ct_name(CT_NAMES_WAVELENGTH, j->wavelength_rule), p->wavelength, p->max_slope, p->lambda_min,
+           isfinite(p->margin) ? p->margin : 0, p->evanescent_share, isfinite(p->fresnel_error) ? p->fresnel_error : -1,
+           p->transforms, p->peak_memory_bytes, j->max_memory, p->calibration_seconds, p->predicted_seconds,
+           p->output_bytes_total);
+    for (size_t o = 0; o < c->output_count; o++)
+        printf("%s{\"path\": \"%s\", \"bytes\": %zu}", o ? ", " : "", c->outputs[o], p->output_bytes[o]);
+    printf("]}\n");
+}
+
+static int run_plan(struct cli *c)
+{
+    char buf[4200];
+    c->job.wisdom = wisdom_path(buf, sizeof buf);
+    ct_plan p;
+    ct_status st = ct_job_plan(&c->job, &p);
+    if (st != CT_OK) return fprintf(stderr, "caustab: %s\n", ct_last_error()), exit_code(st);
+    if (c->json) return plan_json(c, &p), 0;
+    const ct_job *j = &c->job;
+    printf("grid        %zu x %zu on a %g m tile (dx %.4g mm)%s\n", j->surface.n, j->surface.n, j->surface.tile,
+           1e3 * j->surface.tile / (double)j->surface.n, j->out_size ? ", outputs downsampled" : "");
+    printf("wavelength  %.4g mm (%s); sampling limit %.4g mm (max slope %.3g), margin %.3g\n", 1e3 * p.wavelength,
+           ct_name(CT_NAMES_WAVELENGTH, j->wavelength_rule), 1e3 * p.lambda_min, p.max_slope, p.margin);
+    printf("screen      evanescent share %.3g%%; Fresnel phase error %.3g rad at the deepest depth\n",
+           100 * p.evanescent_share, p.fresnel_error);
+    printf("work        %zu slices (%zu depths x %zu frames), %zu transforms, %s %s, %d threads\n", p.slices,
+           j->depth_count, j->frame_count, p.transforms, ct_name(CT_NAMES_PROPAGATOR, j->propagator),
+           ct_name(CT_NAMES_PRECISION, j->precision), j->threads);
+    printf("memory      %.1f MiB peak (limit %.1f MiB)\n", (double)p.peak_memory_bytes / 1048576.0,
+           (double)j->max_memory / 1048576.0);
+    printf("time        %.2f s predicted (one %zu^2 transform here: %.3f ms)\n", p.predicted_seconds, j->surface.n,
+           1e3 * p.calibration_seconds);
+    for (size_t o = 0; o < c->output_count; o++)
+        printf("output      %s: %.1f MiB\n", c->outputs[o], (double)p.output_bytes[o] / 1048576.0);
+    return 0;
+}
+
+enum { MODE_BUILD, MODE_SLICE, MODE_PLAN };
+
+/* 80% of physical memory: the default --max-memory. */
+static size_t default_max_memory(void)
+{
+    long pages = sysconf(_SC_PHYS_PAGES), size = sysconf(_SC_PAGESIZE);
+    return pages > 0 && size > 0 ? (size_t)((double)pages * (double)size * 0.8) : 0;
+}
+
+static int cmd_build(int argc, char **argv, int mode)
+{
+    int slice = mode == MODE_SLICE;
     for (int i = 0; i < argc; i++)
-        if (strcmp(argv[i], "--help") == 0 || strcmp(argv[i], "-h") == 0) return print_build_help(stdout, slice), 0;
+        if (strcmp(argv[i], "--help") == 0 || strcmp(argv[i], "-h") == 0) return print_build_help(stdout, mode), 0;
     struct cli c = {.slice_mode = slice};
     ct_job_default(&c.job);
     long cores = sysconf(_SC_NPROCESSORS_ONLN);
     c.job.threads = cores > 0 ? (int)(cores < 64 ? cores : 64) : 1;
+    c.job.max_memory = default_max_memory();
     int rc = parse_args(&c, argc, argv);
     if (!rc && slice && !c.line_axis) rc = usage_error("slice needs --y Y (a line along x) or --x X (along y)");
     if (!rc && !slice && c.line_axis) rc = usage_error("--x and --y are for caustab slice; build makes whole tables");
     if (!rc && slice && c.frames) rc = usage_error("--frames: a slice is one frame (use --time T)");
-    if (!rc) rc = finish_job(&c, slice);
-    if (!rc) {
-        char buf[4200];
-        c.job.wisdom = wisdom_path(buf, sizeof buf);
-        struct report rep = {.start = now(), .tty = !c.quiet && isatty(2)};
-        ct_job_hooks hooks = {.warning = on_warning, .progress = on_progress, .user = &rep};
-        ct_job_result res;
-        ct_status st = slice ? ct_slice_run(&c.job, c.line_axis, c.line_position, &hooks, &res)
-                             : ct_job_run(&c.job, &hooks, &res);
-        if (st != CT_OK) {
-            fprintf(stderr, "caustab: %s\n", ct_last_error());
-            rc = exit_code(st);
-        } else if (!c.quiet) {
-            print_summary(&c, &res, now() - rep.start);
-        }
-    }
+    if (!rc && c.json && mode != MODE_PLAN) rc = usage_error("--json is for caustab plan");
+    if (!rc) rc = finish_job(&c, slice, mode == MODE_PLAN);
+    if (!rc) rc = mode == MODE_PLAN ? run_plan(&c) : run_job(&c, slice);
     free(c.depths);
     free(c.times);
     free(c.heights);
@@ -589,6 +681,7 @@ static void print_help(FILE *fp)
     fprintf(fp, "caustab %s -- volumetric caustic tables by wave optics (Stam, Random Caustics, 1996)\n\n"
                 "usage: caustab build [options] -o OUT.npy   build a table (see caustab build --help)\n"
                 "       caustab slice [options] --y Y -o OUT.npy   a vertical slice I[depth][x] (see slice --help)\n"
+                "       caustab plan [options] [--json]      what a build would choose and cost\n"
                 "       caustab info FILE...                 what a .npy/.vdb/.exr/.df3 table holds\n"
                 "       caustab focus FILE.npy               focusing curves (CSV): max and scintillation vs depth\n"
                 "       caustab --version | --help\n", CT_VERSION);
@@ -600,9 +693,10 @@ int main(int argc, char **argv)
     if (!strcmp(argv[1], "--help") || !strcmp(argv[1], "-h") || !strcmp(argv[1], "help"))
         return print_help(stdout), 0;
     if (!strcmp(argv[1], "--version")) return printf("caustab %s\n", CT_VERSION), 0;
-    if (!strcmp(argv[1], "build")) return cmd_build(argc - 2, argv + 2, 0);
-    if (!strcmp(argv[1], "slice")) return cmd_build(argc - 2, argv + 2, 1);
+    if (!strcmp(argv[1], "build")) return cmd_build(argc - 2, argv + 2, MODE_BUILD);
+    if (!strcmp(argv[1], "slice")) return cmd_build(argc - 2, argv + 2, MODE_SLICE);
+    if (!strcmp(argv[1], "plan")) return cmd_build(argc - 2, argv + 2, MODE_PLAN);
     if (!strcmp(argv[1], "info")) return cmd_info(argc - 2, argv + 2);
     if (!strcmp(argv[1], "focus")) return cmd_focus(argc - 2, argv + 2);
-    return usage_error("unknown command '%s' (accepted: build, slice, info, focus; see caustab --help)", argv[1]);
+    return usage_error("unknown command '%s' (accepted: build, slice, plan, info, focus; see caustab --help)", argv[1]);
 }

@@ -1,0 +1,152 @@
+/*
+ * plan.c -- what a build will cost before it starts: peak memory from the
+ * sizes the modules allocate (kept next to them in spirit: each term names
+ * its owner), time from one calibration transform on this machine and the
+ * per-slice ratios make bench measures, and the bytes each output writes.
+ */
+#define _POSIX_C_SOURCE 200809L
+#include "internal.h"
+
+#include <fftw3.h>
+#include <math.h>
+#include <string.h>
+#include <strings.h>
+#include <time.h>
+
+/* Process baseline: code, libraries (OpenVDB, TBB, OpenEXR, FFTW), FFTW's
+ * plan storage; the measured peak RSS of an N = 8 build is ~37 MiB. */
+#define BASE_BYTES ((size_t)36 << 20)
+
+static size_t half_spectrum(size_t n) { return n * (n / 2 + 1) * 16; }
+
+static const char *extension(const char *path)
+{
+    const char *dot = strrchr(path, '.'), *slash = strrchr(path, '/');
+    return dot && (!slash || dot > slash) ? dot : "";
+}
+
+/* What writer path holds while writing, for m x m slices of e bytes. */
+static size_t writer_bytes(const char *path, const ct_job *j, size_t m, size_t e)
+{
+    const char *x = extension(path);
+    size_t slice = m * m;
+    if (!strcasecmp(x, ".vdb")) return (size_t)(1.08 * 4.0 * (double)slice * (double)j->depth_count) + 4 * slice;
+    if (!strcasecmp(x, ".df3")) return 6 * slice;
+    if (!strcasecmp(x, ".png")) return 6 * slice + 2 * 300 * 300 * j->depth_count;
+    if (!strcasecmp(x, ".exr")) return e == 8 ? 4 * slice : 0;
+    return 0;
+}
+
+size_t ct_job_memory(const ct_job *j)
+{
+    size_t n = j->surface.n, m = j->out_size ? j->out_size : n, e = j->precision == CT_DOUBLE ? 8 : 4;
+    size_t nq = n / 2 + 1, per_line = 64 / (2 * e), ld = (n + per_line - 1) / per_line * per_line;
+    size_t block = (n >= 1024 ? 8 : 4) * per_line, threads = (size_t)(j->threads > 0 ? j->threads : 1);
+    if (threads > j->depth_count) threads = j->depth_count ? j->depth_count : 1;
+    double nn = (double)n * (double)n;
+    double surface = j->surface.kind == CT_SURFACE_OCEAN ? 3.5 * (double)half_spectrum(n) + 8 * nn : 16 * nn;
+    double heights = 8 * nn;
+    double slope_scratch = 16 * nn + 2.0 * (double)half_spectrum(n);  /* ct_slope_stats, during set-up */
+    double propagator = 2.0 * (double)e * nn + 16.0 * (double)(nq * nq);
+    double workspace = 2.0 * (double)e * (double)(n * ld) + 2.0 * (double)e * (double)(n * block);
+    if (j->sun_deg > 0) workspace += 8 * nn + (double)half_spectrum(n);
+    double slots = (j->depth_count > 1 ? 2.0 * (double)threads : 1.0) * (double)e * nn;
+    size_t s = j->rays ? j->rays : 1;
+    double rays = j->propagator == CT_PROP_RAY ? 40.0 * nn * (double)(s * s) + 3 * 8 * nn * (double)(s * s) : 0;
+    double resample = m < n ? 8 * nn + (double)half_spectrum(n) + (double)half_spectrum(m) + 16.0 * (double)(m * m) : 0;
+    double writers = 0;
+    for (size_t o = 0; o < j->output_count; o++) writers += (double)writer_bytes(j->outputs[o], j, m, e);
+    double run = surface + heights + propagator + (double)threads * workspace + slots + rays + resample + writers;
+    double setup = surface + heights + slope_scratch + rays;
+    return BASE_BYTES + (size_t)fmax(run, setup);
+}
+
+/* Bytes on disk of one output (measured ratios: ZIP and Blosc barely
+ * compress float intensities; PNG is ~2.3 bytes per 16-bit pixel). */
+static size_t output_bytes(const char *path, const ct_job *j, size_t m, size_t e)
+{
+    const char *x = extension(path);
+    double voxels = (double)m * (double)m * (double)j->depth_count * (double)j->frame_count;
+    if (!strcasecmp(x, ".npy")) return (size_t)(voxels * (double)e) + 128 + 2048;
+    if (!strcasecmp(x, ".exr")) return (size_t)(voxels * (j->options.exr_half ? 2.0 : 4.0) * 1.0);
+    if (!strcasecmp(x, ".vdb")) return (size_t)(voxels * 4.0 * 0.9);
+    if (!strcasecmp(x, ".df3")) return (size_t)(voxels * (j->options.df3_bits == 8 ? 1 : 2)) + 6 * j->frame_count + 1024;
+    if (!strcasecmp(x, ".png")) return (size_t)(voxels * 2.3);
+    return 0;
+}
+
+/* Seconds of the writer thread per byte written (make bench, this kind). */
+static double write_cost(const char *path)
+{
+    static const struct { const char *ext; double ns_per_byte; } costs[] = {
+        {".npy", 1.5}, {".exr", 20.0}, {".vdb", 14.0}, {".df3", 7.0}, {".png", 18.0},
+    };
+    for (size_t i = 0; i < sizeof costs / sizeof costs[0]; i++)
+        if (!strcasecmp(extension(path), costs[i].ext)) return costs[i].ns_per_byte * 1e-9;
+    return 2e-9;
+}
+
+static double now(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+/* One 2D single-precision transform of size n as the propagator plans it
+ * (forward, in place, the job's effort: with wisdom the plan is instant;
+ * FFTW_ESTIMATE plans run ~15x slower here, so they would mislead), the
+ * best of three. */
+static double calibrate(size_t n, ct_plan_effort effort)
+{
+    static const unsigned efforts[] = {FFTW_ESTIMATE, FFTW_MEASURE, FFTW_PATIENT};
+    fftwf_complex *a = fftwf_alloc_complex(n * n);
+    if (!a) return 0;
+    fftwf_plan p = fftwf_plan_dft_2d((int)n, (int)n, a, a, FFTW_FORWARD, efforts[effort]);
+    memset(a, 0, n * n * sizeof *a);
+    double best = INFINITY;
+    for (int i = 0; i < 3 && p; i++) {
+        double t0 = now();
+        fftwf_execute(p);
+        best = fmin(best, now() - t0);
+    }
+    if (p) fftwf_destroy_plan(p);
+    fftwf_free(a);
+    return isfinite(best) ? best : 0;
+}
+
+ct_status ct_job_plan(const ct_job *j, ct_plan *plan)
+{
+    memset(plan, 0, sizeof *plan);
+    if (j->output_count > CT_PLAN_MAX_OUTPUTS) CT_FAIL(CT_ELIMIT, "at most %d outputs", CT_PLAN_MAX_OUTPUTS);
+    size_t n = j->surface.n, m = j->out_size ? j->out_size : n, e = j->precision == CT_DOUBLE ? 8 : 4;
+    plan->slices = j->depth_count * j->frame_count;
+    plan->peak_memory_bytes = ct_job_memory(j);
+    ct_job_result res;
+    CT_TRY(ct_job_prepare_only(j, &res));
+    plan->wavelength = res.wavelength;
+    plan->max_slope = res.max_slope;
+    plan->lambda_min = res.report.lambda_min;
+    plan->margin = res.report.margin;
+    plan->evanescent_share = res.report.evanescent_share;
+    plan->fresnel_error = res.report.fresnel_error;
+    size_t per_slice = 1 + (j->sun_deg > 0 ? 1 : 0);  /* inverse, + the sun's r2c/c2r pair */
+    plan->transforms = j->frame_count + plan->slices * per_slice;
+    plan->calibration_seconds = calibrate(n, j->effort);
+    /* per-slice cost in calibration transforms (make bench: ~1.3 float wave,
+     * ~2.3 double; rays ~3 per ray per pixel; the sun's pair ~1.5) */
+    double s = (double)(j->rays ? j->rays : 1);
+    double factor = j->propagator == CT_PROP_RAY ? 3.0 * s * s : (e == 8 ? 2.3 : 1.3);
+    if (j->sun_deg > 0) factor += 1.5;
+    size_t threads = (size_t)(j->threads > 0 ? j->threads : 1);
+    double compute = (double)plan->slices * factor * plan->calibration_seconds / (0.85 * (double)(threads > 1 ? threads : 1) + (threads > 1 ? 0 : 0.15));
+    double write = 0;
+    for (size_t o = 0; o < j->output_count; o++) {
+        plan->output_bytes[o] = output_bytes(j->outputs[o], j, m, e);
+        plan->output_bytes_total += plan->output_bytes[o];
+        write += (double)plan->output_bytes[o] * write_cost(j->outputs[o]);
+    }
+    double setup = 0.15 + (double)(j->surface.loop > 0 ? 16 : j->frame_count) * 4 * plan->calibration_seconds;
+    plan->predicted_seconds = setup + fmax(compute, write) + 0.2 * fmin(compute, write);
+    return CT_OK;
+}

@@ -1,0 +1,79 @@
+"""caustab plan and the memory budget.
+
+- the predicted peak memory is within 25% of the peak RSS the build really
+  has (os.wait4's getrusage of the child), for .npy, .exr and .vdb builds;
+- the predicted time is within 2x of the build's wall time;
+- the predicted output bytes are within 10% of the files written;
+- a build over --max-memory is refused at once (well under a second),
+  with the estimate and what to change, and nothing is written;
+- geometric depths are dense near the surface.
+Prints PASS/FAIL lines.
+"""
+import json, os, subprocess, sys, tempfile, time
+import numpy as np
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+CT = os.path.join(ROOT, "build", "caustab")
+failed = 0
+
+
+def check(cond, name, detail=""):
+    global failed
+    print(("PASS " if cond else "FAIL ") + name + ("" if cond else ": " + str(detail)[:400]))
+    failed += 0 if cond else 1
+
+
+def measured(args):
+    """(peak RSS bytes, wall seconds, exit status) of one caustab run."""
+    t0 = time.monotonic()
+    p = subprocess.Popen([CT, *args], stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    _, status, usage = os.wait4(p.pid, 0)
+    p.stderr.close()
+    return usage.ru_maxrss * 1024, time.monotonic() - t0, os.waitstatus_to_exitcode(status)
+
+
+def du(prefix):
+    d, stem = os.path.split(prefix)
+    return sum(os.path.getsize(os.path.join(d, f)) for f in os.listdir(d) if f.startswith(stem + "."))
+
+
+def main():
+    t = tempfile.mkdtemp()
+    common = ["--size", "384", "--depths", "0.05:1.5:48", "--quiet"]
+    for fmt in ("npy", "exr", "vdb"):
+        out = os.path.join(t, fmt, "t." + fmt)
+        os.makedirs(os.path.dirname(out))
+        plan = json.loads(subprocess.run([CT, "plan", *common[:-1], "-o", out, "--json"], capture_output=True,
+                                         text=True).stdout)
+        rss, wall, rc = measured(["build", *common, "-o", out])
+        ratio = plan["peak_memory_bytes"] / rss
+        print("# %s: predicted %.1f MiB, measured %.1f MiB (%.2f); predicted %.2f s, took %.2f s; "
+              "predicted %d bytes, wrote %d" % (fmt, plan["peak_memory_bytes"] / 2**20, rss / 2**20, ratio,
+                                                plan["predicted_seconds"], wall, plan["output_bytes"],
+                                                du(os.path.join(t, fmt, "t"))))
+        check(rc == 0 and 0.75 <= ratio <= 1.25, "plan: peak memory within 25%% (.%s)" % fmt, ratio)
+        tr = plan["predicted_seconds"] / wall
+        check(0.5 <= tr <= 2.0, "plan: time within 2x (.%s)" % fmt, "%.2f" % tr)
+        br = plan["output_bytes"] / max(1, du(os.path.join(t, fmt, "t")))
+        check(0.9 <= br <= 1.1, "plan: output bytes within 10%% (.%s)" % fmt, "%.3f" % br)
+    keys = {"peak_memory_bytes", "predicted_seconds", "wavelength", "transforms", "output_bytes"}
+    check(keys <= set(plan), "plan --json has the fields scripts rely on", sorted(plan))
+
+    t0 = time.monotonic()
+    r = subprocess.run([CT, "build", "--size", "4096", "--depths", "0:2:400", "--max-memory", "1G",
+                        "-o", os.path.join(t, "big.vdb")], capture_output=True, text=True)
+    dt = time.monotonic() - t0
+    check(r.returncode == 2 and "needs about" in r.stderr and "--max-memory" in r.stderr and "depth count" in r.stderr
+          and dt < 1.0 and not any(f.startswith("big") for f in os.listdir(t)),
+          "an oversized build is refused at once, saying what to change", "%.2f s: %s" % (dt, r.stderr))
+    r = subprocess.run([CT, "build", "--quiet", "--size", "32", "--depths", "geom:0.01:2:6", "-o", os.path.join(t, "g.npy")],
+                       capture_output=True, text=True)
+    z = np.array(json.load(open(os.path.join(t, "g.json")))["depths"])
+    ratios = z[1:] / z[:-1]
+    check(r.returncode == 0 and abs(z[0] - 0.01) < 1e-15 and z[-1] == 2 and np.ptp(ratios) < 1e-9,
+          "geometric depths geom:Z0:Z1:COUNT", z)
+    return 1 if failed else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
