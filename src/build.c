@@ -192,6 +192,11 @@ static int sink(void *user, size_t index, double z, const void *slice)
     }
     r->done++;
     if (r->hooks && r->hooks->progress) r->hooks->progress(r->hooks->user, r->done, r->total);
+    if (r->hooks && r->hooks->cancel && r->hooks->cancel(r->hooks->user)) {
+        r->sink_status = ct_fail(CT_ECANCELED, "interrupted after %zu of %zu slices; nothing written", r->done, r->total);
+        snprintf(r->sink_message, sizeof r->sink_message, "%s", ct_last_error());
+        return 1;
+    }
     return 0;
 }
 
@@ -265,6 +270,8 @@ static ct_status run_line(struct run *r, int axis, double position, ct_table_inf
     for (size_t d = 0; d < j->depth_count && st == CT_OK; d++) {
         st = ct_line_intensity(ln, j->depths[d], data + d * n * elem);
         if (r->hooks && r->hooks->progress) r->hooks->progress(r->hooks->user, d + 1, j->depth_count);
+        if (st == CT_OK && r->hooks && r->hooks->cancel && r->hooks->cancel(r->hooks->user))
+            st = ct_fail(CT_ECANCELED, "interrupted at depth %zu of %zu; nothing written", d + 1, j->depth_count);
     }
     r->res->compute_seconds = wall_seconds() - t0;
     for (size_t o = 0; o < j->output_count && st == CT_OK; o++) st = ct_line_write(j->outputs[o], info, data);

@@ -449,6 +449,9 @@ typedef struct ct_job_hooks {
     void (*warning)(void *user, ct_warning kind, const char *message);
     /* After every slice: done of total slices. May be NULL. */
     void (*progress)(void *user, size_t done, size_t total);
+    /* Polled after every slice: nonzero stops the job with CT_ECANCELED
+     * (temporaries removed, nothing at the output paths). May be NULL. */
+    int (*cancel)(void *user);
     void *user;
 } ct_job_hooks;
 

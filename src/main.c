@@ -3,12 +3,14 @@
  * parsing and --help), hands a ct_job to the library, prints warnings and
  * progress, and maps ct_status codes to exit codes:
  *   0 success, 1 an I/O or system failure, 2 bad input (flags, values,
- *   input files, warnings under --strict).
+ *   input files, warnings under --strict), 130 / 143 interrupted by
+ *   SIGINT / SIGTERM (nothing left at the output paths).
  */
 #define _POSIX_C_SOURCE 200809L
 #include "caustab.h"
 
 #include <errno.h>
+#include <signal.h>
 #include <math.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -372,7 +374,7 @@ static void print_build_help(FILE *fp, int mode)
         fprintf(fp, "  %-22s %s\n", left, options[i].help);
     }
     fprintf(fp, "\nOutput formats: %s. A .npy gets a .json sidecar with every parameter.\n"
-                "Exit status: 0 ok, 1 I/O failure, 2 bad input.\n"
+                "Exit status: 0 ok, 1 I/O failure, 2 bad input, 130/143 interrupted (nothing written).\n"
                 "FFTW wisdom is cached in $CAUSTAB_WISDOM (default ~/.cache/caustab/fftw-wisdom;\n"
                 "set it empty to disable).\n", ct_writer_formats());
 }
@@ -493,6 +495,22 @@ static void on_progress(void *user, size_t done, size_t total)
     if (done == total) fputs("\n", stderr);
 }
 
+/* SIGINT / SIGTERM: the job stops after the slice in flight, the writers
+ * remove their temporaries, and the exit status is 128 + the signal. */
+static volatile sig_atomic_t stop_signal;
+static void on_signal(int sig) { stop_signal = sig; }
+static int on_cancel(void *user) { (void)user; return stop_signal != 0; }
+
+static void catch_signals(void)
+{
+    struct sigaction sa;
+    memset(&sa, 0, sizeof sa);
+    sa.sa_handler = on_signal;
+    sigemptyset(&sa.sa_mask);
+    sigaction(SIGINT, &sa, NULL);
+    sigaction(SIGTERM, &sa, NULL);
+}
+
 static int exit_code(ct_status st)
 {
     static const int codes[] = {
@@ -533,13 +551,15 @@ static int run_job(struct cli *c, int slice)
     char buf[4200];
     c->job.wisdom = wisdom_path(buf, sizeof buf);
     struct report rep = {.start = now(), .tty = !c->quiet && isatty(2)};
-    ct_job_hooks hooks = {.warning = on_warning, .progress = on_progress, .user = &rep};
+    ct_job_hooks hooks = {.warning = on_warning, .progress = on_progress, .cancel = on_cancel, .user = &rep};
     ct_job_result res;
+    catch_signals();
     ct_status st = slice ? ct_slice_run(&c->job, c->line_axis, c->line_position, &hooks, &res)
                          : ct_job_run(&c->job, &hooks, &res);
     if (st != CT_OK) {
+        if (rep.tty) fputs("\n", stderr);
         fprintf(stderr, "caustab: %s\n", ct_last_error());
-        return exit_code(st);
+        return st == CT_ECANCELED && stop_signal ? 128 + stop_signal : exit_code(st);
     }
     if (!c->quiet) print_summary(c, &res, now() - rep.start);
     return 0;

@@ -152,3 +152,25 @@ expect 2 'sun.*accepted 0 .*45' "sun too large" -- --sun 50 -o "$O"
 expect 2 '--sun.*>= 0' "sun negative" -- --sun -1 -o "$O"
 "$CT" build --quiet --size 64 --depths 0:1:3 --propagator ray --rays 2 --sun 0.2665 -o "$T/ray.npy" &&
   [ -s "$T/ray.npy" ] && pass "ray propagator with the sun's disk builds" || fail "ray propagator with the sun's disk builds" "no table"
+
+# interruption: SIGINT / SIGTERM mid-build leave nothing behind, exit 130 / 143
+for sig in INT TERM; do
+  rm -rf "$T/sig"; mkdir -p "$T/sig"
+  "$CT" build --quiet --size 256 --depths 0:2:3000 -o "$T/sig/a.npy" -o "$T/sig/a.exr" -o "$T/sig/a.vdb" 2>"$T/err" &
+  pid=$!
+  sleep 0.7
+  kill -"$sig" "$pid"
+  wait "$pid"
+  rc=$?
+  want=$([ $sig = INT ] && echo 130 || echo 143)
+  if [ "$rc" -eq "$want" ] && [ -z "$(ls -A "$T/sig")" ] && grep -q "interrupted" "$T/err"; then pass "SIG$sig: exit $want, nothing left"
+  else fail "SIG$sig: exit $want, nothing left" "rc $rc, left: $(ls -A "$T/sig"), $(cat "$T/err")"; fi
+done
+
+# limits: absurd sizes and counts are refused, naming the limit, at once
+expect 2 '--size.*4 \.\. 65536' "size past the limit" -- --size 65537 -o "$O"
+expect 2 '--depths.*1 \.\. 1000000' "depth count past the limit" -- --depths 0:1:1000001 -o "$O"
+expect 2 '--frames.*1 \.\. 100000' "frame count past the limit" -- --loop 1 --frames 100001 -o "$O"
+expect 2 'needs about .* GiB.*--max-memory' "a terabyte table is refused by the memory budget" -- --size 65536 \
+  --depths 0:1:1000000 -o "$T/out/t.vdb"
+expect 2 '--max-memory.*accepted: bytes' "max-memory garbage" -- --max-memory 12Q -o "$O"
