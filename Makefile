@@ -1,10 +1,10 @@
 # caustab -- see README.md. Targets: all (default), demo, test, bench, clean.
 CC      ?= cc
 CFLAGS  ?= -O3 -march=native
-CFLAGS  += -std=c11 -Wall -Wextra -Wno-unused-function -D_DEFAULT_SOURCE -I/usr/include/OpenEXR
+override CFLAGS += -std=c11 -Wall -Wextra -Wno-unused-function -D_DEFAULT_SOURCE -I/usr/include/OpenEXR
 CXX     ?= g++
 CXXFLAGS ?= -O2
-CXXFLAGS += -std=c++17 -Wall -Wextra
+override CXXFLAGS += -std=c++17 -Wall -Wextra
 LDLIBS   = -lopenvdb -ltbb -lImath-3_1 -lOpenEXRCore-3_1 -lz -lfftw3f -lfftw3 -lpng -lm -lpthread -lstdc++
 PYTHON  ?= /usr/bin/python3
 B        = build
@@ -16,7 +16,7 @@ CLI_OBJ  = $(CLI_SRC:src/%.c=$(B)/obj/%.o)
 TEST_SRC = $(wildcard tests/test_*.c)
 TEST_BIN = $(TEST_SRC:tests/%.c=$(B)/tests/%)
 
-.PHONY: all demo test bench render clean setup
+.PHONY: all demo test bench render clean setup asan ubsan leakcheck
 
 all: $(B)/caustab $(TEST_BIN) $(B)/bench_slice $(B)/bench_error
 
@@ -31,10 +31,10 @@ $(B)/libcaustab.a: $(LIB_OBJ)
 	ar rcs $@ $^
 
 $(B)/caustab: $(CLI_OBJ) $(B)/libcaustab.a
-	$(CC) $(CFLAGS) $(CLI_OBJ) $(B)/libcaustab.a $(LDLIBS) -o $@
+	$(CC) $(CFLAGS) $(LDFLAGS) $(CLI_OBJ) $(B)/libcaustab.a $(LDLIBS) -o $@
 
 $(B)/tests/%: tests/%.c tests/check.h $(B)/libcaustab.a | $(B)/tests
-	$(CC) $(CFLAGS) -Isrc $< $(B)/libcaustab.a $(LDLIBS) -o $@
+	$(CC) $(CFLAGS) $(LDFLAGS) -Isrc $< $(B)/libcaustab.a $(LDLIBS) -o $@
 
 $(B)/bench_slice: scripts/bench_slice.c $(B)/libcaustab.a
 	$(CC) $(CFLAGS) -Isrc $< $(B)/libcaustab.a $(LDLIBS) -o $@
@@ -62,5 +62,24 @@ bench: setup all
 render: setup all
 	bash scripts/render.sh
 
+# The C tests and the CLI contract again, instrumented (own build trees).
+SAN_FLAGS = -O1 -g -fno-omit-frame-pointer -march=native
+asan: setup
+	$(MAKE) B=build-asan CFLAGS="$(SAN_FLAGS) -fsanitize=address" CXXFLAGS="-O1 -g -fsanitize=address" \
+	  LDFLAGS="-fsanitize=address" build-asan/caustab $(TEST_SRC:tests/%.c=build-asan/tests/%)
+	ASAN_OPTIONS=detect_leaks=1:abort_on_error=0 LSAN_OPTIONS=suppressions=$(CURDIR)/tests/lsan.supp \
+	  B=build-asan bash tests/run.sh --c-only
+
+ubsan: setup
+	$(MAKE) B=build-ubsan CFLAGS="$(SAN_FLAGS) -fsanitize=undefined -fno-sanitize-recover=undefined" \
+	  CXXFLAGS="-O1 -g -fsanitize=undefined" LDFLAGS="-fsanitize=undefined" \
+	  build-ubsan/caustab $(TEST_SRC:tests/%.c=build-ubsan/tests/%)
+	UBSAN_OPTIONS=print_stacktrace=1 B=build-ubsan bash tests/run.sh --c-only
+
+# The CLI contract under valgrind memcheck: no leaks, no errors.
+leakcheck: setup all
+	VALGRIND="valgrind --quiet --error-exitcode=99 --leak-check=full --errors-for-leak-kinds=definite" \
+	  bash tests/run.sh --c-only
+
 clean:
-	rm -rf $(B)
+	rm -rf $(B) build-asan build-ubsan

@@ -30,7 +30,7 @@
 struct cli {
     ct_job job;
     double *depths;
-    size_t depth_count;
+    size_t depth_count, depth_capacity;
     double *times;
     size_t frames;
     double time0;
@@ -149,9 +149,13 @@ static int append_depth(struct cli *c, double z, const char *flag, const char *a
 {
     if (!(z >= 0)) return usage_error("%s: '%s': depths must be >= 0 (meters below the surface)", flag, arg);
     if (c->depth_count >= MAX_DEPTHS) return usage_error("%s: more than %d depths", flag, MAX_DEPTHS);
-    double *d = realloc(c->depths, (c->depth_count + 1) * sizeof *d);
-    if (!d) return usage_error("out of memory");
-    c->depths = d;
+    if (c->depth_count == c->depth_capacity) {  /* geometric growth: a million depths parse in O(n) */
+        size_t cap = c->depth_capacity ? 2 * c->depth_capacity : 64;
+        double *d = realloc(c->depths, cap * sizeof *d);
+        if (!d) return usage_error("out of memory");
+        c->depths = d;
+        c->depth_capacity = cap;
+    }
     c->depths[c->depth_count++] = z;
     return 0;
 }

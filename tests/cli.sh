@@ -5,7 +5,7 @@
 # are bitwise identical for any --threads.
 set -u
 cd "$(dirname "$0")/.."
-CT="$PWD/build/caustab"
+CT="${CAUSTAB:-$PWD/build/caustab}"
 T=$(mktemp -d)
 trap 'rm -rf "$T"' EXIT
 PY=/usr/bin/python3
@@ -18,7 +18,7 @@ expect() {
   local code=$1 pattern=$2 name=$3
   shift 4
   rm -rf "$T/out"; mkdir -p "$T/out"
-  "$CT" build --quiet --size 32 "$@" 2>"$T/err" >/dev/null
+  ${VALGRIND:-} "$CT" build --quiet --size 32 "$@" 2>"$T/err" >/dev/null
   local rc=$?
   local lines
   lines=$(wc -l <"$T/err")

@@ -4,7 +4,11 @@
 # that exits nonzero without a FAIL line counts as one failure.
 set -u
 cd "$(dirname "$0")/.."
-export CAUSTAB_WISDOM="$PWD/build/test-wisdom"
+B=${B:-build}   # the build tree under test (make asan / ubsan use their own)
+export CAUSTAB="$PWD/$B/caustab"
+export CAUSTAB_WISDOM="$PWD/$B/test-wisdom"
+c_only=0
+[ "${1:-}" = --c-only ] && c_only=1   # the C tests and the CLI contract only
 PY=/usr/bin/python3
 passed=0
 failed=0
@@ -27,8 +31,13 @@ run() {
   failed=$((failed + f))
 }
 
-for t in build/tests/test_*; do run "$t"; done
+for t in "$B"/tests/test_*; do run ${VALGRIND:-} "$t"; done
 run bash tests/cli.sh
+if [ "$c_only" = 1 ]; then
+  echo "$passed passed, $failed failed"
+  [ "$failed" -eq 0 ]
+  exit
+fi
 run "$PY" tests/test_reference.py
 run "$PY" tests/test_exports.py
 run "$PY" tests/test_scenes.py
