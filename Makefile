@@ -76,10 +76,12 @@ ubsan: setup
 	  build-ubsan/caustab $(TEST_SRC:tests/%.c=build-ubsan/tests/%)
 	UBSAN_OPTIONS=print_stacktrace=1 B=build-ubsan bash tests/run.sh --c-only
 
-# The CLI contract under valgrind memcheck: no leaks, no errors.
-leakcheck: setup all
-	VALGRIND="valgrind --quiet --error-exitcode=99 --leak-check=full --errors-for-leak-kinds=definite" \
-	  bash tests/run.sh --c-only
+# The C tests and the CLI contract under valgrind memcheck: no leaks, no
+# errors. Valgrind 3.19 cannot decode AVX-512, so this tree targets AVX2.
+leakcheck: setup
+	$(MAKE) B=build-vg CFLAGS="-O1 -g -march=x86-64-v3" build-vg/caustab $(TEST_SRC:tests/%.c=build-vg/tests/%)
+	VALGRIND="valgrind --quiet --error-exitcode=99 --leak-check=full --errors-for-leak-kinds=definite \
+	  --log-file=$(CURDIR)/build-vg/valgrind.%p.log" B=build-vg bash tests/run.sh --c-only
 
 clean:
-	rm -rf $(B) build-asan build-ubsan
+	rm -rf $(B) build-asan build-ubsan build-vg

@@ -130,7 +130,9 @@ static int set_name(struct cli *c, const struct option *o, const char *arg)
     int v = ct_name_lookup(o->names, arg);
     if (v < 0 || (o->names == CT_NAMES_SURFACE && v == CT_SURFACE_HEIGHTMAP) ||
         (o->names == CT_NAMES_WAVELENGTH && v == CT_WAVELENGTH_GIVEN))
-        return usage_error("%s: unknown '%s' (accepted: %s)", o->name, arg, ct_name_list(o->names));
+        return usage_error("%s: unknown '%s' (accepted: %s)", o->name, arg,
+                           o->names == CT_NAMES_SURFACE ? "ocean|sine|bump|step, or --heightmap PATH"
+                                                        : ct_name_list(o->names));
     *(int *)field(c, o) = v;
     return 0;
 }
