@@ -46,6 +46,7 @@ def main():
         plan = json.loads(subprocess.run([CT, "plan", *common[:-1], "-o", out, "--json"], capture_output=True,
                                          text=True).stdout)
         rss, wall, rc = measured(["build", *common, "-o", out])
+        wall = min(wall, measured(["build", *common, "-o", out])[1])  # the machine is shared: best of two
         ratio = plan["peak_memory_bytes"] / rss
         print("# %s: predicted %.1f MiB, measured %.1f MiB (%.2f); predicted %.2f s, took %.2f s; "
               "predicted %d bytes, wrote %d" % (fmt, plan["peak_memory_bytes"] / 2**20, rss / 2**20, ratio,
