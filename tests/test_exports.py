@@ -11,15 +11,7 @@ Values must equal the .npy of the same run (float exactly; HALF within
 import glob, json, os, re, shutil, subprocess, sys, tempfile
 import numpy as np
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-CT = os.path.join(ROOT, "build", "caustab")
-failed = 0
-
-
-def check(cond, name, detail=""):
-    global failed
-    print(("PASS " if cond else "FAIL ") + name + ("" if cond else ": " + str(detail)[:400]))
-    failed += 0 if cond else 1
+from pycheck import CT, ROOT, check, status
 
 
 def run(*args):
@@ -199,7 +191,7 @@ def main():
         except Exception as e:  # a reader that cannot even open the file is a failure
             check(False, "%s: readers ran" % name, repr(e))
     shutil.rmtree(t)
-    return 1 if failed else 0
+    return status()
 
 
 if __name__ == "__main__":

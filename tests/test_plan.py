@@ -12,15 +12,7 @@ Prints PASS/FAIL lines.
 import json, os, subprocess, sys, tempfile, time
 import numpy as np
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-CT = os.path.join(ROOT, "build", "caustab")
-failed = 0
-
-
-def check(cond, name, detail=""):
-    global failed
-    print(("PASS " if cond else "FAIL ") + name + ("" if cond else ": " + str(detail)[:400]))
-    failed += 0 if cond else 1
+from pycheck import CT, ROOT, check, status
 
 
 def measured(args):
@@ -73,7 +65,7 @@ def main():
     ratios = z[1:] / z[:-1]
     check(r.returncode == 0 and abs(z[0] - 0.01) < 1e-15 and z[-1] == 2 and np.ptp(ratios) < 1e-9,
           "geometric depths geom:Z0:Z1:COUNT", z)
-    return 1 if failed else 0
+    return status()
 
 
 if __name__ == "__main__":

@@ -9,15 +9,7 @@ warning. Prints PASS/FAIL lines for tests/run.sh.
 import json, os, struct, subprocess, sys, tempfile, zlib
 import numpy as np
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-CT = os.path.join(ROOT, "build", "caustab")
-failed = 0
-
-
-def check(cond, name, detail=""):
-    global failed
-    print(("PASS " if cond else "FAIL ") + name + ("" if cond else ": " + detail))
-    failed += 0 if cond else 1
+from pycheck import CT, ROOT, check, status
 
 
 def build(*args):
@@ -154,7 +146,7 @@ def main():
     r = subprocess.run([CT, "build", "--surface", "step", "--amplitude", "0.03", "--size", "64", "--depth", "0.1",
                         "--wavelength", "0.06", "-o", os.path.join(t, "ev.npy")], capture_output=True, text=True)
     check(r.returncode == 0 and "evanescent" in r.stderr, "warns of evanescent energy", r.stderr)
-    return 1 if failed else 0
+    return status()
 
 
 if __name__ == "__main__":

@@ -11,14 +11,7 @@ Prints PASS/FAIL lines.
 import os, subprocess, sys, tempfile
 import numpy as np
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-failed = 0
-
-
-def check(cond, name, detail=""):
-    global failed
-    print(("PASS " if cond else "FAIL ") + name + ("" if cond else ": " + str(detail)[:400]))
-    failed += 0 if cond else 1
+from pycheck import CT, ROOT, check, status
 
 
 def read(path):
@@ -70,7 +63,7 @@ def main():
     r3 = render(t + "/s2", "pool", SEED="2")
     d = np.abs(read(t + "/s2/pool.png") - read(t + "/a/pool.png")).mean() if r3.returncode == 0 else 0
     check(d > 0.01, "another seed, another image", "mean |difference| %.4f %s" % (d, r3.stderr))
-    return 1 if failed else 0
+    return status()
 
 
 if __name__ == "__main__":

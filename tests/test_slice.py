@@ -9,15 +9,7 @@ plots are produced. Prints PASS/FAIL lines.
 import os, subprocess, sys, tempfile
 import numpy as np
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-CT = os.path.join(ROOT, "build", "caustab")
-failed = 0
-
-
-def check(cond, name, detail=""):
-    global failed
-    print(("PASS " if cond else "FAIL ") + name + ("" if cond else ": " + str(detail)[:400]))
-    failed += 0 if cond else 1
+from pycheck import CT, ROOT, check, status
 
 
 def ct(*args):
@@ -84,7 +76,7 @@ def main():
     check(r.returncode == 0 and len(lines) == 13 and lines[0] == "depth_m,mean,max,scintillation"
           and abs(float(lines[1].split(",")[3])) < 1e-5 and float(lines[-1].split(",")[3]) > 0.01,
           "focus: CSV per depth; S^2 = 0 at the surface, > 0 below", r.stdout[:200])
-    return 1 if failed else 0
+    return status()
 
 
 if __name__ == "__main__":
