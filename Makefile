@@ -15,10 +15,11 @@ CLI_SRC  = src/main.c $(wildcard src/cli_*.c)
 CLI_OBJ  = $(CLI_SRC:src/%.c=$(B)/obj/%.o)
 TEST_SRC = $(wildcard tests/test_*.c)
 TEST_BIN = $(TEST_SRC:tests/%.c=$(B)/tests/%)
+FUZZ_BIN = $(B)/tests/fuzz_npy $(B)/tests/fuzz_png
 
-.PHONY: all demo test bench render clean setup asan ubsan leakcheck
+.PHONY: all demo test bench render clean setup asan ubsan leakcheck fuzz
 
-all: $(B)/caustab $(TEST_BIN) $(B)/bench_slice $(B)/bench_error
+all: $(B)/caustab $(TEST_BIN) $(FUZZ_BIN) $(B)/bench_slice $(B)/bench_error
 
 $(B)/obj/%.o: src/%.c $(wildcard src/*.h) | $(B)/obj
 	$(CC) $(CFLAGS) -c $< -o $@
@@ -41,6 +42,12 @@ $(B)/bench_slice: scripts/bench_slice.c $(B)/libcaustab.a
 
 $(B)/bench_error: scripts/bench_error.c $(B)/libcaustab.a
 	$(CC) $(CFLAGS) -Isrc -Itests $< $(B)/libcaustab.a $(LDLIBS) -o $@
+
+# fuzz targets: the regression drivers replay the corpora in make test
+$(B)/tests/fuzz_npy: tests/fuzz/fuzz_heightmap.c tests/fuzz/replay.c $(B)/libcaustab.a | $(B)/tests
+	$(CC) $(CFLAGS) $(LDFLAGS) -Isrc -DFUZZ_EXT='".npy"' $(filter %.c,$^) $(B)/libcaustab.a $(LDLIBS) -o $@
+$(B)/tests/fuzz_png: tests/fuzz/fuzz_heightmap.c tests/fuzz/replay.c $(B)/libcaustab.a | $(B)/tests
+	$(CC) $(CFLAGS) $(LDFLAGS) -Isrc -DFUZZ_EXT='".png"' $(filter %.c,$^) $(B)/libcaustab.a $(LDLIBS) -o $@
 
 $(B)/obj $(B)/tests:
 	mkdir -p $@
@@ -66,22 +73,34 @@ render: setup all
 SAN_FLAGS = -O1 -g -fno-omit-frame-pointer -march=native
 asan: setup
 	$(MAKE) B=build-asan CFLAGS="$(SAN_FLAGS) -fsanitize=address" CXXFLAGS="-O1 -g -fsanitize=address" \
-	  LDFLAGS="-fsanitize=address" build-asan/caustab $(TEST_SRC:tests/%.c=build-asan/tests/%)
+	  LDFLAGS="-fsanitize=address" build-asan/caustab $(TEST_SRC:tests/%.c=build-asan/tests/%) build-asan/tests/fuzz_npy build-asan/tests/fuzz_png
 	ASAN_OPTIONS=detect_leaks=1:abort_on_error=0 LSAN_OPTIONS=suppressions=$(CURDIR)/tests/lsan.supp \
 	  B=build-asan bash tests/run.sh --c-only
 
 ubsan: setup
 	$(MAKE) B=build-ubsan CFLAGS="$(SAN_FLAGS) -fsanitize=undefined -fno-sanitize-recover=undefined" \
 	  CXXFLAGS="-O1 -g -fsanitize=undefined" LDFLAGS="-fsanitize=undefined" \
-	  build-ubsan/caustab $(TEST_SRC:tests/%.c=build-ubsan/tests/%)
+	  build-ubsan/caustab $(TEST_SRC:tests/%.c=build-ubsan/tests/%) build-ubsan/tests/fuzz_npy build-ubsan/tests/fuzz_png
 	UBSAN_OPTIONS=print_stacktrace=1 B=build-ubsan bash tests/run.sh --c-only
 
 # The C tests and the CLI contract under valgrind memcheck: no leaks, no
 # errors. Valgrind 3.19 cannot decode AVX-512, so this tree targets AVX2.
 leakcheck: setup
-	$(MAKE) B=build-vg CFLAGS="-O1 -g -march=x86-64-v3" build-vg/caustab $(TEST_SRC:tests/%.c=build-vg/tests/%)
+	$(MAKE) B=build-vg CFLAGS="-O1 -g -march=x86-64-v3" build-vg/caustab $(TEST_SRC:tests/%.c=build-vg/tests/%) build-vg/tests/fuzz_npy build-vg/tests/fuzz_png
 	VALGRIND="valgrind --quiet --error-exitcode=99 --leak-check=full --errors-for-leak-kinds=definite \
 	  --log-file=$(CURDIR)/build-vg/valgrind.%p.log" B=build-vg bash tests/run.sh --c-only
+
+# libFuzzer on each heightmap reader for FUZZ_SECONDS (60) each; needs clang.
+FUZZ_SECONDS ?= 60
+fuzz: setup
+	@command -v clang >/dev/null || { echo "make fuzz needs clang: apt-get install -y clang" >&2; exit 1; }
+	mkdir -p build-fuzz
+	for ext in npy png; do \
+	  clang -O1 -g -fsanitize=fuzzer,address -I/usr/include/OpenEXR -Isrc -DFUZZ_EXT="\".$$ext\"" \
+	    tests/fuzz/fuzz_heightmap.c $(LIB_SRC) build/obj/vdb_shim.o $(LDLIBS) -o build-fuzz/fuzz_$$ext && \
+	  mkdir -p build-fuzz/corpus_$$ext && cp tests/fuzz/corpus/$$ext/* build-fuzz/corpus_$$ext/ && \
+	  build-fuzz/fuzz_$$ext -max_total_time=$(FUZZ_SECONDS) build-fuzz/corpus_$$ext || exit 1; \
+	done
 
 clean:
 	rm -rf $(B) build-asan build-ubsan build-vg

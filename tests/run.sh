@@ -32,6 +32,8 @@ run() {
 }
 
 for t in "$B"/tests/test_*; do run ${VALGRIND:-} "$t"; done
+run ${VALGRIND:-} "$B/tests/fuzz_npy" tests/fuzz/corpus/npy/*
+run ${VALGRIND:-} "$B/tests/fuzz_png" tests/fuzz/corpus/png/*
 run bash tests/cli.sh
 if [ "$c_only" = 1 ]; then
   echo "$passed passed, $failed failed"
