@@ -24,7 +24,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     if (fd < 0) return 0;
     FILE *fp = fdopen(fd, "wb");
     if (fp) {
-        fwrite(data, 1, size, fp);
+        if (size) fwrite(data, 1, size, fp);  /* data may be NULL when size is 0 */
         fclose(fp);
         double *h = NULL;
         size_t n = 0;

@@ -17,8 +17,8 @@ int main(int argc, char **argv)
             printf("FAIL replay %s: cannot open\n", argv[i]);
             return 1;
         }
-        uint8_t *buf = NULL;
-        size_t len = 0, cap = 0, got;
+        uint8_t *buf = malloc(1);  /* never NULL, even for an empty file */
+        size_t len = 0, cap = 1, got;
         uint8_t chunk[65536];
         while ((got = fread(chunk, 1, sizeof chunk, fp)) > 0) {
             if (len + got > cap) {
