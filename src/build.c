@@ -46,11 +46,12 @@ struct run {
     char sink_message[512];  /* the writer's error, kept across the stack's */
 };
 
-static ct_status check_job(const ct_job *j)
+/* The depths, times and sizes of a job (outputs are checked by the caller:
+ * tables, slices and plans accept different ones). */
+static ct_status check_inputs(const ct_job *j)
 {
     if (j->depth_count < 1 || !j->depths) CT_FAIL(CT_EINVAL, "no depths to build");
     if (j->frame_count < 1 || !j->times) CT_FAIL(CT_EINVAL, "no frames to build");
-    if (j->output_count < 1) CT_FAIL(CT_EINVAL, "no output files given");
     if (j->out_size && (j->out_size < 4 || j->out_size > j->surface.n))
         CT_FAIL(CT_EINVAL, "--out-size %zu: accepted 4 .. N = %zu (the simulation grid)", j->out_size, j->surface.n);
     for (size_t d = 0; d < j->depth_count; d++)
@@ -58,6 +59,12 @@ static ct_status check_job(const ct_job *j)
             CT_FAIL(CT_EINVAL, "depth %g m: depths must be finite and >= 0", j->depths[d]);
     for (size_t f = 0; f < j->frame_count; f++)
         if (!isfinite(j->times[f])) CT_FAIL(CT_EINVAL, "time %g s: must be finite", j->times[f]);
+    return CT_OK;
+}
+
+/* The table outputs: known formats, no two writing the same file. */
+static ct_status check_outputs(const ct_job *j)
+{
     for (size_t o = 0; o < j->output_count; o++) {
         if (!ct_writer_supports(j->outputs[o]))
             CT_FAIL(CT_EINVAL, "%s: unknown output format (accepted: %s)", j->outputs[o], ct_writer_formats());
@@ -67,6 +74,13 @@ static ct_status check_job(const ct_job *j)
                         j->outputs[p], j->outputs[o]);
     }
     return CT_OK;
+}
+
+static ct_status check_job(const ct_job *j)
+{
+    CT_TRY(check_inputs(j));
+    if (j->output_count < 1) CT_FAIL(CT_EINVAL, "no output files given");
+    return check_outputs(j);
 }
 
 static void warn(struct run *r, ct_warning kind, const char *fmt, ...) __attribute__((format(printf, 3, 4)));
@@ -293,11 +307,8 @@ ct_status ct_slice_run(const ct_job *job, int axis, double position, const ct_jo
     for (size_t o = 0; o < job->output_count; o++)
         if (!ct_line_format_supported(job->outputs[o]))
             CT_FAIL(CT_EINVAL, "%s: unknown slice format (accepted: .npy, .exr, .png)", job->outputs[o]);
-    ct_job tables = *job;
-    static const char *const npy[] = {"slice.npy"};
-    tables.outputs = npy;  /* check_job wants table formats; the real outputs are checked above */
-    tables.output_count = 1;
-    CT_TRY(check_job(&tables));
+    if (job->output_count < 1) CT_FAIL(CT_EINVAL, "no output files given");
+    CT_TRY(check_inputs(job));
     CT_TRY(check_memory(job));
     ct_status st = prepare(&r);
     if (st == CT_OK) {
@@ -316,10 +327,8 @@ ct_status ct_job_prepare_only(const ct_job *job, ct_job_result *result)
 {
     struct run r = {.job = job, .res = result};
     memset(result, 0, sizeof *result);
-    ct_job tables = *job;
-    static const char *const npy[] = {"plan.npy"};
-    if (tables.output_count == 0) tables.outputs = npy, tables.output_count = 1;
-    CT_TRY(check_job(&tables));
+    CT_TRY(check_inputs(job));
+    CT_TRY(check_outputs(job));  /* a plan may have no outputs */
     ct_status st = prepare(&r);
     free(r.h);
     ct_propagator_destroy(r.prop);

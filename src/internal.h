@@ -78,6 +78,10 @@ typedef struct ct_npy_header {
 ct_status ct_npy_read_header(const char *path, FILE *fp, ct_npy_header *h);
 int ct_npy_needs_swap(const ct_npy_header *h);
 double ct_npy_decode(const unsigned char *p, int width, int swap);
+/* A version 1.0 header for little-endian floats of width 4 or 8 bytes and
+ * a shape like "(3, 512, 512)" into buf; returns its length (a multiple of
+ * 64), or 0 if buf is too small. */
+size_t ct_npy_header_bytes(unsigned char *buf, size_t size, int width, const char *shape);
 
 /* Band-limited downsampling of N x N slices to M x M (resample.c). */
 typedef struct ct_resampler ct_resampler;

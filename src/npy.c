@@ -1,6 +1,8 @@
 /*
- * npy.c -- the NumPy .npy header (format versions 1, 2, 3) for the readers:
- * float32/float64 of either byte order, C or Fortran order, 1 to 4 dims.
+ * npy.c -- the NumPy .npy header: read (format versions 1, 2, 3; float32 or
+ * float64 of either byte order, C or Fortran order, 1 to 4 dims) for the
+ * heightmap and info readers, and written (version 1.0, little-endian, C
+ * order) for the table and slice writers.
  */
 #define _POSIX_C_SOURCE 200809L
 #include "internal.h"
@@ -112,4 +114,20 @@ int ct_npy_needs_swap(const ct_npy_header *h)
     const uint16_t one = 1;
     int host_big = *(const uint8_t *)&one == 0;
     return h->big_endian != host_big;
+}
+
+size_t ct_npy_header_bytes(unsigned char *buf, size_t size, int width, const char *shape)
+{
+    char dict[200];
+    int len = snprintf(dict, sizeof dict, "{'descr': '<f%d', 'fortran_order': False, 'shape': %s, }", width, shape);
+    size_t total = 10 + (size_t)len + 1, padded = (total + 63) / 64 * 64;  /* data 64-byte aligned, as NumPy */
+    if (len < 0 || (size_t)len >= sizeof dict || padded > size) return 0;
+    static const unsigned char magic[8] = {0x93, 'N', 'U', 'M', 'P', 'Y', 1, 0};
+    memcpy(buf, magic, 8);
+    buf[8] = (unsigned char)((padded - 10) & 0xff);
+    buf[9] = (unsigned char)((padded - 10) >> 8);
+    memcpy(buf + 10, dict, (size_t)len);
+    memset(buf + 10 + len, ' ', padded - total);
+    buf[padded - 1] = '\n';
+    return padded;
 }

@@ -23,16 +23,12 @@ static ct_status line_npy(const char *tmp, const char *path, const ct_table_info
 {
     FILE *fp = fopen(tmp, "wb");
     if (!fp) CT_FAIL(CT_EIO, "%s: cannot open", path);
-    char dict[160];
-    int len = snprintf(dict, sizeof dict, "{'descr': '<f%d', 'fortran_order': False, 'shape': (%zu, %zu), }",
-                       in->precision == CT_DOUBLE ? 8 : 4, in->depth_count, in->n);
-    size_t total = 10 + (size_t)len + 1, padded = (total + 63) / 64 * 64;
-    unsigned char head[10] = {0x93, 'N', 'U', 'M', 'P', 'Y', 1, 0, (unsigned char)((padded - 10) & 0xff),
-                              (unsigned char)((padded - 10) >> 8)};
+    char shape[64];
+    snprintf(shape, sizeof shape, "(%zu, %zu)", in->depth_count, in->n);
+    unsigned char head[320];
+    size_t len = ct_npy_header_bytes(head, sizeof head, in->precision == CT_DOUBLE ? 8 : 4, shape);
     size_t bytes = in->depth_count * in->n * (in->precision == CT_DOUBLE ? 8 : 4);
-    int ok = fwrite(head, 1, 10, fp) == 10 && fwrite(dict, 1, (size_t)len, fp) == (size_t)len;
-    for (size_t i = total; ok && i < padded; i++) ok = fputc(' ', fp) != EOF;
-    ok = ok && fputc('\n', fp) != EOF && fwrite(data, 1, bytes, fp) == bytes;  /* little-endian hosts */
+    int ok = fwrite(head, 1, len, fp) == len && fwrite(data, 1, bytes, fp) == bytes;  /* little-endian hosts */
     ok = (fclose(fp) == 0) && ok;
     if (!ok) CT_FAIL(CT_EIO, "%s: write failed", path);
     return CT_OK;
@@ -52,11 +48,6 @@ static ct_status line_exr(const char *tmp, const char *path, const ct_table_info
     return st;
 }
 
-static int cmp_float(const void *a, const void *b)
-{
-    float x = *(const float *)a, y = *(const float *)b;
-    return (x > y) - (x < y);
-}
 
 static ct_status line_png(const char *tmp, const char *path, const ct_table_info *in, const void *data)
 {
@@ -68,9 +59,7 @@ static ct_status line_png(const char *tmp, const char *path, const ct_table_info
         CT_FAIL(CT_ENOMEM, "%s: out of memory", path);
     }
     for (size_t i = 0; i < count; i++) sorted[i] = (float)value(in, data, i);
-    qsort(sorted, count, sizeof *sorted, cmp_float);  /* small: depths x N */
-    double pct = in->options.png_percentile > 0 ? in->options.png_percentile : 99.5;
-    double white = sorted[(size_t)fmin((double)(count - 1), floor(pct / 100.0 * (double)(count - 1) + 0.5))];
+    double white = ct_percentile(sorted, count, in->options.png_percentile > 0 ? in->options.png_percentile : 99.5);
     double gain = exp2(in->options.png_exposure) / (white > 0 ? white : 1.0) * 65535.0;
     for (size_t i = 0; i < count; i++) px[i] = (uint16_t)lrint(fmin(65535.0, fmax(0.0, value(in, data, i) * gain)));
     ct_status st = ct_png_write_gray16(tmp, path, px, in->n, in->depth_count);

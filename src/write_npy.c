@@ -28,25 +28,14 @@ static int host_is_little_endian(void)
 static ct_status write_header(struct npy *s)
 {
     const ct_table_info *in = s->info;
-    char dict[256], shape[96];
+    char shape[96];
     if (in->animated)
         snprintf(shape, sizeof shape, "(%zu, %zu, %zu, %zu)", in->frame_count, in->depth_count, in->n, in->n);
     else
         snprintf(shape, sizeof shape, "(%zu, %zu, %zu)", in->depth_count, in->n, in->n);
-    int len = snprintf(dict, sizeof dict, "{'descr': '<f%d', 'fortran_order': False, 'shape': %s, }",
-                       in->precision == CT_DOUBLE ? 8 : 4, shape);
-    size_t total = 10 + (size_t)len + 1;           /* magic+version+len, dict, \n */
-    size_t padded = (total + 63) / 64 * 64;
-    unsigned char head[10] = {0x93, 'N', 'U', 'M', 'P', 'Y', 1, 0};
-    size_t hlen = padded - 10;
-    head[8] = (unsigned char)(hlen & 0xff);
-    head[9] = (unsigned char)(hlen >> 8);
-    char pad[64];
-    memset(pad, ' ', sizeof pad);
-    CT_TRY(ct_tmpfile_write(&s->file, head, sizeof head));
-    CT_TRY(ct_tmpfile_write(&s->file, dict, (size_t)len));
-    CT_TRY(ct_tmpfile_write(&s->file, pad, padded - total));
-    return ct_tmpfile_write(&s->file, "\n", 1);
+    unsigned char head[320];
+    size_t len = ct_npy_header_bytes(head, sizeof head, in->precision == CT_DOUBLE ? 8 : 4, shape);
+    return ct_tmpfile_write(&s->file, head, len);
 }
 
 static char *sidecar_path(const char *path)

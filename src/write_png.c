@@ -109,6 +109,7 @@ static ct_status add_image(struct pngw *s, const char *suffix, const uint16_t *p
 
 /* --------------------------------------------------------- tone mapping */
 
+
 /* The k-th smallest of v[0..n-1] (Hoare's selection; v is reordered). */
 static float select_kth(float *v, size_t n, size_t k)
 {
@@ -133,14 +134,19 @@ static float select_kth(float *v, size_t n, size_t k)
     return v[k];
 }
 
+float ct_percentile(float *v, size_t n, double pct)
+{
+    size_t k = (size_t)fmin((double)(n - 1), floor(pct / 100.0 * (double)(n - 1) + 0.5));
+    return select_kth(v, n, k);
+}
+
 static void tone_map(struct pngw *s, const void *slice)
 {
     size_t nn = s->info->n * s->info->n;
     for (size_t i = 0; i < nn; i++)
         s->sorted[i] = s->info->precision == CT_DOUBLE ? (float)((const double *)slice)[i] : ((const float *)slice)[i];
     double pct = s->info->options.png_percentile > 0 ? s->info->options.png_percentile : 99.5;
-    size_t k = (size_t)fmin((double)(nn - 1), floor(pct / 100.0 * (double)(nn - 1) + 0.5));
-    double q = select_kth(s->sorted, nn, k), white = q > 0 ? q : 1.0;
+    double q = ct_percentile(s->sorted, nn, pct), white = q > 0 ? q : 1.0;
     double gain = exp2(s->info->options.png_exposure) / white * 65535.0;
     for (size_t i = 0; i < nn; i++) {
         double v = (s->info->precision == CT_DOUBLE ? ((const double *)slice)[i] : ((const float *)slice)[i]) * gain;

@@ -51,6 +51,10 @@ ct_status ct_exr_write_image(const char *tmp, const char *path, size_t w, size_t
                              const char *const *names, const double *values, size_t count);
 ct_status ct_png_write_gray16(const char *tmp, const char *path, const uint16_t *px, size_t w, size_t h);
 
+/* The pct-th percentile of v[0..n-1], nearest rank; v is reordered
+ * (write_png.c: the tone mapping of every PNG). */
+float ct_percentile(float *v, size_t n, double pct);
+
 /* The outputs of a vertical slice (write_line.c): data is depth_count x n. */
 int ct_line_format_supported(const char *path);
 ct_status ct_line_write(const char *path, const ct_table_info *info, const void *data);
