@@ -38,6 +38,7 @@ struct run {
     ct_surface *surface;
     ct_propagator *prop;
     ct_writer **writers;
+    unsigned char *active;    /* per output: takes the frame being built */
     ct_resampler *resampler;  /* when out_size < N */
     void *small;              /* the resampled slice */
     double *h;
@@ -80,6 +81,8 @@ static ct_status check_job(const ct_job *j)
 {
     CT_TRY(check_inputs(j));
     if (j->output_count < 1) CT_FAIL(CT_EINVAL, "no output files given");
+    if (j->resume && !j->animated)
+        CT_FAIL(CT_EINVAL, "--resume continues an animation (--frames F); a still is built whole");
     return check_outputs(j);
 }
 
@@ -198,6 +201,7 @@ static int sink(void *user, size_t index, double z, const void *slice)
         slice = r->small;
     }
     for (size_t o = 0; o < r->job->output_count; o++) {
+        if (!r->active[o]) continue;
         r->sink_status = ct_writer_slice(r->writers[o], r->frame, index, slice);
         if (r->sink_status != CT_OK) {
             snprintf(r->sink_message, sizeof r->sink_message, "%s", ct_last_error());
@@ -207,11 +211,73 @@ static int sink(void *user, size_t index, double z, const void *slice)
     r->done++;
     if (r->hooks && r->hooks->progress) r->hooks->progress(r->hooks->user, r->done, r->total);
     if (r->hooks && r->hooks->cancel && r->hooks->cancel(r->hooks->user)) {
-        r->sink_status = ct_fail(CT_ECANCELED, "interrupted after %zu of %zu slices; nothing written", r->done, r->total);
+        if (r->job->animated)
+            r->sink_status = ct_fail(CT_ECANCELED, "interrupted in frame %zu of %zu; the frames completed before "
+                                     "it are kept (.vdb, .exr, .png): add --resume to continue",
+                                     r->frame + 1, r->job->frame_count);
+        else
+            r->sink_status = ct_fail(CT_ECANCELED, "interrupted after %zu of %zu slices; nothing written",
+                                     r->done, r->total);
         snprintf(r->sink_message, sizeof r->sink_message, "%s", ct_last_error());
         return 1;
     }
     return 0;
+}
+
+static void note(struct run *r, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
+static void note(struct run *r, const char *fmt, ...)
+{
+    char msg[600];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(msg, sizeof msg, fmt, ap);
+    va_end(ap);
+    if (r->hooks && r->hooks->note) r->hooks->note(r->hooks->user, msg);
+}
+
+/* Marks the outputs that still need frame f; 0 if none does. */
+static int mark_needed(struct run *r, size_t f)
+{
+    int any = 0;
+    for (size_t o = 0; o < r->job->output_count; o++)
+        any |= r->active[o] = !ct_writer_has_frame(r->writers[o], f);
+    return any;
+}
+
+/* Opens the writers (resuming: each reads its PATH.frames) and counts the
+ * slices left to build. */
+static ct_status open_writers(struct run *r, const ct_table_info *info)
+{
+    const ct_job *j = r->job;
+    for (size_t o = 0; o < j->output_count; o++)
+        CT_TRY(ct_writer_open(j->outputs[o], info, j->resume, &r->writers[o]));
+    size_t needed = 0;
+    for (size_t f = 0; f < j->frame_count; f++) needed += mark_needed(r, f);
+    r->res->frames_kept = j->frame_count - needed;
+    r->total = needed * j->depth_count;
+    if (!j->resume) return CT_OK;
+    note(r, "resume: %zu of %zu frames complete at every output (sizes and CRC-32s checked); building %zu",
+         r->res->frames_kept, j->frame_count, needed);
+    for (size_t o = 0; o < j->output_count; o++)
+        if (ct_writer_resume_note(r->writers[o])) note(r, "resume: %s", ct_writer_resume_note(r->writers[o]));
+    return CT_OK;
+}
+
+static ct_status build_frame(struct run *r, size_t *heights_frame)
+{
+    const ct_job *j = r->job;
+    for (size_t o = 0; o < j->output_count; o++)
+        if (!r->active[o]) CT_TRY(ct_writer_skip_frame(r->writers[o], r->frame));
+    if (*heights_frame != r->frame) {
+        CT_TRY(ct_surface_heights(r->surface, j->times[r->frame], r->h));
+        CT_TRY(ct_propagator_set_heights(r->prop, r->h));
+        *heights_frame = r->frame;
+    }
+    double t0 = wall_seconds();
+    ct_status st = ct_stack_run(r->prop, j->depths, j->depth_count, j->threads, sink, r);
+    r->res->compute_seconds += wall_seconds() - t0;
+    if (st == CT_ECANCELED && r->sink_status != CT_OK) CT_FAIL(r->sink_status, "%s", r->sink_message);
+    return st;
 }
 
 static ct_status run_frames(struct run *r, const ct_table_info *info)
@@ -221,20 +287,14 @@ static ct_status run_frames(struct run *r, const ct_table_info *info)
         CT_TRY(ct_resampler_create(j->surface.n, info->n, j->precision, &r->resampler));
         if (!(r->small = malloc(info->n * info->n * sizeof(double)))) CT_FAIL(CT_ENOMEM, "slice: out of memory");
     }
-    for (size_t o = 0; o < j->output_count; o++)
-        CT_TRY(ct_writer_open(j->outputs[o], info, &r->writers[o]));
-    r->total = j->frame_count * j->depth_count;
+    CT_TRY(open_writers(r, info));
+    size_t heights_frame = 0;  /* prepare() set frame 0's heights */
     for (r->frame = 0; r->frame < j->frame_count; r->frame++) {
-        if (r->frame > 0) {
-            CT_TRY(ct_surface_heights(r->surface, j->times[r->frame], r->h));
-            CT_TRY(ct_propagator_set_heights(r->prop, r->h));
+        if (mark_needed(r, r->frame)) {
+            CT_TRY(build_frame(r, &heights_frame));
+            continue;
         }
-        double t0 = wall_seconds();
-        ct_status st = ct_stack_run(r->prop, j->depths, j->depth_count, j->threads, sink, r);
-        r->res->compute_seconds += wall_seconds() - t0;
-        if (st == CT_ECANCELED && r->sink_status != CT_OK)
-            CT_FAIL(r->sink_status, "%s", r->sink_message);
-        CT_TRY(st);
+        for (size_t o = 0; o < j->output_count; o++) CT_TRY(ct_writer_skip_frame(r->writers[o], r->frame));
     }
     for (size_t o = 0; o < j->output_count; o++) CT_TRY(ct_writer_finish(r->writers[o]));
     return CT_OK;
@@ -266,7 +326,8 @@ static ct_table_info table_info(const ct_job *job, const ct_job_result *res)
         .tile = job->surface.tile, .dx = job->surface.tile / (double)n, .wavelength = res->wavelength,
         .ior = job->ior, .precision = job->precision, .propagator = job->propagator,
         .wavelength_rule = job->wavelength_rule, .surface = &job->surface, .heightmap = job->heightmap_path,
-        .options = job->options,
+        .options = job->options, .rays = job->propagator == CT_PROP_RAY ? (job->rays ? job->rays : 1) : 0,
+        .sun_deg = job->sun_deg,
     };
 }
 
@@ -344,14 +405,17 @@ ct_status ct_job_run(const ct_job *job, const ct_job_hooks *hooks, ct_job_result
     CT_TRY(check_job(job));
     CT_TRY(check_memory(job));  /* before any large allocation */
     r.writers = calloc(job->output_count, sizeof *r.writers);
-    ct_status st = r.writers ? prepare(&r) : ct_fail(CT_ENOMEM, "writers: out of memory");
+    r.active = calloc(job->output_count, 1);
+    ct_status st = r.writers && r.active ? prepare(&r) : ct_fail(CT_ENOMEM, "writers: out of memory");
     ct_table_info info;  /* outlives the writers, which borrow it */
     if (st == CT_OK) {
         info = table_info(job, r.res);
+        ct_table_id(&info, info.job_id);
         st = run_frames(&r, &info);
     }
     for (size_t o = 0; r.writers && o < job->output_count; o++) ct_writer_destroy(r.writers[o]);
     free(r.writers);
+    free(r.active);
     ct_resampler_destroy(r.resampler);
     free(r.small);
     free(r.h);

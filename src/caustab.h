@@ -333,6 +333,11 @@ typedef struct ct_table_info {
     int line_axis;             /* a slice (caustab slice): 'x' or 'y' is the
                                   axis the line runs along; 0 for tables */
     double line_position;      /* [m] the other coordinate of the line */
+    size_t rays;               /* CT_PROP_RAY: rays per pixel side */
+    double sun_deg;            /* sun's angular radius in air [deg] */
+    char job_id[17];           /* 16 hex digits naming the job's parameters
+                                  (recorded in the files; --resume compares
+                                  it); "" until the job sets it */
 } ct_table_info;
 
 typedef struct ct_writer ct_writer;
@@ -340,16 +345,29 @@ typedef struct ct_writer ct_writer;
 /* info and everything it points to must stay valid until the writer is
  * destroyed. */
 
-/* Opens a writer for path, chosen by the extension. The file appears at path
- * only when ct_writer_finish succeeds; until then it is a temporary file in
- * the same directory, removed by ct_writer_destroy on failure. */
-ct_status ct_writer_open(const char *path, const ct_table_info *info,
+/* Opens a writer for path, chosen by the extension. Files are written under
+ * temporary names in the same directory and renamed into place when
+ * complete: a still's files when ct_writer_finish succeeds; an animation's
+ * files frame by frame for the per-frame formats (.vdb, .exr, .png), each
+ * frame as soon as its last depth is written, and at finish for the
+ * formats that hold every frame (.npy, .df3). An animation also keeps
+ * PATH.frames, the list of what is complete (files, sizes, CRC-32s, job id).
+ * resume (animations only): read PATH.frames first; the frames whose files
+ * still match it under the same info->job_id count as done
+ * (ct_writer_has_frame) and are skipped instead of written. */
+ct_status ct_writer_open(const char *path, const ct_table_info *info, int resume,
                          ct_writer **out);
-/* Slices in order: frame by frame, depth by depth. */
+/* Nonzero if frame is already complete at the output (resume). */
+int ct_writer_has_frame(const ct_writer *w, size_t frame);
+/* Why a resume keeps fewer frames than it might (first reason), or NULL. */
+const char *ct_writer_resume_note(const ct_writer *w);
+/* Slices in order: frame by frame, depth by depth; a frame the writer has
+ * is passed over with ct_writer_skip_frame instead. */
 ct_status ct_writer_slice(ct_writer *w, size_t frame, size_t depth,
                           const void *slice);
+ct_status ct_writer_skip_frame(ct_writer *w, size_t frame);
 ct_status ct_writer_finish(ct_writer *w);
-void ct_writer_destroy(ct_writer *w);  /* removes an unfinished file */
+void ct_writer_destroy(ct_writer *w);  /* removes unfinished files */
 
 /* Nonzero if the extension of path names a supported output format. */
 int ct_writer_supports(const char *path);
@@ -426,6 +444,10 @@ typedef struct ct_job {
     size_t out_size;             /* lateral samples of the outputs, <= N: slices
                                     are low-passed (band-limited, mean kept) and
                                     resampled; 0 = N */
+    int resume;                  /* animations: keep the frames every output
+                                    already has complete (checked against
+                                    PATH.frames: sizes, CRC-32s, job id) and
+                                    build only the rest */
 } ct_job;
 
 /* Defaults: the pool surface, auto wavelength, water, ASM in float,
@@ -450,8 +472,12 @@ typedef struct ct_job_hooks {
     /* After every slice: done of total slices. May be NULL. */
     void (*progress)(void *user, size_t done, size_t total);
     /* Polled after every slice: nonzero stops the job with CT_ECANCELED
-     * (temporaries removed, nothing at the output paths). May be NULL. */
+     * (temporaries removed; nothing at the output paths but the frames of
+     * an animation already complete). May be NULL. */
     int (*cancel)(void *user);
+    /* Information that is neither warning nor error (what a resume keeps
+     * and why it keeps no more), one line each. May be NULL. */
+    void (*note)(void *user, const char *message);
     void *user;
 } ct_job_hooks;
 
@@ -464,6 +490,7 @@ typedef struct ct_job_result {
     size_t slice_bytes;      /* bytes of one slice */
     double compute_seconds;  /* wall time in the depth stacks (slices, and
                                 the writers they feed), setup excluded */
+    size_t frames_kept;      /* resume: frames found complete, not rebuilt */
 } ct_job_result;
 
 /* One vertical slice instead of the table: the line along x at y = position
@@ -474,7 +501,8 @@ ct_status ct_slice_run(const ct_job *job, int axis, double position, const ct_jo
                        ct_job_result *result);
 
 /* Runs the job. hooks and result may be NULL. On failure no output file is
- * left at any output path. */
+ * left at any output path, except the frames of an animation that were
+ * complete before it (per-frame formats), which job->resume continues from. */
 ct_status ct_job_run(const ct_job *job, const ct_job_hooks *hooks, ct_job_result *result);
 
 /* ---------------------------------------------------------------- planning */

@@ -48,7 +48,8 @@ void ct_tmpfile_discard(ct_tmpfile *t);
 
 /* Several files that appear together: each is written under its temporary
  * name (created empty by ct_fileset_add); commit syncs and renames them
- * all, discard removes every temporary. */
+ * all (their final_paths stay readable until discard); discard removes
+ * every temporary not committed and empties the set for reuse. */
 typedef struct ct_fileset {
     char **final_paths, **tmp_paths;
     size_t count, capacity;
@@ -126,7 +127,31 @@ static inline double ct_screen_cycles_per_meter(double wavelength, double ior)
  * propagator, warnings), then frees it: for ct_job_plan (build.c). */
 ct_status ct_job_prepare_only(const ct_job *job, ct_job_result *result);
 
-/* JSON sidecar with every parameter of the table (sidecar.c). */
-ct_status ct_sidecar_write(const char *path, const ct_table_info *info);
+/* JSON sidecar with every parameter of the table (sidecar.c), written to
+ * tmp (path names it in messages). */
+ct_status ct_sidecar_write(const char *tmp, const char *path, const ct_table_info *info);
+
+/* The job id of a table (sidecar.c): 16 hex digits of a 64-bit FNV-1a hash
+ * of everything that decides its values and files -- the sidecar's
+ * parameters, the heightmap's heights (not only its name), the format options, the program
+ * version -- but not the thread count, so two runs of one job agree. */
+#define CT_JOB_ID_LEN 16
+void ct_table_id(const ct_table_info *info, char id[CT_JOB_ID_LEN + 1]);
+
+/* The resume manifest NAME.ext.frames of an animated output (manifest.c).
+ * Units are frame indices from 0, or CT_UNIT_ALL for a format that writes
+ * every frame in one commit. */
+#define CT_UNIT_ALL SIZE_MAX
+typedef struct ct_manifest ct_manifest;
+/* resume: read the existing manifest and keep the units whose files all
+ * verify (size and CRC-32) under the same job id. Nothing is written until
+ * the first ct_manifest_record. */
+ct_status ct_manifest_open(const char *out_path, const char *job_id, size_t units, int resume, ct_manifest **out);
+int ct_manifest_complete(const ct_manifest *m, size_t unit);
+/* Why a resume keeps less than it could (the first reason), or NULL. */
+const char *ct_manifest_note(const ct_manifest *m);
+/* Records a committed unit: the size and CRC-32 of each file, synced. */
+ct_status ct_manifest_record(ct_manifest *m, size_t unit, char *const *paths, size_t count);
+void ct_manifest_close(ct_manifest *m);
 
 #endif

@@ -1,13 +1,14 @@
 /*
- * main.c -- the caustab command line. It parses options (one table drives
- * parsing and --help), hands a ct_job to the library, prints warnings and
- * progress, and maps ct_status codes to exit codes:
+ * main.c -- the caustab command line. It parses options (cli_options.c),
+ * hands a ct_job to the library, prints warnings, notes and progress, and
+ * maps ct_status codes to exit codes:
  *   0 success, 1 an I/O or system failure, 2 bad input (flags, values,
  *   input files, warnings under --strict), 130 / 143 interrupted by
- *   SIGINT / SIGTERM (nothing left at the output paths).
+ *   SIGINT / SIGTERM (nothing left at the output paths but the complete
+ *   frames of an animation, which --resume keeps).
  */
 #define _POSIX_C_SOURCE 200809L
-#include "caustab.h"
+#include "cli.h"
 
 #include <errno.h>
 #include <signal.h>
@@ -22,434 +23,6 @@
 #include <unistd.h>
 
 #define EXIT_IO 1
-#define EXIT_USAGE 2
-#define MAX_OUTPUTS 16
-#define MAX_DEPTHS 1000000
-#define MAX_FRAMES 100000
-
-struct cli {
-    ct_job job;
-    double *depths;
-    size_t depth_count, depth_capacity;
-    double *times;
-    size_t frames;
-    double time0;
-    const char *outputs[MAX_OUTPUTS];
-    size_t output_count;
-    const char *heightmap;
-    double height_scale;
-    int size_given, quiet;
-    double *heights;
-    int slice_mode;       /* parsing for caustab slice */
-    int json;             /* caustab plan --json */
-    int line_axis;        /* caustab slice: 'x' (--y Y) or 'y' (--x X) */
-    double line_position;
-};
-
-static int usage_error(const char *fmt, ...) __attribute__((format(printf, 1, 2)));
-static int usage_error(const char *fmt, ...)
-{
-    va_list ap;
-    va_start(ap, fmt);
-    fputs("caustab: ", stderr);
-    vfprintf(stderr, fmt, ap);
-    fputs("\n", stderr);
-    va_end(ap);
-    return EXIT_USAGE;
-}
-
-/* ------------------------------------------------------- value parsing */
-
-static int parse_double(const char *flag, const char *arg, double *out)
-{
-    char *end;
-    errno = 0;
-    double v = strtod(arg, &end);
-    if (end == arg || *end || errno == ERANGE || !isfinite(v))
-        return usage_error("%s: '%s' is not a finite number", flag, arg);
-    *out = v;
-    return 0;
-}
-
-static int parse_count(const char *flag, const char *arg, unsigned long long lo,
-                       unsigned long long hi, unsigned long long *out)
-{
-    char *end;
-    errno = 0;
-    unsigned long long v = strtoull(arg, &end, 10);
-    if (end == arg || *end || errno || arg[0] == '-' || v < lo || v > hi)
-        return usage_error("%s: '%s': accepted a whole number %llu .. %llu", flag, arg, lo, hi);
-    *out = v;
-    return 0;
-}
-
-/* ------------------------------------------------------ option handlers */
-
-enum opt_type { OPT_FLAG, OPT_SIZE, OPT_INT, OPT_U64, OPT_REAL, OPT_POSITIVE, OPT_NONNEG,
-                OPT_NAME, OPT_CUSTOM };
-
-struct option;
-typedef int (*custom_fn)(struct cli *c, const struct option *o, const char *arg);
-
-struct option {
-    const char *name;
-    enum opt_type type;
-    size_t offset;            /* field in struct cli */
-    const char *metavar;
-    const char *help;
-    double lo, hi;            /* OPT_SIZE / OPT_INT / OPT_U64 range */
-    ct_name_set names;        /* OPT_NAME */
-    custom_fn custom;         /* OPT_CUSTOM */
-};
-
-static void *field(struct cli *c, const struct option *o) { return (char *)c + o->offset; }
-
-static int set_number(struct cli *c, const struct option *o, const char *arg)
-{
-    double v = 0;
-    if (parse_double(o->name, arg, &v)) return EXIT_USAGE;
-    if (o->type == OPT_POSITIVE && !(v > 0)) return usage_error("%s: %s: must be > 0", o->name, arg);
-    if (o->type == OPT_NONNEG && !(v >= 0)) return usage_error("%s: %s: must be >= 0", o->name, arg);
-    *(double *)field(c, o) = v;
-    return 0;
-}
-
-static int set_integer(struct cli *c, const struct option *o, const char *arg)
-{
-    unsigned long long v = 0;
-    if (parse_count(o->name, arg, (unsigned long long)o->lo, (unsigned long long)o->hi, &v))
-        return EXIT_USAGE;
-    if (o->type == OPT_SIZE) *(size_t *)field(c, o) = (size_t)v;
-    else if (o->type == OPT_INT) *(int *)field(c, o) = (int)v;
-    else *(uint64_t *)field(c, o) = (uint64_t)v;
-    return 0;
-}
-
-static int set_name(struct cli *c, const struct option *o, const char *arg)
-{
-    int v = ct_name_lookup(o->names, arg);
-    if (v < 0 || (o->names == CT_NAMES_SURFACE && v == CT_SURFACE_HEIGHTMAP) ||
-        (o->names == CT_NAMES_WAVELENGTH && v == CT_WAVELENGTH_GIVEN))
-        return usage_error("%s: unknown '%s' (accepted: %s)", o->name, arg,
-                           o->names == CT_NAMES_SURFACE ? "ocean|sine|bump|step, or --heightmap PATH"
-                                                        : ct_name_list(o->names));
-    *(int *)field(c, o) = v;
-    return 0;
-}
-
-static int opt_size(struct cli *c, const struct option *o, const char *arg)
-{
-    unsigned long long v = 0;
-    if (parse_count(o->name, arg, (unsigned long long)o->lo, (unsigned long long)o->hi, &v))
-        return EXIT_USAGE;
-    c->job.surface.n = (size_t)v;
-    c->size_given = 1;
-    return 0;
-}
-
-static int append_depth(struct cli *c, double z, const char *flag, const char *arg)
-{
-    if (!(z >= 0)) return usage_error("%s: '%s': depths must be >= 0 (meters below the surface)", flag, arg);
-    if (c->depth_count >= MAX_DEPTHS) return usage_error("%s: more than %d depths", flag, MAX_DEPTHS);
-    if (c->depth_count == c->depth_capacity) {  /* geometric growth: a million depths parse in O(n) */
-        size_t cap = c->depth_capacity ? 2 * c->depth_capacity : 64;
-        double *d = realloc(c->depths, cap * sizeof *d);
-        if (!d) return usage_error("out of memory");
-        c->depths = d;
-        c->depth_capacity = cap;
-    }
-    c->depths[c->depth_count++] = z;
-    return 0;
-}
-
-/* Z0:Z1:COUNT (COUNT depths from Z0 to Z1 inclusive), Z1,Z2,..., or Z. */
-static int opt_depths(struct cli *c, const struct option *o, const char *arg)
-{
-    const char *accepted = "accepted Z0:Z1:COUNT, geom:Z0:Z1:COUNT, Z1,Z2,... or Z (meters)";
-    c->depth_count = 0;
-    int geometric = strncmp(arg, "geom:", 5) == 0;
-    if (geometric) arg += 5;
-    char *copy = strdup(arg), *save = NULL;
-    if (!copy) return usage_error("out of memory");
-    int rc = 0;
-    if (geometric && !strchr(copy, ':')) {
-        rc = usage_error("%s: geom:%s is malformed (%s)", o->name, arg, accepted);
-    } else if (strchr(copy, ':')) {
-        char *a = strtok_r(copy, ":", &save), *b = strtok_r(NULL, ":", &save);
-        char *n = strtok_r(NULL, ":", &save), *extra = strtok_r(NULL, ":", &save);
-        double z0 = 0, z1 = 0;
-        unsigned long long count = 0;
-        if (!a || !b || !n || extra || strchr(arg, ',')) {
-            rc = usage_error("%s: '%s' is malformed (%s)", o->name, arg, accepted);
-        } else if (parse_double(o->name, a, &z0) || parse_double(o->name, b, &z1) ||
-                   parse_count(o->name, n, 1, MAX_DEPTHS, &count)) {
-            rc = EXIT_USAGE;
-        } else if (!(z0 >= 0) || !(z1 >= 0)) {
-            rc = usage_error("%s: '%s': depths must be >= 0 (meters below the surface)", o->name, arg);
-        } else if (geometric && !(z0 > 0 && z1 > 0)) {
-            rc = usage_error("%s: geom:%s: geometric spacing needs Z0, Z1 > 0", o->name, arg);
-        } else {
-            /* uniform, or geometric (dense near the surface, where focusing changes fast) */
-            for (size_t i = 0; i < count && !rc; i++) {
-                double u = count == 1 ? 0 : (double)i / (double)(count - 1);
-                double z = i + 1 == count ? z1 : geometric ? z0 * pow(z1 / z0, u) : z0 + (z1 - z0) * u;
-                rc = append_depth(c, z, o->name, arg);
-            }
-        }
-    } else {
-        size_t len = strlen(copy);
-        if (len == 0 || copy[0] == ',' || copy[len - 1] == ',' || strstr(copy, ",,"))
-            rc = usage_error("%s: '%s' is malformed (%s)", o->name, arg, accepted);
-        for (char *t = rc ? NULL : strtok_r(copy, ",", &save); t && !rc; t = strtok_r(NULL, ",", &save)) {
-            double z = 0;
-            rc = parse_double(o->name, t, &z) ? EXIT_USAGE : append_depth(c, z, o->name, arg);
-        }
-    }
-    free(copy);
-    return rc;
-}
-
-static int opt_output(struct cli *c, const struct option *o, const char *arg)
-{
-    if (c->output_count >= MAX_OUTPUTS) return usage_error("%s: at most %d outputs", o->name, MAX_OUTPUTS);
-    const char *dot = strrchr(arg, '.');
-    int line_ok = dot && (!strcmp(dot, ".npy") || !strcmp(dot, ".exr") || !strcmp(dot, ".png"));
-    if (c->slice_mode && !line_ok)
-        return usage_error("%s %s: unknown slice format (accepted: .npy, .exr, .png)", o->name, arg);
-    if (!c->slice_mode && !ct_writer_supports(arg))
-        return usage_error("%s %s: unknown output format (accepted: %s)", o->name, arg, ct_writer_formats());
-    for (size_t i = 0; i < c->output_count; i++) {
-        if (strcmp(c->outputs[i], arg) == 0) return usage_error("%s %s: given twice", o->name, arg);
-        if (ct_writer_conflict(c->outputs[i], arg))
-            return usage_error("-o %s and -o %s would both write the POV-Ray include (NAME.inc): "
-                               "give them different names", c->outputs[i], arg);
-    }
-    c->outputs[c->output_count++] = arg;
-    return 0;
-}
-
-static int opt_heightmap(struct cli *c, const struct option *o, const char *arg)
-{
-    (void)o;
-    c->heightmap = arg;
-    c->job.surface.kind = CT_SURFACE_HEIGHTMAP;
-    return 0;
-}
-
-static int opt_rms(struct cli *c, const struct option *o, const char *arg)
-{
-    int height = strcmp(o->name, "--rms-height") == 0;
-    double v = 0;
-    if (parse_double(o->name, arg, &v)) return EXIT_USAGE;
-    if (!(v > 0)) return usage_error("%s: %s: must be > 0", o->name, arg);
-    c->job.surface.rms_height = height ? v : 0;
-    c->job.surface.rms_slope = height ? 0 : v;
-    return 0;
-}
-
-static int opt_ior(struct cli *c, const struct option *o, const char *arg)
-{
-    double v = 0;
-    if (parse_double(o->name, arg, &v)) return EXIT_USAGE;
-    if (!(v > 1)) return usage_error("%s: %s: must be > 1 (water: 1.333)", o->name, arg);
-    c->job.ior = v;
-    return 0;
-}
-
-static int opt_wavelength(struct cli *c, const struct option *o, const char *arg)
-{
-    int rule = ct_name_lookup(CT_NAMES_WAVELENGTH, arg);
-    if (rule == CT_WAVELENGTH_MORAVEC || rule == CT_WAVELENGTH_AUTO) {
-        c->job.wavelength_rule = (ct_wavelength_rule)rule;
-        return 0;
-    }
-    char *end;
-    double v = strtod(arg, &end);
-    if (end == arg || *end || !isfinite(v) || !(v > 0))
-        return usage_error("%s: '%s' (accepted: moravec, auto, or a length in meters > 0)", o->name, arg);
-    c->job.wavelength_rule = CT_WAVELENGTH_GIVEN;
-    c->job.wavelength = v;
-    return 0;
-}
-
-/* --y Y: the slice runs along x at y = Y; --x X: along y at x = X. */
-static int opt_line(struct cli *c, const struct option *o, const char *arg)
-{
-    double v = 0;
-    if (parse_double(o->name, arg, &v)) return EXIT_USAGE;
-    if (c->line_axis) return usage_error("%s: give one of --x and --y", o->name);
-    c->line_axis = strcmp(o->name, "--y") == 0 ? 'x' : 'y';
-    c->line_position = v;
-    return 0;
-}
-
-/* BYTES with an optional K, M, G or T suffix (powers of 1024). */
-static int opt_memory(struct cli *c, const struct option *o, const char *arg)
-{
-    char *end;
-    errno = 0;
-    double v = strtod(arg, &end);
-    static const char suffixes[] = "KMGT";
-    const char *s = *end ? strchr(suffixes, *end) : NULL;
-    if (s) v *= pow(1024.0, (double)(s - suffixes + 1)), end++;
-    if (end == arg || *end || errno || !(v >= 0) || v > 1.8e19)
-        return usage_error("%s: '%s' (accepted: bytes, optionally with K, M, G or T; 0 = no limit)", o->name, arg);
-    c->job.max_memory = (size_t)v;
-    return 0;
-}
-
-#define AT(f) offsetof(struct cli, f)
-#define OPT(n, t, off, meta, text, ...) \
-    {.name = n, .type = t, .offset = off, .metavar = meta, .help = text, __VA_ARGS__}
-static const struct option options[] = {
-    OPT("-o", OPT_CUSTOM, 0, "PATH", "output file, repeatable; the extension picks the format", .custom = opt_output),
-    OPT("--size", OPT_CUSTOM, AT(job.surface.n), "N", "samples per tile side (default 512)", .lo = 4, .hi = 65536, .custom = opt_size),
-    OPT("--out-size", OPT_SIZE, AT(job.out_size), "M", "outputs M x M: band-limited downsampling of each slice", .lo = 4, .hi = 65536),
-    OPT("--tile", OPT_POSITIVE, AT(job.surface.tile), "L", "tile side in meters (default 1)"),
-    OPT("--depths", OPT_CUSTOM, 0, "SPEC", "Z0:Z1:COUNT, geom:Z0:Z1:COUNT or Z1,Z2,... [m] (default 0:2:41)", .custom = opt_depths),
-    OPT("--depth", OPT_CUSTOM, 0, "Z", "a single depth in meters", .custom = opt_depths),
-    OPT("--surface", OPT_NAME, AT(job.surface.kind), "KIND", "ocean|sine|bump|step (default ocean)", .names = CT_NAMES_SURFACE),
-    OPT("--heightmap", OPT_CUSTOM, 0, "PATH", "heights from .npy (meters) or gray PNG; sets N", .custom = opt_heightmap),
-    OPT("--height-scale", OPT_POSITIVE, AT(height_scale), "M", "meters at full PNG white (PNG heightmaps)"),
-    OPT("--amplitude", OPT_REAL, AT(job.surface.amplitude), "A", "sine/bump/step amplitude in meters (default 0.002)"),
-    OPT("--sine-period", OPT_POSITIVE, AT(job.surface.sine_period), "P", "sine period in meters, dividing the tile (default 0.1)"),
-    OPT("--sine-dims", OPT_INT, AT(job.surface.sine_dims), "1|2", "sine along x (1) or x and y (2)", .lo = 1, .hi = 2),
-    OPT("--radius", OPT_POSITIVE, AT(job.surface.radius), "R", "bump radius in meters (default 0.05)"),
-    OPT("--wind", OPT_POSITIVE, AT(job.surface.wind), "V", "ocean wind speed in m/s (default 2)"),
-    OPT("--direction", OPT_REAL, AT(job.surface.direction_deg), "DEG", "wind direction from +x (default 30)"),
-    OPT("--rms-height", OPT_CUSTOM, 0, "H", "normalize the ocean to this rms height in meters", .custom = opt_rms),
-    OPT("--rms-slope", OPT_CUSTOM, 0, "S", "normalize the ocean to this rms slope (default 0.08)", .custom = opt_rms),
-    OPT("--cutoff", OPT_NONNEG, AT(job.surface.cutoff), "L", "ocean small-wave damping length in meters (default 0.004)"),
-    OPT("--water-depth", OPT_NONNEG, AT(job.surface.water_depth), "D", "water depth for the dispersion, 0 = deep (default)"),
-    OPT("--spectrum", OPT_NAME, AT(job.surface.spectrum), "NAME", "phillips|jonswap (default phillips)", .names = CT_NAMES_SPECTRUM),
-    OPT("--seed", OPT_U64, AT(job.surface.seed), "S", "ocean random seed (default 1)", .lo = 0, .hi = 1.8446744073709552e19),
-    OPT("--time", OPT_REAL, AT(time0), "T", "time of the (first) frame in seconds (default 0)"),
-    OPT("--loop", OPT_POSITIVE, AT(job.surface.loop), "T", "loop period in seconds: h(t + T) = h(t)"),
-    OPT("--frames", OPT_SIZE, AT(frames), "F", "F frames over one loop (needs --loop)", .lo = 1, .hi = MAX_FRAMES),
-    OPT("--ior", OPT_CUSTOM, 0, "n", "refractive index of water (default 1.333)", .custom = opt_ior),
-    OPT("--wavelength", OPT_CUSTOM, 0, "W", "moravec (2 dx), auto (default) or meters", .custom = opt_wavelength),
-    OPT("--propagator", OPT_NAME, AT(job.propagator), "NAME", "asm (exact, default) | fresnel | ray (geometric optics)", .names = CT_NAMES_PROPAGATOR),
-    OPT("--rays", OPT_SIZE, AT(job.rays), "S", "ray propagator: S x S rays per pixel (default 1)", .lo = 1, .hi = 16),
-    OPT("--sun", OPT_NONNEG, AT(job.sun_deg), "DEG", "sun's angular radius in air, 0.2665 for the sun (default 0: a plane wave)"),
-    OPT("--precision", OPT_NAME, AT(job.precision), "NAME", "float (default) | double", .names = CT_NAMES_PRECISION),
-    OPT("--plan", OPT_NAME, AT(job.effort), "NAME", "FFTW planning: estimate|measure (default)|patient", .names = CT_NAMES_PLAN),
-    OPT("--threads", OPT_INT, AT(job.threads), "K", "threads splitting the depths (default: all cores)", .lo = 1, .hi = 1024),
-    OPT("--exr-half", OPT_FLAG, AT(job.options.exr_half), NULL, "EXR slices in HALF instead of FLOAT"),
-    OPT("--exr-multipart", OPT_FLAG, AT(job.options.exr_multipart), NULL, "one EXR per frame, one part per depth"),
-    OPT("--df3-bits", OPT_INT, AT(job.options.df3_bits), "8|16", "POV-Ray df3 voxel width (default 16)", .lo = 8, .hi = 16),
-    OPT("--png-exposure", OPT_REAL, AT(job.options.png_exposure), "STOPS", "PNG: brighten by 2^STOPS (default 0)"),
-    OPT("--png-percentile", OPT_POSITIVE, AT(job.options.png_percentile), "P", "PNG: this percentile maps to white (default 99.5)"),
-    OPT("--y", OPT_CUSTOM, 0, "Y", "slice: the line along x at y = Y meters (wraps with the tile)", .custom = opt_line),
-    OPT("--x", OPT_CUSTOM, 0, "X", "slice: the line along y at x = X meters (wraps with the tile)", .custom = opt_line),
-    OPT("--max-memory", OPT_CUSTOM, 0, "BYTES", "refuse builds predicted above this (K/M/G/T; default 80% of RAM)", .custom = opt_memory),
-    OPT("--json", OPT_FLAG, AT(json), NULL, "plan: print one JSON object"),
-    OPT("--quiet", OPT_FLAG, AT(quiet), NULL, "no progress line or summary"),
-    OPT("--strict", OPT_FLAG, AT(job.strict), NULL, "warnings become errors (exit 2)"),
-};
-#define OPTION_COUNT (sizeof options / sizeof options[0])
-
-static int apply(struct cli *c, const struct option *o, const char *arg)
-{
-    switch (o->type) {
-    case OPT_FLAG: *(int *)field(c, o) = 1; return 0;
-    case OPT_SIZE: case OPT_INT: case OPT_U64: return set_integer(c, o, arg);
-    case OPT_REAL: case OPT_POSITIVE: case OPT_NONNEG: return set_number(c, o, arg);
-    case OPT_NAME: return set_name(c, o, arg);
-    case OPT_CUSTOM: return o->custom(c, o, arg);
-    }
-    return EXIT_USAGE;
-}
-
-static void print_build_help(FILE *fp, int mode)
-{
-    if (mode == 2)
-        fprintf(fp, "usage: caustab plan [build options] [-o OUT ...] [--json]\n\n"
-                    "What the build would choose and cost, without building: wavelength and sampling margin,\n"
-                    "evanescent share, Fresnel validity, transforms, peak memory, time, output sizes.\n\n");
-    else if (mode == 1)
-        fprintf(fp, "usage: caustab slice [options] --y Y | --x X -o OUT.npy|.exr|.png [-o ...]\n\n"
-                    "A vertical slice I[depth][x] at y = Y (or I[depth][y] at x = X) without the table:\n"
-                    "per depth N^2 multiply-adds and one 1D FFT instead of a 2D FFT. Same options as build.\n\n");
-    else
-        fprintf(fp, "usage: caustab build [options] -o OUT.npy [-o ...]\n\n"
-                    "Builds a caustic table I[depth][y][x] (mean 1) under a water surface by wave optics.\n\n");
-    for (size_t i = 0; i < OPTION_COUNT; i++) {
-        char left[40];
-        snprintf(left, sizeof left, "%s%s%s", options[i].name, options[i].metavar ? " " : "",
-                 options[i].metavar ? options[i].metavar : "");
-        fprintf(fp, "  %-22s %s\n", left, options[i].help);
-    }
-    fprintf(fp, "\nOutput formats: %s. A .npy gets a .json sidecar with every parameter.\n"
-                "Exit status: 0 ok, 1 I/O failure, 2 bad input, 130/143 interrupted (nothing written).\n"
-                "FFTW wisdom is cached in $CAUSTAB_WISDOM (default ~/.cache/caustab/fftw-wisdom;\n"
-                "set it empty to disable).\n", ct_writer_formats());
-}
-
-static const struct option *find_option(const char *name)
-{
-    for (size_t i = 0; i < OPTION_COUNT; i++)
-        if (strcmp(options[i].name, name) == 0) return &options[i];
-    if (strcmp(name, "--output") == 0) return &options[0];
-    return NULL;
-}
-
-static int parse_args(struct cli *c, int argc, char **argv)
-{
-    for (int i = 0; i < argc; i++) {
-        const struct option *o = find_option(argv[i]);
-        if (!o) return usage_error("unknown option '%s' (see caustab build --help)", argv[i]);
-        const char *arg = NULL;
-        if (o->type != OPT_FLAG) {
-            if (i + 1 >= argc) return usage_error("%s needs a value: %s", o->name, o->metavar);
-            arg = argv[++i];
-        }
-        int rc = apply(c, o, arg);
-        if (rc) return rc;
-    }
-    return 0;
-}
-
-/* --------------------------------------------------------- job set-up */
-
-static int load_heightmap(struct cli *c)
-{
-    size_t n;
-    ct_status st = ct_heightmap_load(c->heightmap, c->height_scale > 0 ? c->height_scale : 1.0,
-                                     &c->heights, &n);
-    if (st != CT_OK) return usage_error("--heightmap: %s", ct_last_error());
-    if (c->size_given && n != c->job.surface.n)
-        return usage_error("--size %zu contradicts --heightmap %s, which is %zu x %zu (leave --size out)",
-                           c->job.surface.n, c->heightmap, n, n);
-    c->job.surface.n = n;
-    c->job.surface.heights = c->heights;
-    c->job.heightmap_path = c->heightmap;
-    return 0;
-}
-
-static int finish_job(struct cli *c, int slice, int plan)
-{
-    if (c->output_count == 0 && !plan)
-        return usage_error("no output: give -o OUT.npy (formats: %s)", slice ? ".npy, .exr, .png" : ct_writer_formats());
-    const char *dot = c->heightmap ? strrchr(c->heightmap, '.') : NULL;
-    if (dot && strcmp(dot, ".png") == 0 && !(c->height_scale > 0))
-        return usage_error("--heightmap %s: a PNG heightmap needs --height-scale METERS", c->heightmap);
-    if (c->heightmap && load_heightmap(c)) return EXIT_USAGE;
-    if (c->depth_count == 0 && opt_depths(c, find_option("--depths"), "0:2:41")) return EXIT_USAGE;
-    if (c->frames > 0 && !(c->job.surface.loop > 0))
-        return usage_error("--frames %zu needs --loop T (the frames span one loop)", c->frames);
-    size_t frames = c->frames ? c->frames : 1;
-    if (!(c->times = malloc(frames * sizeof *c->times))) return usage_error("out of memory");
-    for (size_t f = 0; f < frames; f++)
-        c->times[f] = c->time0 + c->job.surface.loop * (double)f / (double)frames;
-    c->job.times = c->times;
-    c->job.frame_count = frames;
-    c->job.animated = c->frames > 0;
-    c->job.depths = c->depths;
-    c->job.depth_count = c->depth_count;
-    c->job.outputs = c->outputs;
-    c->job.output_count = c->output_count;
-    return 0;
-}
 
 /* $CAUSTAB_WISDOM, or ~/.cache/caustab/fftw-wisdom (directories made). */
 static const char *wisdom_path(char *buf, size_t size)
@@ -480,13 +53,19 @@ static double now(void)
 
 struct report {
     double start, last;
-    int tty;
+    int tty, quiet;
 };
 
 static void on_warning(void *user, ct_warning kind, const char *msg)
 {
     (void)user, (void)kind;
     fprintf(stderr, "caustab: warning: %s\n", msg);
+}
+
+static void on_note(void *user, const char *msg)
+{
+    const struct report *r = user;
+    if (!r->quiet) fprintf(stderr, "caustab: %s\n", msg);
 }
 
 static void on_progress(void *user, size_t done, size_t total)
@@ -520,8 +99,8 @@ static void catch_signals(void)
 static int exit_code(ct_status st)
 {
     static const int codes[] = {
-        [CT_OK] = 0, [CT_EINVAL] = EXIT_USAGE, [CT_EFORMAT] = EXIT_USAGE, [CT_ENOENT] = EXIT_USAGE,
-        [CT_EIO] = EXIT_IO, [CT_ENOMEM] = EXIT_IO, [CT_ELIMIT] = EXIT_USAGE, [CT_EFFTW] = EXIT_IO,
+        [CT_OK] = 0, [CT_EINVAL] = CLI_EXIT_USAGE, [CT_EFORMAT] = CLI_EXIT_USAGE, [CT_ENOENT] = CLI_EXIT_USAGE,
+        [CT_EIO] = EXIT_IO, [CT_ENOMEM] = EXIT_IO, [CT_ELIMIT] = CLI_EXIT_USAGE, [CT_EFFTW] = EXIT_IO,
         [CT_ETHREAD] = EXIT_IO, [CT_ECANCELED] = EXIT_IO,
     };
     return (size_t)st < sizeof codes / sizeof codes[0] ? codes[st] : EXIT_IO;
@@ -530,7 +109,7 @@ static int exit_code(ct_status st)
 static void print_summary(const struct cli *c, const ct_job_result *res, double seconds)
 {
     const ct_job *j = &c->job;
-    if (c->slice_mode) {
+    if ((c->mode == CLI_SLICE)) {
         fprintf(stderr, "caustab: slice along %c at %c = %g m, N = %zu, %zu depths, wavelength %.4g mm (%s), %s %s; "
                 "%.3f ms/depth, %.3f s in all\n", c->line_axis, c->line_axis == 'x' ? 'y' : 'x', c->line_position,
                 j->surface.n, j->depth_count, res->wavelength * 1e3, ct_name(CT_NAMES_WAVELENGTH, j->wavelength_rule),
@@ -539,12 +118,15 @@ static void print_summary(const struct cli *c, const ct_job_result *res, double 
         for (size_t o = 0; o < c->output_count; o++) fprintf(stderr, "caustab: wrote %s\n", c->outputs[o]);
         return;
     }
-    size_t slices = j->depth_count * j->frame_count;
-    fprintf(stderr, "caustab: %zu x %zu, %zu depths x %zu frames, wavelength %.4g mm (%s), %s %s, "
+    size_t slices = j->depth_count * (j->frame_count - res->frames_kept);
+    char kept[48] = "";
+    if (res->frames_kept) snprintf(kept, sizeof kept, " (%zu kept)", res->frames_kept);
+    fprintf(stderr, "caustab: %zu x %zu, %zu depths x %zu frames%s, wavelength %.4g mm (%s), %s %s, "
             "%d threads; %zu slices in %.3f s (%.3f ms/slice), %.3f s in all\n", j->surface.n, j->surface.n,
-            j->depth_count, j->frame_count, res->wavelength * 1e3, ct_name(CT_NAMES_WAVELENGTH, j->wavelength_rule),
+            j->depth_count, j->frame_count, kept, res->wavelength * 1e3, ct_name(CT_NAMES_WAVELENGTH, j->wavelength_rule),
             ct_name(CT_NAMES_PROPAGATOR, j->propagator), ct_name(CT_NAMES_PRECISION, j->precision),
-            j->threads, slices, res->compute_seconds, 1e3 * res->compute_seconds / (double)slices, seconds);
+            j->threads, slices, res->compute_seconds, slices ? 1e3 * res->compute_seconds / (double)slices : 0.0,
+            seconds);
     for (size_t o = 0; o < c->output_count; o++) {
         char files[600];
         ct_writer_files(c->outputs[o], j->animated, j->options.exr_multipart, files, sizeof files);
@@ -556,8 +138,9 @@ static int run_job(struct cli *c, int slice)
 {
     char buf[4200];
     c->job.wisdom = wisdom_path(buf, sizeof buf);
-    struct report rep = {.start = now(), .tty = !c->quiet && isatty(2)};
-    ct_job_hooks hooks = {.warning = on_warning, .progress = on_progress, .cancel = on_cancel, .user = &rep};
+    struct report rep = {.start = now(), .tty = !c->quiet && isatty(2), .quiet = c->quiet};
+    ct_job_hooks hooks = {.warning = on_warning, .progress = on_progress, .cancel = on_cancel, .note = on_note,
+                          .user = &rep};
     ct_job_result res;
     catch_signals();
     ct_status st = slice ? ct_slice_run(&c->job, c->line_axis, c->line_position, &hooks, &res)
@@ -618,35 +201,14 @@ static int run_plan(struct cli *c)
     return 0;
 }
 
-enum { MODE_BUILD, MODE_SLICE, MODE_PLAN };
-
-/* 80% of physical memory: the default --max-memory. */
-static size_t default_max_memory(void)
+static int cmd_build(int argc, char **argv, enum cli_mode mode)
 {
-    long pages = sysconf(_SC_PHYS_PAGES), size = sysconf(_SC_PAGESIZE);
-    return pages > 0 && size > 0 ? (size_t)((double)pages * (double)size * 0.8) : 0;
-}
-
-static int cmd_build(int argc, char **argv, int mode)
-{
-    int slice = mode == MODE_SLICE;
     for (int i = 0; i < argc; i++)
-        if (strcmp(argv[i], "--help") == 0 || strcmp(argv[i], "-h") == 0) return print_build_help(stdout, mode), 0;
-    struct cli c = {.slice_mode = slice};
-    ct_job_default(&c.job);
-    long cores = sysconf(_SC_NPROCESSORS_ONLN);
-    c.job.threads = cores > 0 ? (int)(cores < 64 ? cores : 64) : 1;
-    c.job.max_memory = default_max_memory();
-    int rc = parse_args(&c, argc, argv);
-    if (!rc && slice && !c.line_axis) rc = usage_error("slice needs --y Y (a line along x) or --x X (along y)");
-    if (!rc && !slice && c.line_axis) rc = usage_error("--x and --y are for caustab slice; build makes whole tables");
-    if (!rc && slice && c.frames) rc = usage_error("--frames: a slice is one frame (use --time T)");
-    if (!rc && c.json && mode != MODE_PLAN) rc = usage_error("--json is for caustab plan");
-    if (!rc) rc = finish_job(&c, slice, mode == MODE_PLAN);
-    if (!rc) rc = mode == MODE_PLAN ? run_plan(&c) : run_job(&c, slice);
-    free(c.depths);
-    free(c.times);
-    free(c.heights);
+        if (strcmp(argv[i], "--help") == 0 || strcmp(argv[i], "-h") == 0) return cli_print_help(stdout, mode), 0;
+    struct cli c;
+    int rc = cli_parse(&c, mode, argc, argv);
+    if (!rc) rc = mode == CLI_PLAN ? run_plan(&c) : run_job(&c, mode == CLI_SLICE);
+    cli_free(&c);
     return rc;
 }
 
@@ -654,7 +216,7 @@ static int cmd_info(int argc, char **argv)
 {
     if (argc < 1 || !strcmp(argv[0], "--help") || !strcmp(argv[0], "-h")) {
         fprintf(argc < 1 ? stderr : stdout, "usage: caustab info FILE...   (.npy, .vdb, .exr, .df3)\n");
-        return argc < 1 ? EXIT_USAGE : 0;
+        return argc < 1 ? CLI_EXIT_USAGE : 0;
     }
     int rc = 0;
     for (int i = 0; i < argc; i++) {
@@ -690,7 +252,7 @@ static int cmd_focus(int argc, char **argv)
     if (argc != 1 || !strcmp(argv[0], "--help") || !strcmp(argv[0], "-h")) {
         fprintf(argc == 1 ? stdout : stderr, "usage: caustab focus TABLE.npy|SLICE.npy   "
                 "CSV on stdout: depth, mean, max and scintillation index S^2 of the intensity\n");
-        return argc == 1 ? 0 : EXIT_USAGE;
+        return argc == 1 ? 0 : CLI_EXIT_USAGE;
     }
     ct_focus f;
     ct_status st = ct_focus_read(argv[0], &f);
@@ -715,14 +277,14 @@ static void print_help(FILE *fp)
 
 int main(int argc, char **argv)
 {
-    if (argc < 2) return print_help(stderr), EXIT_USAGE;
+    if (argc < 2) return print_help(stderr), CLI_EXIT_USAGE;
     if (!strcmp(argv[1], "--help") || !strcmp(argv[1], "-h") || !strcmp(argv[1], "help"))
         return print_help(stdout), 0;
     if (!strcmp(argv[1], "--version")) return printf("caustab %s\n", CT_VERSION), 0;
-    if (!strcmp(argv[1], "build")) return cmd_build(argc - 2, argv + 2, MODE_BUILD);
-    if (!strcmp(argv[1], "slice")) return cmd_build(argc - 2, argv + 2, MODE_SLICE);
-    if (!strcmp(argv[1], "plan")) return cmd_build(argc - 2, argv + 2, MODE_PLAN);
+    if (!strcmp(argv[1], "build")) return cmd_build(argc - 2, argv + 2, CLI_BUILD);
+    if (!strcmp(argv[1], "slice")) return cmd_build(argc - 2, argv + 2, CLI_SLICE);
+    if (!strcmp(argv[1], "plan")) return cmd_build(argc - 2, argv + 2, CLI_PLAN);
     if (!strcmp(argv[1], "info")) return cmd_info(argc - 2, argv + 2);
     if (!strcmp(argv[1], "focus")) return cmd_focus(argc - 2, argv + 2);
-    return usage_error("unknown command '%s' (accepted: build, slice, plan, info, focus; see caustab --help)", argv[1]);
+    return cli_usage_error("unknown command '%s' (accepted: build, slice, plan, info, focus; see caustab --help)", argv[1]);
 }

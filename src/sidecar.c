@@ -11,7 +11,7 @@
 #include <string.h>
 
 struct out {
-    ct_tmpfile file;
+    FILE *fp;
     int failed;
 };
 
@@ -20,7 +20,7 @@ static void put(struct out *o, const char *fmt, ...)
 {
     va_list ap;
     va_start(ap, fmt);
-    if (!o->failed && vfprintf(o->file.fp, fmt, ap) < 0) o->failed = 1;
+    if (!o->failed && vfprintf(o->fp, fmt, ap) < 0) o->failed = 1;
     va_end(ap);
 }
 
@@ -61,33 +61,69 @@ static void put_surface(struct out *o, const ct_table_info *in)
     put(o, "},\n");
 }
 
-ct_status ct_sidecar_write(const char *path, const ct_table_info *in)
+/* Every parameter of the table, as JSON members (no braces). */
+static void describe(struct out *o, const ct_table_info *in)
 {
-    struct out o = {0};
-    CT_TRY(ct_tmpfile_open(&o.file, path));
-    put(&o, "{\n  \"program\": \"caustab\", \"version\": \"%s\",\n", CT_VERSION);
+    put(o, "  \"program\": \"caustab\", \"version\": \"%s\",\n", CT_VERSION);
     const char *layout = in->line_axis == 'x' ? "[depth][x]" : in->line_axis == 'y' ? "[depth][y]"
                        : in->animated ? "[frame][depth][y][x]" : "[depth][y][x]";
-    put(&o, "  \"layout\": \"%s\", \"dtype\": \"%s\",\n", layout, in->precision == CT_DOUBLE ? "<f8" : "<f4");
+    put(o, "  \"layout\": \"%s\", \"dtype\": \"%s\",\n", layout, in->precision == CT_DOUBLE ? "<f8" : "<f4");
     if (in->line_axis)
-        put(&o, "  \"line\": {\"along\": \"%c\", \"%s\": %.17g},\n", in->line_axis,
+        put(o, "  \"line\": {\"along\": \"%c\", \"%s\": %.17g},\n", in->line_axis,
             in->line_axis == 'x' ? "y" : "x", in->line_position);
-    put(&o, "  \"n\": %zu, \"simulation_n\": %zu, \"tile\": %.17g, \"dx\": %.17g,\n", in->n,
+    put(o, "  \"n\": %zu, \"simulation_n\": %zu, \"tile\": %.17g, \"dx\": %.17g,\n", in->n,
         in->sim_n ? in->sim_n : in->n, in->tile, in->dx);
-    put(&o, "  \"depths\": ");
-    put_array(&o, in->depths, in->depth_count);
-    put(&o, ",\n  \"times\": ");
-    put_array(&o, in->times, in->frame_count);
-    put(&o, ",\n  \"frames\": %zu, \"wavelength\": %.17g, \"wavelength_rule\": ", in->frame_count, in->wavelength);
-    put_string(&o, ct_name(CT_NAMES_WAVELENGTH, in->wavelength_rule));
-    put(&o, ", \"ior\": %.17g,\n  \"propagator\": ", in->ior);
-    put_string(&o, ct_name(CT_NAMES_PROPAGATOR, in->propagator));
-    put(&o, ", \"precision\": ");
-    put_string(&o, ct_name(CT_NAMES_PRECISION, in->precision));
-    put(&o, ",\n");
-    if (in->surface) put_surface(&o, in);
+    put(o, "  \"depths\": ");
+    put_array(o, in->depths, in->depth_count);
+    put(o, ",\n  \"times\": ");
+    put_array(o, in->times, in->frame_count);
+    put(o, ",\n  \"frames\": %zu, \"wavelength\": %.17g, \"wavelength_rule\": ", in->frame_count, in->wavelength);
+    put_string(o, ct_name(CT_NAMES_WAVELENGTH, in->wavelength_rule));
+    put(o, ", \"ior\": %.17g,\n  \"propagator\": ", in->ior);
+    put_string(o, ct_name(CT_NAMES_PROPAGATOR, in->propagator));
+    put(o, ", \"precision\": ");
+    put_string(o, ct_name(CT_NAMES_PRECISION, in->precision));
+    put(o, ", \"rays\": %zu, \"sun_deg\": %.17g,\n", in->rays, in->sun_deg);
+    if (in->surface) put_surface(o, in);
+}
+
+ct_status ct_sidecar_write(const char *tmp, const char *path, const ct_table_info *in)
+{
+    struct out o = {.fp = fopen(tmp, "w")};
+    if (!o.fp) CT_FAIL(CT_EIO, "%s: cannot open", path);
+    put(&o, "{\n");
+    describe(&o, in);
+    if (in->job_id[0]) put(&o, "  \"job\": \"%s\",\n", in->job_id);
     put(&o, "  \"units\": {\"length\": \"m\", \"time\": \"s\", \"intensity\": \"incident irradiance\"}\n}\n");
-    ct_status st = o.failed ? ct_fail(CT_EIO, "%s: write failed", path) : ct_tmpfile_commit(&o.file);
-    ct_tmpfile_discard(&o.file);
-    return st;
+    if (fclose(o.fp) != 0) o.failed = 1;
+    if (o.failed) CT_FAIL(CT_EIO, "%s: write failed", path);
+    return CT_OK;
+}
+
+static uint64_t fnv1a(uint64_t h, const void *data, size_t bytes)
+{
+    const unsigned char *p = data;
+    for (size_t i = 0; i < bytes; i++) h = (h ^ p[i]) * 0x100000001b3ULL;
+    return h;
+}
+
+void ct_table_id(const ct_table_info *in, char id[CT_JOB_ID_LEN + 1])
+{
+    char *text = NULL;
+    size_t len = 0;
+    struct out o = {.fp = open_memstream(&text, &len)};
+    uint64_t h = 0xcbf29ce484222325ULL;
+    if (o.fp) {
+        describe(&o, in);
+        const ct_output_options *op = &in->options;
+        put(&o, "options %d %d %d %.17g %.17g\n", op->exr_half, op->exr_multipart, op->df3_bits, op->png_exposure,
+            op->png_percentile);
+        fclose(o.fp);
+        h = fnv1a(h, text, len);
+    }
+    free(text);
+    const ct_surface_params *s = in->surface;
+    if (s && s->kind == CT_SURFACE_HEIGHTMAP && s->heights)  /* its heights too, not only its name */
+        h = fnv1a(h, s->heights, s->n * s->n * sizeof *s->heights);
+    snprintf(id, CT_JOB_ID_LEN + 1, "%016llx", (unsigned long long)h);
 }

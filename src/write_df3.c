@@ -28,7 +28,7 @@ struct df3 {
     double max;
     float *slice;       /* one slice as float */
     unsigned char *out; /* one slice quantized */
-    ct_fileset files;
+    ct_fileset *files;
 };
 
 static FILE *open_scratch(const char *path)
@@ -46,13 +46,12 @@ static void df3_destroy(void *state)
     struct df3 *s = state;
     if (!s) return;
     if (s->scratch) fclose(s->scratch);
-    ct_fileset_discard(&s->files);
     free(s->slice);
     free(s->out);
     free(s);
 }
 
-static ct_status df3_open(const char *path, const ct_table_info *info, void **state)
+static ct_status df3_open(const char *path, const ct_table_info *info, ct_fileset *files, void **state)
 {
     int bits = info->options.df3_bits ? info->options.df3_bits : 16;
     if (bits != 8 && bits != 16) CT_FAIL(CT_EINVAL, "--df3-bits %d: accepted 8 or 16", bits);
@@ -64,6 +63,7 @@ static ct_status df3_open(const char *path, const ct_table_info *info, void **st
     if (!s) CT_FAIL(CT_ENOMEM, "%s: out of memory", path);
     s->info = info;
     s->path = path;
+    s->files = files;
     s->bits = bits;
     size_t nn = info->n * info->n;
     s->slice = malloc(nn * sizeof *s->slice);
@@ -128,7 +128,7 @@ static ct_status write_frame_file(struct df3 *s, size_t frame)
     else snprintf(suffix, sizeof suffix, ".df3");
     char *path = ct_path_with_suffix(s->path, suffix), *tmp;
     if (!path) CT_FAIL(CT_ENOMEM, "%s: out of memory", s->path);
-    ct_status st = ct_fileset_add(&s->files, path, &tmp);
+    ct_status st = ct_fileset_add(s->files, path, &tmp);
     FILE *fp = st == CT_OK ? fopen(tmp, "wb") : NULL;
     if (st == CT_OK && !fp) st = ct_fail(CT_EIO, "%s: cannot open: %s", path, strerror(errno));
     if (st == CT_OK) st = write_frame(s, fp, path);
@@ -164,8 +164,7 @@ static ct_status df3_finish(void *state)
     if (fflush(s->scratch) != 0 || fseek(s->scratch, 0, SEEK_SET) != 0)
         CT_FAIL(CT_EIO, "%s: scratch file failed: %s", s->path, strerror(errno));
     for (size_t f = 0; f < s->info->frame_count; f++) CT_TRY(write_frame_file(s, f));
-    CT_TRY(ct_pov_include(&s->files, s->path, s->info, "caustic table, POV-Ray density file", df3_extra, s));
-    return ct_fileset_commit(&s->files);
+    return ct_pov_include(s->files, s->path, s->info, "caustic table, POV-Ray density file", df3_extra, s);
 }
 
 const struct ct_format ct_format_df3 = {

@@ -8,8 +8,8 @@
  *   exr_multipart:  NAME.exr / NAME.FFFF.exr, one part "dDDDD" per depth
  * Attributes (doubles): depth [m], tile [m], dx [m], wavelength [m], ior,
  * time [s]; plus the part index and program version. NAME.inc declares
- * what a POV-Ray scene needs (pov_include.c). All files appear together
- * when the table is complete.
+ * what a POV-Ray scene needs (pov_include.c). A still's files appear
+ * together when the table is complete, an animation's frame by frame.
  */
 #define _POSIX_C_SOURCE 200809L
 #include "writer.h"
@@ -21,7 +21,7 @@
 struct exr {
     const ct_table_info *info;
     const char *path;
-    ct_fileset files;
+    ct_fileset *files;
     exr_context_t ctxt;  /* the open file, or NULL */
     const char *cur;     /* its final path, for messages */
     float *buf;          /* a slice as float (double tables convert) */
@@ -67,6 +67,7 @@ static ct_status add_part(struct exr *s, size_t depth, double time)
         EXR_TRY(s, exr_attr_set_double(s->ctxt, idx, attrs[a].name, attrs[a].value), "attribute");
     EXR_TRY(s, exr_attr_set_int(s->ctxt, idx, "depthIndex", (int32_t)depth), "attribute");
     EXR_TRY(s, exr_attr_set_string(s->ctxt, idx, "software", "caustab " CT_VERSION), "attribute");
+    EXR_TRY(s, exr_attr_set_string(s->ctxt, idx, "caustabJob", in->job_id), "attribute");
     return CT_OK;
 }
 
@@ -97,7 +98,7 @@ static ct_status open_file(struct exr *s, size_t frame, size_t depth)
     s->cur = file_name(s, frame, depth);
     char *tmp;
     if (!s->cur) CT_FAIL(CT_ENOMEM, "%s: out of memory", s->path);
-    CT_TRY(ct_fileset_add(&s->files, s->cur, &tmp));
+    CT_TRY(ct_fileset_add(s->files, s->cur, &tmp));
     exr_context_initializer_t init = EXR_DEFAULT_CONTEXT_INITIALIZER;
     init.error_handler_fn = quiet_handler;
     EXR_TRY(s, exr_start_write(&s->ctxt, tmp, EXR_WRITE_FILE_DIRECTLY, &init), "open");
@@ -108,12 +109,40 @@ static ct_status open_file(struct exr *s, size_t frame, size_t depth)
     return CT_OK;
 }
 
+/* OpenEXR 3.1 (Debian 12) stores a ZIP chunk whose zlib stream is exactly
+ * as long as the raw data as if compressed, and every reader then takes it
+ * for raw data: garbage in about one 16-line chunk in twelve of float
+ * intensities (upstream issue #2306, fixed in 3.4). The format wants data
+ * that does not shrink stored raw, so such a chunk is stored raw here. */
+struct zip_guard {
+    exr_result_t (*compress)(exr_encode_pipeline_t *enc);
+};
+
+static exr_result_t compress_guarded(exr_encode_pipeline_t *enc)
+{
+    const struct zip_guard *g = enc->encoding_user_data;
+    exr_result_t rv = g->compress(enc);
+    if (rv == EXR_ERR_SUCCESS && enc->compressed_bytes == enc->packed_bytes &&
+        enc->compressed_buffer != enc->packed_buffer)
+        memcpy(enc->compressed_buffer, enc->packed_buffer, enc->packed_bytes);
+    return rv;
+}
+
+static void guard_zip(exr_encode_pipeline_t *enc, struct zip_guard *g)
+{
+    if (!enc->compress_fn || enc->compress_fn == compress_guarded) return;
+    g->compress = enc->compress_fn;
+    enc->compress_fn = compress_guarded;
+    enc->encoding_user_data = g;
+}
+
 /* Encodes w x h floats (rows of w) into part of an open file. */
 static ct_status encode_rows(exr_context_t ctxt, int part, int32_t w, int32_t h, const float *data, const char *path)
 {
     int32_t per_chunk;
     exr_result_t rv = exr_get_scanlines_per_chunk(ctxt, part, &per_chunk);
     exr_encode_pipeline_t enc = EXR_ENCODE_PIPELINE_INITIALIZER;
+    struct zip_guard guard;
     int started = 0;
     for (int32_t y = 0; y < h && rv == EXR_ERR_SUCCESS; y += per_chunk) {
         exr_chunk_info_t cinfo;
@@ -128,6 +157,7 @@ static ct_status encode_rows(exr_context_t ctxt, int part, int32_t w, int32_t h,
             ch->user_bytes_per_element = sizeof(float);
             ch->user_data_type = EXR_PIXEL_FLOAT;
             if (!started) rv = exr_encoding_choose_default_routines(ctxt, part, &enc);
+            guard_zip(&enc, &guard);
             started = 1;
         }
         if (rv == EXR_ERR_SUCCESS) rv = exr_encoding_run(ctxt, part, &enc);
@@ -171,19 +201,19 @@ static void exr_destroy(void *state)
     struct exr *s = state;
     if (!s) return;
     if (s->ctxt) exr_finish(&s->ctxt);
-    ct_fileset_discard(&s->files);
     free((void *)s->cur);
     free(s->buf);
     free(s);
 }
 
-static ct_status exr_open(const char *path, const ct_table_info *info, void **state)
+static ct_status exr_open(const char *path, const ct_table_info *info, ct_fileset *files, void **state)
 {
     if (info->n > 0x7fffffff / 4) CT_FAIL(CT_ELIMIT, "%s: N = %zu is too large for EXR", path, info->n);
     struct exr *s = calloc(1, sizeof *s);
     if (!s) CT_FAIL(CT_ENOMEM, "%s: out of memory", path);
     s->info = info;
     s->path = path;
+    s->files = files;
     if (info->precision == CT_DOUBLE && !(s->buf = malloc(info->n * info->n * sizeof *s->buf))) {
         exr_destroy(s);
         CT_FAIL(CT_ENOMEM, "%s: out of memory", path);
@@ -230,8 +260,7 @@ static ct_status exr_complete(void *state)
 {
     struct exr *s = state;
     CT_TRY(close_file(s));
-    CT_TRY(ct_pov_include(&s->files, s->path, s->info, "caustic slices, OpenEXR", exr_extra, s));
-    return ct_fileset_commit(&s->files);
+    return ct_pov_include(s->files, s->path, s->info, "caustic slices, OpenEXR", exr_extra, s);
 }
 
 const struct ct_format ct_format_exr = {
@@ -239,6 +268,7 @@ const struct ct_format ct_format_exr = {
     .writes_include = 1,
     .files_still = "NAME.dDDDD.exr + NAME.inc",
     .files_animated = "NAME.FFFF.dDDDD.exr + NAME.inc",
+    .per_frame = 1,
     .open = exr_open,
     .slice = exr_slice,
     .finish = exr_complete,

@@ -89,10 +89,10 @@ ct_status ct_line_write(const char *path, const ct_table_info *in, const void *d
         char *tmp;
         ct_status st = ct_fileset_add(&files, path, &tmp);
         if (st == CT_OK) st = line_formats[f].write(tmp, path, in, data);
-        char *side = st == CT_OK && f == 0 ? ct_path_with_suffix(path, ".json") : NULL;
-        if (side) st = ct_sidecar_write(side, in);
+        char *side = st == CT_OK && f == 0 ? ct_path_with_suffix(path, ".json") : NULL, *side_tmp;
+        if (side) st = ct_fileset_add(&files, side, &side_tmp);
+        if (side && st == CT_OK) st = ct_sidecar_write(side_tmp, side, in);
         if (st == CT_OK) st = ct_fileset_commit(&files);
-        if (st != CT_OK && side) remove(side);
         free(side);
         ct_fileset_discard(&files);
         return st;

@@ -4,18 +4,20 @@
  * C order, shape (depths, N, N) = [depth][y][x], or (frames, depths, N, N)
  * for an animation. The header is padded so the data starts at a multiple
  * of 64 bytes, as NumPy does. A sidecar PATH-without-.npy + ".json" records
- * every parameter. Both appear only when complete.
+ * every parameter. Both appear together, when complete.
  */
 #define _POSIX_C_SOURCE 200809L
 #include "writer.h"
 
+#include <errno.h>
 #include <stdlib.h>
 #include <string.h>
 
 struct npy {
-    ct_tmpfile file;
     const ct_table_info *info;
-    char *sidecar;
+    const char *path;
+    ct_fileset *files;
+    FILE *fp;       /* the table's temporary */
     void *swapped;  /* byte-swap buffer on big-endian hosts */
 };
 
@@ -23,6 +25,13 @@ static int host_is_little_endian(void)
 {
     const uint16_t one = 1;
     return *(const uint8_t *)&one == 1;
+}
+
+static ct_status put(struct npy *s, const void *data, size_t bytes)
+{
+    if (bytes && fwrite(data, 1, bytes, s->fp) != bytes)
+        CT_FAIL(CT_EIO, "%s: write failed: %s", s->path, strerror(errno));
+    return CT_OK;
 }
 
 static ct_status write_header(struct npy *s)
@@ -35,40 +44,31 @@ static ct_status write_header(struct npy *s)
         snprintf(shape, sizeof shape, "(%zu, %zu, %zu)", in->depth_count, in->n, in->n);
     unsigned char head[320];
     size_t len = ct_npy_header_bytes(head, sizeof head, in->precision == CT_DOUBLE ? 8 : 4, shape);
-    return ct_tmpfile_write(&s->file, head, len);
-}
-
-static char *sidecar_path(const char *path)
-{
-    size_t len = strlen(path);
-    char *out = malloc(len + 6);
-    if (!out) return NULL;
-    memcpy(out, path, len + 1);
-    char *dot = strrchr(out, '.');
-    strcpy(dot ? dot : out + len, ".json");
-    return out;
+    return put(s, head, len);
 }
 
 static void npy_destroy(void *state)
 {
     struct npy *s = state;
     if (!s) return;
-    ct_tmpfile_discard(&s->file);
-    free(s->sidecar);
+    if (s->fp) fclose(s->fp);
     free(s->swapped);
     free(s);
 }
 
-static ct_status npy_open(const char *path, const ct_table_info *info, void **state)
+static ct_status npy_open(const char *path, const ct_table_info *info, ct_fileset *files, void **state)
 {
     struct npy *s = calloc(1, sizeof *s);
     if (!s) CT_FAIL(CT_ENOMEM, "%s: out of memory", path);
     s->info = info;
-    s->sidecar = sidecar_path(path);
-    if (!host_is_little_endian()) s->swapped = malloc(ct_info_slice_bytes(info));
-    ct_status st = (!s->sidecar || (!host_is_little_endian() && !s->swapped))
-                       ? ct_fail(CT_ENOMEM, "%s: out of memory", path)
-                       : ct_tmpfile_open(&s->file, path);
+    s->path = path;
+    s->files = files;
+    char *tmp;
+    ct_status st = CT_OK;
+    if (!host_is_little_endian() && !(s->swapped = malloc(ct_info_slice_bytes(info))))
+        st = ct_fail(CT_ENOMEM, "%s: out of memory", path);
+    if (st == CT_OK) st = ct_fileset_add(files, path, &tmp);
+    if (st == CT_OK && !(s->fp = fopen(tmp, "wb"))) st = ct_fail(CT_EIO, "%s: cannot open: %s", path, strerror(errno));
     if (st == CT_OK) st = write_header(s);
     if (st != CT_OK) {
         npy_destroy(s);
@@ -93,15 +93,21 @@ static ct_status npy_slice(void *state, size_t frame, size_t depth, const void *
     (void)frame, (void)depth;
     struct npy *s = state;
     size_t bytes = ct_info_slice_bytes(s->info);
-    return ct_tmpfile_write(&s->file, little_endian(s, slice, bytes), bytes);
+    return put(s, little_endian(s, slice, bytes), bytes);
 }
 
+/* Closes the table and writes the sidecar beside it (committed together). */
 static ct_status npy_finish(void *state)
 {
     struct npy *s = state;
-    CT_TRY(ct_sidecar_write(s->sidecar, s->info));
-    ct_status st = ct_tmpfile_commit(&s->file);
-    if (st != CT_OK) remove(s->sidecar);  /* no sidecar without its table */
+    int failed = fclose(s->fp) != 0;
+    s->fp = NULL;
+    if (failed) CT_FAIL(CT_EIO, "%s: write failed: %s", s->path, strerror(errno));
+    char *side = ct_path_with_suffix(s->path, ".json"), *tmp;
+    if (!side) CT_FAIL(CT_ENOMEM, "%s: out of memory", s->path);
+    ct_status st = ct_fileset_add(s->files, side, &tmp);
+    if (st == CT_OK) st = ct_sidecar_write(tmp, side, s->info);
+    free(side);
     return st;
 }
 

@@ -6,7 +6,8 @@
  * NAME.FFFF.dDDDD.png, frame FFFF from 1), and NAME.png (NAME.FFFF.png)
  * itself is a contact sheet of the depth stack, like Figure 1 of Stam's
  * paper: thumbnails (box-filtered to <= 256 px) left to right, top to
- * bottom, each labelled with its depth in meters. All appear at the end.
+ * bottom, each labelled with its depth in meters. A still's images appear
+ * together at the end, an animation's frame by frame.
  */
 #define _POSIX_C_SOURCE 200809L
 #include "writer.h"
@@ -43,7 +44,7 @@ struct sheet {
 struct pngw {
     const ct_table_info *info;
     const char *path;
-    ct_fileset files;
+    ct_fileset *files;
     float *sorted;      /* scratch for the percentile */
     uint16_t *image;    /* one tone-mapped slice */
     struct sheet sheet;
@@ -101,7 +102,7 @@ static ct_status add_image(struct pngw *s, const char *suffix, const uint16_t *p
 {
     char *path = ct_path_with_suffix(s->path, suffix), *tmp;
     if (!path) CT_FAIL(CT_ENOMEM, "%s: out of memory", s->path);
-    ct_status st = ct_fileset_add(&s->files, path, &tmp);
+    ct_status st = ct_fileset_add(s->files, path, &tmp);
     if (st == CT_OK) st = ct_png_write_gray16(tmp, path, px, w, h);
     free(path);
     return st;
@@ -206,20 +207,20 @@ static void png_destroy(void *state)
 {
     struct pngw *s = state;
     if (!s) return;
-    ct_fileset_discard(&s->files);
     free(s->sorted);
     free(s->image);
     free(s->sheet.pixels);
     free(s);
 }
 
-static ct_status png_open(const char *path, const ct_table_info *info, void **state)
+static ct_status png_open(const char *path, const ct_table_info *info, ct_fileset *files, void **state)
 {
     if (info->n > 0x7fffffff / 2) CT_FAIL(CT_ELIMIT, "%s: N = %zu is too large for PNG", path, info->n);
     struct pngw *s = calloc(1, sizeof *s);
     if (!s) CT_FAIL(CT_ENOMEM, "%s: out of memory", path);
     s->info = info;
     s->path = path;
+    s->files = files;
     size_t nn = info->n * info->n;
     sheet_layout(&s->sheet, info->n, info->depth_count);
     s->sorted = malloc(nn * sizeof *s->sorted);
@@ -249,12 +250,13 @@ static ct_status png_slice(void *state, size_t frame, size_t depth, const void *
     return CT_OK;
 }
 
-static ct_status png_finish(void *state) { return ct_fileset_commit(&((struct pngw *)state)->files); }
+static ct_status png_finish(void *state) { (void)state; return CT_OK; }  /* written as the slices come */
 
 const struct ct_format ct_format_png = {
     .extension = ".png",
     .files_still = "NAME.png (contact sheet) + NAME.dDDDD.png",
     .files_animated = "NAME.FFFF.png (contact sheets) + NAME.FFFF.dDDDD.png",
+    .per_frame = 1,
     .open = png_open,
     .slice = png_slice,
     .finish = png_finish,

@@ -22,7 +22,7 @@ struct vdb {
     double dz;
     ct_vdb *grid;
     float *buf;
-    ct_fileset files;
+    ct_fileset *files;
     char err[256];
 };
 
@@ -58,6 +58,7 @@ static ct_status add_metadata(struct vdb *s, size_t frame)
         {"depth_axis", "+z down: world z = depth below the mean water level [m]"},
         {"units", "meters; intensity relative to the incident irradiance (mean 1)"},
         {"program", "caustab " CT_VERSION},
+        {"job", in->job_id},
     };
     for (size_t i = 0; i < sizeof strings / sizeof strings[0]; i++)
         VDB_TRY(s, ct_vdb_meta_string(s->grid, strings[i].name, strings[i].value, s->err, sizeof s->err));
@@ -69,12 +70,11 @@ static void vdb_destroy(void *state)
     struct vdb *s = state;
     if (!s) return;
     ct_vdb_destroy(s->grid);
-    ct_fileset_discard(&s->files);
     free(s->buf);
     free(s);
 }
 
-static ct_status vdb_open(const char *path, const ct_table_info *info, void **state)
+static ct_status vdb_open(const char *path, const ct_table_info *info, ct_fileset *files, void **state)
 {
     if (info->n > 0x7fffffff || info->depth_count > 0x7fffffff)
         CT_FAIL(CT_ELIMIT, "%s: too large for OpenVDB coordinates", path);
@@ -82,6 +82,7 @@ static ct_status vdb_open(const char *path, const ct_table_info *info, void **st
     if (!s) CT_FAIL(CT_ENOMEM, "%s: out of memory", path);
     s->info = info;
     s->path = path;
+    s->files = files;
     ct_status st = ct_info_uniform_dz(path, "vdb", info, &s->dz);
     if (st == CT_OK && info->precision == CT_DOUBLE && !(s->buf = malloc(info->n * info->n * sizeof *s->buf)))
         st = ct_fail(CT_ENOMEM, "%s: out of memory", path);
@@ -99,7 +100,7 @@ static ct_status finish_frame(struct vdb *s, size_t frame)
     else snprintf(suffix, sizeof suffix, ".vdb");
     char *path = ct_path_with_suffix(s->path, suffix);
     if (!path) CT_FAIL(CT_ENOMEM, "%s: out of memory", s->path);
-    ct_status st = ct_fileset_add(&s->files, path, &tmp);
+    ct_status st = ct_fileset_add(s->files, path, &tmp);
     if (st == CT_OK) st = add_metadata(s, frame);
     if (st == CT_OK && ct_vdb_write(s->grid, tmp, s->err, sizeof s->err) != 0)
         st = ct_fail(CT_EIO, "%s: OpenVDB: %s", path, s->err);
@@ -125,12 +126,13 @@ static ct_status vdb_slice(void *state, size_t frame, size_t depth, const void *
     return depth + 1 == in->depth_count ? finish_frame(s, frame) : CT_OK;
 }
 
-static ct_status vdb_finish(void *state) { return ct_fileset_commit(&((struct vdb *)state)->files); }
+static ct_status vdb_finish(void *state) { (void)state; return CT_OK; }  /* each frame is written whole */
 
 const struct ct_format ct_format_vdb = {
     .extension = ".vdb",
     .files_still = "NAME.vdb",
     .files_animated = "NAME.FFFF.vdb",
+    .per_frame = 1,
     .open = vdb_open,
     .slice = vdb_slice,
     .finish = vdb_finish,

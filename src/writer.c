@@ -21,9 +21,11 @@ static const struct ct_format *const formats[] = {
 
 struct ct_writer {
     const struct ct_format *format;
-    void *state;
+    void *state;              /* NULL when resume found everything done */
+    ct_fileset files;         /* what the format has written, not yet committed */
+    ct_manifest *manifest;    /* animations: PATH.frames */
+    int animated;
     size_t next_frame, next_depth, depth_count, frame_count;
-    int finished;
 };
 
 static const struct ct_format *format_for(const char *path)
@@ -92,7 +94,7 @@ static ct_status check_info(const ct_table_info *info)
     return CT_OK;
 }
 
-ct_status ct_writer_open(const char *path, const ct_table_info *info, ct_writer **out)
+ct_status ct_writer_open(const char *path, const ct_table_info *info, int resume, ct_writer **out)
 {
     *out = NULL;
     const struct ct_format *f = format_for(path);
@@ -101,23 +103,63 @@ ct_status ct_writer_open(const char *path, const ct_table_info *info, ct_writer 
     ct_writer *w = calloc(1, sizeof *w);
     if (!w) CT_FAIL(CT_ENOMEM, "%s: out of memory", path);
     w->format = f;
+    w->animated = info->animated;
     w->depth_count = info->depth_count;
     w->frame_count = info->frame_count;
-    ct_status st = f->open(path, info, &w->state);
+    ct_status st = info->animated ? ct_manifest_open(path, info->job_id, info->frame_count, resume, &w->manifest)
+                                  : CT_OK;
+    if (st == CT_OK && !ct_manifest_complete(w->manifest, CT_UNIT_ALL))
+        st = f->open(path, info, &w->files, &w->state);
     if (st != CT_OK) {
-        free(w);
+        ct_writer_destroy(w);
         return st;
     }
     return *out = w, CT_OK;
 }
 
-ct_status ct_writer_slice(ct_writer *w, size_t frame, size_t depth, const void *slice)
+int ct_writer_has_frame(const ct_writer *w, size_t frame)
+{
+    return ct_manifest_complete(w->manifest, CT_UNIT_ALL) ||
+           (w->format->per_frame && ct_manifest_complete(w->manifest, frame));
+}
+
+const char *ct_writer_resume_note(const ct_writer *w) { return ct_manifest_note(w->manifest); }
+
+/* Renames what the format has written into place; an animation records the
+ * unit (a frame, or CT_UNIT_ALL) in its manifest. */
+static ct_status commit(ct_writer *w, size_t unit, int record)
+{
+    ct_status st = ct_fileset_commit(&w->files);
+    if (st == CT_OK && record && w->manifest)
+        st = ct_manifest_record(w->manifest, unit, w->files.final_paths, w->files.count);
+    ct_fileset_discard(&w->files);
+    return st;
+}
+
+static ct_status expect(const ct_writer *w, size_t frame, size_t depth)
 {
     if (frame != w->next_frame || depth != w->next_depth || frame >= w->frame_count)
         CT_FAIL(CT_EINVAL, "writer got slice (frame %zu, depth %zu), expected (%zu, %zu)",
                 frame, depth, w->next_frame, w->next_depth);
+    return CT_OK;
+}
+
+ct_status ct_writer_slice(ct_writer *w, size_t frame, size_t depth, const void *slice)
+{
+    CT_TRY(expect(w, frame, depth));
+    if (!w->state) CT_FAIL(CT_EINVAL, "writer: frame %zu is complete already (skip it)", frame + 1);
     CT_TRY(w->format->slice(w->state, frame, depth, slice));
-    if (++w->next_depth == w->depth_count) w->next_depth = 0, w->next_frame++;
+    if (++w->next_depth < w->depth_count) return CT_OK;
+    w->next_depth = 0, w->next_frame++;
+    return w->format->per_frame && w->animated ? commit(w, frame, 1) : CT_OK;
+}
+
+ct_status ct_writer_skip_frame(ct_writer *w, size_t frame)
+{
+    CT_TRY(expect(w, frame, 0));
+    if (!ct_writer_has_frame(w, frame))
+        CT_FAIL(CT_EINVAL, "writer: frame %zu cannot be skipped: it is not complete", frame + 1);
+    w->next_frame++;
     return CT_OK;
 }
 
@@ -125,15 +167,18 @@ ct_status ct_writer_finish(ct_writer *w)
 {
     if (w->next_frame != w->frame_count)
         CT_FAIL(CT_EINVAL, "writer finished after %zu of %zu frames", w->next_frame, w->frame_count);
+    if (!w->state) return CT_OK;  /* kept whole by a resume */
     CT_TRY(w->format->finish(w->state));
-    w->finished = 1;
-    return CT_OK;
+    /* per-frame animations: what is left (NAME.inc) belongs to no frame */
+    return commit(w, CT_UNIT_ALL, !w->format->per_frame);
 }
 
 void ct_writer_destroy(ct_writer *w)
 {
     if (!w) return;
-    w->format->destroy(w->state);
+    if (w->state) w->format->destroy(w->state);
+    ct_fileset_discard(&w->files);
+    ct_manifest_close(w->manifest);
     free(w);
 }
 

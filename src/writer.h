@@ -14,12 +14,17 @@ struct ct_format {
      * NAME standing for the path without its extension. */
     const char *files_still, *files_animated;
     int writes_include;      /* also writes NAME.inc (POV-Ray) */
-    /* Allocates *state and opens the temporary file(s). */
-    ct_status (*open)(const char *path, const ct_table_info *info, void **state);
+    /* An animation's frames are separate files, each complete once its
+     * last depth is written: writer.c commits (and --resume keeps) them
+     * frame by frame. Otherwise every frame is committed at finish. */
+    int per_frame;
+    /* Allocates *state. Every file is created through files (writer.c owns
+     * the set: it renames the files into place when their frame or the
+     * table is complete, and removes them on failure). */
+    ct_status (*open)(const char *path, const ct_table_info *info, ct_fileset *files, void **state);
     ct_status (*slice)(void *state, size_t frame, size_t depth, const void *slice);
-    /* Completes the file(s) and renames them into place. */
+    /* Completes the file(s) after the last slice. */
     ct_status (*finish)(void *state);
-    /* Frees state; removes unfinished temporaries. */
     void (*destroy)(void *state);
 };
 

@@ -120,9 +120,10 @@ def test_sequences_and_failures(t):
           "-o", os.path.join(t, "s.vdb"), "-o", os.path.join(t, "s.exr"), "-o", os.path.join(t, "w.df3"))
     names = sorted(os.path.basename(p) for p in glob.glob(os.path.join(t, "[sw].*")))
     want = ["s.0001.d0000.exr", "s.0001.d0001.exr", "s.0001.vdb", "s.0002.d0000.exr", "s.0002.d0001.exr",
-            "s.0002.vdb", "s.0003.d0000.exr", "s.0003.d0001.exr", "s.0003.vdb", "s.inc",
-            "w.0001.df3", "w.0002.df3", "w.0003.df3", "w.inc"]
-    check(names == want, "animations: numbered sequences name.0001.vdb ...", names)
+            "s.0002.vdb", "s.0003.d0000.exr", "s.0003.d0001.exr", "s.0003.vdb", "s.exr.frames", "s.inc",
+            "s.vdb.frames", "w.0001.df3", "w.0002.df3", "w.0003.df3", "w.df3.frames", "w.inc"]
+    check(names == want, "animations: numbered sequences name.0001.vdb ... and the frame lists NAME.ext.frames",
+          names)
     r = run("--size", "32", "--depth", "0.1", "-o", os.path.join(t, "c.exr"), "-o", os.path.join(t, "c.df3"))
     check(r.returncode == 2 and "NAME.inc" in r.stderr and not glob.glob(os.path.join(t, "c.*")),
           "NAME.exr and NAME.df3 together are refused (both write NAME.inc)", r.stderr)
@@ -157,6 +158,33 @@ def test_exr(t, table, table3, depths):
     check(same and not glob.glob(os.path.join(t, "m.d*.exr")), "EXR multi-part: one part per depth, equal values")
 
 
+def chunk_sizes(path):
+    """Stored byte counts of the chunks of a single-part scanline EXR, from the file layout."""
+    import struct
+    data = open(path, "rb").read()
+    p = 8
+    while data[p] != 0:  # attributes: name, type, size, value; a 0 byte ends the header
+        name_end = data.index(b"\0", p)
+        type_end = data.index(b"\0", name_end + 1)
+        p = type_end + 5 + struct.unpack("<i", data[type_end + 1:type_end + 5])[0]
+    p += 1
+    at = data.index(b"dataWindow\0box2i\0") + 21  # then the size (16) and xmin, ymin, xmax, ymax
+    ymin, ymax = struct.unpack("<i", data[at + 4:at + 8])[0], struct.unpack("<i", data[at + 12:at + 16])[0]
+    count = (ymax - ymin + 16) // 16
+    return [struct.unpack("<i", data[o + 4:o + 8])[0] for o in struct.unpack("<%dQ" % count, data[p:p + 8 * count])]
+
+
+def test_exr_incompressible(t):
+    """Chunks that ZIP cannot shrink (OpenEXR 3.1 corrupts those it shrinks to exactly the raw size)."""
+    build("--size", "192", "--depths", "0.05:0.6:24", "-o", os.path.join(t, "z.exr"), "-o", os.path.join(t, "z.npy"))
+    table = np.load(os.path.join(t, "z.npy"))
+    raw = sum(s == 16 * 192 * 4 for d in range(24) for s in chunk_sizes(os.path.join(t, "z.d%04d.exr" % d)))
+    bad = [d for d in range(24) if not np.array_equal(read_oiio(os.path.join(t, "z.d%04d.exr" % d))[1][:, :, 0],
+                                                      table[d])]
+    print("# 192^2 x 24 EXR slices: %d of %d chunks stored raw (ZIP does not shrink them)" % (raw, 24 * 12))
+    check(raw > 0 and not bad, "EXR chunks stored raw read back exactly (OpenImageIO)", (raw, bad))
+
+
 def test_info(t, table):
     """caustab info reads each format back: dims and value range."""
     for name, dims in (("a.npy", "4 x 64 x 64"), ("a.vdb", "64 x 64 x 4"), ("a.d0002.exr", "1 x 64 x 64"),
@@ -184,7 +212,8 @@ def main():
     table3 = np.load(os.path.join(t, "h.npy"))
     tests = (("exr", lambda: test_exr(t, table, table3, depths)), ("vdb", lambda: test_vdb(t, table, depths)),
              ("df3", lambda: test_df3(t, table, depths)), ("png", lambda: test_png(t, table, depths)),
-             ("info", lambda: test_info(t, table)), ("sequences", lambda: test_sequences_and_failures(t)))
+             ("info", lambda: test_info(t, table)), ("sequences", lambda: test_sequences_and_failures(t)),
+             ("exr raw chunks", lambda: test_exr_incompressible(t)))
     for name, fn in tests:
         try:
             fn()

@@ -1,0 +1,52 @@
+/*
+ * cli.h -- the caustab command line's option parser (cli_options.c), apart
+ * from main.c so that it can be fuzzed and tested without running jobs.
+ * One table drives parsing and --help. Errors are one line on stderr
+ * naming the flag, the value and what is accepted.
+ */
+#ifndef CT_CLI_H
+#define CT_CLI_H
+
+#include "caustab.h"
+#include <stdio.h>
+
+#define CLI_EXIT_USAGE 2
+#define CLI_MAX_OUTPUTS 16
+#define CLI_MAX_DEPTHS 1000000
+#define CLI_MAX_FRAMES 100000
+
+enum cli_mode { CLI_BUILD, CLI_SLICE, CLI_PLAN };
+
+struct cli {
+    enum cli_mode mode;
+    ct_job job;
+    double *depths;
+    size_t depth_count, depth_capacity;
+    double *times;
+    size_t frames;
+    double time0;
+    const char *outputs[CLI_MAX_OUTPUTS];
+    size_t output_count;
+    const char *heightmap;
+    double height_scale;
+    int size_given, quiet;
+    double *heights;
+    int json;             /* caustab plan --json */
+    int line_axis;        /* caustab slice: 'x' (--y Y) or 'y' (--x X) */
+    double line_position;
+};
+
+/* Parses the options of build, slice or plan (argv without the command)
+ * into c: the defaults, then every option, then the checks between them;
+ * loads a --heightmap. Returns 0, or CLI_EXIT_USAGE after printing the
+ * error. c's arrays are freed by cli_free, whatever the result. */
+int cli_parse(struct cli *c, enum cli_mode mode, int argc, char **argv);
+void cli_free(struct cli *c);
+
+/* The --help text of build, slice or plan. */
+void cli_print_help(FILE *fp, enum cli_mode mode);
+
+/* "caustab: " + the message on stderr; returns CLI_EXIT_USAGE. */
+int cli_usage_error(const char *fmt, ...) __attribute__((format(printf, 1, 2)));
+
+#endif

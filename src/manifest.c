@@ -1,0 +1,251 @@
+/*
+ * manifest.c -- what --resume trusts: for -o NAME.ext of an animation, the
+ * file NAME.ext.frames lists every unit committed so far (a frame of a
+ * per-frame format, or "all" for a table in one file) with the size and
+ * CRC-32 of each of its files, under the id of the job that made them:
+ *
+ *   caustab-frames 1 job 0123456789abcdef
+ *   file 1048852 9a3c0f1e sea.0001.vdb
+ *   end frame 1
+ *
+ * A unit is complete only if its "end" line is there and every file still
+ * has the recorded size and CRC (checked, not assumed: a truncated,
+ * corrupted or replaced file fails). Lines are appended and synced after
+ * each unit's files are renamed into place, so a crash leaves at worst an
+ * unfinished last unit, which is rebuilt. The file is rewritten (under a
+ * temporary name) only at the first commit of a run: with the verified
+ * units when resuming, empty otherwise.
+ */
+#define _POSIX_C_SOURCE 200809L
+#include "internal.h"
+
+#include <errno.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
+#include <zlib.h>
+
+#define MAGIC "caustab-frames 1 job "
+
+struct ct_manifest {
+    char *path;          /* NAME.ext.frames */
+    char *dir;           /* its directory, "" or ending in '/' */
+    char job[CT_JOB_ID_LEN + 1];
+    size_t units;        /* frames; unit index units = CT_UNIT_ALL */
+    unsigned char *kept; /* units + 1 flags: complete and verified */
+    char *kept_text;     /* their lines, for the rewrite */
+    size_t kept_len;
+    FILE *fp;            /* open for appending after the first commit */
+    char note[400];      /* why units were not kept, for the caller */
+};
+
+static size_t unit_slot(const ct_manifest *m, size_t unit) { return unit == CT_UNIT_ALL ? m->units : unit; }
+
+/* CRC-32 and size of a file; 0 if it cannot be read whole. */
+static int file_crc(const char *path, uint32_t *crc, uint64_t *size)
+{
+    FILE *fp = fopen(path, "rb");
+    if (!fp) return 0;
+    static const size_t chunk = 1 << 20;
+    unsigned char *buf = malloc(chunk);
+    uLong c = crc32(0L, Z_NULL, 0);
+    uint64_t total = 0;
+    size_t got;
+    while (buf && (got = fread(buf, 1, chunk, fp)) > 0) {
+        c = crc32(c, buf, (uInt)got);
+        total += got;
+    }
+    int ok = buf && !ferror(fp);
+    free(buf);
+    fclose(fp);
+    *crc = (uint32_t)c;
+    *size = total;
+    return ok;
+}
+
+static char *join(const char *dir, const char *name)
+{
+    char *p = malloc(strlen(dir) + strlen(name) + 1);
+    if (p) strcpy(p, dir), strcat(p, name);
+    return p;
+}
+
+static void note(ct_manifest *m, const char *fmt, const char *a, const char *b)
+{
+    if (!m->note[0]) snprintf(m->note, sizeof m->note, fmt, a, b);
+}
+
+/* One "file SIZE CRC NAME" line against the file on disk. */
+static int verify_file(ct_manifest *m, const char *line)
+{
+    unsigned long long size;
+    unsigned crc;
+    int name_at = 0;
+    if (sscanf(line, "file %llu %8x %n", &size, &crc, &name_at) != 2 || !name_at || !line[name_at]) {
+        note(m, "%s: unreadable line '%.60s'", m->path, line);
+        return 0;
+    }
+    char *path = join(m->dir, line + name_at);
+    uint32_t have_crc;
+    uint64_t have_size;
+    int ok = path && file_crc(path, &have_crc, &have_size);
+    if (!ok) note(m, "%s is missing or unreadable", path ? path : line + name_at, "");
+    else if (have_size != size) note(m, "%s has changed size since it was written (truncated?)", path, "");
+    else if (have_crc != crc) note(m, "%s has changed since it was written (CRC-32 differs)", path, "");
+    ok = ok && have_size == size && have_crc == crc;
+    free(path);
+    return ok;
+}
+
+static int append_text(ct_manifest *m, const char *text, size_t len)
+{
+    char *t = realloc(m->kept_text, m->kept_len + len + 1);
+    if (!t) return 0;
+    memcpy(t + m->kept_len, text, len);
+    m->kept_text = t;
+    m->kept_len += len;
+    t[m->kept_len] = 0;
+    return 1;
+}
+
+/* The unit an "end" line closes, or SIZE_MAX - 1 if none of ours. */
+static size_t end_unit(const ct_manifest *m, const char *line)
+{
+    unsigned long long frame;
+    char tail;
+    if (strcmp(line, "end all") == 0) return CT_UNIT_ALL;
+    if (sscanf(line, "end frame %llu%c", &frame, &tail) == 1 && frame >= 1 && frame <= m->units)
+        return (size_t)frame - 1;
+    return SIZE_MAX - 1;
+}
+
+/* Reads an existing manifest: keeps the units whose files all verify. */
+static ct_status load(ct_manifest *m)
+{
+    FILE *fp = fopen(m->path, "r");
+    if (!fp) {
+        if (errno != ENOENT) note(m, "%s: cannot read: %s", m->path, strerror(errno));
+        else note(m, "%s not found: nothing to resume from", m->path, "");
+        return CT_OK;
+    }
+    char *line = NULL, *unit_text = NULL;
+    size_t cap = 0, unit_len = 0, unit_cap = 0;
+    ssize_t len;
+    int header = 0, unit_ok = 1;
+    while ((len = getline(&line, &cap, fp)) > 0) {
+        if (line[len - 1] != '\n') break;  /* an unfinished last line */
+        line[--len] = 0;
+        if (!header) {
+            header = 1;
+            if (strncmp(line, MAGIC, strlen(MAGIC)) != 0) {
+                note(m, "%s: not a caustab frame list", m->path, "");
+                break;
+            }
+            if (strcmp(line + strlen(MAGIC), m->job) != 0) {
+                note(m, "%s was made by another job (some parameter differs): every frame is rebuilt", m->path, "");
+                break;
+            }
+            continue;
+        }
+        if (unit_len + (size_t)len + 2 > unit_cap) {
+            size_t ncap = 2 * (unit_len + (size_t)len + 2);
+            char *t = realloc(unit_text, ncap);
+            if (!t) break;
+            unit_text = t, unit_cap = ncap;
+        }
+        memcpy(unit_text + unit_len, line, (size_t)len);
+        unit_len += (size_t)len;
+        unit_text[unit_len++] = '\n';
+        if (strncmp(line, "file ", 5) == 0) {
+            unit_ok = unit_ok && verify_file(m, line);
+            continue;
+        }
+        size_t unit = end_unit(m, line);
+        if (unit != SIZE_MAX - 1 && unit_ok && !m->kept[unit_slot(m, unit)] && append_text(m, unit_text, unit_len))
+            m->kept[unit_slot(m, unit)] = 1;
+        unit_len = 0, unit_ok = 1;
+    }
+    free(line);
+    free(unit_text);
+    fclose(fp);
+    return CT_OK;
+}
+
+ct_status ct_manifest_open(const char *out_path, const char *job_id, size_t units, int resume, ct_manifest **out)
+{
+    *out = NULL;
+    ct_manifest *m = calloc(1, sizeof *m);
+    if (!m) CT_FAIL(CT_ENOMEM, "%s: out of memory", out_path);
+    m->units = units;
+    snprintf(m->job, sizeof m->job, "%s", job_id);
+    m->path = malloc(strlen(out_path) + sizeof ".frames");
+    const char *slash = strrchr(out_path, '/');
+    size_t dir_len = slash ? (size_t)(slash - out_path) + 1 : 0;
+    m->dir = malloc(dir_len + 1);
+    m->kept = calloc(units + 1, 1);
+    if (!m->path || !m->dir || !m->kept) {
+        ct_manifest_close(m);
+        CT_FAIL(CT_ENOMEM, "%s: out of memory", out_path);
+    }
+    strcpy(m->path, out_path), strcat(m->path, ".frames");
+    memcpy(m->dir, out_path, dir_len), m->dir[dir_len] = 0;
+    ct_status st = resume ? load(m) : CT_OK;
+    if (st != CT_OK) {
+        ct_manifest_close(m);
+        return st;
+    }
+    return *out = m, CT_OK;
+}
+
+int ct_manifest_complete(const ct_manifest *m, size_t unit)
+{
+    return m && (unit == CT_UNIT_ALL || unit < m->units) && m->kept[unit_slot(m, unit)];
+}
+
+const char *ct_manifest_note(const ct_manifest *m) { return m && m->note[0] ? m->note : NULL; }
+
+/* The first commit of a run: the manifest anew (header and kept units),
+ * renamed into place, then opened for appending. */
+static ct_status start(ct_manifest *m)
+{
+    ct_tmpfile t;
+    CT_TRY(ct_tmpfile_open(&t, m->path));
+    ct_status st = ct_tmpfile_write(&t, MAGIC, strlen(MAGIC));
+    if (st == CT_OK) st = ct_tmpfile_write(&t, m->job, strlen(m->job));
+    if (st == CT_OK) st = ct_tmpfile_write(&t, "\n", 1);
+    if (st == CT_OK) st = ct_tmpfile_write(&t, m->kept_text, m->kept_len);
+    if (st == CT_OK) st = ct_tmpfile_commit(&t);
+    ct_tmpfile_discard(&t);
+    CT_TRY(st);
+    if (!(m->fp = fopen(m->path, "a"))) CT_FAIL(CT_EIO, "%s: cannot open: %s", m->path, strerror(errno));
+    return CT_OK;
+}
+
+ct_status ct_manifest_record(ct_manifest *m, size_t unit, char *const *paths, size_t count)
+{
+    if (!m->fp) CT_TRY(start(m));
+    for (size_t i = 0; i < count; i++) {
+        uint32_t crc;
+        uint64_t size;
+        if (!file_crc(paths[i], &crc, &size)) CT_FAIL(CT_EIO, "%s: cannot read back: %s", paths[i], strerror(errno));
+        const char *slash = strrchr(paths[i], '/');
+        fprintf(m->fp, "file %llu %08x %s\n", (unsigned long long)size, (unsigned)crc, slash ? slash + 1 : paths[i]);
+    }
+    if (unit == CT_UNIT_ALL) fprintf(m->fp, "end all\n");
+    else fprintf(m->fp, "end frame %zu\n", unit + 1);
+    if (fflush(m->fp) != 0 || fsync(fileno(m->fp)) != 0)
+        CT_FAIL(CT_EIO, "%s: write failed: %s", m->path, strerror(errno));
+    return CT_OK;
+}
+
+void ct_manifest_close(ct_manifest *m)
+{
+    if (!m) return;
+    if (m->fp) fclose(m->fp);
+    free(m->path);
+    free(m->dir);
+    free(m->kept);
+    free(m->kept_text);
+    free(m);
+}
