@@ -15,7 +15,9 @@ CLI_SRC  = src/main.c $(wildcard src/cli_*.c)
 CLI_OBJ  = $(CLI_SRC:src/%.c=$(B)/obj/%.o)
 TEST_SRC = $(wildcard tests/test_*.c)
 TEST_BIN = $(TEST_SRC:tests/%.c=$(B)/tests/%)
-FUZZ_BIN = $(B)/tests/fuzz_npy $(B)/tests/fuzz_png
+FUZZ_NAMES = fuzz_npy fuzz_png fuzz_exr fuzz_options
+FUZZ_BIN = $(FUZZ_NAMES:%=$(B)/tests/%)
+HEIGHTMAP_FUZZ = $(B)/tests/fuzz_npy $(B)/tests/fuzz_png $(B)/tests/fuzz_exr
 
 .PHONY: all demo test bench render clean setup asan ubsan leakcheck fuzz
 
@@ -44,10 +46,10 @@ $(B)/bench_error: scripts/bench_error.c $(B)/libcaustab.a
 	$(CC) $(CFLAGS) -Isrc -Itests $< $(B)/libcaustab.a $(LDLIBS) -o $@
 
 # fuzz targets: the regression drivers replay the corpora in make test
-$(B)/tests/fuzz_npy: tests/fuzz/fuzz_heightmap.c tests/fuzz/replay.c $(B)/libcaustab.a | $(B)/tests
-	$(CC) $(CFLAGS) $(LDFLAGS) -Isrc -DFUZZ_EXT='".npy"' $(filter %.c,$^) $(B)/libcaustab.a $(LDLIBS) -o $@
-$(B)/tests/fuzz_png: tests/fuzz/fuzz_heightmap.c tests/fuzz/replay.c $(B)/libcaustab.a | $(B)/tests
-	$(CC) $(CFLAGS) $(LDFLAGS) -Isrc -DFUZZ_EXT='".png"' $(filter %.c,$^) $(B)/libcaustab.a $(LDLIBS) -o $@
+$(HEIGHTMAP_FUZZ): $(B)/tests/fuzz_%: tests/fuzz/fuzz_heightmap.c tests/fuzz/replay.c $(B)/libcaustab.a | $(B)/tests
+	$(CC) $(CFLAGS) $(LDFLAGS) -Isrc -DFUZZ_EXT='".$*"' $(filter %.c,$^) $(B)/libcaustab.a $(LDLIBS) -o $@
+$(B)/tests/fuzz_options: tests/fuzz/fuzz_options.c tests/fuzz/replay.c $(B)/obj/cli_options.o $(B)/libcaustab.a | $(B)/tests
+	$(CC) $(CFLAGS) $(LDFLAGS) -Isrc $(filter %.c %.o,$^) $(B)/libcaustab.a $(LDLIBS) -o $@
 
 $(B)/obj $(B)/tests:
 	mkdir -p $@
@@ -73,34 +75,38 @@ render: setup all
 SAN_FLAGS = -O1 -g -fno-omit-frame-pointer -march=native
 asan: setup
 	$(MAKE) B=build-asan CFLAGS="$(SAN_FLAGS) -fsanitize=address" CXXFLAGS="-O1 -g -fsanitize=address" \
-	  LDFLAGS="-fsanitize=address" build-asan/caustab $(TEST_SRC:tests/%.c=build-asan/tests/%) build-asan/tests/fuzz_npy build-asan/tests/fuzz_png
+	  LDFLAGS="-fsanitize=address" build-asan/caustab $(TEST_SRC:tests/%.c=build-asan/tests/%) $(FUZZ_NAMES:%=build-asan/tests/%)
 	ASAN_OPTIONS=detect_leaks=1:abort_on_error=0 LSAN_OPTIONS=suppressions=$(CURDIR)/tests/lsan.supp \
 	  B=build-asan bash tests/run.sh --c-only
 
 ubsan: setup
-	$(MAKE) B=build-ubsan CFLAGS="$(SAN_FLAGS) -fsanitize=undefined -fno-sanitize-recover=undefined" \
+	$(MAKE) B=build-ubsan CFLAGS="$(SAN_FLAGS) -fsanitize=undefined,float-cast-overflow -fno-sanitize-recover=all" \
 	  CXXFLAGS="-O1 -g -fsanitize=undefined" LDFLAGS="-fsanitize=undefined" \
-	  build-ubsan/caustab $(TEST_SRC:tests/%.c=build-ubsan/tests/%) build-ubsan/tests/fuzz_npy build-ubsan/tests/fuzz_png
+	  build-ubsan/caustab $(TEST_SRC:tests/%.c=build-ubsan/tests/%) $(FUZZ_NAMES:%=build-ubsan/tests/%)
 	UBSAN_OPTIONS=print_stacktrace=1 B=build-ubsan bash tests/run.sh --c-only
 
 # The C tests and the CLI contract under valgrind memcheck: no leaks, no
 # errors. Valgrind 3.19 cannot decode AVX-512, so this tree targets AVX2.
 leakcheck: setup
-	$(MAKE) B=build-vg CFLAGS="-O1 -g -march=x86-64-v3" build-vg/caustab $(TEST_SRC:tests/%.c=build-vg/tests/%) build-vg/tests/fuzz_npy build-vg/tests/fuzz_png
+	$(MAKE) B=build-vg CFLAGS="-O1 -g -march=x86-64-v3" build-vg/caustab $(TEST_SRC:tests/%.c=build-vg/tests/%) $(FUZZ_NAMES:%=build-vg/tests/%)
 	VALGRIND="valgrind --quiet --error-exitcode=99 --leak-check=full --errors-for-leak-kinds=definite \
 	  --log-file=$(CURDIR)/build-vg/valgrind.%p.log" B=build-vg bash tests/run.sh --c-only
 
-# libFuzzer on each heightmap reader for FUZZ_SECONDS (60) each; needs clang.
+# libFuzzer on each input parser for FUZZ_SECONDS (60) each; needs clang
+# (scripts/setup.sh fuzz installs it). New crashes land in build-fuzz/.
 FUZZ_SECONDS ?= 60
-fuzz: setup
-	@command -v clang >/dev/null || { echo "make fuzz needs clang: apt-get install -y clang" >&2; exit 1; }
+FUZZ_CC = clang -O1 -g -fsanitize=fuzzer,address -I/usr/include/OpenEXR -Isrc -D_DEFAULT_SOURCE
+fuzz: setup all
+	bash scripts/setup.sh fuzz
 	mkdir -p build-fuzz
-	for ext in npy png; do \
-	  clang -O1 -g -fsanitize=fuzzer,address -I/usr/include/OpenEXR -Isrc -DFUZZ_EXT="\".$$ext\"" \
-	    tests/fuzz/fuzz_heightmap.c $(LIB_SRC) build/obj/vdb_shim.o $(LDLIBS) -o build-fuzz/fuzz_$$ext && \
-	  mkdir -p build-fuzz/corpus_$$ext && cp tests/fuzz/corpus/$$ext/* build-fuzz/corpus_$$ext/ && \
-	  build-fuzz/fuzz_$$ext -max_total_time=$(FUZZ_SECONDS) build-fuzz/corpus_$$ext || exit 1; \
+	for t in npy png exr options; do \
+	  if [ $$t = options ]; then src="tests/fuzz/fuzz_options.c src/cli_options.c"; def=; \
+	  else src=tests/fuzz/fuzz_heightmap.c; def="-DFUZZ_EXT=\".$$t\""; fi; \
+	  $(FUZZ_CC) $$def $$src $(LIB_SRC) build/obj/vdb_shim.o $(LDLIBS) -o build-fuzz/fuzz_$$t && \
+	  mkdir -p build-fuzz/corpus_$$t && cp tests/fuzz/corpus/$$t/* build-fuzz/corpus_$$t/ && \
+	  (cd build-fuzz && ./fuzz_$$t -max_total_time=$(FUZZ_SECONDS) -rss_limit_mb=4096 -close_fd_mask=2 \
+	     -artifact_prefix=crash_$$t- corpus_$$t) || exit 1; \
 	done
 
 clean:
-	rm -rf $(B) build-asan build-ubsan build-vg
+	rm -rf $(B) build-asan build-ubsan build-vg build-fuzz

@@ -13,6 +13,8 @@ packages=(
   povray                                        # POV-Ray reads the df3 and renders the scenes
   gnuplot-nox                                   # scripts/plot.sh: slice maps and focusing curves
 )
+# `setup.sh fuzz` (make fuzz): clang and its sanitizer and libFuzzer runtime
+[ "${1:-}" = fuzz ] && packages+=(clang libclang-rt-14-dev)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

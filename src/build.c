@@ -49,10 +49,27 @@ struct run {
 
 /* The depths, times and sizes of a job (outputs are checked by the caller:
  * tables, slices and plans accept different ones). */
+static ct_status check_limits(const ct_job *j)
+{
+    const struct { const char *what; size_t value, lo, hi; } limits[] = {
+        {"N (samples per side)", j->surface.n, 4, CT_MAX_N},
+        {"the depth count", j->depth_count, 1, CT_MAX_DEPTHS},
+        {"the frame count", j->frame_count, 1, CT_MAX_FRAMES},
+        {"rays per pixel side", j->rays, 0, CT_MAX_RAYS},
+        {"the thread count", (size_t)(j->threads > 0 ? j->threads : 0), 1, CT_MAX_THREADS},
+    };
+    for (size_t i = 0; i < sizeof limits / sizeof limits[0]; i++)
+        if (limits[i].value < limits[i].lo || limits[i].value > limits[i].hi)
+            CT_FAIL(limits[i].value > limits[i].hi ? CT_ELIMIT : CT_EINVAL, "%s is %zu: accepted %zu .. %zu",
+                    limits[i].what, limits[i].value, limits[i].lo, limits[i].hi);
+    return CT_OK;
+}
+
 static ct_status check_inputs(const ct_job *j)
 {
     if (j->depth_count < 1 || !j->depths) CT_FAIL(CT_EINVAL, "no depths to build");
     if (j->frame_count < 1 || !j->times) CT_FAIL(CT_EINVAL, "no frames to build");
+    CT_TRY(check_limits(j));
     if (j->out_size && (j->out_size < 4 || j->out_size > j->surface.n))
         CT_FAIL(CT_EINVAL, "--out-size %zu: accepted 4 .. N = %zu (the simulation grid)", j->out_size, j->surface.n);
     for (size_t d = 0; d < j->depth_count; d++)
@@ -390,6 +407,7 @@ ct_status ct_job_prepare_only(const ct_job *job, ct_job_result *result)
     memset(result, 0, sizeof *result);
     CT_TRY(check_inputs(job));
     CT_TRY(check_outputs(job));  /* a plan may have no outputs */
+    CT_TRY(check_memory(job));   /* the set-up allocates at full N */
     ct_status st = prepare(&r);
     free(r.h);
     ct_propagator_destroy(r.prop);

@@ -45,6 +45,14 @@ extern "C" {
 
 #define CT_VERSION "0.1.0"
 
+/* Limits of a job, checked before anything is allocated (CT_ELIMIT names
+ * the one exceeded): they keep every size product far from SIZE_MAX. */
+#define CT_MAX_N 65536         /* samples per tile side */
+#define CT_MAX_DEPTHS 1000000  /* depths of one table */
+#define CT_MAX_FRAMES 100000   /* frames of one animation */
+#define CT_MAX_RAYS 16         /* rays per pixel side */
+#define CT_MAX_THREADS 1024
+
 /* ------------------------------------------------------------------ errors */
 
 typedef enum ct_status {
@@ -138,7 +146,9 @@ void ct_surface_get_stats(const ct_surface *surface, ct_surface_stats *stats);
 
 /* Heightmap files. The array is [y][x], N*N doubles, malloc'd for the caller
  * (free()). .npy: 2D square float32/float64, either byte order, C or Fortran
- * order.
+ * order; heights in meters.
+ * .exr: a scanline image, channel Y, else the only channel, else R (HALF,
+ * FLOAT or UINT); heights in meters; the top row is row 0 (y = 0).
  * PNG: 8- or 16-bit grayscale; height = value / max * height_scale [m].
  * Errors: CT_ENOENT (cannot open), CT_EFORMAT (corrupt, not square, NaN/Inf,
  * unsupported type), CT_ENOMEM. */

@@ -12,8 +12,8 @@
 
 #define CLI_EXIT_USAGE 2
 #define CLI_MAX_OUTPUTS 16
-#define CLI_MAX_DEPTHS 1000000
-#define CLI_MAX_FRAMES 100000
+#define CLI_MAX_DEPTHS CT_MAX_DEPTHS
+#define CLI_MAX_FRAMES CT_MAX_FRAMES
 
 enum cli_mode { CLI_BUILD, CLI_SLICE, CLI_PLAN };
 
@@ -46,7 +46,10 @@ void cli_free(struct cli *c);
 /* The --help text of build, slice or plan. */
 void cli_print_help(FILE *fp, enum cli_mode mode);
 
-/* "caustab: " + the message on stderr; returns CLI_EXIT_USAGE. */
+/* Where usage errors go: stderr when NULL (the fuzz target silences them). */
+extern FILE *cli_errors;
+
+/* "caustab: " + the message on cli_errors; returns CLI_EXIT_USAGE. */
 int cli_usage_error(const char *fmt, ...) __attribute__((format(printf, 1, 2)));
 
 #endif

@@ -14,13 +14,16 @@
 #include <string.h>
 #include <unistd.h>
 
+FILE *cli_errors;
+
 int cli_usage_error(const char *fmt, ...)
 {
+    FILE *fp = cli_errors ? cli_errors : stderr;
     va_list ap;
     va_start(ap, fmt);
-    fputs("caustab: ", stderr);
-    vfprintf(stderr, fmt, ap);
-    fputs("\n", stderr);
+    fputs("caustab: ", fp);
+    vfprintf(fp, fmt, ap);
+    fputs("\n", fp);
     va_end(ap);
     return CLI_EXIT_USAGE;
 }
@@ -64,7 +67,7 @@ struct option {
     size_t offset;            /* field in struct cli */
     const char *metavar;
     const char *help;
-    double lo, hi;            /* OPT_SIZE / OPT_INT / OPT_U64 range */
+    unsigned long long lo, hi; /* OPT_SIZE / OPT_INT / OPT_U64 range */
     ct_name_set names;        /* OPT_NAME */
     custom_fn custom;         /* OPT_CUSTOM */
 };
@@ -84,7 +87,7 @@ static int set_number(struct cli *c, const struct option *o, const char *arg)
 static int set_integer(struct cli *c, const struct option *o, const char *arg)
 {
     unsigned long long v = 0;
-    if (parse_count(o->name, arg, (unsigned long long)o->lo, (unsigned long long)o->hi, &v))
+    if (parse_count(o->name, arg, o->lo, o->hi, &v))
         return CLI_EXIT_USAGE;
     if (o->type == OPT_SIZE) *(size_t *)field(c, o) = (size_t)v;
     else if (o->type == OPT_INT) *(int *)field(c, o) = (int)v;
@@ -107,7 +110,7 @@ static int set_name(struct cli *c, const struct option *o, const char *arg)
 static int opt_size(struct cli *c, const struct option *o, const char *arg)
 {
     unsigned long long v = 0;
-    if (parse_count(o->name, arg, (unsigned long long)o->lo, (unsigned long long)o->hi, &v))
+    if (parse_count(o->name, arg, o->lo, o->hi, &v))
         return CLI_EXIT_USAGE;
     c->job.surface.n = (size_t)v;
     c->size_given = 1;
@@ -270,13 +273,13 @@ static int opt_memory(struct cli *c, const struct option *o, const char *arg)
     {.name = n, .type = t, .offset = off, .metavar = meta, .help = text, __VA_ARGS__}
 static const struct option options[] = {
     OPT("-o", OPT_CUSTOM, 0, "PATH", "output file, repeatable; the extension picks the format", .custom = opt_output),
-    OPT("--size", OPT_CUSTOM, AT(job.surface.n), "N", "samples per tile side (default 512)", .lo = 4, .hi = 65536, .custom = opt_size),
-    OPT("--out-size", OPT_SIZE, AT(job.out_size), "M", "outputs M x M: band-limited downsampling of each slice", .lo = 4, .hi = 65536),
+    OPT("--size", OPT_CUSTOM, AT(job.surface.n), "N", "samples per tile side (default 512)", .lo = 4, .hi = CT_MAX_N, .custom = opt_size),
+    OPT("--out-size", OPT_SIZE, AT(job.out_size), "M", "outputs M x M: band-limited downsampling of each slice", .lo = 4, .hi = CT_MAX_N),
     OPT("--tile", OPT_POSITIVE, AT(job.surface.tile), "L", "tile side in meters (default 1)"),
     OPT("--depths", OPT_CUSTOM, 0, "SPEC", "Z0:Z1:COUNT, geom:Z0:Z1:COUNT or Z1,Z2,... [m] (default 0:2:41)", .custom = opt_depths),
     OPT("--depth", OPT_CUSTOM, 0, "Z", "a single depth in meters", .custom = opt_depths),
     OPT("--surface", OPT_NAME, AT(job.surface.kind), "KIND", "ocean|sine|bump|step (default ocean)", .names = CT_NAMES_SURFACE),
-    OPT("--heightmap", OPT_CUSTOM, 0, "PATH", "heights from .npy (meters) or gray PNG; sets N", .custom = opt_heightmap),
+    OPT("--heightmap", OPT_CUSTOM, 0, "PATH", "heights from .npy or .exr (meters) or gray PNG; sets N", .custom = opt_heightmap),
     OPT("--height-scale", OPT_POSITIVE, AT(height_scale), "M", "meters at full PNG white (PNG heightmaps)"),
     OPT("--amplitude", OPT_REAL, AT(job.surface.amplitude), "A", "sine/bump/step amplitude in meters (default 0.002)"),
     OPT("--sine-period", OPT_POSITIVE, AT(job.surface.sine_period), "P", "sine period in meters, dividing the tile (default 0.1)"),
@@ -289,7 +292,7 @@ static const struct option options[] = {
     OPT("--cutoff", OPT_NONNEG, AT(job.surface.cutoff), "L", "ocean small-wave damping length in meters (default 0.004)"),
     OPT("--water-depth", OPT_NONNEG, AT(job.surface.water_depth), "D", "water depth for the dispersion, 0 = deep (default)"),
     OPT("--spectrum", OPT_NAME, AT(job.surface.spectrum), "NAME", "phillips|jonswap (default phillips)", .names = CT_NAMES_SPECTRUM),
-    OPT("--seed", OPT_U64, AT(job.surface.seed), "S", "ocean random seed (default 1)", .lo = 0, .hi = 1.8446744073709552e19),
+    OPT("--seed", OPT_U64, AT(job.surface.seed), "S", "ocean random seed (default 1)", .lo = 0, .hi = UINT64_MAX),
     OPT("--time", OPT_REAL, AT(time0), "T", "time of the (first) frame in seconds (default 0)"),
     OPT("--loop", OPT_POSITIVE, AT(job.surface.loop), "T", "loop period in seconds: h(t + T) = h(t)"),
     OPT("--frames", OPT_SIZE, AT(frames), "F", "F frames over one loop (needs --loop)", .lo = 1, .hi = CLI_MAX_FRAMES),
@@ -297,11 +300,11 @@ static const struct option options[] = {
     OPT("--ior", OPT_CUSTOM, 0, "n", "refractive index of water (default 1.333)", .custom = opt_ior),
     OPT("--wavelength", OPT_CUSTOM, 0, "W", "moravec (2 dx), auto (default) or meters", .custom = opt_wavelength),
     OPT("--propagator", OPT_NAME, AT(job.propagator), "NAME", "asm (exact, default) | fresnel | ray (geometric optics)", .names = CT_NAMES_PROPAGATOR),
-    OPT("--rays", OPT_SIZE, AT(job.rays), "S", "ray propagator: S x S rays per pixel (default 1)", .lo = 1, .hi = 16),
+    OPT("--rays", OPT_SIZE, AT(job.rays), "S", "ray propagator: S x S rays per pixel (default 1)", .lo = 1, .hi = CT_MAX_RAYS),
     OPT("--sun", OPT_NONNEG, AT(job.sun_deg), "DEG", "sun's angular radius in air, 0.2665 for the sun (default 0: a plane wave)"),
     OPT("--precision", OPT_NAME, AT(job.precision), "NAME", "float (default) | double", .names = CT_NAMES_PRECISION),
     OPT("--plan", OPT_NAME, AT(job.effort), "NAME", "FFTW planning: estimate|measure (default)|patient", .names = CT_NAMES_PLAN),
-    OPT("--threads", OPT_INT, AT(job.threads), "K", "threads splitting the depths (default: all cores)", .lo = 1, .hi = 1024),
+    OPT("--threads", OPT_INT, AT(job.threads), "K", "threads splitting the depths (default: all cores)", .lo = 1, .hi = CT_MAX_THREADS),
     OPT("--exr-half", OPT_FLAG, AT(job.options.exr_half), NULL, "EXR slices in HALF instead of FLOAT"),
     OPT("--exr-multipart", OPT_FLAG, AT(job.options.exr_multipart), NULL, "one EXR per frame, one part per depth"),
     OPT("--df3-bits", OPT_INT, AT(job.options.df3_bits), "8|16", "POV-Ray df3 voxel width (default 16)", .lo = 8, .hi = 16),

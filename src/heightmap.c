@@ -1,11 +1,13 @@
 /*
  * heightmap.c -- height fields from files: NumPy .npy (2D, square,
- * float32/float64 of either byte order, C or Fortran order) and grayscale PNG (8 or
- * 16 bit; value / max * scale meters). Row j is y = j*dx, x fastest, the
- * same layout as the tables. Every rejection names the file and the reason.
+ * float32/float64 of either byte order, C or Fortran order), OpenEXR
+ * (scanline, the channel Y, the only channel or R; HALF, FLOAT or UINT; in
+ * meters, like .npy) and grayscale PNG (8 or 16 bit; value / max * scale
+ * meters). Row j is y = j*dx, x fastest, the same layout as the tables
+ * (an EXR's top row is row 0). Every rejection names the file and the reason.
  */
 #define _POSIX_C_SOURCE 200809L
-#include "internal.h"
+#include "exr_io.h"
 
 #include <errno.h>
 #include <math.h>
@@ -147,6 +149,38 @@ static ct_status load_png(const char *path, FILE *fp, double scale, double **hei
     return st;
 }
 
+/* ------------------------------------------------------------------ exr */
+
+static ct_status load_exr(const char *path, double **heights, size_t *n)
+{
+    exr_context_t c;
+    CT_TRY(ct_exr_open_read(path, &c));
+    float *v = NULL;
+    size_t w = 0, h = 0;
+    const char *channel = "";
+    ct_status st = ct_exr_decode_part(path, c, 0, &v, &w, &h, &channel);
+    if (st == CT_OK && w != h)
+        st = ct_fail(CT_EFORMAT, "%s: heightmap must be square, this one is %zu x %zu", path, w, h);
+    if (st == CT_OK && w < 4) st = ct_fail(CT_EFORMAT, "%s: heightmap side %zu: accepted 4 .. %d", path, w, CT_MAX_N);
+    double *out = st == CT_OK ? malloc(w * h * sizeof *out) : NULL;
+    if (st == CT_OK && !out) st = ct_fail(CT_ENOMEM, "%s: out of memory", path);
+    for (size_t i = 0; st == CT_OK && i < w * h; i++) {
+        if (!isfinite(v[i]))
+            st = ct_fail(CT_EFORMAT, "%s: channel %s at row %zu, column %zu is %g (must be finite)", path, channel,
+                         i / w, i % w, (double)v[i]);
+        out[i] = v[i];
+    }
+    exr_finish(&c);
+    free(v);
+    if (st != CT_OK) {
+        free(out);
+        return st;
+    }
+    *heights = out;
+    *n = w;
+    return CT_OK;
+}
+
 /* ------------------------------------------------------------ interface */
 
 ct_status ct_heightmap_load(const char *path, double height_scale, double **heights, size_t *n)
@@ -155,13 +189,15 @@ ct_status ct_heightmap_load(const char *path, double height_scale, double **heig
     *n = 0;
     const char *dot = strrchr(path, '.');
     int is_png = dot && strcasecmp(dot, ".png") == 0, is_npy = dot && strcasecmp(dot, ".npy") == 0;
-    if (!is_png && !is_npy)
-        CT_FAIL(CT_EFORMAT, "%s: heightmap must be .npy or .png", path);
+    int is_exr = dot && strcasecmp(dot, ".exr") == 0;
+    if (!is_png && !is_npy && !is_exr)
+        CT_FAIL(CT_EFORMAT, "%s: heightmap must be .npy, .exr or .png", path);
     if (is_png && (!(height_scale > 0) || !isfinite(height_scale)))
         CT_FAIL(CT_EINVAL, "height scale %g m: must be > 0 for a PNG heightmap", height_scale);
     FILE *fp = fopen(path, "rb");
     if (!fp) CT_FAIL(CT_ENOENT, "%s: cannot open: %s", path, strerror(errno));
     ct_status st = is_png ? load_png(path, fp, height_scale, heights, n)
+                 : is_exr ? load_exr(path, heights, n)  /* OpenEXR opens it by name */
                           : load_npy(path, fp, heights, n);
     fclose(fp);
     return st;

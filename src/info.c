@@ -4,13 +4,12 @@
  * reader per format in a table, like the writers.
  */
 #define _POSIX_C_SOURCE 200809L
-#include "internal.h"
+#include "exr_io.h"
 #include "vdb_shim.h"
 
 #include <errno.h>
 #include <stdarg.h>
 #include <math.h>
-#include <openexr.h>
 #include <stdlib.h>
 #include <string.h>
 #include <strings.h>
@@ -120,8 +119,6 @@ static ct_status info_df3(const char *path, FILE *fp, ct_file_info *in)
 
 /* ------------------------------------------------------------------ exr */
 
-static void quiet(exr_const_context_t c, exr_result_t code, const char *msg) { (void)c, (void)code, (void)msg; }
-
 static void append(char **text, size_t *len, const char *fmt, ...) __attribute__((format(printf, 3, 4)));
 static void append(char **text, size_t *len, const char *fmt, ...)
 {
@@ -154,67 +151,33 @@ static void exr_attributes(exr_context_t c, int part, char **text, size_t *len)
     }
 }
 
-static ct_status exr_part_stats(const char *path, exr_context_t c, int part, int w, int h, struct stats *s)
-{
-    int32_t per = 0;
-    exr_get_scanlines_per_chunk(c, part, &per);
-    float *buf = malloc((size_t)w * (size_t)(per > 0 ? per : 1) * sizeof *buf);
-    if (!buf) CT_FAIL(CT_ENOMEM, "%s: out of memory", path);
-    exr_decode_pipeline_t dec = EXR_DECODE_PIPELINE_INITIALIZER;
-    ct_status st = CT_OK;
-    int started = 0;
-    for (int y = 0; y < h && st == CT_OK; y += per) {
-        exr_chunk_info_t ci;
-        exr_result_t rv = exr_read_scanline_chunk_info(c, part, y, &ci);
-        if (rv == EXR_ERR_SUCCESS) rv = started ? exr_decoding_update(c, part, &ci, &dec) : exr_decoding_initialize(c, part, &ci, &dec);
-        if (rv == EXR_ERR_SUCCESS) {
-            exr_coding_channel_info_t *ch = &dec.channels[0];
-            ch->decode_to_ptr = (uint8_t *)buf;
-            ch->user_pixel_stride = sizeof(float);
-            ch->user_line_stride = (int32_t)(sizeof(float) * (size_t)w);
-            ch->user_bytes_per_element = sizeof(float);
-            ch->user_data_type = EXR_PIXEL_FLOAT;
-            if (!started) rv = exr_decoding_choose_default_routines(c, part, &dec);
-            started = 1;
-        }
-        if (rv == EXR_ERR_SUCCESS) rv = exr_decoding_run(c, part, &dec);
-        if (rv != EXR_ERR_SUCCESS) {
-            st = ct_fail(CT_EFORMAT, "%s: OpenEXR decoding failed: %s", path, exr_get_default_error_message(rv));
-            break;
-        }
-        for (int i = 0; i < ci.height * w; i++) stats_add(s, buf[i]);
-    }
-    if (started) exr_decoding_destroy(c, &dec);
-    free(buf);
-    return st;
-}
-
 static ct_status info_exr(const char *path, FILE *fp, ct_file_info *in)
 {
     (void)fp;
-    exr_context_initializer_t init = EXR_DEFAULT_CONTEXT_INITIALIZER;
-    init.error_handler_fn = quiet;
     exr_context_t c;
-    exr_result_t rv = exr_start_read(&c, path, &init);
-    if (rv != EXR_ERR_SUCCESS)
-        CT_FAIL(CT_EFORMAT, "%s: not a readable OpenEXR file: %s", path, exr_get_default_error_message(rv));
+    CT_TRY(ct_exr_open_read(path, &c));
     int parts = 0;
     exr_get_count(c, &parts);
-    exr_attr_box2i_t dw = {0};
-    exr_get_data_window(c, 0, &dw);
-    int w = dw.max.x - dw.min.x + 1, h = dw.max.y - dw.min.y + 1;
-    in->ndim = 3;
-    in->dims[0] = (size_t)parts, in->dims[1] = (size_t)h, in->dims[2] = (size_t)w;
-    snprintf(in->layout, sizeof in->layout, "[part][y][x]");
     struct stats s = {0};
-    size_t len = 0;
+    size_t len = 0, w = 0, h = 0;
     ct_status st = CT_OK;
     for (int p = 0; p < parts && st == CT_OK; p++) {
+        float *data = NULL;
+        const char *channel;
+        size_t pw = 0, ph = 0;
         if (parts > 1) append(&in->metadata, &len, "-- part %d\n", p);
         exr_attributes(c, p, &in->metadata, &len);
-        st = exr_part_stats(path, c, p, w, h, &s);
+        st = ct_exr_decode_part(path, c, p, &data, &pw, &ph, &channel);
+        if (st == CT_OK && p > 0 && (pw != w || ph != h))
+            st = ct_fail(CT_EFORMAT, "%s: part %d is %zu x %zu, part 0 %zu x %zu", path, p, pw, ph, w, h);
+        for (size_t i = 0; st == CT_OK && i < pw * ph; i++) stats_add(&s, data[i]);
+        if (st == CT_OK) w = pw, h = ph;
+        free(data);
     }
     exr_finish(&c);
+    in->ndim = 3;
+    in->dims[0] = (size_t)parts, in->dims[1] = h, in->dims[2] = w;
+    snprintf(in->layout, sizeof in->layout, "[part][y][x]");
     stats_store(&s, in);
     return st;
 }

@@ -23,11 +23,8 @@ ct_status ct_fail(ct_status status, const char *fmt, ...)
         if (ct_try_status_ != CT_OK) return ct_try_status_;                  \
     } while (0)
 
-/* n*m*k with overflow check; 0 on overflow. */
+/* a*b, or 0 if it would overflow size_t. */
 size_t ct_mul_size(size_t a, size_t b);
-
-/* Largest N this build accepts (table index arithmetic stays in size_t). */
-#define CT_MAX_N 65536
 
 /* Reduces x (cycles) to [-0.5, 0.5]: the fractional part that sin/cos need. */
 static inline double ct_frac_cycles(double x) { return x - __builtin_rint(x); }

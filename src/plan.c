@@ -17,8 +17,6 @@
  * plan storage; the measured peak RSS of an N = 8 build is ~37 MiB. */
 #define BASE_BYTES ((size_t)36 << 20)
 
-static size_t half_spectrum(size_t n) { return n * (n / 2 + 1) * 16; }
-
 static const char *extension(const char *path)
 {
     const char *dot = strrchr(path, '.'), *slash = strrchr(path, '/');
@@ -26,39 +24,44 @@ static const char *extension(const char *path)
 }
 
 /* What writer path holds while writing, for m x m slices of e bytes. */
-static size_t writer_bytes(const char *path, const ct_job *j, size_t m, size_t e)
+static double writer_bytes(const char *path, const ct_job *j, double m, double e)
 {
     const char *x = extension(path);
-    size_t slice = m * m;
-    if (!strcasecmp(x, ".vdb")) return (size_t)(1.08 * 4.0 * (double)slice * (double)j->depth_count) + 4 * slice;
+    double slice = m * m, depths = (double)j->depth_count;
+    if (!strcasecmp(x, ".vdb")) return 1.08 * 4.0 * slice * depths + 4 * slice;
     if (!strcasecmp(x, ".df3")) return 6 * slice;
-    if (!strcasecmp(x, ".png")) return 6 * slice + 2 * 300 * 300 * j->depth_count;
+    if (!strcasecmp(x, ".png")) return 6 * slice + 2 * 300 * 300 * depths;
     if (!strcasecmp(x, ".exr")) return e == 8 ? 4 * slice : 0;
     return 0;
 }
 
+/* Bytes as a size_t, SIZE_MAX for anything larger (no wrap, no UB). */
+static size_t saturate(double bytes) { return bytes < 0x1p64 - 0x1p12 ? (size_t)bytes : SIZE_MAX; }
+
 size_t ct_job_memory(const ct_job *j)
 {
-    size_t n = j->surface.n, m = j->out_size ? j->out_size : n, e = j->precision == CT_DOUBLE ? 8 : 4;
-    size_t nq = n / 2 + 1, per_line = 64 / (2 * e), ld = (n + per_line - 1) / per_line * per_line;
-    size_t block = (n >= 1024 ? 8 : 4) * per_line, threads = (size_t)(j->threads > 0 ? j->threads : 1);
-    if (threads > j->depth_count) threads = j->depth_count ? j->depth_count : 1;
-    double nn = (double)n * (double)n;
-    double surface = j->surface.kind == CT_SURFACE_OCEAN ? 3.5 * (double)half_spectrum(n) + 8 * nn : 16 * nn;
+    /* every size in double: a library caller may pass any size_t */
+    double n = (double)j->surface.n, m = j->out_size ? (double)j->out_size : n;
+    double e = j->precision == CT_DOUBLE ? 8 : 4, nq = floor(n / 2) + 1, per_line = 64 / (2 * e);
+    double ld = ceil(n / per_line) * per_line, block = (n >= 1024 ? 8 : 4) * per_line;
+    double depths = (double)j->depth_count, threads = j->threads > 0 ? j->threads : 1;
+    if (threads > depths) threads = depths > 0 ? depths : 1;
+    double nn = n * n, half = n * nq * 16, half_m = m * (floor(m / 2) + 1) * 16;
+    double surface = j->surface.kind == CT_SURFACE_OCEAN ? 3.5 * half + 8 * nn : 16 * nn;
     double heights = 8 * nn;
-    double slope_scratch = 16 * nn + 2.0 * (double)half_spectrum(n);  /* ct_slope_stats, during set-up */
-    double propagator = 2.0 * (double)e * nn + 16.0 * (double)(nq * nq);
-    double workspace = 2.0 * (double)e * (double)(n * ld) + 2.0 * (double)e * (double)(n * block);
-    if (j->sun_deg > 0) workspace += 8 * nn + (double)half_spectrum(n);
-    double slots = (j->depth_count > 1 ? 2.0 * (double)threads : 1.0) * (double)e * nn;
-    size_t s = j->rays ? j->rays : 1;
-    double rays = j->propagator == CT_PROP_RAY ? 40.0 * nn * (double)(s * s) + 3 * 8 * nn * (double)(s * s) : 0;
-    double resample = m < n ? 8 * nn + (double)half_spectrum(n) + (double)half_spectrum(m) + 16.0 * (double)(m * m) : 0;
+    double slope_scratch = 16 * nn + 2.0 * half;  /* ct_slope_stats, during set-up */
+    double propagator = 2.0 * e * nn + 16.0 * nq * nq;
+    double workspace = 2.0 * e * n * ld + 2.0 * e * n * block;
+    if (j->sun_deg > 0) workspace += 8 * nn + half;
+    double slots = (depths > 1 ? 2.0 * threads : 1.0) * e * nn;
+    double s = j->rays ? (double)j->rays : 1;
+    double rays = j->propagator == CT_PROP_RAY ? 40.0 * nn * s * s + 3 * 8 * nn * s * s : 0;
+    double resample = m < n ? 8 * nn + half + half_m + 16.0 * m * m : 0;
     double writers = 0;
-    for (size_t o = 0; o < j->output_count; o++) writers += (double)writer_bytes(j->outputs[o], j, m, e);
-    double run = surface + heights + propagator + (double)threads * workspace + slots + rays + resample + writers;
+    for (size_t o = 0; o < j->output_count; o++) writers += writer_bytes(j->outputs[o], j, m, e);
+    double run = surface + heights + propagator + threads * workspace + slots + rays + resample + writers;
     double setup = surface + heights + slope_scratch + rays;
-    return BASE_BYTES + (size_t)fmax(run, setup);
+    return saturate((double)BASE_BYTES + fmax(run, setup));
 }
 
 /* Bytes on disk of one output (measured ratios: ZIP and Blosc barely
@@ -67,12 +70,13 @@ static size_t output_bytes(const char *path, const ct_job *j, size_t m, size_t e
 {
     const char *x = extension(path);
     double voxels = (double)m * (double)m * (double)j->depth_count * (double)j->frame_count;
-    if (!strcasecmp(x, ".npy")) return (size_t)(voxels * (double)e) + 128 + 2048;
-    if (!strcasecmp(x, ".exr")) return (size_t)(voxels * (j->options.exr_half ? 2.0 : 4.0) * 1.0);
-    if (!strcasecmp(x, ".vdb")) return (size_t)(voxels * 4.0 * 0.9);
-    if (!strcasecmp(x, ".df3")) return (size_t)(voxels * (j->options.df3_bits == 8 ? 1 : 2)) + 6 * j->frame_count + 1024;
-    if (!strcasecmp(x, ".png")) return (size_t)(voxels * 2.3);
-    return 0;
+    double frames = (double)j->frame_count, bytes = 0;
+    if (!strcasecmp(x, ".npy")) bytes = voxels * (double)e + 128 + 2048;
+    if (!strcasecmp(x, ".exr")) bytes = voxels * (j->options.exr_half ? 2.0 : 4.0);
+    if (!strcasecmp(x, ".vdb")) bytes = voxels * 4.0 * 0.9;
+    if (!strcasecmp(x, ".df3")) bytes = voxels * (j->options.df3_bits == 8 ? 1 : 2) + 6 * frames + 1024;
+    if (!strcasecmp(x, ".png")) bytes = voxels * 2.3;
+    return saturate(bytes);
 }
 
 /* Seconds of the writer thread per byte written (make bench, this kind). */
@@ -119,11 +123,11 @@ ct_status ct_job_plan(const ct_job *j, ct_plan *plan)
 {
     memset(plan, 0, sizeof *plan);
     if (j->output_count > CT_PLAN_MAX_OUTPUTS) CT_FAIL(CT_ELIMIT, "at most %d outputs", CT_PLAN_MAX_OUTPUTS);
+    ct_job_result res;
+    CT_TRY(ct_job_prepare_only(j, &res));  /* checks the limits first: the products below cannot wrap */
     size_t n = j->surface.n, m = j->out_size ? j->out_size : n, e = j->precision == CT_DOUBLE ? 8 : 4;
     plan->slices = j->depth_count * j->frame_count;
     plan->peak_memory_bytes = ct_job_memory(j);
-    ct_job_result res;
-    CT_TRY(ct_job_prepare_only(j, &res));
     plan->wavelength = res.wavelength;
     plan->max_slope = res.max_slope;
     plan->lambda_min = res.report.lambda_min;

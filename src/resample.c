@@ -25,6 +25,7 @@ struct ct_resampler {
 ct_status ct_resampler_create(size_t n, size_t m, ct_precision precision, ct_resampler **out)
 {
     *out = NULL;
+    if (n > CT_MAX_N) CT_FAIL(CT_ELIMIT, "resampler: N = %zu: accepted up to %d", n, CT_MAX_N);
     if (m < 2 || m > n) CT_FAIL(CT_EINVAL, "output size %zu: accepted 2 .. N = %zu", m, n);
     ct_resampler *r = calloc(1, sizeof *r);
     if (!r) CT_FAIL(CT_ENOMEM, "resampler: out of memory");

@@ -30,6 +30,7 @@ ct_status ct_sun_create(size_t n, double tile, double ior, double radius_deg, ct
 {
     static const unsigned efforts[] = {FFTW_ESTIMATE, FFTW_MEASURE, FFTW_PATIENT};
     *out = NULL;
+    if (n < 2 || n > CT_MAX_N) CT_FAIL(n > CT_MAX_N ? CT_ELIMIT : CT_EINVAL, "sun: N = %zu: accepted 2 .. %d", n, CT_MAX_N);
     if (!(radius_deg > 0) || !(radius_deg < 45))
         CT_FAIL(CT_EINVAL, "--sun %g degrees: accepted 0 (a point source) to 45", radius_deg);
     ct_sun *s = calloc(1, sizeof *s);

@@ -13,8 +13,8 @@
  */
 #define _POSIX_C_SOURCE 200809L
 #include "writer.h"
+#include "exr_io.h"
 
-#include <openexr.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -26,11 +26,6 @@ struct exr {
     const char *cur;     /* its final path, for messages */
     float *buf;          /* a slice as float (double tables convert) */
 };
-
-static void quiet_handler(exr_const_context_t ctxt, exr_result_t code, const char *msg)
-{
-    (void)ctxt, (void)code, (void)msg;  /* the library reports through codes */
-}
 
 static ct_status exr_fail(struct exr *s, exr_result_t rv, const char *what)
 {
@@ -100,7 +95,7 @@ static ct_status open_file(struct exr *s, size_t frame, size_t depth)
     if (!s->cur) CT_FAIL(CT_ENOMEM, "%s: out of memory", s->path);
     CT_TRY(ct_fileset_add(s->files, s->cur, &tmp));
     exr_context_initializer_t init = EXR_DEFAULT_CONTEXT_INITIALIZER;
-    init.error_handler_fn = quiet_handler;
+    init.error_handler_fn = ct_exr_quiet;
     EXR_TRY(s, exr_start_write(&s->ctxt, tmp, EXR_WRITE_FILE_DIRECTLY, &init), "open");
     size_t parts = s->info->options.exr_multipart ? s->info->depth_count : 1;
     for (size_t p = 0; p < parts; p++)
@@ -178,7 +173,7 @@ ct_status ct_exr_write_image(const char *tmp, const char *path, size_t w, size_t
                              const char *const *names, const double *values, size_t count)
 {
     exr_context_initializer_t init = EXR_DEFAULT_CONTEXT_INITIALIZER;
-    init.error_handler_fn = quiet_handler;
+    init.error_handler_fn = ct_exr_quiet;
     exr_context_t ctxt;
     int idx;
     exr_result_t rv = exr_start_write(&ctxt, tmp, EXR_WRITE_FILE_DIRECTLY, &init);

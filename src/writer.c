@@ -90,6 +90,10 @@ static ct_status check_info(const ct_table_info *info)
     if (info->n < 1 || info->depth_count < 1 || info->frame_count < 1)
         CT_FAIL(CT_EINVAL, "table %zu x %zu, %zu depths, %zu frames: all must be >= 1",
                 info->n, info->n, info->depth_count, info->frame_count);
+    if (info->n > CT_MAX_N || info->depth_count > CT_MAX_DEPTHS || info->frame_count > CT_MAX_FRAMES)
+        CT_FAIL(CT_ELIMIT, "table %zu x %zu, %zu depths, %zu frames: accepted up to %d x %d, %d depths, %d frames",
+                info->n, info->n, info->depth_count, info->frame_count, CT_MAX_N, CT_MAX_N, CT_MAX_DEPTHS,
+                CT_MAX_FRAMES);
     if (!info->depths || !info->times) CT_FAIL(CT_EINVAL, "table info without depths or times");
     return CT_OK;
 }

@@ -14,8 +14,9 @@ passed=0
 failed=0
 
 run() {
-  local out rc p f
-  echo "== $*"
+  local out rc p f label="$*"
+  [ ${#label} -gt 120 ] && label="${label:0:100} ... ($# arguments)"
+  echo "== $label"
   out=$("$@" 2>&1)
   rc=$?
   printf '%s\n' "$out" | grep -E '^(FAIL|#)' || true
@@ -23,7 +24,7 @@ run() {
   f=$(printf '%s\n' "$out" | grep -c '^FAIL')
   if [ "$rc" -ne 0 ] && [ "$f" -eq 0 ]; then
     printf '%s\n' "$out" | tail -5
-    echo "FAIL $*: exit status $rc"
+    echo "FAIL $label: exit status $rc"
     f=1
   fi
   echo "   $p passed, $f failed"
@@ -32,8 +33,7 @@ run() {
 }
 
 for t in "$B"/tests/test_*; do run ${VALGRIND:-} "$t"; done
-run ${VALGRIND:-} "$B/tests/fuzz_npy" tests/fuzz/corpus/npy/*
-run ${VALGRIND:-} "$B/tests/fuzz_png" tests/fuzz/corpus/png/*
+for t in npy png exr options; do run ${VALGRIND:-} "$B/tests/fuzz_$t" tests/fuzz/corpus/$t/*; done
 run bash tests/cli.sh
 if [ "$c_only" = 1 ]; then
   echo "$passed passed, $failed failed"

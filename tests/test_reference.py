@@ -36,6 +36,50 @@ def reference(h, tile, lam, ior, depths):
     return np.array(out)
 
 
+def write_exr(path, h, fmt="float", channels=("Y",), origin=(0, 0), tiled=False):
+    """An EXR heightmap written by OpenImageIO (not our writer)."""
+    import OpenImageIO as oiio
+    spec = oiio.ImageSpec(h.shape[1], h.shape[0], len(channels), fmt)
+    spec.channelnames = channels
+    spec.x, spec.y = origin
+    spec.full_x, spec.full_y = origin
+    spec.attribute("compression", "zip")
+    if tiled:
+        spec.tile_width = spec.tile_height = 32
+    out = oiio.ImageOutput.create(path)
+    out.open(path, spec)
+    out.write_image(np.repeat(h[:, :, None], len(channels), axis=2).astype(np.float32))
+    out.close()
+
+
+def test_exr_heightmaps(t, h, want):
+    """EXR heightmaps (meters) give the table of the same heights as .npy."""
+    args = ["--depths", "0.2,0.6", "--precision", "double"]
+    h32 = h.astype(np.float32)  # what a FLOAT file holds
+    for name, kw, heights in (("float Y", {}, h32), ("HALF Y", {"fmt": "half"}, h.astype(np.float16)),
+                              ("RGB, R read", {"channels": ("R", "G", "B")}, h32),
+                              ("data window at (5, 7)", {"origin": (5, 7)}, h32),
+                              ("one channel named height", {"channels": ("height",)}, h32)):
+        path = os.path.join(t, "h_%s.exr" % name.split()[0].replace(",", ""))
+        write_exr(path, h, **kw)
+        np.save(os.path.join(t, "h_ref.npy"), heights.astype(np.float64))
+        build("--heightmap", path, *args, "-o", os.path.join(t, "e.npy"))
+        build("--heightmap", os.path.join(t, "h_ref.npy"), *args, "-o", os.path.join(t, "e_ref.npy"))
+        got, ref = np.load(os.path.join(t, "e.npy")), np.load(os.path.join(t, "e_ref.npy"))
+        check(rel_l2(got, ref) < 1e-12 and (name.startswith("HALF") or rel_l2(got, want) < 1e-6),
+              "EXR heightmap (%s, OpenImageIO) equals the .npy of its heights" % name, rel_l2(got, ref))
+    bad = (("tiled", {"tiled": True}, h, "tiled"), ("not square", {}, h[:, :48], "square"),
+           ("NaN", {}, np.where(np.arange(64)[None, :] == 9, np.nan, h), "finite"),
+           ("no Y or R", {"channels": ("G", "B")}, h, "none is Y or R"))
+    for name, kw, heights, msg in bad:
+        path = os.path.join(t, "bad.exr")
+        write_exr(path, heights, **kw)
+        r = subprocess.run([CT, "build", "--heightmap", path, "--depth", "0.1", "-o", os.path.join(t, "bad.npy")],
+                           capture_output=True, text=True)
+        check(r.returncode == 2 and msg in r.stderr and "bad.exr" in r.stderr and
+              not os.path.exists(os.path.join(t, "bad.npy")), "EXR heightmap %s: exit 2, says why" % name, r.stderr)
+
+
 def rel_l2(a, b):
     return float(np.linalg.norm((a - b).ravel()) / np.linalg.norm(b.ravel()))
 
@@ -110,6 +154,8 @@ def main():
           "--precision", "double", "-o", os.path.join(t, "p2.npy"))
     a, b = np.load(os.path.join(t, "p1.npy")), np.load(os.path.join(t, "p2.npy"))
     check(rel_l2(a, b) < 1e-12, "16-bit PNG heightmap equals its npy", "rel L2 %.3g" % rel_l2(a, b))
+
+    test_exr_heightmaps(t, v.astype(np.float64) / 65535 * 0.01, b)
 
     # animation: (frames, depths, N, N), frames differ, one loop
     out = os.path.join(t, "anim.npy")

@@ -1,0 +1,124 @@
+/*
+ * test_limits.c -- sizes and counts near SIZE_MAX at every entry point that
+ * takes them: each must refuse with the limit named (CT_ELIMIT or
+ * CT_EINVAL), before allocating, and no size product may wrap. Run under
+ * make ubsan (with float-cast-overflow) this also proves no conversion of
+ * an out-of-range double to size_t happens on the way.
+ */
+#include "../src/internal.h"
+#include "check.h"
+
+#include <stdint.h>
+#include <string.h>
+
+static const size_t huge[] = {SIZE_MAX, SIZE_MAX - 1, SIZE_MAX / 2 + 1, (size_t)1 << 32, (size_t)CT_MAX_N + 1};
+#define HUGE_COUNT (sizeof huge / sizeof huge[0])
+
+static int refused(ct_status st, const char *word)
+{
+    return (st == CT_ELIMIT || st == CT_EINVAL) && strstr(ct_last_error(), word) != NULL;
+}
+
+static void test_mul_size(void)
+{
+    CHECK(ct_mul_size(SIZE_MAX, 2) == 0 && ct_mul_size((size_t)1 << 32, (size_t)1 << 32) == 0 &&
+          ct_mul_size(SIZE_MAX, 1) == SIZE_MAX && ct_mul_size(0, SIZE_MAX) == 0 &&
+          ct_mul_size((size_t)1 << 31, (size_t)1 << 32) == (size_t)1 << 63,
+          "ct_mul_size: exact below SIZE_MAX, 0 (refusal) on overflow", "wrong product");
+}
+
+static void job_at(ct_job *j, double *depth, double *time, const char **out)
+{
+    ct_job_default(j);
+    j->surface.n = 64;
+    j->depths = depth, j->depth_count = 1;
+    j->times = time, j->frame_count = 1;
+    j->outputs = out, j->output_count = 1;
+}
+
+static void test_job(void)
+{
+    double depth = 0.1, time = 0;
+    const char *out[] = {"/nonexistent-dir/limits.vdb"};
+    int ok_run = 1, ok_plan = 1, ok_mem = 1;
+    char detail[300] = "";
+    for (size_t i = 0; i < HUGE_COUNT; i++) {
+        ct_job j;
+        ct_plan p;
+        size_t *fields[] = {&j.surface.n, &j.depth_count, &j.frame_count, &j.rays};
+        const char *words[] = {"65536", "1000000", "100000", "16"};
+        const size_t limit[] = {CT_MAX_N, CT_MAX_DEPTHS, CT_MAX_FRAMES, CT_MAX_RAYS};
+        for (size_t f = 0; f < 4; f++) {
+            job_at(&j, &depth, &time, out);
+            *fields[f] = i + 1 < HUGE_COUNT ? huge[i] : limit[f] + 1;  /* the last: just over the limit */
+            if (!refused(ct_job_run(&j, NULL, NULL), words[f]))
+                ok_run = 0, snprintf(detail, sizeof detail, "run field %zu = %zu: %s", f, huge[i], ct_last_error());
+            if (!refused(ct_job_plan(&j, &p), words[f]))
+                ok_plan = 0, snprintf(detail, sizeof detail, "plan field %zu = %zu: %s", f, huge[i], ct_last_error());
+            size_t m = ct_job_memory(&j);
+            if (m == 0 || (f == 0 && huge[i] > ((size_t)1 << 32) && m != SIZE_MAX))
+                ok_mem = 0, snprintf(detail, sizeof detail, "memory field %zu = %zu: %zu", f, huge[i], m);
+        }
+    }
+    CHECK(ok_run, "ct_job_run: N, depths, frames, rays near SIZE_MAX refused, the limit named", "%s", detail);
+    CHECK(ok_plan, "ct_job_plan: the same, before any set-up", "%s", detail);
+    CHECK(ok_mem, "ct_job_memory saturates at SIZE_MAX instead of wrapping", "%s", detail);
+    ct_job j;
+    job_at(&j, &depth, &time, out);
+    j.surface.n = CT_MAX_N;
+    j.depth_count = 1;
+    j.out_size = SIZE_MAX;
+    CHECK(refused(ct_job_run(&j, NULL, NULL), "--out-size"), "out_size SIZE_MAX refused", "%s", ct_last_error());
+}
+
+static void test_objects(void)
+{
+    int ok = 1;
+    char detail[300] = "";
+    for (size_t i = 0; i < HUGE_COUNT; i++) {
+        ct_surface_params sp;
+        ct_surface_params_default(&sp);
+        sp.n = huge[i];
+        ct_surface *s = NULL;
+        if (!refused(ct_surface_create(&sp, &s), "65536") || s)
+            ok = 0, snprintf(detail, sizeof detail, "surface %zu: %s", huge[i], ct_last_error());
+        ct_optics o = {.n = huge[i], .tile = 1, .wavelength = 1e-3, .ior = 1.333};
+        ct_propagator *p = NULL;
+        if (!refused(ct_propagator_create(&o, &p), "65536") || p)
+            ok = 0, snprintf(detail, sizeof detail, "propagator %zu: %s", huge[i], ct_last_error());
+        ct_resampler *r = NULL;
+        if (ct_resampler_create(huge[i], 4, CT_FLOAT, &r) == CT_OK || r)
+            ok = 0, snprintf(detail, sizeof detail, "resampler %zu accepted", huge[i]);
+        ct_rays *rays = NULL;
+        if (ct_rays_create(huge[i], 4, 1, 1.333, &rays) == CT_OK || ct_rays_create(64, huge[i], 1, 1.333, &rays) == CT_OK)
+            ok = 0, snprintf(detail, sizeof detail, "rays %zu accepted", huge[i]);
+        ct_sun *sun = NULL;
+        if (ct_sun_create(huge[i], 1, 1.333, 0.2665, CT_PLAN_ESTIMATE, &sun) == CT_OK)
+            ok = 0, snprintf(detail, sizeof detail, "sun %zu accepted", huge[i]);
+        double depths[] = {0}, times[] = {0};
+        ct_table_info info = {.n = huge[i], .depth_count = 1, .depths = depths, .frame_count = 1, .times = times,
+                              .tile = 1, .dx = 1.0 / 64};
+        const char *paths[] = {"/tmp/caustab-limits.npy", "/tmp/caustab-limits.exr", "/tmp/caustab-limits.vdb",
+                               "/tmp/caustab-limits.png", "/tmp/caustab-limits.df3"};
+        for (size_t k = 0; k < 5; k++) {
+            ct_writer *w = NULL;
+            if (ct_writer_open(paths[k], &info, 0, &w) != CT_ELIMIT || w)
+                ok = 0, snprintf(detail, sizeof detail, "writer %s n = %zu accepted", paths[k], huge[i]);
+            ct_writer_destroy(w);
+        }
+        info.n = 64, info.depth_count = i + 1 < HUGE_COUNT ? huge[i] : (size_t)CT_MAX_DEPTHS + 1;
+        ct_writer *w = NULL;
+        if (ct_writer_open(paths[0], &info, 0, &w) != CT_ELIMIT || w)
+            ok = 0, snprintf(detail, sizeof detail, "writer with %zu depths accepted", huge[i]);
+        ct_writer_destroy(w);
+    }
+    CHECK(ok, "surface, propagator, resampler, rays, sun and every writer refuse sizes near SIZE_MAX", "%s", detail);
+}
+
+int main(void)
+{
+    test_mul_size();
+    test_job();
+    test_objects();
+    return check_failed != 0;
+}
