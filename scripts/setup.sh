@@ -12,6 +12,7 @@ packages=(
   python3-openvdb libopenvdb-tools              # independent VDB readers (pyopenvdb, vdb_print, vdb_render)
   povray                                        # POV-Ray reads the df3 and renders the scenes
   gnuplot-nox                                   # scripts/plot.sh: slice maps and focusing curves
+  valgrind                                      # make leakcheck
 )
 # `setup.sh fuzz` (make fuzz): clang and its sanitizer and libFuzzer runtime
 [ "${1:-}" = fuzz ] && packages+=(clang libclang-rt-14-dev)
