@@ -43,7 +43,7 @@ size_t ct_job_memory(const ct_job *j)
     /* every size in double: a library caller may pass any size_t */
     double n = (double)j->surface.n, m = j->out_size ? (double)j->out_size : n;
     double e = j->precision == CT_DOUBLE ? 8 : 4, nq = floor(n / 2) + 1, per_line = 64 / (2 * e);
-    double ld = ceil(n / per_line) * per_line, block = (n >= 1024 ? 8 : 4) * per_line;
+    double ld = ceil(n / per_line) * per_line, block = fmin(n, 4 * per_line), col_ld = n + per_line;
     double depths = (double)j->depth_count, threads = j->threads > 0 ? j->threads : 1;
     if (threads > depths) threads = depths > 0 ? depths : 1;
     double nn = n * n, half = n * nq * 16, half_m = m * (floor(m / 2) + 1) * 16;
@@ -51,7 +51,7 @@ size_t ct_job_memory(const ct_job *j)
     double heights = 8 * nn;
     double slope_scratch = 16 * nn + 2.0 * half;  /* ct_slope_stats, during set-up */
     double propagator = 2.0 * e * nn + 16.0 * nq * nq;
-    double workspace = 2.0 * e * n * ld + 2.0 * e * n * block;
+    double workspace = 2.0 * e * n * ld + 2.0 * e * col_ld * block;
     if (j->sun_deg > 0) workspace += 8 * nn + half;
     double slots = (depths > 1 ? 2.0 * threads : 1.0) * e * nn;
     double s = j->rays ? (double)j->rays : 1;

@@ -56,6 +56,7 @@ struct ct_propagator {
     void *spectrum;     /* FFT(psi0), N*N complex REAL */
     size_t ld;          /* row stride of a workspace: N rounded up to 64 bytes */
     size_t block;       /* columns per strip of the column pass */
+    size_t col_ld;      /* complex values between the rows of a transposed strip */
     void *plan_fwd;     /* 2D forward, in place on the spectrum */
     void *plan_row;     /* 1D inverse of one row, in place */
     void *plan_col;     /* block columns of a strip, in place */
@@ -191,10 +192,12 @@ ct_status ct_propagator_create(const ct_optics *optics, ct_propagator **out)
     p->scale = 1.0 / ((double)p->n * (double)p->n);
     size_t per_line = 64 / (2 * (optics->precision == CT_DOUBLE ? sizeof(double) : sizeof(float)));
     p->ld = (p->n + per_line - 1) / per_line * per_line;
-    /* column strips of 4 cache lines, 8 from N = 1024 (measured best by
-     * scripts/bench_slice on this machine kind; the strip buffer stays in L2) */
-    size_t lines = p->n >= 1024 ? 8 : 4;
+    /* column strips of 4 cache lines of columns, gathered transposed
+     * (measured best at N = 256 .. 1024 by scripts/bench_slice on this
+     * machine kind; the strip buffer stays in L2) */
+    size_t lines = 4;
     p->block = p->n < lines * per_line ? p->n : lines * per_line;
+    p->col_ld = p->n + per_line;
     p->rate = malloc(p->nq * p->nq * sizeof *p->rate);
     p->decay = malloc(p->nq * p->nq * sizeof *p->decay);
     p->prop_end = malloc(p->nq * sizeof *p->prop_end);
@@ -255,7 +258,7 @@ ct_status ct_workspace_create(const ct_propagator *p, ct_workspace **out)
     size_t e = p->kern->element;
     ws->owner = p;
     ws->work = ct_alloc_big(2 * e * p->n * p->ld);
-    ws->block = ct_alloc_big(2 * e * p->n * p->block);
+    ws->block = ct_alloc_big(2 * e * p->col_ld * p->block);
     ws->hq = ct_alloc_big(2 * e * p->nq);
     ws->hfull = ct_alloc_big(2 * e * p->n);
     if (!ws->work || !ws->block || !ws->hq || !ws->hfull) {

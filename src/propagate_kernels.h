@@ -98,33 +98,42 @@ static void K(row_pass)(const ct_propagator *p, size_t l, const REAL *hq, ct_wor
     }
 }
 
-/* Column pass for columns [i0, i0 + width): gather the strip into the
- * block buffer (rows of width values), inverse FFT its columns (FFTW runs
- * them side by side, stride width), then emit |psi|^2 (out_real) or psi
- * (out_field, doubles) from the buffer while it is in cache; nothing is
- * written back to the workspace. (Measured: FFTW planning the strided
- * columns of the workspace itself, in or out of place, is 2x slower.) */
+/* Column pass for columns [i0, i0 + width): gather the strip transposed
+ * into the block buffer (column b of the workspace becomes row b, N long),
+ * inverse FFT those rows (contiguous: measured 2x faster than FFTW's
+ * strided batches, which it buffers through copies; rows are col_ld apart,
+ * one cache line more than N, so the transposing writes do not all fall
+ * in one cache set when N is a power of two), then emit |psi|^2
+ * (out_real) or psi (out_field, doubles) from the buffer while it is in
+ * cache; nothing is written back to the workspace. */
 static void K(column_block)(const ct_propagator *p, size_t i0, size_t width, ct_workspace *ws,
                             REAL *out_real, double *out_field)
 {
-    size_t n = p->n, ld = p->ld;
+    size_t n = p->n, ld = p->ld, cl = p->col_ld;
     const REAL *restrict w = (const REAL *)ws->work;
     REAL *restrict buf = (REAL *)ws->block;
     for (size_t j = 0; j < n; j++) {
         const REAL *restrict src = w + 2 * (j * ld + i0);
-        REAL *restrict dst = buf + 2 * j * width;
-        for (size_t b = 0; b < 2 * width; b++) dst[b] = src[b];
+        for (size_t b = 0; b < width; b++) {
+            buf[2 * (b * cl + j)] = src[2 * b];
+            buf[2 * (b * cl + j) + 1] = src[2 * b + 1];
+        }
     }
     void *plan = width == p->block ? p->plan_col : p->plan_col_rest;
     FFTW(execute_dft)((FFTW(plan))plan, (FFTW(complex) *)buf, (FFTW(complex) *)buf);
     for (size_t j = 0; j < n; j++) {
-        const REAL *restrict src = buf + 2 * j * width;
         if (out_real) {
             REAL *restrict o = out_real + j * n + i0;
-            for (size_t b = 0; b < width; b++) o[b] = src[2 * b] * src[2 * b] + src[2 * b + 1] * src[2 * b + 1];
+            for (size_t b = 0; b < width; b++) {
+                REAL re = buf[2 * (b * cl + j)], im = buf[2 * (b * cl + j) + 1];
+                o[b] = re * re + im * im;
+            }
         } else {
             double *o = out_field + 2 * (j * n + i0);
-            for (size_t b = 0; b < 2 * width; b++) o[b] = (double)src[b];
+            for (size_t b = 0; b < width; b++) {
+                o[2 * b] = (double)buf[2 * (b * cl + j)];
+                o[2 * b + 1] = (double)buf[2 * (b * cl + j) + 1];
+            }
         }
     }
 }
@@ -285,20 +294,21 @@ static double K(bin_energy)(const ct_propagator *p, size_t b)
 static ct_status K(plan)(ct_propagator *p)
 {
     static const unsigned efforts[] = {FFTW_ESTIMATE, FFTW_MEASURE, FFTW_PATIENT};
-    int n = (int)p->n, b = (int)p->block, rest = (int)(p->n % p->block);
+    int n = (int)p->n, b = (int)p->block, rest = (int)(p->n % p->block), cld = (int)p->col_ld;
     unsigned flags = efforts[p->o.effort];
     size_t elem = sizeof(FFTW(complex));
     p->spectrum = ct_alloc_big(p->n * p->n * elem);
     /* planning scratch (MEASURE overwrites it) */
-    FFTW(complex) *row = ct_alloc_big(p->ld * elem), *blk = ct_alloc_big(p->n * p->block * elem);
+    FFTW(complex) *row = ct_alloc_big(p->ld * elem), *blk = ct_alloc_big(p->col_ld * p->block * elem);
     ct_status st = (p->spectrum && row && blk) ? CT_OK : ct_fail(CT_ENOMEM, "propagator %d x %d: out of memory", n, n);
     if (st == CT_OK) {
         p->plan_fwd = FFTW(plan_dft_2d)(n, n, p->spectrum, p->spectrum, FFTW_FORWARD, flags);
         p->plan_row = FFTW(plan_dft_1d)(n, row, row, FFTW_BACKWARD, flags);
-        /* the columns of a strip: width transforms side by side, stride width */
-        p->plan_col = FFTW(plan_many_dft)(1, &n, b, blk, NULL, b, 1, blk, NULL, b, 1, FFTW_BACKWARD, flags);
+        /* the columns of a strip, each contiguous (the strip is gathered
+         * transposed): FFTW buffers strided batches through copies, 2x slower */
+        p->plan_col = FFTW(plan_many_dft)(1, &n, b, blk, NULL, 1, cld, blk, NULL, 1, cld, FFTW_BACKWARD, flags);
         if (rest)
-            p->plan_col_rest = FFTW(plan_many_dft)(1, &n, rest, blk, NULL, rest, 1, blk, NULL, rest, 1,
+            p->plan_col_rest = FFTW(plan_many_dft)(1, &n, rest, blk, NULL, 1, cld, blk, NULL, 1, cld,
                                                    FFTW_BACKWARD, flags);
         if (!p->plan_fwd || !p->plan_row || !p->plan_col || (rest && !p->plan_col_rest))
             st = ct_fail(CT_EFFTW, "FFTW could not plan a %d x %d transform", n, n);
