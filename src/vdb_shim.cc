@@ -4,9 +4,12 @@
 #include "vdb_shim.h"
 
 #include <openvdb/openvdb.h>
+#include <openvdb/io/Stream.h>
 #include <openvdb/tools/Dense.h>
 
 #include <algorithm>
+#include <cerrno>
+#include <fstream>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -84,15 +87,26 @@ extern "C" int ct_vdb_meta_string(ct_vdb *v, const char *name, const char *value
     return guarded(err, errlen, [&] { v->grid->insertMeta(name, openvdb::StringMetadata(value)); });
 }
 
+// io::File writes through an ofstream whose failures it never checks: on
+// a full disk it returned success with a truncated file. So the grids go
+// through io::Stream into an ofstream of ours that throws on any failure
+// (io::File, pyopenvdb and vdb_print read the result: the same format).
 extern "C" int ct_vdb_write(ct_vdb *v, const char *path, char *err, size_t errlen)
 {
-    return guarded(err, errlen, [&] {
-        openvdb::io::File file(path);
-        file.setCompression(openvdb::io::COMPRESS_BLOSC | openvdb::io::COMPRESS_ACTIVE_MASK);
-        openvdb::GridPtrVec grids{v->grid};
-        file.write(grids);
-        file.close();
+    std::ofstream os;
+    int rc = guarded(err, errlen, [&] {
+        os.exceptions(std::ios::failbit | std::ios::badbit);
+        errno = 0;
+        os.open(path, std::ios::out | std::ios::binary | std::ios::trunc);
+        openvdb::io::Stream stream(os);
+        stream.setCompression(openvdb::io::COMPRESS_BLOSC | openvdb::io::COMPRESS_ACTIVE_MASK);
+        stream.write(openvdb::GridPtrVec{v->grid});
+        os.flush();
+        os.close();
     });
+    if (rc != 0 && errno && err && errlen)  // "basic_ios::clear" hides the reason
+        std::snprintf(err, errlen, "write failed: %s", std::strerror(errno));
+    return rc;
 }
 
 extern "C" int ct_vdb_read_info(const char *path, size_t dims[3], double voxel[3], double stats[3],

@@ -15,6 +15,7 @@
 #include "writer.h"
 #include "exr_io.h"
 
+#include <errno.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -27,10 +28,22 @@ struct exr {
     float *buf;          /* a slice as float (double tables convert) */
 };
 
+/* The library's message, and the system's reason when a system call
+ * failed under it ("Error writing to stream" says nothing of a full disk).
+ * The writer clears errno before each slice so the reason is current. */
+static const char *reason(exr_result_t rv)
+{
+    static _Thread_local char text[160];
+    int err = errno;
+    if (err) snprintf(text, sizeof text, "%s (%s)", exr_get_default_error_message(rv), strerror(err));
+    else snprintf(text, sizeof text, "%s", exr_get_default_error_message(rv));
+    return text;
+}
+
 static ct_status exr_fail(struct exr *s, exr_result_t rv, const char *what)
 {
     CT_FAIL(CT_EIO, "%s: OpenEXR %s failed: %s", s->cur ? s->cur : s->path, what,
-            exr_get_default_error_message(rv));
+            reason(rv));
 }
 
 #define EXR_TRY(s, call, what)                                               \
@@ -159,7 +172,7 @@ static ct_status encode_rows(exr_context_t ctxt, int part, int32_t w, int32_t h,
     }
     if (started) exr_encoding_destroy(ctxt, &enc);
     if (rv != EXR_ERR_SUCCESS)
-        CT_FAIL(CT_EIO, "%s: OpenEXR write failed: %s", path, exr_get_default_error_message(rv));
+        CT_FAIL(CT_EIO, "%s: OpenEXR write failed: %s", path, reason(rv));
     return CT_OK;
 }
 
@@ -176,18 +189,19 @@ ct_status ct_exr_write_image(const char *tmp, const char *path, size_t w, size_t
     init.error_handler_fn = ct_exr_quiet;
     exr_context_t ctxt;
     int idx;
+    errno = 0;
     exr_result_t rv = exr_start_write(&ctxt, tmp, EXR_WRITE_FILE_DIRECTLY, &init);
-    if (rv != EXR_ERR_SUCCESS) CT_FAIL(CT_EIO, "%s: OpenEXR open failed: %s", path, exr_get_default_error_message(rv));
+    if (rv != EXR_ERR_SUCCESS) CT_FAIL(CT_EIO, "%s: OpenEXR open failed: %s", path, reason(rv));
     rv = exr_add_part(ctxt, "slice", EXR_STORAGE_SCANLINE, &idx);
     if (rv == EXR_ERR_SUCCESS) rv = exr_initialize_required_attr_simple(ctxt, idx, (int32_t)w, (int32_t)h, EXR_COMPRESSION_ZIP);
     if (rv == EXR_ERR_SUCCESS) rv = exr_add_channel(ctxt, idx, "Y", EXR_PIXEL_FLOAT, EXR_PERCEPTUALLY_LINEAR, 1, 1);
     for (size_t a = 0; a < count && rv == EXR_ERR_SUCCESS; a++) rv = exr_attr_set_double(ctxt, idx, names[a], values[a]);
     if (rv == EXR_ERR_SUCCESS) rv = exr_write_header(ctxt);
     ct_status st = rv == EXR_ERR_SUCCESS ? encode_rows(ctxt, idx, (int32_t)w, (int32_t)h, data, path)
-                                         : ct_fail(CT_EIO, "%s: OpenEXR header failed: %s", path, exr_get_default_error_message(rv));
+                                         : ct_fail(CT_EIO, "%s: OpenEXR header failed: %s", path, reason(rv));
     rv = exr_finish(&ctxt);
     if (st == CT_OK && rv != EXR_ERR_SUCCESS)
-        st = ct_fail(CT_EIO, "%s: OpenEXR finish failed: %s", path, exr_get_default_error_message(rv));
+        st = ct_fail(CT_EIO, "%s: OpenEXR finish failed: %s", path, reason(rv));
     return st;
 }
 
@@ -219,6 +233,7 @@ static ct_status exr_open(const char *path, const ct_table_info *info, ct_filese
 static ct_status exr_slice(void *state, size_t frame, size_t depth, const void *slice)
 {
     struct exr *s = state;
+    errno = 0;
     int multi = s->info->options.exr_multipart;
     if (!multi || depth == 0) CT_TRY(open_file(s, frame, depth));
     const float *data = slice;

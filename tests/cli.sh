@@ -94,17 +94,48 @@ expect 2 'aliases.*--strict' "strict refuses an aliased screen" -- --surface sin
 expect 1 'nodir/t.npy.*No such file or directory' "output directory missing" -- -o "$T/out/nodir/t.npy"
 touch "$T/afile"
 expect 1 'afile/t.npy.*Not a directory' "output under a file" -- -o "$T/afile/t.npy"
-# a full disk: a 64 KiB tmpfs (needs root); the 32^2 x 20 table is 80 KiB
+# a full disk: a 64 KiB tmpfs (needs root); the 96^2 x 10 table is 360 KiB,
+# more than fits in every format (OpenVDB's own writer once "succeeded" here
+# with a truncated file)
 mkdir -p "$T/small"
 if mount -t tmpfs -o size=64k tmpfs "$T/small" 2>/dev/null; then
-  "$CT" build --quiet --size 32 --depths 0:1:20 -o "$T/small/t.npy" 2>"$T/err"
+  for ext in npy exr vdb df3 png; do
+    "$CT" build --quiet --size 96 --depths 0:1:10 -o "$T/small/t.$ext" 2>"$T/err"
+    rc=$?
+    if [ $rc -eq 1 ] && grep -q "small/t\..*No space left" "$T/err" && [ -z "$(ls -A "$T/small")" ]; then
+      pass "full disk, .$ext: exits 1, names the path and the reason, leaves nothing"
+    else fail "full disk, .$ext" "rc $rc: $(cat "$T/err"); left: $(ls -A "$T/small")"; fi
+    rm -f "$T/small"/*
+  done
+  umount "$T/small"
+fi
+# ... and mid-animation: the frames completed before are kept, listed and intact
+if mount -t tmpfs -o size=256k tmpfs "$T/small" 2>/dev/null; then
+  "$CT" build --quiet --size 32 --depths 0:1:10 --loop 1 --frames 20 -o "$T/small/a.exr" 2>"$T/err"
   rc=$?
-  if [ $rc -eq 1 ] && grep -q 'small/t.npy.*No space left' "$T/err" && [ -z "$(ls -A "$T/small")" ]; then
-    pass "full disk exits 1, names the path, leaves nothing"
-  else fail "full disk exits 1, names the path, leaves nothing" "rc $rc: $(cat "$T/err"); left: $(ls -A "$T/small")"; fi
+  check=$("$PY" - "$T/small" <<'PYEOF'
+import os, sys, zlib
+d = sys.argv[1]
+lines = open(os.path.join(d, "a.exr.frames")).read().split("\n")
+listed, frames = set(), 0
+for ln in lines[1:]:
+    if ln.startswith("file "):
+        _, size, crc, name = ln.split(" ", 3)
+        data = open(os.path.join(d, name), "rb").read()
+        assert len(data) == int(size) and zlib.crc32(data) == int(crc, 16), name
+        listed.add(name)
+    elif ln.startswith("end frame"):
+        frames += 1
+others = set(os.listdir(d)) - listed - {"a.exr.frames"}
+print("ok %d" % frames if frames >= 1 and not others else "bad %d %s" % (frames, sorted(others)))
+PYEOF
+)
+  if [ $rc -eq 1 ] && grep -q 'No space left' "$T/err" && [ "${check%% *}" = ok ]; then
+    pass "full disk mid-animation: exit 1; ${check#ok } complete frames kept, listed, intact; nothing else"
+  else fail "full disk mid-animation" "rc $rc: $(cat "$T/err"); $check"; fi
   umount "$T/small"
 else
-  echo "# full-disk test skipped: cannot mount a tmpfs (not root)"
+  echo "# full-disk tests skipped: cannot mount a tmpfs (not root)"
 fi
 
 # threads: bitwise identical tables
