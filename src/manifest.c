@@ -120,6 +120,56 @@ static size_t end_unit(const ct_manifest *m, const char *line)
     return SIZE_MAX - 1;
 }
 
+/* The first line: ours, and made by this job? */
+static int header_ok(ct_manifest *m, const char *line)
+{
+    if (strncmp(line, MAGIC, strlen(MAGIC)) != 0) {
+        note(m, "%s: not a caustab frame list", m->path, "");
+        return 0;
+    }
+    if (strcmp(line + strlen(MAGIC), m->job) != 0) {
+        note(m, "%s was made by another job (some parameter differs): every frame is rebuilt", m->path, "");
+        return 0;
+    }
+    return 1;
+}
+
+/* The lines of the unit being read, and whether it still holds. */
+struct unit {
+    char *text;
+    size_t len, cap;
+    int intact, files;  /* a unit counts only with files, all intact */
+};
+
+static int unit_add(struct unit *u, const char *line, size_t len)
+{
+    if (u->len + len + 2 > u->cap) {
+        size_t cap = 2 * (u->len + len + 2);
+        char *t = realloc(u->text, cap);
+        if (!t) return 0;
+        u->text = t, u->cap = cap;
+    }
+    memcpy(u->text + u->len, line, len);
+    u->len += len;
+    u->text[u->len++] = '\n';
+    return 1;
+}
+
+/* One line after the header: a file of the unit, or the end of it. */
+static void read_line(ct_manifest *m, struct unit *u, const char *line)
+{
+    if (strncmp(line, "file ", 5) == 0) {
+        u->intact = u->intact && verify_file(m, line);
+        u->files++;
+        return;
+    }
+    size_t unit = end_unit(m, line);
+    if (unit != SIZE_MAX - 1 && u->intact && u->files && !m->kept[unit_slot(m, unit)] &&
+        append_text(m, u->text, u->len))
+        m->kept[unit_slot(m, unit)] = 1;
+    u->len = 0, u->intact = 1, u->files = 0;
+}
+
 /* Reads an existing manifest: keeps the units whose files all verify. */
 static ct_status load(ct_manifest *m)
 {
@@ -129,45 +179,18 @@ static ct_status load(ct_manifest *m)
         else note(m, "%s not found: nothing to resume from", m->path, "");
         return CT_OK;
     }
-    char *line = NULL, *unit_text = NULL;
-    size_t cap = 0, unit_len = 0, unit_cap = 0;
+    char *line = NULL;
+    size_t cap = 0;
     ssize_t len;
-    int header = 0, unit_ok = 1;
-    while ((len = getline(&line, &cap, fp)) > 0) {
+    struct unit u = {.intact = 1};
+    for (int first = 1; (len = getline(&line, &cap, fp)) > 0; first = 0) {
         if (line[len - 1] != '\n') break;  /* an unfinished last line */
         line[--len] = 0;
-        if (!header) {
-            header = 1;
-            if (strncmp(line, MAGIC, strlen(MAGIC)) != 0) {
-                note(m, "%s: not a caustab frame list", m->path, "");
-                break;
-            }
-            if (strcmp(line + strlen(MAGIC), m->job) != 0) {
-                note(m, "%s was made by another job (some parameter differs): every frame is rebuilt", m->path, "");
-                break;
-            }
-            continue;
-        }
-        if (unit_len + (size_t)len + 2 > unit_cap) {
-            size_t ncap = 2 * (unit_len + (size_t)len + 2);
-            char *t = realloc(unit_text, ncap);
-            if (!t) break;
-            unit_text = t, unit_cap = ncap;
-        }
-        memcpy(unit_text + unit_len, line, (size_t)len);
-        unit_len += (size_t)len;
-        unit_text[unit_len++] = '\n';
-        if (strncmp(line, "file ", 5) == 0) {
-            unit_ok = unit_ok && verify_file(m, line);
-            continue;
-        }
-        size_t unit = end_unit(m, line);
-        if (unit != SIZE_MAX - 1 && unit_ok && !m->kept[unit_slot(m, unit)] && append_text(m, unit_text, unit_len))
-            m->kept[unit_slot(m, unit)] = 1;
-        unit_len = 0, unit_ok = 1;
+        if (first ? !header_ok(m, line) : !unit_add(&u, line, (size_t)len)) break;
+        if (!first) read_line(m, &u, line);
     }
     free(line);
-    free(unit_text);
+    free(u.text);
     fclose(fp);
     return CT_OK;
 }

@@ -159,6 +159,16 @@ def main():
         check(r.returncode == 0 and "resume: 7 of 8 frames complete" in r.stderr,
               "an unfinished last line of the list: only that frame is rebuilt", r.stderr)
 
+        # a unit with its file lines gone claims frame 2 with nothing to check: not kept
+        text = open(path).read().split("\n")
+        start = text.index("end frame 1") + 1
+        end = text.index("end frame 2")
+        open(path, "w").write("\n".join(text[:start] + text[end:]))
+        r = subprocess.run([CT, "build", *JOB, "-o", os.path.join(d, "a.vdb"), "--resume"],
+                           capture_output=True, text=True)
+        check(r.returncode == 0 and "resume: 7 of 8 frames complete" in r.stderr,
+              "a frame listed without files is rebuilt (nothing to check is not complete)", r.stderr)
+
         # another job (seed) keeps nothing
         r = subprocess.run([CT, "build", *JOB, "--seed", "7", "-o", os.path.join(d, "a.vdb"), "--resume"],
                            capture_output=True, text=True)
