@@ -100,6 +100,9 @@ static ct_status check_job(const ct_job *j)
     if (j->output_count < 1) CT_FAIL(CT_EINVAL, "no output files given");
     if (j->resume && !j->animated)
         CT_FAIL(CT_EINVAL, "--resume continues an animation (--frames F); a still is built whole");
+    if (j->frame_end && (!j->animated || j->frame_begin >= j->frame_end || j->frame_end > j->frame_count))
+        CT_FAIL(CT_EINVAL, "--frame-range %zu:%zu: accepted FIRST:LAST with 1 <= FIRST <= LAST <= %zu (--frames)",
+                j->frame_begin + 1, j->frame_end, j->frame_count);
     return check_outputs(j);
 }
 
@@ -268,13 +271,15 @@ static ct_status open_writers(struct run *r, const ct_table_info *info)
     const ct_job *j = r->job;
     for (size_t o = 0; o < j->output_count; o++)
         CT_TRY(ct_writer_open(j->outputs[o], info, j->resume, &r->writers[o]));
+    size_t begin = j->frame_end ? j->frame_begin : 0, end = j->frame_end ? j->frame_end : j->frame_count;
     size_t needed = 0;
-    for (size_t f = 0; f < j->frame_count; f++) needed += mark_needed(r, f);
-    r->res->frames_kept = j->frame_count - needed;
+    for (size_t f = begin; f < end; f++) needed += mark_needed(r, f);
+    r->res->frames_kept = end - begin - needed;
+    r->res->frames_built = needed;
     r->total = needed * j->depth_count;
     if (!j->resume) return CT_OK;
     note(r, "resume: %zu of %zu frames complete at every output (sizes and CRC-32s checked); building %zu",
-         r->res->frames_kept, j->frame_count, needed);
+         r->res->frames_kept, end - begin, needed);
     for (size_t o = 0; o < j->output_count; o++)
         if (ct_writer_resume_note(r->writers[o])) note(r, "resume: %s", ct_writer_resume_note(r->writers[o]));
     return CT_OK;
@@ -344,7 +349,7 @@ static ct_table_info table_info(const ct_job *job, const ct_job_result *res)
         .ior = job->ior, .precision = job->precision, .propagator = job->propagator,
         .wavelength_rule = job->wavelength_rule, .surface = &job->surface, .heightmap = job->heightmap_path,
         .options = job->options, .rays = job->propagator == CT_PROP_RAY ? (job->rays ? job->rays : 1) : 0,
-        .sun_deg = job->sun_deg,
+        .sun_deg = job->sun_deg, .frame_begin = job->frame_begin, .frame_end = job->frame_end,
     };
 }
 

@@ -345,6 +345,9 @@ typedef struct ct_table_info {
     double line_position;      /* [m] the other coordinate of the line */
     size_t rays;               /* CT_PROP_RAY: rays per pixel side */
     double sun_deg;            /* sun's angular radius in air [deg] */
+    size_t frame_begin, frame_end; /* the frames written, [begin, end) of
+                                  frame_count; end 0 = all (animations of
+                                  per-frame formats only) */
     char job_id[17];           /* 16 hex digits naming the job's parameters
                                   (recorded in the files; --resume compares
                                   it); "" until the job sets it */
@@ -367,7 +370,8 @@ typedef struct ct_writer ct_writer;
  * (ct_writer_has_frame) and are skipped instead of written. */
 ct_status ct_writer_open(const char *path, const ct_table_info *info, int resume,
                          ct_writer **out);
-/* Nonzero if frame is already complete at the output (resume). */
+/* Nonzero if frame needs no writing: complete already (resume) or outside
+ * info->frame_begin .. frame_end. */
 int ct_writer_has_frame(const ct_writer *w, size_t frame);
 /* Why a resume keeps fewer frames than it might (first reason), or NULL. */
 const char *ct_writer_resume_note(const ct_writer *w);
@@ -454,6 +458,11 @@ typedef struct ct_job {
     size_t out_size;             /* lateral samples of the outputs, <= N: slices
                                     are low-passed (band-limited, mean kept) and
                                     resampled; 0 = N */
+    size_t frame_begin, frame_end; /* animations: build only frames [begin,
+                                    end) of the loop (0-based; end 0 = all),
+                                    for per-frame outputs (.vdb .exr .png);
+                                    ranges may run side by side (each keeps
+                                    its own list of frames) */
     int resume;                  /* animations: keep the frames every output
                                     already has complete (checked against
                                     PATH.frames: sizes, CRC-32s, job id) and
@@ -501,6 +510,7 @@ typedef struct ct_job_result {
     double compute_seconds;  /* wall time in the depth stacks (slices, and
                                 the writers they feed), setup excluded */
     size_t frames_kept;      /* resume: frames found complete, not rebuilt */
+    size_t frames_built;     /* frames computed (of the range, if one) */
 } ct_job_result;
 
 /* One vertical slice instead of the table: the line along x at y = position

@@ -268,6 +268,25 @@ static int opt_memory(struct cli *c, const struct option *o, const char *arg)
     return 0;
 }
 
+/* A:B, frames from 1 as the files number them; checked against --frames
+ * once every option is read. */
+static int opt_frame_range(struct cli *c, const struct option *o, const char *arg)
+{
+    unsigned long long a = 0, b = 0;
+    const char *colon = strchr(arg, ':');
+    char first[32];
+    if (!colon || (size_t)(colon - arg) >= sizeof first)
+        return cli_usage_error("%s '%s': accepted FIRST:LAST, frames from 1 (e.g. 1:60)", o->name, arg);
+    memcpy(first, arg, (size_t)(colon - arg));
+    first[colon - arg] = 0;
+    if (parse_count(o->name, first, 1, CLI_MAX_FRAMES, &a) || parse_count(o->name, colon + 1, 1, CLI_MAX_FRAMES, &b))
+        return CLI_EXIT_USAGE;
+    if (a > b) return cli_usage_error("%s %s: FIRST must not exceed LAST", o->name, arg);
+    c->job.frame_begin = (size_t)a - 1;
+    c->job.frame_end = (size_t)b;
+    return 0;
+}
+
 #define AT(f) offsetof(struct cli, f)
 #define OPT(n, t, off, meta, text, ...) \
     {.name = n, .type = t, .offset = off, .metavar = meta, .help = text, __VA_ARGS__}
@@ -297,6 +316,7 @@ static const struct option options[] = {
     OPT("--loop", OPT_POSITIVE, AT(job.surface.loop), "T", "loop period in seconds: h(t + T) = h(t)"),
     OPT("--frames", OPT_SIZE, AT(frames), "F", "F frames over one loop (needs --loop)", .lo = 1, .hi = CLI_MAX_FRAMES),
     OPT("--resume", OPT_FLAG, AT(job.resume), NULL, "animations: keep the frames already complete (checked), build the rest"),
+    OPT("--frame-range", OPT_CUSTOM, 0, "A:B", "animations: build only frames A..B (from 1) of --frames; per-frame formats", .custom = opt_frame_range),
     OPT("--ior", OPT_CUSTOM, 0, "n", "refractive index of water (default 1.333)", .custom = opt_ior),
     OPT("--wavelength", OPT_CUSTOM, 0, "W", "moravec (2 dx), auto (default) or meters", .custom = opt_wavelength),
     OPT("--propagator", OPT_NAME, AT(job.propagator), "NAME", "asm (exact, default) | fresnel | ray (geometric optics)", .names = CT_NAMES_PROPAGATOR),
@@ -440,6 +460,16 @@ static int check_combinations(const struct cli *c)
     if (c->json && c->mode != CLI_PLAN) return cli_usage_error("--json is for caustab plan");
     if (c->job.resume && !c->frames)
         return cli_usage_error("--resume continues an animation (--frames F); a still is built whole");
+    if (c->job.frame_end && !c->frames) return cli_usage_error("--frame-range needs --frames F (and --loop T)");
+    if (c->job.frame_end > c->frames)
+        return cli_usage_error("--frame-range %zu:%zu: LAST is past --frames %zu", c->job.frame_begin + 1,
+                               c->job.frame_end, c->frames);
+    for (size_t o = 0; c->job.frame_end && o < c->output_count; o++) {
+        const char *dot = strrchr(c->outputs[o], '.');
+        if (dot && (!strcmp(dot, ".npy") || !strcmp(dot, ".df3")))
+            return cli_usage_error("--frame-range: %s holds every frame in one %s; use per-frame outputs "
+                                   "(.vdb, .exr, .png)", c->outputs[o], !strcmp(dot, ".npy") ? "file" : "scale");
+    }
     return 0;
 }
 

@@ -118,9 +118,13 @@ static void print_summary(const struct cli *c, const ct_job_result *res, double 
         for (size_t o = 0; o < c->output_count; o++) fprintf(stderr, "caustab: wrote %s\n", c->outputs[o]);
         return;
     }
-    size_t slices = j->depth_count * (j->frame_count - res->frames_kept);
-    char kept[48] = "";
-    if (res->frames_kept) snprintf(kept, sizeof kept, " (%zu kept)", res->frames_kept);
+    size_t slices = j->depth_count * res->frames_built;
+    char kept[96] = "";
+    if (j->frame_end)
+        snprintf(kept, sizeof kept, " (frames %zu-%zu%s)", j->frame_begin + 1, j->frame_end,
+                 res->frames_kept ? ", some kept" : "");
+    else if (res->frames_kept)
+        snprintf(kept, sizeof kept, " (%zu kept)", res->frames_kept);
     fprintf(stderr, "caustab: %zu x %zu, %zu depths x %zu frames%s, wavelength %.4g mm (%s), %s %s, "
             "%d threads; %zu slices in %.3f s (%.3f ms/slice), %.3f s in all\n", j->surface.n, j->surface.n,
             j->depth_count, j->frame_count, kept, res->wavelength * 1e3, ct_name(CT_NAMES_WAVELENGTH, j->wavelength_rule),

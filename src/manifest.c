@@ -22,6 +22,7 @@
 #include <errno.h>
 #include <stdlib.h>
 #include <string.h>
+#include <dirent.h>
 #include <sys/stat.h>
 #include <unistd.h>
 #include <zlib.h>
@@ -29,7 +30,12 @@
 #define MAGIC "caustab-frames 1 job "
 
 struct ct_manifest {
-    char *path;          /* NAME.ext.frames */
+    char *base;          /* NAME.ext.frames, the list of whole runs */
+    char *path;          /* the list this run appends to: base, or for a
+                            frame range A..B base.AAAA-BBBB (ranges on other
+                            machines must not rewrite each other's lists) */
+    int ranged;
+    int lists_read;      /* resume: lists found */
     char *dir;           /* its directory, "" or ending in '/' */
     char job[CT_JOB_ID_LEN + 1];
     size_t units;        /* frames; unit index units = CT_UNIT_ALL */
@@ -83,7 +89,7 @@ static int verify_file(ct_manifest *m, const char *line)
     unsigned crc;
     int name_at = 0;
     if (sscanf(line, "file %llu %8x %n", &size, &crc, &name_at) != 2 || !name_at || !line[name_at]) {
-        note(m, "%s: unreadable line '%.60s'", m->path, line);
+        note(m, "frame list: unreadable line '%.60s'%s", line, "");
         return 0;
     }
     char *path = join(m->dir, line + name_at);
@@ -121,14 +127,14 @@ static size_t end_unit(const ct_manifest *m, const char *line)
 }
 
 /* The first line: ours, and made by this job? */
-static int header_ok(ct_manifest *m, const char *line)
+static int header_ok(ct_manifest *m, const char *path, const char *line)
 {
     if (strncmp(line, MAGIC, strlen(MAGIC)) != 0) {
-        note(m, "%s: not a caustab frame list", m->path, "");
+        note(m, "%s: not a caustab frame list", path, "");
         return 0;
     }
     if (strcmp(line + strlen(MAGIC), m->job) != 0) {
-        note(m, "%s was made by another job (some parameter differs): every frame is rebuilt", m->path, "");
+        note(m, "%s was made by another job (some parameter differs): its frames are rebuilt", path, "");
         return 0;
     }
     return 1;
@@ -170,15 +176,15 @@ static void read_line(ct_manifest *m, struct unit *u, const char *line)
     u->len = 0, u->intact = 1, u->files = 0;
 }
 
-/* Reads an existing manifest: keeps the units whose files all verify. */
-static ct_status load(ct_manifest *m)
+/* Reads one list: keeps the units whose files all verify. */
+static void load_file(ct_manifest *m, const char *path)
 {
-    FILE *fp = fopen(m->path, "r");
+    FILE *fp = fopen(path, "r");
     if (!fp) {
-        if (errno != ENOENT) note(m, "%s: cannot read: %s", m->path, strerror(errno));
-        else note(m, "%s not found: nothing to resume from", m->path, "");
-        return CT_OK;
+        if (errno != ENOENT) note(m, "%s: cannot read: %s", path, strerror(errno));
+        return;
     }
+    m->lists_read++;
     char *line = NULL;
     size_t cap = 0;
     ssize_t len;
@@ -186,38 +192,67 @@ static ct_status load(ct_manifest *m)
     for (int first = 1; (len = getline(&line, &cap, fp)) > 0; first = 0) {
         if (line[len - 1] != '\n') break;  /* an unfinished last line */
         line[--len] = 0;
-        if (first ? !header_ok(m, line) : !unit_add(&u, line, (size_t)len)) break;
+        if (first ? !header_ok(m, path, line) : !unit_add(&u, line, (size_t)len)) break;
         if (!first) read_line(m, &u, line);
     }
     free(line);
     free(u.text);
     fclose(fp);
-    return CT_OK;
 }
 
-ct_status ct_manifest_open(const char *out_path, const char *job_id, size_t units, int resume, ct_manifest **out)
+/* Calls fn for every range list beside base (base.AAAA-BBBB). */
+static void each_range_list(const ct_manifest *m, void (*fn)(ct_manifest *m, const char *path), ct_manifest *arg)
+{
+    const char *slash = strrchr(m->base, '/'), *name = slash ? slash + 1 : m->base;
+    size_t name_len = strlen(name);
+    DIR *dir = opendir(m->dir[0] ? m->dir : ".");
+    for (struct dirent *e; dir && (e = readdir(dir));) {
+        unsigned a, b;
+        char tail;
+        if (strncmp(e->d_name, name, name_len) != 0 || e->d_name[name_len] != '.' ||
+            sscanf(e->d_name + name_len + 1, "%u-%u%c", &a, &b, &tail) != 2)
+            continue;
+        char *path = join(m->dir, e->d_name);
+        if (path) fn(arg, path);
+        free(path);
+    }
+    if (dir) closedir(dir);
+}
+
+static void unlink_list(ct_manifest *m, const char *path) { (void)m, unlink(path); }
+
+/* Resuming: every list of this output, the whole runs' and the ranges'. */
+static void load(ct_manifest *m)
+{
+    load_file(m, m->base);
+    each_range_list(m, load_file, m);
+    if (!m->lists_read) note(m, "%s not found: nothing to resume from", m->base, "");
+}
+
+ct_status ct_manifest_open(const char *out_path, const char *job_id, size_t units, size_t begin, size_t end,
+                           int resume, ct_manifest **out)
 {
     *out = NULL;
     ct_manifest *m = calloc(1, sizeof *m);
     if (!m) CT_FAIL(CT_ENOMEM, "%s: out of memory", out_path);
     m->units = units;
+    m->ranged = end && (begin > 0 || end < units);
     snprintf(m->job, sizeof m->job, "%s", job_id);
-    m->path = malloc(strlen(out_path) + sizeof ".frames");
+    m->base = malloc(strlen(out_path) + sizeof ".frames");
+    m->path = malloc(strlen(out_path) + sizeof ".frames" + 32);
     const char *slash = strrchr(out_path, '/');
     size_t dir_len = slash ? (size_t)(slash - out_path) + 1 : 0;
     m->dir = malloc(dir_len + 1);
     m->kept = calloc(units + 1, 1);
-    if (!m->path || !m->dir || !m->kept) {
+    if (!m->base || !m->path || !m->dir || !m->kept) {
         ct_manifest_close(m);
         CT_FAIL(CT_ENOMEM, "%s: out of memory", out_path);
     }
-    strcpy(m->path, out_path), strcat(m->path, ".frames");
+    strcpy(m->base, out_path), strcat(m->base, ".frames");
+    if (m->ranged) sprintf(m->path, "%s.%04zu-%04zu", m->base, begin + 1, end);
+    else strcpy(m->path, m->base);
     memcpy(m->dir, out_path, dir_len), m->dir[dir_len] = 0;
-    ct_status st = resume ? load(m) : CT_OK;
-    if (st != CT_OK) {
-        ct_manifest_close(m);
-        return st;
-    }
+    if (resume) load(m);
     return *out = m, CT_OK;
 }
 
@@ -241,6 +276,7 @@ static ct_status start(ct_manifest *m)
     if (st == CT_OK) st = ct_tmpfile_commit(&t);
     ct_tmpfile_discard(&t);
     CT_TRY(st);
+    if (!m->ranged) each_range_list(m, unlink_list, m);  /* merged into this one, or obsolete */
     if (!(m->fp = fopen(m->path, "a"))) CT_FAIL(CT_EIO, "%s: cannot open: %s", m->path, strerror(errno));
     return CT_OK;
 }
@@ -262,10 +298,16 @@ ct_status ct_manifest_record(ct_manifest *m, size_t unit, char *const *paths, si
     return CT_OK;
 }
 
+ct_status ct_manifest_finish(ct_manifest *m)
+{
+    return m && !m->ranged && !m->fp ? start(m) : CT_OK;  /* a resume that built nothing still merges */
+}
+
 void ct_manifest_close(ct_manifest *m)
 {
     if (!m) return;
     if (m->fp) fclose(m->fp);
+    free(m->base);
     free(m->path);
     free(m->dir);
     free(m->kept);

@@ -26,6 +26,7 @@ struct ct_writer {
     ct_manifest *manifest;    /* animations: PATH.frames */
     int animated;
     size_t next_frame, next_depth, depth_count, frame_count;
+    size_t begin, end;        /* the frames this run writes */
 };
 
 static const struct ct_format *format_for(const char *path)
@@ -110,8 +111,16 @@ ct_status ct_writer_open(const char *path, const ct_table_info *info, int resume
     w->animated = info->animated;
     w->depth_count = info->depth_count;
     w->frame_count = info->frame_count;
-    ct_status st = info->animated ? ct_manifest_open(path, info->job_id, info->frame_count, resume, &w->manifest)
-                                  : CT_OK;
+    w->begin = info->frame_end ? info->frame_begin : 0;
+    w->end = info->frame_end ? info->frame_end : info->frame_count;
+    ct_status st = CT_OK;
+    if ((w->begin > 0 || w->end < w->frame_count) && (!f->per_frame || !info->animated || w->begin >= w->end ||
+                                                      w->end > w->frame_count))
+        st = ct_fail(CT_EINVAL, "%s: frames %zu .. %zu of %zu: a frame range needs an animation of a per-frame "
+                     "format (.vdb, .exr, .png) and 1 <= first <= last <= frames", path, w->begin + 1, w->end,
+                     w->frame_count);
+    if (st == CT_OK && info->animated)
+        st = ct_manifest_open(path, info->job_id, info->frame_count, w->begin, w->end, resume, &w->manifest);
     if (st == CT_OK && !ct_manifest_complete(w->manifest, CT_UNIT_ALL))
         st = f->open(path, info, &w->files, &w->state);
     if (st != CT_OK) {
@@ -123,7 +132,7 @@ ct_status ct_writer_open(const char *path, const ct_table_info *info, int resume
 
 int ct_writer_has_frame(const ct_writer *w, size_t frame)
 {
-    return ct_manifest_complete(w->manifest, CT_UNIT_ALL) ||
+    return frame < w->begin || frame >= w->end || ct_manifest_complete(w->manifest, CT_UNIT_ALL) ||
            (w->format->per_frame && ct_manifest_complete(w->manifest, frame));
 }
 
@@ -171,10 +180,11 @@ ct_status ct_writer_finish(ct_writer *w)
 {
     if (w->next_frame != w->frame_count)
         CT_FAIL(CT_EINVAL, "writer finished after %zu of %zu frames", w->next_frame, w->frame_count);
-    if (!w->state) return CT_OK;  /* kept whole by a resume */
+    if (!w->state) return ct_manifest_finish(w->manifest);  /* kept whole by a resume */
     CT_TRY(w->format->finish(w->state));
     /* per-frame animations: what is left (NAME.inc) belongs to no frame */
-    return commit(w, CT_UNIT_ALL, !w->format->per_frame);
+    CT_TRY(commit(w, CT_UNIT_ALL, !w->format->per_frame));
+    return ct_manifest_finish(w->manifest);
 }
 
 void ct_writer_destroy(ct_writer *w)

@@ -94,6 +94,36 @@ def interrupt(d):
     return p.returncode, err
 
 
+def test_ranges(ref):
+    """Two --frame-range runs side by side (a render farm), then one --resume merges them."""
+    with tempfile.TemporaryDirectory() as d:
+        outs = ["-o", os.path.join(d, "a.vdb"), "-o", os.path.join(d, "a.exr"), "--quiet"]
+        runs = [subprocess.Popen([CT, "build", *JOB, "--frame-range", rng, *outs], stderr=subprocess.PIPE, text=True)
+                for rng in ("1:4", "5:8")]
+        errs = [p.communicate()[1] for p in runs]
+        frames = sorted({int(os.path.basename(p).split(".")[1]) for p in glob.glob(os.path.join(d, "a.0*"))})
+        lists = sorted(os.path.basename(p) for p in glob.glob(os.path.join(d, "*.frames*")))
+        check(all(p.returncode == 0 for p in runs) and frames == list(range(1, 9)) and
+              lists == ["a.exr.frames.0001-0004", "a.exr.frames.0005-0008", "a.vdb.frames.0001-0004",
+                        "a.vdb.frames.0005-0008"],
+              "--frame-range 1:4 and 5:8 at once: every frame once, one list per range and output", (errs, lists))
+        r = subprocess.run([CT, "build", *JOB, "-o", os.path.join(d, "a.vdb"), "-o", os.path.join(d, "a.exr"),
+                            "--resume"], capture_output=True, text=True)
+        lists = sorted(os.path.basename(p) for p in glob.glob(os.path.join(d, "*.frames*")))
+        job, units = manifest(d)
+        check(r.returncode == 0 and "resume: 8 of 8 frames complete" in r.stderr and
+              lists == ["a.exr.frames", "a.vdb.frames"] and sorted(units) == list(range(1, 9)),
+              "--resume over the ranges keeps all 8 and merges their lists into one", (r.stderr, lists))
+        worst, _ = same_as(ref, d)
+        check(worst <= 1e-6, "the farmed animation equals an uninterrupted build", worst)
+        for args, word in ((["--frame-range", "1:9"], "past --frames"), (["--frame-range", "3:2"], "FIRST"),
+                           (["--frame-range", "1:2", "-o", os.path.join(d, "t.npy")], "one file")):
+            r = subprocess.run([CT, "build", *JOB, *args, "-o", os.path.join(d, "b.vdb")],
+                               capture_output=True, text=True)
+            check(r.returncode == 2 and word in r.stderr and not glob.glob(os.path.join(d, "b.*")),
+                  "--frame-range %s refused (exit 2, says why)" % " ".join(args[1:2]), r.stderr)
+
+
 def main():
     with tempfile.TemporaryDirectory() as ref, tempfile.TemporaryDirectory() as d:
         r = build(ref)
@@ -174,6 +204,8 @@ def main():
                            capture_output=True, text=True)
         check(r.returncode == 0 and "resume: 0 of 8 frames" in r.stderr and "another job" in r.stderr,
               "a changed parameter: the list's job id differs, every frame is rebuilt", r.stderr)
+
+        test_ranges(ref)
 
     with tempfile.TemporaryDirectory() as d:
         small = ["--size", "32", "--depths", "0:0.2:3", "--loop", "1", "--frames", "4"]
