@@ -194,7 +194,7 @@ static int run_plan(struct cli *c)
     printf("screen      evanescent share %.3g%%; Fresnel phase error %.3g rad at the deepest depth\n",
            100 * p.evanescent_share, p.fresnel_error);
     printf("work        %zu slices (%zu depths x %zu frames), %zu transforms, %s %s, %d threads\n", p.slices,
-           j->depth_count, j->frame_count, p.transforms, ct_name(CT_NAMES_PROPAGATOR, j->propagator),
+           j->depth_count, p.slices / j->depth_count, p.transforms, ct_name(CT_NAMES_PROPAGATOR, j->propagator),
            ct_name(CT_NAMES_PRECISION, j->precision), j->threads);
     printf("memory      %.1f MiB peak (limit %.1f MiB)\n", (double)p.peak_memory_bytes / 1048576.0,
            (double)j->max_memory / 1048576.0);

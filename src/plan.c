@@ -64,13 +64,16 @@ size_t ct_job_memory(const ct_job *j)
     return saturate((double)BASE_BYTES + fmax(run, setup));
 }
 
+/* Frames this run builds: the --frame-range, or all. */
+static size_t frames_built(const ct_job *j) { return j->frame_end ? j->frame_end - j->frame_begin : j->frame_count; }
+
 /* Bytes on disk of one output (measured ratios: ZIP and Blosc barely
  * compress float intensities; PNG is ~2.3 bytes per 16-bit pixel). */
 static size_t output_bytes(const char *path, const ct_job *j, size_t m, size_t e)
 {
     const char *x = extension(path);
-    double voxels = (double)m * (double)m * (double)j->depth_count * (double)j->frame_count;
-    double frames = (double)j->frame_count, bytes = 0;
+    double frames = (double)frames_built(j), bytes = 0;
+    double voxels = (double)m * (double)m * (double)j->depth_count * frames;
     if (!strcasecmp(x, ".npy")) bytes = voxels * (double)e + 128 + 2048;
     if (!strcasecmp(x, ".exr")) bytes = voxels * (j->options.exr_half ? 2.0 : 4.0);
     if (!strcasecmp(x, ".vdb")) bytes = voxels * 4.0 * 0.9;
@@ -126,7 +129,7 @@ ct_status ct_job_plan(const ct_job *j, ct_plan *plan)
     ct_job_result res;
     CT_TRY(ct_job_prepare_only(j, &res));  /* checks the limits first: the products below cannot wrap */
     size_t n = j->surface.n, m = j->out_size ? j->out_size : n, e = j->precision == CT_DOUBLE ? 8 : 4;
-    plan->slices = j->depth_count * j->frame_count;
+    plan->slices = j->depth_count * frames_built(j);
     plan->peak_memory_bytes = ct_job_memory(j);
     plan->wavelength = res.wavelength;
     plan->max_slope = res.max_slope;
@@ -135,7 +138,7 @@ ct_status ct_job_plan(const ct_job *j, ct_plan *plan)
     plan->evanescent_share = res.report.evanescent_share;
     plan->fresnel_error = res.report.fresnel_error;
     size_t per_slice = 1 + (j->sun_deg > 0 ? 1 : 0);  /* inverse, + the sun's r2c/c2r pair */
-    plan->transforms = j->frame_count + plan->slices * per_slice;
+    plan->transforms = frames_built(j) + plan->slices * per_slice;
     plan->calibration_seconds = calibrate(n, j->effort);
     /* per-slice cost in calibration transforms (make bench: ~1.3 float wave,
      * ~2.3 double; rays ~3 per ray per pixel; the sun's pair ~1.5) */
