@@ -13,8 +13,6 @@
 #include <errno.h>
 #include <signal.h>
 #include <math.h>
-#include <stdarg.h>
-#include <stddef.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
