@@ -70,6 +70,7 @@ static ct_status check_inputs(const ct_job *j)
     if (j->depth_count < 1 || !j->depths) CT_FAIL(CT_EINVAL, "no depths to build");
     if (j->frame_count < 1 || !j->times) CT_FAIL(CT_EINVAL, "no frames to build");
     CT_TRY(check_limits(j));
+    CT_TRY(ct_check_frame_range(NULL, j->animated, j->frame_begin, j->frame_end, j->frame_count));
     if (j->out_size && (j->out_size < 4 || j->out_size > j->surface.n))
         CT_FAIL(CT_EINVAL, "--out-size %zu: accepted 4 .. N = %zu (the simulation grid)", j->out_size, j->surface.n);
     for (size_t d = 0; d < j->depth_count; d++)
@@ -86,6 +87,7 @@ static ct_status check_outputs(const ct_job *j)
     for (size_t o = 0; o < j->output_count; o++) {
         if (!ct_writer_supports(j->outputs[o]))
             CT_FAIL(CT_EINVAL, "%s: unknown output format (accepted: %s)", j->outputs[o], ct_writer_formats());
+        CT_TRY(ct_check_frame_range(j->outputs[o], j->animated, j->frame_begin, j->frame_end, j->frame_count));
         for (size_t p = 0; p < o; p++)
             if (ct_writer_conflict(j->outputs[p], j->outputs[o]))
                 CT_FAIL(CT_EINVAL, "-o %s and -o %s would write the same file (NAME.inc): give them different names",
@@ -100,9 +102,6 @@ static ct_status check_job(const ct_job *j)
     if (j->output_count < 1) CT_FAIL(CT_EINVAL, "no output files given");
     if (j->resume && !j->animated)
         CT_FAIL(CT_EINVAL, "--resume continues an animation (--frames F); a still is built whole");
-    if (j->frame_end && (!j->animated || j->frame_begin >= j->frame_end || j->frame_end > j->frame_count))
-        CT_FAIL(CT_EINVAL, "--frame-range %zu:%zu: accepted FIRST:LAST with 1 <= FIRST <= LAST <= %zu (--frames)",
-                j->frame_begin + 1, j->frame_end, j->frame_count);
     return check_outputs(j);
 }
 
@@ -271,8 +270,8 @@ static ct_status open_writers(struct run *r, const ct_table_info *info)
     const ct_job *j = r->job;
     for (size_t o = 0; o < j->output_count; o++)
         CT_TRY(ct_writer_open(j->outputs[o], info, j->resume, &r->writers[o]));
-    size_t begin = j->frame_end ? j->frame_begin : 0, end = j->frame_end ? j->frame_end : j->frame_count;
-    size_t needed = 0;
+    size_t begin, end, needed = 0;
+    ct_frame_span(j->frame_begin, j->frame_end, j->frame_count, &begin, &end);
     for (size_t f = begin; f < end; f++) needed += mark_needed(r, f);
     r->res->frames_kept = end - begin - needed;
     r->res->frames_built = needed;

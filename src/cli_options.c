@@ -268,8 +268,8 @@ static int opt_memory(struct cli *c, const struct option *o, const char *arg)
     return 0;
 }
 
-/* A:B, frames from 1 as the files number them; checked against --frames
- * once every option is read. */
+/* A:B, frames from 1 as the files number them; the library checks the
+ * range against --frames and the outputs (ct_check_frame_range). */
 static int opt_frame_range(struct cli *c, const struct option *o, const char *arg)
 {
     unsigned long long a = 0, b = 0;
@@ -281,7 +281,6 @@ static int opt_frame_range(struct cli *c, const struct option *o, const char *ar
     first[colon - arg] = 0;
     if (parse_count(o->name, first, 1, CLI_MAX_FRAMES, &a) || parse_count(o->name, colon + 1, 1, CLI_MAX_FRAMES, &b))
         return CLI_EXIT_USAGE;
-    if (a > b) return cli_usage_error("%s %s: FIRST must not exceed LAST", o->name, arg);
     c->job.frame_begin = (size_t)a - 1;
     c->job.frame_end = (size_t)b;
     return 0;
@@ -458,18 +457,8 @@ static int check_combinations(const struct cli *c)
     if (!slice && c->line_axis) return cli_usage_error("--x and --y are for caustab slice; build makes whole tables");
     if (slice && c->frames) return cli_usage_error("--frames: a slice is one frame (use --time T)");
     if (c->json && c->mode != CLI_PLAN) return cli_usage_error("--json is for caustab plan");
-    if (c->job.resume && !c->frames)
+    if (c->job.resume && !c->frames)  /* slices and plans too, which ct_job_run's check does not see */
         return cli_usage_error("--resume continues an animation (--frames F); a still is built whole");
-    if (c->job.frame_end && !c->frames) return cli_usage_error("--frame-range needs --frames F (and --loop T)");
-    if (c->job.frame_end > c->frames)
-        return cli_usage_error("--frame-range %zu:%zu: LAST is past --frames %zu", c->job.frame_begin + 1,
-                               c->job.frame_end, c->frames);
-    for (size_t o = 0; c->job.frame_end && o < c->output_count; o++) {
-        const char *dot = strrchr(c->outputs[o], '.');
-        if (dot && (!strcmp(dot, ".npy") || !strcmp(dot, ".df3")))
-            return cli_usage_error("--frame-range: %s holds every frame in one %s; use per-frame outputs "
-                                   "(.vdb, .exr, .png)", c->outputs[o], !strcmp(dot, ".npy") ? "file" : "scale");
-    }
     return 0;
 }
 

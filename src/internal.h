@@ -26,6 +26,14 @@ ct_status ct_fail(ct_status status, const char *fmt, ...)
 /* a*b, or 0 if it would overflow size_t. */
 size_t ct_mul_size(size_t a, size_t b);
 
+/* The frames [*begin, *end) of count that a frame range selects (range_end
+ * 0: no range, every frame). */
+static inline void ct_frame_span(size_t range_begin, size_t range_end, size_t count, size_t *begin, size_t *end)
+{
+    *begin = range_end ? range_begin : 0;
+    *end = range_end ? range_end : count;
+}
+
 /* Reduces x (cycles) to [-0.5, 0.5]: the fractional part that sin/cos need. */
 static inline double ct_frac_cycles(double x) { return x - __builtin_rint(x); }
 

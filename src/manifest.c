@@ -35,6 +35,7 @@ struct ct_manifest {
                             frame range A..B base.AAAA-BBBB (ranges on other
                             machines must not rewrite each other's lists) */
     int ranged;
+    size_t begin, end;   /* the frames this run writes */
     int lists_read;      /* resume: lists found */
     char *dir;           /* its directory, "" or ending in '/' */
     char job[CT_JOB_ID_LEN + 1];
@@ -140,11 +141,10 @@ static int header_ok(ct_manifest *m, const char *path, const char *line)
     return 1;
 }
 
-/* The lines of the unit being read, and whether it still holds. */
+/* The lines of the unit being read, up to its end line. */
 struct unit {
     char *text;
     size_t len, cap;
-    int intact, files;  /* a unit counts only with files, all intact */
 };
 
 static int unit_add(struct unit *u, const char *line, size_t len)
@@ -161,19 +161,38 @@ static int unit_add(struct unit *u, const char *line, size_t len)
     return 1;
 }
 
-/* One line after the header: a file of the unit, or the end of it. */
+/* A unit counts only with files, every one still as listed. */
+static int unit_intact(ct_manifest *m, const struct unit *u)
+{
+    int files = 0;
+    for (const char *p = u->text, *end = u->text + u->len; p < end;) {
+        const char *nl = memchr(p, '\n', (size_t)(end - p));
+        size_t len = nl ? (size_t)(nl - p) : (size_t)(end - p);
+        if (len > 5 && strncmp(p, "file ", 5) == 0) {
+            char *line = strndup(p, len);
+            int ok = line && verify_file(m, line);
+            free(line);
+            if (!ok) return 0;
+            files++;
+        }
+        p += len + 1;
+    }
+    return files > 0;
+}
+
+/* One line after the header: at the end of a unit this run wants (its
+ * frame range; the whole table for one-file formats) and does not have
+ * yet, its files are checked -- only then, so no file is read twice or
+ * for nothing. */
 static void read_line(ct_manifest *m, struct unit *u, const char *line)
 {
-    if (strncmp(line, "file ", 5) == 0) {
-        u->intact = u->intact && verify_file(m, line);
-        u->files++;
-        return;
-    }
+    if (strncmp(line, "file ", 5) == 0) return;
     size_t unit = end_unit(m, line);
-    if (unit != SIZE_MAX - 1 && u->intact && u->files && !m->kept[unit_slot(m, unit)] &&
+    int wanted = unit == CT_UNIT_ALL || (unit >= m->begin && unit < m->end);
+    if (unit != SIZE_MAX - 1 && wanted && !m->kept[unit_slot(m, unit)] && unit_intact(m, u) &&
         append_text(m, u->text, u->len))
         m->kept[unit_slot(m, unit)] = 1;
-    u->len = 0, u->intact = 1, u->files = 0;
+    u->len = 0;
 }
 
 /* Reads one list: keeps the units whose files all verify. */
@@ -188,7 +207,7 @@ static void load_file(ct_manifest *m, const char *path)
     char *line = NULL;
     size_t cap = 0;
     ssize_t len;
-    struct unit u = {.intact = 1};
+    struct unit u = {0};
     for (int first = 1; (len = getline(&line, &cap, fp)) > 0; first = 0) {
         if (line[len - 1] != '\n') break;  /* an unfinished last line */
         line[--len] = 0;
@@ -236,7 +255,8 @@ ct_status ct_manifest_open(const char *out_path, const char *job_id, size_t unit
     ct_manifest *m = calloc(1, sizeof *m);
     if (!m) CT_FAIL(CT_ENOMEM, "%s: out of memory", out_path);
     m->units = units;
-    m->ranged = end && (begin > 0 || end < units);
+    ct_frame_span(begin, end, units, &m->begin, &m->end);
+    m->ranged = m->begin > 0 || m->end < units;
     snprintf(m->job, sizeof m->job, "%s", job_id);
     m->base = malloc(strlen(out_path) + sizeof ".frames");
     m->path = malloc(strlen(out_path) + sizeof ".frames" + 32);

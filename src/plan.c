@@ -65,7 +65,12 @@ size_t ct_job_memory(const ct_job *j)
 }
 
 /* Frames this run builds: the --frame-range, or all. */
-static size_t frames_built(const ct_job *j) { return j->frame_end ? j->frame_end - j->frame_begin : j->frame_count; }
+static size_t frames_built(const ct_job *j)
+{
+    size_t begin, end;
+    ct_frame_span(j->frame_begin, j->frame_end, j->frame_count, &begin, &end);
+    return end - begin;
+}
 
 /* Bytes on disk of one output (measured ratios: ZIP and Blosc barely
  * compress float intensities; PNG is ~2.3 bytes per 16-bit pixel). */

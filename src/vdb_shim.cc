@@ -93,20 +93,20 @@ extern "C" int ct_vdb_meta_string(ct_vdb *v, const char *name, const char *value
 // (io::File, pyopenvdb and vdb_print read the result: the same format).
 extern "C" int ct_vdb_write(ct_vdb *v, const char *path, char *err, size_t errlen)
 {
-    std::ofstream os;
-    int rc = guarded(err, errlen, [&] {
+    return guarded(err, errlen, [&] {
+        std::ofstream os;
         os.exceptions(std::ios::failbit | std::ios::badbit);
         errno = 0;
-        os.open(path, std::ios::out | std::ios::binary | std::ios::trunc);
-        openvdb::io::Stream stream(os);
-        stream.setCompression(openvdb::io::COMPRESS_BLOSC | openvdb::io::COMPRESS_ACTIVE_MASK);
-        stream.write(openvdb::GridPtrVec{v->grid});
-        os.flush();
-        os.close();
+        try {
+            os.open(path, std::ios::out | std::ios::binary | std::ios::trunc);
+            openvdb::io::Stream stream(os);
+            stream.setCompression(openvdb::io::COMPRESS_BLOSC | openvdb::io::COMPRESS_ACTIVE_MASK);
+            stream.write(openvdb::GridPtrVec{v->grid});
+            os.close();
+        } catch (const std::ios_base::failure &) {  // "basic_ios::clear" hides the reason
+            throw std::runtime_error(std::string("write failed: ") + std::strerror(errno ? errno : EIO));
+        }
     });
-    if (rc != 0 && errno && err && errlen)  // "basic_ios::clear" hides the reason
-        std::snprintf(err, errlen, "write failed: %s", std::strerror(errno));
-    return rc;
 }
 
 extern "C" int ct_vdb_read_info(const char *path, size_t dims[3], double voxel[3], double stats[3],

@@ -111,14 +111,8 @@ ct_status ct_writer_open(const char *path, const ct_table_info *info, int resume
     w->animated = info->animated;
     w->depth_count = info->depth_count;
     w->frame_count = info->frame_count;
-    w->begin = info->frame_end ? info->frame_begin : 0;
-    w->end = info->frame_end ? info->frame_end : info->frame_count;
-    ct_status st = CT_OK;
-    if ((w->begin > 0 || w->end < w->frame_count) && (!f->per_frame || !info->animated || w->begin >= w->end ||
-                                                      w->end > w->frame_count))
-        st = ct_fail(CT_EINVAL, "%s: frames %zu .. %zu of %zu: a frame range needs an animation of a per-frame "
-                     "format (.vdb, .exr, .png) and 1 <= first <= last <= frames", path, w->begin + 1, w->end,
-                     w->frame_count);
+    ct_frame_span(info->frame_begin, info->frame_end, info->frame_count, &w->begin, &w->end);
+    ct_status st = ct_check_frame_range(path, info->animated, info->frame_begin, info->frame_end, info->frame_count);
     if (st == CT_OK && info->animated)
         st = ct_manifest_open(path, info->job_id, info->frame_count, w->begin, w->end, resume, &w->manifest);
     if (st == CT_OK && !ct_manifest_complete(w->manifest, CT_UNIT_ALL))
@@ -194,6 +188,21 @@ void ct_writer_destroy(ct_writer *w)
     ct_fileset_discard(&w->files);
     ct_manifest_close(w->manifest);
     free(w);
+}
+
+ct_status ct_check_frame_range(const char *path, int animated, size_t range_begin, size_t range_end, size_t count)
+{
+    if (!range_end) return CT_OK;
+    if (!animated) CT_FAIL(CT_EINVAL, "--frame-range needs --frames F (and --loop T)");
+    if (range_begin >= range_end)
+        CT_FAIL(CT_EINVAL, "--frame-range %zu:%zu: FIRST must not exceed LAST", range_begin + 1, range_end);
+    if (range_end > count)
+        CT_FAIL(CT_EINVAL, "--frame-range %zu:%zu: LAST is past --frames %zu", range_begin + 1, range_end, count);
+    const struct ct_format *f = path ? format_for(path) : NULL;
+    if (f && !f->per_frame)
+        CT_FAIL(CT_EINVAL, "--frame-range: %s holds every frame together (one file or one scale); use per-frame "
+                "outputs (.vdb, .exr, .png)", path);
+    return CT_OK;
 }
 
 ct_status ct_info_uniform_dz(const char *path, const char *fmt, const ct_table_info *in, double *dz)

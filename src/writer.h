@@ -40,6 +40,11 @@ static inline size_t ct_info_slice_bytes(const ct_table_info *info)
     return info->n * info->n * (info->precision == CT_DOUBLE ? sizeof(double) : sizeof(float));
 }
 
+/* A frame range [range_begin, range_end) of count frames (range_end 0: none)
+ * is valid for an animation, and, given path, for its format (per-frame
+ * formats only). The one check of ranges: jobs, plans and writers call it. */
+ct_status ct_check_frame_range(const char *path, int animated, size_t range_begin, size_t range_end, size_t count);
+
 /* Depth spacing of a volume format (df3, vdb): the depths must increase
  * uniformly; a single depth gets dz = dx. fmt names the format in errors. */
 ct_status ct_info_uniform_dz(const char *path, const char *fmt, const ct_table_info *info, double *dz);
