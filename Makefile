@@ -5,12 +5,15 @@ override CFLAGS += -std=c11 -Wall -Wextra -Wno-unused-function -D_DEFAULT_SOURCE
 CXX     ?= g++
 CXXFLAGS ?= -O2
 override CXXFLAGS += -std=c++17 -Wall -Wextra
-LDLIBS   = -lopenvdb -ltbb -lImath-3_1 -lOpenEXRCore-3_1 -lz -lfftw3f -lfftw3 -lpng -lm -lpthread -lstdc++
+LDLIBS   = -lOpenEXRCore-3_1 -lz -lfftw3f -lfftw3 -lpng -lm -lpthread -ldl
+# the OpenVDB module (vdb_shim.cc), loaded at need by src/vdb_module.c
+VDB_LIBS = -lopenvdb -ltbb -lImath-3_1
 PYTHON  ?= /usr/bin/python3
 B        = build
 
 LIB_SRC  = $(filter-out src/main.c src/cli_%.c,$(wildcard src/*.c))
-LIB_OBJ  = $(LIB_SRC:src/%.c=$(B)/obj/%.o) $(B)/obj/vdb_shim.o
+LIB_OBJ  = $(LIB_SRC:src/%.c=$(B)/obj/%.o)
+VDB_MODULE = $(B)/libcaustab-vdb.so
 CLI_SRC  = src/main.c $(wildcard src/cli_*.c)
 CLI_OBJ  = $(CLI_SRC:src/%.c=$(B)/obj/%.o)
 TEST_SRC = $(wildcard tests/test_*.c)
@@ -21,17 +24,20 @@ HEIGHTMAP_FUZZ = $(B)/tests/fuzz_npy $(B)/tests/fuzz_png $(B)/tests/fuzz_exr
 
 .PHONY: all demo test bench render render-blender gallery clean setup asan ubsan leakcheck fuzz
 
-all: $(B)/caustab $(TEST_BIN) $(FUZZ_BIN) $(B)/bench_slice $(B)/bench_error
+all: $(B)/caustab $(VDB_MODULE) $(TEST_BIN) $(FUZZ_BIN) $(B)/bench_slice $(B)/bench_error
 
 $(B)/obj/%.o: src/%.c $(wildcard src/*.h) | $(B)/obj
 	$(CC) $(CFLAGS) -c $< -o $@
 
-# the one C++ unit (OpenVDB headers take ~20 s to compile: keep it alone)
-$(B)/obj/vdb_shim.o: src/vdb_shim.cc src/vdb_shim.h | $(B)/obj
-	$(CXX) $(CXXFLAGS) -c $< -o $@
+# the one C++ unit (OpenVDB headers take ~20 s to compile: keep it alone),
+# a shared module whose one entry point is its function table (no
+# -fvisibility=hidden: OpenVDB's template statics must stay shared with
+# libopenvdb, or openvdb::initialize() crashes)
+$(VDB_MODULE): src/vdb_shim.cc src/vdb_shim.h | $(B)/obj
+	$(CXX) $(CXXFLAGS) -fPIC -shared $(LDFLAGS) $< $(VDB_LIBS) -o $@
 
 $(B)/libcaustab.a: $(LIB_OBJ)
-	ar rcs $@ $^
+	rm -f $@ && ar rcs $@ $^
 
 $(B)/caustab: $(CLI_OBJ) $(B)/libcaustab.a
 	$(CC) $(CFLAGS) $(LDFLAGS) $(CLI_OBJ) $(B)/libcaustab.a $(LDLIBS) -o $@
@@ -83,20 +89,20 @@ gallery: setup all
 SAN_FLAGS = -O1 -g -fno-omit-frame-pointer -march=native
 asan: setup
 	$(MAKE) B=build-asan CFLAGS="$(SAN_FLAGS) -fsanitize=address" CXXFLAGS="-O1 -g -fsanitize=address" \
-	  LDFLAGS="-fsanitize=address" build-asan/caustab $(TEST_SRC:tests/%.c=build-asan/tests/%) $(FUZZ_NAMES:%=build-asan/tests/%)
+	  LDFLAGS="-fsanitize=address" build-asan/caustab build-asan/libcaustab-vdb.so $(TEST_SRC:tests/%.c=build-asan/tests/%) $(FUZZ_NAMES:%=build-asan/tests/%)
 	ASAN_OPTIONS=detect_leaks=1:abort_on_error=0 LSAN_OPTIONS=suppressions=$(CURDIR)/tests/lsan.supp \
 	  B=build-asan bash tests/run.sh --c-only
 
 ubsan: setup
 	$(MAKE) B=build-ubsan CFLAGS="$(SAN_FLAGS) -fsanitize=undefined,float-cast-overflow -fno-sanitize-recover=all" \
 	  CXXFLAGS="-O1 -g -fsanitize=undefined" LDFLAGS="-fsanitize=undefined" \
-	  build-ubsan/caustab $(TEST_SRC:tests/%.c=build-ubsan/tests/%) $(FUZZ_NAMES:%=build-ubsan/tests/%)
+	  build-ubsan/caustab build-ubsan/libcaustab-vdb.so $(TEST_SRC:tests/%.c=build-ubsan/tests/%) $(FUZZ_NAMES:%=build-ubsan/tests/%)
 	UBSAN_OPTIONS=print_stacktrace=1 B=build-ubsan bash tests/run.sh --c-only
 
 # The C tests and the CLI contract under valgrind memcheck: no leaks, no
 # errors. Valgrind 3.19 cannot decode AVX-512, so this tree targets AVX2.
 leakcheck: setup
-	$(MAKE) B=build-vg CFLAGS="-O1 -g -march=x86-64-v3" build-vg/caustab $(TEST_SRC:tests/%.c=build-vg/tests/%) $(FUZZ_NAMES:%=build-vg/tests/%)
+	$(MAKE) B=build-vg CFLAGS="-O1 -g -march=x86-64-v3" build-vg/caustab build-vg/libcaustab-vdb.so $(TEST_SRC:tests/%.c=build-vg/tests/%) $(FUZZ_NAMES:%=build-vg/tests/%)
 	VALGRIND="valgrind --quiet --error-exitcode=99 --leak-check=full --errors-for-leak-kinds=definite \
 	  --log-file=$(CURDIR)/build-vg/valgrind.%p.log" B=build-vg bash tests/run.sh --c-only
 
@@ -110,7 +116,7 @@ fuzz: setup all
 	for t in npy png exr options; do \
 	  if [ $$t = options ]; then src="tests/fuzz/fuzz_options.c src/cli_options.c"; def=; \
 	  else src=tests/fuzz/fuzz_heightmap.c; def="-DFUZZ_EXT=\".$$t\""; fi; \
-	  $(FUZZ_CC) $$def $$src $(LIB_SRC) build/obj/vdb_shim.o $(LDLIBS) -o build-fuzz/fuzz_$$t && \
+	  $(FUZZ_CC) $$def $$src $(LIB_SRC) $(LDLIBS) -o build-fuzz/fuzz_$$t && \
 	  mkdir -p build-fuzz/corpus_$$t && cp tests/fuzz/corpus/$$t/* build-fuzz/corpus_$$t/ && \
 	  (cd build-fuzz && ./fuzz_$$t -max_total_time=$(FUZZ_SECONDS) -rss_limit_mb=4096 -close_fd_mask=2 \
 	     -artifact_prefix=crash_$$t- corpus_$$t) || exit 1; \

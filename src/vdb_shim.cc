@@ -1,6 +1,10 @@
 // vdb_shim.cc -- the only C++ in caustab: a FloatGrid filled slice by slice
 // (tools::copyFromDense of one z plane at a time, so the dense table is
 // never held) and written with Blosc. Exceptions stop at this boundary.
+// Built as its own shared module (libcaustab-vdb.so) that exports one
+// symbol, the function table ct_vdb_module_v1; vdb_module.c loads it the
+// first time a .vdb is read or written, so nothing of OpenVDB, TBB or the
+// C++ runtime is loaded by a run that does not touch a .vdb.
 #include "vdb_shim.h"
 
 #include <openvdb/openvdb.h>
@@ -46,7 +50,7 @@ template <class F> int guarded(char *err, size_t errlen, F &&body)
 
 }  // namespace
 
-extern "C" int ct_vdb_create(ct_vdb **out, size_t nx, size_t ny, size_t nz, double dx, double dz,
+static int shim_create(ct_vdb **out, size_t nx, size_t ny, size_t nz, double dx, double dz,
                              double z0, int color, char *err, size_t errlen)
 {
     *out = nullptr;
@@ -69,7 +73,7 @@ extern "C" int ct_vdb_create(ct_vdb **out, size_t nx, size_t ny, size_t nz, doub
     });
 }
 
-extern "C" int ct_vdb_add_slice(ct_vdb *v, size_t k, const float *slice, const float *rgb, char *err,
+static int shim_add_slice(ct_vdb *v, size_t k, const float *slice, const float *rgb, char *err,
                                 size_t errlen)
 {
     return guarded(err, errlen, [&] {
@@ -93,17 +97,17 @@ template <class M, class T> void meta(ct_vdb *v, const char *name, T value)
     if (v->color) v->color->insertMeta(name, M(value));
 }
 
-extern "C" int ct_vdb_meta_double(ct_vdb *v, const char *name, double value, char *err, size_t errlen)
+static int shim_meta_double(ct_vdb *v, const char *name, double value, char *err, size_t errlen)
 {
     return guarded(err, errlen, [&] { meta<openvdb::DoubleMetadata>(v, name, value); });
 }
 
-extern "C" int ct_vdb_meta_int(ct_vdb *v, const char *name, long value, char *err, size_t errlen)
+static int shim_meta_int(ct_vdb *v, const char *name, long value, char *err, size_t errlen)
 {
     return guarded(err, errlen, [&] { meta<openvdb::Int64Metadata>(v, name, (openvdb::Int64)value); });
 }
 
-extern "C" int ct_vdb_meta_string(ct_vdb *v, const char *name, const char *value, char *err, size_t errlen)
+static int shim_meta_string(ct_vdb *v, const char *name, const char *value, char *err, size_t errlen)
 {
     return guarded(err, errlen, [&] { meta<openvdb::StringMetadata>(v, name, std::string(value)); });
 }
@@ -112,7 +116,7 @@ extern "C" int ct_vdb_meta_string(ct_vdb *v, const char *name, const char *value
 // a full disk it returned success with a truncated file. So the grids go
 // through io::Stream into an ofstream of ours that throws on any failure
 // (io::File, pyopenvdb and vdb_print read the result: the same format).
-extern "C" int ct_vdb_write(ct_vdb *v, const char *path, char *err, size_t errlen)
+static int shim_write(ct_vdb *v, const char *path, char *err, size_t errlen)
 {
     return guarded(err, errlen, [&] {
         std::ofstream os;
@@ -132,7 +136,7 @@ extern "C" int ct_vdb_write(ct_vdb *v, const char *path, char *err, size_t errle
     });
 }
 
-extern "C" int ct_vdb_read_info(const char *path, size_t dims[3], double voxel[3], double stats[3],
+static int shim_read_info(const char *path, size_t dims[3], double voxel[3], double stats[3],
                                 char **meta, char *err, size_t errlen)
 {
     *meta = nullptr;
@@ -170,9 +174,14 @@ extern "C" int ct_vdb_read_info(const char *path, size_t dims[3], double voxel[3
     });
 }
 
-extern "C" size_t ct_vdb_memory(const ct_vdb *v)
+static size_t shim_memory(const ct_vdb *v)
 {
     return v ? (size_t)v->grid->memUsage() + (v->color ? (size_t)v->color->memUsage() : 0) : 0;
 }
 
-extern "C" void ct_vdb_destroy(ct_vdb *v) { delete v; }
+static void shim_destroy(ct_vdb *v) { delete v; }
+
+extern "C" const struct ct_vdb_module ct_vdb_module_v1 = {
+    CT_VDB_MODULE_ABI, shim_create, shim_add_slice, shim_meta_double, shim_meta_int, shim_meta_string,
+    shim_write, shim_read_info, shim_memory, shim_destroy,
+};

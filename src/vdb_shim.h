@@ -1,6 +1,10 @@
 /*
  * vdb_shim.h -- the C face of the one C++ translation unit (vdb_shim.cc)
- * that talks to OpenVDB. Every function catches every exception and returns
+ * that talks to OpenVDB. The C++ is a shared module, libcaustab-vdb.so,
+ * loaded by vdb_module.c the first time one of these functions is called
+ * (so a run without .vdb files loads no OpenVDB, TBB or C++ runtime); if
+ * it cannot be loaded every function fails with a message that says where
+ * it was looked for. Every function catches every exception and returns
  * 0 on success or -1 with a message in err (at most errlen bytes).
  * A ct_vdb is one FloatGrid "density" (fog volume, background 0) being
  * filled slice by slice: index (i, j, k) = (x, y, depth index); for a
@@ -38,6 +42,25 @@ int ct_vdb_read_info(const char *path, size_t dims[3], double voxel[3], double s
 /* Bytes held by the tree. */
 size_t ct_vdb_memory(const ct_vdb *v);
 void ct_vdb_destroy(ct_vdb *v);
+/* 0 if the module is (or can now be) loaded, else -1 and the reason in err.
+ * Thread-safe; the module is loaded at most once and never unloaded. */
+int ct_vdb_available(char *err, size_t errlen);
+
+/* The module's one exported symbol, "ct_vdb_module_v1": the functions above
+ * (but ct_vdb_available) in this order. abi must equal CT_VDB_MODULE_ABI. */
+#define CT_VDB_MODULE_ABI 1
+struct ct_vdb_module {
+    int abi;
+    int (*create)(ct_vdb **, size_t, size_t, size_t, double, double, double, int, char *, size_t);
+    int (*add_slice)(ct_vdb *, size_t, const float *, const float *, char *, size_t);
+    int (*meta_double)(ct_vdb *, const char *, double, char *, size_t);
+    int (*meta_int)(ct_vdb *, const char *, long, char *, size_t);
+    int (*meta_string)(ct_vdb *, const char *, const char *, char *, size_t);
+    int (*write)(ct_vdb *, const char *, char *, size_t);
+    int (*read_info)(const char *, size_t[3], double[3], double[3], char **, char *, size_t);
+    size_t (*memory)(const ct_vdb *);
+    void (*destroy)(ct_vdb *);
+};
 
 #ifdef __cplusplus
 }

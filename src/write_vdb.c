@@ -85,6 +85,8 @@ static ct_status vdb_open(const char *path, const ct_table_info *info, ct_filese
 {
     if (info->n > 0x7fffffff || info->depth_count > 0x7fffffff)
         CT_FAIL(CT_ELIMIT, "%s: too large for OpenVDB coordinates", path);
+    char why[4608];
+    if (ct_vdb_available(why, sizeof why) != 0) CT_FAIL(CT_ELIMIT, "%s: cannot write .vdb: %s", path, why);
     struct vdb *s = calloc(1, sizeof *s);
     if (!s) CT_FAIL(CT_ENOMEM, "%s: out of memory", path);
     s->info = info;

@@ -96,6 +96,16 @@ expect 2 '--irradiance: 0: must be > 0' "--irradiance 0 is refused" -- --irradia
 expect 2 '--preset: unknown .blue. \(accepted: stam96' "unknown preset" -- --preset blue -o "$O"
 expect 2 '--rays is for --propagator ray and beam' "rays for waves are refused" -- --propagator asm --rays 2 -o "$O"
 
+# the OpenVDB module is loaded only for .vdb files
+CAUSTAB_VDB_MODULE=/nonexistent/libcaustab-vdb.so expect 2 't.vdb: cannot write .vdb: /nonexistent/libcaustab-vdb.so' \
+  "a missing OpenVDB module: .vdb refused at the start, naming the module" -- -o "$T/out/t.vdb"
+mkdir -p "$T/ld"
+LD_DEBUG=libs "$CT" build --quiet --size 32 -o "$T/ld/t.npy" 2>"$T/ld/npy.log"
+LD_DEBUG=libs "$CT" build --quiet --size 32 -o "$T/ld/t.vdb" 2>"$T/ld/vdb.log"
+if ! grep -qE 'libopenvdb|libtbb|libstdc\+\+' "$T/ld/npy.log" && grep -q 'libopenvdb' "$T/ld/vdb.log" && [ -s "$T/ld/t.vdb" ]; then
+  pass "a .npy build loads no OpenVDB, TBB or C++ runtime; a .vdb build loads the module"
+else fail "lazy OpenVDB" "npy run loaded: $(grep -oE 'lib(openvdb|tbb|stdc\+\+)[^ ]*' "$T/ld/npy.log" | sort -u | tr '\n' ' ')"; fi
+
 # I/O failures: exit 1 with the path and the reason
 expect 1 'nodir/t.npy.*No such file or directory' "output directory missing" -- -o "$T/out/nodir/t.npy"
 touch "$T/afile"
