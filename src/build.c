@@ -79,7 +79,8 @@ struct run {
     size_t channels;
     ct_writer **writers;
     unsigned char *active;    /* per output: takes the frame being built */
-    double *write_seconds;    /* per output: wall time in its writer */
+    double *write_seconds;    /* per output: time in its writer (encoding threads' too) */
+    ct_encoder *encoder;      /* when an output encodes its slices apart (PNG) */
     ct_resampler *resampler;  /* when out_size < N */
     void *small;              /* the resampled slice */
     void *plane[2];           /* colour + resampling: one channel, before and after */
@@ -348,15 +349,16 @@ static int sink(void *user, size_t index, double z, const void *slice)
         to_irradiance(r, slice, m * m * r->channels);
         slice = r->scaled;
     }
-    for (size_t o = 0; o < r->job->output_count; o++) {
+    if (r->encoder) r->sink_status = ct_encoder_submit(r->encoder, r->active, r->frame, index, slice, r->write_seconds);
+    for (size_t o = 0; !r->encoder && o < r->job->output_count && r->sink_status == CT_OK; o++) {
         if (!r->active[o]) continue;
         double t0 = wall_seconds();
         r->sink_status = ct_writer_slice(r->writers[o], r->frame, index, slice);
         r->write_seconds[o] += wall_seconds() - t0;
-        if (r->sink_status != CT_OK) {
-            snprintf(r->sink_message, sizeof r->sink_message, "%s", ct_last_error());
-            return 1;
-        }
+    }
+    if (r->sink_status != CT_OK) {
+        snprintf(r->sink_message, sizeof r->sink_message, "%s", ct_last_error());
+        return 1;
     }
     r->done++;
     if (r->hooks && r->hooks->progress) r->hooks->progress(r->hooks->user, r->done, r->total);
@@ -428,8 +430,9 @@ static ct_status build_frame(struct run *r, size_t *heights_frame)
     if (j->surface_out && j->animated)
         CT_TRY(ct_surface_write(j->surface_out, r->h, j->surface.n, j->surface.tile, j->times[r->frame], r->frame + 1));
     double t0 = wall_seconds();
-    ct_status st = ct_stack_run_channels((const ct_propagator *const *)r->props, r->channels, j->depths,
-                                         j->depth_count, j->threads, sink, r);
+    ct_status st = ct_stack_run_timed((const ct_propagator *const *)r->props, r->channels, j->depths,
+                                      j->depth_count, j->threads, sink, r, &r->res->slice_seconds);
+    if (st == CT_OK && r->encoder) st = ct_encoder_flush(r->encoder, r->write_seconds);  /* the frame complete */
     r->res->compute_seconds += wall_seconds() - t0;
     if (st == CT_ECANCELED && r->sink_status != CT_OK) CT_FAIL(r->sink_status, "%s", r->sink_message);
     return st;
@@ -445,6 +448,18 @@ static void report_writing(struct run *r)
             r->res->slowest_output_seconds = r->write_seconds[o];
         }
     }
+}
+
+/* Outputs that encode their slices apart get threads for it: as many as
+ * the depth stack's, so --threads K keeps to about K busy cores. */
+static ct_status start_encoder(struct run *r, const ct_table_info *info)
+{
+    int any = 0;
+    for (size_t o = 0; o < r->job->output_count; o++) any |= ct_writer_can_encode(r->writers[o]);
+    if (!any) return CT_OK;
+    int threads = r->job->threads > 0 ? r->job->threads : 1;
+    return ct_encoder_create(threads, 2 * (size_t)threads, ct_info_slice_bytes(info), r->writers,
+                             r->job->output_count, &r->encoder);
 }
 
 static ct_status run_frames(struct run *r, const ct_table_info *info)
@@ -464,6 +479,7 @@ static ct_status run_frames(struct run *r, const ct_table_info *info)
         if (!(r->scaled = malloc(ct_info_slice_bytes(info)))) CT_FAIL(CT_ENOMEM, "slice: out of memory");
     }
     CT_TRY(open_writers(r, info));
+    CT_TRY(start_encoder(r, info));
     size_t heights_frame = 0;  /* prepare() set frame 0's heights */
     for (r->frame = 0; r->frame < j->frame_count; r->frame++) {
         if (mark_needed(r, r->frame)) {
@@ -599,6 +615,7 @@ ct_status ct_job_run(const ct_job *job, const ct_job_hooks *hooks, ct_job_result
         ct_table_id(&info, info.job_id);
         st = run_frames(&r, &info);
     }
+    ct_encoder_destroy(r.encoder);  /* first: its threads use the writers */
     for (size_t o = 0; r.writers && o < job->output_count; o++) ct_writer_destroy(r.writers[o]);
     free(r.writers);
     free(r.active);

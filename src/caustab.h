@@ -372,7 +372,8 @@ typedef enum ct_name_set {
     CT_NAMES_PROPAGATOR,   /* ct_propagator_kind: asm fresnel ray beam */
     CT_NAMES_PRECISION,    /* ct_precision: float double */
     CT_NAMES_WAVELENGTH,   /* ct_wavelength_rule: moravec auto given */
-    CT_NAMES_PLAN          /* ct_plan_effort: estimate measure patient */
+    CT_NAMES_PLAN,         /* ct_plan_effort: estimate measure patient */
+    CT_NAMES_EXR_COMPRESSION /* ct_exr_compression: auto none zip piz */
 } ct_name_set;
 
 /* Name of an enum value, or "?" if out of range. */
@@ -384,9 +385,22 @@ const char *ct_name_list(ct_name_set set);
 
 /* ----------------------------------------------------------------- writers */
 
+/* EXR compression. auto: none for FLOAT, zip for HALF. Measured on this
+ * program's tables (512^2, 16 depths 0.05..2.5 m): zlib shrinks FLOAT
+ * intensities by 1.9% (ZIP) and PIZ by 1.1%, at 1.8x and 3.1x the time of
+ * an uncompressed build; HALF compresses by 27% with ZIP for 1.1x the
+ * time. */
+typedef enum ct_exr_compression {
+    CT_EXR_AUTO = 0,
+    CT_EXR_NONE,
+    CT_EXR_ZIP,
+    CT_EXR_PIZ
+} ct_exr_compression;
+
 /* Format options; zero is the default for each. */
 typedef struct ct_output_options {
     int exr_half;          /* EXR: HALF channel instead of FLOAT */
+    ct_exr_compression exr_compression;
     int exr_multipart;     /* EXR: one file per frame, one part per depth */
     int df3_bits;          /* df3: 16 (0 = default) or 8 */
     double png_exposure;   /* PNG: stops applied before normalization */
@@ -618,9 +632,12 @@ typedef struct ct_job_result {
     size_t slice_bytes;      /* bytes of one slice */
     double compute_seconds;  /* wall time in the depth stacks (slices, and
                                 the writers they feed), setup excluded */
-    double write_seconds;    /* of it, the time the writers took (on the
-                                stack's delivering thread, overlapping the
-                                compute threads), every output, finish too */
+    double slice_seconds;    /* thread time computing slices, summed over
+                                the compute threads (<= threads x the above) */
+    double write_seconds;    /* thread time in the writers, every output,
+                                encoding threads included, finish too (it
+                                overlaps the compute, so it may exceed
+                                compute_seconds) */
     size_t slowest_output;   /* index in job->outputs of the slowest writer */
     double slowest_output_seconds; /* and its time */
     size_t frames_kept;      /* resume: frames found complete, not rebuilt */

@@ -149,6 +149,14 @@ static void append(char **text, size_t *len, const char *fmt, ...)
     *len += (size_t)n;
 }
 
+
+/* OpenEXR's names of its compression codes (as exrheader prints them). */
+static const char *exr_compression_name(uint8_t code)
+{
+    static const char *const names[] = {"none", "rle", "zips", "zip", "piz", "pxr24", "b44", "b44a", "dwaa", "dwab"};
+    return code < sizeof names / sizeof names[0] ? names[code] : "unknown";
+}
+
 static void exr_attributes(exr_context_t c, int part, char **text, size_t *len)
 {
     int32_t count = 0;
@@ -160,7 +168,7 @@ static void exr_attributes(exr_context_t c, int part, char **text, size_t *len)
         else if (a->type == EXR_ATTR_FLOAT) append(text, len, "%s: %.9g\n", a->name, (double)a->f);
         else if (a->type == EXR_ATTR_INT) append(text, len, "%s: %d\n", a->name, a->i);
         else if (a->type == EXR_ATTR_STRING) append(text, len, "%s: %s\n", a->name, a->string->str);
-        else if (a->type == EXR_ATTR_COMPRESSION) append(text, len, "%s: %d\n", a->name, (int)a->uc);
+        else if (a->type == EXR_ATTR_COMPRESSION) append(text, len, "%s: %s\n", a->name, exr_compression_name(a->uc));
     }
 }
 

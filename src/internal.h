@@ -66,6 +66,57 @@ void ct_fileset_discard(ct_fileset *s);
 /* fsync a file written under tmp (path names it in messages). */
 ct_status ct_fsync_path(const char *tmp, const char *path);
 
+/* ct_stack_run_channels that also adds to *compute_seconds the time its
+ * compute threads spent computing slices (summed over threads). */
+ct_status ct_stack_run_timed(const ct_propagator *const *props, size_t channels, const double *z, size_t count,
+                             int threads, ct_slice_fn fn, void *user, double *compute_seconds);
+
+/* An encoded slice (writer.h: encode, slice_encoded): data holds the bytes
+ * of a file, aux what else the format keeps of the slice (a PNG contact
+ * sheet's thumbnail), scratch the encoder's working memory. Each buffer
+ * grows as needed and is kept for the next slice; free with ct_blob_free. */
+typedef struct ct_blob {
+    unsigned char *data;
+    size_t size, cap;
+    void *aux;
+    size_t aux_cap;
+    void *scratch;
+    size_t scratch_cap;
+} ct_blob;
+
+/* *buf holds at least bytes (reallocated when *cap is smaller); 0 or -1. */
+int ct_blob_reserve(void **buf, size_t *cap, size_t bytes);
+/* Appends bytes to blob->data; 0 or -1 when out of memory. */
+int ct_blob_append(ct_blob *blob, const void *bytes, size_t count);
+void ct_blob_free(ct_blob *blob);
+
+/* Writers that encode off the writing thread (writer.c): whether w's
+ * format can, encode itself (thread-safe, w is only read), and the ordered
+ * write of what encode made; together they equal ct_writer_slice. */
+int ct_writer_can_encode(const ct_writer *w);
+ct_status ct_writer_encode(const ct_writer *w, size_t frame, size_t depth, const void *slice, ct_blob *blob);
+ct_status ct_writer_slice_encoded(ct_writer *w, size_t frame, size_t depth, const ct_blob *blob);
+
+/* The encoder pool (encoder.c): slices copied into a ring of slots, their
+ * encodable outputs encoded by threads, written in order by the thread
+ * that submits (a slot is reused only after its slice is written, so
+ * memory is slots x (slice + its encodings)). Output is bitwise the same
+ * for any thread count: encoding is a pure function of the slice. */
+typedef struct ct_encoder ct_encoder;
+ct_status ct_encoder_create(int threads, size_t slots, size_t slice_bytes, ct_writer *const *writers,
+                            size_t writer_count, ct_encoder **out);
+/* Queues (frame, depth, slice) for the writers marked in active[] (the
+ * array is read now): those that cannot encode are written at once; the
+ * others when their encodings are done. Writes whatever is ready, in
+ * order, before returning; waits only while every slot is taken.
+ * seconds[o] accumulates each writer's time (encoding included). */
+ct_status ct_encoder_submit(ct_encoder *e, const unsigned char *active, size_t frame, size_t depth, const void *slice,
+                            double *seconds);
+/* Waits for every queued slice and writes it. */
+ct_status ct_encoder_flush(ct_encoder *e, double *seconds);
+/* Waits for the encoding threads and discards what was not written. */
+void ct_encoder_destroy(ct_encoder *e);
+
 /* path with its extension replaced: "a/b.exr" + ".d0003.exr" -> "a/b.d0003.exr"
  * (malloc'd; NULL when out of memory). */
 char *ct_path_with_suffix(const char *path, const char *suffix);

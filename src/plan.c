@@ -13,9 +13,12 @@
 #include <strings.h>
 #include <time.h>
 
-/* Process baseline: code, libraries (OpenVDB, TBB, OpenEXR, FFTW), FFTW's
- * plan storage; the measured peak RSS of an N = 8 build is ~37 MiB. */
-#define BASE_BYTES ((size_t)36 << 20)
+/* Process baseline: code, libraries (OpenEXR, FFTW, libpng), FFTW's plan
+ * storage; the measured peak RSS of an N = 8 build is ~7.6 MiB. The OpenVDB
+ * module (OpenVDB, TBB, the C++ runtime), loaded only for a .vdb, adds
+ * ~33 MiB (N = 8 with a .vdb: ~41 MiB). */
+#define BASE_BYTES ((size_t)8 << 20)
+#define VDB_MODULE_BYTES ((size_t)33 << 20)
 
 static const char *extension(const char *path)
 {
@@ -28,7 +31,8 @@ static double writer_bytes(const char *path, const ct_job *j, double m, double e
 {
     const char *x = extension(path);
     double slice = m * m, depths = (double)j->depth_count;
-    if (!strcasecmp(x, ".vdb")) return 1.08 * 4.0 * slice * depths * (ch > 1 ? 1 + ch : 1) + 4 * slice * (1 + ch);
+    if (!strcasecmp(x, ".vdb"))
+        return 1.08 * 4.0 * slice * depths * (ch > 1 ? 1 + ch : 1) + 4 * slice * (1 + ch);
     if (!strcasecmp(x, ".df3")) return 6 * slice;
     if (!strcasecmp(x, ".png")) return ch * (6 * slice + 2 * 300 * 300 * depths);
     if (!strcasecmp(x, ".exr")) return e == 8 ? 4 * slice * ch : 0;
@@ -64,8 +68,12 @@ size_t ct_job_memory(const ct_job *j)
     double rays = j->propagator == CT_PROP_RAY ? 40.0 * nn * s * s + 3 * 8 * nn * s * s
                 : j->propagator == CT_PROP_BEAM ? 40.0 * nn * s * s + 3 * 8 * nn * s * s : 0;  /* + the interpolant while set */
     double resample = m < n ? 8 * nn + half + half_m + 8.0 * m * m * ch + (ch > 1 ? 16 * nn : 0) : 0;
-    double writers = 0;
-    for (size_t o = 0; o < j->output_count; o++) writers += writer_bytes(j->outputs[o], j, m, e, ch);
+    double writers = 0, vdb_module = 0;
+    for (size_t o = 0; o < j->output_count; o++) {
+        writers += writer_bytes(j->outputs[o], j, m, e, ch);
+        if (!strcasecmp(extension(j->outputs[o]), ".vdb")) vdb_module = (double)VDB_MODULE_BYTES;  /* loaded once */
+    }
+    writers += vdb_module;
     double run = surface + heights + ch * (propagator + threads * workspace + rays) + slots + resample + writers;
     double setup = surface + heights + slope_scratch + ch * rays;
     return saturate((double)BASE_BYTES + fmax(run, setup));

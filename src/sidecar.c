@@ -132,8 +132,8 @@ void ct_table_id(const ct_table_info *in, char id[CT_JOB_ID_LEN + 1])
     if (o.fp) {
         describe(&o, in);
         const ct_output_options *op = &in->options;
-        put(&o, "options %d %d %d %.17g %.17g\n", op->exr_half, op->exr_multipart, op->df3_bits, op->png_exposure,
-            op->png_percentile);
+        put(&o, "options %d %d %d %.17g %.17g %d\n", op->exr_half, op->exr_multipart, op->df3_bits, op->png_exposure,
+            op->png_percentile, (int)op->exr_compression);
         fclose(o.fp);
         h = fnv1a(h, text, len);
     }

@@ -21,6 +21,7 @@
 #include <math.h>
 #include <pthread.h>
 #include <stdlib.h>
+#include <time.h>
 
 enum slot_state { SLOT_FREE, SLOT_BUSY, SLOT_READY };
 
@@ -38,6 +39,7 @@ struct run {
     size_t count, next, nslots;
     struct slot *slots;
     int stop;
+    double compute_seconds; /* summed over the compute threads */
     ct_status failed;       /* a slice that could not be computed (first) */
     char message[512];      /* its ct_last_error(), from the worker's thread */
     pthread_mutex_t lock;
@@ -53,6 +55,13 @@ struct worker {
     pthread_t thread;
     int started;
 };
+
+static double wall_seconds(void)
+{
+    struct timespec t;
+    clock_gettime(CLOCK_MONOTONIC, &t);
+    return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
+}
 
 static ct_status worker_init(struct worker *w, const ct_propagator *const *props, size_t channels)
 {
@@ -104,8 +113,11 @@ static void *worker_main(void *arg)
         if (r->stop) break;
         s->state = SLOT_BUSY;
         pthread_mutex_unlock(&r->lock);
+        double t0 = wall_seconds();
         ct_status st = compute(r->props, r->channels, w, r->z[idx], s->slice);
+        double dt = wall_seconds() - t0;
         pthread_mutex_lock(&r->lock);
+        r->compute_seconds += dt;
         if (st != CT_OK && r->failed == CT_OK) {
             r->failed = st;
             snprintf(r->message, sizeof r->message, "%s", ct_last_error());
@@ -142,14 +154,16 @@ static ct_status deliver(struct run *r, ct_slice_fn fn, void *user)
 }
 
 static ct_status run_serial(const ct_propagator *const *props, size_t channels, const double *z, size_t count,
-                            ct_slice_fn fn, void *user)
+                            ct_slice_fn fn, void *user, double *compute_seconds)
 {
     struct worker w = {0};
     ct_status st = worker_init(&w, props, channels);
     void *slice = st == CT_OK ? malloc(channels * ct_propagator_slice_bytes(props[0])) : NULL;
     if (st == CT_OK && !slice) st = ct_fail(CT_ENOMEM, "depth slice: out of memory");
     for (size_t d = 0; d < count && st == CT_OK; d++) {
+        double t0 = wall_seconds();
         st = compute(props, channels, &w, z[d], slice);
+        *compute_seconds += wall_seconds() - t0;
         if (st == CT_OK && fn(user, d, z[d], slice) != 0)
             st = ct_fail(CT_ECANCELED, "depth stack stopped by its consumer at depth %zu", d);
     }
@@ -159,7 +173,7 @@ static ct_status run_serial(const ct_propagator *const *props, size_t channels, 
 }
 
 static ct_status run_threads(const ct_propagator *const *props, size_t channels, const double *z, size_t count,
-                             int threads, ct_slice_fn fn, void *user)
+                             int threads, ct_slice_fn fn, void *user, double *compute_seconds)
 {
     struct run r = {.props = props, .channels = channels, .z = z, .count = count, .nslots = 2 * (size_t)threads};
     struct worker *w = calloc((size_t)threads, sizeof *w);
@@ -190,6 +204,7 @@ static ct_status run_threads(const ct_propagator *const *props, size_t channels,
         if (w[t].started) pthread_join(w[t].thread, NULL);
         worker_free(&w[t]);
     }
+    *compute_seconds += r.compute_seconds;  /* every thread joined: final */
     for (size_t i = 0; r.slots && i < r.nslots; i++) free(r.slots[i].slice);
     pthread_mutex_destroy(&r.lock);
     pthread_cond_destroy(&r.ready);
@@ -199,8 +214,8 @@ static ct_status run_threads(const ct_propagator *const *props, size_t channels,
     return st;
 }
 
-ct_status ct_stack_run_channels(const ct_propagator *const *props, size_t channels, const double *z, size_t count,
-                                int threads, ct_slice_fn fn, void *user)
+ct_status ct_stack_run_timed(const ct_propagator *const *props, size_t channels, const double *z, size_t count,
+                             int threads, ct_slice_fn fn, void *user, double *compute_seconds)
 {
     if (threads < 1 || threads > CT_MAX_THREADS)
         CT_FAIL(CT_EINVAL, "threads %d: accepted 1 .. %d", threads, CT_MAX_THREADS);
@@ -213,8 +228,15 @@ ct_status ct_stack_run_channels(const ct_propagator *const *props, size_t channe
     for (size_t d = 0; d < count; d++)
         if (!isfinite(z[d])) CT_FAIL(CT_EINVAL, "depth %zu is not finite", d);
     if ((size_t)threads > count) threads = (int)(count ? count : 1);
-    if (count == 1) return run_serial(props, channels, z, count, fn, user);  /* nothing to overlap */
-    return run_threads(props, channels, z, count, threads, fn, user);
+    if (count == 1) return run_serial(props, channels, z, count, fn, user, compute_seconds);  /* nothing to overlap */
+    return run_threads(props, channels, z, count, threads, fn, user, compute_seconds);
+}
+
+ct_status ct_stack_run_channels(const ct_propagator *const *props, size_t channels, const double *z, size_t count,
+                                int threads, ct_slice_fn fn, void *user)
+{
+    double seconds = 0;
+    return ct_stack_run_timed(props, channels, z, count, threads, fn, user, &seconds);
 }
 
 ct_status ct_stack_run(const ct_propagator *p, const double *z, size_t count, int threads, ct_slice_fn fn, void *user)

@@ -21,11 +21,19 @@
 #include <string>
 #include <exception>
 #include <mutex>
+#include <vector>
+
+// Slices are gathered a leaf deep (8 planes) before they go into the tree:
+// copyFromDense of one plane at a time rewrote every 8^3 leaf 8 times
+// (measured: 60% of a 512^2 x 64 .vdb build was in that copy).
+constexpr size_t kLeafDepth = 8;
 
 struct ct_vdb {
     openvdb::FloatGrid::Ptr grid;
     openvdb::Vec3SGrid::Ptr color;  // or null
-    size_t nx, ny, nz;
+    size_t nx = 0, ny = 0, nz = 0;
+    std::vector<float> pending, pending_rgb;  // planes [z][y][x] (rgb: [z][y][x][3]) not yet in the tree
+    size_t pending_first = 0, pending_count = 0;
 };
 
 namespace {
@@ -57,7 +65,9 @@ static int shim_create(ct_vdb **out, size_t nx, size_t ny, size_t nz, double dx,
     return guarded(err, errlen, [&] {
         static std::once_flag once;
         std::call_once(once, [] { openvdb::initialize(); });
-        auto *v = new ct_vdb{openvdb::FloatGrid::create(0.0f), nullptr, nx, ny, nz};
+        auto *v = new ct_vdb;
+        v->grid = openvdb::FloatGrid::create(0.0f);
+        v->nx = nx, v->ny = ny, v->nz = nz;
         openvdb::math::Mat4d m(dx, 0.0, 0.0, 0.0, 0.0, dx, 0.0, 0.0, 0.0, 0.0, dz, 0.0, 0.0, 0.0, z0, 1.0);
         auto xform = openvdb::math::Transform::createLinearTransform(m);
         v->grid->setTransform(xform);
@@ -73,20 +83,40 @@ static int shim_create(ct_vdb **out, size_t nx, size_t ny, size_t nz, double dx,
     });
 }
 
+// The pending planes into the trees (values equal to the background 0 stay
+// inactive, as copyFromDense makes them).
+static void flush_pending(ct_vdb *v)
+{
+    if (!v->pending_count) return;
+    openvdb::CoordBBox box(openvdb::Coord(0, 0, (int)v->pending_first),
+                           openvdb::Coord((int)v->nx - 1, (int)v->ny - 1, (int)(v->pending_first + v->pending_count - 1)));
+    // LayoutXYZ: x varies fastest, then y, then z, as the planes are stored
+    openvdb::tools::Dense<const float, openvdb::tools::LayoutXYZ> dense(box, v->pending.data());
+    openvdb::tools::copyFromDense(dense, *v->grid, 0.0f);
+    if (v->color) {  // three floats per voxel are one Vec3s
+        openvdb::tools::Dense<const openvdb::Vec3s, openvdb::tools::LayoutXYZ> cd(
+            box, reinterpret_cast<const openvdb::Vec3s *>(v->pending_rgb.data()));
+        openvdb::tools::copyFromDense(cd, *v->color, openvdb::Vec3s(0.0f));
+    }
+    v->pending_count = 0;
+}
+
 static int shim_add_slice(ct_vdb *v, size_t k, const float *slice, const float *rgb, char *err,
                                 size_t errlen)
 {
     return guarded(err, errlen, [&] {
-        openvdb::CoordBBox box(openvdb::Coord(0, 0, (int)k),
-                               openvdb::Coord((int)v->nx - 1, (int)v->ny - 1, (int)k));
-        // LayoutXYZ: x varies fastest, as in the table ([y][x] within a slice)
-        openvdb::tools::Dense<const float, openvdb::tools::LayoutXYZ> dense(box, slice);
-        openvdb::tools::copyFromDense(dense, *v->grid, 0.0f);
-        if (v->color && rgb) {  // three floats per voxel are one Vec3s
-            openvdb::tools::Dense<const openvdb::Vec3s, openvdb::tools::LayoutXYZ> cd(
-                box, reinterpret_cast<const openvdb::Vec3s *>(rgb));
-            openvdb::tools::copyFromDense(cd, *v->color, openvdb::Vec3s(0.0f));
+        size_t plane = v->nx * v->ny;
+        if (v->pending_count && k != v->pending_first + v->pending_count) flush_pending(v);  // out of order: no gap
+        if (!v->pending_count) v->pending_first = k;
+        size_t z = v->pending_count++;
+        if (v->pending.size() < kLeafDepth * plane) v->pending.resize(kLeafDepth * plane);
+        std::copy(slice, slice + plane, v->pending.begin() + z * plane);
+        if (v->color && rgb) {
+            if (v->pending_rgb.size() < kLeafDepth * plane * 3) v->pending_rgb.resize(kLeafDepth * plane * 3);
+            std::copy(rgb, rgb + 3 * plane, v->pending_rgb.begin() + z * plane * 3);
         }
+        // a leaf's planes are complete: k + 1 at a multiple of 8, or the last
+        if ((k + 1) % kLeafDepth == 0 || k + 1 == v->nz || v->pending_count == kLeafDepth) flush_pending(v);
     });
 }
 
@@ -119,6 +149,7 @@ static int shim_meta_string(ct_vdb *v, const char *name, const char *value, char
 static int shim_write(ct_vdb *v, const char *path, char *err, size_t errlen)
 {
     return guarded(err, errlen, [&] {
+        flush_pending(v);
         std::ofstream os;
         os.exceptions(std::ios::failbit | std::ios::badbit);
         errno = 0;

@@ -1,7 +1,8 @@
 /*
  * write_exr.c -- OpenEXR slices through the OpenEXR core C API.
  * Each depth slice is a single-channel "Y" scanline image (a colour table's:
- * channels R, G, B, as named by its channels), ZIP compressed,
+ * channels R, G, B, as named by its channels), compressed as
+ * options.exr_compression says (by default none for FLOAT, ZIP for HALF),
  * FLOAT (or HALF with exr_half), N x N, image row j = table row j (y = j dx,
  * so +y points down the image). Files, for -o NAME.exr:
  *   still:          NAME.dDDDD.exr          DDDD = depth index from 0
@@ -53,6 +54,15 @@ static ct_status exr_fail(struct exr *s, exr_result_t rv, const char *what)
         if (exr_rv_ != EXR_ERR_SUCCESS) return exr_fail((s), exr_rv_, (what)); \
     } while (0)
 
+/* What --exr-compression asks for in OpenEXR's terms (auto: see caustab.h). */
+static exr_compression_t compression_of(const ct_output_options *op)
+{
+    static const exr_compression_t chosen[] = {
+        [CT_EXR_NONE] = EXR_COMPRESSION_NONE, [CT_EXR_ZIP] = EXR_COMPRESSION_ZIP, [CT_EXR_PIZ] = EXR_COMPRESSION_PIZ};
+    if (op->exr_compression == CT_EXR_AUTO) return op->exr_half ? EXR_COMPRESSION_ZIP : EXR_COMPRESSION_NONE;
+    return chosen[op->exr_compression];
+}
+
 static ct_status add_part(struct exr *s, size_t depth, double time)
 {
     const ct_table_info *in = s->info;
@@ -60,16 +70,15 @@ static ct_status add_part(struct exr *s, size_t depth, double time)
     snprintf(name, sizeof name, "d%04zu", depth);
     int idx;
     EXR_TRY(s, exr_add_part(s->ctxt, name, EXR_STORAGE_SCANLINE, &idx), "add_part");
-    EXR_TRY(s, exr_initialize_required_attr_simple(s->ctxt, idx, (int32_t)in->n, (int32_t)in->n,
-                                                   EXR_COMPRESSION_ZIP), "header");
+    exr_compression_t compression = compression_of(&in->options);
+    EXR_TRY(s, exr_initialize_required_attr_simple(s->ctxt, idx, (int32_t)in->n, (int32_t)in->n, compression),
+            "header");
     exr_pixel_type_t type = in->options.exr_half ? EXR_PIXEL_HALF : EXR_PIXEL_FLOAT;
     for (size_t c = 0; c < ct_info_channels(in); c++)
         EXR_TRY(s, exr_add_channel(s->ctxt, idx, in->channels ? in->channels[c].name : "Y", type,
                                    EXR_PERCEPTUALLY_LINEAR, 1, 1), "add_channel");
-    /* float intensities barely compress (measured: ~1% smaller at any
-     * level); zlib level 1 keeps ZIP, and its readers, at a fraction of the
-     * time of the default level */
-    EXR_TRY(s, exr_set_zip_compression_level(s->ctxt, idx, 1), "zip level");
+    /* zlib level 1: the size of the default level at a fraction of its time */
+    if (compression == EXR_COMPRESSION_ZIP) EXR_TRY(s, exr_set_zip_compression_level(s->ctxt, idx, 1), "zip level");
     const struct { const char *name; double value; } attrs[] = {
         {"depth", in->depths[depth]}, {"tile", in->tile}, {"dx", in->dx},
         {"wavelength", in->wavelength}, {"ior", in->ior}, {"time", time},

@@ -15,7 +15,7 @@
 
 #include <errno.h>
 #include <math.h>
-#include <png.h>
+#include <zlib.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -46,62 +46,147 @@ struct pngw {
     const ct_table_info *info;
     const char *path;
     ct_fileset *files;
-    float *sorted;      /* scratch for the percentile */
-    uint16_t *image;    /* one tone-mapped slice */
+    ct_blob own;        /* a slice encoded here (png_slice), then the sheet */
     struct sheet sheet;
 };
 
 /* ------------------------------------------------------------ encoding */
 
-struct png_err { char message[200]; };
+/* PNG is written here, not by libpng (which reads the height maps): one
+ * fixed filter, Paeth, and zlib's run-length strategy at level 1 instead of
+ * libpng's five-filter search at level 3. Measured on this program's
+ * 512^2 16-bit slices: encoding 2-3x faster, files 1-2% smaller, pixels
+ * identical (the bits of a caustic image are mostly noise to deflate:
+ * string matching finds little that run lengths do not). */
 
-static void on_error(png_structp png, png_const_charp msg)
+static void put32(unsigned char *p, uint32_t v)
 {
-    struct png_err *e = png_get_error_ptr(png);
-    snprintf(e->message, sizeof e->message, "%s", msg);
-    png_longjmp(png, 1);
+    p[0] = (unsigned char)(v >> 24), p[1] = (unsigned char)(v >> 16), p[2] = (unsigned char)(v >> 8);
+    p[3] = (unsigned char)v;
 }
 
-static void on_warning(png_structp png, png_const_charp msg) { (void)png, (void)msg; }
+/* Appends a chunk: length, type, data, CRC-32 of type and data. */
+static int put_chunk(ct_blob *blob, const char type[4], const unsigned char *data, size_t len)
+{
+    unsigned char head[8], tail[4];
+    put32(head, (uint32_t)len);
+    memcpy(head + 4, type, 4);
+    uLong crc = crc32(crc32(0L, Z_NULL, 0), (const Bytef *)type, 4);
+    if (len) crc = crc32(crc, data, (uInt)len);
+    put32(tail, (uint32_t)crc);
+    return ct_blob_append(blob, head, 8) || (len && ct_blob_append(blob, data, len)) || ct_blob_append(blob, tail, 4);
+}
 
-/* Writes a gray (channels 1) or RGB (3) image, interleaved, to tmp (path
- * names it): 16-bit linear with gAMA 1.0 (px16), or 8-bit sRGB (px8). */
-static ct_status png_write(const char *tmp, const char *path, const uint16_t *px16, const uint8_t *px8, size_t w,
-                           size_t h, size_t c)
+static unsigned paeth(unsigned a, unsigned b, unsigned c)
+{
+    int p = (int)a + (int)b - (int)c, pa = abs(p - (int)a), pb = abs(p - (int)b), pc = abs(p - (int)c);
+    return pa <= pb && pa <= pc ? a : pb <= pc ? b : c;
+}
+
+/* out[0] = 4 (Paeth), out[1..len] the filtered bytes of cur; prev is the
+ * row above (zeros for the first), bpp the bytes per pixel. */
+static void filter_paeth(const unsigned char *cur, const unsigned char *prev, size_t len, size_t bpp,
+                         unsigned char *out)
+{
+    out[0] = 4;
+    for (size_t i = 0; i < bpp && i < len; i++) out[1 + i] = (unsigned char)(cur[i] - prev[i]);  /* a = c = 0 */
+    for (size_t i = bpp; i < len; i++)
+        out[1 + i] = (unsigned char)(cur[i] - paeth(cur[i - bpp], prev[i], prev[i - bpp]));
+}
+
+/* Row j of the image as PNG bytes (16-bit samples big-endian). */
+static void raw_row(const uint16_t *px16, const uint8_t *px8, size_t j, size_t samples, unsigned char *row)
+{
+    if (px8) {
+        memcpy(row, px8 + j * samples, samples);
+        return;
+    }
+    const uint16_t *p = px16 + j * samples;
+    for (size_t i = 0; i < samples; i++) row[2 * i] = (unsigned char)(p[i] >> 8), row[2 * i + 1] = (unsigned char)p[i];
+}
+
+/* Deflates the filtered rows into blob->data. */
+static int deflate_rows(ct_blob *blob, const uint16_t *px16, const uint8_t *px8, size_t w, size_t h, size_t c,
+                        unsigned char *scratch)
+{
+    size_t samples = w * c, len = px16 ? 2 * samples : samples, bpp = px16 ? 2 * c : c;
+    unsigned char *prev = scratch, *cur = scratch + len, *out = scratch + 2 * len;
+    z_stream z;
+    memset(&z, 0, sizeof z);
+    if (deflateInit2(&z, 1, Z_DEFLATED, 15, 8, Z_RLE) != Z_OK) return -1;
+    memset(prev, 0, len);
+    int rc = Z_OK;
+    for (size_t j = 0; j <= h && (rc == Z_OK || rc == Z_BUF_ERROR); j++) {
+        int flush = j == h ? Z_FINISH : Z_NO_FLUSH;
+        if (j < h) {
+            raw_row(px16, px8, j, samples, cur);
+            filter_paeth(cur, prev, len, bpp, out);
+            unsigned char *t = prev;
+            prev = cur, cur = t;
+        }
+        z.next_in = out, z.avail_in = j < h ? (uInt)(len + 1) : 0;
+        do {
+            if (ct_blob_reserve((void **)&blob->data, &blob->cap, blob->size + len + 64) != 0) {
+                deflateEnd(&z);
+                return -1;
+            }
+            z.next_out = blob->data + blob->size, z.avail_out = (uInt)(blob->cap - blob->size);
+            rc = deflate(&z, flush);
+            blob->size = blob->cap - z.avail_out;
+        } while (z.avail_out == 0 || (flush == Z_FINISH && rc == Z_OK));
+    }
+    deflateEnd(&z);
+    return rc == Z_STREAM_END ? 0 : -1;
+}
+
+/* Encodes a gray (channels 1) or RGB (3) image, interleaved, into
+ * blob->data (what names it in messages): 16-bit linear with gAMA 1.0
+ * (px16), or 8-bit sRGB (px8, with the sRGB, gAMA and cHRM chunks libpng
+ * writes for sRGB). scratch is 3 * 2 * w * c + 1 bytes. */
+static ct_status png_encode(ct_blob *blob, const char *what, const uint16_t *px16, const uint8_t *px8, size_t w,
+                            size_t h, size_t c, unsigned char *scratch)
+{
+    static const unsigned char signature[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+    static const uint32_t srgb_chrm[8] = {31270, 32900, 64000, 33000, 30000, 60000, 15000, 6000};
+    unsigned char ihdr[13], gama[4], chrm[32], intent = 0;
+    put32(ihdr, (uint32_t)w), put32(ihdr + 4, (uint32_t)h);
+    ihdr[8] = px16 ? 16 : 8, ihdr[9] = c == 3 ? 2 : 0, ihdr[10] = ihdr[11] = ihdr[12] = 0;
+    put32(gama, px16 ? 100000 : 45455);
+    for (int i = 0; i < 8; i++) put32(chrm + 4 * i, srgb_chrm[i]);
+    blob->size = 0;
+    int bad = ct_blob_append(blob, signature, 8) || put_chunk(blob, "IHDR", ihdr, 13) ||
+              (!px16 && put_chunk(blob, "sRGB", &intent, 1)) || put_chunk(blob, "gAMA", gama, 4) ||
+              (!px16 && put_chunk(blob, "cHRM", chrm, 32));
+    ct_blob z = {0};
+    bad = bad || deflate_rows(&z, px16, px8, w, h, c, scratch) || put_chunk(blob, "IDAT", z.data, z.size) ||
+          put_chunk(blob, "IEND", NULL, 0);
+    ct_blob_free(&z);
+    if (bad) CT_FAIL(CT_ENOMEM, "%s: PNG encoding: out of memory", what);
+    return CT_OK;
+}
+
+/* The bytes of blob->data as the file tmp (path names it). */
+static ct_status write_bytes(const char *tmp, const char *path, const ct_blob *blob)
 {
     FILE *fp = fopen(tmp, "wb");
     if (!fp) CT_FAIL(CT_EIO, "%s: cannot open: %s", path, strerror(errno));
-    struct png_err *err = calloc(1, sizeof *err);
-    unsigned char *row = malloc(2 * w * c);
-    png_structp png = err && row ? png_create_write_struct(PNG_LIBPNG_VER_STRING, err, on_error, on_warning) : NULL;
-    png_infop info = png ? png_create_info_struct(png) : NULL;
-    ct_status st = info ? CT_OK : ct_fail(CT_ENOMEM, "%s: out of memory", path);
-    if (st == CT_OK && setjmp(png_jmpbuf(png))) {
-        st = ct_fail(CT_EIO, "%s: PNG write failed: %s (%s)", path, err->message, strerror(errno));
-    } else if (st == CT_OK) {
-        png_init_io(png, fp);
-        png_set_IHDR(png, info, (png_uint_32)w, (png_uint_32)h, px16 ? 16 : 8,
-                     c == 3 ? PNG_COLOR_TYPE_RGB : PNG_COLOR_TYPE_GRAY, PNG_INTERLACE_NONE,
-                     PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
-        if (px16) png_set_gAMA(png, info, 1.0);
-        else png_set_sRGB_gAMA_and_cHRM(png, info, PNG_sRGB_INTENT_PERCEPTUAL);
-        png_set_compression_level(png, 3);  /* previews: speed over the last few percent */
-        png_write_info(png, info);
-        for (size_t j = 0; j < h; j++) {
-            if (px8) memcpy(row, px8 + j * w * c, w * c);
-            else
-                for (size_t i = 0; i < w * c; i++) {  /* PNG is big-endian */
-                    row[2 * i] = (unsigned char)(px16[j * w * c + i] >> 8);
-                    row[2 * i + 1] = (unsigned char)px16[j * w * c + i];
-                }
-            png_write_row(png, row);
-        }
-        png_write_end(png, NULL);
-    }
-    if (png) png_destroy_write_struct(&png, info ? &info : NULL);
+    int ok = fwrite(blob->data, 1, blob->size, fp) == blob->size;
+    int err = errno;
+    if (fclose(fp) != 0 && ok) ok = 0, err = errno;
+    if (!ok) CT_FAIL(CT_EIO, "%s: write failed: %s", path, strerror(err));
+    return CT_OK;
+}
+
+/* A whole image encoded and written to tmp. */
+static ct_status png_write(const char *tmp, const char *path, const uint16_t *px16, const uint8_t *px8, size_t w,
+                           size_t h, size_t c)
+{
+    ct_blob blob = {0};
+    unsigned char *row = malloc(6 * w * c + 1);
+    ct_status st = row ? png_encode(&blob, path, px16, px8, w, h, c, row) : ct_fail(CT_ENOMEM, "%s: out of memory", path);
+    if (st == CT_OK) st = write_bytes(tmp, path, &blob);
     free(row);
-    free(err);
-    if (fclose(fp) != 0 && st == CT_OK) st = ct_fail(CT_EIO, "%s: write failed: %s", path, strerror(errno));
+    ct_blob_free(&blob);
     return st;
 }
 
@@ -113,16 +198,6 @@ ct_status ct_png_write_gray16(const char *tmp, const char *path, const uint16_t 
 ct_status ct_png_write_srgb8(const char *tmp, const char *path, const uint8_t *px, size_t w, size_t h)
 {
     return png_write(tmp, path, NULL, px, w, h, 3);
-}
-
-static ct_status add_image(struct pngw *s, const char *suffix, const uint16_t *px, size_t w, size_t h)
-{
-    char *path = ct_path_with_suffix(s->path, suffix), *tmp;
-    if (!path) CT_FAIL(CT_ENOMEM, "%s: out of memory", s->path);
-    ct_status st = ct_fileset_add(s->files, path, &tmp);
-    if (st == CT_OK) st = png_write(tmp, path, px, NULL, w, h, ct_info_channels(s->info));
-    free(path);
-    return st;
 }
 
 /* --------------------------------------------------------- tone mapping */
@@ -158,15 +233,20 @@ float ct_percentile(float *v, size_t n, double pct)
     return select_kth(v, n, k);
 }
 
-static void tone_map(struct pngw *s, const void *slice)
+/* The slice as 16-bit pixels: I * 2^exposure / (its P-th percentile),
+ * clipped to [0, 1]. sorted is count floats of scratch. */
+static void tone_map(const ct_table_info *info, const void *slice, float *sorted, uint16_t *image)
 {
-    size_t count = s->info->n * s->info->n * ct_info_channels(s->info);
-    for (size_t i = 0; i < count; i++) s->sorted[i] = (float)ct_slice_value(s->info, slice, i);
-    double pct = s->info->options.png_percentile > 0 ? s->info->options.png_percentile : 99.5;
-    double q = ct_percentile(s->sorted, count, pct), white = q > 0 ? q : 1.0;
-    double gain = exp2(s->info->options.png_exposure) / white * 65535.0;
-    for (size_t i = 0; i < count; i++)
-        s->image[i] = (uint16_t)lrint(fmin(65535.0, fmax(0.0, ct_slice_value(s->info, slice, i) * gain)));
+    size_t count = info->n * info->n * ct_info_channels(info);
+    for (size_t i = 0; i < count; i++) sorted[i] = (float)ct_slice_value(info, slice, i);
+    double pct = info->options.png_percentile > 0 ? info->options.png_percentile : 99.5;
+    double q = ct_percentile(sorted, count, pct), white = q > 0 ? q : 1.0;
+    double gain = exp2(info->options.png_exposure) / white * 65535.0;
+    for (size_t i = 0; i < count; i++) {
+        double v = ct_slice_value(info, slice, i) * gain;
+        v = v > 65535.0 ? 65535.0 : v > 0 ? v : 0.0;  /* NaN -> 0 */
+        image[i] = (uint16_t)__builtin_rint(v);        /* as lrint: to nearest, ties to even */
+    }
 }
 
 /* ------------------------------------------------------------ the sheet */
@@ -196,22 +276,29 @@ static void draw_text(struct sheet *sh, size_t x0, size_t y0, const char *text)
         }
 }
 
-/* Box-filters the tone-mapped slice into its cell and labels it. */
-static void sheet_add(struct pngw *s, size_t depth)
+/* The tone-mapped slice box-filtered to thumb x thumb (the sheet's cell). */
+static void thumbnail(const struct sheet *sh, size_t n, const uint16_t *image, uint16_t *thumb)
 {
-    struct sheet *sh = &s->sheet;
-    size_t n = s->info->n, f = sh->factor, c = sh->channels;
-    size_t cx = GAP + (depth % sh->cols) * (sh->thumb + GAP);
-    size_t cy = GAP + (depth / sh->cols) * (sh->thumb + GAP + LABEL);
+    size_t f = sh->factor, c = sh->channels;
     for (size_t ty = 0; ty < sh->thumb; ty++)
         for (size_t tx = 0; tx < sh->thumb; tx++)
             for (size_t k = 0; k < c; k++) {
                 double sum = 0;
                 size_t count = 0;
                 for (size_t j = ty * f; j < ty * f + f && j < n; j++)
-                    for (size_t i = tx * f; i < tx * f + f && i < n; i++) sum += s->image[(j * n + i) * c + k], count++;
-                sh->pixels[((cy + ty) * sh->width + cx + tx) * c + k] = (uint16_t)lrint(sum / (double)count);
+                    for (size_t i = tx * f; i < tx * f + f && i < n; i++) sum += image[(j * n + i) * c + k], count++;
+                thumb[(ty * sh->thumb + tx) * c + k] = (uint16_t)lrint(sum / (double)count);
             }
+}
+
+/* Puts depth's thumbnail into its cell and labels it. */
+static void sheet_add(struct pngw *s, size_t depth, const uint16_t *thumb)
+{
+    struct sheet *sh = &s->sheet;
+    size_t c = sh->channels, cx = GAP + (depth % sh->cols) * (sh->thumb + GAP);
+    size_t cy = GAP + (depth / sh->cols) * (sh->thumb + GAP + LABEL);
+    for (size_t ty = 0; ty < sh->thumb; ty++)
+        memcpy(sh->pixels + ((cy + ty) * sh->width + cx) * c, thumb + ty * sh->thumb * c, sh->thumb * c * sizeof *thumb);
     char label[32];
     snprintf(label, sizeof label, "%.4g m", s->info->depths[depth]);
     draw_text(sh, cx, cy + sh->thumb + 3, label);
@@ -223,8 +310,7 @@ static void png_destroy(void *state)
 {
     struct pngw *s = state;
     if (!s) return;
-    free(s->sorted);
-    free(s->image);
+    ct_blob_free(&s->own);
     free(s->sheet.pixels);
     free(s);
 }
@@ -237,33 +323,73 @@ static ct_status png_open(const char *path, const ct_table_info *info, ct_filese
     s->info = info;
     s->path = path;
     s->files = files;
-    size_t c = ct_info_channels(info), count = info->n * info->n * c;
+    size_t c = ct_info_channels(info);
     sheet_layout(&s->sheet, info->n, info->depth_count, c);
-    s->sorted = malloc(count * sizeof *s->sorted);
-    s->image = malloc(count * sizeof *s->image);
     s->sheet.pixels = calloc(s->sheet.width * s->sheet.height * c, sizeof *s->sheet.pixels);
-    if (!s->sorted || !s->image || !s->sheet.pixels) {
+    if (!s->sheet.pixels) {
         png_destroy(s);
         CT_FAIL(CT_ENOMEM, "%s: out of memory", path);
     }
     return *state = s, CT_OK;
 }
 
-static ct_status png_slice(void *state, size_t frame, size_t depth, const void *slice)
+/* A slice as the bytes of its PNG (blob->data) and its thumbnail (aux);
+ * reads only the table's description, so any thread may run it. */
+static ct_status png_encode_slice(const void *state, size_t frame, size_t depth, const void *slice, ct_blob *blob)
+{
+    (void)frame, (void)depth;
+    const struct pngw *s = state;
+    size_t n = s->info->n, c = ct_info_channels(s->info), count = n * n * c;
+    size_t thumb_bytes = s->sheet.thumb * s->sheet.thumb * c * sizeof(uint16_t);
+    /* scratch: the floats to select from, the pixels, the encoder's rows */
+    if (ct_blob_reserve(&blob->scratch, &blob->scratch_cap, count * (sizeof(float) + sizeof(uint16_t)) + 6 * n * c + 1) != 0 ||
+        ct_blob_reserve(&blob->aux, &blob->aux_cap, thumb_bytes) != 0)
+        CT_FAIL(CT_ENOMEM, "%s: out of memory", s->path);
+    float *sorted = blob->scratch;
+    uint16_t *image = (uint16_t *)(sorted + count), *row = image + count;
+    tone_map(s->info, slice, sorted, image);
+    thumbnail(&s->sheet, n, image, blob->aux);
+    return png_encode(blob, s->path, image, NULL, n, n, c, (unsigned char *)row);
+}
+
+static ct_status add_file(struct pngw *s, const char *suffix, const ct_blob *blob)
+{
+    char *path = ct_path_with_suffix(s->path, suffix), *tmp;
+    if (!path) CT_FAIL(CT_ENOMEM, "%s: out of memory", s->path);
+    ct_status st = ct_fileset_add(s->files, path, &tmp);
+    if (st == CT_OK) st = write_bytes(tmp, path, blob);
+    free(path);
+    return st;
+}
+
+/* Writes an encoded slice; after the last depth, the contact sheet. */
+static ct_status png_slice_encoded(void *state, size_t frame, size_t depth, const ct_blob *blob)
 {
     struct pngw *s = state;
     char suffix[48];
-    tone_map(s, slice);
     if (s->info->animated) snprintf(suffix, sizeof suffix, ".%04zu.d%04zu.png", frame + 1, depth);
     else snprintf(suffix, sizeof suffix, ".d%04zu.png", depth);
-    CT_TRY(add_image(s, suffix, s->image, s->info->n, s->info->n));
-    sheet_add(s, depth);
+    CT_TRY(add_file(s, suffix, blob));
+    sheet_add(s, depth, blob->aux);
     if (depth + 1 < s->info->depth_count) return CT_OK;
     if (s->info->animated) snprintf(suffix, sizeof suffix, ".%04zu.png", frame + 1);
     else snprintf(suffix, sizeof suffix, ".png");
-    CT_TRY(add_image(s, suffix, s->sheet.pixels, s->sheet.width, s->sheet.height));
-    memset(s->sheet.pixels, 0, s->sheet.width * s->sheet.height * s->sheet.channels * sizeof *s->sheet.pixels);
-    return CT_OK;
+    struct sheet *sh = &s->sheet;
+    size_t c = sh->channels;
+    unsigned char *row = malloc(6 * sh->width * c + 1);
+    ct_status st = row ? png_encode(&s->own, s->path, sh->pixels, NULL, sh->width, sh->height, c, row)
+                       : ct_fail(CT_ENOMEM, "%s: out of memory", s->path);
+    free(row);
+    if (st == CT_OK) st = add_file(s, suffix, &s->own);
+    memset(sh->pixels, 0, sh->width * sh->height * c * sizeof *sh->pixels);
+    return st;
+}
+
+static ct_status png_slice(void *state, size_t frame, size_t depth, const void *slice)
+{
+    struct pngw *s = state;
+    CT_TRY(png_encode_slice(s, frame, depth, slice, &s->own));
+    return png_slice_encoded(s, frame, depth, &s->own);
 }
 
 static ct_status png_finish(void *state) { (void)state; return CT_OK; }  /* written as the slices come */
@@ -275,6 +401,8 @@ const struct ct_format ct_format_png = {
     .per_frame = 1,
     .open = png_open,
     .slice = png_slice,
+    .encode = png_encode_slice,
+    .slice_encoded = png_slice_encoded,
     .finish = png_finish,
     .destroy = png_destroy,
 };

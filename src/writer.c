@@ -166,14 +166,21 @@ static ct_status expect(const ct_writer *w, size_t frame, size_t depth)
     return CT_OK;
 }
 
+/* After a slice is written: the next one expected; a per-frame animation
+ * commits its frame after the last depth. */
+static ct_status advance(ct_writer *w, size_t frame)
+{
+    if (++w->next_depth < w->depth_count) return CT_OK;
+    w->next_depth = 0, w->next_frame++;
+    return w->format->per_frame && w->animated ? commit(w, frame, 1) : CT_OK;
+}
+
 ct_status ct_writer_slice(ct_writer *w, size_t frame, size_t depth, const void *slice)
 {
     CT_TRY(expect(w, frame, depth));
     if (!w->state) CT_FAIL(CT_EINVAL, "writer: frame %zu is complete already (skip it)", frame + 1);
     CT_TRY(w->format->slice(w->state, frame, depth, slice));
-    if (++w->next_depth < w->depth_count) return CT_OK;
-    w->next_depth = 0, w->next_frame++;
-    return w->format->per_frame && w->animated ? commit(w, frame, 1) : CT_OK;
+    return advance(w, frame);
 }
 
 ct_status ct_writer_skip_frame(ct_writer *w, size_t frame)
@@ -232,4 +239,51 @@ ct_status ct_info_uniform_dz(const char *path, const char *fmt, const ct_table_i
         if (fabs(in->depths[d] - (z0 + *dz * (double)d)) > 1e-9 * fmax(1.0, fabs(z0) + *dz * (double)d))
             CT_FAIL(CT_EINVAL, "%s: %s needs uniformly spaced depths (use --depths Z0:Z1:COUNT)", path, fmt);
     return CT_OK;
+}
+
+/* --------------------------------------------------- encoding elsewhere */
+
+int ct_blob_reserve(void **buf, size_t *cap, size_t bytes)
+{
+    if (bytes <= *cap) return 0;
+    size_t want = *cap ? *cap : 4096;
+    while (want < bytes) want *= 2;
+    void *p = realloc(*buf, want);
+    if (!p) return -1;
+    *buf = p, *cap = want;
+    return 0;
+}
+
+int ct_blob_append(ct_blob *blob, const void *bytes, size_t count)
+{
+    if (ct_blob_reserve((void **)&blob->data, &blob->cap, blob->size + count) != 0) return -1;
+    memcpy(blob->data + blob->size, bytes, count);
+    blob->size += count;
+    return 0;
+}
+
+void ct_blob_free(ct_blob *blob)
+{
+    free(blob->data);
+    free(blob->aux);
+    free(blob->scratch);
+    memset(blob, 0, sizeof *blob);
+}
+
+int ct_writer_can_encode(const ct_writer *w) { return w->state && w->format->encode != NULL; }
+
+ct_status ct_writer_encode(const ct_writer *w, size_t frame, size_t depth, const void *slice, ct_blob *blob)
+{
+    if (!ct_writer_can_encode(w)) CT_FAIL(CT_EINVAL, "writer: this format does not encode slices apart");
+    blob->size = 0;
+    return w->format->encode(w->state, frame, depth, slice, blob);
+}
+
+ct_status ct_writer_slice_encoded(ct_writer *w, size_t frame, size_t depth, const ct_blob *blob)
+{
+    CT_TRY(expect(w, frame, depth));
+    if (!w->state) CT_FAIL(CT_EINVAL, "writer: frame %zu is complete already (skip it)", frame + 1);
+    if (!w->format->slice_encoded) CT_FAIL(CT_EINVAL, "writer: this format does not encode slices apart");
+    CT_TRY(w->format->slice_encoded(w->state, frame, depth, blob));
+    return advance(w, frame);
 }

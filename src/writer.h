@@ -23,6 +23,13 @@ struct ct_format {
      * table is complete, and removes them on failure). */
     ct_status (*open)(const char *path, const ct_table_info *info, ct_fileset *files, void **state);
     ct_status (*slice)(void *state, size_t frame, size_t depth, const void *slice);
+    /* Optional, for formats whose slices encode independently (a file per
+     * depth): encode turns a slice into bytes without touching state
+     * (thread-safe: any thread, several at once, each with its own blob),
+     * and slice_encoded then writes them, in order, on the writing thread.
+     * slice must equal encode followed by slice_encoded. */
+    ct_status (*encode)(const void *state, size_t frame, size_t depth, const void *slice, ct_blob *blob);
+    ct_status (*slice_encoded)(void *state, size_t frame, size_t depth, const ct_blob *blob);
     /* Completes the file(s) after the last slice. */
     ct_status (*finish)(void *state);
     void (*destroy)(void *state);

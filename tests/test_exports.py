@@ -147,12 +147,21 @@ def test_exr(t, table, table3, depths):
     check(abs(attrs.get("depth", -1) - depths[2]) < 1e-12 and abs(attrs.get("dx", 0) - 1 / 64) < 1e-15,
           "EXR attributes depth and dx", attrs)
     hdr = subprocess.run(["exrheader", os.path.join(t, "a.d0000.exr")], capture_output=True, text=True).stdout
-    check("zip" in hdr and "wavelength (type double)" in hdr and "ior (type double)" in hdr,
-          "exrheader: ZIP compression, wavelength and ior", hdr[:300])
+    check("compression (type compression): none" in hdr and "wavelength (type double)" in hdr
+          and "ior (type double)" in hdr, "exrheader: FLOAT uncompressed by default, wavelength and ior", hdr[:300])
     build("--size", "64", "--depths", "0.1:0.6:3", "--exr-half", "-o", os.path.join(t, "h.exr"))
     spec, px = read_oiio(os.path.join(t, "h.d0001.exr"))
     err = np.abs(px[:, :, 0] - table3[1]).max() / np.abs(table3[1]).max()
     check(spec.format == "half" and err < 1e-3, "EXR HALF within 1e-3 relative", "%s %.3g" % (spec.format, err))
+    hdr = subprocess.run(["exrheader", os.path.join(t, "h.d0001.exr")], capture_output=True, text=True).stdout
+    check("compression (type compression): zip" in hdr, "exrheader: HALF ZIP-compressed by default", hdr[:300])
+    for codec in ("zip", "piz", "none"):
+        build("--size", "64", "--depths", "0.1:0.6:3", "--exr-compression", codec, "-o", os.path.join(t, codec + ".exr"))
+        hdr = subprocess.run(["exrheader", os.path.join(t, codec + ".d0002.exr")], capture_output=True, text=True).stdout
+        same = all(np.array_equal(read_oiio(os.path.join(t, "%s.d%04d.exr" % (codec, d)))[1][:, :, 0], table3[d])
+                   for d in range(3))
+        check(same and "compression (type compression): " + codec in hdr,
+              "EXR --exr-compression %s: exrheader names it, OpenImageIO reads the table exactly" % codec, hdr[:200])
     build("--size", "64", "--depths", "0.1:0.6:3", "--exr-multipart", "-o", os.path.join(t, "m.exr"))
     same = all(np.array_equal(read_oiio(os.path.join(t, "m.exr"), d)[1][:, :, 0], table3[d]) for d in range(3))
     check(same and not glob.glob(os.path.join(t, "m.d*.exr")), "EXR multi-part: one part per depth, equal values")
@@ -176,7 +185,8 @@ def chunk_sizes(path):
 
 def test_exr_incompressible(t):
     """Chunks that ZIP cannot shrink (OpenEXR 3.1 corrupts those it shrinks to exactly the raw size)."""
-    build("--size", "192", "--depths", "0.05:0.6:24", "-o", os.path.join(t, "z.exr"), "-o", os.path.join(t, "z.npy"))
+    build("--size", "192", "--depths", "0.05:0.6:24", "--exr-compression", "zip", "-o", os.path.join(t, "z.exr"),
+          "-o", os.path.join(t, "z.npy"))
     table = np.load(os.path.join(t, "z.npy"))
     raw = sum(s == 16 * 192 * 4 for d in range(24) for s in chunk_sizes(os.path.join(t, "z.d%04d.exr" % d)))
     bad = [d for d in range(24) if not np.array_equal(read_oiio(os.path.join(t, "z.d%04d.exr" % d))[1][:, :, 0],
