@@ -214,7 +214,8 @@ static size_t slope_time_count(const ct_job *j)
 
 /* Largest slope the screen will have (the sampling rule must hold for
  * all), and the steepest slope toward the sun (no facet may face away
- * from it). A static surface's heights are those of every frame. */
+ * from it). A static surface's heights are those of every frame. The
+ * times go backwards so that r->h is left holding slope_time(j, 0). */
 static ct_status slopes_over_frames(struct run *r, double *slope, double *toward_sun)
 {
     const ct_job *j = r->job;
@@ -222,7 +223,7 @@ static ct_status slopes_over_frames(struct run *r, double *slope, double *toward
     ct_refraction light;
     ct_refraction_init(&light, &j->sun, j->ior, 0);
     *slope = *toward_sun = 0;
-    for (size_t f = 0; f < count; f++) {
+    for (size_t f = count; f-- > 0;) {
         double s, rms, up;
         CT_TRY(ct_surface_heights(r->surface, slope_time(j, f), r->h));
         CT_TRY(ct_slope_stats(r->h, n, j->surface.tile, light.toward, &s, &rms, &up));
@@ -272,7 +273,9 @@ static void check_warnings(struct run *r)
 static ct_status prepare(struct run *r)
 {
     const ct_job *j = r->job;
-    CT_TRY(ct_surface_create(&j->surface, &r->surface));
+    ct_surface_params sp = j->surface;
+    sp.threads = j->threads;  /* the set-up's loops on the stack's threads */
+    CT_TRY(ct_surface_create(&sp, &r->surface));
     ct_surface_get_stats(r->surface, &r->res->stats);
     size_t n = j->surface.n;
     if (!(r->h = malloc(n * n * sizeof *r->h))) CT_FAIL(CT_ENOMEM, "heights: out of memory");
@@ -287,7 +290,8 @@ static ct_status prepare(struct run *r)
     CT_TRY(ct_choose_wavelength(j->wavelength_rule, j->wavelength, r->res->max_slope, n,
                                 j->surface.tile, channel_ior(j, most), j->sun.zenith_deg, &r->res->wavelength));
     if (j->wisdom) ct_wisdom_load(j->wisdom);
-    CT_TRY(ct_surface_heights(r->surface, j->times[0], r->h));
+    if (slope_time(j, 0) != j->times[0])  /* else r->h holds frame 0 already (a still: computed once) */
+        CT_TRY(ct_surface_heights(r->surface, j->times[0], r->h));
     for (size_t c = 0; c < r->channels; c++) {
         ct_optics o = {.n = n, .tile = j->surface.tile, .wavelength = r->res->wavelength,
                        .ior = channel_ior(j, c), .kind = j->propagator, .precision = j->precision,

@@ -118,6 +118,10 @@ typedef struct ct_surface_params {
 
     /* heightmap: n*n heights [m], [y][x]; copied by ct_surface_create */
     const double *heights;
+
+    /* how, not what: threads that synthesize the ocean's modes and frames
+     * (0 or 1: the calling thread only); no value depends on it */
+    int threads;
 } ct_surface_params;
 
 /* Defaults: the pool-like ripple surface on a 1 m tile, N = 512. */

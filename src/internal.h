@@ -66,6 +66,13 @@ void ct_fileset_discard(ct_fileset *s);
 /* fsync a file written under tmp (path names it in messages). */
 ct_status ct_fsync_path(const char *tmp, const char *path);
 
+/* fn(ctx, begin, end) over [0, count) in at most threads contiguous parts
+ * at once, the calling thread taking the first (parallel.c). Each index is
+ * computed by the same code whatever the split, and a thread that cannot
+ * start has its part run here: no failure, no change of any value. */
+typedef void (*ct_range_fn)(void *ctx, size_t begin, size_t end);
+void ct_parallel_for(int threads, size_t count, ct_range_fn fn, void *ctx);
+
 /* ct_stack_run_channels that also adds to *compute_seconds the time its
  * compute threads spent computing slices (summed over threads). */
 ct_status ct_stack_run_timed(const ct_propagator *const *props, size_t channels, const double *z, size_t count,

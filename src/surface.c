@@ -103,11 +103,19 @@ static double domega_dk(double k, double depth)
     return (a * t + b) / (2.0 * w);
 }
 
-/* Directional factor |khat . what|^2 (waves along the wind, both ways). */
-static double directional(double kx, double ky, double k, const ct_surface_params *p)
+/* The wind's unit vector, (cos a, sin a). */
+struct wind_dir { double c, s; };
+
+static struct wind_dir wind_dir_of(const ct_surface_params *p)
 {
     double a = p->direction_deg * (CT_PI / 180.0);
-    double c = (kx * cos(a) + ky * sin(a)) / k;
+    return (struct wind_dir){cos(a), sin(a)};
+}
+
+/* Directional factor |khat . what|^2 (waves along the wind, both ways). */
+static double directional(double kx, double ky, double k, struct wind_dir w)
+{
+    double c = (kx * w.c + ky * w.s) / k;
     return c * c;
 }
 
@@ -135,63 +143,67 @@ static const spectrum_fn spectra[] = {
     [CT_SPECTRUM_JONSWAP] = jonswap,
 };
 
-/* Power of mode (m, l) before normalization. */
-static double mode_power(long m, long l, const ct_surface_params *p)
+/* Power of a mode of wave vector (kx, ky), |k| = k > 0, before
+ * normalization; the same for -k (the factors are even in k). */
+static double mode_power(double kx, double ky, double k, const ct_surface_params *p, struct wind_dir w)
 {
-    double dk = CT_TWO_PI / p->tile;
-    double kx = m * dk, ky = l * dk, k = hypot(kx, ky);
-    if (k == 0) return 0;
     double damp = exp(-k * k * p->cutoff * p->cutoff);
-    return spectra[p->spectrum](k, p) * directional(kx, ky, k, p) * damp;
+    return spectra[p->spectrum](k, p) * directional(kx, ky, k, w) * damp;
 }
 
 static long signed_index(size_t i, size_t n) { return i <= n / 2 ? (long)i : (long)i - (long)n; }
 
-/* Complex amplitude h0 of mode (m, l), unnormalized. */
-static void mode_amplitude(long m, long l, const ct_surface_params *p, double *re, double *im)
+/* Frequency of a mode of wavenumber k: w [rad/s], or for a loop its
+ * harmonic q (w' = q 2 pi / T). */
+static double mode_rate(double k, const ct_surface_params *p)
 {
-    double g1, g2, a = sqrt(mode_power(m, l, p) / 2.0);
-    mode_gaussians(p->seed, m, l, &g1, &g2);
-    *re = a * g1;
-    *im = a * g2;
-}
-
-static double mode_rate(long m, long l, const ct_surface_params *p)
-{
-    double dk = CT_TWO_PI / p->tile;
-    double w = p->speed * omega_of(hypot(m * dk, l * dk), p->water_depth);
+    double w = p->speed * omega_of(k, p->water_depth);
     if (p->loop <= 0) return w;
-    return floor(w * p->loop / CT_TWO_PI);   /* loop harmonic q: w' = q w0 */
+    return floor(w * p->loop / CT_TWO_PI);
 }
 
-/* Fills the half spectrum's amplitudes and rates; Nyquist rows/columns and
- * the mean stay zero so the field is a real trigonometric polynomial. */
-static void ocean_fill(ct_surface *s)
+struct fill { ct_surface *s; struct wind_dir wind; };
+
+/* Rows [j0, j1) of the half spectrum: amplitudes h0(k) and conj(h0(-k))
+ * (amplitude sqrt(P/2) times a seeded normal pair each) and rates. Nyquist
+ * rows/columns and the mean stay zero so the field is a real
+ * trigonometric polynomial. */
+static void fill_rows(void *ctx, size_t j0, size_t j1)
 {
+    struct fill *f = ctx;
+    ct_surface *s = f->s;
     size_t n = s->n, nh = n / 2 + 1;
     const ct_surface_params *p = &s->p;
-    for (size_t j = 0; j < n; j++) {
+    double dk = CT_TWO_PI / p->tile;
+    for (size_t j = j0; j < j1; j++) {
         long l = signed_index(j, n);
         for (size_t i = 0; i < nh; i++) {
             long m = (long)i;
             size_t b = j * nh + i;
             int nyquist = (n % 2 == 0) && ((size_t)labs(m) == n / 2 || (size_t)labs(l) == n / 2);
-            if (nyquist || (m == 0 && l == 0)) {
+            double kx = m * dk, ky = l * dk, k = hypot(kx, ky);
+            if (nyquist || k == 0) {
                 s->h0_pos[b][0] = s->h0_pos[b][1] = 0;
                 s->h0_neg[b][0] = s->h0_neg[b][1] = 0;
                 s->rate[b] = 0;
                 continue;
             }
-            double re, im;
-            mode_amplitude(m, l, p, &re, &im);
-            s->h0_pos[b][0] = re;
-            s->h0_pos[b][1] = im;
-            mode_amplitude(-m, -l, p, &re, &im);
-            s->h0_neg[b][0] = re;    /* conj(h0(-k)) */
-            s->h0_neg[b][1] = -im;
-            s->rate[b] = mode_rate(m, l, p);
+            double a = sqrt(mode_power(kx, ky, k, p, f->wind) / 2.0), g1, g2;
+            mode_gaussians(p->seed, m, l, &g1, &g2);
+            s->h0_pos[b][0] = a * g1;
+            s->h0_pos[b][1] = a * g2;
+            mode_gaussians(p->seed, -m, -l, &g1, &g2);
+            s->h0_neg[b][0] = a * g1;    /* conj(h0(-k)) */
+            s->h0_neg[b][1] = -(a * g2);
+            s->rate[b] = mode_rate(k, p);
         }
     }
+}
+
+static void ocean_fill(ct_surface *s)
+{
+    struct fill f = {s, wind_dir_of(&s->p)};
+    ct_parallel_for(s->p.threads, s->n, fill_rows, &f);
 }
 
 /* Time-averaged variance of heights and slopes (a frozen mode keeps its
@@ -275,20 +287,30 @@ static ct_status ocean_create(ct_surface *s)
     return ocean_normalize(s);
 }
 
+struct advance { ct_surface *s; double u; };
+
+/* Bins [b0, b1) of the spectrum at time u (cycles per unit rate). */
+static void advance_bins(void *ctx, size_t b0, size_t b1)
+{
+    const struct advance *a = ctx;
+    ct_surface *s = a->s;
+    for (size_t b = b0; b < b1; b++) {
+        double cyc = ct_frac_cycles(s->rate[b] * a->u);
+        double c = cos(CT_TWO_PI * cyc), sn = sin(CT_TWO_PI * cyc);
+        const double *p = s->h0_pos[b], *m = s->h0_neg[b];
+        /* p e^{i theta} + m e^{-i theta} */
+        s->spec[b][0] = (p[0] + m[0]) * c - (p[1] - m[1]) * sn;
+        s->spec[b][1] = (p[1] + m[1]) * c + (p[0] - m[0]) * sn;
+    }
+}
+
 static void ocean_heights(ct_surface *s, double t, double *h)
 {
     size_t bins = s->n * (s->n / 2 + 1);
     int looped = s->p.loop > 0;
     /* cycles per unit rate: t/T for loop harmonics, t/(2 pi) for w [rad/s] */
-    double u = looped ? t / s->p.loop : t / CT_TWO_PI;
-    for (size_t b = 0; b < bins; b++) {
-        double cyc = ct_frac_cycles(s->rate[b] * u);
-        double c = cos(CT_TWO_PI * cyc), sn = sin(CT_TWO_PI * cyc);
-        const double *a = s->h0_pos[b], *m = s->h0_neg[b];
-        /* a e^{i theta} + m e^{-i theta} */
-        s->spec[b][0] = (a[0] + m[0]) * c - (a[1] - m[1]) * sn;
-        s->spec[b][1] = (a[1] + m[1]) * c + (a[0] - m[0]) * sn;
-    }
+    struct advance a = {s, looped ? t / s->p.loop : t / CT_TWO_PI};
+    ct_parallel_for(s->p.threads, bins, advance_bins, &a);
     fftw_execute(s->plan);
     memcpy(h, s->out, s->n * s->n * sizeof *h);
 }
