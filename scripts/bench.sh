@@ -6,6 +6,8 @@
 #   plan.csv   caustab plan's predicted time vs the build's wall time
 #   error.csv  speed against error of every method, sun overhead and at 50 degrees
 #   methods.csv whole builds of every method (default beam + sun), mono and rgb
+#   outputs.csv, startup.csv, e2e.csv  whole processes: each output against
+#              .npy, start-up, slice against build, threads (bench_e2e.py)
 # QUICK=1 runs a reduced sweep.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -57,7 +59,7 @@ sl() { ./build/caustab slice --threads 1 --propagator asm --sun 0 --y 0.30078125
 tb() { ./build/caustab build --threads 1 --propagator asm --sun 0 --depths 0:2:256 -o "$tmp/tb.npy" 2>&1; }
 tb >/dev/null
 s_ms=$(for i in $(seq $runs); do sl | sed -n 's/.*; \([0-9.]*\) ms\/depth.*/\1/p'; done | median)
-t_ms=$(for i in $(seq $runs); do tb | sed -n 's/.*(\([0-9.]*\) ms\/slice).*/\1/p'; done | median)
+t_ms=$(for i in $(seq $runs); do tb | sed -n 's/.*compute [0-9.]* s = \([0-9.]*\) ms\/slice.*/\1/p'; done | median)
 f_ms=$(awk -F, '$1 == 512 && $2 == "float" && $3 == "asm" {print $5}' out/bench/slice.csv)
 e=$(/usr/bin/python3 -c "
 import numpy as np; s = np.load('$tmp/sl.npy').astype(float); t = np.load('$tmp/tb.npy')[:, 154, :].astype(float)
@@ -69,6 +71,9 @@ print('%.3g' % (np.linalg.norm(s - t) / np.linalg.norm(t)))")
   echo "caustab slice,512,256,$s_ms,$(ratio "$t_ms" "$s_ms"),$e"
   echo "caustab slice vs slices only,512,256,$s_ms,$(ratio "$f_ms" "$s_ms"),$e"
 } | tee out/bench/line.csv
+
+echo "bench: whole processes end to end -> out/bench/outputs.csv, startup.csv, e2e.csv"
+/usr/bin/python3 scripts/bench_e2e.py ./build/caustab out/bench $([ "${QUICK:-0}" = 1 ] && echo "3 --quick" || echo 5)
 
 echo "bench: caustab plan's predicted time vs wall time, N = 384, 48 depths"
 /usr/bin/python3 scripts/bench_plan.py ./build/caustab out/bench "$runs"

@@ -96,6 +96,8 @@ int ct_blob_reserve(void **buf, size_t *cap, size_t bytes);
 /* Appends bytes to blob->data; 0 or -1 when out of memory. */
 int ct_blob_append(ct_blob *blob, const void *bytes, size_t count);
 void ct_blob_free(ct_blob *blob);
+/* blob->data as the file tmp (path names it in messages). */
+ct_status ct_blob_write_file(const char *tmp, const char *path, const ct_blob *blob);
 
 /* Writers that encode off the writing thread (writer.c): whether w's
  * format can, encode itself (thread-safe, w is only read), and the ordered

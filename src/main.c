@@ -115,17 +115,17 @@ static void print_summary(const struct cli *c, const ct_job_result *res, double 
         snprintf(kept, sizeof kept, " (%zu kept)", res->frames_kept);
     char writing[640] = "";
     if (c->output_count)
-        snprintf(writing, sizeof writing, ", writers %.3f s (slowest %s, %.3f s)", res->write_seconds,
+        snprintf(writing, sizeof writing, "; writers %.3f s, slowest %s %.3f s", res->write_seconds,
                  c->outputs[res->slowest_output], res->slowest_output_seconds);
     /* thread times: what computing and what writing cost, apart, even
      * where they overlap in the wall time */
     fprintf(stderr, "caustab: %zu x %zu, %zu %s x %zu %s%s, wavelength %.4g mm (%s), %s %s, %d %s; "
-            "%zu slices in %.3f s (thread time: compute %.3f s = %.3f ms/slice%s), %.3f s in all\n",
+            "%zu %s in %.3f s (thread time: compute %.3f s = %.3f ms/slice%s), %.3f s in all\n",
             j->surface.n, j->surface.n, j->depth_count, j->depth_count == 1 ? "depth" : "depths", j->frame_count,
             j->frame_count == 1 ? "frame" : "frames", kept, res->wavelength * 1e3,
             ct_name(CT_NAMES_WAVELENGTH, j->wavelength_rule), ct_name(CT_NAMES_PROPAGATOR, j->propagator),
             ct_name(CT_NAMES_PRECISION, j->precision), j->threads, j->threads == 1 ? "thread" : "threads", slices,
-            res->compute_seconds, res->slice_seconds, slices ? 1e3 * res->slice_seconds / (double)slices : 0.0,
+            slices == 1 ? "slice" : "slices", res->compute_seconds, res->slice_seconds, slices ? 1e3 * res->slice_seconds / (double)slices : 0.0,
             writing, seconds);
     for (size_t o = 0; o < c->output_count; o++) {
         char files[600];

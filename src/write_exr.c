@@ -111,7 +111,21 @@ static ct_status close_file(struct exr *s)
     return CT_OK;
 }
 
-/* Opens the file that slice (frame, depth) starts, defining its parts. */
+/* Defines the parts of the file that slice (frame, depth) starts and
+ * writes its header; init says where the bytes go. */
+static ct_status start_file(struct exr *s, const char *target, exr_context_initializer_t *init, size_t frame,
+                            size_t depth)
+{
+    init->error_handler_fn = ct_exr_quiet;
+    EXR_TRY(s, exr_start_write(&s->ctxt, target, EXR_WRITE_FILE_DIRECTLY, init), "open");
+    size_t parts = s->info->options.exr_multipart ? s->info->depth_count : 1;
+    for (size_t p = 0; p < parts; p++)
+        CT_TRY(add_part(s, parts > 1 ? p : depth, s->info->times[frame]));
+    EXR_TRY(s, exr_write_header(s->ctxt), "write header");
+    return CT_OK;
+}
+
+/* Opens the file that slice (frame, depth) starts, under the file set. */
 static ct_status open_file(struct exr *s, size_t frame, size_t depth)
 {
     free((void *)s->cur);
@@ -120,13 +134,7 @@ static ct_status open_file(struct exr *s, size_t frame, size_t depth)
     if (!s->cur) CT_FAIL(CT_ENOMEM, "%s: out of memory", s->path);
     CT_TRY(ct_fileset_add(s->files, s->cur, &tmp));
     exr_context_initializer_t init = EXR_DEFAULT_CONTEXT_INITIALIZER;
-    init.error_handler_fn = ct_exr_quiet;
-    EXR_TRY(s, exr_start_write(&s->ctxt, tmp, EXR_WRITE_FILE_DIRECTLY, &init), "open");
-    size_t parts = s->info->options.exr_multipart ? s->info->depth_count : 1;
-    for (size_t p = 0; p < parts; p++)
-        CT_TRY(add_part(s, parts > 1 ? p : depth, s->info->times[frame]));
-    EXR_TRY(s, exr_write_header(s->ctxt), "write header");
-    return CT_OK;
+    return start_file(s, tmp, &init, frame, depth);
 }
 
 /* OpenEXR 3.1 (Debian 12) stores a ZIP chunk whose zlib stream is exactly
@@ -261,22 +269,82 @@ static ct_status exr_open(const char *path, const ct_table_info *info, ct_filese
     return *state = s, CT_OK;
 }
 
+/* The slice as floats: itself, or converted into buf (double tables). */
+static const float *as_floats(const ct_table_info *info, const void *slice, float *buf)
+{
+    if (info->precision != CT_DOUBLE) return slice;
+    const double *d = slice;
+    for (size_t i = 0; i < ct_info_slice_bytes(info) / sizeof *d; i++) buf[i] = (float)d[i];
+    return buf;
+}
+
 static ct_status exr_slice(void *state, size_t frame, size_t depth, const void *slice)
 {
     struct exr *s = state;
     errno = 0;
     int multi = s->info->options.exr_multipart;
     if (!multi || depth == 0) CT_TRY(open_file(s, frame, depth));
-    const float *data = slice;
-    if (s->buf) {
-        const double *d = slice;
-        for (size_t i = 0; i < ct_info_slice_bytes(s->info) / sizeof *d; i++) s->buf[i] = (float)d[i];
-        data = s->buf;
-    }
-    CT_TRY(write_part(s, multi ? (int)depth : 0, data));
+    CT_TRY(write_part(s, multi ? (int)depth : 0, as_floats(s->info, slice, s->buf)));
     if (!multi || depth + 1 == s->info->depth_count) CT_TRY(close_file(s));
     return CT_OK;
 }
+
+/* OpenEXR's writes of a file kept in memory (blob->data, at its offsets). */
+static int64_t to_blob(exr_const_context_t ctxt, void *user, const void *buffer, uint64_t size, uint64_t offset,
+                       exr_stream_error_func_ptr_t error_cb)
+{
+    ct_blob *blob = user;
+    if (ct_blob_reserve((void **)&blob->data, &blob->cap, (size_t)(offset + size)) != 0) {
+        error_cb(ctxt, EXR_ERR_OUT_OF_MEMORY, "out of memory");
+        return -1;
+    }
+    memcpy(blob->data + offset, buffer, size);
+    if (offset + size > blob->size) blob->size = (size_t)(offset + size);
+    return (int64_t)size;
+}
+
+/* A depth's file (one file per depth, not multi-part) as bytes in
+ * blob->data. Works on a copy of the state, so any thread may run it. */
+static ct_status exr_encode_slice(const void *state, size_t frame, size_t depth, const void *slice, ct_blob *blob)
+{
+    struct exr local = *(const struct exr *)state;
+    local.ctxt = NULL;
+    local.cur = file_name(&local, frame, depth);
+    if (!local.cur) CT_FAIL(CT_ENOMEM, "%s: out of memory", local.path);
+    float *buf = NULL;
+    if (local.info->precision == CT_DOUBLE && !(buf = malloc(ct_info_slice_bytes(local.info) / 2))) {
+        free((void *)local.cur);
+        CT_FAIL(CT_ENOMEM, "%s: out of memory", local.path);
+    }
+    errno = 0;
+    exr_context_initializer_t init = EXR_DEFAULT_CONTEXT_INITIALIZER;
+    init.write_fn = to_blob;
+    init.user_data = blob;
+    ct_status st = start_file(&local, local.cur, &init, frame, depth);
+    if (st == CT_OK) st = write_part(&local, 0, as_floats(local.info, slice, buf));
+    if (local.ctxt) {
+        ct_status closed = close_file(&local);
+        if (st == CT_OK) st = closed;
+    }
+    free(buf);
+    free((void *)local.cur);
+    return st;
+}
+
+/* Writes a depth's encoded file. */
+static ct_status exr_slice_encoded(void *state, size_t frame, size_t depth, const ct_blob *blob)
+{
+    struct exr *s = state;
+    char *path = file_name(s, frame, depth), *tmp;
+    if (!path) CT_FAIL(CT_ENOMEM, "%s: out of memory", s->path);
+    ct_status st = ct_fileset_add(s->files, path, &tmp);
+    if (st == CT_OK) st = ct_blob_write_file(tmp, path, blob);
+    free(path);
+    return st;
+}
+
+/* One file per depth encodes apart; a multi-part frame is one file. */
+static int exr_encodes(const void *state) { return !((const struct exr *)state)->info->options.exr_multipart; }
 
 /* The EXR part of NAME.inc: a macro naming the slice file of a frame and
  * depth index, for image_map { exr ... }. */
@@ -312,6 +380,9 @@ const struct ct_format ct_format_exr = {
     .per_frame = 1,
     .open = exr_open,
     .slice = exr_slice,
+    .encodes = exr_encodes,
+    .encode = exr_encode_slice,
+    .slice_encoded = exr_slice_encoded,
     .finish = exr_complete,
     .destroy = exr_destroy,
 };

@@ -165,18 +165,6 @@ static ct_status png_encode(ct_blob *blob, const char *what, const uint16_t *px1
     return CT_OK;
 }
 
-/* The bytes of blob->data as the file tmp (path names it). */
-static ct_status write_bytes(const char *tmp, const char *path, const ct_blob *blob)
-{
-    FILE *fp = fopen(tmp, "wb");
-    if (!fp) CT_FAIL(CT_EIO, "%s: cannot open: %s", path, strerror(errno));
-    int ok = fwrite(blob->data, 1, blob->size, fp) == blob->size;
-    int err = errno;
-    if (fclose(fp) != 0 && ok) ok = 0, err = errno;
-    if (!ok) CT_FAIL(CT_EIO, "%s: write failed: %s", path, strerror(err));
-    return CT_OK;
-}
-
 /* A whole image encoded and written to tmp. */
 static ct_status png_write(const char *tmp, const char *path, const uint16_t *px16, const uint8_t *px8, size_t w,
                            size_t h, size_t c)
@@ -184,7 +172,7 @@ static ct_status png_write(const char *tmp, const char *path, const uint16_t *px
     ct_blob blob = {0};
     unsigned char *row = malloc(6 * w * c + 1);
     ct_status st = row ? png_encode(&blob, path, px16, px8, w, h, c, row) : ct_fail(CT_ENOMEM, "%s: out of memory", path);
-    if (st == CT_OK) st = write_bytes(tmp, path, &blob);
+    if (st == CT_OK) st = ct_blob_write_file(tmp, path, &blob);
     free(row);
     ct_blob_free(&blob);
     return st;
@@ -357,7 +345,7 @@ static ct_status add_file(struct pngw *s, const char *suffix, const ct_blob *blo
     char *path = ct_path_with_suffix(s->path, suffix), *tmp;
     if (!path) CT_FAIL(CT_ENOMEM, "%s: out of memory", s->path);
     ct_status st = ct_fileset_add(s->files, path, &tmp);
-    if (st == CT_OK) st = write_bytes(tmp, path, blob);
+    if (st == CT_OK) st = ct_blob_write_file(tmp, path, blob);
     free(path);
     return st;
 }

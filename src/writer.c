@@ -5,6 +5,7 @@
 #define _POSIX_C_SOURCE 200809L
 #include "writer.h"
 
+#include <errno.h>
 #include <stdlib.h>
 #include <string.h>
 #include <strings.h>
@@ -270,7 +271,21 @@ void ct_blob_free(ct_blob *blob)
     memset(blob, 0, sizeof *blob);
 }
 
-int ct_writer_can_encode(const ct_writer *w) { return w->state && w->format->encode != NULL; }
+int ct_writer_can_encode(const ct_writer *w)
+{
+    return w->state && w->format->encode && (!w->format->encodes || w->format->encodes(w->state));
+}
+
+ct_status ct_blob_write_file(const char *tmp, const char *path, const ct_blob *blob)
+{
+    FILE *fp = fopen(tmp, "wb");
+    if (!fp) CT_FAIL(CT_EIO, "%s: cannot open: %s", path, strerror(errno));
+    int ok = fwrite(blob->data, 1, blob->size, fp) == blob->size;
+    int err = errno;
+    if (fclose(fp) != 0 && ok) ok = 0, err = errno;
+    if (!ok) CT_FAIL(CT_EIO, "%s: write failed: %s", path, strerror(err));
+    return CT_OK;
+}
 
 ct_status ct_writer_encode(const ct_writer *w, size_t frame, size_t depth, const void *slice, ct_blob *blob)
 {

@@ -29,6 +29,7 @@ struct ct_format {
      * and slice_encoded then writes them, in order, on the writing thread.
      * slice must equal encode followed by slice_encoded. */
     ct_status (*encode)(const void *state, size_t frame, size_t depth, const void *slice, ct_blob *blob);
+    int (*encodes)(const void *state);  /* optional: whether this output can (options may say no) */
     ct_status (*slice_encoded)(void *state, size_t frame, size_t depth, const ct_blob *blob);
     /* Completes the file(s) after the last slice. */
     ct_status (*finish)(void *state);

@@ -1,0 +1,114 @@
+#!/usr/bin/env python3
+"""make bench: whole processes, end to end (issue 14's targets).
+
+Every figure is the median wall time of whole processes (start-up, set-up,
+compute, encoding, writing and fsync included), outputs on /dev/shm so the
+disk is not what is measured; ratios are taken pair by pair from runs that
+alternate A B A B, so a machine whose speed drifts still gives a fair ratio.
+
+  outputs.csv  N = 512, 64 depths, 2 threads: each output alone and all five,
+               against the .npy-only build (Stam's asm and the default beam)
+  startup.csv  caustab --help against a C hello-world linked with FFTW
+  e2e.csv      caustab slice against the table build it replaces (N = 512,
+               256 depths, one thread); 2 threads against 1 (1024^2 x 64)
+
+usage: bench_e2e.py CAUSTAB OUTDIR RUNS
+"""
+import os
+import shutil
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+
+
+def wall(cmd):
+    t0 = time.perf_counter()
+    r = subprocess.run(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    dt = time.perf_counter() - t0
+    if r.returncode != 0:
+        sys.exit("bench_e2e: %s failed: %s" % (" ".join(cmd), r.stderr.strip()))
+    return dt
+
+
+def paired(a, b, runs, clean=None):
+    """Median wall of a, of b, and the median of the pairwise ratios a/b."""
+    ta, tb, ratios = [], [], []
+    wall(a), wall(b)  # warm: wisdom, page cache
+    for _ in range(runs):
+        if clean: clean()
+        x = wall(a)
+        if clean: clean()
+        y = wall(b)
+        ta.append(x), tb.append(y), ratios.append(x / y)
+    return statistics.median(ta), statistics.median(tb), statistics.median(ratios)
+
+
+def du(d, stem):
+    return sum(os.path.getsize(os.path.join(d, f)) for f in os.listdir(d) if f.startswith(stem + "."))
+
+
+def main():
+    ct, outdir, runs = sys.argv[1], sys.argv[2], int(sys.argv[3])
+    shm = tempfile.mkdtemp(dir="/dev/shm" if os.path.isdir("/dev/shm") else None)
+
+    def clean():
+        for f in os.listdir(shm):
+            p = os.path.join(shm, f)
+            shutil.rmtree(p) if os.path.isdir(p) else os.remove(p)
+
+    try:
+        rows = ["method,output,seconds,npy_seconds,x_npy,bytes"]
+        outputs = [("npy", ["a.npy"]), ("exr FLOAT", ["a.exr"]), ("exr HALF", ["a.exr", "--exr-half"]),
+                   ("exr FLOAT zip", ["a.exr", "--exr-compression", "zip"]), ("vdb", ["a.vdb"]),
+                   ("df3", ["a.df3"]), ("png", ["a.png"]),
+                   ("all five", ["a.npy", "a.exr", "a.vdb", "b.df3", "a.png"])]
+        for method, margs in (("asm (stam96)", ["--preset", "stam96"]), ("beam (default)", [])):
+            base = [ct, "build", *margs, "--size", "512", "--depths", "0.05:2.5:64", "--threads", "2", "--quiet"]
+            npy = base + ["-o", os.path.join(shm, "n.npy")]
+            for name, spec in outputs:
+                files = [f for f in spec if not f.startswith("-") and "." in f]
+                flags = [f for f in spec if f not in files]
+                cmd = base + flags + [x for f in files for x in ("-o", os.path.join(shm, f))]
+                a, b, r = paired(cmd, npy, runs, clean)
+                wall(cmd)
+                size = sum(du(shm, stem) for stem in {os.path.splitext(f)[0] for f in files})
+                rows.append("%s,%s,%.3f,%.3f,%.2f,%d" % (method, name, a, b, r, size))
+                print("# %-15s %-14s %.3f s vs .npy %.3f s: %.2fx, %d bytes" % (method, name, a, b, r, size))
+                clean()
+            if "--quick" in sys.argv: break
+        open(os.path.join(outdir, "outputs.csv"), "w").write("\n".join(rows) + "\n")
+
+        hello = os.path.join(shm, "hello")
+        src = hello + ".c"
+        open(src, "w").write('#include <fftw3.h>\n#include <stdio.h>\nint main(int c, char **v) { (void)v;'
+                             ' if (c > 9) fftwf_plan_dft_1d(4, 0, 0, 0, 0); puts("hello"); return 0; }\n')
+        subprocess.run(["cc", "-O2", src, "-lfftw3f", "-lfftw3", "-lm", "-o", hello], check=True)
+        a, b, r = paired([ct, "--help"], [hello], max(runs, 9))
+        open(os.path.join(outdir, "startup.csv"), "w").write(
+            "what,seconds,hello_seconds,x_hello\ncaustab --help,%.4f,%.4f,%.2f\n" % (a, b, r))
+        print("# caustab --help %.4f s vs a C hello-world with FFTW %.4f s: %.2fx" % (a, b, r))
+
+        rows = ["what,a_seconds,b_seconds,ratio_b_over_a"]
+        wave = ["--propagator", "asm", "--sun", "0", "--threads", "1", "--depths", "0:2:256", "--quiet"]
+        a, b, r = paired([ct, "slice", *wave, "--y", "0.30078125", "-o", os.path.join(shm, "s.npy")],
+                         [ct, "build", *wave, "-o", os.path.join(shm, "t.npy")], runs, clean)
+        rows.append("caustab slice vs build (N 512 256 depths 1 thread),%.3f,%.3f,%.2f" % (a, b, 1 / r))
+        print("# caustab slice %.3f s, the table build %.3f s: slice %.2fx faster" % (a, b, 1 / r))
+        big = [ct, "build", "--preset", "stam96", "--size", "1024", "--depths", "0.05:2.5:64", "--quiet",
+               "-o", os.path.join(shm, "b.npy")]
+        a, b, r = paired(big + ["--threads", "2"], big + ["--threads", "1"], runs, clean)
+        rows.append("2 threads vs 1 (1024^2 x 64 npy stam96),%.3f,%.3f,%.2f" % (a, b, 1 / r))
+        print("# 1024^2 x 64: 2 threads %.3f s, 1 thread %.3f s: %.2fx" % (a, b, 1 / r))
+        beam = [ct, "build", "--size", "1024", "--depths", "0.05:2.5:64", "--quiet", "-o", os.path.join(shm, "b.npy")]
+        a, b, r = paired(beam + ["--threads", "2"], beam + ["--threads", "1"], runs, clean)
+        rows.append("2 threads vs 1 (1024^2 x 64 npy beam),%.3f,%.3f,%.2f" % (a, b, 1 / r))
+        print("# 1024^2 x 64 beam: 2 threads %.3f s, 1 thread %.3f s: %.2fx" % (a, b, 1 / r))
+        open(os.path.join(outdir, "e2e.csv"), "w").write("\n".join(rows) + "\n")
+    finally:
+        shutil.rmtree(shm, ignore_errors=True)
+
+
+if __name__ == "__main__":
+    main()
