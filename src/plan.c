@@ -34,7 +34,11 @@ static double writer_bytes(const char *path, const ct_job *j, double m, double e
     if (!strcasecmp(x, ".vdb"))
         return 1.08 * 4.0 * slice * depths * (ch > 1 ? 1 + ch : 1) + 4 * slice * (1 + ch);
     if (!strcasecmp(x, ".df3")) return 6 * slice;
-    if (!strcasecmp(x, ".png")) return ch * (6 * slice + 2 * 300 * 300 * depths);
+    /* PNG, EXR: the encoder's ring, 2 slots a thread, each a copy of the
+     * slice and its encoding (PNG: floats to select from, pixels, bytes) */
+    double slots = 2.0 * (j->threads > 1 ? j->threads : 1);
+    if (!strcasecmp(x, ".png")) return ch * 2 * 300 * 300 * depths + slots * ch * slice * (e + 4 + 2 + 2);
+    if (!strcasecmp(x, ".exr") && !j->options.exr_multipart) return slots * ch * slice * (e + 4 + (e == 8 ? 4 : 0));
     if (!strcasecmp(x, ".exr")) return e == 8 ? 4 * slice * ch : 0;
     return 0;
 }
@@ -95,21 +99,32 @@ static size_t output_bytes(const char *path, const ct_job *j, size_t m, size_t e
     double frames = (double)frames_built(j), bytes = 0;
     double voxels = (double)m * (double)m * (double)j->depth_count * frames;
     if (!strcasecmp(x, ".npy")) bytes = voxels * (double)e + 128 + 2048;
-    if (!strcasecmp(x, ".exr")) bytes = voxels * (j->options.exr_half ? 2.0 : 4.0);
+    if (!strcasecmp(x, ".exr"))  /* HALF with ZIP: 1.3-1.5 bytes a value measured; FLOAT barely shrinks */
+        bytes = voxels * (!j->options.exr_half ? 4.0 : j->options.exr_compression == CT_EXR_NONE ? 2.0 : 1.45);
     if (!strcasecmp(x, ".vdb")) bytes = voxels * 4.0 * 0.9;
     if (!strcasecmp(x, ".df3")) bytes = voxels * (j->options.df3_bits == 8 ? 1 : 2) + 6 * frames + 1024;
     if (!strcasecmp(x, ".png")) bytes = voxels * 2.3;
     return saturate(bytes);
 }
 
-/* Seconds of the writer thread per byte written (make bench, this kind). */
-static double write_cost(const char *path)
+/* Thread seconds of the writers per byte written (measured from the
+ * summary's writer times, 512^2 x 64, this machine kind); PNG and EXR
+ * slices (one file per depth) are encoded on `threads` threads at once. */
+static double write_cost(const char *path, const ct_job *j)
 {
-    static const struct { const char *ext; double ns_per_byte; } costs[] = {
-        {".npy", 1.5}, {".exr", 20.0}, {".vdb", 14.0}, {".df3", 7.0}, {".png", 18.0},
+    static const struct { const char *ext; double ns_per_byte; int parallel; } costs[] = {
+        {".npy", 1.0, 0}, {".exr", 1.5, 1}, {".vdb", 5.5, 0}, {".df3", 6.5, 0}, {".png", 22.0, 1},
     };
-    for (size_t i = 0; i < sizeof costs / sizeof costs[0]; i++)
-        if (!strcasecmp(extension(path), costs[i].ext)) return costs[i].ns_per_byte * 1e-9;
+    const char *x = extension(path);
+    double threads = j->threads > 1 ? (double)j->threads : 1.0;
+    for (size_t i = 0; i < sizeof costs / sizeof costs[0]; i++) {
+        if (strcasecmp(x, costs[i].ext)) continue;
+        double ns = costs[i].ns_per_byte;
+        if (!strcasecmp(x, ".exr") && (j->options.exr_half || j->options.exr_compression > CT_EXR_NONE))
+            ns = 24.0;  /* zlib or PIZ */
+        int parallel = costs[i].parallel && !(!strcasecmp(x, ".exr") && j->options.exr_multipart);
+        return ns * 1e-9 / (parallel ? threads : 1.0);
+    }
     return 2e-9;
 }
 
@@ -178,7 +193,7 @@ ct_status ct_job_plan(const ct_job *j, ct_plan *plan)
             plan->output_bytes[o] = saturate((double)plan->output_bytes[o] *
                                              (strcasecmp(extension(j->outputs[o]), ".vdb") ? 3.0 : 4.0));
         plan->output_bytes_total += plan->output_bytes[o];
-        write += (double)plan->output_bytes[o] * write_cost(j->outputs[o]);
+        write += (double)plan->output_bytes[o] * write_cost(j->outputs[o], j);
     }
     double setup = 0.15 + (double)(j->surface.loop > 0 ? 16 : j->frame_count) * 4 * plan->calibration_seconds;
     plan->predicted_seconds = setup + fmax(compute, write) + 0.2 * fmin(compute, write);
