@@ -15,6 +15,9 @@ LIB_SRC  = $(filter-out src/main.c src/cli_%.c,$(wildcard src/*.c))
 LIB_OBJ  = $(LIB_SRC:src/%.c=$(B)/obj/%.o)
 VDB_MODULE = $(B)/libcaustab-vdb.so
 CLI_SRC  = src/main.c $(wildcard src/cli_*.c)
+# build/caustab-mpi (make mpi): the same program with src/mpi/ranks.c for cli_ranks.c
+MPICC   ?= mpicc
+MPI_CLI_OBJ = $(filter-out $(B)/obj/cli_ranks.o,$(CLI_SRC:src/%.c=$(B)/obj/%.o)) $(B)/obj/mpi_ranks.o
 CLI_OBJ  = $(CLI_SRC:src/%.c=$(B)/obj/%.o)
 TEST_SRC = $(wildcard tests/test_*.c)
 TEST_BIN = $(TEST_SRC:tests/%.c=$(B)/tests/%)
@@ -22,7 +25,7 @@ FUZZ_NAMES = fuzz_npy fuzz_png fuzz_exr fuzz_options
 FUZZ_BIN = $(FUZZ_NAMES:%=$(B)/tests/%)
 HEIGHTMAP_FUZZ = $(B)/tests/fuzz_npy $(B)/tests/fuzz_png $(B)/tests/fuzz_exr
 
-.PHONY: all demo test bench render render-blender gallery clean setup asan ubsan leakcheck fuzz
+.PHONY: mpi all demo test bench render render-blender gallery clean setup asan ubsan leakcheck fuzz
 
 all: $(B)/caustab $(VDB_MODULE) $(TEST_BIN) $(FUZZ_BIN) $(B)/bench_slice $(B)/bench_error
 
@@ -44,6 +47,12 @@ $(B)/caustab: $(CLI_OBJ) $(B)/libcaustab.a
 
 $(B)/tests/%: tests/%.c tests/check.h $(B)/libcaustab.a | $(B)/tests
 	$(CC) $(CFLAGS) $(LDFLAGS) -Isrc $< $(B)/libcaustab.a $(LDLIBS) -o $@
+
+mpi: setup $(B)/caustab-mpi $(VDB_MODULE)
+$(B)/obj/mpi_ranks.o: src/mpi/ranks.c src/cli.h src/caustab.h | $(B)/obj
+	$(MPICC) $(CFLAGS) -c $< -o $@
+$(B)/caustab-mpi: $(MPI_CLI_OBJ) $(B)/libcaustab.a
+	$(MPICC) $(CFLAGS) $(LDFLAGS) $(MPI_CLI_OBJ) $(B)/libcaustab.a $(LDLIBS) -o $@
 
 $(B)/bench_slice: scripts/bench_slice.c $(B)/libcaustab.a
 	$(CC) $(CFLAGS) -Isrc $< $(B)/libcaustab.a $(LDLIBS) -o $@
@@ -67,7 +76,7 @@ setup:
 demo: setup all
 	bash scripts/demo.sh
 
-test: setup all
+test: setup all mpi
 	bash tests/run.sh
 
 bench: setup all
@@ -89,7 +98,7 @@ gallery: setup all
 SAN_FLAGS = -O1 -g -fno-omit-frame-pointer -march=native
 asan: setup
 	$(MAKE) B=build-asan CFLAGS="$(SAN_FLAGS) -fsanitize=address" CXXFLAGS="-O1 -g -fsanitize=address" \
-	  LDFLAGS="-fsanitize=address" build-asan/caustab build-asan/libcaustab-vdb.so $(TEST_SRC:tests/%.c=build-asan/tests/%) $(FUZZ_NAMES:%=build-asan/tests/%)
+	  LDFLAGS="-fsanitize=address -Wl,--no-as-needed -lstdc++" build-asan/caustab build-asan/libcaustab-vdb.so $(TEST_SRC:tests/%.c=build-asan/tests/%) $(FUZZ_NAMES:%=build-asan/tests/%)
 	ASAN_OPTIONS=detect_leaks=1:abort_on_error=0 LSAN_OPTIONS=suppressions=$(CURDIR)/tests/lsan.supp \
 	  B=build-asan bash tests/run.sh --c-only
 

@@ -15,6 +15,7 @@ packages=(
   blender                                       # make render-blender and its tests (Cycles, headless)
   gnuplot-nox                                   # scripts/plot.sh: slice maps and focusing curves
   valgrind                                      # make leakcheck
+  openmpi-bin libopenmpi-dev                    # make mpi: build/caustab-mpi and its tests (the ordinary build needs no MPI)
 )
 # `setup.sh fuzz` (make fuzz): clang and its sanitizer and libFuzzer runtime
 [ "${1:-}" = fuzz ] && packages+=(clang libclang-rt-14-dev)

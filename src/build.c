@@ -275,12 +275,15 @@ static ct_status prepare(struct run *r)
     const ct_job *j = r->job;
     ct_surface_params sp = j->surface;
     sp.threads = j->threads;  /* the set-up's loops on the stack's threads */
-    CT_TRY(ct_surface_create(&sp, &r->surface));
-    ct_surface_get_stats(r->surface, &r->res->stats);
     size_t n = j->surface.n;
-    if (!(r->h = malloc(n * n * sizeof *r->h))) CT_FAIL(CT_ENOMEM, "heights: out of memory");
     double toward_sun;
-    CT_TRY(slopes_over_frames(r, &r->res->max_slope, &toward_sun));
+    char *wisdom = ct_wisdom_set_aside();  /* the same heights and slopes in every job */
+    ct_status st = ct_surface_create(&sp, &r->surface);
+    if (st == CT_OK && !(r->h = malloc(n * n * sizeof *r->h))) st = ct_fail(CT_ENOMEM, "heights: out of memory");
+    if (st == CT_OK) st = slopes_over_frames(r, &r->res->max_slope, &toward_sun);
+    ct_wisdom_restore(wisdom);
+    CT_TRY(st);
+    ct_surface_get_stats(r->surface, &r->res->stats);
     CT_TRY(check_shadowing(j, toward_sun));
     /* one wavelength for every channel, resolved for the most refracting */
     r->channels = channel_count(j);
@@ -617,6 +620,7 @@ ct_status ct_job_run(const ct_job *job, const ct_job_hooks *hooks, ct_job_result
     if (st == CT_OK) {
         info = table_info(job, r.res);
         ct_table_id(&info, info.job_id);
+        snprintf(r.res->job_id, sizeof r.res->job_id, "%s", info.job_id);
         st = run_frames(&r, &info);
     }
     ct_encoder_destroy(r.encoder);  /* first: its threads use the writers */

@@ -52,6 +52,8 @@ extern "C" {
 #define CT_MAX_FRAMES 100000   /* frames of one animation */
 #define CT_MAX_RAYS 16         /* rays per pixel side */
 #define CT_MAX_THREADS 1024
+/* Hex digits of a table's job id (ct_job_result.job_id). */
+#define CT_JOB_ID_LEN 16
 
 /* ------------------------------------------------------------------ errors */
 
@@ -478,6 +480,18 @@ void ct_writer_destroy(ct_writer *w);  /* removes unfinished files */
 
 /* Nonzero if the extension of path names a supported output format. */
 int ct_writer_supports(const char *path);
+/* After separate runs over frame ranges of one animation (a farm's jobs,
+ * or the ranks of caustab-mpi): checks every frame's files of output path
+ * (sizes and CRC-32s, against the ranges' lists) and merges the lists into
+ * the one PATH.frames a whole run writes. job_id: the result's job_id of
+ * any of the runs. CT_EINVAL naming the first frame that is not complete
+ * (the lists are then left as they are). */
+ct_status ct_frames_merge(const char *path, const char *job_id, size_t frame_count);
+
+/* Nonzero if path's format writes an animation's frames as separate files
+ * (.vdb, .exr, .png: --frame-range and per-frame --resume apply); zero for
+ * the formats that hold every frame together (.npy, .df3) or unknown ones. */
+int ct_writer_per_frame(const char *path);
 /* Nonzero if outputs a and b would write the same file (the same path, or
  * NAME.exr and NAME.df3, which both write NAME.inc). */
 int ct_writer_conflict(const char *a, const char *b);
@@ -644,6 +658,8 @@ typedef struct ct_job_result {
                                 compute_seconds) */
     size_t slowest_output;   /* index in job->outputs of the slowest writer */
     double slowest_output_seconds; /* and its time */
+    char job_id[CT_JOB_ID_LEN + 1]; /* the table's id (ct_table_id): what the
+                                frame lists of its animations record */
     size_t frames_kept;      /* resume: frames found complete, not rebuilt */
     size_t frames_built;     /* frames computed (of the range, if one) */
 } ct_job_result;

@@ -55,6 +55,26 @@ int cli_exit_code(ct_status st);
 /* caustab tonemap (cli_tonemap.c): argv without the command; an exit status. */
 int cli_tonemap(int argc, char **argv);
 
+/* The processes of one run (cli_ranks.c: one process; src/mpi/ranks.c in
+ * build/caustab-mpi: the ranks of MPI_COMM_WORLD). The program splits an
+ * animation's frames over them; these are the few collective steps. */
+/* Before anything else; the rank count (1 without MPI). */
+int cli_ranks_init(int *argc, char ***argv);
+int cli_rank(void);
+int cli_rank_count(void);
+/* This rank failed: the others are told to stop (they poll cli_ranks_stopped). */
+void cli_ranks_stop_others(void);
+/* Whether another rank has failed (cheap: polled after every slice). */
+int cli_ranks_stopped(void);
+/* Every rank's exit status in, the run's out (the first failure's: the
+ * largest status of those that failed by themselves, not when stopped). */
+int cli_ranks_agree(int status, int stopped);
+/* buf (size bytes) made the same on every rank: each rank's is either
+ * empty (zeros) or the one text, which every rank then holds. */
+void cli_ranks_share_text(char *buf, size_t size);
+/* At the end of main. */
+void cli_ranks_finish(void);
+
 /* Where usage errors go: stderr when NULL (the fuzz target silences them). */
 extern FILE *cli_errors;
 

@@ -66,6 +66,14 @@ void ct_fileset_discard(ct_fileset *s);
 /* fsync a file written under tmp (path names it in messages). */
 ct_status ct_fsync_path(const char *tmp, const char *path);
 
+/* FFTW_ESTIMATE plans use whatever wisdom is in memory, so the set-up's
+ * double-precision transforms (the ocean, its slopes) would round
+ * differently in the second job of a process, or after a wisdom file was
+ * read. The set-up runs between these two: the double wisdom set aside
+ * (forgotten) and restored (NULL is fine). */
+char *ct_wisdom_set_aside(void);
+void ct_wisdom_restore(char *wisdom);
+
 /* fn(ctx, begin, end) over [0, count) in at most threads contiguous parts
  * at once, the calling thread taking the first (parallel.c). Each index is
  * computed by the same code whatever the split, and a thread that cannot
@@ -259,7 +267,6 @@ ct_status ct_sidecar_write(const char *tmp, const char *path, const ct_table_inf
  * of everything that decides its values and files -- the sidecar's
  * parameters, the heightmap's heights (not only its name), the format options, the program
  * version -- but not the thread count, so two runs of one job agree. */
-#define CT_JOB_ID_LEN 16
 void ct_table_id(const ct_table_info *info, char id[CT_JOB_ID_LEN + 1]);
 
 /* The resume manifest NAME.ext.frames of an animated output (manifest.c).

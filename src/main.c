@@ -82,7 +82,7 @@ static void on_progress(void *user, size_t done, size_t total)
  * remove their temporaries, and the exit status is 128 + the signal. */
 static volatile sig_atomic_t stop_signal;
 static void on_signal(int sig) { stop_signal = sig; }
-static int on_cancel(void *user) { (void)user; return stop_signal != 0; }
+static int on_cancel(void *user) { (void)user; return stop_signal != 0 || cli_ranks_stopped(); }
 
 static void catch_signals(void)
 {
@@ -134,23 +134,87 @@ static void print_summary(const struct cli *c, const ct_job_result *res, double 
     }
 }
 
+/* ------------------------------------------------------------ ranks */
+
+/* Several ranks (build/caustab-mpi) share an animation whose outputs are
+ * all per-frame files (.vdb, .exr, .png): rank r builds the r-th of R
+ * contiguous blocks of the frames (frames cost the same: blocks balance to
+ * one frame), each a --frame-range run with its own list of frames. Other
+ * builds -- stills, .npy and .df3, which hold every frame in one file --
+ * run on rank 0 alone while the others wait. */
+static int frames_split(const struct cli *c)
+{
+    if (cli_rank_count() < 2 || c->mode != CLI_BUILD || !c->job.animated) return 0;
+    for (size_t o = 0; o < c->output_count; o++)
+        if (!ct_writer_per_frame(c->outputs[o])) return 0;
+    return 1;
+}
+
+/* This rank's block of [begin, end). */
+static void rank_block(size_t begin, size_t end, size_t *b, size_t *e)
+{
+    size_t n = end - begin, r = (size_t)cli_rank(), k = (size_t)cli_rank_count();
+    *b = begin + n * r / k, *e = begin + n * (r + 1) / k;
+}
+
+static int run_one(struct cli *c, int slice, struct report *rep, ct_job_result *res, int *stopped)
+{
+    ct_job_hooks hooks = {.warning = on_warning, .progress = on_progress, .cancel = on_cancel, .note = on_note,
+                          .user = rep};
+    ct_status st = slice ? ct_slice_run(&c->job, c->line_axis, c->line_position, &hooks, res)
+                         : ct_job_run(&c->job, &hooks, res);
+    *stopped = 0;
+    if (st == CT_OK) return 0;
+    if (rep->tty) fputs("\n", stderr);
+    if (st == CT_ECANCELED && !stop_signal && cli_ranks_stopped()) return *stopped = 1, CLI_EXIT_IO;
+    if (cli_rank_count() > 1) fprintf(stderr, "caustab: rank %d of %d: %s\n", cli_rank(), cli_rank_count(), ct_last_error());
+    else fprintf(stderr, "caustab: %s\n", ct_last_error());
+    cli_ranks_stop_others();
+    return st == CT_ECANCELED && stop_signal ? 128 + stop_signal : cli_exit_code(st);
+}
+
+/* After the ranks: rank 0 checks every frame (sizes, CRC-32s) and merges
+ * the ranks' lists into the one list a single process writes. The job id
+ * is the same on every rank that built frames (a rank may have none). */
+static int merge_ranks(const struct cli *c, const char *job_id)
+{
+    char id[CT_JOB_ID_LEN + 1] = {0};
+    snprintf(id, sizeof id, "%s", job_id);
+    cli_ranks_share_text(id, sizeof id);
+    if (cli_rank() != 0 || c->job.frame_begin > 0 || (c->job.frame_end && c->job.frame_end < c->job.frame_count))
+        return 0;  /* a --frame-range of a farm stays a range list */
+    for (size_t o = 0; o < c->output_count; o++)
+        if (ct_frames_merge(c->outputs[o], id, c->job.frame_count) != CT_OK)
+            return fprintf(stderr, "caustab: %s\n", ct_last_error()), CLI_EXIT_IO;
+    return 0;
+}
+
 static int run_job(struct cli *c, int slice)
 {
     char buf[4200];
     c->job.wisdom = wisdom_path(buf, sizeof buf);
+    if (cli_rank() > 0) c->quiet = 1;  /* rank 0 reports; the others only their failures */
     struct report rep = {.start = now(), .tty = !c->quiet && isatty(2), .quiet = c->quiet};
-    ct_job_hooks hooks = {.warning = on_warning, .progress = on_progress, .cancel = on_cancel, .note = on_note,
-                          .user = &rep};
     ct_job_result res;
     catch_signals();
-    ct_status st = slice ? ct_slice_run(&c->job, c->line_axis, c->line_position, &hooks, &res)
-                         : ct_job_run(&c->job, &hooks, &res);
-    if (st != CT_OK) {
-        if (rep.tty) fputs("\n", stderr);
-        fprintf(stderr, "caustab: %s\n", ct_last_error());
-        return st == CT_ECANCELED && stop_signal ? 128 + stop_signal : cli_exit_code(st);
-    }
-    if (!c->quiet) print_summary(c, &res, now() - rep.start);
+    int split = frames_split(c), stopped = 0, rc = 0;
+    size_t given_end = c->job.frame_end;
+    size_t begin = c->job.frame_begin, end = given_end ? given_end : c->job.frame_count, b, e;
+    rank_block(begin, end, &b, &e);
+    if (split) c->job.frame_begin = b, c->job.frame_end = e;
+    if (!split && cli_rank_count() > 1 && cli_rank() == 0 && !c->quiet)
+        fprintf(stderr, "caustab: rank 0 builds this alone (a still, or an output holding every frame in one "
+                "file); %d ranks wait\n", cli_rank_count() - 1);
+    if ((split && b < e) || (!split && cli_rank() == 0)) rc = run_one(c, slice, &rep, &res, &stopped);
+    else memset(&res, 0, sizeof res);
+    rc = cli_ranks_agree(rc, stopped);
+    c->job.frame_begin = begin, c->job.frame_end = given_end;
+    if (!rc && split) rc = cli_ranks_agree(merge_ranks(c, b < e ? res.job_id : ""), 0);
+    if (rc || c->quiet) return rc;
+    print_summary(c, &res, now() - rep.start);
+    if (split)
+        fprintf(stderr, "caustab: %d ranks built frames %zu-%zu (the summary above: rank 0's, frames %zu-%zu)\n",
+                cli_rank_count(), begin + 1, end, b + 1, e);
     return 0;
 }
 
@@ -206,7 +270,10 @@ static int cmd_build(int argc, char **argv, enum cli_mode mode)
     for (int i = 0; i < argc; i++)
         if (strcmp(argv[i], "--help") == 0 || strcmp(argv[i], "-h") == 0) return cli_print_help(stdout, mode), 0;
     struct cli c;
+    FILE *quiet = cli_rank() > 0 ? fopen("/dev/null", "w") : NULL;
+    if (quiet) cli_errors = quiet;  /* every rank parses the same: rank 0 says what is wrong */
     int rc = cli_parse(&c, mode, argc, argv);
+    if (quiet) cli_errors = NULL, fclose(quiet);
     if (!rc) rc = mode == CLI_PLAN ? run_plan(&c) : run_job(&c, mode == CLI_SLICE);
     cli_free(&c);
     return rc;
@@ -276,7 +343,17 @@ static void print_help(FILE *fp)
                 "       caustab --version | --help\n", CT_VERSION);
 }
 
+static int dispatch(int argc, char **argv);
+
 int main(int argc, char **argv)
+{
+    cli_ranks_init(&argc, &argv);
+    int rc = dispatch(argc, argv);
+    cli_ranks_finish();
+    return rc;
+}
+
+static int dispatch(int argc, char **argv)
 {
     if (argc < 2) return print_help(stderr), CLI_EXIT_USAGE;
     if (!strcmp(argv[1], "--help") || !strcmp(argv[1], "-h") || !strcmp(argv[1], "help"))

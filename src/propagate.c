@@ -540,6 +540,20 @@ static ct_status wisdom_path(const char *path, const char *suffix, char *buf, si
     return CT_OK;
 }
 
+char *ct_wisdom_set_aside(void)
+{
+    char *w = fftw_export_wisdom_to_string();
+    fftw_forget_wisdom();
+    return w;
+}
+
+void ct_wisdom_restore(char *wisdom)
+{
+    if (!wisdom) return;
+    fftw_import_wisdom_from_string(wisdom);
+    free(wisdom);
+}
+
 ct_status ct_wisdom_load(const char *path)
 {
     char f[4096], d[4096];

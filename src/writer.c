@@ -57,6 +57,27 @@ static const struct ct_format *format_for(const char *path)
 
 int ct_writer_supports(const char *path) { return format_for(path) != NULL; }
 
+ct_status ct_frames_merge(const char *path, const char *job_id, size_t frame_count)
+{
+    if (!ct_writer_per_frame(path)) CT_FAIL(CT_EINVAL, "%s: not a per-frame output (.vdb, .exr, .png)", path);
+    ct_manifest *m;
+    CT_TRY(ct_manifest_open(path, job_id, frame_count, 0, 0, 1, &m));
+    ct_status st = CT_OK;
+    for (size_t f = 0; f < frame_count && st == CT_OK; f++)
+        if (!ct_manifest_complete(m, f))
+            st = ct_fail(CT_EINVAL, "%s: frame %zu is not complete (%s)", path, f + 1,
+                         ct_manifest_note(m) ? ct_manifest_note(m) : "not listed");
+    if (st == CT_OK) st = ct_manifest_finish(m);
+    ct_manifest_close(m);
+    return st;
+}
+
+int ct_writer_per_frame(const char *path)
+{
+    const struct ct_format *f = format_for(path);
+    return f && f->per_frame;
+}
+
 /* Same path without its extension? */
 static int same_stem(const char *a, const char *b)
 {

@@ -50,6 +50,7 @@ run "$PY" tests/test_sunlight.py
 run "$PY" tests/test_colour.py
 run "$PY" tests/test_tonemap.py
 run "$PY" tests/test_blender.py
+run "$PY" tests/test_mpi.py
 
 echo "$passed passed, $failed failed"
 [ "$failed" -eq 0 ]
