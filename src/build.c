@@ -6,6 +6,7 @@
 #define _POSIX_C_SOURCE 200809L
 #include "writer.h"
 
+#include <fftw3.h>
 #include <math.h>
 #include <stdarg.h>
 #include <stdlib.h>
@@ -212,25 +213,61 @@ static size_t slope_time_count(const ct_job *j)
     return j->surface.loop > 0 ? CT_LOOP_SLOPE_SAMPLES : j->frame_count;
 }
 
+/* One set-up thread's share of the slope pass: samples [f0, f1). */
+struct slope_pass {
+    struct run *r;
+    const ct_slope_plan *plan;
+    const double *toward;
+    double *slope, *up;      /* per sample */
+    int failed;              /* a thread's scratch could not be allocated */
+};
+
+static void slope_samples(void *ctx, size_t f0, size_t f1)
+{
+    struct slope_pass *p = ctx;
+    const ct_job *j = p->r->job;
+    size_t n = j->surface.n;
+    void *surf = fftw_malloc(ct_surface_work_bytes(p->r->surface)), *work = fftw_malloc(ct_slope_work_bytes(n));
+    double *h = malloc(n * n * sizeof *h);
+    for (size_t f = f0; f < f1 && surf && work && h; f++) {
+        double rms;
+        ct_surface_heights_with(p->r->surface, slope_time(j, f), surf, h);  /* times are finite: checked */
+        ct_slope_plan_stats(p->plan, h, p->toward, work, &p->slope[f], &rms, &p->up[f]);
+        if (f == 0) memcpy(p->r->h, h, n * n * sizeof *h);
+    }
+    if (!surf || !work || !h) p->failed = 1;
+    fftw_free(surf), fftw_free(work), free(h);
+}
+
 /* Largest slope the screen will have (the sampling rule must hold for
  * all), and the steepest slope toward the sun (no facet may face away
  * from it). A static surface's heights are those of every frame. The
- * times go backwards so that r->h is left holding slope_time(j, 0). */
+ * samples are spread over the job's threads (each its own scratch, one
+ * plan); the maxima do not depend on the order, so neither on the
+ * threads. r->h is left holding slope_time(j, 0). */
 static ct_status slopes_over_frames(struct run *r, double *slope, double *toward_sun)
 {
     const ct_job *j = r->job;
     size_t n = j->surface.n, count = j->surface.kind == CT_SURFACE_OCEAN ? slope_time_count(j) : 1;
     ct_refraction light;
     ct_refraction_init(&light, &j->sun, j->ior, 0);
+    struct slope_pass p = {.r = r, .toward = light.toward};
+    p.slope = calloc(count, sizeof *p.slope);
+    p.up = calloc(count, sizeof *p.up);
+    ct_slope_plan *plan = NULL;
+    ct_status st = p.slope && p.up ? ct_slope_plan_create(n, j->surface.tile, &plan)
+                                   : ct_fail(CT_ENOMEM, "slopes: out of memory");
+    p.plan = plan;
+    if (st == CT_OK) ct_parallel_for(count > 1 ? j->threads : 1, count, slope_samples, &p);
+    if (st == CT_OK && p.failed) st = ct_fail(CT_ENOMEM, "slopes of %zu x %zu heights: out of memory", n, n);
     *slope = *toward_sun = 0;
-    for (size_t f = count; f-- > 0;) {
-        double s, rms, up;
-        CT_TRY(ct_surface_heights(r->surface, slope_time(j, f), r->h));
-        CT_TRY(ct_slope_stats(r->h, n, j->surface.tile, light.toward, &s, &rms, &up));
-        *slope = fmax(*slope, s);
-        *toward_sun = fmax(*toward_sun, up);
+    for (size_t f = 0; st == CT_OK && f < count; f++) {
+        *slope = fmax(*slope, p.slope[f]);
+        *toward_sun = fmax(*toward_sun, p.up[f]);
     }
-    return CT_OK;
+    ct_slope_plan_destroy(plan);
+    free(p.slope), free(p.up);
+    return st;
 }
 
 /* The model holds while every facet faces the sun: refuse a sun lower

@@ -236,6 +236,22 @@ ct_status ct_gradient(const double *h, size_t n, double tile, double *gx, double
  * the largest slope along the unit vector toward (screen.c). */
 ct_status ct_slope_stats(const double *h, size_t n, double tile, const double *toward,
                          double *max_slope, double *rms_slope, double *max_toward);
+/* ct_surface_heights on the caller's work (ct_surface_work_bytes, from
+ * fftw_malloc), on the calling thread only: several threads may call it
+ * at once on one surface, each with its own work and h (surface.c). */
+size_t ct_surface_work_bytes(const ct_surface *s);
+ct_status ct_surface_heights_with(const ct_surface *s, double t, void *work, double *h);
+
+/* The same, planned once for many height fields (screen.c): create and
+ * destroy on one thread (FFTW's planner); stats from any thread at once,
+ * each with its own work of ct_slope_work_bytes(n) from fftw_malloc. */
+typedef struct ct_slope_plan ct_slope_plan;
+ct_status ct_slope_plan_create(size_t n, double tile, ct_slope_plan **out);
+size_t ct_slope_work_bytes(size_t n);
+void ct_slope_plan_stats(const ct_slope_plan *sp, const double *h, const double *toward, void *work,
+                         double *max_slope, double *rms_slope, double *max_toward);
+void ct_slope_plan_destroy(ct_slope_plan *sp);
+
 /* The sampling limit 2 dx c max_slope [m] (screen.c). */
 double ct_lambda_min(size_t n, double tile, double screen_factor, double max_slope);
 

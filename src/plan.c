@@ -58,7 +58,12 @@ size_t ct_job_memory(const ct_job *j)
     double nn = n * n, half = n * nq * 16, half_m = m * (floor(m / 2) + 1) * 16;
     double surface = j->surface.kind == CT_SURFACE_OCEAN ? 3.5 * half + 8 * nn : 16 * nn;
     double heights = 8 * nn;
-    double slope_scratch = 24 * nn + 2.0 * half;  /* ct_slope_stats, during set-up */
+    /* the slope pass, during set-up: per thread (a loop's or an animation's
+     * samples are spread over the job's threads) the heights' spectrum and
+     * output, the gradient's real array, two half spectra, gx, and h */
+    int sampled = j->surface.kind == CT_SURFACE_OCEAN && (j->surface.loop > 0 || j->frame_count > 1);
+    double setup_threads = sampled && j->threads > 1 ? (double)j->threads : 1;
+    double slope_scratch = setup_threads * (half + 8 * nn + 16 * nn + 2.0 * half + 8 * nn);
     int geometric = j->propagator == CT_PROP_RAY || j->propagator == CT_PROP_BEAM;
     int oblique = j->sun.zenith_deg > 0;
     double tables = 16.0 * (oblique ? nn : nq * nq);

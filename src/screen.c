@@ -39,59 +39,124 @@ static void derivative(const fftw_complex *hs, fftw_complex *ds, size_t n,
         }
 }
 
+/* The gradient's transforms, planned once (FFTW_ESTIMATE) and executed
+ * on each caller's own arrays (FFTW's new-array execute: thread-safe, the
+ * same arithmetic as the planned arrays, given the same alignment). */
+struct ct_slope_plan {
+    size_t n;
+    double tile;
+    fftw_plan fwd, inv;
+};
+
+/* The caller's scratch: real N^2, two half spectra, gx N^2; offsets in
+ * doubles, each a multiple of 8 (64 bytes) from an fftw_malloc base. */
+static size_t round8(size_t v) { return (v + 7) / 8 * 8; }
+static size_t half_doubles(size_t n) { return round8(2 * n * (n / 2 + 1)); }
+
+size_t ct_slope_work_bytes(size_t n)
+{
+    return (2 * round8(n * n) + 2 * half_doubles(n)) * sizeof(double);
+}
+
+void ct_slope_plan_destroy(ct_slope_plan *sp)
+{
+    if (!sp) return;
+    if (sp->fwd) fftw_destroy_plan(sp->fwd);
+    if (sp->inv) fftw_destroy_plan(sp->inv);
+    free(sp);
+}
+
+ct_status ct_slope_plan_create(size_t n, double tile, ct_slope_plan **out)
+{
+    *out = NULL;
+    ct_slope_plan *sp = calloc(1, sizeof *sp);
+    double *work = fftw_malloc(ct_slope_work_bytes(n));
+    if (!sp || !work) {
+        free(sp), fftw_free(work);
+        CT_FAIL(CT_ENOMEM, "slope of %zu x %zu heights: out of memory", n, n);
+    }
+    sp->n = n, sp->tile = tile;
+    double *real = work;
+    fftw_complex *hs = (fftw_complex *)(work + round8(n * n)), *ds = (fftw_complex *)(work + round8(n * n) + half_doubles(n));
+    sp->fwd = fftw_plan_dft_r2c_2d((int)n, (int)n, real, hs, FFTW_ESTIMATE);
+    sp->inv = fftw_plan_dft_c2r_2d((int)n, (int)n, ds, real, FFTW_ESTIMATE);
+    fftw_free(work);
+    if (!sp->fwd || !sp->inv) {
+        ct_slope_plan_destroy(sp);
+        CT_FAIL(CT_EFFTW, "slope: FFTW plan %zu x %zu failed", n, n);
+    }
+    return *out = sp, CT_OK;
+}
+
+/* gx into gx, gy into the scratch's real array (returned). */
+static const double *gradient_into(const ct_slope_plan *sp, const double *h, double *work, double *gx)
+{
+    size_t n = sp->n, nn = n * n;
+    double *real = work;
+    fftw_complex *hs = (fftw_complex *)(work + round8(nn)), *ds = (fftw_complex *)(work + round8(nn) + half_doubles(n));
+    for (size_t i = 0; i < nn; i++) real[i] = h[i];
+    fftw_execute_dft_r2c(sp->fwd, real, hs);
+    for (int axis = 0; axis < 2; axis++) {
+        derivative(hs, ds, n, sp->tile, axis);
+        fftw_execute_dft_c2r(sp->inv, ds, real);
+        if (axis == 0) memcpy(gx, real, nn * sizeof *gx);
+    }
+    return real;
+}
+
+void ct_slope_plan_stats(const ct_slope_plan *sp, const double *h, const double *toward, void *work,
+                         double *max_slope, double *rms_slope, double *max_toward)
+{
+    size_t nn = sp->n * sp->n;
+    double *gx = (double *)work + round8(nn) + 2 * half_doubles(sp->n);
+    const double *gy = gradient_into(sp, h, work, gx);
+    double max2 = 0, sum2 = 0, up = 0;
+    for (size_t i = 0; i < nn; i++) {
+        double g2 = gx[i] * gx[i] + gy[i] * gy[i];
+        sum2 += g2;
+        if (g2 > max2) max2 = g2;
+        if (toward) up = fmax(up, toward[0] * gx[i] + toward[1] * gy[i]);
+    }
+    *max_slope = sqrt(max2);
+    *rms_slope = sqrt(sum2 / (double)nn);
+    if (max_toward) *max_toward = up;
+}
+
+/* One-off uses: a plan and scratch for one call. */
+static ct_status with_plan(size_t n, double tile, ct_slope_plan **sp, double **work)
+{
+    *work = NULL;
+    CT_TRY(ct_slope_plan_create(n, tile, sp));
+    if (!(*work = fftw_malloc(ct_slope_work_bytes(n)))) {
+        ct_slope_plan_destroy(*sp);
+        *sp = NULL;
+        CT_FAIL(CT_ENOMEM, "slope of %zu x %zu heights: out of memory", n, n);
+    }
+    return CT_OK;
+}
+
 ct_status ct_gradient(const double *h, size_t n, double tile, double *gx, double *gy)
 {
-    size_t nh = n / 2 + 1, nn = n * n;
-    double *real = fftw_alloc_real(nn);
-    fftw_complex *hs = fftw_alloc_complex(n * nh), *ds = fftw_alloc_complex(n * nh);
-    fftw_plan fwd = NULL, inv = NULL;
-    ct_status st = CT_OK;
-    if (!real || !hs || !ds) st = ct_fail(CT_ENOMEM, "slope of %zu x %zu heights: out of memory", n, n);
-    if (st == CT_OK) {
-        fwd = fftw_plan_dft_r2c_2d((int)n, (int)n, real, hs, FFTW_ESTIMATE);
-        inv = fftw_plan_dft_c2r_2d((int)n, (int)n, ds, real, FFTW_ESTIMATE);
-        if (!fwd || !inv) st = ct_fail(CT_EFFTW, "slope: FFTW plan %zu x %zu failed", n, n);
-    }
-    if (st == CT_OK) {
-        for (size_t i = 0; i < nn; i++) real[i] = h[i];
-        fftw_execute(fwd);
-        double *out[2] = {gx, gy};
-        for (int axis = 0; axis < 2; axis++) {
-            derivative(hs, ds, n, tile, axis);
-            fftw_execute(inv);
-            for (size_t i = 0; i < nn; i++) out[axis][i] = real[i];
-        }
-    }
-    if (fwd) fftw_destroy_plan(fwd);
-    if (inv) fftw_destroy_plan(inv);
-    fftw_free(real);
-    fftw_free(hs);
-    fftw_free(ds);
-    return st;
+    ct_slope_plan *sp;
+    double *work;
+    CT_TRY(with_plan(n, tile, &sp, &work));
+    const double *g = gradient_into(sp, h, work, gx);
+    memcpy(gy, g, n * n * sizeof *gy);
+    fftw_free(work);
+    ct_slope_plan_destroy(sp);
+    return CT_OK;
 }
 
 ct_status ct_slope_stats(const double *h, size_t n, double tile, const double *toward,
                          double *max_slope, double *rms_slope, double *max_toward)
 {
-    size_t nn = n * n;
-    double *gx = malloc(nn * sizeof *gx), *gy = malloc(nn * sizeof *gy);
-    ct_status st = gx && gy ? ct_gradient(h, n, tile, gx, gy)
-                            : ct_fail(CT_ENOMEM, "slope of %zu x %zu heights: out of memory", n, n);
-    if (st == CT_OK) {
-        double max2 = 0, sum2 = 0, up = 0;
-        for (size_t i = 0; i < nn; i++) {
-            double g2 = gx[i] * gx[i] + gy[i] * gy[i];
-            sum2 += g2;
-            if (g2 > max2) max2 = g2;
-            if (toward) up = fmax(up, toward[0] * gx[i] + toward[1] * gy[i]);
-        }
-        *max_slope = sqrt(max2);
-        *rms_slope = sqrt(sum2 / (double)nn);
-        if (max_toward) *max_toward = up;
-    }
-    free(gx);
-    free(gy);
-    return st;
+    ct_slope_plan *sp;
+    double *work;
+    CT_TRY(with_plan(n, tile, &sp, &work));
+    ct_slope_plan_stats(sp, h, toward, work, max_slope, rms_slope, max_toward);
+    fftw_free(work);
+    ct_slope_plan_destroy(sp);
+    return CT_OK;
 }
 
 ct_status ct_max_slope(const double *h, size_t n, double tile, double *slope)

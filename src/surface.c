@@ -287,20 +287,21 @@ static ct_status ocean_create(ct_surface *s)
     return ocean_normalize(s);
 }
 
-struct advance { ct_surface *s; double u; };
+struct advance { const ct_surface *s; double u; fftw_complex *spec; };
 
 /* Bins [b0, b1) of the spectrum at time u (cycles per unit rate). */
 static void advance_bins(void *ctx, size_t b0, size_t b1)
 {
     const struct advance *a = ctx;
-    ct_surface *s = a->s;
+    const ct_surface *s = a->s;
+    fftw_complex *spec = a->spec;
     for (size_t b = b0; b < b1; b++) {
         double cyc = ct_frac_cycles(s->rate[b] * a->u);
         double c = cos(CT_TWO_PI * cyc), sn = sin(CT_TWO_PI * cyc);
         const double *p = s->h0_pos[b], *m = s->h0_neg[b];
         /* p e^{i theta} + m e^{-i theta} */
-        s->spec[b][0] = (p[0] + m[0]) * c - (p[1] - m[1]) * sn;
-        s->spec[b][1] = (p[1] + m[1]) * c + (p[0] - m[0]) * sn;
+        spec[b][0] = (p[0] + m[0]) * c - (p[1] - m[1]) * sn;
+        spec[b][1] = (p[1] + m[1]) * c + (p[0] - m[0]) * sn;
     }
 }
 
@@ -309,7 +310,7 @@ static void ocean_heights(ct_surface *s, double t, double *h)
     size_t bins = s->n * (s->n / 2 + 1);
     int looped = s->p.loop > 0;
     /* cycles per unit rate: t/T for loop harmonics, t/(2 pi) for w [rad/s] */
-    struct advance a = {s, looped ? t / s->p.loop : t / CT_TWO_PI};
+    struct advance a = {s, looped ? t / s->p.loop : t / CT_TWO_PI, s->spec};
     ct_parallel_for(s->p.threads, bins, advance_bins, &a);
     fftw_execute(s->plan);
     memcpy(h, s->out, s->n * s->n * sizeof *h);
@@ -466,3 +467,28 @@ ct_status ct_surface_heights(ct_surface *s, double t, double *h)
 }
 
 void ct_surface_get_stats(const ct_surface *s, ct_surface_stats *stats) { *stats = s->stats; }
+
+/* work: the half spectrum, then the c2r output, each from a 64-byte
+ * boundary (the alignment of the plan's own arrays, from fftw_malloc). */
+size_t ct_surface_work_bytes(const ct_surface *s)
+{
+    size_t half = (2 * s->n * (s->n / 2 + 1) + 7) / 8 * 8;
+    return (half + s->n * s->n) * sizeof(double);
+}
+
+ct_status ct_surface_heights_with(const ct_surface *s, double t, void *work, double *h)
+{
+    if (!isfinite(t)) CT_FAIL(CT_EINVAL, "time %g s: must be finite", t);
+    if (s->static_h) {
+        memcpy(h, s->static_h, s->n * s->n * sizeof *h);
+        return CT_OK;
+    }
+    size_t bins = s->n * (s->n / 2 + 1), half = (2 * bins + 7) / 8 * 8;
+    fftw_complex *spec = work;
+    double *out = (double *)work + half;
+    struct advance a = {s, s->p.loop > 0 ? t / s->p.loop : t / CT_TWO_PI, spec};
+    advance_bins(&a, 0, bins);  /* the caller's thread only: it runs several of these at once */
+    fftw_execute_dft_c2r(s->plan, spec, out);
+    memcpy(h, out, s->n * s->n * sizeof *h);
+    return CT_OK;
+}

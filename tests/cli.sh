@@ -102,8 +102,11 @@ CAUSTAB_VDB_MODULE=/nonexistent/libcaustab-vdb.so expect 2 't.vdb: cannot write 
 mkdir -p "$T/ld"
 LD_DEBUG=libs "$CT" build --quiet --size 32 -o "$T/ld/t.npy" 2>"$T/ld/npy.log"
 LD_DEBUG=libs "$CT" build --quiet --size 32 -o "$T/ld/t.vdb" 2>"$T/ld/vdb.log"
-if ! grep -qE 'libopenvdb|libtbb|libstdc\+\+' "$T/ld/npy.log" && grep -q 'libopenvdb' "$T/ld/vdb.log" && [ -s "$T/ld/t.vdb" ]; then
-  pass "a .npy build loads no OpenVDB, TBB or C++ runtime; a .vdb build loads the module"
+# (the AddressSanitizer tree links libstdc++ itself, for ASan's C++ interceptors)
+cxx='|libstdc\+\+'
+ldd "$CT" | grep -q 'libstdc++' && cxx=''
+if ! grep -qE "libopenvdb|libtbb$cxx" "$T/ld/npy.log" && grep -q 'libopenvdb' "$T/ld/vdb.log" && [ -s "$T/ld/t.vdb" ]; then
+  pass "a .npy build loads no OpenVDB, TBB or (but where the program links it) C++ runtime; a .vdb build loads the module"
 else fail "lazy OpenVDB" "npy run loaded: $(grep -oE 'lib(openvdb|tbb|stdc\+\+)[^ ]*' "$T/ld/npy.log" | sort -u | tr '\n' ' ')"; fi
 
 # I/O failures: exit 1 with the path and the reason
