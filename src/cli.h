@@ -35,6 +35,7 @@ struct cli {
     int ior_given;        /* --ior: mono only (colour channels have their own) */
     double *heights;
     int json;             /* caustab plan --json */
+    int ranks;            /* caustab plan --ranks R: the run of build/caustab-mpi on R ranks */
     int line_axis;        /* caustab slice: 'x' (--y Y) or 'y' (--x X) */
     double line_position;
 };

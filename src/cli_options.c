@@ -395,6 +395,7 @@ static const struct option options[] = {
     OPT("--x", OPT_CUSTOM, 0, "X", "slice: the line along y at x = X meters (wraps with the tile)", .custom = opt_line),
     OPT("--max-memory", OPT_CUSTOM, 0, "BYTES", "refuse builds predicted above this (K/M/G/T; default 80% of RAM)", .custom = opt_memory),
     OPT("--json", OPT_FLAG, AT(json), NULL, "plan: print one JSON object"),
+    OPT("--ranks", OPT_INT, AT(ranks), "R", "plan: the run of build/caustab-mpi on R ranks (per-rank memory, time)", .lo = 1, .hi = 1 << 20),
     OPT("--quiet", OPT_FLAG, AT(quiet), NULL, "no progress line or summary"),
     OPT("--strict", OPT_FLAG, AT(job.strict), NULL, "warnings become errors (exit 2)"),
 };
@@ -551,6 +552,8 @@ static int check_combinations(const struct cli *c)
     if (!slice && c->line_axis) return cli_usage_error("--x and --y are for caustab slice; build makes whole tables");
     if (slice && c->frames) return cli_usage_error("--frames: a slice is one frame (use --time T)");
     if (c->json && c->mode != CLI_PLAN) return cli_usage_error("--json is for caustab plan");
+    if (c->ranks && c->mode != CLI_PLAN)
+        return cli_usage_error("--ranks is for caustab plan (build/caustab-mpi takes its ranks from mpirun -n)");
     ct_propagator_kind kind = c->job.propagator;
     if (c->wavelength_given && (kind == CT_PROP_BEAM || kind == CT_PROP_RAY))
         return cli_usage_error("--wavelength is for the wave propagators (--propagator asm or fresnel); %s is "

@@ -142,12 +142,17 @@ static void print_summary(const struct cli *c, const ct_job_result *res, double 
  * one frame), each a --frame-range run with its own list of frames. Other
  * builds -- stills, .npy and .df3, which hold every frame in one file --
  * run on rank 0 alone while the others wait. */
-static int frames_split(const struct cli *c)
+static int frames_splittable(const struct cli *c)
 {
-    if (cli_rank_count() < 2 || c->mode != CLI_BUILD || !c->job.animated) return 0;
+    if (!c->job.animated) return 0;
     for (size_t o = 0; o < c->output_count; o++)
         if (!ct_writer_per_frame(c->outputs[o])) return 0;
     return 1;
+}
+
+static int frames_split(const struct cli *c)
+{
+    return cli_rank_count() > 1 && c->mode == CLI_BUILD && frames_splittable(c);
 }
 
 /* This rank's block of [begin, end). */
@@ -218,7 +223,10 @@ static int run_job(struct cli *c, int slice)
     return 0;
 }
 
-static void plan_json(const struct cli *c, const ct_plan *p)
+/* plan --ranks R (plan_ranks below). */
+struct ranks_plan { int ranks, split; size_t frames_per_rank; size_t peak; double seconds, merge_seconds; };
+
+static void plan_json(const struct cli *c, const ct_plan *p, const struct ranks_plan *rp)
 {
     const ct_job *j = &c->job;
     printf("{\"n\": %zu, \"out_size\": %zu, \"depths\": %zu, \"frames\": %zu, \"slices\": %zu, "
@@ -235,7 +243,40 @@ static void plan_json(const struct cli *c, const ct_plan *p)
            p->output_bytes_total);
     for (size_t o = 0; o < c->output_count; o++)
         printf("%s{\"path\": \"%s\", \"bytes\": %zu}", o ? ", " : "", c->outputs[o], p->output_bytes[o]);
-    printf("]}\n");
+    printf("]");
+    if (rp)
+        printf(", \"ranks\": %d, \"ranks_split_frames\": %s, \"frames_per_rank\": %zu, "
+               "\"per_rank_peak_memory_bytes\": %zu, \"ranks_predicted_seconds\": %.6g, \"merge_seconds\": %.6g",
+               rp->ranks, rp->split ? "true" : "false", rp->frames_per_rank, rp->peak, rp->seconds, rp->merge_seconds);
+    printf("}\n");
+}
+
+/* plan --ranks R: the largest rank's block of frames (or, for what the
+ * ranks cannot share, the whole job on rank 0), plus MPI's start-up and
+ * rank 0's read-back of every file when it merges the lists. */
+
+#define MPI_START_SECONDS 0.3   /* mpirun -n 2 of an empty program here: 0.17-0.37 s */
+#define READ_BACK_BYTES_PER_SECOND 1.7e9  /* zlib's crc32 on this machine kind */
+#define MPI_BASE_BYTES ((size_t)8 << 20)  /* Open MPI's libraries and components in each rank (measured: 7.7 -> 16 MB) */
+
+static ct_status plan_ranks(struct cli *c, const ct_plan *whole, struct ranks_plan *rp)
+{
+    memset(rp, 0, sizeof *rp);
+    rp->ranks = c->ranks;
+    rp->split = c->ranks > 1 && frames_splittable(c);
+    size_t begin = c->job.frame_begin, end = c->job.frame_end ? c->job.frame_end : c->job.frame_count;
+    rp->frames_per_rank = rp->split ? (end - begin + (size_t)c->ranks - 1) / (size_t)c->ranks : end - begin;
+    ct_plan block = *whole;
+    if (rp->split) {
+        ct_job j = c->job;
+        j.frame_begin = begin, j.frame_end = begin + rp->frames_per_rank;
+        ct_status st = ct_job_plan(&j, &block);
+        if (st != CT_OK) return st;
+        rp->merge_seconds = (double)whole->output_bytes_total / READ_BACK_BYTES_PER_SECOND;
+    }
+    rp->peak = block.peak_memory_bytes + MPI_BASE_BYTES;
+    rp->seconds = MPI_START_SECONDS + block.predicted_seconds + rp->merge_seconds;
+    return CT_OK;
 }
 
 static int run_plan(struct cli *c)
@@ -243,9 +284,11 @@ static int run_plan(struct cli *c)
     char buf[4200];
     c->job.wisdom = wisdom_path(buf, sizeof buf);
     ct_plan p;
+    struct ranks_plan rp;
     ct_status st = ct_job_plan(&c->job, &p);
+    if (st == CT_OK && c->ranks) st = plan_ranks(c, &p, &rp);
     if (st != CT_OK) return fprintf(stderr, "caustab: %s\n", ct_last_error()), cli_exit_code(st);
-    if (c->json) return plan_json(c, &p), 0;
+    if (c->json) return plan_json(c, &p, c->ranks ? &rp : NULL), 0;
     const ct_job *j = &c->job;
     printf("grid        %zu x %zu on a %g m tile (dx %.4g mm)%s\n", j->surface.n, j->surface.n, j->surface.tile,
            1e3 * j->surface.tile / (double)j->surface.n, j->out_size ? ", outputs downsampled" : "");
@@ -262,6 +305,17 @@ static int run_plan(struct cli *c)
            1e3 * p.calibration_seconds);
     for (size_t o = 0; o < c->output_count; o++)
         printf("output      %s: %.1f MiB\n", c->outputs[o], (double)p.output_bytes[o] / 1048576.0);
+    if (!c->ranks) return 0;
+    if (rp.split)
+        printf("ranks       %d (build/caustab-mpi): %zu frames a rank at most, %.1f MiB peak each; %.2f s predicted "
+               "(%.2f s of it rank 0's check of every file)\n", rp.ranks, rp.frames_per_rank,
+               (double)rp.peak / 1048576.0, rp.seconds, rp.merge_seconds);
+    else if (rp.ranks > 1)
+        printf("ranks       %d (build/caustab-mpi): rank 0 builds this alone (a still, or .npy/.df3), %.1f MiB; "
+               "%.2f s predicted\n", rp.ranks, (double)rp.peak / 1048576.0, rp.seconds);
+    else
+        printf("ranks       1 (build/caustab-mpi): one process, %.1f MiB; %.2f s predicted with MPI's start-up\n",
+               (double)rp.peak / 1048576.0, rp.seconds);
     return 0;
 }
 

@@ -106,6 +106,28 @@ def test_more_ranks_than_frames(t):
           (r.returncode, r.stderr[-300:], bad[:5]))
 
 
+def test_plan_ranks(t):
+    import json
+    args = ["--size", "256", "--depths", "0.1:1:8", "--loop", "2", "--frames", "7", "--threads", "1"]
+    out = os.path.join(t, "pr", "p.exr")
+    os.makedirs(os.path.dirname(out))
+    plan = json.loads(subprocess.run([CT, "plan", *args, "--ranks", "2", "--json", "-o", out], capture_output=True,
+                                     text=True).stdout)
+    still = json.loads(subprocess.run([CT, "plan", "--size", "64", "--ranks", "2", "--json", "-o", out],
+                                      capture_output=True, text=True).stdout)
+    check(plan["frames_per_rank"] == 4 and plan["ranks_split_frames"] and not still["ranks_split_frames"],
+          "plan --ranks 2: 7 frames -> 4 a rank at most; a still is not split", (plan, still["ranks_split_frames"]))
+    rss = os.path.join(t, "pr", "rss")
+    r = subprocess.run(MPIRUN + ["-n", "2", "sh", "-c", 'exec /usr/bin/time -f %%M -o %s.$OMPI_COMM_WORLD_RANK "$@"'
+                                 % rss, "sh", CTM, "build", *args, "--quiet", "-o", out], capture_output=True, text=True)
+    peaks = [int(open(rss + ".%d" % k).read().split()[-1]) * 1024 for k in (0, 1) if os.path.exists(rss + ".%d" % k)]
+    ratio = plan["per_rank_peak_memory_bytes"] / max(peaks) if peaks else 0
+    print("# plan --ranks 2: per-rank peak predicted %.1f MiB, measured %s MiB (%.2f)"
+          % (plan["per_rank_peak_memory_bytes"] / 2**20, [round(p / 2**20, 1) for p in peaks], ratio))
+    check(r.returncode == 0 and len(peaks) == 2 and 0.75 <= ratio <= 1.25,
+          "plan --ranks 2: the per-rank peak memory within 25% of each rank's peak RSS", (r.stderr[-300:], ratio))
+
+
 def test_rank0_alone(t):
     for label, args, names in (("a still", ["build", "--size", "64", "--depths", "0.1:1:4", "--threads", "1",
                                             "--quiet"], ["s.npy", "s.df3", "e.exr"]),
@@ -169,6 +191,7 @@ def main():
     try:
         test_animation(t)
         test_more_ranks_than_frames(t)
+        test_plan_ranks(t)
         test_rank0_alone(t)
         test_failing_rank(t)
         test_sigterm_resume(t)

@@ -132,12 +132,16 @@ def main():
         rc, err = interrupt(d)
         job, units = manifest(d)
         left = sorted(os.path.basename(p) for p in glob.glob(os.path.join(d, "*.tmp.*")))
-        frames_on_disk = sorted({int(os.path.basename(p).split(".")[1]) for p in glob.glob(os.path.join(d, "a.0*"))})
         check(rc == 130 and "--resume" in err, "SIGINT mid-animation: exit 130, the message says --resume continues",
               (rc, err))
-        check(not left and 3 <= len(units) < 8 and frames_on_disk == sorted(units),
-              "after the interruption: no temporaries; exactly the listed frames on disk, 3 or more but not all",
-              (left, sorted(units), frames_on_disk))
+        # per output: the EXR slices are encoded on threads of their own, so
+        # EXR may commit a frame after the VDB does (each list is its files)
+        on_disk = {ext: sorted({int(os.path.basename(p).split(".")[1])
+                                for p in glob.glob(os.path.join(d, "a.0*" + ext))}) for ext in (".exr", ".vdb")}
+        listed = {ext: sorted(manifest(d, "a" + ext)[1]) for ext in (".exr", ".vdb")}
+        check(not left and on_disk == listed and 3 <= len(listed[".vdb"]) < 8 and 2 <= len(listed[".exr"]) < 8,
+              "after the interruption: no temporaries; each output's listed frames exactly its frames on disk, "
+              "some but not all", (left, listed, on_disk))
         check(all(intact(d, files) for files in units.values()),
               "every listed file has its listed size and CRC-32 (zlib here)")
         kept = sorted(units)
