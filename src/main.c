@@ -324,10 +324,23 @@ static int cmd_build(int argc, char **argv, enum cli_mode mode)
     for (int i = 0; i < argc; i++)
         if (strcmp(argv[i], "--help") == 0 || strcmp(argv[i], "-h") == 0) return cli_print_help(stdout, mode), 0;
     struct cli c;
-    FILE *quiet = cli_rank() > 0 ? fopen("/dev/null", "w") : NULL;
-    if (quiet) cli_errors = quiet;  /* every rank parses the same: rank 0 says what is wrong */
+    /* every rank parses the same, so rank 0 says what is wrong; another
+     * rank's message is kept and said only if rank 0 had none */
+    char *said = NULL;
+    size_t said_len = 0;
+    FILE *held = cli_rank() > 0 ? open_memstream(&said, &said_len) : NULL;
+    if (held) cli_errors = held;
     int rc = cli_parse(&c, mode, argc, argv);
-    if (quiet) cli_errors = NULL, fclose(quiet);
+    if (held) cli_errors = NULL, fclose(held);
+    if (mode != CLI_PLAN && cli_rank_count() > 1) {
+        /* a rank that cannot read an input (another node's file system)
+         * must not leave the others waiting in run_job's collectives */
+        int all = cli_ranks_agree(rc, 0), first = cli_ranks_agree(cli_rank() == 0 ? rc : 0, 0);
+        if (rc && !first && said) fprintf(stderr, "caustab: rank %d of %d: %s", cli_rank(), cli_rank_count(),
+                                          strncmp(said, "caustab: ", 9) ? said : said + 9);
+        rc = all;
+    }
+    free(said);
     if (!rc) rc = mode == CLI_PLAN ? run_plan(&c) : run_job(&c, mode == CLI_SLICE);
     cli_free(&c);
     return rc;

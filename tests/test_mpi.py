@@ -158,6 +158,22 @@ def test_failing_rank(t):
         subprocess.run(["umount", small])
 
 
+def test_input_on_one_rank(t):
+    """A heightmap that one rank cannot read (another node's file system): no hang."""
+    d = os.path.join(t, "hm")
+    os.makedirs(d)
+    np.save(os.path.join(d, "h.npy"), 0.001 * np.random.default_rng(1).normal(size=(48, 48)))
+    wrap = os.path.join(d, "wrap.sh")
+    open(wrap, "w").write('#!/bin/sh\nif [ "$OMPI_COMM_WORLD_RANK" = 1 ]; then exec "$@" --heightmap %s/gone.npy; fi\n'
+                          'exec "$@" --heightmap %s/h.npy\n' % (d, d))
+    os.chmod(wrap, 0o755)
+    r = subprocess.run(MPIRUN + ["-n", "2", wrap, CTM, "build", "--depths", "0.1", "--quiet", "-o",
+                                 os.path.join(d, "o.npy")], capture_output=True, text=True, timeout=120)
+    check(r.returncode == 2 and "rank 1 of 2" in r.stderr and "gone.npy" in r.stderr
+          and not glob.glob(os.path.join(d, "o.*")),
+          "an input only rank 1 cannot read: every rank exits 2, rank 1's message, nothing written", r.stderr[-300:])
+
+
 def test_sigterm_resume(t):
     one, d = os.path.join(t, "sig_one"), os.path.join(t, "sig")
     os.makedirs(one), os.makedirs(d)
@@ -194,6 +210,7 @@ def main():
         test_plan_ranks(t)
         test_rank0_alone(t)
         test_failing_rank(t)
+        test_input_on_one_rank(t)
         test_sigterm_resume(t)
     finally:
         shutil.rmtree(t, ignore_errors=True)
