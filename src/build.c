@@ -11,14 +11,6 @@
 #include <stdarg.h>
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
-
-static double wall_seconds(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
 
 void ct_job_default(ct_job *job)
 {
@@ -396,9 +388,9 @@ static int sink(void *user, size_t index, double z, const void *slice)
     if (r->encoder) r->sink_status = ct_encoder_submit(r->encoder, r->active, r->frame, index, slice, r->write_seconds);
     for (size_t o = 0; !r->encoder && o < r->job->output_count && r->sink_status == CT_OK; o++) {
         if (!r->active[o]) continue;
-        double t0 = wall_seconds();
+        double t0 = ct_wall_seconds();
         r->sink_status = ct_writer_slice(r->writers[o], r->frame, index, slice);
-        r->write_seconds[o] += wall_seconds() - t0;
+        r->write_seconds[o] += ct_wall_seconds() - t0;
     }
     if (r->sink_status != CT_OK) {
         snprintf(r->sink_message, sizeof r->sink_message, "%s", ct_last_error());
@@ -473,11 +465,11 @@ static ct_status build_frame(struct run *r, size_t *heights_frame)
     }
     if (j->surface_out && j->animated)
         CT_TRY(ct_surface_write(j->surface_out, r->h, j->surface.n, j->surface.tile, j->times[r->frame], r->frame + 1));
-    double t0 = wall_seconds();
+    double t0 = ct_wall_seconds();
     ct_status st = ct_stack_run_timed((const ct_propagator *const *)r->props, r->channels, j->depths,
                                       j->depth_count, j->threads, sink, r, &r->res->slice_seconds);
     if (st == CT_OK && r->encoder) st = ct_encoder_flush(r->encoder, r->write_seconds);  /* the frame complete */
-    r->res->compute_seconds += wall_seconds() - t0;
+    r->res->compute_seconds += ct_wall_seconds() - t0;
     if (st == CT_ECANCELED && r->sink_status != CT_OK) CT_FAIL(r->sink_status, "%s", r->sink_message);
     return st;
 }
@@ -533,9 +525,9 @@ static ct_status run_frames(struct run *r, const ct_table_info *info)
         for (size_t o = 0; o < j->output_count; o++) CT_TRY(ct_writer_skip_frame(r->writers[o], r->frame));
     }
     for (size_t o = 0; o < j->output_count; o++) {
-        double t0 = wall_seconds();
+        double t0 = ct_wall_seconds();
         CT_TRY(ct_writer_finish(r->writers[o]));
-        r->write_seconds[o] += wall_seconds() - t0;
+        r->write_seconds[o] += ct_wall_seconds() - t0;
     }
     report_writing(r);
     if (j->surface_out && !j->animated)  /* frame 0's heights, still in r->h */
@@ -585,14 +577,14 @@ static ct_status run_line(struct run *r, int axis, double position, ct_table_inf
     CT_TRY(ct_line_create(r->props[0], axis == 'x' ? 0 : 1, position, &ln));
     unsigned char *data = malloc(j->depth_count * n * elem);
     ct_status st = data ? CT_OK : ct_fail(CT_ENOMEM, "slice: out of memory");
-    double t0 = wall_seconds();
+    double t0 = ct_wall_seconds();
     for (size_t d = 0; d < j->depth_count && st == CT_OK; d++) {
         st = ct_line_intensity(ln, j->depths[d], data + d * n * elem);
         if (r->hooks && r->hooks->progress) r->hooks->progress(r->hooks->user, d + 1, j->depth_count);
         if (st == CT_OK && r->hooks && r->hooks->cancel && r->hooks->cancel(r->hooks->user))
             st = ct_fail(CT_ECANCELED, "interrupted at depth %zu of %zu; nothing written", d + 1, j->depth_count);
     }
-    r->res->compute_seconds = wall_seconds() - t0;
+    r->res->compute_seconds = ct_wall_seconds() - t0;
     for (size_t o = 0; o < j->output_count && st == CT_OK; o++) st = ct_line_write(j->outputs[o], info, data);
     free(data);
     ct_line_destroy(ln);

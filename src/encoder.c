@@ -18,7 +18,6 @@
 #include <pthread.h>
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
 
 enum slot_state { SLOT_FREE, SLOT_QUEUED, SLOT_ENCODING, SLOT_DONE };
 
@@ -44,13 +43,6 @@ struct ct_encoder {
     pthread_cond_t work, done;
 };
 
-static double wall_seconds(void)
-{
-    struct timespec t;
-    clock_gettime(CLOCK_MONOTONIC, &t);
-    return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
-}
-
 /* The queued slot with the lowest sequence number, or NULL. Called locked. */
 static struct slot *oldest_queued(ct_encoder *e)
 {
@@ -64,9 +56,9 @@ static void encode_slot(ct_encoder *e, struct slot *s)
 {
     for (size_t o = 0; o < e->writer_count; o++) {
         if (!s->encode[o]) continue;
-        double t0 = wall_seconds();
+        double t0 = ct_wall_seconds();
         ct_status st = ct_writer_encode(e->writers[o], s->frame, s->depth, s->slice, &s->blobs[o]);
-        s->seconds[o] = wall_seconds() - t0;
+        s->seconds[o] = ct_wall_seconds() - t0;
         if (st != CT_OK && s->status == CT_OK) {
             s->status = st;
             snprintf(s->message, sizeof s->message, "%s", ct_last_error());
@@ -109,9 +101,9 @@ static ct_status write_oldest(ct_encoder *e, int wait, int *wrote, double *secon
     ct_status st = s->status == CT_OK ? CT_OK : ct_fail(s->status, "%s", s->message);
     for (size_t o = 0; o < e->writer_count && st == CT_OK; o++) {
         if (!s->encode[o]) continue;
-        double t0 = wall_seconds();
+        double t0 = ct_wall_seconds();
         st = ct_writer_slice_encoded(e->writers[o], s->frame, s->depth, &s->blobs[o]);
-        seconds[o] += s->seconds[o] + (wall_seconds() - t0);
+        seconds[o] += s->seconds[o] + (ct_wall_seconds() - t0);
     }
     pthread_mutex_lock(&e->lock);
     s->state = SLOT_FREE;
@@ -131,9 +123,9 @@ ct_status ct_encoder_submit(ct_encoder *e, const unsigned char *active, size_t f
             any = 1;
             continue;
         }
-        double t0 = wall_seconds();
+        double t0 = ct_wall_seconds();
         CT_TRY(ct_writer_slice(e->writers[o], frame, depth, slice));
-        seconds[o] += wall_seconds() - t0;
+        seconds[o] += ct_wall_seconds() - t0;
     }
     int wrote = 1;
     while (any && e->submitted - e->written >= e->slot_count) CT_TRY(write_oldest(e, 1, &wrote, seconds));

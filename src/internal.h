@@ -80,6 +80,8 @@ void ct_wisdom_restore(char *wisdom);
  * start has its part run here: no failure, no change of any value. */
 typedef void (*ct_range_fn)(void *ctx, size_t begin, size_t end);
 void ct_parallel_for(int threads, size_t count, ct_range_fn fn, void *ctx);
+/* Seconds on the monotonic clock (parallel.c): the library's timings. */
+double ct_wall_seconds(void);
 
 /* ct_stack_run_channels that also adds to *compute_seconds the time its
  * compute threads spent computing slices (summed over threads). */

@@ -1,12 +1,14 @@
 /*
  * parallel.c -- a parallel for over an index range, for the set-up loops
  * (synthesizing the ocean's modes and its frames) that ran on one thread
- * while the depth stack's threads waited for them.
+ * while the depth stack's threads waited for them; and the one clock the
+ * library's timings read.
  */
 #define _POSIX_C_SOURCE 200809L
 #include "internal.h"
 
 #include <pthread.h>
+#include <time.h>
 
 struct part {
     ct_range_fn fn;
@@ -40,4 +42,11 @@ void ct_parallel_for(int threads, size_t count, ct_range_fn fn, void *ctx)
         if (started[t]) pthread_join(parts[t].thread, NULL);
         else fn(ctx, parts[t].begin, parts[t].end);  /* no thread: the same work here */
     }
+}
+
+double ct_wall_seconds(void)
+{
+    struct timespec t;
+    clock_gettime(CLOCK_MONOTONIC, &t);
+    return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
 }

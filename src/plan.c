@@ -11,7 +11,6 @@
 #include <math.h>
 #include <string.h>
 #include <strings.h>
-#include <time.h>
 
 /* Process baseline: code, libraries (OpenEXR, FFTW, libpng), FFTW's plan
  * storage; the measured peak RSS of an N = 8 build is ~7.6 MiB. The OpenVDB
@@ -133,13 +132,6 @@ static double write_cost(const char *path, const ct_job *j)
     return 2e-9;
 }
 
-static double now(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
-
 /* One 2D single-precision transform of size n as the propagator plans it
  * (forward, in place, the job's effort: with wisdom the plan is instant;
  * FFTW_ESTIMATE plans run ~15x slower here, so they would mislead), the
@@ -153,9 +145,9 @@ static double calibrate(size_t n, ct_plan_effort effort)
     memset(a, 0, n * n * sizeof *a);
     double best = INFINITY;
     for (int i = 0; i < 3 && p; i++) {
-        double t0 = now();
+        double t0 = ct_wall_seconds();
         fftwf_execute(p);
-        best = fmin(best, now() - t0);
+        best = fmin(best, ct_wall_seconds() - t0);
     }
     if (p) fftwf_destroy_plan(p);
     fftwf_free(a);

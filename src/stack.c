@@ -21,7 +21,6 @@
 #include <math.h>
 #include <pthread.h>
 #include <stdlib.h>
-#include <time.h>
 
 enum slot_state { SLOT_FREE, SLOT_BUSY, SLOT_READY };
 
@@ -55,13 +54,6 @@ struct worker {
     pthread_t thread;
     int started;
 };
-
-static double wall_seconds(void)
-{
-    struct timespec t;
-    clock_gettime(CLOCK_MONOTONIC, &t);
-    return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
-}
 
 static ct_status worker_init(struct worker *w, const ct_propagator *const *props, size_t channels)
 {
@@ -113,9 +105,9 @@ static void *worker_main(void *arg)
         if (r->stop) break;
         s->state = SLOT_BUSY;
         pthread_mutex_unlock(&r->lock);
-        double t0 = wall_seconds();
+        double t0 = ct_wall_seconds();
         ct_status st = compute(r->props, r->channels, w, r->z[idx], s->slice);
-        double dt = wall_seconds() - t0;
+        double dt = ct_wall_seconds() - t0;
         pthread_mutex_lock(&r->lock);
         r->compute_seconds += dt;
         if (st != CT_OK && r->failed == CT_OK) {
@@ -161,9 +153,9 @@ static ct_status run_serial(const ct_propagator *const *props, size_t channels, 
     void *slice = st == CT_OK ? malloc(channels * ct_propagator_slice_bytes(props[0])) : NULL;
     if (st == CT_OK && !slice) st = ct_fail(CT_ENOMEM, "depth slice: out of memory");
     for (size_t d = 0; d < count && st == CT_OK; d++) {
-        double t0 = wall_seconds();
+        double t0 = ct_wall_seconds();
         st = compute(props, channels, &w, z[d], slice);
-        *compute_seconds += wall_seconds() - t0;
+        *compute_seconds += ct_wall_seconds() - t0;
         if (st == CT_OK && fn(user, d, z[d], slice) != 0)
             st = ct_fail(CT_ECANCELED, "depth stack stopped by its consumer at depth %zu", d);
     }

@@ -305,17 +305,6 @@ static void advance_bins(void *ctx, size_t b0, size_t b1)
     }
 }
 
-static void ocean_heights(ct_surface *s, double t, double *h)
-{
-    size_t bins = s->n * (s->n / 2 + 1);
-    int looped = s->p.loop > 0;
-    /* cycles per unit rate: t/T for loop harmonics, t/(2 pi) for w [rad/s] */
-    struct advance a = {s, looped ? t / s->p.loop : t / CT_TWO_PI, s->spec};
-    ct_parallel_for(s->p.threads, bins, advance_bins, &a);
-    fftw_execute(s->plan);
-    memcpy(h, s->out, s->n * s->n * sizeof *h);
-}
-
 /* ------------------------------------------------- static height fields */
 
 static ct_status sine_fill(const ct_surface_params *p, size_t n, double *h)
@@ -456,39 +445,38 @@ void ct_surface_destroy(ct_surface *s)
 size_t ct_surface_size(const ct_surface *s) { return s->n; }
 double ct_surface_tile(const ct_surface *s) { return s->p.tile; }
 
-ct_status ct_surface_heights(ct_surface *s, double t, double *h)
-{
-    if (!isfinite(t)) CT_FAIL(CT_EINVAL, "time %g s: must be finite", t);
-    if (s->static_h)
-        memcpy(h, s->static_h, s->n * s->n * sizeof *h);
-    else
-        ocean_heights(s, t, h);
-    return CT_OK;
-}
-
-void ct_surface_get_stats(const ct_surface *s, ct_surface_stats *stats) { *stats = s->stats; }
-
-/* work: the half spectrum, then the c2r output, each from a 64-byte
- * boundary (the alignment of the plan's own arrays, from fftw_malloc). */
-size_t ct_surface_work_bytes(const ct_surface *s)
-{
-    size_t half = (2 * s->n * (s->n / 2 + 1) + 7) / 8 * 8;
-    return (half + s->n * s->n) * sizeof(double);
-}
-
-ct_status ct_surface_heights_with(const ct_surface *s, double t, void *work, double *h)
+/* The heights at t into h: the spectrum advanced into spec (by threads),
+ * transformed into out (the plan's arrays or the caller's, aligned alike). */
+static ct_status heights_into(const ct_surface *s, double t, fftw_complex *spec, double *out, int threads, double *h)
 {
     if (!isfinite(t)) CT_FAIL(CT_EINVAL, "time %g s: must be finite", t);
     if (s->static_h) {
         memcpy(h, s->static_h, s->n * s->n * sizeof *h);
         return CT_OK;
     }
-    size_t bins = s->n * (s->n / 2 + 1), half = (2 * bins + 7) / 8 * 8;
-    fftw_complex *spec = work;
-    double *out = (double *)work + half;
+    /* cycles per unit rate: t/T for loop harmonics, t/(2 pi) for w [rad/s] */
     struct advance a = {s, s->p.loop > 0 ? t / s->p.loop : t / CT_TWO_PI, spec};
-    advance_bins(&a, 0, bins);  /* the caller's thread only: it runs several of these at once */
+    ct_parallel_for(threads, s->n * (s->n / 2 + 1), advance_bins, &a);
     fftw_execute_dft_c2r(s->plan, spec, out);
     memcpy(h, out, s->n * s->n * sizeof *h);
     return CT_OK;
+}
+
+ct_status ct_surface_heights(ct_surface *s, double t, double *h)
+{
+    return heights_into(s, t, s->spec, s->out, s->p.threads, h);
+}
+
+void ct_surface_get_stats(const ct_surface *s, ct_surface_stats *stats) { *stats = s->stats; }
+
+/* work: the half spectrum, then the c2r output, each from a 64-byte
+ * boundary (the alignment of the plan's own arrays, from fftw_malloc). */
+static size_t work_half_doubles(const ct_surface *s) { return (2 * s->n * (s->n / 2 + 1) + 7) / 8 * 8; }
+
+size_t ct_surface_work_bytes(const ct_surface *s) { return (work_half_doubles(s) + s->n * s->n) * sizeof(double); }
+
+ct_status ct_surface_heights_with(const ct_surface *s, double t, void *work, double *h)
+{
+    /* the caller's thread only: it runs several of these at once */
+    return heights_into(s, t, work, (double *)work + work_half_doubles(s), 1, h);
 }
