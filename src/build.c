@@ -81,6 +81,11 @@ struct run {
     void *scaled;             /* the slice in them */
     double *h;
     size_t frame, done, total;
+    size_t first, step;       /* the frame's depths built here: first + k step */
+    size_t next_depth;        /* the next depth its writers take */
+    int writes;               /* whether any writer takes the frame */
+    double *z_here;           /* the depths [m] built here */
+    void *fetched;            /* a slice from hooks->fetch */
     ct_status sink_status;
     char sink_message[512];  /* the writer's error, kept across the stack's */
 };
@@ -135,6 +140,10 @@ static ct_status check_inputs(const ct_job *j)
     if (j->fresnel && j->propagator != CT_PROP_RAY && j->propagator != CT_PROP_BEAM)
         CT_FAIL(CT_EINVAL, "Fresnel weighting is for the ray and beam propagators (a wave's screen is pure phase)");
     CT_TRY(ct_check_frame_range(NULL, j->animated, j->frame_begin, j->frame_end, j->frame_count));
+    size_t slices = j->frame_count * j->depth_count;
+    if (j->slice_end ? j->slice_begin >= j->slice_end || j->slice_end > slices : j->slice_begin != 0)
+        CT_FAIL(CT_EINVAL, "slice range %zu .. %zu: accepted begin < end <= frames x depths = %zu (end 0: all)",
+                j->slice_begin, j->slice_end, slices);
     if (j->out_size && (j->out_size < 4 || j->out_size > j->surface.n))
         CT_FAIL(CT_EINVAL, "--out-size %zu: accepted 4 .. N = %zu (the simulation grid)", j->out_size, j->surface.n);
     for (size_t d = 0; d < j->depth_count; d++)
@@ -160,12 +169,14 @@ static ct_status check_outputs(const ct_job *j)
     return CT_OK;
 }
 
-static ct_status check_job(const ct_job *j)
+static ct_status check_job(const ct_job *j, const ct_job_hooks *hooks)
 {
     CT_TRY(check_inputs(j));
     if (j->surface_out && !ct_surface_format_supported(j->surface_out))
         CT_FAIL(CT_EINVAL, "%s: unknown surface format (accepted: .npy, .exr)", j->surface_out);
-    if (j->output_count < 1) CT_FAIL(CT_EINVAL, "no output files given");
+    if (j->output_count < 1 && !(hooks && hooks->slice)) CT_FAIL(CT_EINVAL, "no output files given");
+    if (j->slice_end && j->output_count && !(hooks && hooks->fetch))
+        CT_FAIL(CT_EINVAL, "a job with a slice range and outputs needs hooks->fetch for the slices it does not build");
     if (j->resume && !j->animated)
         CT_FAIL(CT_EINVAL, "--resume continues an animation (--frames F); a still is built whole");
     return check_outputs(j);
@@ -372,26 +383,20 @@ static void to_irradiance(struct run *r, const void *slice, size_t count)
             ((float *)r->scaled)[i] = (float)(((const float *)slice)[i] * r->scale[i % c]);
 }
 
-static int sink(void *user, size_t index, double z, const void *slice)
+/* A slice of the outputs to every writer that takes its frame and, if it
+ * was built here, to hooks->slice; then progress and cancel. 1 stops. */
+static int deliver(struct run *r, size_t depth, const void *slice, int built)
 {
-    (void)z;
-    struct run *r = user;
-    if (r->resampler) {
-        resample(r, slice);
-        slice = r->small;
-    }
-    if (r->scaled) {
-        size_t m = r->job->out_size ? r->job->out_size : r->job->surface.n;
-        to_irradiance(r, slice, m * m * r->channels);
-        slice = r->scaled;
-    }
-    if (r->encoder) r->sink_status = ct_encoder_submit(r->encoder, r->active, r->frame, index, slice, r->write_seconds);
+    if (r->encoder) r->sink_status = ct_encoder_submit(r->encoder, r->active, r->frame, depth, slice, r->write_seconds);
     for (size_t o = 0; !r->encoder && o < r->job->output_count && r->sink_status == CT_OK; o++) {
         if (!r->active[o]) continue;
         double t0 = ct_wall_seconds();
-        r->sink_status = ct_writer_slice(r->writers[o], r->frame, index, slice);
+        r->sink_status = ct_writer_slice(r->writers[o], r->frame, depth, slice);
         r->write_seconds[o] += ct_wall_seconds() - t0;
     }
+    if (r->sink_status == CT_OK && built && r->hooks && r->hooks->slice &&
+        r->hooks->slice(r->hooks->user, r->frame, depth, slice))
+        r->sink_status = ct_fail(CT_EIO, "frame %zu, depth %zu: the slice hook failed", r->frame + 1, depth);
     if (r->sink_status != CT_OK) {
         snprintf(r->sink_message, sizeof r->sink_message, "%s", ct_last_error());
         return 1;
@@ -412,6 +417,41 @@ static int sink(void *user, size_t index, double z, const void *slice)
     return 0;
 }
 
+/* The frame's depths before `depth` that the writers take but another job
+ * builds, from hooks->fetch, so that the writers get every depth in order.
+ * 1 stops (sink_status says why). */
+static int catch_up(struct run *r, size_t depth)
+{
+    for (; r->writes && r->next_depth < depth; r->next_depth++) {
+        if (r->hooks->fetch(r->hooks->user, r->frame, r->next_depth, r->fetched)) {
+            r->sink_status = ct_fail(CT_EIO, "frame %zu, depth %zu: the fetch hook failed", r->frame + 1, r->next_depth);
+            snprintf(r->sink_message, sizeof r->sink_message, "%s", ct_last_error());
+            return 1;
+        }
+        if (deliver(r, r->next_depth, r->fetched, 0)) return 1;
+    }
+    if (r->next_depth == depth) r->next_depth++;  /* the slice built here comes next */
+    return 0;
+}
+
+/* The depth stack's callback: the slice as the outputs take it. */
+static int sink(void *user, size_t index, double z, const void *slice)
+{
+    (void)z;
+    struct run *r = user;
+    if (r->resampler) {
+        resample(r, slice);
+        slice = r->small;
+    }
+    if (r->scaled) {
+        size_t m = r->job->out_size ? r->job->out_size : r->job->surface.n;
+        to_irradiance(r, slice, m * m * r->channels);
+        slice = r->scaled;
+    }
+    size_t depth = r->first + index * r->step;
+    return catch_up(r, depth) || deliver(r, depth, slice, 1);
+}
+
 static void note(struct run *r, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
 static void note(struct run *r, const char *fmt, ...)
 {
@@ -423,13 +463,49 @@ static void note(struct run *r, const char *fmt, ...)
     if (r->hooks && r->hooks->note) r->hooks->note(r->hooks->user, msg);
 }
 
-/* Marks the outputs that still need frame f; 0 if none does. */
-static int mark_needed(struct run *r, size_t f)
+/* The depths of frame f a job builds: first, first + step, ... (count of
+ * them): those of its slice range and step (every depth without one). */
+struct depths_here { size_t first, count, step; };
+
+static struct depths_here frame_depths(const ct_job *j, size_t f)
 {
-    int any = 0;
+    size_t dc = j->depth_count, step = j->slice_step > 1 ? j->slice_step : 1;
+    size_t b = j->slice_begin, e = j->slice_end ? j->slice_end : j->frame_count * dc;
+    size_t lo = f * dc, hi = lo + dc < e ? lo + dc : e;
+    size_t at = lo > b ? b + (lo - b + step - 1) / step * step : b;  /* the first of the range's slices >= lo */
+    struct depths_here h = {0, 0, step};
+    if (at < hi) h.first = at - lo, h.count = (hi - at + step - 1) / step;
+    return h;
+}
+
+/* What frame f asks of this job: the outputs that still need it (marked
+ * active), the depths it builds here (*here, count 0 if none), and
+ * whether there is anything to do. Without a slice range a job builds the
+ * frames its outputs need (or, without outputs, those of its frame range);
+ * with one, the range's slices, and the writers take the rest of their
+ * frames from hooks->fetch. */
+static int plan_frame(struct run *r, size_t f, struct depths_here *here)
+{
+    const ct_job *j = r->job;
+    int writes = 0, builds;
+    for (size_t o = 0; o < j->output_count; o++) writes |= r->active[o] = !ct_writer_has_frame(r->writers[o], f);
+    if (j->slice_end) builds = 1;
+    else if (j->output_count) builds = writes;
+    else {
+        size_t begin, end;
+        ct_frame_span(j->frame_begin, j->frame_end, j->frame_count, &begin, &end);
+        builds = f >= begin && f < end;
+    }
+    *here = frame_depths(j, f);
+    if (!builds) here->count = 0;
+    return writes || here->count > 0;
+}
+
+static int writes_frame(const struct run *r)
+{
     for (size_t o = 0; o < r->job->output_count; o++)
-        any |= r->active[o] = !ct_writer_has_frame(r->writers[o], f);
-    return any;
+        if (r->active[o]) return 1;
+    return 0;
 }
 
 /* Opens the writers (resuming: each reads its PATH.frames) and counts the
@@ -439,12 +515,19 @@ static ct_status open_writers(struct run *r, const ct_table_info *info)
     const ct_job *j = r->job;
     for (size_t o = 0; o < j->output_count; o++)
         CT_TRY(ct_writer_open(j->outputs[o], info, j->resume, &r->writers[o]));
-    size_t begin, end, needed = 0;
+    size_t begin, end, written = 0;
     ct_frame_span(j->frame_begin, j->frame_end, j->frame_count, &begin, &end);
-    for (size_t f = begin; f < end; f++) needed += mark_needed(r, f);
-    r->res->frames_kept = end - begin - needed;
-    r->res->frames_built = needed;
-    r->total = needed * j->depth_count;
+    for (size_t f = 0; f < j->frame_count; f++) {
+        struct depths_here here;
+        if (!plan_frame(r, f, &here)) continue;
+        int writes = writes_frame(r);
+        r->res->frames_built += here.count > 0 || writes;
+        r->res->slices_built += here.count;
+        r->total += writes ? j->depth_count : here.count;
+        written += writes && f >= begin && f < end;
+    }
+    r->res->frames_kept = j->output_count ? end - begin - written : 0;
+    size_t needed = written;
     if (!j->resume) return CT_OK;
     note(r, "resume: %zu of %zu frames complete at every output (sizes and CRC-32s checked); building %zu",
          r->res->frames_kept, end - begin, needed);
@@ -453,24 +536,31 @@ static ct_status open_writers(struct run *r, const ct_table_info *info)
     return CT_OK;
 }
 
-static ct_status build_frame(struct run *r, size_t *heights_frame)
+/* Frame r->frame: the depths `here` built here and, if the writers take
+ * the frame, the rest fetched, every depth in order. */
+static ct_status build_frame(struct run *r, struct depths_here here, size_t *heights_frame)
 {
     const ct_job *j = r->job;
+    r->writes = writes_frame(r);
+    r->first = here.first, r->step = here.step, r->next_depth = 0;
     for (size_t o = 0; o < j->output_count; o++)
         if (!r->active[o]) CT_TRY(ct_writer_skip_frame(r->writers[o], r->frame));
-    if (*heights_frame != r->frame) {
+    if (here.count && *heights_frame != r->frame) {
         CT_TRY(ct_surface_heights(r->surface, j->times[r->frame], r->h));
         for (size_t c = 0; c < r->channels; c++) CT_TRY(ct_propagator_set_heights(r->props[c], r->h));
         *heights_frame = r->frame;
     }
-    if (j->surface_out && j->animated)
+    if (j->surface_out && j->animated && here.count && here.first == 0)  /* whoever builds the frame's first depth */
         CT_TRY(ct_surface_write(j->surface_out, r->h, j->surface.n, j->surface.tile, j->times[r->frame], r->frame + 1));
+    for (size_t k = 0; k < here.count; k++) r->z_here[k] = j->depths[here.first + k * here.step];
     double t0 = ct_wall_seconds();
-    ct_status st = ct_stack_run_timed((const ct_propagator *const *)r->props, r->channels, j->depths,
-                                      j->depth_count, j->threads, sink, r, &r->res->slice_seconds);
+    ct_status st = here.count ? ct_stack_run_timed((const ct_propagator *const *)r->props, r->channels, r->z_here,
+                                                   here.count, j->threads, sink, r, &r->res->slice_seconds)
+                              : CT_OK;
+    if (st == CT_OK && catch_up(r, j->depth_count)) st = r->sink_status;
     if (st == CT_OK && r->encoder) st = ct_encoder_flush(r->encoder, r->write_seconds);  /* the frame complete */
     r->res->compute_seconds += ct_wall_seconds() - t0;
-    if (st == CT_ECANCELED && r->sink_status != CT_OK) CT_FAIL(r->sink_status, "%s", r->sink_message);
+    if (st != CT_OK && r->sink_status != CT_OK) CT_FAIL(r->sink_status, "%s", r->sink_message);
     return st;
 }
 
@@ -514,12 +604,16 @@ static ct_status run_frames(struct run *r, const ct_table_info *info)
             r->scale[c] = j->irradiance * sin_e * ct_fresnel_transmittance(sin_e, channel_ior(j, c));
         if (!(r->scaled = malloc(ct_info_slice_bytes(info)))) CT_FAIL(CT_ENOMEM, "slice: out of memory");
     }
+    if (j->slice_end && j->output_count && !(r->fetched = malloc(ct_info_slice_bytes(info))))
+        CT_FAIL(CT_ENOMEM, "slice: out of memory");
+    if (!(r->z_here = malloc(j->depth_count * sizeof *r->z_here))) CT_FAIL(CT_ENOMEM, "slice: out of memory");
     CT_TRY(open_writers(r, info));
     CT_TRY(start_encoder(r, info));
     size_t heights_frame = 0;  /* prepare() set frame 0's heights */
     for (r->frame = 0; r->frame < j->frame_count; r->frame++) {
-        if (mark_needed(r, r->frame)) {
-            CT_TRY(build_frame(r, &heights_frame));
+        struct depths_here here;
+        if (plan_frame(r, r->frame, &here)) {
+            CT_TRY(build_frame(r, here, &heights_frame));
             continue;
         }
         for (size_t o = 0; o < j->output_count; o++) CT_TRY(ct_writer_skip_frame(r->writers[o], r->frame));
@@ -530,7 +624,8 @@ static ct_status run_frames(struct run *r, const ct_table_info *info)
         r->write_seconds[o] += ct_wall_seconds() - t0;
     }
     report_writing(r);
-    if (j->surface_out && !j->animated)  /* frame 0's heights, still in r->h */
+    if (j->surface_out && !j->animated && frame_depths(j, 0).count && frame_depths(j, 0).first == 0)
+        /* frame 0's heights, still in r->h, by whoever builds its first depth */
         CT_TRY(ct_surface_write(j->surface_out, r->h, j->surface.n, j->surface.tile, j->times[0], 0));
     return CT_OK;
 }
@@ -552,7 +647,7 @@ static ct_status check_memory(const ct_job *job)
     return CT_OK;
 }
 
-static ct_table_info table_info(const ct_job *job, const ct_job_result *res)
+ct_table_info ct_job_table_info(const ct_job *job, const ct_job_result *res)
 {
     size_t n = job->out_size ? job->out_size : job->surface.n;
     return (ct_table_info){
@@ -609,7 +704,7 @@ ct_status ct_slice_run(const ct_job *job, int axis, double position, const ct_jo
     CT_TRY(check_memory(job));
     ct_status st = prepare(&r);
     if (st == CT_OK) {
-        ct_table_info info = table_info(job, r.res);
+        ct_table_info info = ct_job_table_info(job, r.res);
         info.line_axis = axis;
         info.line_position = position;
         st = run_line(&r, axis, position, &info);
@@ -639,7 +734,7 @@ ct_status ct_job_run(const ct_job *job, const ct_job_hooks *hooks, ct_job_result
     ct_job_result local;
     struct run r = {.job = job, .hooks = hooks, .res = result ? result : &local};
     memset(r.res, 0, sizeof *r.res);
-    CT_TRY(check_job(job));
+    CT_TRY(check_job(job, hooks));
     CT_TRY(check_memory(job));  /* before any large allocation */
     r.writers = calloc(job->output_count, sizeof *r.writers);
     r.active = calloc(job->output_count, 1);
@@ -647,7 +742,7 @@ ct_status ct_job_run(const ct_job *job, const ct_job_hooks *hooks, ct_job_result
     ct_status st = r.writers && r.active && r.write_seconds ? prepare(&r) : ct_fail(CT_ENOMEM, "writers: out of memory");
     ct_table_info info;  /* outlives the writers, which borrow it */
     if (st == CT_OK) {
-        info = table_info(job, r.res);
+        info = ct_job_table_info(job, r.res);
         ct_table_id(&info, info.job_id);
         snprintf(r.res->job_id, sizeof r.res->job_id, "%s", info.job_id);
         st = run_frames(&r, &info);
@@ -661,6 +756,8 @@ ct_status ct_job_run(const ct_job *job, const ct_job_hooks *hooks, ct_job_result
     free(r.small);
     free(r.plane[0]), free(r.plane[1]);
     free(r.scaled);
+    free(r.fetched);
+    free(r.z_here);
     free(r.h);
     destroy_props(&r);
     ct_surface_destroy(r.surface);

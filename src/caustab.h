@@ -481,9 +481,10 @@ void ct_writer_destroy(ct_writer *w);  /* removes unfinished files */
 /* Nonzero if the extension of path names a supported output format. */
 int ct_writer_supports(const char *path);
 /* After separate runs over frame ranges of one animation (a farm's jobs,
- * or the ranks of caustab-mpi): checks every frame's files of output path
- * (sizes and CRC-32s, against the ranges' lists) and merges the lists into
- * the one PATH.frames a whole run writes. job_id: the result's job_id of
+ * or the ranks of caustab-mpi): checks that every frame's files of output
+ * path are there with the sizes the ranges' lists give (their CRC-32s,
+ * taken as each file was written, are kept as they are: --resume checks
+ * them) and merges the lists into the one PATH.frames a whole run writes. job_id: the result's job_id of
  * any of the runs. CT_EINVAL naming the first frame that is not complete
  * (the lists are then left as they are). */
 ct_status ct_frames_merge(const char *path, const char *job_id, size_t frame_count);
@@ -591,6 +592,20 @@ typedef struct ct_job {
                                     already has complete (checked against
                                     PATH.frames: sizes, CRC-32s, job id) and
                                     build only the rest */
+    size_t slice_begin, slice_end; /* build only the slices [begin, end) of the
+                                    order they are built in (slice f *
+                                    depth_count + d is depth d of frame f;
+                                    end 0 = all) -- and of those only begin,
+                                    begin + step, begin + 2 step, ... with
+                                    slice_step > 1: processes sharing one
+                                    table (build/caustab-mpi). Each built
+                                    slice goes to hooks->slice; the writers
+                                    take the frames of the frame range (and
+                                    only those), the slices built elsewhere
+                                    from hooks->fetch. A frame's
+                                    --surface-out heights are written by
+                                    the job that builds its first depth. */
+    size_t slice_step;           /* 0 or 1: every slice of the range */
 } ct_job;
 
 /* Defaults, chosen to be what sunlight does: the pool surface, water,
@@ -638,6 +653,18 @@ typedef struct ct_job_hooks {
     /* Information that is neither warning nor error (what a resume keeps
      * and why it keeps no more), one line each. May be NULL. */
     void (*note)(void *user, const char *message);
+    /* Every slice built, as the writers get it (out_size^2 values, or N^2,
+     * times the channels, [y][x][channel], in the job's precision and the
+     * host's byte order; valid during the call only), after they got it,
+     * in the order of building, on the thread that called ct_job_run.
+     * Nonzero stops the job with CT_EIO (the hook says why to its own
+     * user). With it a job may have no outputs. May be NULL. */
+    int (*slice)(void *user, size_t frame, size_t depth, const void *values);
+    /* With a slice range and outputs: the slices of the frames the writers
+     * take that the range leaves out (another process builds them), into
+     * values (ct_job_slice_bytes), in the order they are written; nonzero
+     * stops the job with CT_EIO. Needed then; else unused. */
+    int (*fetch)(void *user, size_t frame, size_t depth, void *values);
     void *user;
 } ct_job_hooks;
 
@@ -662,6 +689,7 @@ typedef struct ct_job_result {
                                 frame lists of its animations record */
     size_t frames_kept;      /* resume: frames found complete, not rebuilt */
     size_t frames_built;     /* frames computed (of the range, if one) */
+    size_t slices_built;     /* slices computed (of the ranges, if any) */
 } ct_job_result;
 
 /* One vertical slice instead of the table: the line along x at y = position
@@ -675,6 +703,25 @@ ct_status ct_slice_run(const ct_job *job, int axis, double position, const ct_jo
  * left at any output path, except the frames of an animation that were
  * complete before it (per-frame formats), which job->resume continues from. */
 ct_status ct_job_run(const ct_job *job, const ct_job_hooks *hooks, ct_job_result *result);
+
+/* One .npy written by several processes at once (build/caustab-mpi:
+ * every rank builds its own slices, slice_begin .. end, and writes what
+ * hooks->slice gives it at its offset, through MPI-IO):
+ * ct_npy_shared_create makes the table's temporary beside -o PATH.npy
+ * with its header, at the table's full size, and names it in tmp (size
+ * bytes: strlen(path) + 12 suffice); slice f * depth_count + d of the
+ * job goes at ct_npy_shared_offset(job, f * depth_count + d), as
+ * ct_job_slice_bytes(job) bytes in little-endian order; when every slice
+ * is there, ct_npy_shared_commit syncs it, writes the sidecar PATH.json as
+ * the job's own .npy writer would (result: of ct_job_run, for the chosen
+ * wavelength and the slopes) and renames both into place, all or nothing.
+ * Whoever fails on the way removes tmp. */
+ct_status ct_npy_shared_create(const ct_job *job, const char *path, char *tmp, size_t size);
+uint64_t ct_npy_shared_offset(const ct_job *job, size_t slice);
+ct_status ct_npy_shared_commit(const ct_job *job, const ct_job_result *result, const char *tmp, const char *path);
+/* Bytes of one slice of the job's outputs: out_size (or N) squared, times
+ * the channels, times 4 (float) or 8 (double). */
+size_t ct_job_slice_bytes(const ct_job *job);
 
 /* ---------------------------------------------------------------- planning */
 

@@ -8,6 +8,7 @@
 #define CT_CLI_H
 
 #include "caustab.h"
+#include <stdint.h>
 #include <stdio.h>
 
 #define CLI_EXIT_USAGE 2
@@ -75,6 +76,54 @@ int cli_ranks_agree(int status, int stopped);
 void cli_ranks_share_text(char *buf, size_t size);
 /* At the end of main. */
 void cli_ranks_finish(void);
+
+/* A file every rank writes parts of at once (src/mpi/ranks.c: MPI-IO on
+ * MPI_COMM_WORLD; cli_ranks.c: POSIX). Open and close are collective;
+ * each returns 0 or -1. Writes are independent, from the main thread. */
+typedef struct cli_shared_file cli_shared_file;
+int cli_shared_open(const char *path, cli_shared_file **out);
+int cli_shared_write_at(cli_shared_file *f, uint64_t offset, const void *data, size_t bytes);
+int cli_shared_close(cli_shared_file *f);
+/* Why the last of them failed. */
+const char *cli_shared_error(void);
+
+/* How the ranks share a build (cli_share.c): which frames or slices this
+ * rank builds, and the .npy outputs they write together. begin narrows
+ * c's job to this rank's share (collective); runs says whether this rank
+ * builds anything; slice and fetch are the job's hooks->slice while
+ * writes and hooks->fetch while fetches; end
+ * (collective, after the job, with its exit status) restores c's job,
+ * commits or removes what the ranks wrote together and merges the frame
+ * lists, and renumbers res's slowest output among c's; it returns the
+ * run's exit status. */
+struct cli_share;
+/* slices: every output .npy, the frames x depths slices in blocks;
+ * frames: an animation of per-frame outputs (and .npy), frames in blocks;
+ * units: the same with fewer frames than ranks, slices in blocks, each
+ * frame written by the rank that builds its first depth;
+ * none: rank 0 builds alone. */
+enum cli_share_kind { CLI_SHARE_NONE, CLI_SHARE_FRAMES, CLI_SHARE_SLICES, CLI_SHARE_UNITS };
+enum cli_share_kind cli_share_kind(const struct cli *c, int ranks);
+struct cli_share *cli_share_create(void);
+void cli_share_destroy(struct cli_share *s);
+int cli_share_begin(struct cli *c, struct cli_share *s);
+int cli_share_runs(const struct cli_share *s);
+int cli_share_writes(const struct cli_share *s);
+int cli_share_slice(struct cli_share *s, const ct_job *job, size_t frame, size_t depth, const void *values);
+int cli_share_fetches(const struct cli_share *s);
+int cli_share_fetch(struct cli_share *s, const ct_job *job, size_t frame, size_t depth, void *values);
+int cli_share_end(struct cli *c, struct cli_share *s, int rc, int stopped, ct_job_result *res);
+/* One line after the summary: what the ranks built together. */
+void cli_share_describe(const struct cli *c, const struct cli_share *s, FILE *fp);
+
+/* Slices between ranks (units): a copy of data sent to rank `to` (kept
+ * until received; 0 or -1 out of memory); count slices of zeros; a slice
+ * received from rank `from` (0 or -1), in the order they were sent; and,
+ * at the end, waiting until every send was received. */
+int cli_ranks_send_slice(int to, const void *data, size_t bytes);
+void cli_ranks_send_filler(int to, size_t bytes, size_t count);
+int cli_ranks_recv_slice(int from, void *data, size_t bytes);
+void cli_ranks_wait_sends(void);
 
 /* Where usage errors go: stderr when NULL (the fuzz target silences them). */
 extern FILE *cli_errors;

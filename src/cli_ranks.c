@@ -2,7 +2,14 @@
  * cli_ranks.c -- the one-process run: rank 0 of 1, nothing to agree on.
  * build/caustab-mpi links src/mpi/ranks.c instead.
  */
+#define _POSIX_C_SOURCE 200809L
 #include "cli.h"
+
+#include <errno.h>
+#include <fcntl.h>
+#include <string.h>
+#include <stdlib.h>
+#include <unistd.h>
 
 int cli_ranks_init(int *argc, char ***argv)
 {
@@ -24,3 +31,41 @@ int cli_ranks_agree(int status, int stopped)
 void cli_ranks_share_text(char *buf, size_t size) { (void)buf, (void)size; }
 
 void cli_ranks_finish(void) {}
+
+/* One process: the shared file is an ordinary one. */
+struct cli_shared_file { int fd; };
+
+const char *cli_shared_error(void) { return strerror(errno); }
+
+int cli_shared_open(const char *path, cli_shared_file **out)
+{
+    *out = malloc(sizeof **out);
+    if (!*out) return -1;
+    if (((*out)->fd = open(path, O_WRONLY)) >= 0) return 0;
+    free(*out);
+    *out = NULL;
+    return -1;
+}
+
+int cli_shared_write_at(cli_shared_file *f, uint64_t offset, const void *data, size_t bytes)
+{
+    for (const char *p = data; bytes;) {
+        ssize_t n = pwrite(f->fd, p, bytes, (off_t)offset);
+        if (n <= 0) return -1;
+        p += n, bytes -= (size_t)n, offset += (uint64_t)n;
+    }
+    return 0;
+}
+
+int cli_shared_close(cli_shared_file *f)
+{
+    int rc = close(f->fd);
+    free(f);
+    return rc;
+}
+
+/* One process has no other rank to send to or receive from. */
+int cli_ranks_send_slice(int to, const void *data, size_t bytes) { (void)to, (void)data, (void)bytes; return -1; }
+void cli_ranks_send_filler(int to, size_t bytes, size_t count) { (void)to, (void)bytes, (void)count; }
+int cli_ranks_recv_slice(int from, void *data, size_t bytes) { (void)from, (void)data, (void)bytes; return -1; }
+void cli_ranks_wait_sends(void) {}

@@ -61,8 +61,13 @@ typedef struct ct_fileset {
 } ct_fileset;
 
 ct_status ct_fileset_add(ct_fileset *s, const char *path, char **tmp_path);
+/* A temporary made elsewhere (tmp, complete or to be completed before
+ * commit) joins the set as path's. */
+ct_status ct_fileset_adopt(ct_fileset *s, const char *path, const char *tmp);
 ct_status ct_fileset_commit(ct_fileset *s);
 void ct_fileset_discard(ct_fileset *s);
+/* The mode a new file gets here (0666 less the umask), for temporaries. */
+unsigned ct_default_file_mode(void);
 /* fsync a file written under tmp (path names it in messages). */
 ct_status ct_fsync_path(const char *tmp, const char *path);
 
@@ -276,6 +281,9 @@ static inline double ct_screen_cycles_per_meter(double wavelength, double screen
 /* Everything ct_job_run does before the first slice (surface, wavelength,
  * propagator, warnings), then frees it: for ct_job_plan (build.c). */
 ct_status ct_job_prepare_only(const ct_job *job, ct_job_result *result);
+/* What the writers of a job are told about its table (build.c); result
+ * gives the chosen wavelength (job_id is left for ct_table_id). */
+ct_table_info ct_job_table_info(const ct_job *job, const ct_job_result *result);
 
 /* JSON sidecar with every parameter of the table (sidecar.c), written to
  * tmp (path names it in messages). */
@@ -296,8 +304,10 @@ typedef struct ct_manifest ct_manifest;
  * own list, NAME.ext.frames.AAAA-BBBB, so ranges run side by side; a whole
  * run's first commit merges and removes them. resume: read every list of
  * the output and keep the units whose files all verify (size and CRC-32)
- * under the same job id. Nothing is written until the first
- * ct_manifest_record. */
+ * under the same job id (CT_RESUME_SIZES: the size only, the list's CRC
+ * taken as it is, for lists just written by the ranks of one run).
+ * Nothing is written until the first ct_manifest_record. */
+#define CT_RESUME_SIZES 2
 ct_status ct_manifest_open(const char *out_path, const char *job_id, size_t units, size_t begin, size_t end,
                            int resume, ct_manifest **out);
 int ct_manifest_complete(const ct_manifest *m, size_t unit);

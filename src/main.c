@@ -52,6 +52,8 @@ static double now(void)
 struct report {
     double start, last;
     int tty, quiet;
+    struct cli_share *share;  /* the ranks' share of the build */
+    const ct_job *job;
 };
 
 static void on_warning(void *user, ct_warning kind, const char *msg)
@@ -106,7 +108,7 @@ static void print_summary(const struct cli *c, const ct_job_result *res, double 
         for (size_t o = 0; o < c->output_count; o++) fprintf(stderr, "caustab: wrote %s\n", c->outputs[o]);
         return;
     }
-    size_t slices = j->depth_count * res->frames_built;
+    size_t slices = res->slices_built;
     char kept[96] = "";
     if (j->frame_end)
         snprintf(kept, sizeof kept, " (frames %zu-%zu%s)", j->frame_begin + 1, j->frame_end,
@@ -114,7 +116,7 @@ static void print_summary(const struct cli *c, const ct_job_result *res, double 
     else if (res->frames_kept)
         snprintf(kept, sizeof kept, " (%zu kept)", res->frames_kept);
     char writing[640] = "";
-    if (c->output_count)
+    if (c->output_count && res->slowest_output_seconds > 0)
         snprintf(writing, sizeof writing, "; writers %.3f s, slowest %s %.3f s", res->write_seconds,
                  c->outputs[res->slowest_output], res->slowest_output_seconds);
     /* thread times: what computing and what writing cost, apart, even
@@ -136,36 +138,23 @@ static void print_summary(const struct cli *c, const ct_job_result *res, double 
 
 /* ------------------------------------------------------------ ranks */
 
-/* Several ranks (build/caustab-mpi) share an animation whose outputs are
- * all per-frame files (.vdb, .exr, .png): rank r builds the r-th of R
- * contiguous blocks of the frames (frames cost the same: blocks balance to
- * one frame), each a --frame-range run with its own list of frames. Other
- * builds -- stills, .npy and .df3, which hold every frame in one file --
- * run on rank 0 alone while the others wait. */
-static int frames_splittable(const struct cli *c)
+static int on_slice(void *user, size_t frame, size_t depth, const void *values)
 {
-    if (!c->job.animated) return 0;
-    for (size_t o = 0; o < c->output_count; o++)
-        if (!ct_writer_per_frame(c->outputs[o])) return 0;
-    return 1;
+    struct report *r = user;
+    return cli_share_slice(r->share, r->job, frame, depth, values);
 }
 
-static int frames_split(const struct cli *c)
+static int on_fetch(void *user, size_t frame, size_t depth, void *values)
 {
-    return cli_rank_count() > 1 && c->mode == CLI_BUILD && frames_splittable(c);
-}
-
-/* This rank's block of [begin, end). */
-static void rank_block(size_t begin, size_t end, size_t *b, size_t *e)
-{
-    size_t n = end - begin, r = (size_t)cli_rank(), k = (size_t)cli_rank_count();
-    *b = begin + n * r / k, *e = begin + n * (r + 1) / k;
+    struct report *r = user;
+    return cli_share_fetch(r->share, r->job, frame, depth, values);
 }
 
 static int run_one(struct cli *c, int slice, struct report *rep, ct_job_result *res, int *stopped)
 {
     ct_job_hooks hooks = {.warning = on_warning, .progress = on_progress, .cancel = on_cancel, .note = on_note,
-                          .user = rep};
+                          .slice = cli_share_writes(rep->share) ? on_slice : NULL,
+                          .fetch = cli_share_fetches(rep->share) ? on_fetch : NULL, .user = rep};
     ct_status st = slice ? ct_slice_run(&c->job, c->line_axis, c->line_position, &hooks, res)
                          : ct_job_run(&c->job, &hooks, res);
     *stopped = 0;
@@ -178,53 +167,41 @@ static int run_one(struct cli *c, int slice, struct report *rep, ct_job_result *
     return st == CT_ECANCELED && stop_signal ? 128 + stop_signal : cli_exit_code(st);
 }
 
-/* After the ranks: rank 0 checks every frame (sizes, CRC-32s) and merges
- * the ranks' lists into the one list a single process writes. The job id
- * is the same on every rank that built frames (a rank may have none). */
-static int merge_ranks(const struct cli *c, const char *job_id)
-{
-    char id[CT_JOB_ID_LEN + 1] = {0};
-    snprintf(id, sizeof id, "%s", job_id);
-    cli_ranks_share_text(id, sizeof id);
-    if (cli_rank() != 0 || c->job.frame_begin > 0 || (c->job.frame_end && c->job.frame_end < c->job.frame_count))
-        return 0;  /* a --frame-range of a farm stays a range list */
-    for (size_t o = 0; o < c->output_count; o++)
-        if (ct_frames_merge(c->outputs[o], id, c->job.frame_count) != CT_OK)
-            return fprintf(stderr, "caustab: %s\n", ct_last_error()), CLI_EXIT_IO;
-    return 0;
-}
-
 static int run_job(struct cli *c, int slice)
 {
     char buf[4200];
     c->job.wisdom = wisdom_path(buf, sizeof buf);
     if (cli_rank() > 0) c->quiet = 1;  /* rank 0 reports; the others only their failures */
-    struct report rep = {.start = now(), .tty = !c->quiet && isatty(2), .quiet = c->quiet};
+    struct cli_share *share = cli_share_create();
+    if (!share) return fprintf(stderr, "caustab: out of memory\n"), CLI_EXIT_IO;
+    struct report rep = {.start = now(), .tty = !c->quiet && isatty(2), .quiet = c->quiet, .share = share,
+                         .job = &c->job};
     ct_job_result res;
+    memset(&res, 0, sizeof res);
     catch_signals();
-    int split = frames_split(c), stopped = 0, rc = 0;
-    size_t given_end = c->job.frame_end;
-    size_t begin = c->job.frame_begin, end = given_end ? given_end : c->job.frame_count, b, e;
-    rank_block(begin, end, &b, &e);
-    if (split) c->job.frame_begin = b, c->job.frame_end = e;
-    if (!split && cli_rank_count() > 1 && cli_rank() == 0 && !c->quiet)
-        fprintf(stderr, "caustab: rank 0 builds this alone (a still, or an output holding every frame in one "
-                "file); %d ranks wait\n", cli_rank_count() - 1);
-    if ((split && b < e) || (!split && cli_rank() == 0)) rc = run_one(c, slice, &rep, &res, &stopped);
-    else memset(&res, 0, sizeof res);
-    rc = cli_ranks_agree(rc, stopped);
-    c->job.frame_begin = begin, c->job.frame_end = given_end;
-    if (!rc && split) rc = cli_ranks_agree(merge_ranks(c, b < e ? res.job_id : ""), 0);
-    if (rc || c->quiet) return rc;
-    print_summary(c, &res, now() - rep.start);
-    if (split)
-        fprintf(stderr, "caustab: %d ranks built frames %zu-%zu (the summary above: rank 0's, frames %zu-%zu)\n",
-                cli_rank_count(), begin + 1, end, b + 1, e);
-    return 0;
+    int stopped = 0, rc = cli_share_begin(c, share);
+    if (!rc && cli_share_runs(share)) rc = run_one(c, slice, &rep, &res, &stopped);
+    rc = cli_share_end(c, share, rc, stopped, &res);
+    if (!rc && !c->quiet) {
+        print_summary(c, &res, now() - rep.start);
+        cli_share_describe(c, share, stderr);
+    }
+    cli_share_destroy(share);
+    return rc;
 }
 
 /* plan --ranks R (plan_ranks below). */
-struct ranks_plan { int ranks, split; size_t frames_per_rank; size_t peak; double seconds, merge_seconds; };
+struct ranks_plan {
+    int ranks;
+    enum cli_share_kind kind;
+    size_t units_per_rank;  /* frames (frames) or slices (slices, units), or the frames rank 0 builds alone */
+    size_t peak;
+    double seconds, merge_seconds;
+};
+
+static const char *const share_names[] = {
+    [CLI_SHARE_NONE] = "none", [CLI_SHARE_FRAMES] = "frames", [CLI_SHARE_SLICES] = "slices", [CLI_SHARE_UNITS] = "units",
+};
 
 static void plan_json(const struct cli *c, const ct_plan *p, const struct ranks_plan *rp)
 {
@@ -245,34 +222,77 @@ static void plan_json(const struct cli *c, const ct_plan *p, const struct ranks_
         printf("%s{\"path\": \"%s\", \"bytes\": %zu}", o ? ", " : "", c->outputs[o], p->output_bytes[o]);
     printf("]");
     if (rp)
-        printf(", \"ranks\": %d, \"ranks_split_frames\": %s, \"frames_per_rank\": %zu, "
-               "\"per_rank_peak_memory_bytes\": %zu, \"ranks_predicted_seconds\": %.6g, \"merge_seconds\": %.6g",
-               rp->ranks, rp->split ? "true" : "false", rp->frames_per_rank, rp->peak, rp->seconds, rp->merge_seconds);
+    {
+        int frames = rp->kind == CLI_SHARE_FRAMES || rp->kind == CLI_SHARE_NONE;
+        printf(", \"ranks\": %d, \"ranks_split\": \"%s\", \"ranks_split_frames\": %s, \"frames_per_rank\": %zu, "
+               "\"slices_per_rank\": %zu, \"per_rank_peak_memory_bytes\": %zu, \"ranks_predicted_seconds\": %.6g, "
+               "\"merge_seconds\": %.6g", rp->ranks, share_names[rp->kind], rp->kind == CLI_SHARE_FRAMES ? "true" : "false",
+               frames ? rp->units_per_rank : 0, frames ? rp->units_per_rank * c->job.depth_count : rp->units_per_rank,
+               rp->peak, rp->seconds, rp->merge_seconds);
+    }
     printf("}\n");
 }
 
-/* plan --ranks R: the largest rank's block of frames (or, for what the
- * ranks cannot share, the whole job on rank 0), plus MPI's start-up and
- * rank 0's read-back of every file when it merges the lists. */
+/* plan --ranks R: the largest rank's block of frames or slices (or, for
+ * what the ranks cannot share, the whole job on rank 0), plus MPI's
+ * start-up and rank 0's merge of the frame lists (a stat() per file). */
 
 #define MPI_START_SECONDS 0.3   /* mpirun -n 2 of an empty program here: 0.17-0.37 s */
-#define READ_BACK_BYTES_PER_SECOND 1.7e9  /* zlib's crc32 on this machine kind */
+#define MERGE_SECONDS_PER_FILE 2e-5  /* rank 0's stat() of each file and its list line, on a local disk */
 #define MPI_BASE_BYTES ((size_t)8 << 20)  /* Open MPI's libraries and components in each rank (measured: 7.7 -> 16 MB) */
+
+/* A rank's largest share as a job to plan: its block of whole frames, or
+ * its every R-th slice (for fewer slices than a frame has, that many
+ * depths of one frame, every R-th, into depths[]: a beam costs more deep). */
+static ct_job rank_job(const struct cli *c, enum cli_share_kind kind, size_t *units, const char **outs, double *depths)
+{
+    ct_job j = c->job;
+    size_t r = (size_t)c->ranks, begin = j.frame_begin, end = j.frame_end ? j.frame_end : j.frame_count;
+    if (kind == CLI_SHARE_FRAMES) {
+        *units = (end - begin + r - 1) / r;
+        j.frame_begin = begin, j.frame_end = begin + *units;
+        /* the per-frame outputs; a .npy beside them costs its bytes only */
+        j.output_count = 0;
+        for (size_t o = 0; o < c->output_count; o++)
+            if (ct_writer_per_frame(c->outputs[o])) outs[j.output_count++] = c->outputs[o];
+        j.outputs = outs;
+        return j;
+    }
+    size_t slices = j.frame_count * j.depth_count;
+    *units = (slices + r - 1) / r;
+    if (*units >= j.depth_count) {
+        j.frame_count = (*units + j.depth_count - 1) / j.depth_count;
+        return j;
+    }
+    for (size_t k = 0; k < *units; k++) depths[k] = c->job.depths[k * r < j.depth_count ? k * r : j.depth_count - 1];
+    j.depths = depths, j.depth_count = *units, j.frame_count = 1, j.animated = 0;
+    return j;
+}
 
 static ct_status plan_ranks(struct cli *c, const ct_plan *whole, struct ranks_plan *rp)
 {
     memset(rp, 0, sizeof *rp);
     rp->ranks = c->ranks;
-    rp->split = c->ranks > 1 && frames_splittable(c);
+    rp->kind = cli_share_kind(c, c->ranks);
     size_t begin = c->job.frame_begin, end = c->job.frame_end ? c->job.frame_end : c->job.frame_count;
-    rp->frames_per_rank = rp->split ? (end - begin + (size_t)c->ranks - 1) / (size_t)c->ranks : end - begin;
+    rp->units_per_rank = end - begin;
     ct_plan block = *whole;
-    if (rp->split) {
-        ct_job j = c->job;
-        j.frame_begin = begin, j.frame_end = begin + rp->frames_per_rank;
+    if (rp->kind != CLI_SHARE_NONE) {
+        const char *outs[CLI_MAX_OUTPUTS];
+        static double depths[CT_MAX_DEPTHS];  /* every R-th of the job's */
+        ct_job j = rank_job(c, rp->kind, &rp->units_per_rank, outs, depths);
         ct_status st = ct_job_plan(&j, &block);
         if (st != CT_OK) return st;
-        rp->merge_seconds = (double)whole->output_bytes_total / READ_BACK_BYTES_PER_SECOND;
+        if (c->job.animated && rp->kind != CLI_SHARE_SLICES)  /* rank 0 checks each file's size to merge the lists */
+            rp->merge_seconds = MERGE_SECONDS_PER_FILE * (double)(c->job.frame_count * c->job.depth_count * c->output_count);
+    }
+    if (rp->kind == CLI_SHARE_UNITS) {
+        /* a frame's owner holds what its writers hold for the whole frame
+         * (a .vdb: the volume), a builder the copies of the slices it sends */
+        ct_job one = c->job;
+        one.frame_begin = 0, one.frame_end = 0, one.frame_count = 1, one.animated = 0;
+        size_t owner = ct_job_memory(&one), sender = block.peak_memory_bytes + rp->units_per_rank * ct_job_slice_bytes(&one);
+        block.peak_memory_bytes = owner > sender ? owner : sender;
     }
     rp->peak = block.peak_memory_bytes + MPI_BASE_BYTES;
     rp->seconds = MPI_START_SECONDS + block.predicted_seconds + rp->merge_seconds;
@@ -306,13 +326,18 @@ static int run_plan(struct cli *c)
     for (size_t o = 0; o < c->output_count; o++)
         printf("output      %s: %.1f MiB\n", c->outputs[o], (double)p.output_bytes[o] / 1048576.0);
     if (!c->ranks) return 0;
-    if (rp.split)
-        printf("ranks       %d (build/caustab-mpi): %zu frames a rank at most, %.1f MiB peak each; %.2f s predicted "
-               "(%.2f s of it rank 0's check of every file)\n", rp.ranks, rp.frames_per_rank,
-               (double)rp.peak / 1048576.0, rp.seconds, rp.merge_seconds);
+    if (rp.kind == CLI_SHARE_SLICES || rp.kind == CLI_SHARE_UNITS)
+        printf("ranks       %d (build/caustab-mpi): %zu %s a rank at most%s, %.1f MiB peak each; %.2f s predicted\n",
+               rp.ranks, rp.units_per_rank, rp.units_per_rank == 1 ? "slice" : "slices",
+               rp.kind == CLI_SHARE_SLICES ? ", written in place by each" : ", each frame written by its first depth's rank",
+               (double)rp.peak / 1048576.0, rp.seconds);
+    else if (rp.kind == CLI_SHARE_FRAMES)
+        printf("ranks       %d (build/caustab-mpi): %zu %s a rank at most, %.1f MiB peak each; %.2f s predicted "
+               "(%.2f s of it rank 0's merge of the frame lists)\n", rp.ranks, rp.units_per_rank,
+               rp.units_per_rank == 1 ? "frame" : "frames", (double)rp.peak / 1048576.0, rp.seconds, rp.merge_seconds);
     else if (rp.ranks > 1)
-        printf("ranks       %d (build/caustab-mpi): rank 0 builds this alone (a still, or .npy/.df3), %.1f MiB; "
-               "%.2f s predicted\n", rp.ranks, (double)rp.peak / 1048576.0, rp.seconds);
+        printf("ranks       %d (build/caustab-mpi): rank 0 builds this alone (a .df3, or a .npy with --resume or "
+               "--frame-range), %.1f MiB; %.2f s predicted\n", rp.ranks, (double)rp.peak / 1048576.0, rp.seconds);
     else
         printf("ranks       1 (build/caustab-mpi): one process, %.1f MiB; %.2f s predicted with MPI's start-up\n",
                (double)rp.peak / 1048576.0, rp.seconds);

@@ -37,6 +37,7 @@ struct ct_manifest {
     int ranged;
     size_t begin, end;   /* the frames this run writes */
     int lists_read;      /* resume: lists found */
+    int sizes_only;      /* CT_RESUME_SIZES: the lists' CRC-32s are trusted */
     char *dir;           /* its directory, "" or ending in '/' */
     char job[CT_JOB_ID_LEN + 1];
     size_t units;        /* frames; unit index units = CT_UNIT_ALL */
@@ -94,9 +95,11 @@ static int verify_file(ct_manifest *m, const char *line)
         return 0;
     }
     char *path = join(m->dir, line + name_at);
-    uint32_t have_crc;
+    uint32_t have_crc = crc;
     uint64_t have_size;
-    int ok = path && file_crc(path, &have_crc, &have_size);
+    struct stat st;
+    int ok = path && (m->sizes_only ? stat(path, &st) == 0 : file_crc(path, &have_crc, &have_size));
+    if (ok && m->sizes_only) have_size = (uint64_t)st.st_size;
     if (!ok) note(m, "%s is missing or unreadable", path ? path : line + name_at, "");
     else if (have_size != size) note(m, "%s has changed size since it was written (truncated?)", path, "");
     else if (have_crc != crc) note(m, "%s has changed since it was written (CRC-32 differs)", path, "");
@@ -272,6 +275,7 @@ ct_status ct_manifest_open(const char *out_path, const char *job_id, size_t unit
     if (m->ranged) sprintf(m->path, "%s.%04zu-%04zu", m->base, begin + 1, end);
     else strcpy(m->path, m->base);
     memcpy(m->dir, out_path, dir_len), m->dir[dir_len] = 0;
+    m->sizes_only = resume == CT_RESUME_SIZES;
     if (resume) load(m);
     return *out = m, CT_OK;
 }

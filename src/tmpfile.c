@@ -14,11 +14,13 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
-static mode_t default_mode(void)
+/* Temporaries are made 0600 by mkstemp; the files they become get what
+ * open() would have given them. */
+unsigned ct_default_file_mode(void)
 {
     mode_t mask = umask(0);
     umask(mask);
-    return 0666 & ~mask;
+    return 0666 & ~(unsigned)mask;
 }
 
 ct_status ct_tmpfile_open(ct_tmpfile *t, const char *path)
@@ -41,7 +43,7 @@ ct_status ct_tmpfile_open(ct_tmpfile *t, const char *path)
         ct_tmpfile_discard(t);
         CT_FAIL(CT_EIO, "%s: cannot create: %s", path, strerror(err));
     }
-    fchmod(fd, default_mode());
+    fchmod(fd, (mode_t)ct_default_file_mode());
     t->fp = fdopen(fd, "wb");
     if (!t->fp) {
         int err = errno;
@@ -86,18 +88,38 @@ void ct_tmpfile_discard(ct_tmpfile *t)
 
 /* ------------------------------------------------------------ file sets */
 
+/* Room for one more file. */
+static ct_status fileset_grow(ct_fileset *s, const char *path)
+{
+    if (s->count < s->capacity) return CT_OK;
+    size_t cap = s->capacity ? 2 * s->capacity : 8;
+    char **f = realloc(s->final_paths, cap * sizeof *f), **t = NULL;
+    if (f) s->final_paths = f;
+    t = f ? realloc(s->tmp_paths, cap * sizeof *t) : NULL;
+    if (!f || !t) CT_FAIL(CT_ENOMEM, "%s: out of memory", path);
+    s->tmp_paths = t;
+    s->capacity = cap;
+    return CT_OK;
+}
+
+ct_status ct_fileset_adopt(ct_fileset *s, const char *path, const char *tmp)
+{
+    CT_TRY(fileset_grow(s, path));
+    char *fin = strdup(path), *t = strdup(tmp);
+    if (!fin || !t) {
+        free(fin), free(t);
+        CT_FAIL(CT_ENOMEM, "%s: out of memory", path);
+    }
+    s->final_paths[s->count] = fin;
+    s->tmp_paths[s->count] = t;
+    s->count++;
+    return CT_OK;
+}
+
 ct_status ct_fileset_add(ct_fileset *s, const char *path, char **tmp_out)
 {
     *tmp_out = NULL;
-    if (s->count == s->capacity) {
-        size_t cap = s->capacity ? 2 * s->capacity : 8;
-        char **f = realloc(s->final_paths, cap * sizeof *f), **t = NULL;
-        if (f) s->final_paths = f;
-        t = f ? realloc(s->tmp_paths, cap * sizeof *t) : NULL;
-        if (!f || !t) CT_FAIL(CT_ENOMEM, "%s: out of memory", path);
-        s->tmp_paths = t;
-        s->capacity = cap;
-    }
+    CT_TRY(fileset_grow(s, path));
     size_t len = strlen(path);
     char *fin = strdup(path), *tmp = malloc(len + sizeof ".tmp.XXXXXX");
     if (!fin || !tmp) {
@@ -112,7 +134,7 @@ ct_status ct_fileset_add(ct_fileset *s, const char *path, char **tmp_out)
         free(fin), free(tmp);
         CT_FAIL(CT_EIO, "%s: cannot create: %s", path, strerror(err));
     }
-    fchmod(fd, default_mode());
+    fchmod(fd, (mode_t)ct_default_file_mode());
     close(fd);
     s->final_paths[s->count] = fin;
     s->tmp_paths[s->count] = tmp;

@@ -34,18 +34,21 @@ static ct_status put(struct npy *s, const void *data, size_t bytes)
     return CT_OK;
 }
 
-static ct_status write_header(struct npy *s)
+size_t ct_npy_table_header(const ct_table_info *in, unsigned char *buf, size_t size)
 {
-    const ct_table_info *in = s->info;
     char shape[128], channels[32] = "";
     if (ct_info_channels(in) > 1) snprintf(channels, sizeof channels, ", %zu", ct_info_channels(in));
     if (in->animated)
         snprintf(shape, sizeof shape, "(%zu, %zu, %zu, %zu%s)", in->frame_count, in->depth_count, in->n, in->n, channels);
     else
         snprintf(shape, sizeof shape, "(%zu, %zu, %zu%s)", in->depth_count, in->n, in->n, channels);
-    unsigned char head[320];
-    size_t len = ct_npy_header_bytes(head, sizeof head, in->precision == CT_DOUBLE ? 8 : 4, shape);
-    return put(s, head, len);
+    return ct_npy_header_bytes(buf, size, in->precision == CT_DOUBLE ? 8 : 4, shape);
+}
+
+static ct_status write_header(struct npy *s)
+{
+    unsigned char head[CT_NPY_HEADER_MAX];
+    return put(s, head, ct_npy_table_header(s->info, head, sizeof head));
 }
 
 static void npy_destroy(void *state)

@@ -61,7 +61,7 @@ ct_status ct_frames_merge(const char *path, const char *job_id, size_t frame_cou
 {
     if (!ct_writer_per_frame(path)) CT_FAIL(CT_EINVAL, "%s: not a per-frame output (.vdb, .exr, .png)", path);
     ct_manifest *m;
-    CT_TRY(ct_manifest_open(path, job_id, frame_count, 0, 0, 1, &m));
+    CT_TRY(ct_manifest_open(path, job_id, frame_count, 0, 0, CT_RESUME_SIZES, &m));
     ct_status st = CT_OK;
     for (size_t f = 0; f < frame_count && st == CT_OK; f++)
         if (!ct_manifest_complete(m, f))

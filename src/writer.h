@@ -78,6 +78,11 @@ ct_status ct_info_uniform_dz(const char *path, const char *fmt, const ct_table_i
 ct_status ct_pov_include(ct_fileset *files, const char *out_path, const ct_table_info *info, const char *what,
                          void (*extra)(FILE *fp, const char *prefix, const char *stem, void *user), void *user);
 
+/* The .npy header of a table (write_npy.c) into buf: its length, 0 if
+ * size is too small (CT_NPY_HEADER_MAX always suffices). */
+#define CT_NPY_HEADER_MAX 320
+size_t ct_npy_table_header(const ct_table_info *info, unsigned char *buf, size_t size);
+
 /* Single images for the writers of other shapes (write_line.c,
  * write_surface.c): a FLOAT EXR of channel_count interleaved channels with
  * double attributes, and a 16-bit gray PNG with gAMA 1.0, written to tmp

@@ -5,11 +5,21 @@
   3 ranks equals the one-process build: EXR, PNG and include files byte for
   byte, VDB voxel for voxel (pyopenvdb; each .vdb carries a random UUID),
   one merged .frames list per output with the same entries, no range lists.
-- Builds the ranks cannot share (a still; .npy and .df3, which hold every
-  frame in one file) run on rank 0 and equal one process byte for byte.
-- A rank that fails (a full disk) stops every rank: exit 1, its message
-  names the rank and the reason, no temporary is left.
-- SIGTERM to mpirun stops every rank and leaves no temporary; --resume with
+- A .npy is written in place by every rank through MPI-IO: a still split
+  over its depths and an animation over its slices (every output .npy),
+  or over frames beside per-frame outputs, with 1, 2 and 3 ranks, equal
+  one process byte for byte (table, sidecar, .frames list); the summary
+  says each rank built only its own block (nothing gathered).
+- Fewer frames than ranks (a still, a 2-frame loop on 3 ranks) to .exr,
+  .png, .vdb and .npy: the depths are built in blocks and each frame is
+  written by the rank that builds its first depth; equal to one process.
+- Builds the ranks cannot share (.df3, whose one scale spans the table)
+  run on rank 0 and equal one process byte for byte.
+- A rank that fails (a full disk, for per-frame files and for the shared
+  .npy) stops every rank: exit 1, its message names the rank and the
+  reason, no temporary is left.
+- SIGTERM to mpirun stops every rank and leaves no temporary (nor the shared
+  .npy's); --resume with
   another rank count completes the animation, equal to one process.
 """
 import glob
@@ -95,15 +105,23 @@ def test_animation(t):
               % n, (r.returncode, r.stderr[-300:], bad[:5]))
 
 
-def test_more_ranks_than_frames(t):
-    one, d = os.path.join(t, "few_one"), os.path.join(t, "few")
-    os.makedirs(one), os.makedirs(d)
-    args = ["build", "--size", "48", "--depths", "0.1:1:3", "--loop", "2", "--frames", "2", "--threads", "1", "--quiet"]
-    subprocess.run([CT, *args, "-o", os.path.join(one, "f.exr")], check=True)
-    r = mpi(3, args + ["-o", os.path.join(d, "f.exr")])
-    bad = compare_dirs(one, d)
-    check(r.returncode == 0 and not bad, "mpirun -n 3 for 2 frames (rank 0 builds none): equal to one process",
-          (r.returncode, r.stderr[-300:], bad[:5]))
+def test_depth_units(t):
+    """Fewer frames than ranks: the slices in blocks, each frame written by the rank holding its first depth."""
+    still = ["build", "--size", "64", "--depths", "0.1:1:7", "--threads", "1"]
+    short = ["build", "--size", "48", "--depths", "0.1:1:5", "--loop", "2", "--frames", "2", "--threads", "1"]
+    for label, args, names, ranks in (("a still", still, ["s.exr", "s.png", "s.vdb", "s.npy"], (2, 3)),
+                                      ("2 frames", short, ["f.exr", "f.vdb", "f.npy"], (3,))):
+        one = os.path.join(t, "units_one_" + names[0])
+        os.makedirs(one)
+        subprocess.run([CT, *args, "--quiet", *outs(one, names)], check=True)
+        for n in ranks:
+            d = os.path.join(t, "units%d_%s" % (n, names[0]))
+            os.makedirs(d)
+            r = mpi(n, args + outs(d, names), timeout=300)
+            bad = compare_dirs(one, d)
+            check(r.returncode == 0 and not bad and ("%d ranks built slices" % n) in r.stderr,
+                  "mpirun -n %d, %s to .exr, .vdb, .npy...: depths built in blocks, frames written by their first "
+                  "depth's rank, equal to one process" % (n, label), (r.returncode, r.stderr[-300:], bad[:5]))
 
 
 def test_plan_ranks(t):
@@ -115,8 +133,12 @@ def test_plan_ranks(t):
                                      text=True).stdout)
     still = json.loads(subprocess.run([CT, "plan", "--size", "64", "--ranks", "2", "--json", "-o", out],
                                       capture_output=True, text=True).stdout)
-    check(plan["frames_per_rank"] == 4 and plan["ranks_split_frames"] and not still["ranks_split_frames"],
-          "plan --ranks 2: 7 frames -> 4 a rank at most; a still is not split", (plan, still["ranks_split_frames"]))
+    npy = json.loads(subprocess.run([CT, "plan", "--size", "64", "--depths", "0.1:1:9", "--ranks", "2", "--json", "-o",
+                                     os.path.join(t, "pr", "p.npy")], capture_output=True, text=True).stdout)
+    check(plan["frames_per_rank"] == 4 and plan["ranks_split"] == "frames" and still["ranks_split"] == "units"
+          and npy["ranks_split"] == "slices" and npy["slices_per_rank"] == 5,
+          "plan --ranks 2: 7 frames -> 4 a rank at most; a still's .exr in depth blocks; a still's 9 .npy depths -> 5",
+          (plan["ranks_split"], still["ranks_split"], npy.get("ranks_split"), npy.get("slices_per_rank")))
     rss = os.path.join(t, "pr", "rss")
     r = subprocess.run(MPIRUN + ["-n", "2", "sh", "-c", 'exec /usr/bin/time -f %%M -o %s.$OMPI_COMM_WORLD_RANK "$@"'
                                  % rss, "sh", CTM, "build", *args, "--quiet", "-o", out], capture_output=True, text=True)
@@ -129,8 +151,8 @@ def test_plan_ranks(t):
 
 
 def test_rank0_alone(t):
-    for label, args, names in (("a still", ["build", "--size", "64", "--depths", "0.1:1:4", "--threads", "1",
-                                            "--quiet"], ["s.npy", "s.df3", "e.exr"]),
+    for label, args, names in (("a still with a .df3", ["build", "--size", "64", "--depths", "0.1:1:4", "--threads",
+                                                        "1", "--quiet"], ["s.npy", "s.df3", "e.exr"]),
                                ("an animation to .npy and .df3", ANIM, ["b.npy", "b.df3"])):
         one, two = os.path.join(t, "o_" + names[0]), os.path.join(t, "m_" + names[0])
         os.makedirs(one), os.makedirs(two)
@@ -139,6 +161,72 @@ def test_rank0_alone(t):
         bad = compare_dirs(one, two)
         check(r.returncode == 0 and not bad, "mpirun -n 2, %s: rank 0 builds it, equal to one process" % label,
               (r.returncode, r.stderr[-300:], bad[:5]))
+
+
+def test_shared_npy(t):
+    still = ["build", "--size", "64", "--depths", "0.1:1:7", "--threads", "1"]
+    for label, args, names, how in (
+            ("a still's depths", still, ["s.npy"], "slices"),
+            ("an animation's slices", ANIM, ["n.npy"], "slices"),
+            ("an animation's frames beside .exr and .vdb", ANIM, ["m.npy", "m.exr", "m.vdb"], "frames")):
+        one = os.path.join(t, "sh_one_" + names[0])
+        os.makedirs(one)
+        subprocess.run([CT, *args, *outs(one, names)], check=True, capture_output=True)
+        for n in (1, 2, 3):
+            d = os.path.join(t, "sh%d_%s" % (n, names[0]))
+            os.makedirs(d)
+            r = mpi(n, [a for a in args if a != "--quiet"] + outs(d, names))
+            bad = compare_dirs(one, d)
+            told = n == 1 or ("%d ranks built %s" % (n, how)) in r.stderr
+            check(r.returncode == 0 and not bad and told,
+                  "mpirun -n %d, %s: the .npy written in place by the ranks (MPI-IO), equal to one process" % (n, label),
+                  (r.returncode, r.stderr[-300:], bad[:5]))
+
+
+def on_full_disk(t, name, size, ranks, args, ext, what, words):
+    """A build on a tiny tmpfs: exit 1, every word in the message, nothing left there."""
+    small = os.path.join(t, name)
+    os.makedirs(small)
+    if subprocess.run(["mount", "-t", "tmpfs", "-o", "size=" + size, "tmpfs", small]).returncode != 0:
+        print("# no tmpfs mount (not root?): the full-disk check is skipped")
+        return
+    try:
+        r = mpi(ranks, args + ["-o", os.path.join(small, "f" + ext)], timeout=120)
+        left = os.listdir(small)
+        check(r.returncode == 1 and all(w in r.stderr for w in words) and not left,
+              "%s on a full disk: every rank stops (no rank waits on slices owed), exit 1, the reason named, nothing "
+              "left" % what, (r.returncode, r.stderr[-400:], left))
+    finally:
+        subprocess.run(["umount", small])
+
+
+def sigterm_midway(t, name, args, label):
+    """SIGTERM to mpirun once a temporary appears: non-zero exit, no hang, nothing left."""
+    d = os.path.join(t, name)
+    os.makedirs(d)
+    p = subprocess.Popen(MPIRUN + ["-n", "2", CTM] + args,
+                         stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True, cwd=d)
+    t0 = time.time()
+    while time.time() - t0 < 120 and not glob.glob(os.path.join(d, "*.tmp.*")) and p.poll() is None:
+        time.sleep(0.05)
+    time.sleep(0.5)
+    p.send_signal(signal.SIGTERM)
+    err = p.communicate(timeout=120)[1]
+    time.sleep(0.5)
+    check(p.returncode != 0 and not os.listdir(d), "SIGTERM to mpirun while %s: non-zero exit, no hang, nothing left"
+          % label, (p.returncode, err[-300:], os.listdir(d)))
+
+
+def test_share_faults(t):
+    small_anim = ["build", "--size", "96", "--depths", "0.1:1:6", "--loop", "2", "--frames", "8", "--threads", "1",
+                  "--quiet"]
+    on_full_disk(t, "small_npy", "400k", 2, small_anim, ".npy", "a .npy every rank writes in place", ["disk", "rank"])
+    on_full_disk(t, "small_units", "300k", 3, ["build", "--size", "96", "--depths", "0.1:1:12", "--threads", "1",
+                                               "--quiet"], ".exr", "a still's .exr in depth units", ["No space left"])
+    big = ["build", "--size", "1024", "--threads", "1", "--quiet"]
+    sigterm_midway(t, "sig_units", big + ["--depths", "0.1:1:48", "-o", "s.exr", "-o", "s.vdb"],
+                   "a still is built in depth units")
+    sigterm_midway(t, "sig_npy", big + ["--depths", "0.1:1:96", "-o", "s.npy"], "the ranks write one .npy")
 
 
 def test_failing_rank(t):
@@ -206,9 +294,11 @@ def main():
     t = tempfile.mkdtemp()
     try:
         test_animation(t)
-        test_more_ranks_than_frames(t)
+        test_depth_units(t)
         test_plan_ranks(t)
         test_rank0_alone(t)
+        test_shared_npy(t)
+        test_share_faults(t)
         test_failing_rank(t)
         test_input_on_one_rank(t)
         test_sigterm_resume(t)

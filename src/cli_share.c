@@ -1,0 +1,319 @@
+/*
+ * cli_share.c -- how the ranks of build/caustab-mpi share one build (in
+ * the one-process program everything here passes through).
+ *
+ *   slices  every output is .npy: the frames x depths slices dealt out
+ *           cyclically (rank r builds slices r, r + R, r + 2R, ...: a beam
+ *           slice costs more the deeper it is, so contiguous blocks would
+ *           not balance; a still splits its depths), each rank writing its
+ *           own into the one file through MPI-IO at their offsets: nothing
+ *           is gathered;
+ *   frames  an animation with at least R frames (or --resume) whose
+ *           outputs are per-frame files (.vdb, .exr, .png) and .npy: R
+ *           contiguous blocks of whole frames, each a frame-range run
+ *           with its own list, merged by rank 0 at the end; a .npy beside
+ *           them is written in place as above;
+ *   units   the same outputs with fewer frames than ranks (a still, a
+ *           short loop): the slices dealt out as for "slices"; frame f is
+ *           written by rank f (its owner: one frame each), which receives
+ *           the frame's depths from the ranks that build them, in depth
+ *           order (each sends a slice as soon as it is built and keeps a
+ *           copy until it is received; as the owner takes them in the
+ *           order they are built, few wait at a time);
+ *   none    the rest (a .df3, whose one scale needs the whole table; a
+ *           .npy with --resume or --frame-range): rank 0 builds it alone.
+ *
+ * Every rank goes through the frames in order and waits only for slices of
+ * the frame it owns, which the others build before any later frame's: the
+ * rank waiting on the earliest frame always gets what it waits for, so no
+ * two ranks wait on each other. A rank that stops early still sends every
+ * slice it owes (as filler) and receives every one it is owed, so that
+ * the exchange always completes.
+ *
+ * Rank 0 creates each shared .npy's temporary (header, full size), every
+ * rank opens it (collective), and after the ranks agree rank 0 commits it
+ * with its sidecar, or removes it.
+ */
+#include "cli.h"
+
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <strings.h>
+#include <unistd.h>
+
+#define TMP_NAME_MAX 4200
+
+struct shared_npy {
+    const char *path;
+    char tmp[TMP_NAME_MAX];
+    cli_shared_file *file;
+};
+
+struct cli_share {
+    enum cli_share_kind how;
+    size_t begin, end;           /* this rank's frames (frames), or its first
+                                    slice and the span's end (every R-th) */
+    size_t first, last;          /* slices, units: the span the ranks share */
+    size_t frame0;               /* units: the span's first frame (rank 0's) */
+    size_t depths;               /* per frame */
+    size_t sent, received;       /* units: slices sent to owners, received from builders */
+    struct shared_npy npy[CLI_MAX_OUTPUTS];
+    size_t npy_count;
+    const char *outputs[CLI_MAX_OUTPUTS]; /* the user's, restored at the end */
+    size_t output_count, frame_begin, frame_end;
+    int failed;                  /* cli_share_slice failed on this rank */
+};
+
+static int is_npy(const char *path)
+{
+    size_t len = strlen(path);
+    return len > 4 && !strcasecmp(path + len - 4, ".npy");
+}
+
+enum cli_share_kind cli_share_kind(const struct cli *c, int ranks)
+{
+    if (ranks < 2 || c->mode == CLI_SLICE) return CLI_SHARE_NONE;  /* plan asks as build would */
+    size_t npy = 0, per_frame = 0;
+    for (size_t o = 0; o < c->output_count; o++) {
+        npy += is_npy(c->outputs[o]);
+        per_frame += ct_writer_per_frame(c->outputs[o]) != 0;
+    }
+    const ct_job *j = &c->job;
+    int range = j->frame_begin > 0 || j->frame_end != 0;
+    size_t frames = (j->frame_end ? j->frame_end : j->frame_count) - j->frame_begin;
+    if (npy == c->output_count && !range) return CLI_SHARE_SLICES;
+    if (npy + per_frame != c->output_count) return CLI_SHARE_NONE;
+    if (npy && (range || j->resume)) return CLI_SHARE_NONE;  /* the .npy needs every frame built */
+    if (j->animated && (frames >= (size_t)ranks || j->resume)) return CLI_SHARE_FRAMES;
+    if (ct_job_slice_bytes(j) > (size_t)1 << 30) return j->animated ? CLI_SHARE_FRAMES : CLI_SHARE_NONE;
+    return CLI_SHARE_UNITS;
+}
+
+/* Block r of R near-equal blocks of [begin, end) (frames), counted from
+ * the end so that rank 0 has one whenever there is anything. */
+static void block(size_t begin, size_t end, size_t r, size_t k, size_t *b, size_t *e)
+{
+    size_t n = end - begin;
+    *b = begin + n - n * (k - r) / k, *e = begin + n - n * (k - r - 1) / k;
+}
+
+static size_t ranks(void) { return (size_t)cli_rank_count(); }
+
+/* The rank that builds slice s (slices, units). */
+static int builder(const struct cli_share *s, size_t slice) { return (int)((slice - s->first) % ranks()); }
+
+/* The rank that writes frame f (units: fewer frames than ranks). */
+static int owner(const struct cli_share *s, size_t frame) { return (int)(frame - s->frame0); }
+static int owns(const struct cli_share *s, size_t frame) { return owner(s, frame) == cli_rank(); }
+
+struct cli_share *cli_share_create(void) { return calloc(1, sizeof(struct cli_share)); }
+void cli_share_destroy(struct cli_share *s) { free(s); }
+
+int cli_share_runs(const struct cli_share *s)
+{
+    /* (an owner, rank f < F <= F D, always builds slices of its own) */
+    return s->how == CLI_SHARE_NONE ? cli_rank() == 0 : s->begin < s->end;
+}
+
+int cli_share_writes(const struct cli_share *s) { return s->npy_count > 0 || s->how == CLI_SHARE_UNITS; }
+int cli_share_fetches(const struct cli_share *s) { return s->how == CLI_SHARE_UNITS; }
+
+/* Rank 0 makes the temporaries; every rank opens them. */
+static int open_shared(struct cli *c, struct cli_share *s)
+{
+    int rc = 0;
+    for (size_t k = 0; k < s->npy_count; k++) {
+        struct shared_npy *n = &s->npy[k];
+        memset(n->tmp, 0, sizeof n->tmp);
+        if (cli_rank() == 0 && !rc && ct_npy_shared_create(&c->job, n->path, n->tmp, sizeof n->tmp) != CT_OK) {
+            fprintf(stderr, "caustab: %s\n", ct_last_error());
+            memset(n->tmp, 0, sizeof n->tmp);
+            rc = CLI_EXIT_IO;
+        }
+        cli_ranks_share_text(n->tmp, sizeof n->tmp);
+        if (!n->tmp[0]) return CLI_EXIT_IO;  /* rank 0 said why; every rank sees the empty name */
+        if (cli_shared_open(n->tmp, &n->file) != 0) {
+            fprintf(stderr, "caustab: rank %d of %d: %s: cannot open the shared temporary of %s: %s\n", cli_rank(),
+                    cli_rank_count(), n->tmp, n->path, cli_shared_error());
+            rc = CLI_EXIT_IO;
+        }
+    }
+    return cli_ranks_agree(rc, 0);
+}
+
+/* units: this rank's job writes the frame it owns, if any (a still's: rank 0). */
+static void narrow_to_owned(struct cli *c, const struct cli_share *s)
+{
+    size_t f = s->frame0 + (size_t)cli_rank();
+    if (f * s->depths >= s->last) c->output_count = c->job.output_count = 0;
+    else if (c->job.animated) c->job.frame_begin = f, c->job.frame_end = f + 1;
+}
+
+int cli_share_begin(struct cli *c, struct cli_share *s)
+{
+    memset(s, 0, sizeof *s);
+    s->how = cli_share_kind(c, cli_rank_count());
+    s->output_count = c->output_count;
+    memcpy(s->outputs, c->outputs, sizeof s->outputs);
+    s->frame_begin = c->job.frame_begin, s->frame_end = c->job.frame_end;
+    s->depths = c->job.depth_count;
+    if (s->how == CLI_SHARE_NONE) {
+        if (cli_rank_count() > 1 && cli_rank() == 0 && !c->quiet)
+            fprintf(stderr, "caustab: rank 0 builds this alone (a .df3, or a .npy with --resume or --frame-range); "
+                    "%d ranks wait\n", cli_rank_count() - 1);
+        return 0;
+    }
+    /* the .npy outputs leave the job: the ranks write them themselves */
+    c->output_count = 0;
+    for (size_t o = 0; o < s->output_count; o++) {
+        if (is_npy(s->outputs[o])) s->npy[s->npy_count++].path = s->outputs[o];
+        else c->outputs[c->output_count++] = s->outputs[o];
+    }
+    c->job.output_count = c->output_count;
+    size_t fb = c->job.frame_begin, fe = c->job.frame_end ? c->job.frame_end : c->job.frame_count;
+    size_t r = (size_t)cli_rank(), k = ranks();
+    if (s->how == CLI_SHARE_FRAMES) {
+        block(fb, fe, r, k, &s->begin, &s->end);
+        c->job.frame_begin = s->begin, c->job.frame_end = s->end;
+    } else {
+        s->first = fb * s->depths, s->last = fe * s->depths, s->frame0 = fb;
+        s->begin = s->first + r < s->last ? s->first + r : s->last, s->end = s->last;
+        c->job.slice_begin = s->begin, c->job.slice_end = s->end, c->job.slice_step = k;
+        if (s->how == CLI_SHARE_UNITS) narrow_to_owned(c, s);
+    }
+    return open_shared(c, s);
+}
+
+/* hooks->slice: the slice to its place in every shared .npy and, if
+ * another rank writes its frame, to that rank. */
+int cli_share_slice(struct cli_share *s, const ct_job *job, size_t frame, size_t depth, const void *values)
+{
+    size_t bytes = ct_job_slice_bytes(job), index = frame * job->depth_count + depth;
+    uint64_t at = ct_npy_shared_offset(job, index);
+    for (size_t k = 0; k < s->npy_count; k++)
+        if (cli_shared_write_at(s->npy[k].file, at, values, bytes) != 0) {
+            fprintf(stderr, "caustab: rank %d of %d: %s: write failed (frame %zu, depth %zu): %s\n", cli_rank(),
+                    cli_rank_count(), s->npy[k].path, frame + 1, depth, cli_shared_error());
+            return s->failed = 1;
+        }
+    if (s->how != CLI_SHARE_UNITS || owns(s, frame)) return 0;
+    if (cli_ranks_send_slice(owner(s, frame), values, bytes) != 0) {
+        fprintf(stderr, "caustab: rank %d of %d: out of memory for a slice to send\n", cli_rank(), cli_rank_count());
+        return s->failed = 1;
+    }
+    s->sent++;
+    return 0;
+}
+
+/* hooks->fetch: a slice of a frame this rank writes, from its builder. */
+int cli_share_fetch(struct cli_share *s, const ct_job *job, size_t frame, size_t depth, void *values)
+{
+    s->received++;
+    return cli_ranks_recv_slice(builder(s, frame * job->depth_count + depth), values, ct_job_slice_bytes(job));
+}
+
+/* units, at the end whatever happened: the slices this rank still owes
+ * (filler) and those still owed to it (discarded), so that every send and
+ * receive of the plan is matched. */
+static void settle_exchange(const struct cli *c, struct cli_share *s)
+{
+    if (s->how != CLI_SHARE_UNITS) return;
+    size_t bytes = ct_job_slice_bytes(&c->job), d = s->depths, k = 0;
+    for (size_t i = s->begin; i < s->end; i += ranks()) {  /* this rank's slices, in the order built */
+        if (owns(s, i / d)) continue;
+        if (k++ >= s->sent) cli_ranks_send_filler(owner(s, i / d), bytes, 1);
+    }
+    size_t f = s->frame0 + (size_t)cli_rank();
+    void *scratch = NULL;
+    for (size_t i = f * d, n = 0; i < f * d + d && i < s->last; i++) {  /* the owned frame's, in depth order */
+        if (builder(s, i) == cli_rank() || n++ < s->received) continue;
+        if (!scratch && !(scratch = malloc(bytes))) break;  /* nothing better to do: the run fails anyway */
+        cli_ranks_recv_slice(builder(s, i), scratch, bytes);
+    }
+    free(scratch);
+    cli_ranks_wait_sends();
+}
+
+/* After the ranks: rank 0 checks every frame (sizes, CRC-32s) and merges
+ * the ranks' lists into the one list a single process writes. The job id
+ * is the same on every rank that built frames (a rank may have none). */
+static int merge_lists(const struct cli *c, const struct cli_share *s, const char *job_id)
+{
+    char id[CT_JOB_ID_LEN + 1] = {0};
+    snprintf(id, sizeof id, "%s", job_id);
+    cli_ranks_share_text(id, sizeof id);
+    if (cli_rank() != 0 || s->frame_begin > 0 || (s->frame_end && s->frame_end < c->job.frame_count))
+        return 0;  /* a --frame-range of a farm stays a range list */
+    for (size_t o = 0; o < c->output_count; o++)
+        if (!is_npy(c->outputs[o]) && ct_frames_merge(c->outputs[o], id, c->job.frame_count) != CT_OK)
+            return fprintf(stderr, "caustab: %s\n", ct_last_error()), CLI_EXIT_IO;
+    return 0;
+}
+
+/* Rank 0 commits every shared .npy with its sidecar (the wavelength: of
+ * any rank that built, all choose the same), or removes them. */
+static int commit_shared(struct cli *c, struct cli_share *s, int rc, const ct_job_result *res, int ran)
+{
+    char wavelength[64] = {0};
+    if (ran && !rc) snprintf(wavelength, sizeof wavelength, "%a", res->wavelength);
+    cli_ranks_share_text(wavelength, sizeof wavelength);
+    for (size_t k = 0; k < s->npy_count && cli_rank() == 0; k++) {
+        ct_job_result built = {.wavelength = strtod(wavelength, NULL)};
+        if (!rc && ct_npy_shared_commit(&c->job, &built, s->npy[k].tmp, s->npy[k].path) != CT_OK) {
+            fprintf(stderr, "caustab: %s\n", ct_last_error());
+            rc = CLI_EXIT_IO;
+        }
+        if (rc) unlink(s->npy[k].tmp);
+    }
+    return cli_ranks_agree(rc, 0);
+}
+
+/* The slowest writer by its index among the user's outputs. */
+static void renumber_outputs(const struct cli *c, const struct cli_share *s, ct_job_result *res)
+{
+    if (!c->job.output_count) {
+        res->slowest_output_seconds = 0;
+        return;
+    }
+    for (size_t o = 0; o < s->output_count; o++)
+        if (s->outputs[o] == c->outputs[res->slowest_output]) res->slowest_output = o;
+}
+
+int cli_share_end(struct cli *c, struct cli_share *s, int rc, int stopped, ct_job_result *res)
+{
+    if (s->how != CLI_SHARE_NONE && cli_share_runs(s) && !rc) renumber_outputs(c, s, res);
+    if (s->failed) cli_ranks_stop_others();
+    settle_exchange(c, s);
+    for (size_t k = 0; k < s->npy_count; k++)
+        if (s->npy[k].file && cli_shared_close(s->npy[k].file) != 0 && !rc) {
+            fprintf(stderr, "caustab: rank %d of %d: %s: write failed at close: %s\n", cli_rank(), cli_rank_count(),
+                    s->npy[k].path, cli_shared_error());
+            rc = CLI_EXIT_IO;
+        }
+    rc = cli_ranks_agree(rc, stopped);
+    int ran = cli_share_runs(s);
+    /* the user's job again: outputs, frames and no slice range */
+    memcpy(c->outputs, s->outputs, sizeof s->outputs);
+    c->output_count = c->job.output_count = s->output_count;
+    c->job.frame_begin = s->frame_begin, c->job.frame_end = s->frame_end;
+    c->job.slice_begin = c->job.slice_end = 0;
+    if (s->how == CLI_SHARE_NONE) return rc;
+    if (s->npy_count) rc = commit_shared(c, s, rc, res, ran);
+    if (!rc && c->job.animated && s->npy_count < s->output_count)
+        rc = cli_ranks_agree(merge_lists(c, s, ran ? res->job_id : ""), 0);
+    return rc;
+}
+
+void cli_share_describe(const struct cli *c, const struct cli_share *s, FILE *fp)
+{
+    if (s->how == CLI_SHARE_NONE) return;
+    if (s->how == CLI_SHARE_FRAMES)
+        fprintf(fp, "caustab: %d ranks built frames %zu-%zu (the summary above: rank 0's, frames %zu-%zu)\n",
+                cli_rank_count(), s->frame_begin + 1, s->frame_end ? s->frame_end : c->job.frame_count, s->begin + 1,
+                s->end);
+    else
+        fprintf(fp, "caustab: %d ranks built slices %zu-%zu, every %d-th each (the summary above: rank 0's, from "
+                "slice %zu)%s\n", cli_rank_count(), s->first + 1, s->last, cli_rank_count(), s->begin + 1,
+                s->how == CLI_SHARE_UNITS ? "; each frame written by one rank" : "");
+}
