@@ -719,6 +719,27 @@ ct_status ct_job_run(const ct_job *job, const ct_job_hooks *hooks, ct_job_result
 ct_status ct_npy_shared_create(const ct_job *job, const char *path, char *tmp, size_t size);
 uint64_t ct_npy_shared_offset(const ct_job *job, size_t slice);
 ct_status ct_npy_shared_commit(const ct_job *job, const ct_job_result *result, const char *tmp, const char *path);
+/* The same for -o PATH.df3 (POV-Ray density: one 0..1 scale over the whole
+ * table, so in two passes). ct_df3_shared_create makes the temporary of
+ * every frame's file, header written, at full size, each named by the
+ * file, ".tmp." and token (any short word the processes agree on);
+ * ct_df3_shared_place names the temporary that holds slice s and the
+ * offset of its voxels there. Pass one: ct_df3_peak of every slice (the
+ * largest luminance); the processes agree on the largest of all. Pass two:
+ * ct_df3_voxels turns each slice into its ct_df3_voxel_bytes(job) bytes,
+ * written at its place. ct_df3_shared_commit then writes NAME.inc with
+ * that scale and renames every file into place, all or nothing;
+ * ct_df3_shared_discard removes the temporaries (after a failure). */
+ct_status ct_df3_shared_create(const ct_job *job, const char *path, const char *token);
+ct_status ct_df3_shared_place(const ct_job *job, const char *path, const char *token, size_t slice, char *tmp,
+                              size_t size, uint64_t *offset);
+ct_status ct_df3_peak(const ct_job *job, const void *slice, double *peak);
+size_t ct_df3_voxel_bytes(const ct_job *job);
+ct_status ct_df3_voxels(const ct_job *job, const void *slice, double peak, void *out);
+ct_status ct_df3_shared_commit(const ct_job *job, const ct_job_result *result, const char *path, const char *token,
+                               double peak);
+void ct_df3_shared_discard(const ct_job *job, const char *path, const char *token);
+
 /* Bytes of one slice of the job's outputs: out_size (or N) squared, times
  * the channels, times 4 (float) or 8 (double). */
 size_t ct_job_slice_bytes(const ct_job *job);

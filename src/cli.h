@@ -121,6 +121,8 @@ void cli_share_describe(const struct cli *c, const struct cli_share *s, FILE *fp
  * received from rank `from` (0 or -1), in the order they were sent; and,
  * at the end, waiting until every send was received. */
 int cli_ranks_send_slice(int to, const void *data, size_t bytes);
+/* The largest *v of every rank, into *v (collective). */
+void cli_ranks_max(double *v);
 void cli_ranks_send_filler(int to, size_t bytes, size_t count);
 int cli_ranks_recv_slice(int from, void *data, size_t bytes);
 void cli_ranks_wait_sends(void);

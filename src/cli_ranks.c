@@ -69,3 +69,4 @@ int cli_ranks_send_slice(int to, const void *data, size_t bytes) { (void)to, (vo
 void cli_ranks_send_filler(int to, size_t bytes, size_t count) { (void)to, (void)bytes, (void)count; }
 int cli_ranks_recv_slice(int from, void *data, size_t bytes) { (void)from, (void)data, (void)bytes; return -1; }
 void cli_ranks_wait_sends(void) {}
+void cli_ranks_max(double *v) { (void)v; }

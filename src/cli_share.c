@@ -2,17 +2,17 @@
  * cli_share.c -- how the ranks of build/caustab-mpi share one build (in
  * the one-process program everything here passes through).
  *
- *   slices  every output is .npy: the frames x depths slices dealt out
+ *   slices  every output is .npy or .df3: the frames x depths slices dealt out
  *           cyclically (rank r builds slices r, r + R, r + 2R, ...: a beam
  *           slice costs more the deeper it is, so contiguous blocks would
  *           not balance; a still splits its depths), each rank writing its
  *           own into the one file through MPI-IO at their offsets: nothing
  *           is gathered;
  *   frames  an animation with at least R frames (or --resume) whose
- *           outputs are per-frame files (.vdb, .exr, .png) and .npy: R
+ *           outputs are per-frame files (.vdb, .exr, .png), .npy, .df3: R
  *           contiguous blocks of whole frames, each a frame-range run
- *           with its own list, merged by rank 0 at the end; a .npy beside
- *           them is written in place as above;
+ *           with its own list, merged by rank 0 at the end; a .npy or
+ *           .df3 beside them is written in place as above;
  *   units   the same outputs with fewer frames than ranks (a still, a
  *           short loop): the slices dealt out as for "slices"; frame f is
  *           written by rank f (its owner: one frame each), which receives
@@ -20,8 +20,8 @@
  *           order (each sends a slice as soon as it is built and keeps a
  *           copy until it is received; as the owner takes them in the
  *           order they are built, few wait at a time);
- *   none    the rest (a .df3, whose one scale needs the whole table; a
- *           .npy with --resume or --frame-range): rank 0 builds it alone.
+ *   none    a .npy or .df3 with --resume or --frame-range (they hold
+ *           every frame): rank 0 builds it alone.
  *
  * Every rank goes through the frames in order and waits only for slices of
  * the frame it owns, which the others build before any later frame's: the
@@ -32,7 +32,11 @@
  *
  * Rank 0 creates each shared .npy's temporary (header, full size), every
  * rank opens it (collective), and after the ranks agree rank 0 commits it
- * with its sidecar, or removes it.
+ * with its sidecar, or removes it. A .df3 has one scale, the largest
+ * luminance of the table: each rank keeps its slices in a scratch file
+ * beside the output as it builds them, the ranks agree on the largest
+ * peak (a reduction), and then each writes its voxels into every frame's
+ * file through MPI-IO; rank 0 commits the files with NAME.inc.
  */
 #include "cli.h"
 
@@ -50,6 +54,12 @@ struct shared_npy {
     cli_shared_file *file;
 };
 
+struct shared_df3 {
+    const char *path;
+    FILE *scratch;   /* this rank's slices, in the order built (unlinked) */
+    double peak;     /* the largest luminance of this rank's slices, then of all */
+};
+
 struct cli_share {
     enum cli_share_kind how;
     size_t begin, end;           /* this rank's frames (frames), or its first
@@ -60,23 +70,31 @@ struct cli_share {
     size_t sent, received;       /* units: slices sent to owners, received from builders */
     struct shared_npy npy[CLI_MAX_OUTPUTS];
     size_t npy_count;
+    struct shared_df3 df3[CLI_MAX_OUTPUTS];
+    size_t df3_count;
+    char token[32];              /* names the .df3 temporaries of this run */
     const char *outputs[CLI_MAX_OUTPUTS]; /* the user's, restored at the end */
     size_t output_count, frame_begin, frame_end;
     int failed;                  /* cli_share_slice failed on this rank */
 };
 
-static int is_npy(const char *path)
+static int has_extension(const char *path, const char *ext)
 {
-    size_t len = strlen(path);
-    return len > 4 && !strcasecmp(path + len - 4, ".npy");
+    size_t len = strlen(path), n = strlen(ext);
+    return len > n && !strcasecmp(path + len - n, ext);
 }
+
+static int is_npy(const char *path) { return has_extension(path, ".npy"); }
+static int is_df3(const char *path) { return has_extension(path, ".df3"); }
+/* The outputs that hold every frame in one file (or one scale). */
+static int is_whole(const char *path) { return is_npy(path) || is_df3(path); }
 
 enum cli_share_kind cli_share_kind(const struct cli *c, int ranks)
 {
     if (ranks < 2 || c->mode == CLI_SLICE) return CLI_SHARE_NONE;  /* plan asks as build would */
     size_t npy = 0, per_frame = 0;
     for (size_t o = 0; o < c->output_count; o++) {
-        npy += is_npy(c->outputs[o]);
+        npy += is_whole(c->outputs[o]);
         per_frame += ct_writer_per_frame(c->outputs[o]) != 0;
     }
     const ct_job *j = &c->job;
@@ -84,7 +102,7 @@ enum cli_share_kind cli_share_kind(const struct cli *c, int ranks)
     size_t frames = (j->frame_end ? j->frame_end : j->frame_count) - j->frame_begin;
     if (npy == c->output_count && !range) return CLI_SHARE_SLICES;
     if (npy + per_frame != c->output_count) return CLI_SHARE_NONE;
-    if (npy && (range || j->resume)) return CLI_SHARE_NONE;  /* the .npy needs every frame built */
+    if (npy && (range || j->resume)) return CLI_SHARE_NONE;  /* a .npy, .df3 needs every frame built */
     if (j->animated && (frames >= (size_t)ranks || j->resume)) return CLI_SHARE_FRAMES;
     if (ct_job_slice_bytes(j) > (size_t)1 << 30) return j->animated ? CLI_SHARE_FRAMES : CLI_SHARE_NONE;
     return CLI_SHARE_UNITS;
@@ -107,6 +125,12 @@ static int builder(const struct cli_share *s, size_t slice) { return (int)((slic
 static int owner(const struct cli_share *s, size_t frame) { return (int)(frame - s->frame0); }
 static int owns(const struct cli_share *s, size_t frame) { return owner(s, frame) == cli_rank(); }
 
+/* This rank's slices, in the order it builds them: from own_first up to
+ * own_end, every own_step-th (frames: its frames' every slice). */
+static size_t own_first(const struct cli_share *s) { return s->how == CLI_SHARE_FRAMES ? s->begin * s->depths : s->begin; }
+static size_t own_end(const struct cli_share *s) { return s->how == CLI_SHARE_FRAMES ? s->end * s->depths : s->end; }
+static size_t own_step(const struct cli_share *s) { return s->how == CLI_SHARE_FRAMES ? 1 : ranks(); }
+
 struct cli_share *cli_share_create(void) { return calloc(1, sizeof(struct cli_share)); }
 void cli_share_destroy(struct cli_share *s) { free(s); }
 
@@ -116,8 +140,42 @@ int cli_share_runs(const struct cli_share *s)
     return s->how == CLI_SHARE_NONE ? cli_rank() == 0 : s->begin < s->end;
 }
 
-int cli_share_writes(const struct cli_share *s) { return s->npy_count > 0 || s->how == CLI_SHARE_UNITS; }
+int cli_share_writes(const struct cli_share *s)
+{
+    return s->npy_count > 0 || s->df3_count > 0 || s->how == CLI_SHARE_UNITS;
+}
 int cli_share_fetches(const struct cli_share *s) { return s->how == CLI_SHARE_UNITS; }
+
+static FILE *scratch_beside(const char *path)
+{
+    char name[TMP_NAME_MAX];
+    snprintf(name, sizeof name, "%s.scratch.XXXXXX", path);
+    int fd = mkstemp(name);
+    if (fd >= 0) unlink(name);  /* gone from the directory, whatever happens next */
+    return fd >= 0 ? fdopen(fd, "w+b") : NULL;
+}
+
+/* Rank 0 makes every .df3's frame files (named by a token it chooses);
+ * every rank its scratch file. */
+static int open_df3(struct cli *c, struct cli_share *s)
+{
+    int rc = 0;
+    memset(s->token, 0, sizeof s->token);
+    if (cli_rank() == 0) snprintf(s->token, sizeof s->token, "mpi%ld", (long)getpid());
+    cli_ranks_share_text(s->token, sizeof s->token);
+    for (size_t k = 0; k < s->df3_count && !rc; k++) {
+        if (cli_rank() == 0 && ct_df3_shared_create(&c->job, s->df3[k].path, s->token) != CT_OK) {
+            fprintf(stderr, "caustab: %s\n", ct_last_error());
+            rc = CLI_EXIT_IO;
+        }
+        if (!rc && !(s->df3[k].scratch = scratch_beside(s->df3[k].path))) {
+            fprintf(stderr, "caustab: rank %d of %d: %s: cannot create a scratch file beside it\n", cli_rank(),
+                    cli_rank_count(), s->df3[k].path);
+            rc = CLI_EXIT_IO;
+        }
+    }
+    return cli_ranks_agree(rc, 0);
+}
 
 /* Rank 0 makes the temporaries; every rank opens them. */
 static int open_shared(struct cli *c, struct cli_share *s)
@@ -139,7 +197,7 @@ static int open_shared(struct cli *c, struct cli_share *s)
             rc = CLI_EXIT_IO;
         }
     }
-    return cli_ranks_agree(rc, 0);
+    return rc ? cli_ranks_agree(rc, 0) : open_df3(c, s);
 }
 
 /* units: this rank's job writes the frame it owns, if any (a still's: rank 0). */
@@ -160,7 +218,7 @@ int cli_share_begin(struct cli *c, struct cli_share *s)
     s->depths = c->job.depth_count;
     if (s->how == CLI_SHARE_NONE) {
         if (cli_rank_count() > 1 && cli_rank() == 0 && !c->quiet)
-            fprintf(stderr, "caustab: rank 0 builds this alone (a .df3, or a .npy with --resume or --frame-range); "
+            fprintf(stderr, "caustab: rank 0 builds this alone (a .npy or .df3 with --resume or --frame-range); "
                     "%d ranks wait\n", cli_rank_count() - 1);
         return 0;
     }
@@ -168,6 +226,7 @@ int cli_share_begin(struct cli *c, struct cli_share *s)
     c->output_count = 0;
     for (size_t o = 0; o < s->output_count; o++) {
         if (is_npy(s->outputs[o])) s->npy[s->npy_count++].path = s->outputs[o];
+        else if (is_df3(s->outputs[o])) s->df3[s->df3_count++].path = s->outputs[o];
         else c->outputs[c->output_count++] = s->outputs[o];
     }
     c->job.output_count = c->output_count;
@@ -197,6 +256,15 @@ int cli_share_slice(struct cli_share *s, const ct_job *job, size_t frame, size_t
                     cli_rank_count(), s->npy[k].path, frame + 1, depth, cli_shared_error());
             return s->failed = 1;
         }
+    for (size_t k = 0; k < s->df3_count; k++) {
+        double peak;
+        if (ct_df3_peak(job, values, &peak) != CT_OK || fwrite(values, 1, bytes, s->df3[k].scratch) != bytes) {
+            fprintf(stderr, "caustab: rank %d of %d: %s: scratch write failed (frame %zu, depth %zu)\n", cli_rank(),
+                    cli_rank_count(), s->df3[k].path, frame + 1, depth);
+            return s->failed = 1;
+        }
+        if (peak > s->df3[k].peak) s->df3[k].peak = peak;
+    }
     if (s->how != CLI_SHARE_UNITS || owns(s, frame)) return 0;
     if (cli_ranks_send_slice(owner(s, frame), values, bytes) != 0) {
         fprintf(stderr, "caustab: rank %d of %d: out of memory for a slice to send\n", cli_rank(), cli_rank_count());
@@ -246,9 +314,63 @@ static int merge_lists(const struct cli *c, const struct cli_share *s, const cha
     if (cli_rank() != 0 || s->frame_begin > 0 || (s->frame_end && s->frame_end < c->job.frame_count))
         return 0;  /* a --frame-range of a farm stays a range list */
     for (size_t o = 0; o < c->output_count; o++)
-        if (!is_npy(c->outputs[o]) && ct_frames_merge(c->outputs[o], id, c->job.frame_count) != CT_OK)
+        if (!is_whole(c->outputs[o]) && ct_frames_merge(c->outputs[o], id, c->job.frame_count) != CT_OK)
             return fprintf(stderr, "caustab: %s\n", ct_last_error()), CLI_EXIT_IO;
     return 0;
+}
+
+/* A .df3's second pass (collective): the agreed peak, then frame by frame
+ * (each file opened by every rank) this rank's slices, from its scratch
+ * file, as voxels at their places. */
+static int write_df3(const struct cli *c, struct cli_share *s, struct shared_df3 *d)
+{
+    const ct_job *j = &c->job;
+    cli_ranks_max(&d->peak);
+    size_t bytes = ct_job_slice_bytes(j), vbytes = ct_df3_voxel_bytes(j), depths = j->depth_count;
+    unsigned char *slice = malloc(bytes), *voxels = malloc(vbytes);
+    int rc = slice && voxels && fseek(d->scratch, 0, SEEK_SET) == 0 ? 0 : CLI_EXIT_IO;
+    size_t next = own_first(s);  /* this rank's next slice */
+    for (size_t f = 0; f < j->frame_count; f++) {
+        char tmp[TMP_NAME_MAX];
+        uint64_t at;
+        cli_shared_file *file = NULL;
+        if (ct_df3_shared_place(j, d->path, s->token, f * depths, tmp, sizeof tmp, &at) != CT_OK ||
+            cli_shared_open(tmp, &file) != 0) {
+            rc = CLI_EXIT_IO;
+            break;  /* every rank: the open is agreed */
+        }
+        for (; !rc && next < own_end(s) && next / depths == f; next += own_step(s)) {
+            if (fread(slice, 1, bytes, d->scratch) != bytes || ct_df3_voxels(j, slice, d->peak, voxels) != CT_OK ||
+                ct_df3_shared_place(j, d->path, s->token, next, tmp, sizeof tmp, &at) != CT_OK ||
+                cli_shared_write_at(file, at, voxels, vbytes) != 0)
+                rc = CLI_EXIT_IO;
+        }
+        if (cli_shared_close(file) != 0) rc = CLI_EXIT_IO;
+    }
+    if (rc) fprintf(stderr, "caustab: rank %d of %d: %s: write failed: %s\n", cli_rank(), cli_rank_count(), d->path,
+                    cli_shared_error());
+    free(slice), free(voxels);
+    return cli_ranks_agree(rc, 0);
+}
+
+/* Every .df3: its voxels, then rank 0 commits the files or removes them. */
+static int commit_df3(struct cli *c, struct cli_share *s, int rc, double wavelength)
+{
+    for (size_t k = 0; k < s->df3_count; k++) {
+        struct shared_df3 *d = &s->df3[k];
+        if (!rc) rc = write_df3(c, s, d);
+        ct_job_result built = {.wavelength = wavelength};
+        if (cli_rank() == 0 && !rc && ct_df3_shared_commit(&c->job, &built, d->path, s->token, d->peak) != CT_OK) {
+            fprintf(stderr, "caustab: %s\n", ct_last_error());
+            rc = CLI_EXIT_IO;
+        }
+        rc = cli_ranks_agree(rc, 0);
+    }
+    for (size_t k = 0; k < s->df3_count; k++) {
+        if (s->df3[k].scratch) fclose(s->df3[k].scratch);
+        if (cli_rank() == 0 && rc) ct_df3_shared_discard(&c->job, s->df3[k].path, s->token);
+    }
+    return rc;
 }
 
 /* Rank 0 commits every shared .npy with its sidecar (the wavelength: of
@@ -258,6 +380,7 @@ static int commit_shared(struct cli *c, struct cli_share *s, int rc, const ct_jo
     char wavelength[64] = {0};
     if (ran && !rc) snprintf(wavelength, sizeof wavelength, "%a", res->wavelength);
     cli_ranks_share_text(wavelength, sizeof wavelength);
+    rc = commit_df3(c, s, rc, strtod(wavelength, NULL));
     for (size_t k = 0; k < s->npy_count && cli_rank() == 0; k++) {
         ct_job_result built = {.wavelength = strtod(wavelength, NULL)};
         if (!rc && ct_npy_shared_commit(&c->job, &built, s->npy[k].tmp, s->npy[k].path) != CT_OK) {
@@ -299,8 +422,8 @@ int cli_share_end(struct cli *c, struct cli_share *s, int rc, int stopped, ct_jo
     c->job.frame_begin = s->frame_begin, c->job.frame_end = s->frame_end;
     c->job.slice_begin = c->job.slice_end = 0;
     if (s->how == CLI_SHARE_NONE) return rc;
-    if (s->npy_count) rc = commit_shared(c, s, rc, res, ran);
-    if (!rc && c->job.animated && s->npy_count < s->output_count)
+    if (s->npy_count || s->df3_count) rc = commit_shared(c, s, rc, res, ran);
+    if (!rc && c->job.animated && s->npy_count + s->df3_count < s->output_count)
         rc = cli_ranks_agree(merge_lists(c, s, ran ? res->job_id : ""), 0);
     return rc;
 }

@@ -336,7 +336,7 @@ static int run_plan(struct cli *c)
                "(%.2f s of it rank 0's merge of the frame lists)\n", rp.ranks, rp.units_per_rank,
                rp.units_per_rank == 1 ? "frame" : "frames", (double)rp.peak / 1048576.0, rp.seconds, rp.merge_seconds);
     else if (rp.ranks > 1)
-        printf("ranks       %d (build/caustab-mpi): rank 0 builds this alone (a .df3, or a .npy with --resume or "
+        printf("ranks       %d (build/caustab-mpi): rank 0 builds this alone (a .npy or .df3 with --resume or "
                "--frame-range), %.1f MiB; %.2f s predicted\n", rp.ranks, (double)rp.peak / 1048576.0, rp.seconds);
     else
         printf("ranks       1 (build/caustab-mpi): one process, %.1f MiB; %.2f s predicted with MPI's start-up\n",

@@ -52,14 +52,20 @@ static void df3_destroy(void *state)
     free(s);
 }
 
-static ct_status df3_open(const char *path, const ct_table_info *info, ct_fileset *files, void **state)
+ct_status ct_df3_check(const char *path, const ct_table_info *info, int *bits)
 {
-    int bits = info->options.df3_bits ? info->options.df3_bits : 16;
-    if (bits != 8 && bits != 16) CT_FAIL(CT_EINVAL, "--df3-bits %d: accepted 8 or 16", bits);
+    *bits = info->options.df3_bits ? info->options.df3_bits : 16;
+    if (*bits != 8 && *bits != 16) CT_FAIL(CT_EINVAL, "--df3-bits %d: accepted 8 or 16", *bits);
     if (info->n > 65535 || info->depth_count > 65535)
         CT_FAIL(CT_ELIMIT, "%s: df3 dimensions are 16-bit: N and the depth count must be <= 65535", path);
     double dz;
-    CT_TRY(ct_info_uniform_dz(path, "df3", info, &dz));
+    return ct_info_uniform_dz(path, "df3", info, &dz);
+}
+
+static ct_status df3_open(const char *path, const ct_table_info *info, ct_fileset *files, void **state)
+{
+    int bits;
+    CT_TRY(ct_df3_check(path, info, &bits));
     struct df3 *s = calloc(1, sizeof *s);
     if (!s) CT_FAIL(CT_ENOMEM, "%s: out of memory", path);
     s->info = info;
@@ -97,35 +103,50 @@ static ct_status write_all(FILE *fp, const void *data, size_t bytes, const char 
     return CT_OK;
 }
 
+void ct_df3_header(const ct_table_info *in, unsigned char head[CT_DF3_HEADER])
+{
+    uint16_t dims[3] = {(uint16_t)in->n, (uint16_t)in->n, (uint16_t)in->depth_count};
+    for (int i = 0; i < 3; i++) head[2 * i] = (unsigned char)(dims[i] >> 8), head[2 * i + 1] = (unsigned char)dims[i];
+}
+
+void ct_df3_quantize(const float *lum, size_t count, double max, int bits, unsigned char *out)
+{
+    double top = bits == 16 ? 65535.0 : 255.0, scale = max > 0 ? top / max : 0;
+    for (size_t i = 0; i < count; i++) {
+        unsigned v = (unsigned)lrint(fmin(top, fmax(0.0, lum[i] * scale)));
+        if (bits == 16) out[2 * i] = (unsigned char)(v >> 8), out[2 * i + 1] = (unsigned char)v;
+        else out[i] = (unsigned char)v;
+    }
+}
+
 /* One frame: header, then every depth quantized from the scratch file. */
 static ct_status write_frame(struct df3 *s, FILE *fp, const char *path)
 {
     const ct_table_info *in = s->info;
     size_t nn = in->n * in->n, width = (size_t)s->bits / 8;
-    unsigned char head[6];
-    uint16_t dims[3] = {(uint16_t)in->n, (uint16_t)in->n, (uint16_t)in->depth_count};
-    for (int i = 0; i < 3; i++) head[2 * i] = (unsigned char)(dims[i] >> 8), head[2 * i + 1] = (unsigned char)dims[i];
+    unsigned char head[CT_DF3_HEADER];
+    ct_df3_header(in, head);
     CT_TRY(write_all(fp, head, sizeof head, path));
-    double top = s->bits == 16 ? 65535.0 : 255.0, scale = s->max > 0 ? top / s->max : 0;
     for (size_t d = 0; d < in->depth_count; d++) {
         if (fread(s->slice, sizeof *s->slice, nn, s->scratch) != nn)
             CT_FAIL(CT_EIO, "%s: scratch read failed", path);
-        for (size_t i = 0; i < nn; i++) {
-            unsigned v = (unsigned)lrint(fmin(top, fmax(0.0, s->slice[i] * scale)));
-            if (width == 2) s->out[2 * i] = (unsigned char)(v >> 8), s->out[2 * i + 1] = (unsigned char)v;
-            else s->out[i] = (unsigned char)v;
-        }
+        ct_df3_quantize(s->slice, nn, s->max, s->bits, s->out);
         CT_TRY(write_all(fp, s->out, nn * width, path));
     }
     return CT_OK;
 }
 
-static ct_status write_frame_file(struct df3 *s, size_t frame)
+char *ct_df3_frame_path(const char *path, const ct_table_info *info, size_t frame)
 {
     char suffix[32];
-    if (s->info->animated) snprintf(suffix, sizeof suffix, ".%04zu.df3", frame + 1);
+    if (info->animated) snprintf(suffix, sizeof suffix, ".%04zu.df3", frame + 1);
     else snprintf(suffix, sizeof suffix, ".df3");
-    char *path = ct_path_with_suffix(s->path, suffix), *tmp;
+    return ct_path_with_suffix(path, suffix);
+}
+
+static ct_status write_frame_file(struct df3 *s, size_t frame)
+{
+    char *path = ct_df3_frame_path(s->path, s->info, frame), *tmp;
     if (!path) CT_FAIL(CT_ENOMEM, "%s: out of memory", s->path);
     ct_status st = ct_fileset_add(s->files, path, &tmp);
     FILE *fp = st == CT_OK ? fopen(tmp, "wb") : NULL;
@@ -140,9 +161,11 @@ static ct_status write_frame_file(struct df3 *s, size_t frame)
  * centre on its sample (voxel (i, j, k) is x = i dx, y = j dx, depth
  * z0 + k dz, and POV-Ray puts voxel i at the centre of cell i of the unit
  * cube). */
+struct scale { const ct_table_info *info; const char *path; double max; int bits; };
+
 static void df3_extra(FILE *fp, const char *p, const char *stem, void *user)
 {
-    const struct df3 *s = user;
+    const struct scale *s = user;
     const ct_table_info *in = s->info;
     double dz, z0 = in->depths[0], z1 = in->depths[in->depth_count - 1];
     ct_info_uniform_dz(s->path, "df3", in, &dz);
@@ -163,7 +186,13 @@ static ct_status df3_finish(void *state)
     if (fflush(s->scratch) != 0 || fseek(s->scratch, 0, SEEK_SET) != 0)
         CT_FAIL(CT_EIO, "%s: scratch file failed: %s", s->path, strerror(errno));
     for (size_t f = 0; f < s->info->frame_count; f++) CT_TRY(write_frame_file(s, f));
-    return ct_pov_include(s->files, s->path, s->info, "caustic table, POV-Ray density file", df3_extra, s);
+    return ct_df3_include(s->files, s->path, s->info, s->max, s->bits);
+}
+
+ct_status ct_df3_include(ct_fileset *files, const char *path, const ct_table_info *info, double max, int bits)
+{
+    struct scale sc = {info, path, max, bits};
+    return ct_pov_include(files, path, info, "caustic table, POV-Ray density file", df3_extra, &sc);
 }
 
 const struct ct_format ct_format_df3 = {

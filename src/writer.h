@@ -83,6 +83,17 @@ ct_status ct_pov_include(ct_fileset *files, const char *out_path, const ct_table
 #define CT_NPY_HEADER_MAX 320
 size_t ct_npy_table_header(const ct_table_info *info, unsigned char *buf, size_t size);
 
+/* The pieces of a df3 (write_df3.c), for the one written by several
+ * processes (shared.c): the 6-byte header; luminances to 8- or 16-bit
+ * big-endian voxels, max mapping to the top value; the file of frame f
+ * (malloc'd); NAME.inc with the scale, into files. */
+#define CT_DF3_HEADER 6
+ct_status ct_df3_check(const char *path, const ct_table_info *info, int *bits);  /* what a df3 can hold; its bits */
+void ct_df3_header(const ct_table_info *info, unsigned char head[CT_DF3_HEADER]);
+void ct_df3_quantize(const float *lum, size_t count, double max, int bits, unsigned char *out);
+char *ct_df3_frame_path(const char *path, const ct_table_info *info, size_t frame);
+ct_status ct_df3_include(ct_fileset *files, const char *path, const ct_table_info *info, double max, int bits);
+
 /* Single images for the writers of other shapes (write_line.c,
  * write_surface.c): a FLOAT EXR of channel_count interleaved channels with
  * double attributes, and a 16-bit gray PNG with gAMA 1.0, written to tmp

@@ -13,8 +13,10 @@
 - Fewer frames than ranks (a still, a 2-frame loop on 3 ranks) to .exr,
   .png, .vdb and .npy: the depths are built in blocks and each frame is
   written by the rank that builds its first depth; equal to one process.
-- Builds the ranks cannot share (.df3, whose one scale spans the table)
-  run on rank 0 and equal one process byte for byte.
+- A .df3 (one 0..1 scale over the table: each rank keeps its slices, the
+  ranks agree on the peak by a reduction, then each writes its voxels
+  through MPI-IO) in every mode, and a .npy with --resume (rank 0 alone),
+  equal one process byte for byte.
 - A rank that fails (a full disk, for per-frame files and for the shared
   .npy) stops every rank: exit 1, its message names the rank and the
   reason, no temporary is left.
@@ -150,17 +152,26 @@ def test_plan_ranks(t):
           "plan --ranks 2: the per-rank peak memory within 25% of each rank's peak RSS", (r.stderr[-300:], ratio))
 
 
-def test_rank0_alone(t):
-    for label, args, names in (("a still with a .df3", ["build", "--size", "64", "--depths", "0.1:1:4", "--threads",
-                                                        "1", "--quiet"], ["s.npy", "s.df3", "e.exr"]),
-                               ("an animation to .npy and .df3", ANIM, ["b.npy", "b.df3"])):
-        one, two = os.path.join(t, "o_" + names[0]), os.path.join(t, "m_" + names[0])
-        os.makedirs(one), os.makedirs(two)
+def test_whole_table_files(t):
+    """.df3 (one scale: two passes, a reduction) and .npy beside the others, and what rank 0 builds alone."""
+    still = ["build", "--size", "64", "--depths", "0.1:1:4", "--threads", "1", "--quiet"]
+    anim3 = ["build", "--size", "64", "--depths", "0.1:1:4", "--loop", "2", "--frames", "3", "--threads", "1",
+             "--quiet"]
+    for label, args, names, ranks in (
+            ("a still's .df3, .npy and .exr (depth units)", still, ["s.npy", "s.df3", "e.exr"], (2, 3)),
+            ("an animation's .npy and .df3 (slices)", ANIM, ["b.npy", "b.df3"], (2, 3)),
+            ("an animation's .df3 beside .exr (frames)", anim3, ["c.df3", "f.exr"], (2, 3)),
+            ("a .npy with --resume (rank 0 alone)", anim3 + ["--resume"], ["r.npy"], (2,))):
+        one = os.path.join(t, "o_" + names[0])
+        os.makedirs(one)
         subprocess.run([CT, *args, *outs(one, names)], check=True)
-        r = mpi(2, args + outs(two, names))
-        bad = compare_dirs(one, two)
-        check(r.returncode == 0 and not bad, "mpirun -n 2, %s: rank 0 builds it, equal to one process" % label,
-              (r.returncode, r.stderr[-300:], bad[:5]))
+        for n in ranks:
+            d = os.path.join(t, "m%d_%s" % (n, names[0]))
+            os.makedirs(d)
+            r = mpi(n, args + outs(d, names))
+            bad = compare_dirs(one, d)
+            check(r.returncode == 0 and not bad, "mpirun -n %d, %s: equal to one process" % (n, label),
+                  (r.returncode, r.stderr[-300:], bad[:5]))
 
 
 def test_shared_npy(t):
@@ -296,7 +307,7 @@ def main():
         test_animation(t)
         test_depth_units(t)
         test_plan_ranks(t)
-        test_rank0_alone(t)
+        test_whole_table_files(t)
         test_shared_npy(t)
         test_share_faults(t)
         test_failing_rank(t)

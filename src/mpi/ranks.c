@@ -76,6 +76,8 @@ void cli_ranks_share_text(char *buf, size_t size)
     MPI_Allreduce(MPI_IN_PLACE, buf, (int)size, MPI_UNSIGNED_CHAR, MPI_MAX, MPI_COMM_WORLD);
 }
 
+void cli_ranks_max(double *v) { MPI_Allreduce(MPI_IN_PLACE, v, 1, MPI_DOUBLE, MPI_MAX, MPI_COMM_WORLD); }
+
 void cli_ranks_finish(void) { MPI_Finalize(); }
 
 /* ---------------------------------------------------------- MPI-IO */
