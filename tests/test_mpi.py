@@ -20,6 +20,9 @@
 - A rank that fails (a full disk, for per-frame files and for the shared
   .npy) stops every rank: exit 1, its message names the rank and the
   reason, no temporary is left.
+- A rank killed by SIGKILL: --resume with 3 ranks completes the animation,
+  equal to one process (the killed rank's temporaries stay: nothing could
+  remove them).
 - SIGTERM to mpirun stops every rank and leaves no temporary (nor the shared
   .npy's); --resume with
   another rank count completes the animation, equal to one process.
@@ -298,6 +301,34 @@ def test_sigterm_resume(t):
           (r.returncode, r.stderr[-300:], bad[:5]))
 
 
+def test_sigkill_resume(t):
+    """A rank killed outright (SIGKILL: no clean-up): --resume with another R completes it, equal to one process."""
+    one, d = os.path.join(t, "kill_one"), os.path.join(t, "kill")
+    os.makedirs(one), os.makedirs(d)
+    args = ["build", "--size", "384", "--depths", "0.1:1:12", "--loop", "2", "--frames", "10", "--threads", "1",
+            "--quiet"]
+    subprocess.run([CT, *args, *outs(one, ["q.exr", "q.vdb"])], check=True)
+    p = subprocess.Popen(MPIRUN + ["-n", "2", CTM] + args + outs(d, ["q.exr", "q.vdb"]),
+                         stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    t0 = time.time()
+    while time.time() - t0 < 120 and len(glob.glob(os.path.join(d, "q.0*.vdb"))) < 2 and p.poll() is None:
+        time.sleep(0.05)
+    ranks = subprocess.run(["pgrep", "-f", "caustab-mpi build --size 384"], capture_output=True, text=True).stdout.split()
+    killed = [r for r in ranks if "OMPI_COMM_WORLD_RANK=1" in open("/proc/%s/environ" % r, "rb").read().decode(
+        "latin-1").replace("\0", " ")] if ranks else []
+    for r in killed[:1]:
+        os.kill(int(r), signal.SIGKILL)
+    p.communicate(timeout=120)
+    r = mpi(3, args + ["--resume"] + outs(d, ["q.exr", "q.vdb"]))
+    stale = [f for f in os.listdir(d) if ".tmp." in f]  # a killed process cannot remove its temporaries
+    for f in stale:
+        os.unlink(os.path.join(d, f))
+    bad = compare_dirs(one, d)
+    check(len(killed) == 1 and p.returncode != 0 and r.returncode == 0 and not bad,
+          "rank 1 killed by SIGKILL mid-run; --resume with 3 ranks: equal to one process (%d stale temporaries of the "
+          "killed rank left beside)" % len(stale), (killed, p.returncode, r.returncode, r.stderr[-300:], bad[:5]))
+
+
 def main():
     if not shutil.which("mpirun") or not os.path.exists(CTM):
         print("# Open MPI or build/caustab-mpi missing (make mpi): the MPI checks are skipped")
@@ -313,6 +344,7 @@ def main():
         test_failing_rank(t)
         test_input_on_one_rank(t)
         test_sigterm_resume(t)
+        test_sigkill_resume(t)
     finally:
         shutil.rmtree(t, ignore_errors=True)
     return status()
