@@ -1,24 +1,31 @@
-# caustab -- see README.md. Targets: all (default), demo, test, bench, clean.
+# caustab -- see README.md. Targets: all (default), demo, test, bench, mpi, clean.
 CC      ?= cc
 CFLAGS  ?= -O3 -march=native
-override CFLAGS += -std=c11 -Wall -Wextra -Wno-unused-function -D_DEFAULT_SOURCE -I/usr/include/OpenEXR
+override CFLAGS += -std=c11 -Wall -Wextra -Wno-unused-function -D_DEFAULT_SOURCE
+# the library sees its internal headers; the program only the public one
+LIB_INC  = -Isrc/include -Isrc/lib -I/usr/include/OpenEXR
+CLI_INC  = -Isrc/include
 CXX     ?= g++
 CXXFLAGS ?= -O2
 override CXXFLAGS += -std=c++17 -Wall -Wextra
 LDLIBS   = -lOpenEXRCore-3_1 -lz -lfftw3f -lfftw3 -lpng -lm -lpthread -ldl
-# the OpenVDB module (vdb_shim.cc), loaded at need by src/vdb_module.c
+# the OpenVDB module (src/lib/vdb/vdb_shim.cc), loaded at need by src/lib/vdb/vdb_module.c
 VDB_LIBS = -lopenvdb -ltbb -lImath-3_1
 PYTHON  ?= /usr/bin/python3
 B        = build
 
-LIB_SRC  = $(filter-out src/main.c src/cli_%.c,$(wildcard src/*.c))
+# The library: src/lib/<stage>/*.c, the pipeline's stages in order
+# (core, surface, screen, propagate, stack, writers, readers, vdb, job);
+# the program: src/cli/.
+LIB_SRC  = $(wildcard src/lib/*/*.c)
 LIB_OBJ  = $(LIB_SRC:src/%.c=$(B)/obj/%.o)
+HEADERS  = $(wildcard src/include/*.h src/include/*/*.h src/lib/*.h src/lib/*/*.h src/cli/*.h)
 VDB_MODULE = $(B)/libcaustab-vdb.so
-CLI_SRC  = src/main.c $(wildcard src/cli_*.c)
-# build/caustab-mpi (make mpi): the same program with src/mpi/ranks.c for cli_ranks.c
-MPICC   ?= mpicc
-MPI_CLI_OBJ = $(filter-out $(B)/obj/cli_ranks.o,$(CLI_SRC:src/%.c=$(B)/obj/%.o)) $(B)/obj/mpi_ranks.o
+CLI_SRC  = $(wildcard src/cli/*.c)
 CLI_OBJ  = $(CLI_SRC:src/%.c=$(B)/obj/%.o)
+# build/caustab-mpi (make mpi): the same program with src/cli/mpi/ranks.c for cli_ranks.c
+MPICC   ?= mpicc
+MPI_CLI_OBJ = $(filter-out $(B)/obj/cli/cli_ranks.o,$(CLI_OBJ)) $(B)/obj/cli/mpi/ranks.o
 TEST_SRC = $(wildcard tests/test_*.c)
 TEST_BIN = $(TEST_SRC:tests/%.c=$(B)/tests/%)
 FUZZ_NAMES = fuzz_npy fuzz_png fuzz_exr fuzz_options
@@ -29,14 +36,20 @@ HEIGHTMAP_FUZZ = $(B)/tests/fuzz_npy $(B)/tests/fuzz_png $(B)/tests/fuzz_exr
 
 all: $(B)/caustab $(VDB_MODULE) $(TEST_BIN) $(FUZZ_BIN) $(B)/bench_slice $(B)/bench_error
 
-$(B)/obj/%.o: src/%.c $(wildcard src/*.h) | $(B)/obj
-	$(CC) $(CFLAGS) -c $< -o $@
+$(B)/obj/lib/%.o: src/lib/%.c $(HEADERS)
+	@mkdir -p $(@D)
+	$(CC) $(CFLAGS) $(LIB_INC) -c $< -o $@
+
+$(B)/obj/cli/%.o: src/cli/%.c $(HEADERS)
+	@mkdir -p $(@D)
+	$(CC) $(CFLAGS) $(CLI_INC) -c $< -o $@
 
 # the one C++ unit (OpenVDB headers take ~20 s to compile: keep it alone),
 # a shared module whose one entry point is its function table (no
 # -fvisibility=hidden: OpenVDB's template statics must stay shared with
 # libopenvdb, or openvdb::initialize() crashes)
-$(VDB_MODULE): src/vdb_shim.cc src/vdb_shim.h | $(B)/obj
+$(VDB_MODULE): src/lib/vdb/vdb_shim.cc src/lib/vdb/vdb_shim.h
+	@mkdir -p $(@D)
 	$(CXX) $(CXXFLAGS) -fPIC -shared $(LDFLAGS) $< $(VDB_LIBS) -o $@
 
 $(B)/libcaustab.a: $(LIB_OBJ)
@@ -46,27 +59,28 @@ $(B)/caustab: $(CLI_OBJ) $(B)/libcaustab.a
 	$(CC) $(CFLAGS) $(LDFLAGS) $(CLI_OBJ) $(B)/libcaustab.a $(LDLIBS) -o $@
 
 $(B)/tests/%: tests/%.c tests/check.h $(B)/libcaustab.a | $(B)/tests
-	$(CC) $(CFLAGS) $(LDFLAGS) -Isrc $< $(B)/libcaustab.a $(LDLIBS) -o $@
+	$(CC) $(CFLAGS) $(LIB_INC) $(LDFLAGS) -Itests $< $(B)/libcaustab.a $(LDLIBS) -o $@
 
 mpi: setup $(B)/caustab-mpi $(VDB_MODULE)
-$(B)/obj/mpi_ranks.o: src/mpi/ranks.c src/cli.h src/caustab.h | $(B)/obj
-	$(MPICC) $(CFLAGS) -c $< -o $@
+$(B)/obj/cli/mpi/ranks.o: src/cli/mpi/ranks.c src/cli/cli.h src/include/caustab.h
+	@mkdir -p $(@D)
+	$(MPICC) $(CFLAGS) $(CLI_INC) -c $< -o $@
 $(B)/caustab-mpi: $(MPI_CLI_OBJ) $(B)/libcaustab.a
 	$(MPICC) $(CFLAGS) $(LDFLAGS) $(MPI_CLI_OBJ) $(B)/libcaustab.a $(LDLIBS) -o $@
 
 $(B)/bench_slice: scripts/bench_slice.c $(B)/libcaustab.a
-	$(CC) $(CFLAGS) -Isrc $< $(B)/libcaustab.a $(LDLIBS) -o $@
+	$(CC) $(CFLAGS) $(CLI_INC) $< $(B)/libcaustab.a $(LDLIBS) -o $@
 
 $(B)/bench_error: scripts/bench_error.c $(B)/libcaustab.a
-	$(CC) $(CFLAGS) -Isrc -Itests $< $(B)/libcaustab.a $(LDLIBS) -o $@
+	$(CC) $(CFLAGS) $(LIB_INC) -Itests $< $(B)/libcaustab.a $(LDLIBS) -o $@
 
 # fuzz targets: the regression drivers replay the corpora in make test
 $(HEIGHTMAP_FUZZ): $(B)/tests/fuzz_%: tests/fuzz/fuzz_heightmap.c tests/fuzz/replay.c $(B)/libcaustab.a | $(B)/tests
-	$(CC) $(CFLAGS) $(LDFLAGS) -Isrc -DFUZZ_EXT='".$*"' $(filter %.c,$^) $(B)/libcaustab.a $(LDLIBS) -o $@
-$(B)/tests/fuzz_options: tests/fuzz/fuzz_options.c tests/fuzz/replay.c $(B)/obj/cli_options.o $(B)/libcaustab.a | $(B)/tests
-	$(CC) $(CFLAGS) $(LDFLAGS) -Isrc $(filter %.c %.o,$^) $(B)/libcaustab.a $(LDLIBS) -o $@
+	$(CC) $(CFLAGS) $(LIB_INC) $(LDFLAGS) -DFUZZ_EXT='".$*"' $(filter %.c,$^) $(B)/libcaustab.a $(LDLIBS) -o $@
+$(B)/tests/fuzz_options: tests/fuzz/fuzz_options.c tests/fuzz/replay.c $(B)/obj/cli/cli_options.o $(B)/libcaustab.a | $(B)/tests
+	$(CC) $(CFLAGS) $(CLI_INC) $(LDFLAGS) -Isrc/cli $(filter %.c %.o,$^) $(B)/libcaustab.a $(LDLIBS) -o $@
 
-$(B)/obj $(B)/tests:
+$(B)/tests:
 	mkdir -p $@
 
 setup:
@@ -118,12 +132,12 @@ leakcheck: setup
 # libFuzzer on each input parser for FUZZ_SECONDS (60) each; needs clang
 # (scripts/setup.sh fuzz installs it). New crashes land in build-fuzz/.
 FUZZ_SECONDS ?= 60
-FUZZ_CC = clang -O1 -g -fsanitize=fuzzer,address -I/usr/include/OpenEXR -Isrc -D_DEFAULT_SOURCE
+FUZZ_CC = clang -O1 -g -fsanitize=fuzzer,address -I/usr/include/OpenEXR -Isrc/include -Isrc/lib -Isrc/cli -D_DEFAULT_SOURCE
 fuzz: setup all
 	bash scripts/setup.sh fuzz
 	mkdir -p build-fuzz
 	for t in npy png exr options; do \
-	  if [ $$t = options ]; then src="tests/fuzz/fuzz_options.c src/cli_options.c"; def=; \
+	  if [ $$t = options ]; then src="tests/fuzz/fuzz_options.c src/cli/cli_options.c"; def=; \
 	  else src=tests/fuzz/fuzz_heightmap.c; def="-DFUZZ_EXT=\".$$t\""; fi; \
 	  $(FUZZ_CC) $$def $$src $(LIB_SRC) $(LDLIBS) -o build-fuzz/fuzz_$$t && \
 	  mkdir -p build-fuzz/corpus_$$t && cp tests/fuzz/corpus/$$t/* build-fuzz/corpus_$$t/ && \

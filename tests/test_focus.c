@@ -3,7 +3,7 @@
  *
  * Crests of h = A cos(Kx) are converging lenses (light travels down, the
  * screen phase is +k (n-1)/n h): geometric optics puts the first focus, a
- * cusp, under the crests at z_f = n / ((n-1) A K^2) (physics.md s. 5). The
+ * cusp, under the crests at z_f = n / ((n-1) A K^2) (docs/physics.md, "Geometric optics"). The
  * wave maximum sits a little beyond z_f (diffraction), so the test asks for
  * the first maximum of I(crest, z) in a band [z_f, 1.3 z_f] and for light
  * gathered under crests and taken from troughs before the focus. A flipped

@@ -6,7 +6,7 @@
  *     psi(x, z) = sum_m i^m J_m(a) e^{i m K x} e^{i z (kz_m - k)},
  *     a = k (n-1)/n A,  kz_m = sqrt(k^2 - m^2 K^2),
  * and each order m sits on DFT bin m*M, so the discrete angular spectrum
- * must agree with the sum to rounding at any depth (physics.md s. 5).
+ * must agree with the sum to rounding at any depth (docs/physics.md, "Stam's wave model").
  * The 2D grating A (cos Kx + cos Ky) is the double sum with
  * kz = sqrt(k^2 - (m^2 + l^2) K^2); Fresnel has its own paraxial sum with
  * z (kz - k) replaced by -z q^2 / (2k). The reference below is written from

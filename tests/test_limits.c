@@ -5,7 +5,7 @@
  * make ubsan (with float-cast-overflow) this also proves no conversion of
  * an out-of-range double to size_t happens on the way.
  */
-#include "../src/internal.h"
+#include "internal.h"
 #include "check.h"
 
 #include <stdint.h>

@@ -2,7 +2,7 @@
 
 The .npy files are read with numpy.load (not our code); the reference is a
 straightforward complex128 NumPy angular-spectrum propagator written from
-physics.md alone. Also: the JSON sidecar, the 4D animation layout, the PNG
+docs/physics.md alone. Also: the JSON sidecar, the 4D animation layout, the PNG
 heightmap path (a 16-bit PNG written here byte by byte) and the evanescent
 warning. Prints PASS/FAIL lines for tests/run.sh.
 """

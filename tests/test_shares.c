@@ -16,7 +16,7 @@
  *   - bad ranges and a range with outputs but no fetch are refused.
  */
 #define _POSIX_C_SOURCE 200809L
-#include "../src/caustab.h"
+#include "caustab.h"
 #include "check.h"
 
 #include <fcntl.h>

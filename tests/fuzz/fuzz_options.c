@@ -1,6 +1,6 @@
 /*
  * fuzz_options.c -- fuzz target for the option parser of caustab build,
- * slice and plan (src/cli_options.c). The input is a command line, one
+ * slice and plan (src/cli/cli_options.c). The input is a command line, one
  * argument per line (or NUL-separated); the first line picks the command.
  * The parser must answer 0 or 2, never crash, and free what it made; when
  * it accepts, the job it made must be one the library can take: at least

@@ -7,7 +7,7 @@
  * (an EXR's top row is row 0). Every rejection names the file and the reason.
  */
 #define _POSIX_C_SOURCE 200809L
-#include "exr_io.h"
+#include "readers/exr_io.h"
 
 #include <errno.h>
 #include <math.h>
@@ -187,9 +187,8 @@ ct_status ct_heightmap_load(const char *path, double height_scale, double **heig
 {
     *heights = NULL;
     *n = 0;
-    const char *dot = strrchr(path, '.');
-    int is_png = dot && strcasecmp(dot, ".png") == 0, is_npy = dot && strcasecmp(dot, ".npy") == 0;
-    int is_exr = dot && strcasecmp(dot, ".exr") == 0;
+    int is_png = ct_path_has_extension(path, ".png"), is_npy = ct_path_has_extension(path, ".npy");
+    int is_exr = ct_path_has_extension(path, ".exr");
     if (!is_png && !is_npy && !is_exr)
         CT_FAIL(CT_EFORMAT, "%s: heightmap must be .npy, .exr or .png", path);
     if (is_png && (!(height_scale > 0) || !isfinite(height_scale)))

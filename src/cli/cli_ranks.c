@@ -1,6 +1,6 @@
 /*
  * cli_ranks.c -- the one-process run: rank 0 of 1, nothing to agree on.
- * build/caustab-mpi links src/mpi/ranks.c instead.
+ * build/caustab-mpi links src/cli/mpi/ranks.c instead.
  */
 #define _POSIX_C_SOURCE 200809L
 #include "cli.h"

@@ -72,10 +72,8 @@ static const struct {
 
 static int format_of(const char *path)
 {
-    const char *dot = strrchr(path, '.'), *slash = strrchr(path, '/');
-    if (!dot || (slash && dot < slash)) return -1;
     for (size_t i = 0; i < sizeof formats / sizeof formats[0]; i++)
-        if (!strcasecmp(dot, formats[i].ext)) return (int)i;
+        if (ct_path_has_extension(path, formats[i].ext)) return (int)i;
     return -1;
 }
 

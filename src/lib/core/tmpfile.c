@@ -11,6 +11,7 @@
 #include <fcntl.h>
 #include <stdlib.h>
 #include <string.h>
+#include <strings.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -183,10 +184,17 @@ void ct_fileset_discard(ct_fileset *s)
     memset(s, 0, sizeof *s);
 }
 
-char *ct_path_with_suffix(const char *path, const char *suffix)
+const char *ct_path_extension(const char *path)
 {
     const char *dot = strrchr(path, '.'), *slash = strrchr(path, '/');
-    size_t stem = (dot && (!slash || dot > slash)) ? (size_t)(dot - path) : strlen(path);
+    return dot && (!slash || dot > slash) ? dot : path + strlen(path);
+}
+
+int ct_path_has_extension(const char *path, const char *ext) { return strcasecmp(ct_path_extension(path), ext) == 0; }
+
+char *ct_path_with_suffix(const char *path, const char *suffix)
+{
+    size_t stem = strlen(path) - strlen(ct_path_extension(path));
     char *out = malloc(stem + strlen(suffix) + 1);
     if (!out) return NULL;
     memcpy(out, path, stem);

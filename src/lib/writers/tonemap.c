@@ -1,5 +1,5 @@
 /*
- * cli_tonemap.c -- caustab tonemap: a scene-referred OpenEXR render (linear
+ * tonemap.c -- ct_tonemap (caustab tonemap): a scene-referred OpenEXR render (linear
  * light, values above 1 kept, as POV-Ray's +FE writes) to an 8-bit sRGB
  * PNG a viewer shows as intended. The scenes light their floors by caustic
  * tables whose lines reach 10 to 30 times the mean; a plain clip turns them
@@ -12,14 +12,12 @@
  * than clipped per channel. Then the sRGB transfer curve, 8 bits.
  */
 #define _POSIX_C_SOURCE 200809L
-#include "cli.h"
-#include "exr_io.h"
-#include "writer.h"
+#include "readers/exr_io.h"
+#include "writers/writer.h"
 
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
-#include <strings.h>
 
 struct tonemap {
     const char *in, *out;
@@ -74,12 +72,15 @@ static ct_status read_rgb(const char *path, float **rgb, size_t *w, size_t *h)
     return st;
 }
 
-/* Maps and writes; *white_share is the share of pixels at full white. */
-static ct_status tonemap_run(const struct tonemap *t, size_t *w, size_t *h, double *white_share)
+ct_status ct_tonemap(const char *in, const char *out, double exposure, double white, size_t *w, size_t *h,
+                     double *white_share)
 {
+    if (!isfinite(exposure)) CT_FAIL(CT_EINVAL, "tonemap exposure %g: accepted a finite number of stops", exposure);
+    if (!(white > 0) || !isfinite(white)) CT_FAIL(CT_EINVAL, "tonemap white point %g: accepted > 0", white);
+    const struct tonemap tm = {.in = in, .out = out, .exposure = exposure, .white = white}, *t = &tm;
     float *rgb = NULL;
     CT_TRY(read_rgb(t->in, &rgb, w, h));
-    size_t count = *w * *h, white = 0;
+    size_t count = *w * *h, at_white = 0;
     uint8_t *px = malloc(3 * count);
     if (!px) {
         free(rgb);
@@ -89,9 +90,9 @@ static ct_status tonemap_run(const struct tonemap *t, size_t *w, size_t *h, doub
         double d[3];
         map_pixel(t, rgb + 3 * i, d);
         for (int c = 0; c < 3; c++) px[3 * i + c] = (uint8_t)lround(255 * srgb_encode(d[c]));
-        white += px[3 * i] == 255 && px[3 * i + 1] == 255 && px[3 * i + 2] == 255;
+        at_white += px[3 * i] == 255 && px[3 * i + 1] == 255 && px[3 * i + 2] == 255;
     }
-    *white_share = (double)white / (double)count;
+    *white_share = (double)at_white / (double)count;
     free(rgb);
     ct_fileset files = {0};
     char *tmp;
@@ -103,56 +104,3 @@ static ct_status tonemap_run(const struct tonemap *t, size_t *w, size_t *h, doub
     return st;
 }
 
-static void tonemap_help(FILE *fp)
-{
-    fprintf(fp, "usage: caustab tonemap IN.exr -o OUT.png [--exposure STOPS] [--white W]\n\n"
-                "A linear HDR render (OpenEXR R, G, B or one gray channel) to an 8-bit sRGB PNG:\n"
-                "luminance L = 2^STOPS x the render's is mapped by L (1 + L/W^2) / (1 + L), which is\n"
-                "~L in the shadows and reaches white only at L = W; hues are kept.\n\n"
-                "  --exposure STOPS   scale the render by 2^STOPS first (default 0)\n"
-                "  --white W          the luminance that maps to white, > 0 (default 8)\n"
-                "  --quiet            no summary line\n");
-}
-
-static int parse_real(const char *flag, const char *arg, double *v, int positive)
-{
-    char *end;
-    *v = arg ? strtod(arg, &end) : NAN;
-    if (!arg || end == arg || *end || !isfinite(*v) || (positive && !(*v > 0)))
-        return cli_usage_error("tonemap %s: '%s': accepted: a %snumber", flag, arg ? arg : "",
-                               positive ? "positive " : "");
-    return 0;
-}
-
-int cli_tonemap(int argc, char **argv)
-{
-    struct tonemap t = {.exposure = 0, .white = 8};
-    int quiet = 0;
-    for (int i = 0; i < argc; i++) {
-        const char *a = argv[i], *next = i + 1 < argc ? argv[i + 1] : NULL;
-        if (!strcmp(a, "--help") || !strcmp(a, "-h")) return tonemap_help(stdout), 0;
-        if (!strcmp(a, "-o") && next) t.out = argv[++i];
-        else if (!strcmp(a, "--exposure")) {
-            if (parse_real(a, next, &t.exposure, 0)) return CLI_EXIT_USAGE;
-            i++;
-        } else if (!strcmp(a, "--white")) {
-            if (parse_real(a, next, &t.white, 1)) return CLI_EXIT_USAGE;
-            i++;
-        } else if (!strcmp(a, "--quiet")) quiet = 1;
-        else if (a[0] == '-' || t.in)
-            return cli_usage_error("tonemap: unexpected '%s' (see caustab tonemap --help)", a);
-        else t.in = a;
-    }
-    if (!t.in || !t.out) return tonemap_help(stderr), CLI_EXIT_USAGE;
-    size_t n = strlen(t.out);
-    if (n < 4 || strcasecmp(t.out + n - 4, ".png"))
-        return cli_usage_error("tonemap -o %s: accepted: a .png path", t.out);
-    size_t w = 0, h = 0;
-    double share = 0;
-    ct_status st = tonemap_run(&t, &w, &h, &share);
-    if (st != CT_OK) return fprintf(stderr, "caustab: %s\n", ct_last_error()), cli_exit_code(st);
-    if (!quiet)
-        fprintf(stderr, "caustab: tonemap %s: %zu x %zu, exposure %+.2f stops, white %g: %.2f%% of pixels at full white\n",
-                t.out, w, h, t.exposure, t.white, 100 * share);
-    return 0;
-}

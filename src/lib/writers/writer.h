@@ -64,10 +64,6 @@ static inline double ct_slice_value(const ct_table_info *info, const void *slice
  * luminance (the scalar that volume formats hold). */
 void ct_slice_luminance(const ct_table_info *info, const void *slice, float *out);
 
-/* A frame range [range_begin, range_end) of count frames (range_end 0: none)
- * is valid for an animation, and, given path, for its format (per-frame
- * formats only). The one check of ranges: jobs, plans and writers call it. */
-ct_status ct_check_frame_range(const char *path, int animated, size_t range_begin, size_t range_end, size_t count);
 
 /* Depth spacing of a volume format (df3, vdb): the depths must increase
  * uniformly; a single depth gets dz = dx. fmt names the format in errors. */
@@ -112,11 +108,9 @@ float ct_percentile(float *v, size_t n, double pct);
 /* The height field that made a table (write_surface.c), .npy or .exr:
  * PATH for a still (frame 0), PATH with ".FFFF" before the extension for
  * frame FFFF (from 1) of an animation. */
-int ct_surface_format_supported(const char *path);
 ct_status ct_surface_write(const char *path, const double *h, size_t n, double tile, double time, size_t frame);
 
 /* The outputs of a vertical slice (write_line.c): data is depth_count x n. */
-int ct_line_format_supported(const char *path);
 ct_status ct_line_write(const char *path, const ct_table_info *info, const void *data);
 
 #endif

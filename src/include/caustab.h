@@ -39,6 +39,15 @@
 #include <stddef.h>
 #include <stdint.h>
 
+/* CT_API marks what the shared library exports: it is built with
+ * -fvisibility=hidden and CT_BUILDING_LIBRARY, so everything else, the
+ * internal ct_* functions included, stays inside it. */
+#if defined(CT_BUILDING_LIBRARY) && defined(__GNUC__)
+#define CT_API __attribute__((visibility("default")))
+#else
+#define CT_API
+#endif
+
 #ifdef __cplusplus
 extern "C" {
 #endif
@@ -71,12 +80,12 @@ typedef enum ct_status {
 } ct_status;
 
 /* Short constant name of a code, e.g. "invalid argument". Never NULL. */
-const char *ct_status_name(ct_status status);
+CT_API const char *ct_status_name(ct_status status);
 
 /* The last failure on this thread as one line without a newline, e.g.
  * "sine period 0.3 m does not divide the 1 m tile (try 0.25 or 0.333333)".
  * Valid until the next failing call on this thread. "" if none. */
-const char *ct_last_error(void);
+CT_API const char *ct_last_error(void);
 
 /* ---------------------------------------------------------------- surfaces */
 
@@ -127,20 +136,20 @@ typedef struct ct_surface_params {
 } ct_surface_params;
 
 /* Defaults: the pool-like ripple surface on a 1 m tile, N = 512. */
-void ct_surface_params_default(ct_surface_params *params);
+CT_API void ct_surface_params_default(ct_surface_params *params);
 
 typedef struct ct_surface ct_surface;
 
 /* Plans and synthesizes; the surface keeps a copy of what it needs. */
-ct_status ct_surface_create(const ct_surface_params *params, ct_surface **out);
-void ct_surface_destroy(ct_surface *surface);
+CT_API ct_status ct_surface_create(const ct_surface_params *params, ct_surface **out);
+CT_API void ct_surface_destroy(ct_surface *surface);
 
-size_t ct_surface_size(const ct_surface *surface);   /* N */
-double ct_surface_tile(const ct_surface *surface);   /* L [m] */
+CT_API size_t ct_surface_size(const ct_surface *surface);   /* N */
+CT_API double ct_surface_tile(const ct_surface *surface);   /* L [m] */
 
 /* Heights at time t [s] into h[N*N], [y][x], meters. Only the ocean moves;
  * with a loop T, h(t + T) == h(t) bit for bit. */
-ct_status ct_surface_heights(ct_surface *surface, double t, double *h);
+CT_API ct_status ct_surface_heights(ct_surface *surface, double t, double *h);
 
 typedef struct ct_surface_stats {
     double rms_height;         /* [m] expected over time (ocean) or exact */
@@ -151,7 +160,7 @@ typedef struct ct_surface_stats {
     double frozen_share;       /* share of height variance in frozen modes */
 } ct_surface_stats;
 
-void ct_surface_get_stats(const ct_surface *surface, ct_surface_stats *stats);
+CT_API void ct_surface_get_stats(const ct_surface *surface, ct_surface_stats *stats);
 
 /* Heightmap files. The array is [y][x], N*N doubles, malloc'd for the caller
  * (free()). .npy: 2D square float32/float64, either byte order, C or Fortran
@@ -161,7 +170,7 @@ void ct_surface_get_stats(const ct_surface *surface, ct_surface_stats *stats);
  * PNG: 8- or 16-bit grayscale; height = value / max * height_scale [m].
  * Errors: CT_ENOENT (cannot open), CT_EFORMAT (corrupt, not square, NaN/Inf,
  * unsupported type), CT_ENOMEM. */
-ct_status ct_heightmap_load(const char *path, double height_scale,
+CT_API ct_status ct_heightmap_load(const char *path, double height_scale,
                             double **heights, size_t *n);
 
 /* ------------------------------------------------------------ phase screen */
@@ -214,16 +223,16 @@ typedef struct ct_channel {
 /* Water's refractive index at a vacuum wavelength [nm] (400 .. 700), a
  * temperature [C] (0 .. 30) and a salinity [per mille] (0 .. 35): Quan
  * and Fry, Appl. Opt. 34, 3477 (1995). */
-double ct_water_ior(double wavelength_nm, double temperature_c, double salinity_ppt);
+CT_API double ct_water_ior(double wavelength_nm, double temperature_c, double salinity_ppt);
 /* R, G, B: the dominant wavelengths of the BT.709 / sRGB primaries (611.4,
  * 549.1, 464.2 nm), fresh water at 20 C. Their luminance is
  * CT_LUMINANCE_R R + CT_LUMINANCE_G G + CT_LUMINANCE_B B (BT.709). */
-void ct_channels_rgb(ct_channel out[3]);
+CT_API void ct_channels_rgb(ct_channel out[3]);
 
 /* Fresnel transmittance of unpolarized light from air into water of index
  * ior at incidence cos_incidence (1 - the mean of the s and p
  * reflectances): 0.9796 at normal incidence for 1.333. */
-double ct_fresnel_transmittance(double cos_incidence, double ior);
+CT_API double ct_fresnel_transmittance(double cos_incidence, double ior);
 #define CT_LUMINANCE_R 0.2126
 #define CT_LUMINANCE_G 0.7152
 #define CT_LUMINANCE_B 0.0722
@@ -249,7 +258,7 @@ typedef enum ct_wavelength_rule {
 
 /* The screen factor c above for refractive index ior and the sun's
  * zenith angle [deg] (0 overhead). */
-double ct_screen_factor(double ior, double zenith_deg);
+CT_API double ct_screen_factor(double ior, double zenith_deg);
 
 typedef struct ct_screen_report {
     double max_slope;       /* max |grad h| (spectral derivative) [1] */
@@ -264,11 +273,11 @@ typedef struct ct_screen_report {
 } ct_screen_report;
 
 /* Maximum |grad h| over [y][x] heights on an N x N tile of side L. */
-ct_status ct_max_slope(const double *h, size_t n, double tile, double *slope);
+CT_API ct_status ct_max_slope(const double *h, size_t n, double tile, double *slope);
 
 /* Wavelength in water [m] for a rule; given is used by CT_WAVELENGTH_GIVEN;
  * zenith_deg is the sun's angle from the zenith (0 overhead). */
-ct_status ct_choose_wavelength(ct_wavelength_rule rule, double given,
+CT_API ct_status ct_choose_wavelength(ct_wavelength_rule rule, double given,
                                double max_slope, size_t n, double tile,
                                double ior, double zenith_deg, double *lambda);
 
@@ -298,40 +307,40 @@ typedef struct ct_propagator ct_propagator;
 
 /* Plans the transforms (FFTW; wisdom loaded with ct_wisdom_load is used) and
  * allocates the aligned spectrum and the per-depth tables. */
-ct_status ct_propagator_create(const ct_optics *optics, ct_propagator **out);
-void ct_propagator_destroy(ct_propagator *prop);
+CT_API ct_status ct_propagator_create(const ct_optics *optics, ct_propagator **out);
+CT_API void ct_propagator_destroy(ct_propagator *prop);
 
-size_t ct_propagator_size(const ct_propagator *prop);            /* N */
-ct_precision ct_propagator_precision(const ct_propagator *prop);
+CT_API size_t ct_propagator_size(const ct_propagator *prop);            /* N */
+CT_API ct_precision ct_propagator_precision(const ct_propagator *prop);
 /* Bytes of one intensity slice: N*N floats or doubles. */
-size_t ct_propagator_slice_bytes(const ct_propagator *prop);
+CT_API size_t ct_propagator_slice_bytes(const ct_propagator *prop);
 
 /* Sets psi0 = exp(i k (n-1)/n h) from heights h[N*N] [m] (phase formed in
  * double and reduced mod 2 pi) and transforms it once. */
-ct_status ct_propagator_set_heights(ct_propagator *prop, const double *h);
+CT_API ct_status ct_propagator_set_heights(ct_propagator *prop, const double *h);
 
 /* Sets an arbitrary field psi0[N*N] (interleaved re, im; doubles). */
-ct_status ct_propagator_set_field(ct_propagator *prop, const double *psi0);
+CT_API ct_status ct_propagator_set_field(ct_propagator *prop, const double *psi0);
 
 /* Screen diagnostics for the current screen, whose heights have the given
  * max slope (ct_max_slope): sampling, evanescent energy, Fresnel validity
  * up to depth z_max. */
-ct_status ct_propagator_report(const ct_propagator *prop, double max_slope,
+CT_API ct_status ct_propagator_report(const ct_propagator *prop, double max_slope,
                                double z_max, ct_screen_report *report);
 
 /* Per-thread scratch for the calls below (one complex N x N buffer). */
 typedef struct ct_workspace ct_workspace;
-ct_status ct_workspace_create(const ct_propagator *prop, ct_workspace **out);
-void ct_workspace_destroy(ct_workspace *ws);
+CT_API ct_status ct_workspace_create(const ct_propagator *prop, ct_workspace **out);
+CT_API void ct_workspace_destroy(ct_workspace *ws);
 
 /* Intensity |psi(z)|^2 into out[N*N], [y][x]: float* for CT_FLOAT, double*
  * for CT_DOUBLE. Safe to call from several threads at once on the same
  * propagator, each with its own workspace. z may be negative. */
-ct_status ct_propagator_intensity(const ct_propagator *prop, double z,
+CT_API ct_status ct_propagator_intensity(const ct_propagator *prop, double z,
                                   ct_workspace *ws, void *out);
 
 /* Field psi(z) into out[2*N*N] (interleaved re, im; doubles). */
-ct_status ct_propagator_field(const ct_propagator *prop, double z,
+CT_API ct_status ct_propagator_field(const ct_propagator *prop, double z,
                               ct_workspace *ws, double *out);
 
 /* One line of the intensity at any depth, without the 2D transform: along
@@ -340,15 +349,15 @@ ct_status ct_propagator_field(const ct_propagator *prop, double z,
  * too, as the field is band-limited). Made from the propagator's current
  * screen (recreate it after a new one); the propagator must outlive it. */
 typedef struct ct_line ct_line;
-ct_status ct_line_create(const ct_propagator *prop, int axis, double position, ct_line **out);
+CT_API ct_status ct_line_create(const ct_propagator *prop, int axis, double position, ct_line **out);
 /* N values (float or double, as the propagator) into out. */
-ct_status ct_line_intensity(ct_line *line, double z, void *out);
-void ct_line_destroy(ct_line *line);
+CT_API ct_status ct_line_intensity(ct_line *line, double z, void *out);
+CT_API void ct_line_destroy(ct_line *line);
 
 /* Load / save FFTW wisdom for both precisions (path + ".f" / ".d").
  * Load of a missing file is CT_ENOENT and harmless. */
-ct_status ct_wisdom_load(const char *path);
-ct_status ct_wisdom_save(const char *path);
+CT_API ct_status ct_wisdom_load(const char *path);
+CT_API ct_status ct_wisdom_save(const char *path);
 
 /* ------------------------------------------------------------- depth stack */
 
@@ -361,12 +370,12 @@ typedef int (*ct_slice_fn)(void *user, size_t index, double z,
 /* Intensity at every depth z[0..count-1]. threads >= 1 compute threads
  * split the depths while the calling thread runs fn (so fn's I/O overlaps
  * the transforms); results are bitwise identical for any thread count. */
-ct_status ct_stack_run(const ct_propagator *prop, const double *z,
+CT_API ct_status ct_stack_run(const ct_propagator *prop, const double *z,
                        size_t count, int threads, ct_slice_fn fn, void *user);
 /* The same for channels propagators of one size and precision (one per
  * colour channel): each slice fn receives is N*N*channels values,
  * interleaved [y][x][channel]. */
-ct_status ct_stack_run_channels(const ct_propagator *const *props, size_t channels, const double *z,
+CT_API ct_status ct_stack_run_channels(const ct_propagator *const *props, size_t channels, const double *z,
                                 size_t count, int threads, ct_slice_fn fn, void *user);
 
 /* ------------------------------------------------------------------- names */
@@ -383,11 +392,11 @@ typedef enum ct_name_set {
 } ct_name_set;
 
 /* Name of an enum value, or "?" if out of range. */
-const char *ct_name(ct_name_set set, int value);
+CT_API const char *ct_name(ct_name_set set, int value);
 /* Enum value of a name (exact, lower case), or -1. */
-int ct_name_lookup(ct_name_set set, const char *name);
+CT_API int ct_name_lookup(ct_name_set set, const char *name);
 /* The accepted names joined by '|', e.g. "asm|fresnel". */
-const char *ct_name_list(ct_name_set set);
+CT_API const char *ct_name_list(ct_name_set set);
 
 /* ----------------------------------------------------------------- writers */
 
@@ -463,23 +472,23 @@ typedef struct ct_writer ct_writer;
  * resume (animations only): read PATH.frames first; the frames whose files
  * still match it under the same info->job_id count as done
  * (ct_writer_has_frame) and are skipped instead of written. */
-ct_status ct_writer_open(const char *path, const ct_table_info *info, int resume,
+CT_API ct_status ct_writer_open(const char *path, const ct_table_info *info, int resume,
                          ct_writer **out);
 /* Nonzero if frame needs no writing: complete already (resume) or outside
  * info->frame_begin .. frame_end. */
-int ct_writer_has_frame(const ct_writer *w, size_t frame);
+CT_API int ct_writer_has_frame(const ct_writer *w, size_t frame);
 /* Why a resume keeps fewer frames than it might (first reason), or NULL. */
-const char *ct_writer_resume_note(const ct_writer *w);
+CT_API const char *ct_writer_resume_note(const ct_writer *w);
 /* Slices in order: frame by frame, depth by depth; a frame the writer has
  * is passed over with ct_writer_skip_frame instead. */
-ct_status ct_writer_slice(ct_writer *w, size_t frame, size_t depth,
+CT_API ct_status ct_writer_slice(ct_writer *w, size_t frame, size_t depth,
                           const void *slice);
-ct_status ct_writer_skip_frame(ct_writer *w, size_t frame);
-ct_status ct_writer_finish(ct_writer *w);
-void ct_writer_destroy(ct_writer *w);  /* removes unfinished files */
+CT_API ct_status ct_writer_skip_frame(ct_writer *w, size_t frame);
+CT_API ct_status ct_writer_finish(ct_writer *w);
+CT_API void ct_writer_destroy(ct_writer *w);  /* removes unfinished files */
 
 /* Nonzero if the extension of path names a supported output format. */
-int ct_writer_supports(const char *path);
+CT_API int ct_writer_supports(const char *path);
 /* After separate runs over frame ranges of one animation (a farm's jobs,
  * or the ranks of caustab-mpi): checks that every frame's files of output
  * path are there with the sizes the ranges' lists give (their CRC-32s,
@@ -487,20 +496,35 @@ int ct_writer_supports(const char *path);
  * them) and merges the lists into the one PATH.frames a whole run writes. job_id: the result's job_id of
  * any of the runs. CT_EINVAL naming the first frame that is not complete
  * (the lists are then left as they are). */
-ct_status ct_frames_merge(const char *path, const char *job_id, size_t frame_count);
+CT_API ct_status ct_frames_merge(const char *path, const char *job_id, size_t frame_count);
+
+/* A frame range [range_begin, range_end) of count frames (range_end 0: none)
+ * is valid for an animation, and, given path, for its format (per-frame
+ * formats only): CT_OK, or CT_EINVAL saying why. The one check of ranges:
+ * jobs, plans, writers and the program call it. */
+CT_API ct_status ct_check_frame_range(const char *path, int animated, size_t range_begin, size_t range_end, size_t count);
+/* The extension of path's last component with its dot (".npy"), or "" if
+ * it has none: a dot in a directory's name does not count. */
+CT_API const char *ct_path_extension(const char *path);
+/* Nonzero if path's extension is ext (".npy"), in any case. */
+CT_API int ct_path_has_extension(const char *path, const char *ext);
+/* Nonzero if path names a format ct_slice_run writes (.npy, .exr, .png). */
+CT_API int ct_slice_format_supported(const char *path);
+/* Nonzero if path names a format job->surface_out can write (.npy, .exr). */
+CT_API int ct_surface_format_supported(const char *path);
 
 /* Nonzero if path's format writes an animation's frames as separate files
  * (.vdb, .exr, .png: --frame-range and per-frame --resume apply); zero for
  * the formats that hold every frame together (.npy, .df3) or unknown ones. */
-int ct_writer_per_frame(const char *path);
+CT_API int ct_writer_per_frame(const char *path);
 /* Nonzero if outputs a and b would write the same file (the same path, or
  * NAME.exr and NAME.df3, which both write NAME.inc). */
-int ct_writer_conflict(const char *a, const char *b);
+CT_API int ct_writer_conflict(const char *a, const char *b);
 /* The files -o path produces, e.g. "out/t.dDDDD.exr" (D: depth index from
  * 0, F: frame number from 1), into buf. */
-void ct_writer_files(const char *path, int animated, int exr_multipart, char *buf, size_t size);
+CT_API void ct_writer_files(const char *path, int animated, int exr_multipart, char *buf, size_t size);
 /* Comma-separated supported extensions, e.g. ".npy". */
-const char *ct_writer_formats(void);
+CT_API const char *ct_writer_formats(void);
 
 /* -------------------------------------------------------------------- info */
 
@@ -517,8 +541,8 @@ typedef struct ct_file_info {
 
 /* Reads path (.npy with its .json sidecar, .vdb, .exr, .df3 with its .inc).
  * Errors: CT_ENOENT, CT_EFORMAT, CT_ENOMEM. */
-ct_status ct_file_info_read(const char *path, ct_file_info *info);
-void ct_file_info_free(ct_file_info *info);
+CT_API ct_status ct_file_info_read(const char *path, ct_file_info *info);
+CT_API void ct_file_info_free(ct_file_info *info);
 
 /* Focusing curves of a table or slice .npy ([depth][y][x] or [depth][x],
  * depths from its .json sidecar, else the index): per depth the mean,
@@ -528,8 +552,20 @@ typedef struct ct_focus {
     size_t count;
     double *depth, *mean, *max, *scintillation;
 } ct_focus;
-ct_status ct_focus_read(const char *path, ct_focus *focus);
-void ct_focus_free(ct_focus *focus);
+CT_API ct_status ct_focus_read(const char *path, ct_focus *focus);
+CT_API void ct_focus_free(ct_focus *focus);
+
+/* ----------------------------------------------------------------- tonemap */
+
+/* A linear HDR render (OpenEXR R, G, B or one gray channel: POV-Ray +FE,
+ * Blender) to an 8-bit sRGB PNG at out, written under a temporary name:
+ * luminance L = 2^exposure times the render's is mapped to
+ * L (1 + L / white^2) / (1 + L) (Reinhard et al. 2002, eq. 4), hue kept.
+ * *w, *h: the image's size; *white_share: the share of pixels at full
+ * white. Errors: CT_EINVAL (exposure not finite, white not > 0), CT_ENOENT,
+ * CT_EFORMAT, CT_EIO, CT_ENOMEM. */
+CT_API ct_status ct_tonemap(const char *in, const char *out, double exposure, double white, size_t *w, size_t *h,
+                     double *white_share);
 
 /* -------------------------------------------------------------------- jobs */
 
@@ -613,21 +649,21 @@ typedef struct ct_job {
  * CT_SUN_RADIUS) overhead; the auto wavelength for a wave propagator;
  * FFTW_MEASURE, one thread; no depths, times or outputs. Stam's setting
  * (a plane wave overhead, lambda = 2 dx, ASM) is ct_job_preset_stam96. */
-void ct_job_default(ct_job *job);
+CT_API void ct_job_default(ct_job *job);
 /* Stam's "Random Caustics" setting on top of whatever job holds: the
  * angular spectrum with lambda = 2 dx (Moravec), a point sun overhead. */
-void ct_job_preset_stam96(ct_job *job);
+CT_API void ct_job_preset_stam96(ct_job *job);
 /* A sunny swimming pool on top of whatever job holds: a 4 m tile at N =
  * 1024 (3.9 mm samples; the scenes' pool repeats at most 3 times), ripples
  * of a 1 m/s breeze (wind 1, rms slope 0.06, damped below 1 cm: the
  * classic bright net with cells of 5 .. 15 cm at 1 .. 2 m), moving at 0.3 x
  * real time so that frames 1/24 s apart correlate ~0.75 at 1.4 m (real
  * speed: ~0.25, a pattern that boils at 24 fps). */
-void ct_job_preset_pool(ct_job *job);
+CT_API void ct_job_preset_pool(ct_job *job);
 /* Open water on top of whatever job holds: an 8 m tile at N = 1024, the
  * waves of a 3 m/s wind (rms slope 0.06, damped below 3 cm), real speed:
  * the light focuses at ~3 m and stays in shafts past 10 m. */
-void ct_job_preset_sea(ct_job *job);
+CT_API void ct_job_preset_sea(ct_job *job);
 
 typedef enum ct_warning {
     CT_WARN_ALIASING = 0,  /* slope past the sampling limit */
@@ -696,13 +732,13 @@ typedef struct ct_job_result {
  * (axis 'x') or along y at x = position (axis 'y'), at every depth, written
  * to job->outputs as a [depth][x] (or [depth][y]) image: .npy (shape
  * (depths, N)), .exr, .png. One frame (job->times[0]). */
-ct_status ct_slice_run(const ct_job *job, int axis, double position, const ct_job_hooks *hooks,
+CT_API ct_status ct_slice_run(const ct_job *job, int axis, double position, const ct_job_hooks *hooks,
                        ct_job_result *result);
 
 /* Runs the job. hooks and result may be NULL. On failure no output file is
  * left at any output path, except the frames of an animation that were
  * complete before it (per-frame formats), which job->resume continues from. */
-ct_status ct_job_run(const ct_job *job, const ct_job_hooks *hooks, ct_job_result *result);
+CT_API ct_status ct_job_run(const ct_job *job, const ct_job_hooks *hooks, ct_job_result *result);
 
 /* One .npy written by several processes at once (build/caustab-mpi:
  * every rank builds its own slices, slice_begin .. end, and writes what
@@ -716,9 +752,9 @@ ct_status ct_job_run(const ct_job *job, const ct_job_hooks *hooks, ct_job_result
  * the job's own .npy writer would (result: of ct_job_run, for the chosen
  * wavelength and the slopes) and renames both into place, all or nothing.
  * Whoever fails on the way removes tmp. */
-ct_status ct_npy_shared_create(const ct_job *job, const char *path, char *tmp, size_t size);
-uint64_t ct_npy_shared_offset(const ct_job *job, size_t slice);
-ct_status ct_npy_shared_commit(const ct_job *job, const ct_job_result *result, const char *tmp, const char *path);
+CT_API ct_status ct_npy_shared_create(const ct_job *job, const char *path, char *tmp, size_t size);
+CT_API uint64_t ct_npy_shared_offset(const ct_job *job, size_t slice);
+CT_API ct_status ct_npy_shared_commit(const ct_job *job, const ct_job_result *result, const char *tmp, const char *path);
 /* The same for -o PATH.df3 (POV-Ray density: one 0..1 scale over the whole
  * table, so in two passes). ct_df3_shared_create makes the temporary of
  * every frame's file, header written, at full size, each named by the
@@ -730,19 +766,19 @@ ct_status ct_npy_shared_commit(const ct_job *job, const ct_job_result *result, c
  * written at its place. ct_df3_shared_commit then writes NAME.inc with
  * that scale and renames every file into place, all or nothing;
  * ct_df3_shared_discard removes the temporaries (after a failure). */
-ct_status ct_df3_shared_create(const ct_job *job, const char *path, const char *token);
-ct_status ct_df3_shared_place(const ct_job *job, const char *path, const char *token, size_t slice, char *tmp,
+CT_API ct_status ct_df3_shared_create(const ct_job *job, const char *path, const char *token);
+CT_API ct_status ct_df3_shared_place(const ct_job *job, const char *path, const char *token, size_t slice, char *tmp,
                               size_t size, uint64_t *offset);
-ct_status ct_df3_peak(const ct_job *job, const void *slice, double *peak);
-size_t ct_df3_voxel_bytes(const ct_job *job);
-ct_status ct_df3_voxels(const ct_job *job, const void *slice, double peak, void *out);
-ct_status ct_df3_shared_commit(const ct_job *job, const ct_job_result *result, const char *path, const char *token,
+CT_API ct_status ct_df3_peak(const ct_job *job, const void *slice, double *peak);
+CT_API size_t ct_df3_voxel_bytes(const ct_job *job);
+CT_API ct_status ct_df3_voxels(const ct_job *job, const void *slice, double peak, void *out);
+CT_API ct_status ct_df3_shared_commit(const ct_job *job, const ct_job_result *result, const char *path, const char *token,
                                double peak);
-void ct_df3_shared_discard(const ct_job *job, const char *path, const char *token);
+CT_API void ct_df3_shared_discard(const ct_job *job, const char *path, const char *token);
 
 /* Bytes of one slice of the job's outputs: out_size (or N) squared, times
  * the channels, times 4 (float) or 8 (double). */
-size_t ct_job_slice_bytes(const ct_job *job);
+CT_API size_t ct_job_slice_bytes(const ct_job *job);
 
 /* ---------------------------------------------------------------- planning */
 
@@ -750,7 +786,7 @@ size_t ct_job_slice_bytes(const ct_job *job);
  * alone (nothing is allocated): surface, propagator, one workspace and two
  * slices per thread, rays, the sun filter, and what each writer holds (only
  * VDB holds the volume). */
-size_t ct_job_memory(const ct_job *job);
+CT_API size_t ct_job_memory(const ct_job *job);
 
 #define CT_PLAN_MAX_OUTPUTS 16
 typedef struct ct_plan {
@@ -770,7 +806,7 @@ typedef struct ct_plan {
 
 /* What a build would do and cost, without building: chooses the wavelength
  * and reports on frame 0's screen like ct_job_run, times one transform. */
-ct_status ct_job_plan(const ct_job *job, ct_plan *plan);
+CT_API ct_status ct_job_plan(const ct_job *job, ct_plan *plan);
 
 #ifdef __cplusplus
 }

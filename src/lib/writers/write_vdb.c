@@ -13,7 +13,7 @@
  */
 #define _POSIX_C_SOURCE 200809L
 #include "writer.h"
-#include "vdb_shim.h"
+#include "vdb/vdb_shim.h"
 
 #include <stdlib.h>
 #include <string.h>

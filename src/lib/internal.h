@@ -66,6 +66,10 @@ ct_status ct_fileset_add(ct_fileset *s, const char *path, char **tmp_path);
 ct_status ct_fileset_adopt(ct_fileset *s, const char *path, const char *tmp);
 ct_status ct_fileset_commit(ct_fileset *s);
 void ct_fileset_discard(ct_fileset *s);
+/* Bytes as a size_t, SIZE_MAX for anything larger (no wrap, no UB): the
+ * size models (memory.c, plan.c) compute in double. */
+static inline size_t ct_saturate_size(double bytes) { return bytes < 0x1p64 - 0x1p12 ? (size_t)bytes : SIZE_MAX; }
+
 /* The mode a new file gets here (0666 less the umask), for temporaries. */
 unsigned ct_default_file_mode(void);
 /* fsync a file written under tmp (path names it in messages). */

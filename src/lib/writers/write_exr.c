@@ -15,7 +15,7 @@
  */
 #define _POSIX_C_SOURCE 200809L
 #include "writer.h"
-#include "exr_io.h"
+#include "readers/exr_io.h"
 
 #include <errno.h>
 #include <stdlib.h>

@@ -5,7 +5,6 @@
  */
 #define _POSIX_C_SOURCE 200809L
 #include "cli.h"
-#include "writer.h"
 
 #include <errno.h>
 #include <math.h>
@@ -183,9 +182,7 @@ static int opt_depths(struct cli *c, const struct option *o, const char *arg)
 static int opt_output(struct cli *c, const struct option *o, const char *arg)
 {
     if (c->output_count >= CLI_MAX_OUTPUTS) return cli_usage_error("%s: at most %d outputs", o->name, CLI_MAX_OUTPUTS);
-    const char *dot = strrchr(arg, '.');
-    int line_ok = dot && (!strcmp(dot, ".npy") || !strcmp(dot, ".exr") || !strcmp(dot, ".png"));
-    if ((c->mode == CLI_SLICE) && !line_ok)
+    if (c->mode == CLI_SLICE && !ct_slice_format_supported(arg))
         return cli_usage_error("%s %s: unknown slice format (accepted: .npy, .exr, .png)", o->name, arg);
     if (!(c->mode == CLI_SLICE) && !ct_writer_supports(arg))
         return cli_usage_error("%s %s: unknown output format (accepted: %s)", o->name, arg, ct_writer_formats());
@@ -515,8 +512,7 @@ static int finish_job(struct cli *c, int slice, int plan)
 {
     if (c->output_count == 0 && !plan)
         return cli_usage_error("no output: give -o OUT.npy (formats: %s)", slice ? ".npy, .exr, .png" : ct_writer_formats());
-    const char *dot = c->heightmap ? strrchr(c->heightmap, '.') : NULL;
-    if (dot && strcmp(dot, ".png") == 0 && !(c->height_scale > 0))
+    if (c->heightmap && ct_path_has_extension(c->heightmap, ".png") && !(c->height_scale > 0))
         return cli_usage_error("--heightmap %s: a PNG heightmap needs --height-scale METERS", c->heightmap);
     if (c->heightmap && load_heightmap(c)) return CLI_EXIT_USAGE;
     if (c->depth_count == 0 && opt_depths(c, find_option("--depths"), "0:2:41")) return CLI_EXIT_USAGE;

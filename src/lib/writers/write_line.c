@@ -73,19 +73,17 @@ static const struct { const char *ext; line_fn write; } line_formats[] = {
     {".npy", line_npy}, {".exr", line_exr}, {".png", line_png},
 };
 
-int ct_line_format_supported(const char *path)
+int ct_slice_format_supported(const char *path)
 {
-    const char *dot = strrchr(path, '.');
-    for (size_t f = 0; dot && f < sizeof line_formats / sizeof line_formats[0]; f++)
-        if (strcasecmp(dot, line_formats[f].ext) == 0) return 1;
+    for (size_t f = 0; f < sizeof line_formats / sizeof line_formats[0]; f++)
+        if (ct_path_has_extension(path, line_formats[f].ext)) return 1;
     return 0;
 }
 
 ct_status ct_line_write(const char *path, const ct_table_info *in, const void *data)
 {
-    const char *dot = strrchr(path, '.');
-    for (size_t f = 0; dot && f < sizeof line_formats / sizeof line_formats[0]; f++) {
-        if (strcasecmp(dot, line_formats[f].ext) != 0) continue;
+    for (size_t f = 0; f < sizeof line_formats / sizeof line_formats[0]; f++) {
+        if (!ct_path_has_extension(path, line_formats[f].ext)) continue;
         ct_fileset files = {0};
         char *tmp;
         ct_status st = ct_fileset_add(&files, path, &tmp);

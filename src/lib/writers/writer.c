@@ -47,11 +47,8 @@ void ct_slice_luminance(const ct_table_info *info, const void *slice, float *out
 
 static const struct ct_format *format_for(const char *path)
 {
-    const char *dot = strrchr(path, '.');
-    const char *slash = strrchr(path, '/');
-    if (!dot || (slash && dot < slash)) return NULL;
     for (size_t i = 0; i < FORMAT_COUNT; i++)
-        if (strcasecmp(dot, formats[i]->extension) == 0) return formats[i];
+        if (ct_path_has_extension(path, formats[i]->extension)) return formats[i];
     return NULL;
 }
 
@@ -81,8 +78,7 @@ int ct_writer_per_frame(const char *path)
 /* Same path without its extension? */
 static int same_stem(const char *a, const char *b)
 {
-    const char *da = strrchr(a, '.'), *db = strrchr(b, '.');
-    size_t la = da ? (size_t)(da - a) : strlen(a), lb = db ? (size_t)(db - b) : strlen(b);
+    size_t la = strlen(a) - strlen(ct_path_extension(a)), lb = strlen(b) - strlen(ct_path_extension(b));
     return la == lb && strncmp(a, b, la) == 0;
 }
 
@@ -99,8 +95,7 @@ void ct_writer_files(const char *path, int animated, int exr_multipart, char *bu
     const struct ct_format *f = format_for(path);
     const char *pattern = !f ? "?" : animated ? f->files_animated : f->files_still;
     if (f == &ct_format_exr && exr_multipart) pattern = animated ? "NAME.FFFF.exr (one part per depth)" : "NAME.exr (one part per depth)";
-    const char *dot = strrchr(path, '.'), *slash = strrchr(path, '/');
-    size_t stem = (dot && (!slash || dot > slash)) ? (size_t)(dot - path) : strlen(path), o = 0;
+    size_t stem = strlen(path) - strlen(ct_path_extension(path)), o = 0;
     for (const char *p = pattern; *p && o + 1 < size; p++) {
         if (strncmp(p, "NAME", 4) == 0) {
             for (size_t i = 0; i < stem && o + 1 < size; i++) buf[o++] = path[i];

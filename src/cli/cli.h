@@ -57,7 +57,7 @@ int cli_exit_code(ct_status st);
 /* caustab tonemap (cli_tonemap.c): argv without the command; an exit status. */
 int cli_tonemap(int argc, char **argv);
 
-/* The processes of one run (cli_ranks.c: one process; src/mpi/ranks.c in
+/* The processes of one run (cli_ranks.c: one process; src/cli/mpi/ranks.c in
  * build/caustab-mpi: the ranks of MPI_COMM_WORLD). The program splits an
  * animation's frames over them; these are the few collective steps. */
 /* Before anything else; the rank count (1 without MPI). */
@@ -77,7 +77,7 @@ void cli_ranks_share_text(char *buf, size_t size);
 /* At the end of main. */
 void cli_ranks_finish(void);
 
-/* A file every rank writes parts of at once (src/mpi/ranks.c: MPI-IO on
+/* A file every rank writes parts of at once (src/cli/mpi/ranks.c: MPI-IO on
  * MPI_COMM_WORLD; cli_ranks.c: POSIX). Open and close are collective;
  * each returns 0 or -1. Writes are independent, from the main thread. */
 typedef struct cli_shared_file cli_shared_file;

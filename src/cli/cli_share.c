@@ -78,14 +78,8 @@ struct cli_share {
     int failed;                  /* cli_share_slice failed on this rank */
 };
 
-static int has_extension(const char *path, const char *ext)
-{
-    size_t len = strlen(path), n = strlen(ext);
-    return len > n && !strcasecmp(path + len - n, ext);
-}
-
-static int is_npy(const char *path) { return has_extension(path, ".npy"); }
-static int is_df3(const char *path) { return has_extension(path, ".df3"); }
+static int is_npy(const char *path) { return ct_path_has_extension(path, ".npy"); }
+static int is_df3(const char *path) { return ct_path_has_extension(path, ".df3"); }
 /* The outputs that hold every frame in one file (or one scale). */
 static int is_whole(const char *path) { return is_npy(path) || is_df3(path); }
 

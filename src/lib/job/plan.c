@@ -12,81 +12,6 @@
 #include <string.h>
 #include <strings.h>
 
-/* Process baseline: code, libraries (OpenEXR, FFTW, libpng), FFTW's plan
- * storage; the measured peak RSS of an N = 8 build is ~7.6 MiB. The OpenVDB
- * module (OpenVDB, TBB, the C++ runtime), loaded only for a .vdb, adds
- * ~33 MiB (N = 8 with a .vdb: ~41 MiB). */
-#define BASE_BYTES ((size_t)8 << 20)
-#define VDB_MODULE_BYTES ((size_t)33 << 20)
-
-static const char *extension(const char *path)
-{
-    const char *dot = strrchr(path, '.'), *slash = strrchr(path, '/');
-    return dot && (!slash || dot > slash) ? dot : "";
-}
-
-/* What writer path holds while writing, for m x m slices of e bytes. */
-static double writer_bytes(const char *path, const ct_job *j, double m, double e, double ch)
-{
-    const char *x = extension(path);
-    double slice = m * m, depths = (double)j->depth_count;
-    if (!strcasecmp(x, ".vdb"))
-        return 1.08 * 4.0 * slice * depths * (ch > 1 ? 1 + ch : 1) + 4 * slice * (1 + ch);
-    if (!strcasecmp(x, ".df3")) return 6 * slice;
-    /* PNG, EXR: the encoder's ring, 2 slots a thread, each a copy of the
-     * slice and its encoding (PNG: floats to select from, pixels, bytes) */
-    double slots = 2.0 * (j->threads > 1 ? j->threads : 1);
-    if (!strcasecmp(x, ".png")) return ch * 2 * 300 * 300 * depths + slots * ch * slice * (e + 4 + 2 + 2);
-    if (!strcasecmp(x, ".exr") && !j->options.exr_multipart) return slots * ch * slice * (e + 4 + (e == 8 ? 4 : 0));
-    if (!strcasecmp(x, ".exr")) return e == 8 ? 4 * slice * ch : 0;
-    return 0;
-}
-
-/* Bytes as a size_t, SIZE_MAX for anything larger (no wrap, no UB). */
-static size_t saturate(double bytes) { return bytes < 0x1p64 - 0x1p12 ? (size_t)bytes : SIZE_MAX; }
-
-size_t ct_job_memory(const ct_job *j)
-{
-    /* every size in double: a library caller may pass any size_t */
-    double n = (double)j->surface.n, m = j->out_size ? (double)j->out_size : n;
-    double e = j->precision == CT_DOUBLE ? 8 : 4, nq = floor(n / 2) + 1, per_line = 64 / (2 * e);
-    double ld = ceil(n / per_line) * per_line, block = fmin(n, 4 * per_line), col_ld = n + per_line;
-    double depths = (double)j->depth_count, threads = j->threads > 0 ? j->threads : 1;
-    double ch = j->channel_count > 1 ? (double)j->channel_count : 1;  /* a propagator per channel */
-    if (threads > depths) threads = depths > 0 ? depths : 1;
-    double nn = n * n, half = n * nq * 16, half_m = m * (floor(m / 2) + 1) * 16;
-    double surface = j->surface.kind == CT_SURFACE_OCEAN ? 3.5 * half + 8 * nn : 16 * nn;
-    double heights = 8 * nn;
-    /* the slope pass, during set-up: per thread (a loop's or an animation's
-     * samples are spread over the job's threads) the heights' spectrum and
-     * output, the gradient's real array, two half spectra, gx, and h */
-    int sampled = j->surface.kind == CT_SURFACE_OCEAN && (j->surface.loop > 0 || j->frame_count > 1);
-    double setup_threads = sampled && j->threads > 1 ? (double)j->threads : 1;
-    double slope_scratch = setup_threads * (half + 8 * nn + 16 * nn + 2.0 * half + 8 * nn);
-    int geometric = j->propagator == CT_PROP_RAY || j->propagator == CT_PROP_BEAM;
-    int oblique = j->sun.zenith_deg > 0;
-    double tables = 16.0 * (oblique ? nn : nq * nq);
-    double propagator = geometric ? 0 : 2.0 * e * nn + tables;
-    double workspace = geometric ? 0 : 2.0 * e * n * ld + 2.0 * e * col_ld * block;
-    if (j->sun.radius_deg > 0) workspace += 12 * nn + half;          /* the sun's disk filter */
-    if (j->propagator == CT_PROP_BEAM) workspace += 8 * nn + 72 * n * (j->rays ? (double)j->rays : 1) + 30000;
-    if (ch > 1) workspace += e * nn;  /* each channel's slice before interleaving */
-    double slots = (depths > 1 ? 2.0 * threads : 1.0) * e * nn * ch;
-    double s = j->rays ? (double)j->rays : 1;
-    double rays = j->propagator == CT_PROP_RAY ? 40.0 * nn * s * s + 3 * 8 * nn * s * s
-                : j->propagator == CT_PROP_BEAM ? 40.0 * nn * s * s + 3 * 8 * nn * s * s : 0;  /* + the interpolant while set */
-    double resample = m < n ? 8 * nn + half + half_m + 8.0 * m * m * ch + (ch > 1 ? 16 * nn : 0) : 0;
-    double writers = 0, vdb_module = 0;
-    for (size_t o = 0; o < j->output_count; o++) {
-        writers += writer_bytes(j->outputs[o], j, m, e, ch);
-        if (!strcasecmp(extension(j->outputs[o]), ".vdb")) vdb_module = (double)VDB_MODULE_BYTES;  /* loaded once */
-    }
-    writers += vdb_module;
-    double run = surface + heights + ch * (propagator + threads * workspace + rays) + slots + resample + writers;
-    double setup = surface + heights + slope_scratch + ch * rays;
-    return saturate((double)BASE_BYTES + fmax(run, setup));
-}
-
 /* Frames this run builds: the --frame-range, or all. */
 static size_t frames_built(const ct_job *j)
 {
@@ -99,7 +24,7 @@ static size_t frames_built(const ct_job *j)
  * compress float intensities; PNG is ~2.3 bytes per 16-bit pixel). */
 static size_t output_bytes(const char *path, const ct_job *j, size_t m, size_t e)
 {
-    const char *x = extension(path);
+    const char *x = ct_path_extension(path);
     double frames = (double)frames_built(j), bytes = 0;
     double voxels = (double)m * (double)m * (double)j->depth_count * frames;
     if (!strcasecmp(x, ".npy")) bytes = voxels * (double)e + 128 + 2048;
@@ -108,7 +33,7 @@ static size_t output_bytes(const char *path, const ct_job *j, size_t m, size_t e
     if (!strcasecmp(x, ".vdb")) bytes = voxels * 4.0 * 0.9;
     if (!strcasecmp(x, ".df3")) bytes = voxels * (j->options.df3_bits == 8 ? 1 : 2) + 6 * frames + 1024;
     if (!strcasecmp(x, ".png")) bytes = voxels * 2.3;
-    return saturate(bytes);
+    return ct_saturate_size(bytes);
 }
 
 /* Thread seconds of the writers per byte written (measured from the
@@ -119,7 +44,7 @@ static double write_cost(const char *path, const ct_job *j)
     static const struct { const char *ext; double ns_per_byte; int parallel; } costs[] = {
         {".npy", 1.0, 0}, {".exr", 1.5, 1}, {".vdb", 5.5, 0}, {".df3", 6.5, 0}, {".png", 22.0, 1},
     };
-    const char *x = extension(path);
+    const char *x = ct_path_extension(path);
     double threads = j->threads > 1 ? (double)j->threads : 1.0;
     for (size_t i = 0; i < sizeof costs / sizeof costs[0]; i++) {
         if (strcasecmp(x, costs[i].ext)) continue;
@@ -186,9 +111,9 @@ ct_status ct_job_plan(const ct_job *j, ct_plan *plan)
     double write = 0;
     for (size_t o = 0; o < j->output_count; o++) {
         plan->output_bytes[o] = output_bytes(j->outputs[o], j, m, e);
-        if (j->channel_count > 1 && strcasecmp(extension(j->outputs[o]), ".df3"))  /* df3: the luminance */
-            plan->output_bytes[o] = saturate((double)plan->output_bytes[o] *
-                                             (strcasecmp(extension(j->outputs[o]), ".vdb") ? 3.0 : 4.0));
+        if (j->channel_count > 1 && strcasecmp(ct_path_extension(j->outputs[o]), ".df3"))  /* df3: the luminance */
+            plan->output_bytes[o] = ct_saturate_size((double)plan->output_bytes[o] *
+                                             (strcasecmp(ct_path_extension(j->outputs[o]), ".vdb") ? 3.0 : 4.0));
         plan->output_bytes_total += plan->output_bytes[o];
         write += (double)plan->output_bytes[o] * write_cost(j->outputs[o], j);
     }

@@ -5,7 +5,7 @@
  */
 #define _POSIX_C_SOURCE 200809L
 #include "exr_io.h"
-#include "vdb_shim.h"
+#include "vdb/vdb_shim.h"
 
 #include <errno.h>
 #include <stdarg.h>
@@ -241,9 +241,8 @@ static double meta_number(const char *text, const char *key)
 ct_status ct_file_info_read(const char *path, ct_file_info *in)
 {
     memset(in, 0, sizeof *in);
-    const char *dot = strrchr(path, '.');
-    for (size_t r = 0; dot && r < sizeof readers / sizeof readers[0]; r++) {
-        if (strcasecmp(dot, readers[r].ext) != 0) continue;
+    for (size_t r = 0; r < sizeof readers / sizeof readers[0]; r++) {
+        if (!ct_path_has_extension(path, readers[r].ext)) continue;
         FILE *fp = fopen(path, "rb");
         if (!fp) CT_FAIL(CT_ENOENT, "%s: cannot open: %s", path, strerror(errno));
         in->format = readers[r].ext + 1;

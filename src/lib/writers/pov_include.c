@@ -18,8 +18,7 @@
 static void make_prefix(const char *out_path, char *buf, size_t size)
 {
     const char *slash = strrchr(out_path, '/'), *base = slash ? slash + 1 : out_path;
-    const char *dot = strrchr(base, '.');
-    size_t len = dot ? (size_t)(dot - base) : strlen(base), o = 0;
+    size_t len = strlen(base) - strlen(ct_path_extension(base)), o = 0;
     if (len && isdigit((unsigned char)base[0]) && o + 2 < size) buf[o++] = 'T', buf[o++] = '_';
     for (size_t i = 0; i < len && o + 1 < size; i++)
         buf[o++] = isalnum((unsigned char)base[i]) ? base[i] : '_';

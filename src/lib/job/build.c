@@ -4,7 +4,7 @@
  * is its own object (surface.c, screen.c, propagate.c, stack.c, writer.c).
  */
 #define _POSIX_C_SOURCE 200809L
-#include "writer.h"
+#include "writers/writer.h"
 
 #include <fftw3.h>
 #include <math.h>
@@ -635,8 +635,7 @@ static ct_status check_memory(const ct_job *job)
     size_t need = ct_job_memory(job);
     int vdb = 0;
     for (size_t o = 0; o < job->output_count; o++) {
-        const char *dot = strrchr(job->outputs[o], '.');
-        vdb |= dot && !strcmp(dot, ".vdb");
+        vdb |= ct_path_has_extension(job->outputs[o], ".vdb");
     }
     if (job->max_memory && need > job->max_memory)
         CT_FAIL(CT_ELIMIT, "this build needs about %.2f GiB (N = %zu, %zu depths, %d threads), over --max-memory "
@@ -697,7 +696,7 @@ ct_status ct_slice_run(const ct_job *job, int axis, double position, const ct_jo
     if (job->out_size) CT_FAIL(CT_EINVAL, "--out-size is for tables, not slices");
     if (channel_count(job) > 1) CT_FAIL(CT_EINVAL, "a slice is mono: colour channels are for tables");
     for (size_t o = 0; o < job->output_count; o++)
-        if (!ct_line_format_supported(job->outputs[o]))
+        if (!ct_slice_format_supported(job->outputs[o]))
             CT_FAIL(CT_EINVAL, "%s: unknown slice format (accepted: .npy, .exr, .png)", job->outputs[o]);
     if (job->output_count < 1) CT_FAIL(CT_EINVAL, "no output files given");
     CT_TRY(check_inputs(job));

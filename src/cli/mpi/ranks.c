@@ -1,5 +1,5 @@
 /*
- * src/mpi/ranks.c -- the ranks of build/caustab-mpi (Open MPI): the same
+ * src/cli/mpi/ranks.c -- the ranks of build/caustab-mpi (Open MPI): the same
  * command line, each rank building its share of an animation's frames.
  * Only the main thread calls MPI (MPI_THREAD_FUNNELED): the library's
  * threads never do.

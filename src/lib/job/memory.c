@@ -1,0 +1,78 @@
+/*
+ * memory.c -- the peak resident memory of a job, from the sizes alone
+ * (ct_job_memory): what each module allocates, each term named after its
+ * owner. build.c refuses a job over --max-memory by it; plan.c reports it.
+ */
+#include "internal.h"
+
+#include <math.h>
+#include <string.h>
+#include <strings.h>
+
+/* Process baseline: code, libraries (OpenEXR, FFTW, libpng), FFTW's plan
+ * storage; the measured peak RSS of an N = 8 build is ~7.6 MiB. The OpenVDB
+ * module (OpenVDB, TBB, the C++ runtime), loaded only for a .vdb, adds
+ * ~33 MiB (N = 8 with a .vdb: ~41 MiB). */
+#define BASE_BYTES ((size_t)8 << 20)
+#define VDB_MODULE_BYTES ((size_t)33 << 20)
+
+/* What writer path holds while writing, for m x m slices of e bytes. */
+static double writer_bytes(const char *path, const ct_job *j, double m, double e, double ch)
+{
+    const char *x = ct_path_extension(path);
+    double slice = m * m, depths = (double)j->depth_count;
+    if (!strcasecmp(x, ".vdb"))
+        return 1.08 * 4.0 * slice * depths * (ch > 1 ? 1 + ch : 1) + 4 * slice * (1 + ch);
+    if (!strcasecmp(x, ".df3")) return 6 * slice;
+    /* PNG, EXR: the encoder's ring, 2 slots a thread, each a copy of the
+     * slice and its encoding (PNG: floats to select from, pixels, bytes) */
+    double slots = 2.0 * (j->threads > 1 ? j->threads : 1);
+    if (!strcasecmp(x, ".png")) return ch * 2 * 300 * 300 * depths + slots * ch * slice * (e + 4 + 2 + 2);
+    if (!strcasecmp(x, ".exr") && !j->options.exr_multipart) return slots * ch * slice * (e + 4 + (e == 8 ? 4 : 0));
+    if (!strcasecmp(x, ".exr")) return e == 8 ? 4 * slice * ch : 0;
+    return 0;
+}
+
+
+size_t ct_job_memory(const ct_job *j)
+{
+    /* every size in double: a library caller may pass any size_t */
+    double n = (double)j->surface.n, m = j->out_size ? (double)j->out_size : n;
+    double e = j->precision == CT_DOUBLE ? 8 : 4, nq = floor(n / 2) + 1, per_line = 64 / (2 * e);
+    double ld = ceil(n / per_line) * per_line, block = fmin(n, 4 * per_line), col_ld = n + per_line;
+    double depths = (double)j->depth_count, threads = j->threads > 0 ? j->threads : 1;
+    double ch = j->channel_count > 1 ? (double)j->channel_count : 1;  /* a propagator per channel */
+    if (threads > depths) threads = depths > 0 ? depths : 1;
+    double nn = n * n, half = n * nq * 16, half_m = m * (floor(m / 2) + 1) * 16;
+    double surface = j->surface.kind == CT_SURFACE_OCEAN ? 3.5 * half + 8 * nn : 16 * nn;
+    double heights = 8 * nn;
+    /* the slope pass, during set-up: per thread (a loop's or an animation's
+     * samples are spread over the job's threads) the heights' spectrum and
+     * output, the gradient's real array, two half spectra, gx, and h */
+    int sampled = j->surface.kind == CT_SURFACE_OCEAN && (j->surface.loop > 0 || j->frame_count > 1);
+    double setup_threads = sampled && j->threads > 1 ? (double)j->threads : 1;
+    double slope_scratch = setup_threads * (half + 8 * nn + 16 * nn + 2.0 * half + 8 * nn);
+    int geometric = j->propagator == CT_PROP_RAY || j->propagator == CT_PROP_BEAM;
+    int oblique = j->sun.zenith_deg > 0;
+    double tables = 16.0 * (oblique ? nn : nq * nq);
+    double propagator = geometric ? 0 : 2.0 * e * nn + tables;
+    double workspace = geometric ? 0 : 2.0 * e * n * ld + 2.0 * e * col_ld * block;
+    if (j->sun.radius_deg > 0) workspace += 12 * nn + half;          /* the sun's disk filter */
+    if (j->propagator == CT_PROP_BEAM) workspace += 8 * nn + 72 * n * (j->rays ? (double)j->rays : 1) + 30000;
+    if (ch > 1) workspace += e * nn;  /* each channel's slice before interleaving */
+    double slots = (depths > 1 ? 2.0 * threads : 1.0) * e * nn * ch;
+    double s = j->rays ? (double)j->rays : 1;
+    double rays = j->propagator == CT_PROP_RAY ? 40.0 * nn * s * s + 3 * 8 * nn * s * s
+                : j->propagator == CT_PROP_BEAM ? 40.0 * nn * s * s + 3 * 8 * nn * s * s : 0;  /* + the interpolant while set */
+    double resample = m < n ? 8 * nn + half + half_m + 8.0 * m * m * ch + (ch > 1 ? 16 * nn : 0) : 0;
+    double writers = 0, vdb_module = 0;
+    for (size_t o = 0; o < j->output_count; o++) {
+        writers += writer_bytes(j->outputs[o], j, m, e, ch);
+        if (!strcasecmp(ct_path_extension(j->outputs[o]), ".vdb")) vdb_module = (double)VDB_MODULE_BYTES;  /* loaded once */
+    }
+    writers += vdb_module;
+    double run = surface + heights + ch * (propagator + threads * workspace + rays) + slots + resample + writers;
+    double setup = surface + heights + slope_scratch + ch * rays;
+    return ct_saturate_size((double)BASE_BYTES + fmax(run, setup));
+}
+
