@@ -1,14 +1,27 @@
-# caustab -- see README.md. Targets: all (default), demo, test, bench, mpi, clean.
+# caustab -- see README.md. Targets: all (default), demo, test, bench, mpi,
+# install, uninstall, clean.
 CC      ?= cc
-CFLAGS  ?= -O3 -march=native
+# Portable by default: the hot loops carry x86-64-v3 and -v4 copies picked
+# at load time (CT_HOT in src/lib/internal.h); NATIVE=1 tunes the rest for
+# this machine too.
+CFLAGS  ?= -O3
+ifeq ($(NATIVE),1)
+override CFLAGS += -march=native
+endif
 override CFLAGS += -std=c11 -Wall -Wextra -Wno-unused-function -D_DEFAULT_SOURCE
+PKG_CONFIG ?= pkg-config
 # the library sees its internal headers; the program only the public one
-LIB_INC  = -Isrc/include -Isrc/lib -I/usr/include/OpenEXR
+LIB_INC  = -Isrc/include -Isrc/lib $(shell $(PKG_CONFIG) --cflags-only-I OpenEXR 2>/dev/null || echo -I/usr/include/OpenEXR)
 CLI_INC  = -Isrc/include
+# what the shared library exports: CT_API only
+LIB_FLAGS = -fPIC -fvisibility=hidden -DCT_BUILDING_LIBRARY
 CXX     ?= g++
 CXXFLAGS ?= -O2
 override CXXFLAGS += -std=c++17 -Wall -Wextra
-LDLIBS   = -lOpenEXRCore-3_1 -lz -lfftw3f -lfftw3 -lpng -lm -lpthread -ldl
+# OpenEXR's own .pc names its C++ libraries too; only the C core is used
+EXR_LIBS ?= -lOpenEXRCore-3_1
+PKG_LIBS ?= $(shell $(PKG_CONFIG) --libs fftw3f fftw3 libpng zlib 2>/dev/null || echo -lfftw3f -lfftw3 -lpng -lz)
+LDLIBS   ?= $(EXR_LIBS) $(PKG_LIBS) -lm -lpthread -ldl
 # the OpenVDB module (src/lib/vdb/vdb_shim.cc), loaded at need by src/lib/vdb/vdb_module.c
 VDB_LIBS = -lopenvdb -ltbb -lImath-3_1
 PYTHON  ?= /usr/bin/python3
@@ -21,6 +34,10 @@ LIB_SRC  = $(wildcard src/lib/*/*.c)
 LIB_OBJ  = $(LIB_SRC:src/%.c=$(B)/obj/%.o)
 HEADERS  = $(wildcard src/include/*.h src/include/*/*.h src/lib/*.h src/lib/*/*.h src/cli/*.h)
 VDB_MODULE = $(B)/libcaustab-vdb.so
+# the shared library: libcaustab.so.MAJOR (the soname) -> .so.VERSION
+VERSION := $(shell sed -n 's/^\#define CT_VERSION "\(.*\)"/\1/p' src/include/caustab.h)
+MAJOR   := $(firstword $(subst ., ,$(VERSION)))
+SHARED   = $(B)/libcaustab.so.$(VERSION)
 CLI_SRC  = $(wildcard src/cli/*.c)
 CLI_OBJ  = $(CLI_SRC:src/%.c=$(B)/obj/%.o)
 # build/caustab-mpi (make mpi): the same program with src/cli/mpi/ranks.c for cli_ranks.c
@@ -32,13 +49,13 @@ FUZZ_NAMES = fuzz_npy fuzz_png fuzz_exr fuzz_options
 FUZZ_BIN = $(FUZZ_NAMES:%=$(B)/tests/%)
 HEIGHTMAP_FUZZ = $(B)/tests/fuzz_npy $(B)/tests/fuzz_png $(B)/tests/fuzz_exr
 
-.PHONY: mpi all demo test bench render render-blender gallery clean setup asan ubsan leakcheck fuzz
+.PHONY: mpi all demo test bench render render-blender gallery clean setup asan ubsan leakcheck fuzz install uninstall
 
-all: $(B)/caustab $(VDB_MODULE) $(TEST_BIN) $(FUZZ_BIN) $(B)/bench_slice $(B)/bench_error
+all: $(B)/caustab $(SHARED) $(VDB_MODULE) $(TEST_BIN) $(FUZZ_BIN) $(B)/bench_slice $(B)/bench_error
 
 $(B)/obj/lib/%.o: src/lib/%.c $(HEADERS)
 	@mkdir -p $(@D)
-	$(CC) $(CFLAGS) $(LIB_INC) -c $< -o $@
+	$(CC) $(CFLAGS) $(LIB_FLAGS) $(LIB_INC) -c $< -o $@
 
 $(B)/obj/cli/%.o: src/cli/%.c $(HEADERS)
 	@mkdir -p $(@D)
@@ -54,6 +71,11 @@ $(VDB_MODULE): src/lib/vdb/vdb_shim.cc src/lib/vdb/vdb_shim.h
 
 $(B)/libcaustab.a: $(LIB_OBJ)
 	rm -f $@ && ar rcs $@ $^
+
+$(SHARED): $(LIB_OBJ)
+	$(CC) -shared -Wl,-soname,libcaustab.so.$(MAJOR) -Wl,--no-undefined $(LDFLAGS) $^ $(LDLIBS) -o $@
+	ln -sf libcaustab.so.$(VERSION) $(B)/libcaustab.so.$(MAJOR)
+	ln -sf libcaustab.so.$(MAJOR) $(B)/libcaustab.so
 
 $(B)/caustab: $(CLI_OBJ) $(B)/libcaustab.a
 	$(CC) $(CFLAGS) $(LDFLAGS) $(CLI_OBJ) $(B)/libcaustab.a $(LDLIBS) -o $@
@@ -86,6 +108,40 @@ $(B)/tests:
 setup:
 	bash scripts/setup.sh
 
+# make install PREFIX=/usr/local DESTDIR=: the library (.so with its soname
+# links, .a), the header, caustab.pc, the program, the OpenVDB module (found
+# from the library's own directory: LIBDIR/caustab/), the scenes, the man page.
+PREFIX  ?= /usr/local
+DESTDIR ?=
+BINDIR  ?= $(PREFIX)/bin
+LIBDIR  ?= $(PREFIX)/lib
+INCDIR  ?= $(PREFIX)/include
+DATADIR ?= $(PREFIX)/share
+MANDIR  ?= $(DATADIR)/man
+INSTALLED = $(BINDIR)/caustab $(LIBDIR)/libcaustab.a $(LIBDIR)/libcaustab.so.$(VERSION) \
+            $(LIBDIR)/libcaustab.so.$(MAJOR) $(LIBDIR)/libcaustab.so $(LIBDIR)/caustab/libcaustab-vdb.so \
+            $(INCDIR)/caustab.h $(LIBDIR)/pkgconfig/caustab.pc $(MANDIR)/man1/caustab.1
+install: $(B)/caustab $(B)/libcaustab.a $(SHARED) $(VDB_MODULE)
+	install -d $(DESTDIR)$(BINDIR) $(DESTDIR)$(LIBDIR)/caustab $(DESTDIR)$(LIBDIR)/pkgconfig $(DESTDIR)$(INCDIR) \
+	  $(DESTDIR)$(MANDIR)/man1 $(DESTDIR)$(DATADIR)/caustab/scenes/blender
+	install -m 755 $(B)/caustab $(DESTDIR)$(BINDIR)/caustab
+	install -m 644 $(B)/libcaustab.a $(DESTDIR)$(LIBDIR)/libcaustab.a
+	install -m 755 $(SHARED) $(DESTDIR)$(LIBDIR)/libcaustab.so.$(VERSION)
+	ln -sf libcaustab.so.$(VERSION) $(DESTDIR)$(LIBDIR)/libcaustab.so.$(MAJOR)
+	ln -sf libcaustab.so.$(MAJOR) $(DESTDIR)$(LIBDIR)/libcaustab.so
+	install -m 755 $(VDB_MODULE) $(DESTDIR)$(LIBDIR)/caustab/libcaustab-vdb.so
+	install -m 644 src/include/caustab.h $(DESTDIR)$(INCDIR)/caustab.h
+	sed -e 's|@PREFIX@|$(PREFIX)|; s|@LIBDIR@|$(LIBDIR)|; s|@INCDIR@|$(INCDIR)|; s|@VERSION@|$(VERSION)|' \
+	  -e 's|@LIBS@|$(LDLIBS)|' docs/caustab.pc.in > $(DESTDIR)$(LIBDIR)/pkgconfig/caustab.pc
+	install -m 644 docs/caustab.1 $(DESTDIR)$(MANDIR)/man1/caustab.1
+	install -m 644 scenes/*.pov scenes/*.inc $(DESTDIR)$(DATADIR)/caustab/scenes/
+	install -m 644 scenes/blender/*.py $(DESTDIR)$(DATADIR)/caustab/scenes/blender/
+
+uninstall:
+	rm -f $(INSTALLED:%=$(DESTDIR)%)
+	rm -rf $(DESTDIR)$(DATADIR)/caustab
+	-rmdir $(DESTDIR)$(LIBDIR)/caustab 2>/dev/null
+
 # The two commands of README.md.
 demo: setup all
 	bash scripts/demo.sh
@@ -109,7 +165,7 @@ gallery: setup all
 	bash scripts/gallery.sh
 
 # The C tests and the CLI contract again, instrumented (own build trees).
-SAN_FLAGS = -O1 -g -fno-omit-frame-pointer -march=native
+SAN_FLAGS = -O1 -g -fno-omit-frame-pointer
 asan: setup
 	$(MAKE) B=build-asan CFLAGS="$(SAN_FLAGS) -fsanitize=address" CXXFLAGS="-O1 -g -fsanitize=address" \
 	  LDFLAGS="-fsanitize=address -Wl,--no-as-needed -lstdc++" build-asan/caustab build-asan/libcaustab-vdb.so $(TEST_SRC:tests/%.c=build-asan/tests/%) $(FUZZ_NAMES:%=build-asan/tests/%)
@@ -125,7 +181,7 @@ ubsan: setup
 # The C tests and the CLI contract under valgrind memcheck: no leaks, no
 # errors. Valgrind 3.19 cannot decode AVX-512, so this tree targets AVX2.
 leakcheck: setup
-	$(MAKE) B=build-vg CFLAGS="-O1 -g -march=x86-64-v3" build-vg/caustab build-vg/libcaustab-vdb.so $(TEST_SRC:tests/%.c=build-vg/tests/%) $(FUZZ_NAMES:%=build-vg/tests/%)
+	$(MAKE) B=build-vg CFLAGS="-O1 -g -march=x86-64-v3 -DCT_NO_CLONES" build-vg/caustab build-vg/libcaustab-vdb.so $(TEST_SRC:tests/%.c=build-vg/tests/%) $(FUZZ_NAMES:%=build-vg/tests/%)
 	VALGRIND="valgrind --quiet --error-exitcode=99 --leak-check=full --errors-for-leak-kinds=definite \
 	  --log-file=$(CURDIR)/build-vg/valgrind.%p.log" B=build-vg bash tests/run.sh --c-only
 

@@ -51,6 +51,7 @@ run "$PY" tests/test_colour.py
 run "$PY" tests/test_tonemap.py
 run "$PY" tests/test_blender.py
 run "$PY" tests/test_mpi.py
+run bash tests/test_install.sh
 
 echo "$passed passed, $failed failed"
 [ "$failed" -eq 0 ]

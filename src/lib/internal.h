@@ -66,6 +66,19 @@ ct_status ct_fileset_add(ct_fileset *s, const char *path, char **tmp_path);
 ct_status ct_fileset_adopt(ct_fileset *s, const char *path, const char *tmp);
 ct_status ct_fileset_commit(ct_fileset *s);
 void ct_fileset_discard(ct_fileset *s);
+/* The hot loops are built twice on x86-64 -- for the baseline and for
+ * x86-64-v3 (AVX2, FMA) -- and the loader picks one by the CPU (GCC's
+ * target_clones): a portable build runs at -march=native speed on the
+ * machines that have it. CT_HOT marks an entry point; its helpers are
+ * CT_INLINE, so they are compiled into each copy. */
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && !defined(__SANITIZE_ADDRESS__) && \
+    !defined(CT_NO_CLONES)
+#define CT_HOT __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")))
+#else
+#define CT_HOT
+#endif
+#define CT_INLINE static inline __attribute__((always_inline))
+
 /* Bytes as a size_t, SIZE_MAX for anything larger (no wrap, no UB): the
  * size models (memory.c, plan.c) compute in double. */
 static inline size_t ct_saturate_size(double bytes) { return bytes < 0x1p64 - 0x1p12 ? (size_t)bytes : SIZE_MAX; }

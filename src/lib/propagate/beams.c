@@ -222,7 +222,7 @@ static inline void add_four(ct_beam_scratch *s, long r, long k, double a0, doubl
  * of branches, so the loop vectorizes (whether a part crosses a border is
  * a coin toss no branch predictor wins); the quotients are of differences
  * formed exactly, so a near-vertical part loses no accuracy. */
-static void batch_geometry(struct batch *bt)
+CT_INLINE void batch_geometry(struct batch *bt)
 {
     const double *restrict lo = bt->lo, *restrict hi = bt->hi, *restrict dd = bt->d;
     double *restrict kk = bt->k, *restrict a0 = bt->a0, *restrict a1 = bt->a1, *restrict a2 = bt->a2;
@@ -242,7 +242,7 @@ static void batch_geometry(struct batch *bt)
     }
 }
 
-static void flush(ct_beam_scratch *s)
+CT_HOT static void flush(ct_beam_scratch *s)
 {
     struct batch *bt = s->batch;
     batch_geometry(bt);
@@ -267,7 +267,7 @@ static inline void add_part(ct_beam_scratch *s, long r, double xa, double xb, do
 
 /* A segment of an edge within row r, cut into parts at most two pixels
  * wide (the coverage is additive over parts). */
-static void row_segment(ct_beam_scratch *s, long r, double xa, double xb, double d)
+CT_INLINE void row_segment(ct_beam_scratch *s, long r, double xa, double xb, double d)
 {
     double width = fabs(xb - xa);
     if (width <= 2) {
@@ -286,7 +286,7 @@ static void row_segment(ct_beam_scratch *s, long r, double xa, double xb, double
 /* Edge from (x0, y0) to (x1, y1) [raster coordinates] with density w on
  * the side the rasterizer counts positive (w changes sign with the
  * direction of travel), row by row. */
-static void edge(ct_beam_scratch *s, double x0, double y0, double x1, double y1, double w)
+CT_INLINE void edge(ct_beam_scratch *s, double x0, double y0, double x1, double y1, double w)
 {
     if (w == 0 || y0 == y1) return;
     if (y0 > y1) {
@@ -321,7 +321,7 @@ static void point(ct_beam_scratch *s, double x, double y, double p)
 
 /* Vertex row j (0 .. M; row M is row 0 one tile, N pixels, down) at depth
  * z into (vx, vy)[0 .. M]; column M is column 0 one tile right. */
-static void map_row(const ct_beams *b, size_t j, double z, double *restrict vx, double *restrict vy)
+CT_HOT static void map_row(const ct_beams *b, size_t j, double z, double *restrict vx, double *restrict vy)
 {
     size_t m = b->m, jr = j % m;
     double shift = j == m ? (double)b->n : 0;
@@ -345,7 +345,7 @@ static void map_row(const ct_beams *b, size_t j, double z, double *restrict vx, 
  * the two triangles (equal when the cell is whole, so the diagonal
  * between them draws nothing). A collapsed image gets density 0 and, if
  * deposit, its power at its centroid. */
-static void row_densities(const ct_beams *b, ct_beam_scratch *s, size_t j, const double *x0, const double *y0,
+CT_HOT static void row_densities(const ct_beams *b, ct_beam_scratch *s, size_t j, const double *x0, const double *y0,
                           const double *x1, const double *y1, int deposit)
 {
     size_t m = b->m;
@@ -391,7 +391,7 @@ static void row_densities(const ct_beams *b, ct_beam_scratch *s, size_t j, const
  * right side (at x ~ N) and cell 0's left side (at x ~ 0) are drawn apart:
  * each outline must close where it lies for the folding in add_folded()
  * to hold. */
-static void row_edges(ct_beam_scratch *s, const double *x0, const double *y0, const double *x1, const double *y1)
+CT_HOT static void row_edges(ct_beam_scratch *s, const double *x0, const double *y0, const double *x1, const double *y1)
 {
     size_t m = s->m;
     for (size_t i = 0; i < m; i++) {
@@ -412,7 +412,7 @@ ct_status ct_beams_check_depth(const ct_beams *b, double z)
     return CT_OK;
 }
 
-void ct_beams_intensity(const ct_beams *b, double z, ct_beam_scratch *s, ct_precision prec, void *out)
+CT_HOT static void beams_intensity_cloned(const ct_beams *b, double z, ct_beam_scratch *s, ct_precision prec, void *out)
 {
     size_t n = b->n, m = b->m;
     memset(s->acc, 0, n * n * sizeof *s->acc);
@@ -446,4 +446,11 @@ void ct_beams_intensity(const ct_beams *b, double z, ct_beam_scratch *s, ct_prec
             for (size_t i = 0; i < n; i++) o[i] = (float)(sum += a[i]);
         }
     }
+}
+
+/* The clones of a non-static function would be exported whatever the
+ * visibility (GCC 12): the entry point is a plain function. */
+void ct_beams_intensity(const ct_beams *b, double z, ct_beam_scratch *s, ct_precision prec, void *out)
+{
+    beams_intensity_cloned(b, z, s, prec, out);
 }

@@ -42,7 +42,7 @@ static inline void K(sincos_cycles)(double f, REAL *s_out, REAL *c_out)
 
 /* Transfer function for quadrant row l at depth z into hq[0..nq-1]
  * (interleaved re, im), times scale. */
-static void K(transfer_row)(const ct_propagator *p, size_t l, double z, REAL *hq)
+CT_INLINE void K(transfer_row)(const ct_propagator *p, size_t l, double z, REAL *hq)
 {
     const double *rate = p->rate + l * p->nq, *decay = p->decay + l * p->nq;
     size_t pe = p->prop_end[l], nq = p->nq;
@@ -72,7 +72,7 @@ static void K(transfer_row)(const ct_propagator *p, size_t l, double z, REAL *hq
 /* Oblique sun: the transfer function of the whole row l (0 .. N-1) into
  * hfull, from the full tables; the evanescent bins carry the dropped phase
  * exp(-i kz0 z) of the tilted carrier. */
-static void K(transfer_full_row)(const ct_propagator *p, size_t l, double z, REAL *hfull)
+CT_INLINE void K(transfer_full_row)(const ct_propagator *p, size_t l, double z, REAL *hfull)
 {
     size_t n = p->n;
     const double *rate = p->rate + l * n, *decay = p->decay + l * n;
@@ -96,7 +96,7 @@ static void K(transfer_full_row)(const ct_propagator *p, size_t l, double z, REA
 }
 
 /* W = S * H for row r of the spectrum, then its inverse FFT in cache. */
-static void K(multiply_row)(const ct_propagator *p, size_t r, const REAL *restrict hfull, ct_workspace *ws)
+CT_INLINE void K(multiply_row)(const ct_propagator *p, size_t r, const REAL *restrict hfull, ct_workspace *ws)
 {
     size_t n = p->n;
     const REAL *restrict s = (const REAL *)p->spectrum + 2 * r * n;
@@ -112,7 +112,7 @@ static void K(multiply_row)(const ct_propagator *p, size_t r, const REAL *restri
 
 /* Row pass: for rows l and n-l, W = S * H (mirror columns use hq[n-i]),
  * then the inverse FFT of each row while it is in cache. */
-static void K(row_pass)(const ct_propagator *p, size_t l, const REAL *hq, ct_workspace *ws)
+CT_INLINE void K(row_pass)(const ct_propagator *p, size_t l, const REAL *hq, ct_workspace *ws)
 {
     size_t n = p->n, nq = p->nq;
     REAL *restrict hfull = (REAL *)ws->hfull;
@@ -137,7 +137,7 @@ static void K(row_pass)(const ct_propagator *p, size_t l, const REAL *hq, ct_wor
  * in one cache set when N is a power of two), then emit |psi|^2
  * (out_real) or psi (out_field, doubles) from the buffer while it is in
  * cache; nothing is written back to the workspace. */
-static void K(column_block)(const ct_propagator *p, size_t i0, size_t width, ct_workspace *ws,
+CT_INLINE void K(column_block)(const ct_propagator *p, size_t i0, size_t width, ct_workspace *ws,
                             REAL *out_real, double *out_field)
 {
     size_t n = p->n, ld = p->ld, cl = p->col_ld;
@@ -172,7 +172,7 @@ static void K(column_block)(const ct_propagator *p, size_t i0, size_t width, ct_
 /* psi(z) = IFFT2(S H): the 2D inverse transform as row transforms (with
  * the multiply fused in) then column transforms in strips (with |psi|^2
  * fused in), so the slice costs two passes over memory instead of four. */
-static void K(propagate)(const ct_propagator *p, double z, ct_workspace *ws, REAL *out_real, double *out_field)
+CT_HOT static void K(propagate)(const ct_propagator *p, double z, ct_workspace *ws, REAL *out_real, double *out_field)
 {
     REAL *hq = (REAL *)ws->hq;
     if (p->oblique) {

@@ -77,7 +77,7 @@ ct_status ct_rays_set_heights(ct_rays *r, const double *h, const ct_refraction *
 }
 
 /* Bilinear splat of every ray at depth z into out[N*N] (zeroed here). */
-void ct_rays_intensity(const ct_rays *r, double z, ct_precision prec, void *out)
+CT_HOT static void rays_intensity_cloned(const ct_rays *r, double z, ct_precision prec, void *out)
 {
     size_t n = r->n, count = r->m * r->m;
     double w0 = 1.0 / ((double)r->s * (double)r->s), wrap = (double)n;
@@ -98,4 +98,11 @@ void ct_rays_intensity(const ct_rays *r, double z, ct_precision prec, void *out)
             accf[j1 * n + i0] += (float)w01, accf[j1 * n + i1] += (float)w11;
         }
     }
+}
+
+/* The clones of a non-static function would be exported whatever the
+ * visibility (GCC 12): the entry point is a plain function. */
+void ct_rays_intensity(const ct_rays *r, double z, ct_precision prec, void *out)
+{
+    rays_intensity_cloned(r, z, prec, out);
 }

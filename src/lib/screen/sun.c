@@ -256,7 +256,7 @@ static double airy(double x) { return fabs(x) < 1e-8 ? 1.0 - x * x / 8 : 2.0 * j
         }                                                                                  \
     } while (0)
 
-void ct_sun_disk_apply(const ct_sun_disk *d, ct_sun_scratch *s, double z, ct_precision prec, void *slice)
+CT_HOT static void sun_disk_apply_cloned(const ct_sun_disk *d, ct_sun_scratch *s, double z, ct_precision prec, void *slice)
 {
     size_t n = d->n, nh = d->nh, nn = n * n;
     double r = fabs(z) * d->axis;
@@ -275,4 +275,11 @@ void ct_sun_disk_apply(const ct_sun_disk *d, ct_sun_scratch *s, double z, ct_pre
         SUN_MULTIPLY(float);
         fftwf_execute_dft_c2r(d->inv, s->spec, slice);
     }
+}
+
+/* The clones of a non-static function would be exported whatever the
+ * visibility (GCC 12): the entry point is a plain function. */
+void ct_sun_disk_apply(const ct_sun_disk *d, ct_sun_scratch *s, double z, ct_precision prec, void *slice)
+{
+    sun_disk_apply_cloned(d, s, z, prec, slice);
 }
