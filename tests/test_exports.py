@@ -206,6 +206,13 @@ def test_info(t, table):
         ok = r.returncode == 0 and dims in r.stdout and m and abs(float(m.group(1)) - lo) <= 1e-4 * hi \
             and abs(float(m.group(2)) - hi) <= 1e-5 * hi
         check(ok, "caustab info %s: dims and value range" % name, r.stdout[:300] + r.stderr)
+    # the build's spacing: a 1 m tile at 64 samples, depths 0.1:0.7:4 (0.2 m apart)
+    for name, want in (("a.npy", (1 / 64, None)), ("v.df3", (1 / 64, 0.2)), ("a.vdb", (1 / 64, 0.2))):
+        out = subprocess.run([CT, "info", os.path.join(t, name)], capture_output=True, text=True).stdout
+        dx, dz = re.search(r"dx ([0-9.e+-]+) m", out), re.search(r"dz ([0-9.e+-]+) m", out)
+        ok = dx and abs(float(dx.group(1)) - want[0]) < 1e-6 and (
+            want[1] is None or (dz and abs(float(dz.group(1)) - want[1]) < 1e-6))
+        check(ok, "caustab info %s: dx %.6g m%s" % (name, want[0], ", dz %g m" % want[1] if want[1] else ""), out[:200])
     r = subprocess.run([CT, "info", os.path.join(t, "a.json")], capture_output=True, text=True)
     check(r.returncode == 2 and "accepted: .npy, .vdb, .exr, .df3" in r.stderr, "caustab info rejects other files",
           r.stderr)

@@ -37,19 +37,6 @@ static inline void ct_frame_span(size_t range_begin, size_t range_end, size_t co
 /* Reduces x (cycles) to [-0.5, 0.5]: the fractional part that sin/cos need. */
 static inline double ct_frac_cycles(double x) { return x - __builtin_rint(x); }
 
-/* A file written under a temporary name and renamed into place when done. */
-typedef struct ct_tmpfile {
-    FILE *fp;
-    char *path;      /* final path */
-    char *tmp_path;  /* temporary path in the same directory */
-} ct_tmpfile;
-
-ct_status ct_tmpfile_open(ct_tmpfile *t, const char *path);
-ct_status ct_tmpfile_write(ct_tmpfile *t, const void *data, size_t bytes);
-/* Flushes, syncs, closes and renames; on failure removes the temporary. */
-ct_status ct_tmpfile_commit(ct_tmpfile *t);
-/* Closes and removes the temporary if not committed; frees names. */
-void ct_tmpfile_discard(ct_tmpfile *t);
 
 /* Several files that appear together: each is written under its temporary
  * name (created empty by ct_fileset_add); commit syncs and renames them
@@ -78,6 +65,10 @@ void ct_fileset_discard(ct_fileset *s);
 #define CT_HOT
 #endif
 #define CT_INLINE static inline __attribute__((always_inline))
+
+/* The FFTW planner flag of each ct_plan_effort (screen.c; for the
+ * propagators, the sun's disk, the cost calibration). */
+unsigned ct_fftw_flags(ct_plan_effort effort);
 
 /* Bytes as a size_t, SIZE_MAX for anything larger (no wrap, no UB): the
  * size models (memory.c, plan.c) compute in double. */

@@ -4,6 +4,7 @@
  */
 #include "internal.h"
 
+#include <pthread.h>
 #include <string.h>
 
 #define MAX_NAMES 6
@@ -34,15 +35,23 @@ int ct_name_lookup(ct_name_set set, const char *name)
     return -1;
 }
 
+/* Every list once, before the first is read: two threads asking at once
+ * must not fill the same buffer. */
+static char lists[SET_COUNT][80];
+static pthread_once_t lists_once = PTHREAD_ONCE_INIT;
+
+static void fill_lists(void)
+{
+    for (size_t set = 0; set < SET_COUNT; set++)
+        for (int i = 0; i < MAX_NAMES && names[set][i]; i++) {
+            if (i) strcat(lists[set], "|");
+            strcat(lists[set], names[set][i]);
+        }
+}
+
 const char *ct_name_list(ct_name_set set)
 {
-    static char lists[SET_COUNT][80];
     if ((unsigned)set >= SET_COUNT) return "";
-    char *list = lists[set];
-    if (!list[0])
-        for (int i = 0; i < MAX_NAMES && names[set][i]; i++) {
-            if (i) strcat(list, "|");
-            strcat(list, names[set][i]);
-        }
-    return list;
+    pthread_once(&lists_once, fill_lists);
+    return lists[set];
 }

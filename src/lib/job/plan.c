@@ -63,10 +63,9 @@ static double write_cost(const char *path, const ct_job *j)
  * best of three. */
 static double calibrate(size_t n, ct_plan_effort effort)
 {
-    static const unsigned efforts[] = {FFTW_ESTIMATE, FFTW_MEASURE, FFTW_PATIENT};
     fftwf_complex *a = fftwf_alloc_complex(n * n);
     if (!a) return 0;
-    fftwf_plan p = fftwf_plan_dft_2d((int)n, (int)n, a, a, FFTW_FORWARD, efforts[effort]);
+    fftwf_plan p = fftwf_plan_dft_2d((int)n, (int)n, a, a, FFTW_FORWARD, ct_fftw_flags(effort));
     memset(a, 0, n * n * sizeof *a);
     double best = INFINITY;
     for (int i = 0; i < 3 && p; i++) {

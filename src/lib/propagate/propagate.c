@@ -525,8 +525,7 @@ ct_status ct_propagator_report(const ct_propagator *p, double max_slope,
     r->lambda_min = ct_lambda_min(p->n, p->o.tile, p->screen_factor, max_slope);
     r->margin = r->lambda_min > 0 ? p->o.wavelength / r->lambda_min : INFINITY;
     r->aliased = r->margin < 1.0;
-    r->n_needed = (size_t)ceil(CT_SAMPLING_MARGIN * ct_lambda_min(p->n, p->o.tile, p->screen_factor, max_slope) *
-                               (double)p->n / p->o.wavelength);
+    r->n_needed = (size_t)ceil(CT_SAMPLING_MARGIN * r->lambda_min * (double)p->n / p->o.wavelength);
     wave_report(p, z_max, r);
     return CT_OK;
 }

@@ -290,9 +290,8 @@ static void K(line_twist)(const ct_propagator *p, ct_line *ln, double position)
 
 static ct_status K(line_plan)(const ct_propagator *p, ct_line *ln)
 {
-    static const unsigned efforts[] = {FFTW_ESTIMATE, FFTW_MEASURE, FFTW_PATIENT};
     ln->plan = FFTW(plan_dft_1d)((int)p->n, (FFTW(complex) *)ln->g, (FFTW(complex) *)ln->g, FFTW_BACKWARD,
-                                 efforts[p->o.effort]);
+                                 ct_fftw_flags(p->o.effort));
     if (!ln->plan) CT_FAIL(CT_EFFTW, "FFTW could not plan a line of %zu", p->n);
     return CT_OK;
 }
@@ -331,9 +330,8 @@ static double K(bin_energy)(const ct_propagator *p, size_t b)
 
 static ct_status K(plan)(ct_propagator *p)
 {
-    static const unsigned efforts[] = {FFTW_ESTIMATE, FFTW_MEASURE, FFTW_PATIENT};
     int n = (int)p->n, b = (int)p->block, rest = (int)(p->n % p->block), cld = (int)p->col_ld;
-    unsigned flags = efforts[p->o.effort];
+    unsigned flags = ct_fftw_flags(p->o.effort);
     size_t elem = sizeof(FFTW(complex));
     p->spectrum = ct_alloc_big(p->n * p->n * elem);
     /* planning scratch (MEASURE overwrites it) */

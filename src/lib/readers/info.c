@@ -253,7 +253,7 @@ ct_status ct_file_info_read(const char *path, ct_file_info *in)
             return st;
         }
         static const struct { const char *format, *dx, *dz; } keys[] = {
-            {"npy", "\"dx\"", NULL}, {"exr", "\ndx:", NULL}, {"df3", "#declare CT_Dx", "#declare CT_Dz"},
+            {"npy", "\"dx\"", NULL}, {"exr", "\ndx:", NULL}, {"df3", "_Dx = ", "_Dz = "},  /* NAME.inc: #declare STEM_Dx = ... */
         };
         for (size_t k = 0; k < sizeof keys / sizeof keys[0]; k++) {
             if (strcmp(keys[k].format, in->format) != 0) continue;

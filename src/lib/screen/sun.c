@@ -169,7 +169,6 @@ static ct_status plan_pair(ct_sun_disk *s, unsigned flags)
 ct_status ct_sun_disk_create(size_t n, double tile, const ct_refraction *light, double radius_deg,
                              ct_precision precision, ct_plan_effort effort, ct_sun_disk **out)
 {
-    static const unsigned efforts[] = {FFTW_ESTIMATE, FFTW_MEASURE, FFTW_PATIENT};
     *out = NULL;
     if (n < 2 || n > CT_MAX_N) CT_FAIL(n > CT_MAX_N ? CT_ELIMIT : CT_EINVAL, "sun: N = %zu: accepted 2 .. %d", n, CT_MAX_N);
     if (!(radius_deg > 0) || !(radius_deg <= CT_SUN_MAX_RADIUS))
@@ -185,7 +184,7 @@ ct_status ct_sun_disk_create(size_t n, double tile, const ct_refraction *light, 
     s->axis = fmax(a, b);
     s->table_len = (size_t)(RADIAL_STEPS * (double)n) + 4;  /* s up to sqrt(2) N/2 steps */
     s->radius = malloc(n * s->nh * sizeof *s->radius);
-    ct_status st = s->radius ? plan_pair(s, efforts[effort]) : ct_fail(CT_ENOMEM, "sun: out of memory");
+    ct_status st = s->radius ? plan_pair(s, ct_fftw_flags(effort)) : ct_fail(CT_ENOMEM, "sun: out of memory");
     if (st != CT_OK) {
         ct_sun_disk_destroy(s);
         return st;

@@ -8,9 +8,10 @@
  * Where the module is looked for, first found wins:
  *   1. $CAUSTAB_VDB_MODULE (a path to the .so);
  *   2. beside the object holding this code (the program, or libcaustab.so):
- *      DIR/libcaustab-vdb.so, DIR/../libcaustab-vdb.so (test programs one
- *      folder down), DIR/../lib/caustab/libcaustab-vdb.so (an installed
- *      bin/ next to lib/);
+ *      DIR/libcaustab-vdb.so, DIR/caustab/libcaustab-vdb.so (an installed
+ *      libcaustab.so: make install puts the module in LIBDIR/caustab/),
+ *      DIR/../libcaustab-vdb.so (test programs one folder down),
+ *      DIR/../lib/caustab/libcaustab-vdb.so (an installed bin/ next to lib/);
  *   3. the dynamic loader's own search (LD_LIBRARY_PATH, ld.so.cache).
  */
 #define _GNU_SOURCE
@@ -55,7 +56,8 @@ static void load(void)
     }
     Dl_info self;
     if (dladdr((void *)load, &self) && self.dli_fname && strchr(self.dli_fname, '/')) {
-        static const char *const beside[] = {"/" MODULE_NAME, "/../" MODULE_NAME, "/../lib/caustab/" MODULE_NAME};
+        static const char *const beside[] = {"/" MODULE_NAME, "/caustab/" MODULE_NAME, "/../" MODULE_NAME,
+                                             "/../lib/caustab/" MODULE_NAME};
         size_t dirlen = (size_t)(strrchr(self.dli_fname, '/') - self.dli_fname);
         for (size_t i = 0; i < sizeof beside / sizeof beside[0]; i++) {
             char path[4096];
@@ -130,7 +132,6 @@ int ct_vdb_read_info(const char *path, size_t dims[3], double voxel[3], double s
 }
 
 /* A grid exists only if the module was loaded, so these need no check. */
-size_t ct_vdb_memory(const ct_vdb *v) { return v ? module->memory(v) : 0; }
 
 void ct_vdb_destroy(ct_vdb *v)
 {

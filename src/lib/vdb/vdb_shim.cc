@@ -205,14 +205,9 @@ static int shim_read_info(const char *path, size_t dims[3], double voxel[3], dou
     });
 }
 
-static size_t shim_memory(const ct_vdb *v)
-{
-    return v ? (size_t)v->grid->memUsage() + (v->color ? (size_t)v->color->memUsage() : 0) : 0;
-}
-
 static void shim_destroy(ct_vdb *v) { delete v; }
 
 extern "C" const struct ct_vdb_module ct_vdb_module_v1 = {
     CT_VDB_MODULE_ABI, shim_create, shim_add_slice, shim_meta_double, shim_meta_int, shim_meta_string,
-    shim_write, shim_read_info, shim_memory, shim_destroy,
+    shim_write, shim_read_info, shim_destroy,
 };

@@ -39,8 +39,6 @@ int ct_vdb_write(ct_vdb *v, const char *path, char *err, size_t errlen);
  * lines (malloc'd, for free()). */
 int ct_vdb_read_info(const char *path, size_t dims[3], double voxel[3], double stats[3], char **meta,
                      char *err, size_t errlen);
-/* Bytes held by the tree. */
-size_t ct_vdb_memory(const ct_vdb *v);
 void ct_vdb_destroy(ct_vdb *v);
 /* 0 if the module is (or can now be) loaded, else -1 and the reason in err.
  * Thread-safe; the module is loaded at most once and never unloaded. */
@@ -48,7 +46,7 @@ int ct_vdb_available(char *err, size_t errlen);
 
 /* The module's one exported symbol, "ct_vdb_module_v1": the functions above
  * (but ct_vdb_available) in this order. abi must equal CT_VDB_MODULE_ABI. */
-#define CT_VDB_MODULE_ABI 1
+#define CT_VDB_MODULE_ABI 2
 struct ct_vdb_module {
     int abi;
     int (*create)(ct_vdb **, size_t, size_t, size_t, double, double, double, int, char *, size_t);
@@ -58,7 +56,6 @@ struct ct_vdb_module {
     int (*meta_string)(ct_vdb *, const char *, const char *, char *, size_t);
     int (*write)(ct_vdb *, const char *, char *, size_t);
     int (*read_info)(const char *, size_t[3], double[3], double[3], char **, char *, size_t);
-    size_t (*memory)(const ct_vdb *);
     void (*destroy)(ct_vdb *);
 };
 

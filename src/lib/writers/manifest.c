@@ -291,14 +291,17 @@ const char *ct_manifest_note(const ct_manifest *m) { return m && m->note[0] ? m-
  * renamed into place, then opened for appending. */
 static ct_status start(ct_manifest *m)
 {
-    ct_tmpfile t;
-    CT_TRY(ct_tmpfile_open(&t, m->path));
-    ct_status st = ct_tmpfile_write(&t, MAGIC, strlen(MAGIC));
-    if (st == CT_OK) st = ct_tmpfile_write(&t, m->job, strlen(m->job));
-    if (st == CT_OK) st = ct_tmpfile_write(&t, "\n", 1);
-    if (st == CT_OK) st = ct_tmpfile_write(&t, m->kept_text, m->kept_len);
-    if (st == CT_OK) st = ct_tmpfile_commit(&t);
-    ct_tmpfile_discard(&t);
+    ct_fileset files = {0};
+    char *tmp;
+    ct_status st = ct_fileset_add(&files, m->path, &tmp);
+    FILE *fp = st == CT_OK ? fopen(tmp, "wb") : NULL;
+    if (st == CT_OK && !fp) st = ct_fail(CT_EIO, "%s: cannot open: %s", m->path, strerror(errno));
+    if (st == CT_OK && fprintf(fp, "%s%s\n", MAGIC, m->job) < 0) st = ct_fail(CT_EIO, "%s: write failed", m->path);
+    if (st == CT_OK && m->kept_len && fwrite(m->kept_text, 1, m->kept_len, fp) != m->kept_len)
+        st = ct_fail(CT_EIO, "%s: write failed: %s", m->path, strerror(errno));
+    if (fp && fclose(fp) != 0 && st == CT_OK) st = ct_fail(CT_EIO, "%s: write failed: %s", m->path, strerror(errno));
+    if (st == CT_OK) st = ct_fileset_commit(&files);  /* synced, then renamed */
+    ct_fileset_discard(&files);
     CT_TRY(st);
     if (!m->ranged) each_range_list(m, unlink_list, m);  /* merged into this one, or obsolete */
     if (!(m->fp = fopen(m->path, "a"))) CT_FAIL(CT_EIO, "%s: cannot open: %s", m->path, strerror(errno));

@@ -7,6 +7,7 @@
 
 #include <errno.h>
 #include <stdlib.h>
+#include <pthread.h>
 #include <string.h>
 #include <strings.h>
 #include <math.h>
@@ -107,15 +108,21 @@ void ct_writer_files(const char *path, int animated, int exr_multipart, char *bu
     if (size) buf[o] = 0;
 }
 
+static char format_list[128];
+static pthread_once_t format_list_once = PTHREAD_ONCE_INIT;
+
+static void fill_format_list(void)
+{
+    for (size_t i = 0; i < FORMAT_COUNT; i++) {
+        if (i) strcat(format_list, ", ");
+        strcat(format_list, formats[i]->extension);
+    }
+}
+
 const char *ct_writer_formats(void)
 {
-    static char list[128];
-    if (!list[0])
-        for (size_t i = 0; i < FORMAT_COUNT; i++) {
-            if (i) strcat(list, ", ");
-            strcat(list, formats[i]->extension);
-        }
-    return list;
+    pthread_once(&format_list_once, fill_format_list);  /* two first callers must not fill it together */
+    return format_list;
 }
 
 static ct_status check_info(const ct_table_info *info)
