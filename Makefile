@@ -35,7 +35,7 @@ LIB_OBJ  = $(LIB_SRC:src/%.c=$(B)/obj/%.o)
 HEADERS  = $(wildcard src/include/*.h src/include/*/*.h src/lib/*.h src/lib/*/*.h src/cli/*.h)
 VDB_MODULE = $(B)/libcaustab-vdb.so
 # the shared library: libcaustab.so.MAJOR (the soname) -> .so.VERSION
-VERSION := $(shell sed -n 's/^\#define CT_VERSION "\(.*\)"/\1/p' src/include/caustab.h)
+VERSION := $(shell sed -n 's/^\#define CT_VERSION "\(.*\)"/\1/p' src/include/caustab/core.h)
 MAJOR   := $(firstword $(subst ., ,$(VERSION)))
 SHARED   = $(B)/libcaustab.so.$(VERSION)
 CLI_SRC  = $(wildcard src/cli/*.c)
@@ -120,9 +120,10 @@ DATADIR ?= $(PREFIX)/share
 MANDIR  ?= $(DATADIR)/man
 INSTALLED = $(BINDIR)/caustab $(LIBDIR)/libcaustab.a $(LIBDIR)/libcaustab.so.$(VERSION) \
             $(LIBDIR)/libcaustab.so.$(MAJOR) $(LIBDIR)/libcaustab.so $(LIBDIR)/caustab/libcaustab-vdb.so \
-            $(INCDIR)/caustab.h $(LIBDIR)/pkgconfig/caustab.pc $(MANDIR)/man1/caustab.1
+            $(INCDIR)/caustab.h $(patsubst src/include/%,$(INCDIR)/%,$(wildcard src/include/caustab/*.h)) \
+            $(LIBDIR)/pkgconfig/caustab.pc $(MANDIR)/man1/caustab.1
 install: $(B)/caustab $(B)/libcaustab.a $(SHARED) $(VDB_MODULE)
-	install -d $(DESTDIR)$(BINDIR) $(DESTDIR)$(LIBDIR)/caustab $(DESTDIR)$(LIBDIR)/pkgconfig $(DESTDIR)$(INCDIR) \
+	install -d $(DESTDIR)$(BINDIR) $(DESTDIR)$(LIBDIR)/caustab $(DESTDIR)$(LIBDIR)/pkgconfig $(DESTDIR)$(INCDIR)/caustab \
 	  $(DESTDIR)$(MANDIR)/man1 $(DESTDIR)$(DATADIR)/caustab/scenes/blender
 	install -m 755 $(B)/caustab $(DESTDIR)$(BINDIR)/caustab
 	install -m 644 $(B)/libcaustab.a $(DESTDIR)$(LIBDIR)/libcaustab.a
@@ -131,6 +132,7 @@ install: $(B)/caustab $(B)/libcaustab.a $(SHARED) $(VDB_MODULE)
 	ln -sf libcaustab.so.$(MAJOR) $(DESTDIR)$(LIBDIR)/libcaustab.so
 	install -m 755 $(VDB_MODULE) $(DESTDIR)$(LIBDIR)/caustab/libcaustab-vdb.so
 	install -m 644 src/include/caustab.h $(DESTDIR)$(INCDIR)/caustab.h
+	install -m 644 src/include/caustab/*.h $(DESTDIR)$(INCDIR)/caustab/
 	sed -e 's|@PREFIX@|$(PREFIX)|; s|@LIBDIR@|$(LIBDIR)|; s|@INCDIR@|$(INCDIR)|; s|@VERSION@|$(VERSION)|' \
 	  -e 's|@LIBS@|$(LDLIBS)|' docs/caustab.pc.in > $(DESTDIR)$(LIBDIR)/pkgconfig/caustab.pc
 	install -m 644 docs/caustab.1 $(DESTDIR)$(MANDIR)/man1/caustab.1
@@ -140,6 +142,7 @@ install: $(B)/caustab $(B)/libcaustab.a $(SHARED) $(VDB_MODULE)
 uninstall:
 	rm -f $(INSTALLED:%=$(DESTDIR)%)
 	rm -rf $(DESTDIR)$(DATADIR)/caustab
+	-rmdir $(DESTDIR)$(INCDIR)/caustab 2>/dev/null
 	-rmdir $(DESTDIR)$(LIBDIR)/caustab 2>/dev/null
 
 # The two commands of README.md.

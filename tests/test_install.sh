@@ -19,7 +19,7 @@ prefix=$t/prefix
 make -s -C "$root" B="$B" install PREFIX="$prefix" > "$t/install.log" 2>&1
 check "make install PREFIX=...: library, header, caustab.pc, program, module, man page, scenes in place" \
   '[ -x "$prefix/bin/caustab" ] && [ -f "$prefix/lib/libcaustab.a" ] && [ -L "$prefix/lib/libcaustab.so" ] &&
-   [ -f "$prefix/include/caustab.h" ] && [ -f "$prefix/lib/pkgconfig/caustab.pc" ] &&
+   [ -f "$prefix/include/caustab.h" ] && [ -f "$prefix/include/caustab/job.h" ] && [ -f "$prefix/lib/pkgconfig/caustab.pc" ] &&
    [ -f "$prefix/lib/caustab/libcaustab-vdb.so" ] && [ -f "$prefix/share/man/man1/caustab.1" ] &&
    [ -f "$prefix/share/caustab/scenes/pool.pov" ]' "$(tail -3 "$t/install.log")"
 
@@ -29,8 +29,8 @@ check "libcaustab.so carries a versioned soname ($soname)" '[[ "$soname" =~ ^lib
 check "ldd of libcaustab.so shows no C++ runtime (no libstdc++, OpenVDB or TBB)" \
   '! ldd "$so" | grep -q -E "stdc\+\+|openvdb|tbb"' "$(ldd "$so" | tr '\n' ' ')"
 nm -D --defined-only "$so" | awk '{print $3}' | sort > "$t/exported"
-grep -o -E '^CT_API [^(]*\(' "$root/src/include/caustab.h" | grep -o -E '[a-z_0-9]+\($' | tr -d '(' | sort > "$t/public"
-check "libcaustab.so exports exactly the CT_API declarations of caustab.h ($(wc -l < "$t/public") functions)" \
+cat "$root"/src/include/caustab/*.h | grep -o -E '^CT_API [^(]*\(' | grep -o -E '[a-z_0-9]+\($' | tr -d '(' | sort > "$t/public"
+check "libcaustab.so exports exactly the CT_API declarations of caustab.h's parts ($(wc -l < "$t/public") functions)" \
   'cmp -s "$t/exported" "$t/public"' "$(diff "$t/exported" "$t/public" | head -5 | tr '\n' ' ')"
 
 cp "$root/scripts/example_table.c" "$t/"

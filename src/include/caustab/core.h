@@ -1,0 +1,82 @@
+/*
+ * caustab/core.h -- version, limits, errors, the names of enums, CT_API.
+ * Part of caustab.h (include that): its conventions hold here.
+ */
+#ifndef CAUSTAB_CORE_H
+#define CAUSTAB_CORE_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+/* CT_API marks what the shared library exports: it is built with
+ * -fvisibility=hidden and CT_BUILDING_LIBRARY, so everything else, the
+ * internal ct_* functions included, stays inside it. */
+#if defined(CT_BUILDING_LIBRARY) && defined(__GNUC__)
+#define CT_API __attribute__((visibility("default")))
+#else
+#define CT_API
+#endif
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#define CT_VERSION "0.1.0"
+
+/* Limits of a job, checked before anything is allocated (CT_ELIMIT names
+ * the one exceeded): they keep every size product far from SIZE_MAX. */
+#define CT_MAX_N 65536         /* samples per tile side */
+#define CT_MAX_DEPTHS 1000000  /* depths of one table */
+#define CT_MAX_FRAMES 100000   /* frames of one animation */
+#define CT_MAX_RAYS 16         /* rays per pixel side */
+#define CT_MAX_THREADS 1024
+/* Hex digits of a table's job id (ct_job_result.job_id). */
+#define CT_JOB_ID_LEN 16
+
+/* ------------------------------------------------------------------ errors */
+
+typedef enum ct_status {
+    CT_OK = 0,
+    CT_EINVAL,    /* an argument or parameter is out of range or malformed */
+    CT_EFORMAT,   /* an input file is corrupt or of an unsupported kind */
+    CT_ENOENT,    /* an input file does not exist or cannot be opened */
+    CT_EIO,       /* reading or writing a file failed (disk full, permission) */
+    CT_ENOMEM,    /* an allocation failed */
+    CT_ELIMIT,    /* a size or count past what this build supports */
+    CT_EFFTW,     /* FFTW could not make a plan */
+    CT_ETHREAD,   /* a thread could not be started */
+    CT_ECANCELED  /* a callback asked to stop */
+} ct_status;
+
+/* Short constant name of a code, e.g. "invalid argument". Never NULL. */
+CT_API const char *ct_status_name(ct_status status);
+
+/* The last failure on this thread as one line without a newline, e.g.
+ * "sine period 0.3 m does not divide the 1 m tile (try 0.25 or 0.333333)".
+ * Valid until the next failing call on this thread. "" if none. */
+CT_API const char *ct_last_error(void);
+
+/* ------------------------------------------------------------------- names */
+
+/* The names the CLI accepts and the files record, one set per enum. */
+typedef enum ct_name_set {
+    CT_NAMES_SURFACE = 0,  /* ct_surface_kind: ocean sine bump step heightmap */
+    CT_NAMES_SPECTRUM,     /* ct_spectrum: phillips jonswap */
+    CT_NAMES_PROPAGATOR,   /* ct_propagator_kind: asm fresnel ray beam */
+    CT_NAMES_PRECISION,    /* ct_precision: float double */
+    CT_NAMES_WAVELENGTH,   /* ct_wavelength_rule: moravec auto given */
+    CT_NAMES_PLAN,         /* ct_plan_effort: estimate measure patient */
+    CT_NAMES_EXR_COMPRESSION /* ct_exr_compression: auto none zip piz */
+} ct_name_set;
+
+/* Name of an enum value, or "?" if out of range. */
+CT_API const char *ct_name(ct_name_set set, int value);
+/* Enum value of a name (exact, lower case), or -1. */
+CT_API int ct_name_lookup(ct_name_set set, const char *name);
+/* The accepted names joined by '|', e.g. "asm|fresnel". */
+CT_API const char *ct_name_list(ct_name_set set);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

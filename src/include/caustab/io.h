@@ -1,0 +1,189 @@
+/*
+ * caustab/io.h -- the files: writers (one per format), paths, what a table file
+ * holds (info, focusing curves), tone mapping, tables written by several
+ * processes.
+ * Part of caustab.h (include that): its conventions hold here.
+ */
+#ifndef CAUSTAB_IO_H
+#define CAUSTAB_IO_H
+
+#include "optics.h"
+#include "surface.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* ----------------------------------------------------------------- writers */
+
+/* EXR compression. auto: none for FLOAT, zip for HALF. Measured on this
+ * program's tables (512^2, 16 depths 0.05..2.5 m): zlib shrinks FLOAT
+ * intensities by 1.9% (ZIP) and PIZ by 1.1%, at 1.8x and 3.1x the time of
+ * an uncompressed build; HALF compresses by 27% with ZIP for 1.1x the
+ * time. */
+typedef enum ct_exr_compression {
+    CT_EXR_AUTO = 0,
+    CT_EXR_NONE,
+    CT_EXR_ZIP,
+    CT_EXR_PIZ
+} ct_exr_compression;
+
+/* Format options; zero is the default for each. */
+typedef struct ct_output_options {
+    int exr_half;          /* EXR: HALF channel instead of FLOAT */
+    ct_exr_compression exr_compression;
+    int exr_multipart;     /* EXR: one file per frame, one part per depth */
+    int df3_bits;          /* df3: 16 (0 = default) or 8 */
+    double png_exposure;   /* PNG: stops applied before normalization */
+    double png_percentile; /* PNG: percentile of a slice mapped to white
+                              (0 = default 99.5; 100 = the maximum) */
+} ct_output_options;
+
+/* Everything a file records about the table. Pointers are borrowed. */
+typedef struct ct_table_info {
+    size_t n;                  /* samples per side of the slices written */
+    size_t sim_n;              /* N of the simulation (> n when downsampled) */
+    size_t depth_count;
+    const double *depths;      /* [m], depth_count values */
+    size_t frame_count;        /* frames (1 for a still) */
+    int animated;              /* nonzero: files get a frame axis / number */
+    const double *times;       /* [s], frame_count values */
+    double tile, dx;           /* [m] */
+    double wavelength, ior;    /* [m] in water, [1] */
+    ct_precision precision;
+    ct_propagator_kind propagator;
+    ct_wavelength_rule wavelength_rule;
+    const ct_surface_params *surface;
+    const char *heightmap;     /* path of a heightmap file, or NULL */
+    ct_output_options options;
+    int line_axis;             /* a slice (caustab slice): 'x' or 'y' is the
+                                  axis the line runs along; 0 for tables */
+    double line_position;      /* [m] the other coordinate of the line */
+    size_t rays;               /* CT_PROP_RAY: rays per pixel side */
+    ct_sun sun;
+    int fresnel;               /* the job's fresnel and irradiance */
+    double irradiance;
+    size_t channel_count;      /* 1 for mono (no channel axis), or 3 */
+    const ct_channel *channels;/* channel_count of them, or NULL for mono */
+    size_t frame_begin, frame_end; /* the frames written, [begin, end) of
+                                  frame_count; end 0 = all (animations of
+                                  per-frame formats only) */
+    char job_id[17];           /* 16 hex digits naming the job's parameters
+                                  (recorded in the files; --resume compares
+                                  it); "" until the job sets it */
+} ct_table_info;
+
+typedef struct ct_writer ct_writer;
+
+/* info and everything it points to must stay valid until the writer is
+ * destroyed. */
+
+/* Opens a writer for path, chosen by the extension. Files are written under
+ * temporary names in the same directory and renamed into place when
+ * complete: a still's files when ct_writer_finish succeeds; an animation's
+ * files frame by frame for the per-frame formats (.vdb, .exr, .png), each
+ * frame as soon as its last depth is written, and at finish for the
+ * formats that hold every frame (.npy, .df3). An animation also keeps
+ * PATH.frames, the list of what is complete (files, sizes, CRC-32s, job id).
+ * resume (animations only): read PATH.frames first; the frames whose files
+ * still match it under the same info->job_id count as done
+ * (ct_writer_has_frame) and are skipped instead of written. */
+CT_API ct_status ct_writer_open(const char *path, const ct_table_info *info, int resume,
+                         ct_writer **out);
+/* Nonzero if frame needs no writing: complete already (resume) or outside
+ * info->frame_begin .. frame_end. */
+CT_API int ct_writer_has_frame(const ct_writer *w, size_t frame);
+/* Why a resume keeps fewer frames than it might (first reason), or NULL. */
+CT_API const char *ct_writer_resume_note(const ct_writer *w);
+/* Slices in order: frame by frame, depth by depth; a frame the writer has
+ * is passed over with ct_writer_skip_frame instead. */
+CT_API ct_status ct_writer_slice(ct_writer *w, size_t frame, size_t depth,
+                          const void *slice);
+CT_API ct_status ct_writer_skip_frame(ct_writer *w, size_t frame);
+CT_API ct_status ct_writer_finish(ct_writer *w);
+CT_API void ct_writer_destroy(ct_writer *w);  /* removes unfinished files */
+
+/* Nonzero if the extension of path names a supported output format. */
+CT_API int ct_writer_supports(const char *path);
+/* After separate runs over frame ranges of one animation (a farm's jobs,
+ * or the ranks of caustab-mpi): checks that every frame's files of output
+ * path are there with the sizes the ranges' lists give (their CRC-32s,
+ * taken as each file was written, are kept as they are: --resume checks
+ * them) and merges the lists into the one PATH.frames a whole run writes. job_id: the result's job_id of
+ * any of the runs. CT_EINVAL naming the first frame that is not complete
+ * (the lists are then left as they are). */
+CT_API ct_status ct_frames_merge(const char *path, const char *job_id, size_t frame_count);
+
+/* A frame range [range_begin, range_end) of count frames (range_end 0: none)
+ * is valid for an animation, and, given path, for its format (per-frame
+ * formats only): CT_OK, or CT_EINVAL saying why. The one check of ranges:
+ * jobs, plans, writers and the program call it. */
+CT_API ct_status ct_check_frame_range(const char *path, int animated, size_t range_begin, size_t range_end, size_t count);
+/* The extension of path's last component with its dot (".npy"), or "" if
+ * it has none: a dot in a directory's name does not count. */
+CT_API const char *ct_path_extension(const char *path);
+/* Nonzero if path's extension is ext (".npy"), in any case. */
+CT_API int ct_path_has_extension(const char *path, const char *ext);
+/* Nonzero if path names a format ct_slice_run writes (.npy, .exr, .png). */
+CT_API int ct_slice_format_supported(const char *path);
+/* Nonzero if path names a format job->surface_out can write (.npy, .exr). */
+CT_API int ct_surface_format_supported(const char *path);
+
+/* Nonzero if path's format writes an animation's frames as separate files
+ * (.vdb, .exr, .png: --frame-range and per-frame --resume apply); zero for
+ * the formats that hold every frame together (.npy, .df3) or unknown ones. */
+CT_API int ct_writer_per_frame(const char *path);
+/* Nonzero if outputs a and b would write the same file (the same path, or
+ * NAME.exr and NAME.df3, which both write NAME.inc). */
+CT_API int ct_writer_conflict(const char *a, const char *b);
+/* The files -o path produces, e.g. "out/t.dDDDD.exr" (D: depth index from
+ * 0, F: frame number from 1), into buf. */
+CT_API void ct_writer_files(const char *path, int animated, int exr_multipart, char *buf, size_t size);
+/* Comma-separated supported extensions, e.g. ".npy". */
+CT_API const char *ct_writer_formats(void);
+
+/* -------------------------------------------------------------------- info */
+
+/* What a table file holds, read back by `caustab info`. */
+typedef struct ct_file_info {
+    const char *format;      /* "npy", "vdb", "exr", "df3" */
+    int ndim;
+    size_t dims[5];          /* as stored, slowest axis first */
+    char layout[48];         /* what the axes are, e.g. "[depth][y][x]" */
+    double dx, dz;           /* sample spacing [m], 0 where the file does not say */
+    double min, max, mean;   /* over every value (df3: stored 0..1 values) */
+    char *metadata;          /* "key: value" lines; free with ct_file_info_free */
+} ct_file_info;
+
+/* Reads path (.npy with its .json sidecar, .vdb, .exr, .df3 with its .inc).
+ * Errors: CT_ENOENT, CT_EFORMAT, CT_ENOMEM. */
+CT_API ct_status ct_file_info_read(const char *path, ct_file_info *info);
+CT_API void ct_file_info_free(ct_file_info *info);
+
+/* Focusing curves of a table or slice .npy ([depth][y][x] or [depth][x],
+ * depths from its .json sidecar, else the index): per depth the mean,
+ * maximum and scintillation index S^2 = <I^2>/<I>^2 - 1 of the intensity.
+ * The arrays are malloc'd for the caller (one free() each). */
+typedef struct ct_focus {
+    size_t count;
+    double *depth, *mean, *max, *scintillation;
+} ct_focus;
+CT_API ct_status ct_focus_read(const char *path, ct_focus *focus);
+CT_API void ct_focus_free(ct_focus *focus);
+
+/* ----------------------------------------------------------------- tonemap */
+
+/* A linear HDR render (OpenEXR R, G, B or one gray channel: POV-Ray +FE,
+ * Blender) to an 8-bit sRGB PNG at out, written under a temporary name:
+ * luminance L = 2^exposure times the render's is mapped to
+ * L (1 + L / white^2) / (1 + L) (Reinhard et al. 2002, eq. 4), hue kept.
+ * *w, *h: the image's size; *white_share: the share of pixels at full
+ * white. Errors: CT_EINVAL (exposure not finite, white not > 0), CT_ENOENT,
+ * CT_EFORMAT, CT_EIO, CT_ENOMEM. */
+CT_API ct_status ct_tonemap(const char *in, const char *out, double exposure, double white, size_t *w, size_t *h,
+                     double *white_share);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

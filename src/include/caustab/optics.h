@@ -1,0 +1,223 @@
+/*
+ * caustab/optics.h -- the light: the sun, colour channels, the phase screen, the
+ * propagators (waves, rays, beams), vertical sections and the depth stack.
+ * Part of caustab.h (include that): its conventions hold here.
+ */
+#ifndef CAUSTAB_OPTICS_H
+#define CAUSTAB_OPTICS_H
+
+#include "core.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* ------------------------------------------------------------ phase screen */
+
+typedef enum ct_propagator_kind {
+    CT_PROP_ASM = 0,   /* angular spectrum: exact scalar propagation */
+    CT_PROP_FRESNEL,   /* paraxial: exp(-i z q^2 / (2k)) */
+    CT_PROP_RAY,       /* geometric optics: Snell-exact rays splatted into the
+                          grid (no wavelength: no diffraction) */
+    CT_PROP_BEAM       /* geometric optics without noise: each grid cell's
+                          two triangles of light laid on their images at
+                          depth z by exact area coverage (no wavelength) */
+} ct_propagator_kind;
+
+/* The sun. Its light arrives along (-cos e cos a, -cos e sin a, sin e) in
+ * (x, y, depth) for elevation e = 90 - zenith_deg and azimuth a; a zeroed
+ * ct_sun is a point sun overhead (Stam's plane wave). Rays and beams refract that
+ * direction at every facet, the wave propagators use the tilted plane wave
+ * (docs/physics.md). Tables stay in world coordinates: the value at (x, y)
+ * and depth z, so an oblique pattern moves away from the sun by
+ * z tan(theta_t) with depth. The disk averages every propagator's slice
+ * over the sun's directions (a convolution with the disk's image, an
+ * ellipse for an oblique sun). */
+typedef struct ct_sun {
+    double zenith_deg;     /* angle from the zenith (the incidence angle on a
+                              flat surface), [0, 90): 0 = overhead; the CLI's
+                              --sun-elevation E is 90 - E */
+    double azimuth_deg;    /* direction toward the sun, from +x toward +y */
+    double radius_deg;     /* angular radius of the disk in air, [0, 10]:
+                              0 = a point (a plane wave, as in Stam's paper),
+                              CT_SUN_RADIUS the real sun; the whole disk must
+                              be above the horizon */
+} ct_sun;
+
+#define CT_SUN_RADIUS 0.2665     /* the sun's mean angular radius [deg] */
+
+/* Colour. A channel is monochromatic light of one wavelength, refracted by
+ * water's index there; a table in colour holds one intensity per channel
+ * (each equal to a mono table built with that channel's ior), interleaved
+ * [y][x][channel]. For the wave propagators every channel uses the same
+ * (artificial) wavelength, chosen for the most refracting channel: the
+ * channels differ by refraction, as real colours do, not by diffraction. */
+#define CT_MAX_CHANNELS 3
+typedef struct ct_channel {
+    char name[4];           /* "R", "G", "B": the EXR channel names too */
+    double wavelength_nm;   /* in vacuum [nm] */
+    double ior;             /* water's refractive index at that wavelength */
+} ct_channel;
+
+/* Water's refractive index at a vacuum wavelength [nm] (400 .. 700), a
+ * temperature [C] (0 .. 30) and a salinity [per mille] (0 .. 35): Quan
+ * and Fry, Appl. Opt. 34, 3477 (1995). */
+CT_API double ct_water_ior(double wavelength_nm, double temperature_c, double salinity_ppt);
+/* R, G, B: the dominant wavelengths of the BT.709 / sRGB primaries (611.4,
+ * 549.1, 464.2 nm), fresh water at 20 C. Their luminance is
+ * CT_LUMINANCE_R R + CT_LUMINANCE_G G + CT_LUMINANCE_B B (BT.709). */
+CT_API void ct_channels_rgb(ct_channel out[3]);
+
+/* Fresnel transmittance of unpolarized light from air into water of index
+ * ior at incidence cos_incidence (1 - the mean of the s and p
+ * reflectances): 0.9796 at normal incidence for 1.333. */
+CT_API double ct_fresnel_transmittance(double cos_incidence, double ior);
+#define CT_LUMINANCE_R 0.2126
+#define CT_LUMINANCE_G 0.7152
+#define CT_LUMINANCE_B 0.0722
+#define CT_SUN_MAX_RADIUS 10.0   /* past this a disk is not a sun */
+
+typedef enum ct_precision { CT_FLOAT = 0, CT_DOUBLE } ct_precision;
+
+/* How the wavelength in water is chosen. */
+typedef enum ct_wavelength_rule {
+    CT_WAVELENGTH_MORAVEC = 0, /* lambda = 2 dx (Moravec 81, Stam 96) */
+    CT_WAVELENGTH_AUTO,        /* smallest lambda the sampling rule allows */
+    CT_WAVELENGTH_GIVEN        /* a value in meters */
+} ct_wavelength_rule;
+
+/* The sampling rule: the screen exp(i phi), phi = k c h, is resolved while
+ * its local frequency |grad phi| = k c |grad h| stays below Nyquist pi/dx:
+ *     lambda >= lambda_min = 2 dx c max|grad h|,
+ * with the screen factor c = cos(theta_t) - cos(theta_i) / n of the sun's
+ * incidence theta_i and refraction theta_t ((n-1)/n overhead; it grows as
+ * the sun sinks). AUTO takes lambda = CT_SAMPLING_MARGIN * lambda_min
+ * (2 dx if h is flat). */
+#define CT_SAMPLING_MARGIN 2.0
+
+/* The screen factor c above for refractive index ior and the sun's
+ * zenith angle [deg] (0 overhead). */
+CT_API double ct_screen_factor(double ior, double zenith_deg);
+
+typedef struct ct_screen_report {
+    double max_slope;       /* max |grad h| (spectral derivative) [1] */
+    double lambda_min;      /* sampling limit [m] */
+    double margin;          /* lambda / lambda_min (inf if flat) */
+    int aliased;            /* lambda < lambda_min: the screen aliases */
+    size_t n_needed;        /* smallest N that resolves the screen at this
+                               lambda (with the margin); 0 if none needed */
+    double evanescent_share;/* share of |psi0|^2 in evanescent bins (ASM) */
+    double fresnel_error;   /* max phase error [rad] of Fresnel vs exact over
+                               the spectrum's 1e-6 energy support, deepest z */
+} ct_screen_report;
+
+/* Maximum |grad h| over [y][x] heights on an N x N tile of side L. */
+CT_API ct_status ct_max_slope(const double *h, size_t n, double tile, double *slope);
+
+/* Wavelength in water [m] for a rule; given is used by CT_WAVELENGTH_GIVEN;
+ * zenith_deg is the sun's angle from the zenith (0 overhead). */
+CT_API ct_status ct_choose_wavelength(ct_wavelength_rule rule, double given,
+                               double max_slope, size_t n, double tile,
+                               double ior, double zenith_deg, double *lambda);
+
+/* -------------------------------------------------------------- propagator */
+
+typedef enum ct_plan_effort {
+    CT_PLAN_ESTIMATE = 0, /* no measuring: instant, slower transforms */
+    CT_PLAN_MEASURE,      /* FFTW_MEASURE (default; fast with wisdom) */
+    CT_PLAN_PATIENT
+} ct_plan_effort;
+
+typedef struct ct_optics {
+    size_t n;                 /* samples per side */
+    double tile;              /* L [m] */
+    double wavelength;        /* in water [m], > 0 */
+    double ior;               /* refractive index of water, > 1 */
+    ct_propagator_kind kind;
+    ct_precision precision;
+    ct_plan_effort effort;
+    size_t rays;              /* CT_PROP_RAY: rays per pixel side (0 = 1) */
+    ct_sun sun;               /* direction and disk (zero: a point overhead) */
+    int fresnel;              /* rays, beams: weight each by its facet's Fresnel
+                                 transmittance over a flat surface's */
+} ct_optics;
+
+typedef struct ct_propagator ct_propagator;
+
+/* Plans the transforms (FFTW; wisdom loaded with ct_wisdom_load is used) and
+ * allocates the aligned spectrum and the per-depth tables. */
+CT_API ct_status ct_propagator_create(const ct_optics *optics, ct_propagator **out);
+CT_API void ct_propagator_destroy(ct_propagator *prop);
+
+CT_API size_t ct_propagator_size(const ct_propagator *prop);            /* N */
+CT_API ct_precision ct_propagator_precision(const ct_propagator *prop);
+/* Bytes of one intensity slice: N*N floats or doubles. */
+CT_API size_t ct_propagator_slice_bytes(const ct_propagator *prop);
+
+/* Sets psi0 = exp(i k (n-1)/n h) from heights h[N*N] [m] (phase formed in
+ * double and reduced mod 2 pi) and transforms it once. */
+CT_API ct_status ct_propagator_set_heights(ct_propagator *prop, const double *h);
+
+/* Sets an arbitrary field psi0[N*N] (interleaved re, im; doubles). */
+CT_API ct_status ct_propagator_set_field(ct_propagator *prop, const double *psi0);
+
+/* Screen diagnostics for the current screen, whose heights have the given
+ * max slope (ct_max_slope): sampling, evanescent energy, Fresnel validity
+ * up to depth z_max. */
+CT_API ct_status ct_propagator_report(const ct_propagator *prop, double max_slope,
+                               double z_max, ct_screen_report *report);
+
+/* Per-thread scratch for the calls below (one complex N x N buffer). */
+typedef struct ct_workspace ct_workspace;
+CT_API ct_status ct_workspace_create(const ct_propagator *prop, ct_workspace **out);
+CT_API void ct_workspace_destroy(ct_workspace *ws);
+
+/* Intensity |psi(z)|^2 into out[N*N], [y][x]: float* for CT_FLOAT, double*
+ * for CT_DOUBLE. Safe to call from several threads at once on the same
+ * propagator, each with its own workspace. z may be negative. */
+CT_API ct_status ct_propagator_intensity(const ct_propagator *prop, double z,
+                                  ct_workspace *ws, void *out);
+
+/* Field psi(z) into out[2*N*N] (interleaved re, im; doubles). */
+CT_API ct_status ct_propagator_field(const ct_propagator *prop, double z,
+                              ct_workspace *ws, double *out);
+
+/* One line of the intensity at any depth, without the 2D transform: along
+ * x at y = position (axis 0) or along y at x = position (axis 1), position
+ * in meters (any value: the tile is periodic; off-grid positions are exact
+ * too, as the field is band-limited). Made from the propagator's current
+ * screen (recreate it after a new one); the propagator must outlive it. */
+typedef struct ct_line ct_line;
+CT_API ct_status ct_line_create(const ct_propagator *prop, int axis, double position, ct_line **out);
+/* N values (float or double, as the propagator) into out. */
+CT_API ct_status ct_line_intensity(ct_line *line, double z, void *out);
+CT_API void ct_line_destroy(ct_line *line);
+
+/* Load / save FFTW wisdom for both precisions (path + ".f" / ".d").
+ * Load of a missing file is CT_ENOENT and harmless. */
+CT_API ct_status ct_wisdom_load(const char *path);
+CT_API ct_status ct_wisdom_save(const char *path);
+
+/* ------------------------------------------------------------- depth stack */
+
+/* Called once per depth, in depth order, from the thread that called
+ * ct_stack_run. slice is N*N float or double (the precision); it is valid
+ * only during the call. A nonzero return stops the run (CT_ECANCELED). */
+typedef int (*ct_slice_fn)(void *user, size_t index, double z,
+                           const void *slice);
+
+/* Intensity at every depth z[0..count-1]. threads >= 1 compute threads
+ * split the depths while the calling thread runs fn (so fn's I/O overlaps
+ * the transforms); results are bitwise identical for any thread count. */
+CT_API ct_status ct_stack_run(const ct_propagator *prop, const double *z,
+                       size_t count, int threads, ct_slice_fn fn, void *user);
+/* The same for channels propagators of one size and precision (one per
+ * colour channel): each slice fn receives is N*N*channels values,
+ * interleaved [y][x][channel]. */
+CT_API ct_status ct_stack_run_channels(const ct_propagator *const *props, size_t channels, const double *z,
+                                size_t count, int threads, ct_slice_fn fn, void *user);
+
+#ifdef __cplusplus
+}
+#endif
+#endif
