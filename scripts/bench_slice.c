@@ -55,7 +55,7 @@ static int measure(size_t n, ct_precision prec, ct_propagator_kind kind, struct 
     double *h = malloc(n * n * sizeof *h);
     if (ct_surface_create(&sp, &s) || ct_surface_heights(s, 0, h)) return -1;
     ct_optics o = {.n = n, .tile = 1, .wavelength = 0.5 / (double)n, .ior = 1.333, .kind = kind,
-                   .precision = prec, .effort = CT_PLAN_MEASURE};
+                   .precision = prec, .effort = CT_FFT_MEASURE};
     ct_propagator *p;
     ct_workspace *ws;
     if (ct_propagator_create(&o, &p) || ct_workspace_create(p, &ws)) return -1;

@@ -35,7 +35,7 @@ int main(void)
     double *h = malloc(n * n * sizeof *h), *I = malloc(n * n * sizeof *I);
     MUST(ct_surface_heights(s, 0, h));
     ct_optics o = {.n = n, .tile = L, .wavelength = lambda, .ior = ior, .kind = CT_PROP_ASM,
-                   .precision = CT_DOUBLE, .effort = CT_PLAN_ESTIMATE};
+                   .precision = CT_DOUBLE, .effort = CT_FFT_ESTIMATE};
     ct_propagator *p;
     ct_workspace *ws;
     MUST(ct_propagator_create(&o, &p));

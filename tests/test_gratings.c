@@ -102,7 +102,7 @@ static int run(const struct grating *g, ct_precision prec, const double *depths,
     float *gotf = malloc(n * n * sizeof *gotf);
     MUST(ct_surface_heights(s, 0, h));
     ct_optics o = {.n = n, .tile = g->tile, .wavelength = g->wavelength, .ior = g->ior,
-                   .kind = g->kind, .precision = prec, .effort = CT_PLAN_ESTIMATE};
+                   .kind = g->kind, .precision = prec, .effort = CT_FFT_ESTIMATE};
     ct_propagator *p;
     ct_workspace *ws;
     MUST(ct_propagator_create(&o, &p));

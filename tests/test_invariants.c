@@ -19,7 +19,7 @@ static int make(ct_precision prec, ct_propagator_kind kind, const double *h, siz
                 double lambda, ct_propagator **p, ct_workspace **ws)
 {
     ct_optics o = {.n = n, .tile = 1, .wavelength = lambda, .ior = 1.333, .kind = kind,
-                   .precision = prec, .effort = CT_PLAN_ESTIMATE};
+                   .precision = prec, .effort = CT_FFT_ESTIMATE};
     MUST(ct_propagator_create(&o, p));
     MUST(ct_workspace_create(*p, ws));
     MUST(ct_propagator_set_heights(*p, h));

@@ -98,7 +98,7 @@ static void test_objects(void)
         ct_refraction light;
         ct_refraction_init(&light, &(ct_sun){0}, 1.333, 0);
         ct_sun_disk *sun = NULL;
-        if (ct_sun_disk_create(huge[i], 1, &light, 0.2665, CT_FLOAT, CT_PLAN_ESTIMATE, &sun) == CT_OK)
+        if (ct_sun_disk_create(huge[i], 1, &light, 0.2665, CT_FLOAT, CT_FFT_ESTIMATE, &sun) == CT_OK)
             ok = 0, snprintf(detail, sizeof detail, "sun %zu accepted", huge[i]);
         double depths[] = {0}, times[] = {0};
         ct_table_info info = {.n = huge[i], .depth_count = 1, .depths = depths, .frame_count = 1, .times = times,

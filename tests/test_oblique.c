@@ -66,7 +66,7 @@ static int quantized_tilt(void)
                 psi[2 * (j * n + i)] = cos(phase), psi[2 * (j * n + i) + 1] = sin(phase);
             }
         ct_optics oblique = {.n = n, .tile = 1, .wavelength = lambda, .ior = ior, .kind = CT_PROP_ASM,
-                             .precision = CT_DOUBLE, .effort = CT_PLAN_ESTIMATE, .sun = sun};
+                             .precision = CT_DOUBLE, .effort = CT_FFT_ESTIMATE, .sun = sun};
         ct_optics plain = oblique;
         plain.sun = (ct_sun){0};
         double worst = 0, zs[] = {0.01, 0.3, 2, 40};
@@ -127,7 +127,7 @@ static int grating_shift(void)
         double worst = 0, zs[] = {0.2, 0.6, 1.5};
         for (size_t d = 0; d < 3; d++) {
             ct_optics o = {.n = n, .tile = 1, .wavelength = lambda, .ior = ior, .kind = kinds[q].kind,
-                           .precision = CT_DOUBLE, .effort = CT_PLAN_ESTIMATE, .rays = kinds[q].rays,
+                           .precision = CT_DOUBLE, .effort = CT_FFT_ESTIMATE, .rays = kinds[q].rays,
                            .sun = {.zenith_deg = zenith}};
             if (intensity(&o, h, NULL, zs[d], out)) return 1;
             double z = zs[d], want = K * z * tan_t - atan2(cos(e) / sin(e) - tan_t, z * M * K);
@@ -165,7 +165,7 @@ static int energy(void)
             /* lambda = dx / 2: no bin of the tilted disc is evanescent, so
              * the waves keep every bit of energy too */
             ct_optics o = {.n = n, .tile = 1, .wavelength = 0.5 / (double)n, .ior = 1.333, .kind = (ct_propagator_kind)kind,
-                           .precision = CT_DOUBLE, .effort = CT_PLAN_ESTIMATE, .sun = suns[q]};
+                           .precision = CT_DOUBLE, .effort = CT_FFT_ESTIMATE, .sun = suns[q]};
             if (intensity(&o, h, NULL, 0.9, out)) return 1;
             double sum = 0;
             for (size_t i = 0; i < nn; i++) sum += out[i];

@@ -37,8 +37,8 @@ struct cli {
     double *heights;
     int json;             /* caustab plan --json */
     int ranks;            /* caustab plan --ranks R: the run of build/caustab-mpi on R ranks */
-    int line_axis;        /* caustab slice: 'x' (--y Y) or 'y' (--x X) */
-    double line_position;
+    int section_axis;        /* caustab slice: 'x' (--y Y) or 'y' (--x X) */
+    double section_position;
 };
 
 /* Parses the options of build, slice or plan (argv without the command)

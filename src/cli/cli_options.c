@@ -182,7 +182,7 @@ static int opt_depths(struct cli *c, const struct option *o, const char *arg)
 static int opt_output(struct cli *c, const struct option *o, const char *arg)
 {
     if (c->output_count >= CLI_MAX_OUTPUTS) return cli_usage_error("%s: at most %d outputs", o->name, CLI_MAX_OUTPUTS);
-    if (c->mode == CLI_SLICE && !ct_slice_format_supported(arg))
+    if (c->mode == CLI_SLICE && !ct_section_format_supported(arg))
         return cli_usage_error("%s %s: unknown slice format (accepted: .npy, .exr, .png)", o->name, arg);
     if (!(c->mode == CLI_SLICE) && !ct_writer_supports(arg))
         return cli_usage_error("%s %s: unknown output format (accepted: %s)", o->name, arg, ct_writer_formats());
@@ -255,9 +255,9 @@ static int opt_line(struct cli *c, const struct option *o, const char *arg)
 {
     double v = 0;
     if (parse_double(o->name, arg, &v)) return CLI_EXIT_USAGE;
-    if (c->line_axis) return cli_usage_error("%s: give one of --x and --y", o->name);
-    c->line_axis = strcmp(o->name, "--y") == 0 ? 'x' : 'y';
-    c->line_position = v;
+    if (c->section_axis) return cli_usage_error("%s: give one of --x and --y", o->name);
+    c->section_axis = strcmp(o->name, "--y") == 0 ? 'x' : 'y';
+    c->section_position = v;
     return 0;
 }
 
@@ -379,7 +379,8 @@ static const struct option options[] = {
     OPT("--sun-radius", OPT_CUSTOM, 0, "DEG", "sun's angular radius in air (default 0.2665: the sun; 0 = a point, a plane wave)", .custom = opt_sun_radius),
     OPT("--sun", OPT_CUSTOM, 0, "DEG", "alias of --sun-radius", .custom = opt_sun_radius),
     OPT("--precision", OPT_NAME, AT(job.precision), "NAME", "float (default) | double", .names = CT_NAMES_PRECISION),
-    OPT("--plan", OPT_NAME, AT(job.effort), "NAME", "FFTW planning: estimate|measure (default)|patient", .names = CT_NAMES_PLAN),
+    OPT("--fft-effort", OPT_NAME, AT(job.effort), "NAME", "FFTW planning effort: estimate|measure (default)|patient", .names = CT_NAMES_FFT_EFFORT),
+    OPT("--plan", OPT_NAME, AT(job.effort), "NAME", "alias of --fft-effort (kept for old scripts)", .names = CT_NAMES_FFT_EFFORT),
     OPT("--threads", OPT_INT, AT(job.threads), "K", "threads splitting the depths (default: all cores)", .lo = 1, .hi = CT_MAX_THREADS),
     OPT("--surface-out", OPT_CUSTOM, 0, "PATH", "also write the heights h(x, y) in meters: .npy or .exr (NAME.FFFF.ext per frame)", .custom = opt_surface_out),
     OPT("--exr-half", OPT_FLAG, AT(job.options.exr_half), NULL, "EXR slices in HALF instead of FLOAT"),
@@ -544,8 +545,8 @@ static size_t default_max_memory(void)
 static int check_combinations(const struct cli *c)
 {
     int slice = c->mode == CLI_SLICE;
-    if (slice && !c->line_axis) return cli_usage_error("slice needs --y Y (a line along x) or --x X (along y)");
-    if (!slice && c->line_axis) return cli_usage_error("--x and --y are for caustab slice; build makes whole tables");
+    if (slice && !c->section_axis) return cli_usage_error("slice needs --y Y (a line along x) or --x X (along y)");
+    if (!slice && c->section_axis) return cli_usage_error("--x and --y are for caustab slice; build makes whole tables");
     if (slice && c->frames) return cli_usage_error("--frames: a slice is one frame (use --time T)");
     if (c->json && c->mode != CLI_PLAN) return cli_usage_error("--json is for caustab plan");
     if (c->ranks && c->mode != CLI_PLAN)

@@ -101,7 +101,7 @@ static void print_summary(const struct cli *c, const ct_job_result *res, double 
     const ct_job *j = &c->job;
     if ((c->mode == CLI_SLICE)) {
         fprintf(stderr, "caustab: slice along %c at %c = %g m, N = %zu, %zu depths, wavelength %.4g mm (%s), %s %s; "
-                "%.3f ms/depth, %.3f s in all\n", c->line_axis, c->line_axis == 'x' ? 'y' : 'x', c->line_position,
+                "%.3f ms/depth, %.3f s in all\n", c->section_axis, c->section_axis == 'x' ? 'y' : 'x', c->section_position,
                 j->surface.n, j->depth_count, res->wavelength * 1e3, ct_name(CT_NAMES_WAVELENGTH, j->wavelength_rule),
                 ct_name(CT_NAMES_PROPAGATOR, j->propagator), ct_name(CT_NAMES_PRECISION, j->precision),
                 1e3 * res->compute_seconds / (double)j->depth_count, seconds);
@@ -155,7 +155,7 @@ static int run_one(struct cli *c, int slice, struct report *rep, ct_job_result *
     ct_job_hooks hooks = {.warning = on_warning, .progress = on_progress, .cancel = on_cancel, .note = on_note,
                           .slice = cli_share_writes(rep->share) ? on_slice : NULL,
                           .fetch = cli_share_fetches(rep->share) ? on_fetch : NULL, .user = rep};
-    ct_status st = slice ? ct_slice_run(&c->job, c->line_axis, c->line_position, &hooks, res)
+    ct_status st = slice ? ct_section_run(&c->job, c->section_axis, c->section_position, &hooks, res)
                          : ct_job_run(&c->job, &hooks, res);
     *stopped = 0;
     if (st == CT_OK) return 0;

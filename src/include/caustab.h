@@ -33,8 +33,8 @@
  * not be used from two threads at once, except where a function says so.
  * FFTW's planner is not thread-safe, and every call that plans transforms --
  * ct_surface_create (an ocean), ct_max_slope,
- * ct_propagator_create, ct_workspace_create, ct_line_create, ct_job_run,
- * ct_slice_run, ct_job_plan -- must come from one thread at a time (the
+ * ct_propagator_create, ct_workspace_create, ct_section_create, ct_job_run,
+ * ct_section_run, ct_job_plan -- must come from one thread at a time (the
  * library's own threads only execute plans, which FFTW allows).
  */
 #ifndef CAUSTAB_H

@@ -66,9 +66,9 @@ void ct_fileset_discard(ct_fileset *s);
 #endif
 #define CT_INLINE static inline __attribute__((always_inline))
 
-/* The FFTW planner flag of each ct_plan_effort (screen.c; for the
+/* The FFTW planner flag of each ct_fft_effort (screen.c; for the
  * propagators, the sun's disk, the cost calibration). */
-unsigned ct_fftw_flags(ct_plan_effort effort);
+unsigned ct_fftw_flags(ct_fft_effort effort);
 
 /* Bytes as a size_t, SIZE_MAX for anything larger (no wrap, no UB): the
  * size models (memory.c, plan.c) compute in double. */
@@ -212,7 +212,7 @@ double ct_shadow_elevation(const ct_refraction *r, const double *gx, const doubl
 typedef struct ct_sun_disk ct_sun_disk;
 typedef struct ct_sun_scratch ct_sun_scratch;
 ct_status ct_sun_disk_create(size_t n, double tile, const ct_refraction *light, double radius_deg,
-                             ct_precision precision, ct_plan_effort effort, ct_sun_disk **out);
+                             ct_precision precision, ct_fft_effort effort, ct_sun_disk **out);
 void ct_sun_disk_destroy(ct_sun_disk *d);
 ct_status ct_sun_scratch_create(const ct_sun_disk *d, ct_sun_scratch **out);
 void ct_sun_scratch_destroy(ct_sun_scratch *s);

@@ -65,7 +65,7 @@ typedef enum ct_name_set {
     CT_NAMES_PROPAGATOR,   /* ct_propagator_kind: asm fresnel ray beam */
     CT_NAMES_PRECISION,    /* ct_precision: float double */
     CT_NAMES_WAVELENGTH,   /* ct_wavelength_rule: moravec auto given */
-    CT_NAMES_PLAN,         /* ct_plan_effort: estimate measure patient */
+    CT_NAMES_FFT_EFFORT,         /* ct_fft_effort: estimate measure patient */
     CT_NAMES_EXR_COMPRESSION /* ct_exr_compression: auto none zip piz */
 } ct_name_set;
 

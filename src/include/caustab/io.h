@@ -56,9 +56,9 @@ typedef struct ct_table_info {
     const ct_surface_params *surface;
     const char *heightmap;     /* path of a heightmap file, or NULL */
     ct_output_options options;
-    int line_axis;             /* a slice (caustab slice): 'x' or 'y' is the
+    int section_axis;             /* a slice (caustab slice): 'x' or 'y' is the
                                   axis the line runs along; 0 for tables */
-    double line_position;      /* [m] the other coordinate of the line */
+    double section_position;      /* [m] the other coordinate of the line */
     size_t rays;               /* CT_PROP_RAY: rays per pixel side */
     ct_sun sun;
     int fresnel;               /* the job's fresnel and irradiance */
@@ -124,8 +124,8 @@ CT_API ct_status ct_check_frame_range(const char *path, int animated, size_t ran
 CT_API const char *ct_path_extension(const char *path);
 /* Nonzero if path's extension is ext (".npy"), in any case. */
 CT_API int ct_path_has_extension(const char *path, const char *ext);
-/* Nonzero if path names a format ct_slice_run writes (.npy, .exr, .png). */
-CT_API int ct_slice_format_supported(const char *path);
+/* Nonzero if path names a format ct_section_run writes (.npy, .exr, .png). */
+CT_API int ct_section_format_supported(const char *path);
 /* Nonzero if path names a format job->surface_out can write (.npy, .exr). */
 CT_API int ct_surface_format_supported(const char *path);
 

@@ -30,7 +30,7 @@ typedef struct ct_job {
     double ior;
     ct_propagator_kind propagator;
     ct_precision precision;
-    ct_plan_effort effort;
+    ct_fft_effort effort;
     const double *depths;        /* [m] >= 0 */
     size_t depth_count;
     const double *times;         /* [s], one per frame */
@@ -175,11 +175,12 @@ typedef struct ct_job_result {
     size_t slices_built;     /* slices computed (of the ranges, if any) */
 } ct_job_result;
 
-/* One vertical slice instead of the table: the line along x at y = position
- * (axis 'x') or along y at x = position (axis 'y'), at every depth, written
+/* One vertical section instead of the table (caustab slice): the line along
+ * x at y = position (axis 'x') or along y at x = position (axis 'y'), at
+ * every depth (ct_section_create), written
  * to job->outputs as a [depth][x] (or [depth][y]) image: .npy (shape
  * (depths, N)), .exr, .png. One frame (job->times[0]). */
-CT_API ct_status ct_slice_run(const ct_job *job, int axis, double position, const ct_job_hooks *hooks,
+CT_API ct_status ct_section_run(const ct_job *job, int axis, double position, const ct_job_hooks *hooks,
                        ct_job_result *result);
 
 /* Runs the job. hooks and result may be NULL. On failure no output file is

@@ -122,11 +122,11 @@ CT_API ct_status ct_choose_wavelength(ct_wavelength_rule rule, double given,
 
 /* -------------------------------------------------------------- propagator */
 
-typedef enum ct_plan_effort {
-    CT_PLAN_ESTIMATE = 0, /* no measuring: instant, slower transforms */
-    CT_PLAN_MEASURE,      /* FFTW_MEASURE (default; fast with wisdom) */
-    CT_PLAN_PATIENT
-} ct_plan_effort;
+typedef enum ct_fft_effort {
+    CT_FFT_ESTIMATE = 0, /* no measuring: instant, slower transforms */
+    CT_FFT_MEASURE,      /* FFTW_MEASURE (default; fast with wisdom) */
+    CT_FFT_PATIENT
+} ct_fft_effort;
 
 typedef struct ct_optics {
     size_t n;                 /* samples per side */
@@ -135,7 +135,7 @@ typedef struct ct_optics {
     double ior;               /* refractive index of water, > 1 */
     ct_propagator_kind kind;
     ct_precision precision;
-    ct_plan_effort effort;
+    ct_fft_effort effort;
     size_t rays;              /* CT_PROP_RAY: rays per pixel side (0 = 1) */
     ct_sun sun;               /* direction and disk (zero: a point overhead) */
     int fresnel;              /* rays, beams: weight each by its facet's Fresnel
@@ -182,16 +182,18 @@ CT_API ct_status ct_propagator_intensity(const ct_propagator *prop, double z,
 CT_API ct_status ct_propagator_field(const ct_propagator *prop, double z,
                               ct_workspace *ws, double *out);
 
-/* One line of the intensity at any depth, without the 2D transform: along
- * x at y = position (axis 0) or along y at x = position (axis 1), position
- * in meters (any value: the tile is periodic; off-grid positions are exact
- * too, as the field is band-limited). Made from the propagator's current
- * screen (recreate it after a new one); the propagator must outlive it. */
-typedef struct ct_line ct_line;
-CT_API ct_status ct_line_create(const ct_propagator *prop, int axis, double position, ct_line **out);
+/* A vertical section: the intensity on one line of the tile at any depth,
+ * without the 2D transform -- along x at y = position (axis 'x') or along y
+ * at x = position (axis 'y'), position in meters (any value: the tile is
+ * periodic; off-grid positions are exact too, as the field is
+ * band-limited). (A "slice" is a whole depth, N x N; a section is one line
+ * of it.) Made from the propagator's current screen (recreate it after a
+ * new one); the propagator must outlive it. */
+typedef struct ct_section ct_section;
+CT_API ct_status ct_section_create(const ct_propagator *prop, int axis, double position, ct_section **out);
 /* N values (float or double, as the propagator) into out. */
-CT_API ct_status ct_line_intensity(ct_line *line, double z, void *out);
-CT_API void ct_line_destroy(ct_line *line);
+CT_API ct_status ct_section_intensity(ct_section *section, double z, void *out);
+CT_API void ct_section_destroy(ct_section *section);
 
 /* Load / save FFTW wisdom for both precisions (path + ".f" / ".d").
  * Load of a missing file is CT_ENOENT and harmless. */

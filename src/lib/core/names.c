@@ -15,7 +15,7 @@ static const char *const names[][MAX_NAMES] = {
     [CT_NAMES_PROPAGATOR] = {"asm", "fresnel", "ray", "beam"},
     [CT_NAMES_PRECISION] = {"float", "double"},
     [CT_NAMES_WAVELENGTH] = {"moravec", "auto", "given"},
-    [CT_NAMES_PLAN] = {"estimate", "measure", "patient"},
+    [CT_NAMES_FFT_EFFORT] = {"estimate", "measure", "patient"},
     [CT_NAMES_EXR_COMPRESSION] = {"auto", "none", "zip", "piz"},
 };
 #define SET_COUNT (sizeof names / sizeof names[0])

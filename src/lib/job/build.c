@@ -21,7 +21,7 @@ void ct_job_default(ct_job *job)
     job->propagator = CT_PROP_BEAM;
     job->sun.radius_deg = CT_SUN_RADIUS;
     job->precision = CT_FLOAT;
-    job->effort = CT_PLAN_MEASURE;
+    job->effort = CT_FFT_MEASURE;
     job->threads = 1;
 }
 
@@ -667,36 +667,36 @@ static ct_status run_line(struct run *r, int axis, double position, ct_table_inf
 {
     const ct_job *j = r->job;
     size_t n = j->surface.n, elem = j->precision == CT_DOUBLE ? sizeof(double) : sizeof(float);
-    ct_line *ln;
-    CT_TRY(ct_line_create(r->props[0], axis == 'x' ? 0 : 1, position, &ln));
+    ct_section *ln;
+    CT_TRY(ct_section_create(r->props[0], axis, position, &ln));
     unsigned char *data = malloc(j->depth_count * n * elem);
     ct_status st = data ? CT_OK : ct_fail(CT_ENOMEM, "slice: out of memory");
     double t0 = ct_wall_seconds();
     for (size_t d = 0; d < j->depth_count && st == CT_OK; d++) {
-        st = ct_line_intensity(ln, j->depths[d], data + d * n * elem);
+        st = ct_section_intensity(ln, j->depths[d], data + d * n * elem);
         if (r->hooks && r->hooks->progress) r->hooks->progress(r->hooks->user, d + 1, j->depth_count);
         if (st == CT_OK && r->hooks && r->hooks->cancel && r->hooks->cancel(r->hooks->user))
             st = ct_fail(CT_ECANCELED, "interrupted at depth %zu of %zu; nothing written", d + 1, j->depth_count);
     }
     r->res->compute_seconds = ct_wall_seconds() - t0;
-    for (size_t o = 0; o < j->output_count && st == CT_OK; o++) st = ct_line_write(j->outputs[o], info, data);
+    for (size_t o = 0; o < j->output_count && st == CT_OK; o++) st = ct_section_write(j->outputs[o], info, data);
     free(data);
-    ct_line_destroy(ln);
+    ct_section_destroy(ln);
     return st;
 }
 
-ct_status ct_slice_run(const ct_job *job, int axis, double position, const ct_job_hooks *hooks, ct_job_result *result)
+ct_status ct_section_run(const ct_job *job, int axis, double position, const ct_job_hooks *hooks, ct_job_result *result)
 {
     ct_job_result local;
     struct run r = {.job = job, .hooks = hooks, .res = result ? result : &local};
     memset(r.res, 0, sizeof *r.res);
-    if (axis != 'x' && axis != 'y') CT_FAIL(CT_EINVAL, "slice axis '%c': accepted 'x' or 'y'", axis);
-    if (!isfinite(position)) CT_FAIL(CT_EINVAL, "slice position %g m: must be finite", position);
-    if (job->frame_count != 1) CT_FAIL(CT_EINVAL, "a slice is one frame: use --time T");
+    if (axis != 'x' && axis != 'y') CT_FAIL(CT_EINVAL, "section axis '%c': accepted 'x' or 'y'", axis);
+    if (!isfinite(position)) CT_FAIL(CT_EINVAL, "section position %g m: must be finite", position);
+    if (job->frame_count != 1) CT_FAIL(CT_EINVAL, "a section is one frame: use --time T");
     if (job->out_size) CT_FAIL(CT_EINVAL, "--out-size is for tables, not slices");
-    if (channel_count(job) > 1) CT_FAIL(CT_EINVAL, "a slice is mono: colour channels are for tables");
+    if (channel_count(job) > 1) CT_FAIL(CT_EINVAL, "a section is mono: colour channels are for tables");
     for (size_t o = 0; o < job->output_count; o++)
-        if (!ct_slice_format_supported(job->outputs[o]))
+        if (!ct_section_format_supported(job->outputs[o]))
             CT_FAIL(CT_EINVAL, "%s: unknown slice format (accepted: .npy, .exr, .png)", job->outputs[o]);
     if (job->output_count < 1) CT_FAIL(CT_EINVAL, "no output files given");
     CT_TRY(check_inputs(job));
@@ -704,8 +704,8 @@ ct_status ct_slice_run(const ct_job *job, int axis, double position, const ct_jo
     ct_status st = prepare(&r);
     if (st == CT_OK) {
         ct_table_info info = ct_job_table_info(job, r.res);
-        info.line_axis = axis;
-        info.line_position = position;
+        info.section_axis = axis;
+        info.section_position = position;
         st = run_line(&r, axis, position, &info);
     }
     free(r.h);

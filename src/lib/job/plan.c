@@ -61,7 +61,7 @@ static double write_cost(const char *path, const ct_job *j)
  * (forward, in place, the job's effort: with wisdom the plan is instant;
  * FFTW_ESTIMATE plans run ~15x slower here, so they would mislead), the
  * best of three. */
-static double calibrate(size_t n, ct_plan_effort effort)
+static double calibrate(size_t n, ct_fft_effort effort)
 {
     fftwf_complex *a = fftwf_alloc_complex(n * n);
     if (!a) return 0;

@@ -35,7 +35,7 @@
 
 struct ct_propagator;
 struct ct_workspace;
-struct ct_line;
+struct ct_section;
 
 /* The precision-specific part, a table of functions (propagate_kernels.h). */
 struct kernels {
@@ -47,10 +47,10 @@ struct kernels {
     double (*bin_energy)(const struct ct_propagator *, size_t);
     ct_status (*plan)(struct ct_propagator *);
     void (*unplan)(struct ct_propagator *);
-    void (*line_intensity)(const struct ct_propagator *, struct ct_line *, double, void *);
-    void (*line_twist)(const struct ct_propagator *, struct ct_line *, double);
-    ct_status (*line_plan)(const struct ct_propagator *, struct ct_line *);
-    void (*line_unplan)(struct ct_line *);
+    void (*line_intensity)(const struct ct_propagator *, struct ct_section *, double, void *);
+    void (*line_twist)(const struct ct_propagator *, struct ct_section *, double);
+    ct_status (*line_plan)(const struct ct_propagator *, struct ct_section *);
+    void (*line_unplan)(struct ct_section *);
 };
 
 struct ct_propagator {
@@ -91,7 +91,7 @@ struct ct_workspace {
     ct_sun_scratch *sun;/* the sun-disk filter's buffers */
 };
 
-struct ct_line {
+struct ct_section {
     const struct ct_propagator *owner;
     int axis;           /* 0: along x at fixed y; 1: along y at fixed x */
     double position;    /* [m] */
@@ -200,7 +200,7 @@ static ct_status check_optics(const ct_optics *o)
     if ((unsigned)o->precision > CT_DOUBLE)
         CT_FAIL(CT_EINVAL, "unknown precision %d", (int)o->precision);
     CT_TRY(ct_check_sun(&o->sun));
-    if ((unsigned)o->effort > CT_PLAN_PATIENT)
+    if ((unsigned)o->effort > CT_FFT_PATIENT)
         CT_FAIL(CT_EINVAL, "unknown planning effort %d", (int)o->effort);
     return CT_OK;
 }
@@ -378,17 +378,18 @@ static int line_from_spectrum(const ct_propagator *p)
     return !p->geometric && !p->oblique && !(p->o.sun.radius_deg > 0);
 }
 
-ct_status ct_line_create(const ct_propagator *p, int axis, double position, ct_line **out)
+ct_status ct_section_create(const ct_propagator *p, int axis, double position, ct_section **out)
 {
     *out = NULL;
     if (!p->has_screen) CT_FAIL(CT_EINVAL, "propagator has no screen: set heights or a field first");
-    if (axis != 0 && axis != 1) CT_FAIL(CT_EINVAL, "line axis %d: accepted 0 (along x) or 1 (along y)", axis);
-    if (!isfinite(position)) CT_FAIL(CT_EINVAL, "line position %g m: must be finite", position);
-    ct_line *ln = calloc(1, sizeof *ln);
-    if (!ln) CT_FAIL(CT_ENOMEM, "line: out of memory");
+    if (axis != 'x' && axis != 'y')
+        CT_FAIL(CT_EINVAL, "section axis %d: accepted 'x' (along x) or 'y' (along y)", axis);
+    if (!isfinite(position)) CT_FAIL(CT_EINVAL, "section position %g m: must be finite", position);
+    ct_section *ln = calloc(1, sizeof *ln);
+    if (!ln) CT_FAIL(CT_ENOMEM, "section: out of memory");
     size_t e = p->kern->element;
     ln->owner = p;
-    ln->axis = axis;
+    ln->axis = axis == 'x' ? 0 : 1;
     ln->position = position;
     ct_status st;
     if (line_from_spectrum(p)) {
@@ -405,7 +406,7 @@ ct_status ct_line_create(const ct_propagator *p, int axis, double position, ct_l
             st = ct_fail(CT_ENOMEM, "line: out of memory");
     }
     if (st != CT_OK) {
-        ct_line_destroy(ln);
+        ct_section_destroy(ln);
         return st;
     }
     return *out = ln, CT_OK;
@@ -413,7 +414,7 @@ ct_status ct_line_create(const ct_propagator *p, int axis, double position, ct_l
 
 /* The line at the position from a full slice: the row (column) on the
  * grid, linear between the two nearest off it; the tile wraps. */
-static void line_from_slice(const ct_line *ln, void *out)
+static void line_from_slice(const ct_section *ln, void *out)
 {
     const ct_propagator *p = ln->owner;
     size_t n = p->n;
@@ -433,7 +434,7 @@ static void line_from_slice(const ct_line *ln, void *out)
     }
 }
 
-ct_status ct_line_intensity(ct_line *ln, double z, void *out)
+ct_status ct_section_intensity(ct_section *ln, double z, void *out)
 {
     if (!isfinite(z)) CT_FAIL(CT_EINVAL, "depth %g m: must be finite", z);
     if (!ln->ws) {
@@ -445,7 +446,7 @@ ct_status ct_line_intensity(ct_line *ln, double z, void *out)
     return CT_OK;
 }
 
-void ct_line_destroy(ct_line *ln)
+void ct_section_destroy(ct_section *ln)
 {
     if (!ln) return;
     ln->owner->kern->line_unplan(ln);

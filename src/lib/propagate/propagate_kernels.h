@@ -209,7 +209,7 @@ static void K(field)(const ct_propagator *p, double z, ct_workspace *ws, double 
  * so T is folded once over the summed axis (T(l) + T(-l)): per depth that
  * leaves N (N/2 + 1) multiply-adds against the same transfer rows a full
  * slice uses, and one 1D inverse FFT of length N. */
-static void K(line_intensity)(const ct_propagator *p, ct_line *ln, double z, void *out)
+static void K(line_intensity)(const ct_propagator *p, ct_section *ln, double z, void *out)
 {
     size_t n = p->n, nq = p->nq;
     REAL *hq = (REAL *)ln->hq, *restrict hfull = (REAL *)ln->hfull, *restrict g = (REAL *)ln->g;
@@ -254,7 +254,7 @@ static void K(line_intensity)(const ct_propagator *p, ct_line *ln, double z, voi
 
 /* S(m, l) e^{i k Y} for bin (row j, column i), in double. The Nyquist bin
  * of an even N takes cos (its sign is ambiguous off the grid). */
-static void K(twist_bin)(const ct_propagator *p, const ct_line *ln, double u, size_t j, size_t i, double *re, double *im)
+static void K(twist_bin)(const ct_propagator *p, const ct_section *ln, double u, size_t j, size_t i, double *re, double *im)
 {
     size_t n = p->n, idx = ln->axis == 0 ? j : i, b = j * n + i;
     const REAL *s = (const REAL *)p->spectrum;
@@ -268,7 +268,7 @@ static void K(twist_bin)(const ct_propagator *p, const ct_line *ln, double u, si
 /* The folded twisted spectrum: axis 0, rows l = 0 .. N/2 of
  * T(l) + T(N - l); axis 1, every row with columns m = 0 .. N/2 of
  * T(m) + T(N - m) (a bin that is its own mirror is taken once). */
-static void K(line_twist)(const ct_propagator *p, ct_line *ln, double position)
+static void K(line_twist)(const ct_propagator *p, ct_section *ln, double position)
 {
     size_t n = p->n, nq = p->nq;
     REAL *t = (REAL *)ln->twisted;
@@ -288,7 +288,7 @@ static void K(line_twist)(const ct_propagator *p, ct_line *ln, double position)
         }
 }
 
-static ct_status K(line_plan)(const ct_propagator *p, ct_line *ln)
+static ct_status K(line_plan)(const ct_propagator *p, ct_section *ln)
 {
     ln->plan = FFTW(plan_dft_1d)((int)p->n, (FFTW(complex) *)ln->g, (FFTW(complex) *)ln->g, FFTW_BACKWARD,
                                  ct_fftw_flags(p->o.effort));
@@ -296,7 +296,7 @@ static ct_status K(line_plan)(const ct_propagator *p, ct_line *ln)
     return CT_OK;
 }
 
-static void K(line_unplan)(ct_line *ln)
+static void K(line_unplan)(ct_section *ln)
 {
     if (ln->plan) FFTW(destroy_plan)((FFTW(plan))ln->plan);
 }

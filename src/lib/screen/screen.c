@@ -234,7 +234,7 @@ ct_status ct_choose_wavelength(ct_wavelength_rule rule, double given,
     CT_FAIL(CT_EINVAL, "unknown wavelength rule %d", (int)rule);
 }
 
-unsigned ct_fftw_flags(ct_plan_effort effort)
+unsigned ct_fftw_flags(ct_fft_effort effort)
 {
     static const unsigned flags[] = {FFTW_ESTIMATE, FFTW_MEASURE, FFTW_PATIENT};
     return (unsigned)effort < sizeof flags / sizeof flags[0] ? flags[effort] : FFTW_MEASURE;

@@ -167,7 +167,7 @@ static ct_status plan_pair(ct_sun_disk *s, unsigned flags)
 }
 
 ct_status ct_sun_disk_create(size_t n, double tile, const ct_refraction *light, double radius_deg,
-                             ct_precision precision, ct_plan_effort effort, ct_sun_disk **out)
+                             ct_precision precision, ct_fft_effort effort, ct_sun_disk **out)
 {
     *out = NULL;
     if (n < 2 || n > CT_MAX_N) CT_FAIL(n > CT_MAX_N ? CT_ELIMIT : CT_EINVAL, "sun: N = %zu: accepted 2 .. %d", n, CT_MAX_N);

@@ -67,13 +67,13 @@ static void describe(struct out *o, const ct_table_info *in)
 {
     put(o, "  \"program\": \"caustab\", \"version\": \"%s\",\n", CT_VERSION);
     int colour = in->channels && in->channel_count > 1;
-    const char *layout = in->line_axis == 'x' ? "[depth][x]" : in->line_axis == 'y' ? "[depth][y]"
+    const char *layout = in->section_axis == 'x' ? "[depth][x]" : in->section_axis == 'y' ? "[depth][y]"
                        : in->animated ? (colour ? "[frame][depth][y][x][channel]" : "[frame][depth][y][x]")
                        : colour ? "[depth][y][x][channel]" : "[depth][y][x]";
     put(o, "  \"layout\": \"%s\", \"dtype\": \"%s\",\n", layout, in->precision == CT_DOUBLE ? "<f8" : "<f4");
-    if (in->line_axis)
-        put(o, "  \"line\": {\"along\": \"%c\", \"%s\": %.17g},\n", in->line_axis,
-            in->line_axis == 'x' ? "y" : "x", in->line_position);
+    if (in->section_axis)
+        put(o, "  \"line\": {\"along\": \"%c\", \"%s\": %.17g},\n", in->section_axis,
+            in->section_axis == 'x' ? "y" : "x", in->section_position);
     put(o, "  \"n\": %zu, \"simulation_n\": %zu, \"tile\": %.17g, \"dx\": %.17g,\n", in->n,
         in->sim_n ? in->sim_n : in->n, in->tile, in->dx);
     put(o, "  \"depths\": ");

@@ -90,7 +90,7 @@ void ct_df3_quantize(const float *lum, size_t count, double max, int bits, unsig
 char *ct_df3_frame_path(const char *path, const ct_table_info *info, size_t frame);
 ct_status ct_df3_include(ct_fileset *files, const char *path, const ct_table_info *info, double max, int bits);
 
-/* Single images for the writers of other shapes (write_line.c,
+/* Single images for the writers of other shapes (write_section.c,
  * write_surface.c): a FLOAT EXR of channel_count interleaved channels with
  * double attributes, and a 16-bit gray PNG with gAMA 1.0, written to tmp
  * (path names them in messages). */
@@ -110,7 +110,7 @@ float ct_percentile(float *v, size_t n, double pct);
  * frame FFFF (from 1) of an animation. */
 ct_status ct_surface_write(const char *path, const double *h, size_t n, double tile, double time, size_t frame);
 
-/* The outputs of a vertical slice (write_line.c): data is depth_count x n. */
-ct_status ct_line_write(const char *path, const ct_table_info *info, const void *data);
+/* The outputs of a vertical slice (write_section.c): data is depth_count x n. */
+ct_status ct_section_write(const char *path, const ct_table_info *info, const void *data);
 
 #endif

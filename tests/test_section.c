@@ -1,5 +1,5 @@
 /*
- * test_line.c -- a line of the table computed alone (ct_line) equals the
+ * test_section.c -- a line of the table computed alone (ct_section) equals the
  * same row or column of the full 2D slice, for ASM and Fresnel, float and
  * double, even and odd N, along x and along y; positions wrap with the tile.
  */
@@ -21,7 +21,7 @@ static int run(size_t n, ct_precision prec, ct_propagator_kind kind, double *wor
     void *buf = malloc(n * n * sizeof(double));
     MUST(ct_surface_heights(s, 0.2, h));
     ct_optics o = {.n = n, .tile = 1, .wavelength = 0.9 / (double)n, .ior = 1.333, .kind = kind,
-                   .precision = prec, .effort = CT_PLAN_ESTIMATE};
+                   .precision = prec, .effort = CT_FFT_ESTIMATE};
     ct_propagator *p;
     ct_workspace *ws;
     MUST(ct_propagator_create(&o, &p));
@@ -32,23 +32,23 @@ static int run(size_t n, ct_precision prec, ct_propagator_kind kind, double *wor
     *wrap_err = 0;
     for (int axis = 0; axis < 2; axis++) {
         size_t idx = n / 3 + 1;
-        ct_line *ln, *lw;
-        MUST(ct_line_create(p, axis, (double)idx / (double)n, &ln));
-        MUST(ct_line_create(p, axis, (double)idx / (double)n - 3.0, &lw));  /* three tiles away */
+        ct_section *ln, *lw;
+        MUST(ct_section_create(p, axis ? 'y' : 'x', (double)idx / (double)n, &ln));
+        MUST(ct_section_create(p, axis ? 'y' : 'x', (double)idx / (double)n - 3.0, &lw));  /* three tiles away */
         for (size_t d = 0; d < 3; d++) {
             MUST(ct_propagator_intensity(p, depths[d], ws, buf));
             for (size_t i = 0; i < n * n; i++) full[i] = prec == CT_FLOAT ? ((float *)buf)[i] : ((double *)buf)[i];
             for (size_t i = 0; i < n; i++) ref[i] = axis == 0 ? full[idx * n + i] : full[i * n + idx];
-            MUST(ct_line_intensity(ln, depths[d], buf));
+            MUST(ct_section_intensity(ln, depths[d], buf));
             for (size_t i = 0; i < n; i++) row[i] = prec == CT_FLOAT ? ((float *)buf)[i] : ((double *)buf)[i];
-            MUST(ct_line_intensity(lw, depths[d], buf));
+            MUST(ct_section_intensity(lw, depths[d], buf));
             for (size_t i = 0; i < n; i++) wrapped[i] = prec == CT_FLOAT ? ((float *)buf)[i] : ((double *)buf)[i];
             double e = rel_l2(row, ref, n), w = rel_l2(wrapped, row, n);
             if (!(e <= *worst)) *worst = e;
             if (!(w <= *wrap_err)) *wrap_err = w;
         }
-        ct_line_destroy(ln);
-        ct_line_destroy(lw);
+        ct_section_destroy(ln);
+        ct_section_destroy(lw);
     }
     ct_workspace_destroy(ws);
     ct_propagator_destroy(p);

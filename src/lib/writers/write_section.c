@@ -1,5 +1,5 @@
 /*
- * write_line.c -- the outputs of `caustab slice`: one vertical slice, a
+ * write_section.c -- the outputs of `caustab slice`: one vertical slice, a
  * depths x N image, row d = depth index d (shallow on top), column i = the
  * i-th sample along the line. .npy: shape (depths, N) with the .json
  * sidecar; .exr: one FLOAT "Y" image with position, tile, dx and the depth
@@ -41,7 +41,7 @@ static ct_status line_exr(const char *tmp, const char *path, const ct_table_info
     if (!f) CT_FAIL(CT_ENOMEM, "%s: out of memory", path);
     for (size_t i = 0; i < count; i++) f[i] = (float)value(in, data, i);
     const char *names[] = {"position", "tile", "dx", "depth_first", "depth_last", "wavelength", "ior"};
-    double values[] = {in->line_position, in->tile, in->dx, in->depths[0], in->depths[in->depth_count - 1],
+    double values[] = {in->section_position, in->tile, in->dx, in->depths[0], in->depths[in->depth_count - 1],
                        in->wavelength, in->ior};
     const char *y[] = {"Y"};
     ct_status st = ct_exr_write_channels(tmp, path, in->n, in->depth_count, f, y, 1, names, values, 7);
@@ -73,14 +73,14 @@ static const struct { const char *ext; line_fn write; } line_formats[] = {
     {".npy", line_npy}, {".exr", line_exr}, {".png", line_png},
 };
 
-int ct_slice_format_supported(const char *path)
+int ct_section_format_supported(const char *path)
 {
     for (size_t f = 0; f < sizeof line_formats / sizeof line_formats[0]; f++)
         if (ct_path_has_extension(path, line_formats[f].ext)) return 1;
     return 0;
 }
 
-ct_status ct_line_write(const char *path, const ct_table_info *in, const void *data)
+ct_status ct_section_write(const char *path, const ct_table_info *in, const void *data)
 {
     for (size_t f = 0; f < sizeof line_formats / sizeof line_formats[0]; f++) {
         if (!ct_path_has_extension(path, line_formats[f].ext)) continue;
