@@ -4,7 +4,7 @@
  * is its own object (surface.c, screen.c, propagate.c, stack.c, writer.c).
  */
 #define _POSIX_C_SOURCE 200809L
-#include "writers/writer.h"
+#include "io/writer.h"
 
 #include <fftw3.h>
 #include <math.h>
@@ -145,7 +145,7 @@ static ct_status check_inputs(const ct_job *j)
         CT_FAIL(CT_EINVAL, "slice range %zu .. %zu: accepted begin < end <= frames x depths = %zu (end 0: all)",
                 j->slice_begin, j->slice_end, slices);
     if (j->out_size && (j->out_size < 4 || j->out_size > j->surface.n))
-        CT_FAIL(CT_EINVAL, "--out-size %zu: accepted 4 .. N = %zu (the simulation grid)", j->out_size, j->surface.n);
+        CT_FAIL(CT_EINVAL, "out_size %zu (--out-size): accepted 4 .. N = %zu (the simulation grid)", j->out_size, j->surface.n);
     for (size_t d = 0; d < j->depth_count; d++)
         if (!(j->depths[d] >= 0) || !isfinite(j->depths[d]))
             CT_FAIL(CT_EINVAL, "depth %g m: depths must be finite and >= 0", j->depths[d]);
@@ -178,7 +178,7 @@ static ct_status check_job(const ct_job *j, const ct_job_hooks *hooks)
     if (j->slice_end && j->output_count && !(hooks && hooks->fetch))
         CT_FAIL(CT_EINVAL, "a job with a slice range and outputs needs hooks->fetch for the slices it does not build");
     if (j->resume && !j->animated)
-        CT_FAIL(CT_EINVAL, "--resume continues an animation (--frames F); a still is built whole");
+        CT_FAIL(CT_EINVAL, "resume (--resume) continues an animation (frame_count > 1: --frames F); a still is built whole");
     return check_outputs(j);
 }
 
@@ -633,12 +633,14 @@ static ct_status run_frames(struct run *r, const ct_table_info *info)
 static ct_status check_memory(const ct_job *job)
 {
     size_t need = ct_job_memory(job);
-    int vdb = 0;
+    int vdb = 0;  /* an output that holds the whole volume */
+    struct ct_size_in size = ct_job_size_in(job);
     for (size_t o = 0; o < job->output_count; o++) {
-        vdb |= ct_path_has_extension(job->outputs[o], ".vdb");
+        struct ct_size_out out;
+        vdb |= ct_format_size(job->outputs[o], &size, &out) && out.loads_vdb;
     }
     if (job->max_memory && need > job->max_memory)
-        CT_FAIL(CT_ELIMIT, "this build needs about %.2f GiB (N = %zu, %zu depths, %d threads), over --max-memory "
+        CT_FAIL(CT_ELIMIT, "this build needs about %.2f GiB (N = %zu, %zu depths, %d threads), over max_memory (--max-memory) "
                 "%.2f GiB: lower --size, --out-size or --threads%s, or raise --max-memory",
                 (double)need / 1073741824.0, job->surface.n, job->depth_count, job->threads,
                 (double)job->max_memory / 1073741824.0,
@@ -692,8 +694,8 @@ ct_status ct_section_run(const ct_job *job, int axis, double position, const ct_
     memset(r.res, 0, sizeof *r.res);
     if (axis != 'x' && axis != 'y') CT_FAIL(CT_EINVAL, "section axis '%c': accepted 'x' or 'y'", axis);
     if (!isfinite(position)) CT_FAIL(CT_EINVAL, "section position %g m: must be finite", position);
-    if (job->frame_count != 1) CT_FAIL(CT_EINVAL, "a section is one frame: use --time T");
-    if (job->out_size) CT_FAIL(CT_EINVAL, "--out-size is for tables, not slices");
+    if (job->frame_count != 1) CT_FAIL(CT_EINVAL, "a section is one frame (frame_count 1: --time T)");
+    if (job->out_size) CT_FAIL(CT_EINVAL, "out_size (--out-size) is for tables, not sections");
     if (channel_count(job) > 1) CT_FAIL(CT_EINVAL, "a section is mono: colour channels are for tables");
     for (size_t o = 0; o < job->output_count; o++)
         if (!ct_section_format_supported(job->outputs[o]))

@@ -3,7 +3,7 @@
  * (ct_job_memory): what each module allocates, each term named after its
  * owner. build.c refuses a job over --max-memory by it; plan.c reports it.
  */
-#include "internal.h"
+#include "io/writer.h"
 
 #include <math.h>
 #include <string.h>
@@ -16,23 +16,18 @@
 #define BASE_BYTES ((size_t)8 << 20)
 #define VDB_MODULE_BYTES ((size_t)33 << 20)
 
-/* What writer path holds while writing, for m x m slices of e bytes. */
-static double writer_bytes(const char *path, const ct_job *j, double m, double e, double ch)
+/* What the outputs' format table says a job of these sizes costs. */
+struct ct_size_in ct_job_size_in(const ct_job *j)
 {
-    const char *x = ct_path_extension(path);
-    double slice = m * m, depths = (double)j->depth_count;
-    if (!strcasecmp(x, ".vdb"))
-        return 1.08 * 4.0 * slice * depths * (ch > 1 ? 1 + ch : 1) + 4 * slice * (1 + ch);
-    if (!strcasecmp(x, ".df3")) return 6 * slice;
-    /* PNG, EXR: the encoder's ring, 2 slots a thread, each a copy of the
-     * slice and its encoding (PNG: floats to select from, pixels, bytes) */
-    double slots = 2.0 * (j->threads > 1 ? j->threads : 1);
-    if (!strcasecmp(x, ".png")) return ch * 2 * 300 * 300 * depths + slots * ch * slice * (e + 4 + 2 + 2);
-    if (!strcasecmp(x, ".exr") && !j->options.exr_multipart) return slots * ch * slice * (e + 4 + (e == 8 ? 4 : 0));
-    if (!strcasecmp(x, ".exr")) return e == 8 ? 4 * slice * ch : 0;
-    return 0;
+    double n = (double)j->surface.n, m = j->out_size ? (double)j->out_size : n;
+    size_t begin, end;
+    ct_frame_span(j->frame_begin, j->frame_end, j->frame_count, &begin, &end);
+    return (struct ct_size_in){
+        .slice = m * m, .value = j->precision == CT_DOUBLE ? 8 : 4,
+        .channels = j->channel_count > 1 ? (double)j->channel_count : 1, .depths = (double)j->depth_count,
+        .frames = (double)(end - begin), .threads = j->threads > 1 ? (double)j->threads : 1, .options = &j->options,
+    };
 }
-
 
 size_t ct_job_memory(const ct_job *j)
 {
@@ -66,9 +61,12 @@ size_t ct_job_memory(const ct_job *j)
                 : j->propagator == CT_PROP_BEAM ? 40.0 * nn * s * s + 3 * 8 * nn * s * s : 0;  /* + the interpolant while set */
     double resample = m < n ? 8 * nn + half + half_m + 8.0 * m * m * ch + (ch > 1 ? 16 * nn : 0) : 0;
     double writers = 0, vdb_module = 0;
+    struct ct_size_in size = ct_job_size_in(j);
     for (size_t o = 0; o < j->output_count; o++) {
-        writers += writer_bytes(j->outputs[o], j, m, e, ch);
-        if (!strcasecmp(ct_path_extension(j->outputs[o]), ".vdb")) vdb_module = (double)VDB_MODULE_BYTES;  /* loaded once */
+        struct ct_size_out out;
+        ct_format_size(j->outputs[o], &size, &out);
+        writers += out.held;
+        if (out.loads_vdb) vdb_module = (double)VDB_MODULE_BYTES;  /* loaded once */
     }
     writers += vdb_module;
     double run = surface + heights + ch * (propagator + threads * workspace + rays) + slots + resample + writers;

@@ -5,7 +5,7 @@
  * per-slice ratios make bench measures, and the bytes each output writes.
  */
 #define _POSIX_C_SOURCE 200809L
-#include "internal.h"
+#include "io/writer.h"
 
 #include <fftw3.h>
 #include <math.h>
@@ -18,43 +18,6 @@ static size_t frames_built(const ct_job *j)
     size_t begin, end;
     ct_frame_span(j->frame_begin, j->frame_end, j->frame_count, &begin, &end);
     return end - begin;
-}
-
-/* Bytes on disk of one output (measured ratios: ZIP and Blosc barely
- * compress float intensities; PNG is ~2.3 bytes per 16-bit pixel). */
-static size_t output_bytes(const char *path, const ct_job *j, size_t m, size_t e)
-{
-    const char *x = ct_path_extension(path);
-    double frames = (double)frames_built(j), bytes = 0;
-    double voxels = (double)m * (double)m * (double)j->depth_count * frames;
-    if (!strcasecmp(x, ".npy")) bytes = voxels * (double)e + 128 + 2048;
-    if (!strcasecmp(x, ".exr"))  /* HALF with ZIP: 1.3-1.5 bytes a value measured; FLOAT barely shrinks */
-        bytes = voxels * (!j->options.exr_half ? 4.0 : j->options.exr_compression == CT_EXR_NONE ? 2.0 : 1.45);
-    if (!strcasecmp(x, ".vdb")) bytes = voxels * 4.0 * 0.9;
-    if (!strcasecmp(x, ".df3")) bytes = voxels * (j->options.df3_bits == 8 ? 1 : 2) + 6 * frames + 1024;
-    if (!strcasecmp(x, ".png")) bytes = voxels * 2.3;
-    return ct_saturate_size(bytes);
-}
-
-/* Thread seconds of the writers per byte written (measured from the
- * summary's writer times, 512^2 x 64, this machine kind); PNG and EXR
- * slices (one file per depth) are encoded on `threads` threads at once. */
-static double write_cost(const char *path, const ct_job *j)
-{
-    static const struct { const char *ext; double ns_per_byte; int parallel; } costs[] = {
-        {".npy", 1.0, 0}, {".exr", 1.5, 1}, {".vdb", 5.5, 0}, {".df3", 6.5, 0}, {".png", 22.0, 1},
-    };
-    const char *x = ct_path_extension(path);
-    double threads = j->threads > 1 ? (double)j->threads : 1.0;
-    for (size_t i = 0; i < sizeof costs / sizeof costs[0]; i++) {
-        if (strcasecmp(x, costs[i].ext)) continue;
-        double ns = costs[i].ns_per_byte;
-        if (!strcasecmp(x, ".exr") && (j->options.exr_half || j->options.exr_compression > CT_EXR_NONE))
-            ns = 24.0;  /* zlib or PIZ */
-        int parallel = costs[i].parallel && !(!strcasecmp(x, ".exr") && j->options.exr_multipart);
-        return ns * 1e-9 / (parallel ? threads : 1.0);
-    }
-    return 2e-9;
 }
 
 /* One 2D single-precision transform of size n as the propagator plans it
@@ -84,7 +47,7 @@ ct_status ct_job_plan(const ct_job *j, ct_plan *plan)
     if (j->output_count > CT_PLAN_MAX_OUTPUTS) CT_FAIL(CT_ELIMIT, "at most %d outputs", CT_PLAN_MAX_OUTPUTS);
     ct_job_result res;
     CT_TRY(ct_job_prepare_only(j, &res));  /* checks the limits first: the products below cannot wrap */
-    size_t n = j->surface.n, m = j->out_size ? j->out_size : n, e = j->precision == CT_DOUBLE ? 8 : 4;
+    size_t n = j->surface.n, e = j->precision == CT_DOUBLE ? 8 : 4;
     plan->slices = j->depth_count * frames_built(j);
     plan->peak_memory_bytes = ct_job_memory(j);
     plan->wavelength = res.wavelength;
@@ -108,13 +71,13 @@ ct_status ct_job_plan(const ct_job *j, ct_plan *plan)
     size_t threads = (size_t)(j->threads > 0 ? j->threads : 1);
     double compute = (double)plan->slices * factor * plan->calibration_seconds / (0.85 * (double)(threads > 1 ? threads : 1) + (threads > 1 ? 0 : 0.15));
     double write = 0;
+    struct ct_size_in size = ct_job_size_in(j);
     for (size_t o = 0; o < j->output_count; o++) {
-        plan->output_bytes[o] = output_bytes(j->outputs[o], j, m, e);
-        if (j->channel_count > 1 && strcasecmp(ct_path_extension(j->outputs[o]), ".df3"))  /* df3: the luminance */
-            plan->output_bytes[o] = ct_saturate_size((double)plan->output_bytes[o] *
-                                             (strcasecmp(ct_path_extension(j->outputs[o]), ".vdb") ? 3.0 : 4.0));
+        struct ct_size_out out;
+        ct_format_size(j->outputs[o], &size, &out);
+        plan->output_bytes[o] = ct_saturate_size(out.disk);
         plan->output_bytes_total += plan->output_bytes[o];
-        write += (double)plan->output_bytes[o] * write_cost(j->outputs[o], j);
+        write += out.disk * out.ns_per_byte * 1e-9 / (out.parallel ? size.threads : 1.0);
     }
     double setup = 0.15 + (double)(j->surface.loop > 0 ? 16 : j->frame_count) * 4 * plan->calibration_seconds;
     plan->predicted_seconds = setup + fmax(compute, write) + 0.2 * fmin(compute, write);

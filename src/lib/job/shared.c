@@ -7,7 +7,7 @@
  * those of the formats' writers (write_npy.c, write_df3.c).
  */
 #define _POSIX_C_SOURCE 200809L
-#include "writers/writer.h"
+#include "io/writer.h"
 
 #include <errno.h>
 #include <fcntl.h>

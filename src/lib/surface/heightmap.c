@@ -7,7 +7,7 @@
  * (an EXR's top row is row 0). Every rejection names the file and the reason.
  */
 #define _POSIX_C_SOURCE 200809L
-#include "readers/exr_io.h"
+#include "io/exr_io.h"
 
 #include <errno.h>
 #include <math.h>

@@ -8,6 +8,25 @@
 
 #include "internal.h"
 
+/* What a format's size model is told (memory.c, plan.c), and what it
+ * answers: the bytes its writer holds while writing, the bytes on disk of
+ * the whole output, and its thread time per byte written (measured from the
+ * summary's writer times, 512^2 x 64 depths, this machine kind), divided
+ * among the encoding threads where it encodes slices apart. */
+struct ct_size_in {
+    double slice;            /* values of one slice of one channel: M x M */
+    double value;            /* bytes of a value: 4 (float) or 8 (double) */
+    double channels;         /* 1 or 3 (interleaved) */
+    double depths, frames;   /* the frames written */
+    double threads;          /* >= 1 */
+    const ct_output_options *options;
+};
+struct ct_size_out {
+    double held, disk, ns_per_byte;
+    int parallel;            /* ns_per_byte is spread over the threads */
+    int loads_vdb;           /* the OpenVDB module (~33 MiB) is loaded */
+};
+
 struct ct_format {
     const char *extension;   /* ".npy" */
     /* What -o NAME.ext produces, for a still and for an animation, with
@@ -34,7 +53,17 @@ struct ct_format {
     /* Completes the file(s) after the last slice. */
     ct_status (*finish)(void *state);
     void (*destroy)(void *state);
+    /* The size model (above). */
+    void (*size)(const struct ct_size_in *in, struct ct_size_out *out);
 };
+
+/* What the size models are told about a job (memory.c). */
+struct ct_size_in ct_job_size_in(const ct_job *job);
+/* The format of path by its extension (any case), or NULL: the one place
+ * that maps extensions to formats (writers, readers, size models). */
+const struct ct_format *ct_format_for(const char *path);
+/* The size model of path's format; 0 if no format has its extension. */
+int ct_format_size(const char *path, const struct ct_size_in *in, struct ct_size_out *out);
 
 extern const struct ct_format ct_format_npy;
 extern const struct ct_format ct_format_exr;

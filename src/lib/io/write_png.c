@@ -382,6 +382,17 @@ static ct_status png_slice(void *state, size_t frame, size_t depth, const void *
 
 static ct_status png_finish(void *state) { (void)state; return CT_OK; }  /* written as the slices come */
 
+/* ~2.3 bytes a 16-bit pixel; the contact sheet's thumbnails, and the
+ * encoder's ring: 2 slots a thread, each the slice, the floats to select
+ * the percentile from, the pixels and the bytes. */
+static void png_size(const struct ct_size_in *z, struct ct_size_out *o)
+{
+    o->held = z->channels * 2 * 300 * 300 * z->depths + 2 * z->threads * z->channels * z->slice * (z->value + 4 + 2 + 2);
+    o->disk = z->slice * z->depths * z->frames * 2.3 * z->channels;
+    o->ns_per_byte = 22.0;
+    o->parallel = 1;
+}
+
 const struct ct_format ct_format_png = {
     .extension = ".png",
     .files_still = "NAME.png (contact sheet) + NAME.dDDDD.png",
@@ -393,4 +404,5 @@ const struct ct_format ct_format_png = {
     .slice_encoded = png_slice_encoded,
     .finish = png_finish,
     .destroy = png_destroy,
+    .size = png_size,
 };

@@ -55,7 +55,7 @@ static void df3_destroy(void *state)
 ct_status ct_df3_check(const char *path, const ct_table_info *info, int *bits)
 {
     *bits = info->options.df3_bits ? info->options.df3_bits : 16;
-    if (*bits != 8 && *bits != 16) CT_FAIL(CT_EINVAL, "--df3-bits %d: accepted 8 or 16", *bits);
+    if (*bits != 8 && *bits != 16) CT_FAIL(CT_EINVAL, "df3_bits %d (--df3-bits): accepted 8 or 16", *bits);
     if (info->n > 65535 || info->depth_count > 65535)
         CT_FAIL(CT_ELIMIT, "%s: df3 dimensions are 16-bit: N and the depth count must be <= 65535", path);
     double dz;
@@ -195,6 +195,15 @@ ct_status ct_df3_include(ct_fileset *files, const char *path, const ct_table_inf
     return ct_pov_include(files, path, info, "caustic table, POV-Ray density file", df3_extra, &sc);
 }
 
+/* One value a voxel (the luminance of colour), a float slice and its
+ * voxels in memory; the slices wait in a scratch file. */
+static void df3_size(const struct ct_size_in *z, struct ct_size_out *o)
+{
+    o->held = 6 * z->slice;
+    o->disk = z->slice * z->depths * z->frames * (z->options->df3_bits == 8 ? 1 : 2) + 6 * z->frames + 1024;
+    o->ns_per_byte = 6.5;
+}
+
 const struct ct_format ct_format_df3 = {
     .extension = ".df3",
     .writes_include = 1,
@@ -204,4 +213,5 @@ const struct ct_format ct_format_df3 = {
     .slice = df3_slice,
     .finish = df3_finish,
     .destroy = df3_destroy,
+    .size = df3_size,
 };

@@ -46,14 +46,14 @@ void ct_slice_luminance(const ct_table_info *info, const void *slice, float *out
     }
 }
 
-static const struct ct_format *format_for(const char *path)
+const struct ct_format *ct_format_for(const char *path)
 {
     for (size_t i = 0; i < FORMAT_COUNT; i++)
         if (ct_path_has_extension(path, formats[i]->extension)) return formats[i];
     return NULL;
 }
 
-int ct_writer_supports(const char *path) { return format_for(path) != NULL; }
+int ct_writer_supports(const char *path) { return ct_format_for(path) != NULL; }
 
 ct_status ct_frames_merge(const char *path, const char *job_id, size_t frame_count)
 {
@@ -70,9 +70,18 @@ ct_status ct_frames_merge(const char *path, const char *job_id, size_t frame_cou
     return st;
 }
 
+int ct_format_size(const char *path, const struct ct_size_in *in, struct ct_size_out *out)
+{
+    const struct ct_format *f = ct_format_for(path);
+    memset(out, 0, sizeof *out);
+    if (!f) return 0;
+    f->size(in, out);
+    return 1;
+}
+
 int ct_writer_per_frame(const char *path)
 {
-    const struct ct_format *f = format_for(path);
+    const struct ct_format *f = ct_format_for(path);
     return f && f->per_frame;
 }
 
@@ -85,7 +94,7 @@ static int same_stem(const char *a, const char *b)
 
 int ct_writer_conflict(const char *a, const char *b)
 {
-    const struct ct_format *fa = format_for(a), *fb = format_for(b);
+    const struct ct_format *fa = ct_format_for(a), *fb = ct_format_for(b);
     if (!fa || !fb) return 0;
     if (strcmp(a, b) == 0) return 1;
     return same_stem(a, b) && fa->writes_include && fb->writes_include;
@@ -93,7 +102,7 @@ int ct_writer_conflict(const char *a, const char *b)
 
 void ct_writer_files(const char *path, int animated, int exr_multipart, char *buf, size_t size)
 {
-    const struct ct_format *f = format_for(path);
+    const struct ct_format *f = ct_format_for(path);
     const char *pattern = !f ? "?" : animated ? f->files_animated : f->files_still;
     if (f == &ct_format_exr && exr_multipart) pattern = animated ? "NAME.FFFF.exr (one part per depth)" : "NAME.exr (one part per depth)";
     size_t stem = strlen(path) - strlen(ct_path_extension(path)), o = 0;
@@ -141,7 +150,7 @@ static ct_status check_info(const ct_table_info *info)
 ct_status ct_writer_open(const char *path, const ct_table_info *info, int resume, ct_writer **out)
 {
     *out = NULL;
-    const struct ct_format *f = format_for(path);
+    const struct ct_format *f = ct_format_for(path);
     if (!f) CT_FAIL(CT_EINVAL, "%s: unknown output format (accepted: %s)", path, ct_writer_formats());
     CT_TRY(check_info(info));
     ct_writer *w = calloc(1, sizeof *w);
@@ -239,14 +248,14 @@ void ct_writer_destroy(ct_writer *w)
 ct_status ct_check_frame_range(const char *path, int animated, size_t range_begin, size_t range_end, size_t count)
 {
     if (!range_end) return CT_OK;
-    if (!animated) CT_FAIL(CT_EINVAL, "--frame-range needs --frames F (and --loop T)");
+    if (!animated) CT_FAIL(CT_EINVAL, "a frame range (--frame-range) needs an animation (--frames F and --loop T)");
     if (range_begin >= range_end)
-        CT_FAIL(CT_EINVAL, "--frame-range %zu:%zu: FIRST must not exceed LAST", range_begin + 1, range_end);
+        CT_FAIL(CT_EINVAL, "frame range %zu:%zu (--frame-range): FIRST must not exceed LAST", range_begin + 1, range_end);
     if (range_end > count)
-        CT_FAIL(CT_EINVAL, "--frame-range %zu:%zu: LAST is past --frames %zu", range_begin + 1, range_end, count);
-    const struct ct_format *f = path ? format_for(path) : NULL;
+        CT_FAIL(CT_EINVAL, "frame range %zu:%zu (--frame-range): LAST is past the frame count %zu (--frames)", range_begin + 1, range_end, count);
+    const struct ct_format *f = path ? ct_format_for(path) : NULL;
     if (f && !f->per_frame)
-        CT_FAIL(CT_EINVAL, "--frame-range: %s holds every frame together (one file or one scale); use per-frame "
+        CT_FAIL(CT_EINVAL, "a frame range (--frame-range): %s holds every frame together (one file or one scale); use per-frame "
                 "outputs (.vdb, .exr, .png)", path);
     return CT_OK;
 }

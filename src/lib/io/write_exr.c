@@ -15,7 +15,7 @@
  */
 #define _POSIX_C_SOURCE 200809L
 #include "writer.h"
-#include "readers/exr_io.h"
+#include "exr_io.h"
 
 #include <errno.h>
 #include <stdlib.h>
@@ -372,6 +372,20 @@ static ct_status exr_complete(void *state)
     return ct_pov_include(s->files, s->path, s->info, "caustic slices, OpenEXR", exr_extra, s);
 }
 
+/* FLOAT barely shrinks (stored as is by default); HALF with ZIP 1.3-1.5
+ * bytes a value (1.45). Per-depth files encode on the threads; the
+ * multipart file is written by one (and keeps a double table's floats). */
+static void exr_size(const struct ct_size_in *z, struct ct_size_out *o)
+{
+    const ct_output_options *op = z->options;
+    double per_value = !op->exr_half ? 4.0 : op->exr_compression == CT_EXR_NONE ? 2.0 : 1.45;
+    o->disk = z->slice * z->depths * z->frames * per_value * z->channels;
+    o->ns_per_byte = op->exr_half || op->exr_compression > CT_EXR_NONE ? 24.0 : 1.5;  /* zlib or PIZ: 24 */
+    o->parallel = !op->exr_multipart;
+    o->held = op->exr_multipart ? (z->value == 8 ? 4 * z->slice * z->channels : 0)
+                                : 2 * z->threads * z->channels * z->slice * (z->value + 4 + (z->value == 8 ? 4 : 0));
+}
+
 const struct ct_format ct_format_exr = {
     .extension = ".exr",
     .writes_include = 1,
@@ -385,4 +399,5 @@ const struct ct_format ct_format_exr = {
     .slice_encoded = exr_slice_encoded,
     .finish = exr_complete,
     .destroy = exr_destroy,
+    .size = exr_size,
 };

@@ -115,6 +115,13 @@ static ct_status npy_finish(void *state)
     return st;
 }
 
+/* The header and the sidecar; the slices stream through stdio. */
+static void npy_size(const struct ct_size_in *z, struct ct_size_out *o)
+{
+    o->disk = z->slice * z->depths * z->frames * z->value * z->channels + 128 + 2048;
+    o->ns_per_byte = 1.0;
+}
+
 const struct ct_format ct_format_npy = {
     .extension = ".npy",
     .files_still = "NAME.npy + NAME.json",
@@ -123,4 +130,5 @@ const struct ct_format ct_format_npy = {
     .slice = npy_slice,
     .finish = npy_finish,
     .destroy = npy_destroy,
+    .size = npy_size,
 };

@@ -5,6 +5,7 @@
  */
 #define _POSIX_C_SOURCE 200809L
 #include "exr_io.h"
+#include "writer.h"
 #include "vdb/vdb_shim.h"
 
 #include <errno.h>
@@ -223,9 +224,11 @@ static ct_status info_vdb(const char *path, FILE *fp, ct_file_info *in)
 
 /* ------------------------------------------------------------ interface */
 
+/* The reader of each format of the format table (writer.c names them by
+ * their extensions). */
 typedef ct_status (*info_fn)(const char *path, FILE *fp, ct_file_info *in);
-static const struct { const char *ext; info_fn read; } readers[] = {
-    {".npy", info_npy}, {".df3", info_df3}, {".exr", info_exr}, {".vdb", info_vdb},
+static const struct { const struct ct_format *format; info_fn read; } readers[] = {
+    {&ct_format_npy, info_npy}, {&ct_format_df3, info_df3}, {&ct_format_exr, info_exr}, {&ct_format_vdb, info_vdb},
 };
 
 /* dx and dz from the sidecar text where the format has no fields of its own. */
@@ -241,11 +244,12 @@ static double meta_number(const char *text, const char *key)
 ct_status ct_file_info_read(const char *path, ct_file_info *in)
 {
     memset(in, 0, sizeof *in);
-    for (size_t r = 0; r < sizeof readers / sizeof readers[0]; r++) {
-        if (!ct_path_has_extension(path, readers[r].ext)) continue;
+    const struct ct_format *format = ct_format_for(path);
+    for (size_t r = 0; format && r < sizeof readers / sizeof readers[0]; r++) {
+        if (readers[r].format != format) continue;
         FILE *fp = fopen(path, "rb");
         if (!fp) CT_FAIL(CT_ENOENT, "%s: cannot open: %s", path, strerror(errno));
-        in->format = readers[r].ext + 1;
+        in->format = format->extension + 1;
         ct_status st = readers[r].read(path, fp, in);
         fclose(fp);
         if (st != CT_OK) {

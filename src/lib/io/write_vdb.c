@@ -137,6 +137,17 @@ static ct_status vdb_slice(void *state, size_t frame, size_t depth, const void *
 
 static ct_status vdb_finish(void *state) { (void)state; return CT_OK; }  /* each frame is written whole */
 
+/* The whole volume, as float (x1.08 for the tree), a colour table's vec3
+ * grid beside it, and two slice buffers; Blosc barely compresses. */
+static void vdb_size(const struct ct_size_in *z, struct ct_size_out *o)
+{
+    double grids = z->channels > 1 ? 1 + z->channels : 1;
+    o->held = 1.08 * 4.0 * z->slice * z->depths * grids + 4 * z->slice * (1 + z->channels);
+    o->disk = z->slice * z->depths * z->frames * 4.0 * 0.9 * (z->channels > 1 ? 4.0 : 1.0);
+    o->ns_per_byte = 5.5;
+    o->loads_vdb = 1;
+}
+
 const struct ct_format ct_format_vdb = {
     .extension = ".vdb",
     .files_still = "NAME.vdb",
@@ -146,4 +157,5 @@ const struct ct_format ct_format_vdb = {
     .slice = vdb_slice,
     .finish = vdb_finish,
     .destroy = vdb_destroy,
+    .size = vdb_size,
 };

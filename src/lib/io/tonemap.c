@@ -12,8 +12,8 @@
  * than clipped per channel. Then the sRGB transfer curve, 8 bits.
  */
 #define _POSIX_C_SOURCE 200809L
-#include "readers/exr_io.h"
-#include "writers/writer.h"
+#include "exr_io.h"
+#include "io/writer.h"
 
 #include <math.h>
 #include <stdlib.h>
