@@ -168,6 +168,24 @@ else fail "bitwise identical for 1, 2, 5 threads" "tables differ"; fi
 if cmp -s "$T/f1.npy" "$T/f2.npy"; then pass "bitwise identical animation for 1, 2 threads (double)"
 else fail "bitwise identical animation for 1, 2 threads (double)" "tables differ"; fi
 
+# nothing silently ignored: options that cannot shape the chosen surface, out-of-range values,
+# options of another command
+expect 2 '--rms-slope has no effect on --surface sine' "--rms-slope on a sine is refused" -- --surface sine --rms-slope 0.1 -o "$O"
+expect 2 '--wind has no effect on --surface bump' "--wind on a bump is refused" -- --surface bump --wind 3 -o "$O"
+expect 2 '--amplitude has no effect on --surface ocean' "--amplitude on the ocean is refused" -- --amplitude 0.01 -o "$O"
+expect 2 '--loop has no effect on --surface step' "--loop on a step (a still surface) is refused" -- --surface step --loop 2 --frames 4 -o "$O"
+expect 2 '--png-percentile.*accepted.*100' "--png-percentile 150 is refused" -- --png-percentile 150 -o "$T/out/t.png"
+expect 2 '--direction.*accepted -360 .. 360' "--direction 1e308 is refused" -- --direction 1e308 -o "$O"
+expect 2 'build does not take --json.*caustab plan' "build refuses plan's --json" -- --json -o "$O"
+expect 2 'build does not take --y.*caustab slice' "build refuses slice's --y" -- --y 0.5 -o "$O"
+for cmd in build slice plan; do
+  "$CT" $cmd --help >"$T/help_$cmd"
+done
+if grep -q -- '--json' "$T/help_build" || grep -q -- '--y ' "$T/help_build" || grep -q -- '--frames' "$T/help_slice" ||
+   ! grep -q -- '--ranks' "$T/help_plan" || ! grep -q -- '--x ' "$T/help_slice"; then
+  fail "each command's --help lists its own options" "build/slice/plan help lists another command's flags"
+else pass "each command's --help lists its own options"; fi
+
 # help documents every flag it parses
 "$CT" build --help >"$T/help"
 missing=""

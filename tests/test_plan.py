@@ -47,8 +47,31 @@ def main():
         check(rc == 0 and 0.75 <= ratio <= 1.25, "plan: peak memory within 25%% (.%s)" % fmt, ratio)
         br = plan["output_bytes"] / max(1, du(os.path.join(t, fmt, "t")))
         check(0.9 <= br <= 1.1, "plan: output bytes within 10%% (.%s)" % fmt, "%.3f" % br)
-    keys = {"peak_memory_bytes", "predicted_seconds", "wavelength", "transforms", "output_bytes"}
+    keys = {"peak_memory_bytes", "predicted_seconds", "wavelength", "transforms", "output_bytes", "warnings"}
     check(keys <= set(plan), "plan --json has the fields scripts rely on", sorted(plan))
+
+    # warnings in --json whether or not --strict (a loop that freezes modes; a
+    # fixed wavelength the screen aliases at), only the quantities that apply
+    def plan_of(*args):
+        r = subprocess.run([CT, "plan", "--size", "64", "--depths", "0.5", *args, "--json", "-o",
+                            os.path.join(t, "w.npy")], capture_output=True, text=True)
+        return r.returncode, json.loads(r.stdout or "{}"), r.stderr
+    rc, frozen, _ = plan_of("--loop", "0.05", "--frames", "2")
+    rc_strict, frozen_strict, err = plan_of("--loop", "0.05", "--frames", "2", "--strict")
+    _, aliased, _ = plan_of("--surface", "sine", "--sine-period", "0.125", "--amplitude", "0.05", "--propagator", "asm",
+                            "--wavelength", "0.0001")
+    kinds = lambda p: [w["kind"] for w in p.get("warnings", [])]
+    check(rc == 0 and kinds(frozen) == ["frozen"] and rc_strict == 2 and kinds(frozen_strict) == ["frozen"]
+          and "under --strict" in err and "aliasing" in kinds(aliased),
+          "plan --json lists the warnings a build gives, strict or not (strict: exit 2 after the plan)",
+          (kinds(frozen), rc_strict, kinds(aliased), err))
+    _, beam, _ = plan_of()
+    _, asm, _ = plan_of("--propagator", "asm")
+    _, fresnel, _ = plan_of("--propagator", "fresnel")
+    check(beam["wavelength"] is None and beam["lambda_min"] is None and beam["fresnel_error_rad"] is None
+          and asm["wavelength"] > 0 and asm["fresnel_error_rad"] is None and fresnel["fresnel_error_rad"] is not None,
+          "plan --json gives only what applies: no wavelength for beams, a Fresnel error for fresnel only",
+          (beam.get("wavelength"), asm.get("fresnel_error_rad"), fresnel.get("fresnel_error_rad")))
 
     # 4096^2 x 400 would need ~27 GiB; refused before allocating, the process
     # stays far below even one 4096^2 complex buffer (128 MiB)

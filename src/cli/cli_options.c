@@ -61,6 +61,13 @@ enum opt_type { OPT_FLAG, OPT_SIZE, OPT_INT, OPT_U64, OPT_REAL, OPT_POSITIVE, OP
 struct option;
 typedef int (*custom_fn)(struct cli *c, const struct option *o, const char *arg);
 
+/* The commands that take an option (0: build, slice and plan). */
+enum { FOR_BUILD = 1 << CLI_BUILD, FOR_SLICE = 1 << CLI_SLICE, FOR_PLAN = 1 << CLI_PLAN };
+enum {
+    OCEAN = 1 << CT_SURFACE_OCEAN, SINE = 1 << CT_SURFACE_SINE, BUMP = 1 << CT_SURFACE_BUMP,
+    STEP = 1 << CT_SURFACE_STEP, HEIGHTMAP = 1 << CT_SURFACE_HEIGHTMAP,
+};
+
 struct option {
     const char *name;
     enum opt_type type;
@@ -68,9 +75,14 @@ struct option {
     const char *metavar;
     const char *help;
     unsigned long long lo, hi; /* OPT_SIZE / OPT_INT / OPT_U64 range */
+    double min, max;          /* OPT_REAL / OPT_POSITIVE / OPT_NONNEG range (both 0: any finite) */
     ct_name_set names;        /* OPT_NAME */
     custom_fn custom;         /* OPT_CUSTOM */
+    unsigned commands;        /* FOR_*: who takes it; 0 = every command */
+    unsigned surfaces;        /* the surfaces it shapes (1 << ct_surface_kind); 0 = all */
 };
+
+static int takes(const struct option *o, enum cli_mode mode) { return !o->commands || (o->commands & (1u << mode)); }
 
 static void *field(struct cli *c, const struct option *o) { return (char *)c + o->offset; }
 
@@ -80,6 +92,8 @@ static int set_number(struct cli *c, const struct option *o, const char *arg)
     if (parse_double(o->name, arg, &v)) return CLI_EXIT_USAGE;
     if (o->type == OPT_POSITIVE && !(v > 0)) return cli_usage_error("%s: %s: must be > 0", o->name, arg);
     if (o->type == OPT_NONNEG && !(v >= 0)) return cli_usage_error("%s: %s: must be >= 0", o->name, arg);
+    if ((o->min != 0 || o->max != 0) && !(v >= o->min && v <= o->max))
+        return cli_usage_error("%s: %s: accepted %g .. %g", o->name, arg, o->min, o->max);
     *(double *)field(c, o) = v;
     return 0;
 }
@@ -341,41 +355,41 @@ static int opt_frame_range(struct cli *c, const struct option *o, const char *ar
 static const struct option options[] = {
     OPT("-o", OPT_CUSTOM, 0, "PATH", "output file, repeatable; the extension picks the format", .custom = opt_output),
     OPT("--size", OPT_CUSTOM, AT(job.surface.n), "N", "samples per tile side (default 512)", .lo = 4, .hi = CT_MAX_N, .custom = opt_size),
-    OPT("--out-size", OPT_SIZE, AT(job.out_size), "M", "outputs M x M: band-limited downsampling of each slice", .lo = 4, .hi = CT_MAX_N),
-    OPT("--tile", OPT_POSITIVE, AT(job.surface.tile), "L", "tile side in meters (default 1)"),
+    OPT("--out-size", OPT_SIZE, AT(job.out_size), "M", "outputs M x M: band-limited downsampling of each slice", .lo = 4, .hi = CT_MAX_N, .commands = FOR_BUILD | FOR_PLAN),
+    OPT("--tile", OPT_POSITIVE, AT(job.surface.tile), "L", "tile side in meters (default 1)", .max = 1e5),
     OPT("--depths", OPT_CUSTOM, 0, "SPEC", "Z0:Z1:COUNT, geom:Z0:Z1:COUNT or Z1,Z2,... [m] (default 0:2:41)", .custom = opt_depths),
     OPT("--depth", OPT_CUSTOM, 0, "Z", "a single depth in meters", .custom = opt_depths),
     OPT("--surface", OPT_NAME, AT(job.surface.kind), "KIND", "ocean|sine|bump|step (default ocean)", .names = CT_NAMES_SURFACE),
     OPT("--heightmap", OPT_CUSTOM, 0, "PATH", "heights from .npy or .exr (meters) or gray PNG; sets N", .custom = opt_heightmap),
-    OPT("--height-scale", OPT_POSITIVE, AT(height_scale), "M", "meters at full PNG white (PNG heightmaps)"),
-    OPT("--amplitude", OPT_REAL, AT(job.surface.amplitude), "A", "sine/bump/step amplitude in meters (default 0.002)"),
-    OPT("--sine-period", OPT_POSITIVE, AT(job.surface.sine_period), "P", "sine period in meters, dividing the tile (default 0.1)"),
-    OPT("--sine-dims", OPT_INT, AT(job.surface.sine_dims), "1|2", "sine along x (1) or x and y (2)", .lo = 1, .hi = 2),
-    OPT("--radius", OPT_POSITIVE, AT(job.surface.radius), "R", "bump radius in meters (default 0.05)"),
-    OPT("--wind", OPT_POSITIVE, AT(job.surface.wind), "V", "ocean wind speed in m/s (default 2)"),
-    OPT("--direction", OPT_REAL, AT(job.surface.direction_deg), "DEG", "wind direction from +x (default 30)"),
-    OPT("--rms-height", OPT_CUSTOM, 0, "H", "normalize the ocean to this rms height in meters", .custom = opt_rms),
-    OPT("--rms-slope", OPT_CUSTOM, 0, "S", "normalize the ocean to this rms slope (default 0.08)", .custom = opt_rms),
-    OPT("--cutoff", OPT_NONNEG, AT(job.surface.cutoff), "L", "ocean small-wave damping length in meters (default 0.004)"),
-    OPT("--water-depth", OPT_NONNEG, AT(job.surface.water_depth), "D", "water depth for the dispersion, 0 = deep (default)"),
-    OPT("--spectrum", OPT_NAME, AT(job.surface.spectrum), "NAME", "phillips|jonswap (default phillips)", .names = CT_NAMES_SPECTRUM),
-    OPT("--seed", OPT_U64, AT(job.surface.seed), "S", "ocean random seed (default 1)", .lo = 0, .hi = UINT64_MAX),
-    OPT("--time", OPT_REAL, AT(time0), "T", "time of the (first) frame in seconds (default 0)"),
-    OPT("--speed", OPT_POSITIVE, AT(job.surface.speed), "S", "ocean time scale: waves move at S x real speed (default 1)"),
-    OPT("--loop", OPT_POSITIVE, AT(job.surface.loop), "T", "loop period in seconds: h(t + T) = h(t)"),
-    OPT("--frames", OPT_SIZE, AT(frames), "F", "F frames over one loop (needs --loop)", .lo = 1, .hi = CLI_MAX_FRAMES),
-    OPT("--resume", OPT_FLAG, AT(job.resume), NULL, "animations: keep the frames already complete (checked), build the rest"),
-    OPT("--frame-range", OPT_CUSTOM, 0, "A:B", "animations: build only frames A..B (from 1) of --frames; per-frame formats", .custom = opt_frame_range),
+    OPT("--height-scale", OPT_POSITIVE, AT(height_scale), "M", "meters at full PNG white (PNG heightmaps)", .surfaces = HEIGHTMAP),
+    OPT("--amplitude", OPT_REAL, AT(job.surface.amplitude), "A", "sine/bump/step amplitude in meters (default 0.002)", .min = -1, .max = 1, .surfaces = SINE | BUMP | STEP),
+    OPT("--sine-period", OPT_POSITIVE, AT(job.surface.sine_period), "P", "sine period in meters, dividing the tile (default 0.1)", .surfaces = SINE),
+    OPT("--sine-dims", OPT_INT, AT(job.surface.sine_dims), "1|2", "sine along x (1) or x and y (2)", .lo = 1, .hi = 2, .surfaces = SINE),
+    OPT("--radius", OPT_POSITIVE, AT(job.surface.radius), "R", "bump radius in meters (default 0.05)", .surfaces = BUMP),
+    OPT("--wind", OPT_POSITIVE, AT(job.surface.wind), "V", "ocean wind speed in m/s (default 2)", .max = 100, .surfaces = OCEAN),
+    OPT("--direction", OPT_REAL, AT(job.surface.direction_deg), "DEG", "wind direction from +x (default 30)", .min = -360, .max = 360, .surfaces = OCEAN),
+    OPT("--rms-height", OPT_CUSTOM, 0, "H", "normalize the ocean to this rms height in meters", .custom = opt_rms, .surfaces = OCEAN),
+    OPT("--rms-slope", OPT_CUSTOM, 0, "S", "normalize the ocean to this rms slope (default 0.08)", .custom = opt_rms, .surfaces = OCEAN),
+    OPT("--cutoff", OPT_NONNEG, AT(job.surface.cutoff), "L", "ocean small-wave damping length in meters (default 0.004)", .max = 1, .surfaces = OCEAN),
+    OPT("--water-depth", OPT_NONNEG, AT(job.surface.water_depth), "D", "water depth for the dispersion, 0 = deep (default)", .max = 1e4, .surfaces = OCEAN),
+    OPT("--spectrum", OPT_NAME, AT(job.surface.spectrum), "NAME", "phillips|jonswap (default phillips)", .names = CT_NAMES_SPECTRUM, .surfaces = OCEAN),
+    OPT("--seed", OPT_U64, AT(job.surface.seed), "S", "ocean random seed (default 1)", .lo = 0, .hi = UINT64_MAX, .surfaces = OCEAN),
+    OPT("--time", OPT_REAL, AT(time0), "T", "time of the (first) frame in seconds (default 0)", .min = -1e9, .max = 1e9),
+    OPT("--speed", OPT_POSITIVE, AT(job.surface.speed), "S", "ocean time scale: waves move at S x real speed (default 1)", .max = 1e3, .surfaces = OCEAN),
+    OPT("--loop", OPT_POSITIVE, AT(job.surface.loop), "T", "loop period in seconds: h(t + T) = h(t)", .max = 1e6, .surfaces = OCEAN, .commands = FOR_BUILD | FOR_PLAN),
+    OPT("--frames", OPT_SIZE, AT(frames), "F", "F frames over one loop (needs --loop)", .lo = 1, .hi = CLI_MAX_FRAMES, .commands = FOR_BUILD | FOR_PLAN),
+    OPT("--resume", OPT_FLAG, AT(job.resume), NULL, "animations: keep the frames already complete (checked), build the rest", .commands = FOR_BUILD | FOR_PLAN),
+    OPT("--frame-range", OPT_CUSTOM, 0, "A:B", "animations: build only frames A..B (from 1) of --frames; per-frame formats", .custom = opt_frame_range, .commands = FOR_BUILD | FOR_PLAN),
     OPT("--ior", OPT_CUSTOM, 0, "n", "refractive index of water (default 1.333)", .custom = opt_ior),
     OPT("--fresnel", OPT_FLAG, AT(job.fresnel), NULL, "ray, beam: weight each by its facet's Fresnel transmittance"),
-    OPT("--irradiance", OPT_POSITIVE, AT(job.irradiance), "E", "absolute units: E (the sun's, facing it) x sin(elevation) x T(flat)"),
-    OPT("--channels", OPT_CUSTOM, 0, "mono|rgb", "rgb: R, G, B at 611.4, 549.1, 464.2 nm, water's index of each (default mono)", .custom = opt_channels),
+    OPT("--irradiance", OPT_POSITIVE, AT(job.irradiance), "E", "absolute units: E (the sun's, facing it) x sin(elevation) x T(flat)", .max = 1e9),
+    OPT("--channels", OPT_CUSTOM, 0, "mono|rgb", "rgb: R, G, B at 611.4, 549.1, 464.2 nm, water's index of each (default mono)", .custom = opt_channels, .commands = FOR_BUILD | FOR_PLAN),
     OPT("--wavelength", OPT_CUSTOM, 0, "W", "moravec (2 dx), auto (default) or meters", .custom = opt_wavelength),
     OPT("--preset", OPT_CUSTOM, 0, "NAME", "stam96: asm, wavelength 2 dx, a point sun overhead; pool: 4 m tile, N 1024, 1 m/s breeze, speed 0.3; sea: 8 m tile, 3 m/s wind", .custom = opt_preset),
     OPT("--propagator", OPT_NAME, AT(job.propagator), "NAME", "beam (default: noise-free rays) | ray | asm (exact waves) | fresnel", .names = CT_NAMES_PROPAGATOR),
     OPT("--rays", OPT_SIZE, AT(job.rays), "S", "ray: S x S rays per pixel; beam: S x S cells per pixel (default 1)", .lo = 1, .hi = CT_MAX_RAYS),
     OPT("--sun-elevation", OPT_CUSTOM, 0, "DEG", "sun above the horizon, (0, 90] (default 90: overhead)", .custom = opt_sun_elevation),
-    OPT("--sun-azimuth", OPT_REAL, AT(job.sun.azimuth_deg), "DEG", "direction toward the sun, from +x toward +y (default 0)"),
+    OPT("--sun-azimuth", OPT_REAL, AT(job.sun.azimuth_deg), "DEG", "direction toward the sun, from +x toward +y (default 0)", .min = -360, .max = 360),
     OPT("--sun-radius", OPT_CUSTOM, 0, "DEG", "sun's angular radius in air (default 0.2665: the sun; 0 = a point, a plane wave)", .custom = opt_sun_radius),
     OPT("--sun", OPT_CUSTOM, 0, "DEG", "alias of --sun-radius", .custom = opt_sun_radius),
     OPT("--precision", OPT_NAME, AT(job.precision), "NAME", "float (default) | double", .names = CT_NAMES_PRECISION),
@@ -387,17 +401,18 @@ static const struct option options[] = {
     OPT("--exr-compression", OPT_NAME, AT(job.options.exr_compression), "NAME", "EXR: auto (default: none for FLOAT, which zlib shrinks by ~2%; zip for HALF) | none | zip | piz", .names = CT_NAMES_EXR_COMPRESSION),
     OPT("--exr-multipart", OPT_FLAG, AT(job.options.exr_multipart), NULL, "one EXR per frame, one part per depth"),
     OPT("--df3-bits", OPT_INT, AT(job.options.df3_bits), "8|16", "POV-Ray df3 voxel width (default 16)", .lo = 8, .hi = 16),
-    OPT("--png-exposure", OPT_REAL, AT(job.options.png_exposure), "STOPS", "PNG: brighten by 2^STOPS (default 0)"),
-    OPT("--png-percentile", OPT_POSITIVE, AT(job.options.png_percentile), "P", "PNG: this percentile maps to white (default 99.5)"),
-    OPT("--y", OPT_CUSTOM, 0, "Y", "slice: the line along x at y = Y meters (wraps with the tile)", .custom = opt_line),
-    OPT("--x", OPT_CUSTOM, 0, "X", "slice: the line along y at x = X meters (wraps with the tile)", .custom = opt_line),
+    OPT("--png-exposure", OPT_REAL, AT(job.options.png_exposure), "STOPS", "PNG: brighten by 2^STOPS (default 0)", .min = -30, .max = 30),
+    OPT("--png-percentile", OPT_POSITIVE, AT(job.options.png_percentile), "P", "PNG: this percentile maps to white (default 99.5)", .min = 1e-9, .max = 100),
+    OPT("--y", OPT_CUSTOM, 0, "Y", "the line along x at y = Y meters (wraps with the tile)", .custom = opt_line, .commands = FOR_SLICE),
+    OPT("--x", OPT_CUSTOM, 0, "X", "the line along y at x = X meters (wraps with the tile)", .custom = opt_line, .commands = FOR_SLICE),
     OPT("--max-memory", OPT_CUSTOM, 0, "BYTES", "refuse builds predicted above this (K/M/G/T; default 80% of RAM)", .custom = opt_memory),
-    OPT("--json", OPT_FLAG, AT(json), NULL, "plan: print one JSON object"),
-    OPT("--ranks", OPT_INT, AT(ranks), "R", "plan: the run of build/caustab-mpi on R ranks (per-rank memory, time)", .lo = 1, .hi = 1 << 20),
+    OPT("--json", OPT_FLAG, AT(json), NULL, "print one JSON object", .commands = FOR_PLAN),
+    OPT("--ranks", OPT_INT, AT(ranks), "R", "the run of build/caustab-mpi on R ranks (per-rank memory, time)", .lo = 1, .hi = 1 << 20, .commands = FOR_PLAN),
     OPT("--quiet", OPT_FLAG, AT(quiet), NULL, "no progress line or summary"),
     OPT("--strict", OPT_FLAG, AT(job.strict), NULL, "warnings become errors (exit 2)"),
 };
 #define OPTION_COUNT (sizeof options / sizeof options[0])
+_Static_assert(OPTION_COUNT <= 128, "given[] holds one flag per option");
 
 static int apply(struct cli *c, const struct option *o, const char *arg)
 {
@@ -420,11 +435,12 @@ void cli_print_help(FILE *fp, enum cli_mode mode)
     else if (mode == CLI_SLICE)
         fprintf(fp, "usage: caustab slice [options] --y Y | --x X -o OUT.npy|.exr|.png [-o ...]\n\n"
                     "A vertical slice I[depth][x] at y = Y (or I[depth][y] at x = X) without the table:\n"
-                    "per depth N^2 multiply-adds and one 1D FFT instead of a 2D FFT. Same options as build.\n\n");
+                    "per depth N^2 multiply-adds and one 1D FFT instead of a 2D FFT. One frame, mono.\n\n");
     else
         fprintf(fp, "usage: caustab build [options] -o OUT.npy [-o ...]\n\n"
                     "Builds a caustic table I[depth][y][x] (mean 1) under a water surface by wave optics.\n\n");
     for (size_t i = 0; i < OPTION_COUNT; i++) {
+        if (!takes(&options[i], mode)) continue;
         char left[40];
         snprintf(left, sizeof left, "%s%s%s", options[i].name, options[i].metavar ? " " : "",
                  options[i].metavar ? options[i].metavar : "");
@@ -470,8 +486,12 @@ static int apply_presets(struct cli *c, int argc, char **argv)
     return 0;
 }
 
+/* Which options the command line gave (for the checks between them). */
+static unsigned char given[128];
+
 static int parse_args(struct cli *c, int argc, char **argv)
 {
+    memset(given, 0, sizeof given);
     int rc = apply_presets(c, argc, argv);
     if (rc) return rc;
     for (int i = 0; i < argc; i++) {
@@ -480,7 +500,15 @@ static int parse_args(struct cli *c, int argc, char **argv)
             continue;
         }
         const struct option *o = find_option(argv[i]);
-        if (!o) return cli_usage_error("unknown option '%s' (see caustab build --help)", argv[i]);
+        static const char *const commands[] = {[CLI_BUILD] = "build", [CLI_SLICE] = "slice", [CLI_PLAN] = "plan"};
+        if (!o) return cli_usage_error("unknown option '%s' (see caustab %s --help)", argv[i], commands[c->mode]);
+        if (!takes(o, c->mode))
+            return cli_usage_error("caustab %s does not take %s (%s; see caustab %s --help)", commands[c->mode],
+                                   o->name, o->commands == FOR_SLICE ? "it is for caustab slice"
+                                            : o->commands == FOR_PLAN ? "it is for caustab plan"
+                                            : c->mode == CLI_SLICE ? "a section is one mono frame" : "not here",
+                                   commands[c->mode]);
+        given[o - options] = 1;
         const char *arg = NULL;
         if (o->type != OPT_FLAG) {
             if (i + 1 >= argc) return cli_usage_error("%s needs a value: %s", o->name, o->metavar);
@@ -542,8 +570,26 @@ static size_t default_max_memory(void)
 }
 
 /* Options that only some commands take, and options that need others. */
+/* An option that cannot shape the chosen surface is refused, not ignored. */
+static int check_surface_options(const struct cli *c)
+{
+    ct_surface_kind kind = c->job.surface.kind;
+    for (size_t i = 0; i < OPTION_COUNT; i++) {
+        if (!given[i] || !options[i].surfaces || (options[i].surfaces & (1u << kind))) continue;
+        const char *what = kind == CT_SURFACE_HEIGHTMAP ? "a --heightmap, whose heights are given (one still surface)"
+                                                         : ct_name(CT_NAMES_SURFACE, kind);
+        return cli_usage_error("%s has no effect on %s%s: leave it out", options[i].name,
+                               kind == CT_SURFACE_HEIGHTMAP ? "" : "--surface ", what);
+    }
+    if (given[find_option("--height-scale") - options] && c->heightmap &&
+        !ct_path_has_extension(c->heightmap, ".png"))
+        return cli_usage_error("--height-scale is for PNG heightmaps: %s holds heights in meters", c->heightmap);
+    return 0;
+}
+
 static int check_combinations(const struct cli *c)
 {
+    if (check_surface_options(c)) return CLI_EXIT_USAGE;
     int slice = c->mode == CLI_SLICE;
     if (slice && !c->section_axis) return cli_usage_error("slice needs --y Y (a line along x) or --x X (along y)");
     if (!slice && c->section_axis) return cli_usage_error("--x and --y are for caustab slice; build makes whole tables");

@@ -96,6 +96,16 @@ static void catch_signals(void)
     sigaction(SIGTERM, &sa, NULL);
 }
 
+/* "slice" or "slices" for count (the nouns here take an s). */
+static const char *plural(size_t count, const char *noun)
+{
+    static char buf[4][32];
+    static int k;
+    char *b = buf[k++ % 4];
+    snprintf(b, sizeof buf[0], "%s%s", noun, count == 1 ? "" : "s");
+    return b;
+}
+
 static void print_summary(const struct cli *c, const ct_job_result *res, double seconds)
 {
     const ct_job *j = &c->job;
@@ -203,21 +213,42 @@ static const char *const share_names[] = {
     [CLI_SHARE_NONE] = "none", [CLI_SHARE_FRAMES] = "frames", [CLI_SHARE_SLICES] = "slices", [CLI_SHARE_UNITS] = "units",
 };
 
+/* A number, or null where the quantity does not apply. */
+static void json_number(const char *key, double v, int applies)
+{
+    if (applies && isfinite(v)) printf(", \"%s\": %.9g", key, v);
+    else printf(", \"%s\": null", key);
+}
+
+static int is_wave(const ct_job *j) { return j->propagator == CT_PROP_ASM || j->propagator == CT_PROP_FRESNEL; }
+
 static void plan_json(const struct cli *c, const ct_plan *p, const struct ranks_plan *rp)
 {
     const ct_job *j = &c->job;
+    int wave = is_wave(j);
     printf("{\"n\": %zu, \"out_size\": %zu, \"depths\": %zu, \"frames\": %zu, \"slices\": %zu, "
-           "\"propagator\": \"%s\", \"precision\": \"%s\", \"wavelength_rule\": \"%s\", \"wavelength\": %.9g, "
-           "\"max_slope\": %.6g, \"lambda_min\": %.9g, \"sampling_margin\": %.6g, \"evanescent_share\": %.6g, "
-           "\"fresnel_error_rad\": %.6g, \"transforms\": %zu, \"peak_memory_bytes\": %zu, "
-           "\"max_memory_bytes\": %zu, \"calibration_seconds\": %.6g, \"predicted_seconds\": %.6g, "
-           "\"output_bytes\": %zu, \"outputs\": [",
-           j->surface.n, j->out_size ? j->out_size : j->surface.n, j->depth_count, j->frame_count, p->slices,
-           ct_name(CT_NAMES_PROPAGATOR, j->propagator), ct_name(CT_NAMES_PRECISION, j->precision),
-           ct_name(CT_NAMES_WAVELENGTH, j->wavelength_rule), p->wavelength, p->max_slope, p->lambda_min,
-           isfinite(p->margin) ? p->margin : 0, p->evanescent_share, isfinite(p->fresnel_error) ? p->fresnel_error : -1,
+           "\"propagator\": \"%s\", \"precision\": \"%s\"", j->surface.n, j->out_size ? j->out_size : j->surface.n,
+           j->depth_count, j->frame_count, p->slices, ct_name(CT_NAMES_PROPAGATOR, j->propagator),
+           ct_name(CT_NAMES_PRECISION, j->precision));
+    /* a wavelength, its sampling and the Fresnel error exist for the wave propagators only */
+    if (wave) printf(", \"wavelength_rule\": \"%s\"", ct_name(CT_NAMES_WAVELENGTH, j->wavelength_rule));
+    else printf(", \"wavelength_rule\": null");
+    json_number("wavelength", p->wavelength, wave);
+    json_number("max_slope", p->max_slope, 1);
+    json_number("lambda_min", p->lambda_min, wave);
+    json_number("sampling_margin", p->margin, wave);
+    json_number("evanescent_share", p->evanescent_share, wave);
+    json_number("fresnel_error_rad", p->fresnel_error, j->propagator == CT_PROP_FRESNEL);
+    printf(", \"transforms\": %zu, \"peak_memory_bytes\": %zu, \"max_memory_bytes\": %zu, "
+           "\"calibration_seconds\": %.6g, \"predicted_seconds\": %.6g, \"output_bytes\": %zu, \"warnings\": [",
            p->transforms, p->peak_memory_bytes, j->max_memory, p->calibration_seconds, p->predicted_seconds,
            p->output_bytes_total);
+    for (size_t w = 0; w < p->warning_count; w++) {
+        printf("%s{\"kind\": \"%s\", \"message\": \"", w ? ", " : "", ct_name(CT_NAMES_WARNING, p->warning_kinds[w]));
+        for (const char *m = p->warnings[w]; *m; m++) printf(*m == '"' || *m == '\\' ? "\\%c" : "%c", *m);
+        printf("\"}");
+    }
+    printf("], \"outputs\": [");
     for (size_t o = 0; o < c->output_count; o++)
         printf("%s{\"path\": \"%s\", \"bytes\": %zu}", o ? ", " : "", c->outputs[o], p->output_bytes[o]);
     printf("]");
@@ -308,24 +339,37 @@ static int run_plan(struct cli *c)
     ct_status st = ct_job_plan(&c->job, &p);
     if (st == CT_OK && c->ranks) st = plan_ranks(c, &p, &rp);
     if (st != CT_OK) return fprintf(stderr, "caustab: %s\n", ct_last_error()), cli_exit_code(st);
-    if (c->json) return plan_json(c, &p, c->ranks ? &rp : NULL), 0;
+    /* under --strict a build would refuse the first warning: so does its plan, after saying it */
+    int rc = c->job.strict && p.warning_count ? CLI_EXIT_USAGE : 0;
+    if (rc) fprintf(stderr, "caustab: %s (a build refuses it under --strict)\n", p.warnings[0]);
+    if (c->json) return plan_json(c, &p, c->ranks ? &rp : NULL), rc;
     const ct_job *j = &c->job;
     printf("grid        %zu x %zu on a %g m tile (dx %.4g mm)%s\n", j->surface.n, j->surface.n, j->surface.tile,
            1e3 * j->surface.tile / (double)j->surface.n, j->out_size ? ", outputs downsampled" : "");
-    printf("wavelength  %.4g mm (%s); sampling limit %.4g mm (max slope %.3g), margin %.3g\n", 1e3 * p.wavelength,
-           ct_name(CT_NAMES_WAVELENGTH, j->wavelength_rule), 1e3 * p.lambda_min, p.max_slope, p.margin);
-    printf("screen      evanescent share %.3g%%; Fresnel phase error %.3g rad at the deepest depth\n",
-           100 * p.evanescent_share, p.fresnel_error);
-    printf("work        %zu slices (%zu depths x %zu frames), %zu transforms, %s %s, %d threads\n", p.slices,
-           j->depth_count, p.slices / j->depth_count, p.transforms, ct_name(CT_NAMES_PROPAGATOR, j->propagator),
-           ct_name(CT_NAMES_PRECISION, j->precision), j->threads);
+    if (is_wave(j)) {
+        printf("wavelength  %.4g mm (%s); sampling limit %.4g mm (max slope %.3g), margin %.3g\n", 1e3 * p.wavelength,
+               ct_name(CT_NAMES_WAVELENGTH, j->wavelength_rule), 1e3 * p.lambda_min, p.max_slope, p.margin);
+        printf("screen      evanescent share %.3g%%", 100 * p.evanescent_share);
+        if (j->propagator == CT_PROP_FRESNEL) printf("; Fresnel phase error %.3g rad at the deepest depth", p.fresnel_error);
+        printf("\n");
+    } else {
+        printf("optics      %s: geometric optics, no wavelength (max slope %.3g)\n",
+               ct_name(CT_NAMES_PROPAGATOR, j->propagator), p.max_slope);
+    }
+    for (size_t w = 0; w < p.warning_count; w++)
+        printf("warning     %s: %s\n", ct_name(CT_NAMES_WARNING, p.warning_kinds[w]), p.warnings[w]);
+    size_t frames = p.slices / j->depth_count;
+    printf("work        %zu %s (%zu %s x %zu %s), %zu transforms, %s %s, %d %s\n", p.slices, plural(p.slices, "slice"),
+           j->depth_count, plural(j->depth_count, "depth"), frames, plural(frames, "frame"), p.transforms,
+           ct_name(CT_NAMES_PROPAGATOR, j->propagator), ct_name(CT_NAMES_PRECISION, j->precision), j->threads,
+           plural((size_t)j->threads, "thread"));
     printf("memory      %.1f MiB peak (limit %.1f MiB)\n", (double)p.peak_memory_bytes / 1048576.0,
            (double)j->max_memory / 1048576.0);
     printf("time        %.2f s predicted (one %zu^2 transform here: %.3f ms)\n", p.predicted_seconds, j->surface.n,
            1e3 * p.calibration_seconds);
     for (size_t o = 0; o < c->output_count; o++)
         printf("output      %s: %.1f MiB\n", c->outputs[o], (double)p.output_bytes[o] / 1048576.0);
-    if (!c->ranks) return 0;
+    if (!c->ranks) return rc;
     if (rp.kind == CLI_SHARE_SLICES || rp.kind == CLI_SHARE_UNITS)
         printf("ranks       %d (build/caustab-mpi): %zu %s a rank at most%s, %.1f MiB peak each; %.2f s predicted\n",
                rp.ranks, rp.units_per_rank, rp.units_per_rank == 1 ? "slice" : "slices",
@@ -341,7 +385,7 @@ static int run_plan(struct cli *c)
     else
         printf("ranks       1 (build/caustab-mpi): one process, %.1f MiB; %.2f s predicted with MPI's start-up\n",
                (double)rp.peak / 1048576.0, rp.seconds);
-    return 0;
+    return rc;
 }
 
 static int cmd_build(int argc, char **argv, enum cli_mode mode)

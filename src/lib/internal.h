@@ -288,7 +288,7 @@ static inline double ct_screen_cycles_per_meter(double wavelength, double screen
 
 /* Everything ct_job_run does before the first slice (surface, wavelength,
  * propagator, warnings), then frees it: for ct_job_plan (build.c). */
-ct_status ct_job_prepare_only(const ct_job *job, ct_job_result *result);
+ct_status ct_job_prepare_only(const ct_job *job, const ct_job_hooks *hooks, ct_job_result *result);
 /* What the writers of a job are told about its table (build.c); result
  * gives the chosen wavelength (job_id is left for ct_table_id). */
 ct_table_info ct_job_table_info(const ct_job *job, const ct_job_result *result);

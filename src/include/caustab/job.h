@@ -237,6 +237,7 @@ CT_API size_t ct_job_slice_bytes(const ct_job *job);
 CT_API size_t ct_job_memory(const ct_job *job);
 
 #define CT_PLAN_MAX_OUTPUTS 16
+#define CT_PLAN_MAX_WARNINGS 8
 typedef struct ct_plan {
     double wavelength;            /* [m], as the build would choose it */
     double max_slope, lambda_min; /* the sampling rule */
@@ -250,6 +251,9 @@ typedef struct ct_plan {
     double predicted_seconds;     /* the whole build */
     size_t output_bytes[CT_PLAN_MAX_OUTPUTS]; /* per output, all its files */
     size_t output_bytes_total;
+    size_t warning_count;         /* the warnings a build would give, strict or not */
+    ct_warning warning_kinds[CT_PLAN_MAX_WARNINGS];
+    char warnings[CT_PLAN_MAX_WARNINGS][400]; /* one line each, as a build says them */
 } ct_plan;
 
 /* What a build would do and cost, without building: chooses the wavelength

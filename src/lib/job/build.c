@@ -716,9 +716,9 @@ ct_status ct_section_run(const ct_job *job, int axis, double position, const ct_
     return st;
 }
 
-ct_status ct_job_prepare_only(const ct_job *job, ct_job_result *result)
+ct_status ct_job_prepare_only(const ct_job *job, const ct_job_hooks *hooks, ct_job_result *result)
 {
-    struct run r = {.job = job, .res = result};
+    struct run r = {.job = job, .hooks = hooks, .res = result};
     memset(result, 0, sizeof *result);
     CT_TRY(check_inputs(job));
     CT_TRY(check_outputs(job));  /* a plan may have no outputs */

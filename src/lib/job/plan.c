@@ -41,12 +41,24 @@ static double calibrate(size_t n, ct_fft_effort effort)
     return isfinite(best) ? best : 0;
 }
 
+/* The set-up's warnings into the plan. */
+static void keep_warning(void *user, ct_warning kind, const char *message)
+{
+    ct_plan *p = user;
+    if (p->warning_count == CT_PLAN_MAX_WARNINGS) return;
+    p->warning_kinds[p->warning_count] = kind;
+    snprintf(p->warnings[p->warning_count++], sizeof p->warnings[0], "%s", message);
+}
+
 ct_status ct_job_plan(const ct_job *j, ct_plan *plan)
 {
     memset(plan, 0, sizeof *plan);
     if (j->output_count > CT_PLAN_MAX_OUTPUTS) CT_FAIL(CT_ELIMIT, "at most %d outputs", CT_PLAN_MAX_OUTPUTS);
     ct_job_result res;
-    CT_TRY(ct_job_prepare_only(j, &res));  /* checks the limits first: the products below cannot wrap */
+    ct_job relaxed = *j;
+    relaxed.strict = 0;  /* every warning said, none refused: the caller decides */
+    ct_job_hooks hooks = {.warning = keep_warning, .user = plan};
+    CT_TRY(ct_job_prepare_only(&relaxed, &hooks, &res));  /* checks the limits first: the products below cannot wrap */
     size_t n = j->surface.n, e = j->precision == CT_DOUBLE ? 8 : 4;
     plan->slices = j->depth_count * frames_built(j);
     plan->peak_memory_bytes = ct_job_memory(j);
