@@ -4,12 +4,14 @@
 #     x in meters across, depth in meters downward, a colour scale;
 #   a slice or a table: OUT_focus.png, the focusing curves -- the maximum
 #     intensity and the scintillation index S^2 = var(I)/<I>^2 against depth
-#     (caustab focus), which show the first focus.
-# OUT defaults to FILE without .npy. Reads FILE.json (the sidecar).
+#     (caustab focus), the first focus marked.
+# OUT defaults to FILE.plot (FILE.plot.png, FILE.plot_focus.png: never a
+# name the program writes, so no plot overwrites an output). Reads FILE.json
+# (the sidecar).
 set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
 npy=$1
-out=${2:-${npy%.npy}}
+out=${2:-${npy%.npy}.plot}
 json=${npy%.npy}.json
 [ -f "$npy" ] || { echo "plot: $npy: no such file" >&2; exit 2; }
 [ -f "$json" ] || { echo "plot: $json: no sidecar beside $npy (made by caustab build/slice)" >&2; exit 2; }
@@ -22,7 +24,13 @@ z0=${depths%%,*}
 z1=${depths##*,}
 count=$(echo "$depths" | tr ',' '\n' | wc -l)
 
-"$here/build/caustab" focus "$npy" >"$out.focus.csv"
+"$here/build/caustab" focus "$npy" >"$out.focus.csv" 2>/dev/null
+ff=$("$here/build/caustab" focus "$npy" --json | sed -n 's/.*"first_focus_m": \([-0-9.eE+]*\).*/\1/p')
+mark=""
+[ -n "$ff" ] && mark="set arrow from $ff, graph 0 to $ff, graph 1 nohead dt 3 lw 2 lc rgb \"#c03030\"
+set label \"first focus $(printf %.3g "$ff") m\" at $ff, graph 0.95 offset 0.5,0 tc rgb \"#c03030\""
+# a slice's line: "line": {"along": "x", "y": 0.5}
+where=$(sed -n 's/.*"line": {"along": "\(.\)", "\(.\)": \([-0-9.eE+]*\)}.*/ along \1 at \2 = \3 m/p' "$json")
 gnuplot <<EOT
 set terminal pngcairo size 900,500 font ",11"
 set output "${out}_focus.png"
@@ -33,8 +41,11 @@ set ylabel "maximum intensity (incident = 1)"
 set y2label "scintillation index var(I) / <I>^2"
 set ytics nomirror
 set y2tics
+set y2range [0:*]
+set yrange [0:*]
 set grid
-set title "Focusing with depth: $(basename "$npy")" noenhanced
+$mark
+set title "Focusing with depth: $(basename "$npy")$where" noenhanced
 plot "$out.focus.csv" using 1:3 skip 1 with lines lw 2 title "max I" axes x1y1, \
      "" using 1:4 skip 1 with lines lw 2 dt 2 title "S^2" axes x1y2
 EOT
@@ -55,7 +66,7 @@ dz=$(echo "if ($count > 1) ($z1 - $z0) / ($count - 1) else 1" | bc -l)
 gnuplot <<EOT
 set terminal pngcairo size 1000,560 font ",11"
 set output "$out.png"
-set title "Caustic intensity in a vertical slice (along $along): $(basename "$npy")" noenhanced
+set title "Caustic intensity in a vertical slice$where: $(basename "$npy")" noenhanced
 set xlabel "$along [m]"
 set ylabel "depth below the water surface [m]"
 set cblabel "intensity (incident = 1)"

@@ -67,6 +67,27 @@ def test_vdb(t, table, depths):
         _, px = read_oiio(img)
         ok = px[:, :, :3].max() > 0.01
     check(ok, "vdb_render renders the table to a non-empty image", r.stderr)
+    test_vdb_tolerance_and_up(t, vdb)
+
+
+def test_vdb_tolerance_and_up(t, vdb):
+    """--vdb-tolerance T: exactly the voxels above T are active, with their values; --vdb-up z: world z = -depth."""
+    npy, pruned = os.path.join(t, "tol.npy"), os.path.join(t, "tol.vdb")
+    build("--size", "64", "--depths", "0.1:1.5:8", "-o", npy, "-o", pruned, "--vdb-tolerance", "0.5",
+          "--vdb-up", "z")
+    table = np.load(npy)
+    g = vdb.read(pruned, "density")
+    arr = np.zeros((64, 64, 8), dtype=np.float32)
+    g.copyToArray(arr, ijk=(0, 0, 0))
+    got = np.transpose(arr, (2, 1, 0))
+    want = np.where(table > 0.5, table, 0)
+    check(g.activeVoxelCount() == int((table > 0.5).sum()) and np.array_equal(got, want),
+          "--vdb-tolerance 0.5: the %d voxels above it active with their values, the rest 0 (error <= 0.5)"
+          % int((table > 0.5).sum()), (g.activeVoxelCount(), int((table > 0.5).sum())))
+    world = g.transform.indexToWorld((3, 5, 2))
+    z = np.linspace(0.1, 1.5, 8)
+    check(abs(world[2] + z[2]) < 1e-12 and abs(world[0] - 3 / 64) < 1e-12 and "+z up" in g.metadata["depth_axis"],
+          "--vdb-up z: index (i, j, k) -> world (x, y, -depth), said in the metadata", world)
 
 
 def test_df3(t, table, depths):

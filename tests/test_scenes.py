@@ -53,7 +53,8 @@ def povray(scene, tables, out, w, h, *extra):
 
 
 def build(*args):
-    return run([CT, "build", "--quiet", "--preset", "pool", "--size", "256", "--loop", "4"] + list(args))
+    loop = [] if "--surface" in args else ["--loop", "4"]  # the ocean moves; other surfaces are still
+    return run([CT, "build", "--quiet", "--preset", "pool", "--size", "256", *loop] + list(args))
 
 
 def luminance(px):

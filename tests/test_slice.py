@@ -6,6 +6,7 @@ N); --y outside the tile wraps (the tile is periodic, as documented); bad
 values are refused; .exr and .png slices are depths x N images; the gnuplot
 plots are produced. Prints PASS/FAIL lines.
 """
+import json
 import os, subprocess, sys, tempfile
 import numpy as np
 
@@ -76,7 +77,52 @@ def main():
     check(r.returncode == 0 and len(lines) == 13 and lines[0] == "depth_m,mean,max,scintillation"
           and abs(float(lines[1].split(",")[3])) < 1e-5 and float(lines[-1].split(",")[3]) > 0.01,
           "focus: CSV per depth; S^2 = 0 at the surface, > 0 below", r.stdout[:200])
+    test_first_focus(t)
     return status()
+
+
+def first_max(z, s2):
+    """The first local maximum of S^2, the vertex of the parabola through it and its neighbours (NumPy)."""
+    for d in range(1, len(s2) - 1):
+        if s2[d] > s2[d - 1] and s2[d] >= s2[d + 1]:
+            c = np.polyfit(z[d - 1:d + 2], s2[d - 1:d + 2], 2)
+            return -c[1] / (2 * c[0])
+    return None
+
+
+def test_first_focus(t):
+    """caustab focus --json on a 2D grating: first_focus_m is the S^2 maximum NumPy finds in the same table,
+    beyond the geometric onset z_f = n / ((n-1) A K^2); an animation's frames pooled; no sidecar: indices."""
+    A, P, n = 0.002, 0.1, 1.333
+    zf = n / ((n - 1) * A * (2 * np.pi / P) ** 2)
+    grating = os.path.join(t, "grating.npy")
+    subprocess.run([CT, "build", "--quiet", "--size", "128", "--surface", "sine", "--sine-dims", "2", "--amplitude",
+                    str(A), "--sine-period", str(P), "--depths", "0.05:1.5:59", "-o", grating], check=True)
+    table = np.load(grating).astype(np.float64)
+    z = np.array(json.load(open(os.path.join(t, "grating.json")))["depths"])
+    s2 = (table ** 2).mean(axis=(1, 2)) / table.mean(axis=(1, 2)) ** 2 - 1
+    want = first_max(z, s2)
+    got = json.loads(subprocess.run([CT, "focus", grating, "--json"], capture_output=True, text=True).stdout)
+    print("# 2D grating: geometric onset z_f %.3f m, first S^2 maximum %.4f m (caustab) / %.4f m (NumPy)"
+          % (zf, got["first_focus_m"] or -1, want or -1))
+    check(want is not None and got["first_focus_m"] is not None and abs(got["first_focus_m"] - want) < 1e-6
+          and zf <= got["first_focus_m"] <= 1.6 * zf and len(got["rows"]) == 59 and got["depths_known"],
+          "focus --json: first_focus_m is the first S^2 maximum of the table (NumPy), past the onset z_f",
+          (got.get("first_focus_m"), want, zf))
+    anim = os.path.join(t, "anim.npy")
+    subprocess.run([CT, "build", "--quiet", "--size", "64", "--depths", "0.1:1.5:8", "--loop", "2", "--frames", "3",
+                    "-o", anim], check=True)
+    a = np.load(anim).astype(np.float64)  # (frames, depths, N, N)
+    pooled = (a ** 2).mean(axis=(0, 2, 3)) / a.mean(axis=(0, 2, 3)) ** 2 - 1
+    got = json.loads(subprocess.run([CT, "focus", anim, "--json"], capture_output=True, text=True).stdout)
+    rows = np.array([r["scintillation"] for r in got["rows"]])
+    check(got["frames"] == 3 and np.allclose(rows, pooled, rtol=1e-6, atol=1e-9),
+          "focus on an animation: S^2 over every frame and pixel of each depth (NumPy)", (rows, pooled))
+    bare = os.path.join(t, "bare.npy")
+    np.save(bare, table)
+    r = subprocess.run([CT, "focus", bare], capture_output=True, text=True)
+    check(r.stdout.startswith("depth_index,") and "depth index" in r.stderr,
+          "focus without a sidecar labels depths as indices, not meters", r.stdout[:60] + r.stderr)
 
 
 if __name__ == "__main__":

@@ -80,6 +80,7 @@ struct option {
     custom_fn custom;         /* OPT_CUSTOM */
     unsigned commands;        /* FOR_*: who takes it; 0 = every command */
     unsigned surfaces;        /* the surfaces it shapes (1 << ct_surface_kind); 0 = all */
+    const char *refusal;      /* why a command that does not take it refuses it */
 };
 
 static int takes(const struct option *o, enum cli_mode mode) { return !o->commands || (o->commands & (1u << mode)); }
@@ -275,6 +276,14 @@ static int opt_line(struct cli *c, const struct option *o, const char *arg)
     return 0;
 }
 
+static int opt_vdb_up(struct cli *c, const struct option *o, const char *arg)
+{
+    if (!strcmp(arg, "z")) c->job.options.vdb_up = 'z';
+    else if (!strcmp(arg, "down")) c->job.options.vdb_up = 0;
+    else return cli_usage_error("%s %s: accepted down (+z is depth) or z (a z-up world)", o->name, arg);
+    return 0;
+}
+
 /* The library takes the sun's angle from the zenith: 90 - elevation. */
 static int opt_sun_elevation(struct cli *c, const struct option *o, const char *arg)
 {
@@ -355,7 +364,7 @@ static int opt_frame_range(struct cli *c, const struct option *o, const char *ar
 static const struct option options[] = {
     OPT("-o", OPT_CUSTOM, 0, "PATH", "output file, repeatable; the extension picks the format", .custom = opt_output),
     OPT("--size", OPT_CUSTOM, AT(job.surface.n), "N", "samples per tile side (default 512)", .lo = 4, .hi = CT_MAX_N, .custom = opt_size),
-    OPT("--out-size", OPT_SIZE, AT(job.out_size), "M", "outputs M x M: band-limited downsampling of each slice", .lo = 4, .hi = CT_MAX_N, .commands = FOR_BUILD | FOR_PLAN),
+    OPT("--out-size", OPT_SIZE, AT(job.out_size), "M", "outputs M x M: band-limited downsampling of each slice", .lo = 4, .hi = CT_MAX_N, .commands = FOR_BUILD | FOR_PLAN, .refusal = "a slice keeps the simulation's N samples"),
     OPT("--tile", OPT_POSITIVE, AT(job.surface.tile), "L", "tile side in meters (default 1)", .max = 1e5),
     OPT("--depths", OPT_CUSTOM, 0, "SPEC", "Z0:Z1:COUNT, geom:Z0:Z1:COUNT or Z1,Z2,... [m] (default 0:2:41)", .custom = opt_depths),
     OPT("--depth", OPT_CUSTOM, 0, "Z", "a single depth in meters", .custom = opt_depths),
@@ -376,14 +385,14 @@ static const struct option options[] = {
     OPT("--seed", OPT_U64, AT(job.surface.seed), "S", "ocean random seed (default 1)", .lo = 0, .hi = UINT64_MAX, .surfaces = OCEAN),
     OPT("--time", OPT_REAL, AT(time0), "T", "time of the (first) frame in seconds (default 0)", .min = -1e9, .max = 1e9),
     OPT("--speed", OPT_POSITIVE, AT(job.surface.speed), "S", "ocean time scale: waves move at S x real speed (default 1)", .max = 1e3, .surfaces = OCEAN),
-    OPT("--loop", OPT_POSITIVE, AT(job.surface.loop), "T", "loop period in seconds: h(t + T) = h(t)", .max = 1e6, .surfaces = OCEAN, .commands = FOR_BUILD | FOR_PLAN),
-    OPT("--frames", OPT_SIZE, AT(frames), "F", "F frames over one loop (needs --loop)", .lo = 1, .hi = CLI_MAX_FRAMES, .commands = FOR_BUILD | FOR_PLAN),
-    OPT("--resume", OPT_FLAG, AT(job.resume), NULL, "animations: keep the frames already complete (checked), build the rest", .commands = FOR_BUILD | FOR_PLAN),
-    OPT("--frame-range", OPT_CUSTOM, 0, "A:B", "animations: build only frames A..B (from 1) of --frames; per-frame formats", .custom = opt_frame_range, .commands = FOR_BUILD | FOR_PLAN),
+    OPT("--loop", OPT_POSITIVE, AT(job.surface.loop), "T", "loop period in seconds: h(t + T) = h(t)", .max = 1e6, .surfaces = OCEAN, .commands = FOR_BUILD | FOR_PLAN, .refusal = "a slice is one frame (use --time T)"),
+    OPT("--frames", OPT_SIZE, AT(frames), "F", "F frames over one loop (needs --loop)", .lo = 1, .hi = CLI_MAX_FRAMES, .commands = FOR_BUILD | FOR_PLAN, .refusal = "a slice is one frame (use --time T)"),
+    OPT("--resume", OPT_FLAG, AT(job.resume), NULL, "animations: keep the frames already complete (checked), build the rest", .commands = FOR_BUILD | FOR_PLAN, .refusal = "a slice is one frame (use --time T)"),
+    OPT("--frame-range", OPT_CUSTOM, 0, "A:B", "animations: build only frames A..B (from 1) of --frames; per-frame formats", .custom = opt_frame_range, .commands = FOR_BUILD | FOR_PLAN, .refusal = "a slice is one frame (use --time T)"),
     OPT("--ior", OPT_CUSTOM, 0, "n", "refractive index of water (default 1.333)", .custom = opt_ior),
     OPT("--fresnel", OPT_FLAG, AT(job.fresnel), NULL, "ray, beam: weight each by its facet's Fresnel transmittance"),
     OPT("--irradiance", OPT_POSITIVE, AT(job.irradiance), "E", "absolute units: E (the sun's, facing it) x sin(elevation) x T(flat)", .max = 1e9),
-    OPT("--channels", OPT_CUSTOM, 0, "mono|rgb", "rgb: R, G, B at 611.4, 549.1, 464.2 nm, water's index of each (default mono)", .custom = opt_channels, .commands = FOR_BUILD | FOR_PLAN),
+    OPT("--channels", OPT_CUSTOM, 0, "mono|rgb", "rgb: R, G, B at 611.4, 549.1, 464.2 nm, water's index of each (default mono)", .custom = opt_channels, .commands = FOR_BUILD | FOR_PLAN, .refusal = "a slice is mono: colour channels are for tables"),
     OPT("--wavelength", OPT_CUSTOM, 0, "W", "moravec (2 dx), auto (default) or meters", .custom = opt_wavelength),
     OPT("--preset", OPT_CUSTOM, 0, "NAME", "stam96: asm, wavelength 2 dx, a point sun overhead; pool: 4 m tile, N 1024, 1 m/s breeze, speed 0.3; sea: 8 m tile, 3 m/s wind", .custom = opt_preset),
     OPT("--propagator", OPT_NAME, AT(job.propagator), "NAME", "beam (default: noise-free rays) | ray | asm (exact waves) | fresnel", .names = CT_NAMES_PROPAGATOR),
@@ -401,13 +410,15 @@ static const struct option options[] = {
     OPT("--exr-compression", OPT_NAME, AT(job.options.exr_compression), "NAME", "EXR: auto (default: none for FLOAT, which zlib shrinks by ~2%; zip for HALF) | none | zip | piz", .names = CT_NAMES_EXR_COMPRESSION),
     OPT("--exr-multipart", OPT_FLAG, AT(job.options.exr_multipart), NULL, "one EXR per frame, one part per depth"),
     OPT("--df3-bits", OPT_INT, AT(job.options.df3_bits), "8|16", "POV-Ray df3 voxel width (default 16)", .lo = 8, .hi = 16),
+    OPT("--vdb-tolerance", OPT_NONNEG, AT(job.options.vdb_tolerance), "T", "VDB: voxels below T stay inactive, read as 0 (default 0: every lit voxel)", .max = 1e3),
+    OPT("--vdb-up", OPT_CUSTOM, 0, "down|z", "VDB: down (default: +z is depth) or z (a z-up world: z = -depth, as Blender and Houdini)", .custom = opt_vdb_up),
     OPT("--png-exposure", OPT_REAL, AT(job.options.png_exposure), "STOPS", "PNG: brighten by 2^STOPS (default 0)", .min = -30, .max = 30),
     OPT("--png-percentile", OPT_POSITIVE, AT(job.options.png_percentile), "P", "PNG: this percentile maps to white (default 99.5)", .min = 1e-9, .max = 100),
-    OPT("--y", OPT_CUSTOM, 0, "Y", "the line along x at y = Y meters (wraps with the tile)", .custom = opt_line, .commands = FOR_SLICE),
-    OPT("--x", OPT_CUSTOM, 0, "X", "the line along y at x = X meters (wraps with the tile)", .custom = opt_line, .commands = FOR_SLICE),
+    OPT("--y", OPT_CUSTOM, 0, "Y", "the line along x at y = Y meters (wraps with the tile)", .custom = opt_line, .commands = FOR_SLICE, .refusal = "it is for caustab slice: build makes whole tables"),
+    OPT("--x", OPT_CUSTOM, 0, "X", "the line along y at x = X meters (wraps with the tile)", .custom = opt_line, .commands = FOR_SLICE, .refusal = "it is for caustab slice: build makes whole tables"),
     OPT("--max-memory", OPT_CUSTOM, 0, "BYTES", "refuse builds predicted above this (K/M/G/T; default 80% of RAM)", .custom = opt_memory),
-    OPT("--json", OPT_FLAG, AT(json), NULL, "print one JSON object", .commands = FOR_PLAN),
-    OPT("--ranks", OPT_INT, AT(ranks), "R", "the run of build/caustab-mpi on R ranks (per-rank memory, time)", .lo = 1, .hi = 1 << 20, .commands = FOR_PLAN),
+    OPT("--json", OPT_FLAG, AT(json), NULL, "print one JSON object", .commands = FOR_PLAN, .refusal = "it is for caustab plan"),
+    OPT("--ranks", OPT_INT, AT(ranks), "R", "the run of build/caustab-mpi on R ranks (per-rank memory, time)", .lo = 1, .hi = 1 << 20, .commands = FOR_PLAN, .refusal = "it is for caustab plan (build/caustab-mpi takes its ranks from mpirun -n)"),
     OPT("--quiet", OPT_FLAG, AT(quiet), NULL, "no progress line or summary"),
     OPT("--strict", OPT_FLAG, AT(job.strict), NULL, "warnings become errors (exit 2)"),
 };
@@ -503,11 +514,8 @@ static int parse_args(struct cli *c, int argc, char **argv)
         static const char *const commands[] = {[CLI_BUILD] = "build", [CLI_SLICE] = "slice", [CLI_PLAN] = "plan"};
         if (!o) return cli_usage_error("unknown option '%s' (see caustab %s --help)", argv[i], commands[c->mode]);
         if (!takes(o, c->mode))
-            return cli_usage_error("caustab %s does not take %s (%s; see caustab %s --help)", commands[c->mode],
-                                   o->name, o->commands == FOR_SLICE ? "it is for caustab slice"
-                                            : o->commands == FOR_PLAN ? "it is for caustab plan"
-                                            : c->mode == CLI_SLICE ? "a section is one mono frame" : "not here",
-                                   commands[c->mode]);
+            return cli_usage_error("caustab %s does not take %s: %s (see caustab %s --help)", commands[c->mode],
+                                   o->name, o->refusal ? o->refusal : "not here", commands[c->mode]);
         given[o - options] = 1;
         const char *arg = NULL;
         if (o->type != OPT_FLAG) {

@@ -450,19 +450,59 @@ static int cmd_info(int argc, char **argv)
     return rc;
 }
 
+static void focus_json(const char *path, const ct_focus *f)
+{
+    printf("{\"file\": \"");
+    for (const char *p = path; *p; p++) printf(*p == '"' || *p == '\\' ? "\\%c" : "%c", *p);
+    printf("\", \"frames\": %zu, \"depths_known\": %s", f->frames, f->depths_known ? "true" : "false");
+    if (isfinite(f->first_focus))
+        printf(", \"first_focus_m\": %.9g, \"first_focus_scintillation\": %.9g", f->first_focus, f->first_focus_s2);
+    else
+        printf(", \"first_focus_m\": null, \"first_focus_scintillation\": null");
+    printf(", \"brightest_m\": %.9g, \"rows\": [", f->brightest);
+    for (size_t d = 0; d < f->count; d++)
+        printf("%s{\"depth_m\": %.9g, \"mean\": %.9g, \"max\": %.9g, \"scintillation\": %.9g}", d ? ", " : "",
+               f->depth[d], f->mean[d], f->max[d], f->scintillation[d]);
+    printf("]}\n");
+}
+
 static int cmd_focus(int argc, char **argv)
 {
-    if (argc != 1 || !strcmp(argv[0], "--help") || !strcmp(argv[0], "-h")) {
-        fprintf(argc == 1 ? stdout : stderr, "usage: caustab focus TABLE.npy|SLICE.npy   "
-                "CSV on stdout: depth, mean, max and scintillation index S^2 of the intensity\n");
-        return argc == 1 ? 0 : CLI_EXIT_USAGE;
+    const char *path = NULL;
+    int json = 0, bad = 0;
+    for (int i = 0; i < argc; i++) {
+        if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) {
+            printf("usage: caustab focus TABLE.npy|SLICE.npy [--json]\n\n"
+                   "Focusing curves: per depth the mean, the maximum and the scintillation index\n"
+                   "S^2 = <I^2>/<I>^2 - 1 of the intensity (an animation's frames pooled per depth), as CSV\n"
+                   "on stdout; then the first focus (the first maximum of S^2, interpolated) and the\n"
+                   "brightest depth on stderr. --json: one object with first_focus_m and the rows.\n"
+                   "Depths in meters come from the table's .json sidecar; without one, the index.\n");
+            return 0;
+        }
+        if (!strcmp(argv[i], "--json")) json = 1;
+        else if (argv[i][0] == '-' || path) bad = 1;
+        else path = argv[i];
     }
+    if (bad || !path) return cli_usage_error("usage: caustab focus TABLE.npy|SLICE.npy [--json] (see caustab focus --help)");
     ct_focus f;
-    ct_status st = ct_focus_read(argv[0], &f);
+    ct_status st = ct_focus_read(path, &f);
     if (st != CT_OK) return fprintf(stderr, "caustab: %s\n", ct_last_error()), cli_exit_code(st);
-    printf("depth_m,mean,max,scintillation\n");
-    for (size_t d = 0; d < f.count; d++)
-        printf("%.9g,%.9g,%.9g,%.9g\n", f.depth[d], f.mean[d], f.max[d], f.scintillation[d]);
+    if (json) {
+        focus_json(path, &f);
+    } else {
+        printf("%s,mean,max,scintillation\n", f.depths_known ? "depth_m" : "depth_index");
+        for (size_t d = 0; d < f.count; d++)
+            printf("%.9g,%.9g,%.9g,%.9g\n", f.depth[d], f.mean[d], f.max[d], f.scintillation[d]);
+        const char *unit = f.depths_known ? " m" : " (depth index: no sidecar)";
+        if (isfinite(f.first_focus))
+            fprintf(stderr, "caustab: first focus at %.4g%s (S^2 %.3g); brightest at %.4g%s", f.first_focus, unit,
+                    f.first_focus_s2, f.brightest, unit);
+        else
+            fprintf(stderr, "caustab: no first focus within these depths (S^2 still rises at the last); brightest "
+                    "at %.4g%s", f.brightest, unit);
+        fprintf(stderr, f.frames > 1 ? "; %zu frames pooled\n" : "\n", f.frames);
+    }
     ct_focus_free(&f);
     return 0;
 }
@@ -474,7 +514,7 @@ static void print_help(FILE *fp)
                 "       caustab slice [options] --y Y -o OUT.npy   a vertical slice I[depth][x] (see slice --help)\n"
                 "       caustab plan [options] [--json]      what a build would choose and cost\n"
                 "       caustab info FILE...                 what a .npy/.vdb/.exr/.df3 table holds\n"
-                "       caustab focus FILE.npy               focusing curves (CSV): max and scintillation vs depth\n"
+                "       caustab focus FILE.npy [--json]      focusing curves, first focus, brightest depth\n"
                 "       caustab tonemap IN.exr -o OUT.png    an HDR render to an sRGB PNG, highlights compressed\n"
                 "       caustab --version | --help\n", CT_VERSION);
 }

@@ -37,6 +37,12 @@ typedef struct ct_output_options {
     double png_exposure;   /* PNG: stops applied before normalization */
     double png_percentile; /* PNG: percentile of a slice mapped to white
                               (0 = default 99.5; 100 = the maximum) */
+    double vdb_tolerance;  /* VDB: voxels within this of 0 stay inactive
+                              (read as 0: the error is at most this);
+                              0 = every nonzero voxel active */
+    int vdb_up;            /* VDB: 0 = index z is depth (+z down, world z =
+                              depth); 'z' = a z-up world (Blender, Houdini):
+                              world z = -depth, the surface at z = 0 */
 } ct_output_options;
 
 /* Everything a file records about the table. Pointers are borrowed. */
@@ -167,6 +173,15 @@ CT_API void ct_file_info_free(ct_file_info *info);
 typedef struct ct_focus {
     size_t count;
     double *depth, *mean, *max, *scintillation;
+    size_t frames;            /* an animation's [frame][depth][y][x]: its frames,
+                                 pooled per depth (what field data report);
+                                 1 for a table or slice */
+    int depths_known;         /* depth[] in meters from the sidecar; else the index */
+    double first_focus;       /* depth of the first maximum of S^2, a parabola
+                                 through it and its neighbours; NaN if S^2 still
+                                 rises at the last depth */
+    double first_focus_s2;    /* S^2 there */
+    double brightest;         /* depth of the largest maximum intensity */
 } ct_focus;
 CT_API ct_status ct_focus_read(const char *path, ct_focus *focus);
 CT_API void ct_focus_free(ct_focus *focus);

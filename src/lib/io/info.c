@@ -300,6 +300,33 @@ void ct_focus_free(ct_focus *f)
     memset(f, 0, sizeof *f);
 }
 
+/* The vertex of the parabola through (x0, y0), (x1, y1), (x2, y2), x0 < x1 < x2;
+ * x1 if the three are collinear. */
+static double vertex(double x0, double y0, double x1, double y1, double x2, double y2, double *top)
+{
+    double d0 = (y1 - y0) / (x1 - x0), d1 = (y2 - y1) / (x2 - x1), c = (d1 - d0) / (x2 - x0);
+    if (!(c < 0)) return *top = y1, x1;
+    double b = d0 - c * (x0 + x1), x = -b / (2 * c);  /* y = c x^2 + b x + a */
+    *top = y1 + (x - x1) * (b + c * (x + x1));
+    return x;
+}
+
+/* The first maximum of S^2 and the brightest depth. */
+static void find_focus(ct_focus *f)
+{
+    f->first_focus = f->first_focus_s2 = NAN;
+    size_t bright = 0;
+    for (size_t d = 1; d < f->count; d++)
+        if (f->max[d] > f->max[bright]) bright = d;
+    f->brightest = f->count ? f->depth[bright] : NAN;
+    for (size_t d = 1; d + 1 < f->count; d++) {
+        const double *z = f->depth, *s = f->scintillation;
+        if (!(s[d] > s[d - 1] && s[d] >= s[d + 1])) continue;
+        f->first_focus = vertex(z[d - 1], s[d - 1], z[d], s[d], z[d + 1], s[d + 1], &f->first_focus_s2);
+        return;
+    }
+}
+
 ct_status ct_focus_read(const char *path, ct_focus *f)
 {
     memset(f, 0, sizeof *f);
@@ -307,38 +334,48 @@ ct_status ct_focus_read(const char *path, ct_focus *f)
     if (!fp) CT_FAIL(CT_ENOENT, "%s: cannot open: %s", path, strerror(errno));
     ct_npy_header h;
     ct_status st = ct_npy_read_header(path, fp, &h);
-    if (st == CT_OK && (h.ndim < 2 || h.ndim > 3 || h.fortran))
-        st = ct_fail(CT_EFORMAT, "%s: focusing curves need a C-order [depth][y][x] table or [depth][x] slice", path);
-    size_t count = st == CT_OK ? h.dims[0] : 0, per = 1;
-    for (int i = 1; st == CT_OK && i < h.ndim; i++) per *= h.dims[i];
-    f->count = count;
+    int animated = st == CT_OK && h.ndim == 4 && h.dims[2] == h.dims[3];  /* [frame][depth][y][x] */
+    if (st == CT_OK && (h.ndim < 2 || (h.ndim > 3 && !animated) || h.fortran))
+        st = ct_fail(CT_EFORMAT, "%s: focusing curves need a mono C-order table [depth][y][x], animation "
+                     "[frame][depth][y][x] or section [depth][x]", path);
+    int first = animated ? 1 : 0;  /* the depth axis */
+    size_t count = st == CT_OK ? h.dims[first] : 0, per = 1, frames = animated ? h.dims[0] : 1;
+    for (int i = first + 1; st == CT_OK && i < h.ndim; i++) per *= h.dims[i];
+    f->count = count, f->frames = frames;
     f->depth = calloc(count + 1, sizeof *f->depth), f->mean = calloc(count + 1, sizeof *f->mean);
     f->max = calloc(count + 1, sizeof *f->max), f->scintillation = calloc(count + 1, sizeof *f->scintillation);
-    if (st == CT_OK && (!f->depth || !f->mean || !f->max || !f->scintillation))
+    double *s2 = calloc(count + 1, sizeof *s2);
+    if (st == CT_OK && (!f->depth || !f->mean || !f->max || !f->scintillation || !s2))
         st = ct_fail(CT_ENOMEM, "%s: out of memory", path);
     int swap = st == CT_OK ? ct_npy_needs_swap(&h) : 0;
     unsigned char b[8];
-    for (size_t d = 0; d < count && st == CT_OK; d++) {
-        double s1 = 0, s2 = 0, mx = 0;
+    for (size_t k = 0; k < frames * count && st == CT_OK; k++) {
+        size_t d = k % count;
+        double s1 = 0, sq = 0, mx = k < count ? -INFINITY : f->max[d];
         for (size_t i = 0; i < per; i++) {
             if (fread(b, 1, (size_t)h.width, fp) != (size_t)h.width) {
                 st = ct_fail(CT_EFORMAT, "%s: truncated", path);
                 break;
             }
             double v = ct_npy_decode(b, h.width, swap);
-            s1 += v, s2 += v * v;
-            if (i == 0 || v > mx) mx = v;
+            s1 += v, sq += v * v;
+            if (v > mx) mx = v;
         }
-        double mean = s1 / (double)per;
-        f->mean[d] = mean, f->max[d] = mx;
-        f->scintillation[d] = mean != 0 ? (s2 / (double)per) / (mean * mean) - 1 : 0;
+        f->mean[d] += s1, s2[d] += sq, f->max[d] = mx;  /* sums over the frames first */
+    }
+    for (size_t d = 0; d < count && st == CT_OK; d++) {
+        double values = (double)per * (double)frames, mean = f->mean[d] / values;
+        f->mean[d] = mean;
+        f->scintillation[d] = mean != 0 ? (s2[d] / values) / (mean * mean) - 1 : 0;
         f->depth[d] = (double)d;
     }
+    free(s2);
     fclose(fp);
     if (st == CT_OK) {
         char *side = ct_path_with_suffix(path, ".json"), *text = side ? slurp(side) : NULL;
-        sidecar_depths(text, f->depth, count);
+        f->depths_known = count > 0 && sidecar_depths(text, f->depth, count) == count;
         free(side), free(text);
+        find_focus(f);
     } else {
         ct_focus_free(f);
     }

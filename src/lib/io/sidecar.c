@@ -134,6 +134,8 @@ void ct_table_id(const ct_table_info *in, char id[CT_JOB_ID_LEN + 1])
         const ct_output_options *op = &in->options;
         put(&o, "options %d %d %d %.17g %.17g %d\n", op->exr_half, op->exr_multipart, op->df3_bits, op->png_exposure,
             op->png_percentile, (int)op->exr_compression);
+        if (op->vdb_tolerance > 0 || op->vdb_up)  /* only when set: the ids of earlier tables stay */
+            put(&o, "vdb %.17g %d\n", op->vdb_tolerance, op->vdb_up);
         fclose(o.fp);
         h = fnv1a(h, text, len);
     }

@@ -47,7 +47,7 @@ static ct_status add_metadata(struct vdb *s, size_t frame)
         {"rms_height", sp ? sp->rms_height : 0}, {"rms_slope", sp ? sp->rms_slope : 0},
         {"cutoff", sp ? sp->cutoff : 0}, {"sun_elevation_deg", 90 - in->sun.zenith_deg},
         {"sun_azimuth_deg", in->sun.azimuth_deg}, {"sun_radius_deg", in->sun.radius_deg},
-        {"irradiance", in->irradiance}, {"fresnel", in->fresnel ? 1.0 : 0.0},
+        {"irradiance", in->irradiance}, {"fresnel", in->fresnel ? 1.0 : 0.0}, {"tolerance", in->options.vdb_tolerance},
     };
     for (size_t i = 0; i < sizeof reals / sizeof reals[0]; i++)
         VDB_TRY(s, ct_vdb_meta_double(s->grid, reals[i].name, reals[i].value, s->err, sizeof s->err));
@@ -60,7 +60,10 @@ static ct_status add_metadata(struct vdb *s, size_t frame)
         {"propagator", ct_name(CT_NAMES_PROPAGATOR, in->propagator)},
         {"wavelength_rule", ct_name(CT_NAMES_WAVELENGTH, in->wavelength_rule)},
         {"heightmap", in->heightmap ? in->heightmap : ""},
-        {"depth_axis", "+z down: world z = depth below the mean water level [m]"},
+        {"depth_axis", in->options.vdb_up == 'z' ? "+z up: world z = -depth below the mean water level [m] (z-up worlds)"
+                                                  : "+z down: world z = depth below the mean water level [m]"},
+        {"values", "density: the intensity, not a 0..1 fog density: >= 0, mean 1 over a flat surface's slice, "
+                   "tens at a focus (scale the renderer's density to taste)"},
         {"units", in->irradiance > 0 ? "meters; irradiance on the horizontal plane, in the unit of the irradiance given"
                                      : "meters; intensity relative to a flat surface under the same sun (mean 1)"},
         {"program", "caustab " CT_VERSION},
@@ -127,7 +130,8 @@ static ct_status vdb_slice(void *state, size_t frame, size_t depth, const void *
     const ct_table_info *in = s->info;
     if (depth == 0)
         VDB_TRY(s, ct_vdb_create(&s->grid, in->n, in->n, in->depth_count, in->dx, s->dz, in->depths[0],
-                                 s->rgb != NULL, s->err, sizeof s->err));
+                                 s->rgb != NULL, in->options.vdb_tolerance, in->options.vdb_up == 'z', s->err,
+                                 sizeof s->err));
     ct_slice_luminance(in, slice, s->buf);
     for (size_t i = 0; s->rgb && i < in->n * in->n * ct_info_channels(in); i++)
         s->rgb[i] = (float)ct_slice_value(in, slice, i);

@@ -34,6 +34,7 @@ struct ct_vdb {
     size_t nx = 0, ny = 0, nz = 0;
     std::vector<float> pending, pending_rgb;  // planes [z][y][x] (rgb: [z][y][x][3]) not yet in the tree
     size_t pending_first = 0, pending_count = 0;
+    float tolerance = 0;  // voxels within it of the background stay inactive
 };
 
 namespace {
@@ -59,7 +60,7 @@ template <class F> int guarded(char *err, size_t errlen, F &&body)
 }  // namespace
 
 static int shim_create(ct_vdb **out, size_t nx, size_t ny, size_t nz, double dx, double dz,
-                             double z0, int color, char *err, size_t errlen)
+                             double z0, int color, double tolerance, int z_up, char *err, size_t errlen)
 {
     *out = nullptr;
     return guarded(err, errlen, [&] {
@@ -68,7 +69,9 @@ static int shim_create(ct_vdb **out, size_t nx, size_t ny, size_t nz, double dx,
         auto *v = new ct_vdb;
         v->grid = openvdb::FloatGrid::create(0.0f);
         v->nx = nx, v->ny = ny, v->nz = nz;
-        openvdb::math::Mat4d m(dx, 0.0, 0.0, 0.0, 0.0, dx, 0.0, 0.0, 0.0, 0.0, dz, 0.0, 0.0, 0.0, z0, 1.0);
+        v->tolerance = (float)tolerance;
+        double sz = z_up ? -dz : dz, tz = z_up ? -z0 : z0;  // z up: depth k lies at world z = -(z0 + k dz)
+        openvdb::math::Mat4d m(dx, 0.0, 0.0, 0.0, 0.0, dx, 0.0, 0.0, 0.0, 0.0, sz, 0.0, 0.0, 0.0, tz, 1.0);
         auto xform = openvdb::math::Transform::createLinearTransform(m);
         v->grid->setTransform(xform);
         v->grid->setName("density");
@@ -83,8 +86,8 @@ static int shim_create(ct_vdb **out, size_t nx, size_t ny, size_t nz, double dx,
     });
 }
 
-// The pending planes into the trees (values equal to the background 0 stay
-// inactive, as copyFromDense makes them).
+// The pending planes into the trees (values within the tolerance of the
+// background 0 stay inactive, as copyFromDense makes them).
 static void flush_pending(ct_vdb *v)
 {
     if (!v->pending_count) return;
@@ -92,11 +95,11 @@ static void flush_pending(ct_vdb *v)
                            openvdb::Coord((int)v->nx - 1, (int)v->ny - 1, (int)(v->pending_first + v->pending_count - 1)));
     // LayoutXYZ: x varies fastest, then y, then z, as the planes are stored
     openvdb::tools::Dense<const float, openvdb::tools::LayoutXYZ> dense(box, v->pending.data());
-    openvdb::tools::copyFromDense(dense, *v->grid, 0.0f);
+    openvdb::tools::copyFromDense(dense, *v->grid, v->tolerance);
     if (v->color) {  // three floats per voxel are one Vec3s
         openvdb::tools::Dense<const openvdb::Vec3s, openvdb::tools::LayoutXYZ> cd(
             box, reinterpret_cast<const openvdb::Vec3s *>(v->pending_rgb.data()));
-        openvdb::tools::copyFromDense(cd, *v->color, openvdb::Vec3s(0.0f));
+        openvdb::tools::copyFromDense(cd, *v->color, openvdb::Vec3s(v->tolerance));
     }
     v->pending_count = 0;
 }
