@@ -13,6 +13,6 @@ demo: out/pool.npy + out/pool.json   the table, 41 x 512 x 512 float32, and its 
       out/pool.vdb                   OpenVDB fog volume "density"
       out/exr/pool.dNNNN.exr         one EXR slice per depth
       out/pool.df3 + out/pool.inc    POV-Ray density file and its include
-      out/png/pool.png               contact sheet (slices: out/png/pool.dNNNN.png)
+      out/png/pool.sheet.png         contact sheet (slices: out/png/pool.dNNNN.png)
       out/pool_loop.npy              8 frames of an exact 2 s loop, 10 depths, 256^2
 EOT

@@ -19,5 +19,5 @@ bash scripts/plot.sh "$work/slice_xz.npy" "$work/slice_xz"
 $CT build --quiet --preset pool --size 512 --tile 2 --depths 0:2:12 --png-percentile 99.8 -o "$work/sheet.png"
 cp "$work/pool.png" "$work/underwater.png" "$work/blender_underwater.png" "$work/slice_xz.png" \
    "$work/slice_xz_focus.png" "$dest/"
-cp "$work/sheet.png" "$dest/contact_sheet.png"
+cp "$work/sheet.sheet.png" "$dest/contact_sheet.png"
 ls -la "$dest"

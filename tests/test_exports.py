@@ -131,9 +131,38 @@ def test_png(t, table, depths):
     check(abs(gamma - 1.0) < 1e-6, "PNG: gAMA 1.0 (linear)", gamma)
     check(np.abs(px[:, :, 0] - want).max() <= 1.01 / 65535, "PNG values are I / P99.5, clipped",
           np.abs(px[:, :, 0] - want).max())
-    sheet, sp = read_oiio(os.path.join(t, "a.png"))
-    check(sheet.width > 2 * 64 and sheet.height > 2 * 64 and sp.max() > 0.5, "PNG contact sheet of the depth stack",
+    sheet, sp = read_oiio(os.path.join(t, "a.sheet.png"))
+    check(sheet.width > 2 * 64 and sheet.height > 2 * 64 and sp.max() > 0.5 and not os.path.exists(os.path.join(t, "a.png")),
+          "PNG contact sheet of the depth stack, NAME.sheet.png (no NAME.png a sequence would take)",
           (sheet.width, sheet.height))
+    test_png_textures(t)
+
+
+def test_png_textures(t):
+    """One depth: the texture itself as NAME.FFFF.png (a compositor's NAME.####.png), no sheet, no dDDDD;
+    --png-bits 8 --png-encoding srgb: 8-bit samples of the sRGB curve, tagged sRGB (OpenImageIO)."""
+    d = os.path.join(t, "tex")
+    os.makedirs(d)
+    build("--size", "48", "--depth", "1", "--loop", "2", "--frames", "3", "-o", os.path.join(d, "floor.png"),
+          "-o", os.path.join(d, "floor.npy"))
+    names = sorted(f for f in os.listdir(d) if f.endswith(".png"))
+    table = np.load(os.path.join(d, "floor.npy"))  # (frames, 1, N, N)
+    _, px = read_oiio(os.path.join(d, "floor.0002.png"))
+    s = np.sort(table[1, 0].ravel())
+    want = np.clip(table[1, 0] / s[int(np.floor(99.5 / 100 * (s.size - 1) + 0.5))], 0, 1)
+    check(names == ["floor.0001.png", "floor.0002.png", "floor.0003.png"] and np.abs(px[:, :, 0] - want).max() <= 1.01 / 65535,
+          "one depth: NAME.FFFF.png is the frame's texture (I / P99.5), nothing else", names)
+    build("--size", "48", "--depth", "1", "--png-bits", "8", "--png-encoding", "srgb", "-o", os.path.join(d, "s.png"),
+          "-o", os.path.join(d, "s.npy"))
+    spec, px = read_oiio(os.path.join(d, "s.png"))
+    lin = np.clip(np.load(os.path.join(d, "s.npy"))[0] / np.sort(np.load(os.path.join(d, "s.npy"))[0].ravel())[
+        int(np.floor(99.5 / 100 * (48 * 48 - 1) + 0.5))], 0, 1)
+    lin = np.round(lin * 65535) / 65535  # the 16-bit linear step the writer takes first
+    srgb = np.where(lin <= 0.0031308, 12.92 * lin, 1.055 * lin ** (1 / 2.4) - 0.055)
+    check(spec.format == "uint8" and spec.get_string_attribute("oiio:ColorSpace") == "sRGB"
+          and np.abs(px[:, :, 0] - srgb).max() <= 0.51 / 255,
+          "--png-bits 8 --png-encoding srgb: 8-bit sRGB samples, tagged sRGB", (spec.format,
+          spec.get_string_attribute("oiio:ColorSpace"), float(np.abs(px[:, :, 0] - srgb).max()) * 255))
 
 
 def test_sequences_and_failures(t):

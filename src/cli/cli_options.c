@@ -276,6 +276,14 @@ static int opt_line(struct cli *c, const struct option *o, const char *arg)
     return 0;
 }
 
+static int opt_png_encoding(struct cli *c, const struct option *o, const char *arg)
+{
+    if (!strcmp(arg, "srgb")) c->job.options.png_srgb = 1;
+    else if (!strcmp(arg, "linear")) c->job.options.png_srgb = 0;
+    else return cli_usage_error("%s %s: accepted linear (gAMA 1.0) or srgb (the sRGB curve)", o->name, arg);
+    return 0;
+}
+
 static int opt_vdb_up(struct cli *c, const struct option *o, const char *arg)
 {
     if (!strcmp(arg, "z")) c->job.options.vdb_up = 'z';
@@ -412,6 +420,8 @@ static const struct option options[] = {
     OPT("--df3-bits", OPT_INT, AT(job.options.df3_bits), "8|16", "POV-Ray df3 voxel width (default 16)", .lo = 8, .hi = 16),
     OPT("--vdb-tolerance", OPT_NONNEG, AT(job.options.vdb_tolerance), "T", "VDB: voxels below T stay inactive, read as 0 (default 0: every lit voxel)", .max = 1e3),
     OPT("--vdb-up", OPT_CUSTOM, 0, "down|z", "VDB: down (default: +z is depth) or z (a z-up world: z = -depth, as Blender and Houdini)", .custom = opt_vdb_up),
+    OPT("--png-bits", OPT_INT, AT(job.options.png_bits), "8|16", "PNG slices: bits a sample (default 16)", .lo = 8, .hi = 16),
+    OPT("--png-encoding", OPT_CUSTOM, 0, "linear|srgb", "PNG slices: linear samples, gAMA 1.0 (default: data for POV-Ray, compositors) or the sRGB curve (for viewers)", .custom = opt_png_encoding),
     OPT("--png-exposure", OPT_REAL, AT(job.options.png_exposure), "STOPS", "PNG: brighten by 2^STOPS (default 0)", .min = -30, .max = 30),
     OPT("--png-percentile", OPT_POSITIVE, AT(job.options.png_percentile), "P", "PNG: this percentile maps to white (default 99.5)", .min = 1e-9, .max = 100),
     OPT("--y", OPT_CUSTOM, 0, "Y", "the line along x at y = Y meters (wraps with the tile)", .custom = opt_line, .commands = FOR_SLICE, .refusal = "it is for caustab slice: build makes whole tables"),

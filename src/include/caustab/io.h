@@ -37,6 +37,10 @@ typedef struct ct_output_options {
     double png_exposure;   /* PNG: stops applied before normalization */
     double png_percentile; /* PNG: percentile of a slice mapped to white
                               (0 = default 99.5; 100 = the maximum) */
+    int png_bits;          /* PNG: 16 (0 = default) or 8 bits a sample */
+    int png_srgb;          /* PNG: 0 = linear samples (gAMA 1.0: what POV-Ray
+                              and compositors take as data); 1 = the sRGB
+                              transfer curve (sRGB chunk: what viewers show) */
     double vdb_tolerance;  /* VDB: voxels within this of 0 stay inactive
                               (read as 0: the error is at most this);
                               0 = every nonzero voxel active */

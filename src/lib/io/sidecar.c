@@ -136,6 +136,8 @@ void ct_table_id(const ct_table_info *in, char id[CT_JOB_ID_LEN + 1])
             op->png_percentile, (int)op->exr_compression);
         if (op->vdb_tolerance > 0 || op->vdb_up)  /* only when set: the ids of earlier tables stay */
             put(&o, "vdb %.17g %d\n", op->vdb_tolerance, op->vdb_up);
+        if ((op->png_bits && op->png_bits != 16) || op->png_srgb)
+            put(&o, "png %d %d\n", op->png_bits, op->png_srgb);
         fclose(o.fp);
         h = fnv1a(h, text, len);
     }

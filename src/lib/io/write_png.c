@@ -3,12 +3,16 @@
  * gAMA 1.0 (linear, so POV-Ray and viewers do not apply an sRGB curve).
  * Each slice is tone mapped by itself: I * 2^exposure / (the P-th
  * percentile of its values, every channel), clipped to 1.
- * For -o NAME.png: one image per depth, NAME.dDDDD.png (animations:
- * NAME.FFFF.dDDDD.png, frame FFFF from 1), and NAME.png (NAME.FFFF.png)
- * itself is a contact sheet of the depth stack, like Figure 1 of Stam's
- * paper: thumbnails (box-filtered to <= 256 px) left to right, top to
- * bottom, each labelled with its depth in meters. A still's images appear
- * together at the end, an animation's frame by frame.
+ * For -o NAME.png of one depth: the texture itself, NAME.png (a still) or
+ * NAME.FFFF.png (frame FFFF from 1: the sequence a compositor loads as
+ * NAME.####.png). Of several depths: one image per depth, NAME.dDDDD.png
+ * (NAME.FFFF.dDDDD.png), and a contact sheet of the depth stack,
+ * NAME.sheet.png (NAME.sheet.FFFF.png: no pattern of the slices picks it
+ * up), like Figure 1 of Stam's paper: thumbnails (box-filtered to <= 256
+ * px) left to right, top to bottom, each labelled with its depth in
+ * meters. --png-bits 8 and --png-encoding srgb change the slices' samples
+ * (the sheet stays 16-bit linear). A still's images appear together at the
+ * end, an animation's frame by frame.
  */
 #define _POSIX_C_SOURCE 200809L
 #include "writer.h"
@@ -140,29 +144,36 @@ static int deflate_rows(ct_blob *blob, const uint16_t *px16, const uint8_t *px8,
 }
 
 /* Encodes a gray (channels 1) or RGB (3) image, interleaved, into
- * blob->data (what names it in messages): 16-bit linear with gAMA 1.0
- * (px16), or 8-bit sRGB (px8, with the sRGB, gAMA and cHRM chunks libpng
- * writes for sRGB). scratch is 3 * 2 * w * c + 1 bytes. */
-static ct_status png_encode(ct_blob *blob, const char *what, const uint16_t *px16, const uint8_t *px8, size_t w,
-                            size_t h, size_t c, unsigned char *scratch)
+ * blob->data (what names it in messages): 16-bit (px16) or 8-bit (px8)
+ * samples, linear (gAMA 1.0) or sRGB-encoded (the sRGB, gAMA and cHRM
+ * chunks libpng writes for sRGB). scratch is 3 * 2 * w * c + 1 bytes. */
+static ct_status png_encode_as(ct_blob *blob, const char *what, const uint16_t *px16, const uint8_t *px8, size_t w,
+                               size_t h, size_t c, int srgb, unsigned char *scratch)
 {
     static const unsigned char signature[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
     static const uint32_t srgb_chrm[8] = {31270, 32900, 64000, 33000, 30000, 60000, 15000, 6000};
     unsigned char ihdr[13], gama[4], chrm[32], intent = 0;
     put32(ihdr, (uint32_t)w), put32(ihdr + 4, (uint32_t)h);
     ihdr[8] = px16 ? 16 : 8, ihdr[9] = c == 3 ? 2 : 0, ihdr[10] = ihdr[11] = ihdr[12] = 0;
-    put32(gama, px16 ? 100000 : 45455);
+    put32(gama, srgb ? 45455 : 100000);
     for (int i = 0; i < 8; i++) put32(chrm + 4 * i, srgb_chrm[i]);
     blob->size = 0;
     int bad = ct_blob_append(blob, signature, 8) || put_chunk(blob, "IHDR", ihdr, 13) ||
-              (!px16 && put_chunk(blob, "sRGB", &intent, 1)) || put_chunk(blob, "gAMA", gama, 4) ||
-              (!px16 && put_chunk(blob, "cHRM", chrm, 32));
+              (srgb && put_chunk(blob, "sRGB", &intent, 1)) || put_chunk(blob, "gAMA", gama, 4) ||
+              (srgb && put_chunk(blob, "cHRM", chrm, 32));
     ct_blob z = {0};
     bad = bad || deflate_rows(&z, px16, px8, w, h, c, scratch) || put_chunk(blob, "IDAT", z.data, z.size) ||
           put_chunk(blob, "IEND", NULL, 0);
     ct_blob_free(&z);
     if (bad) CT_FAIL(CT_ENOMEM, "%s: PNG encoding: out of memory", what);
     return CT_OK;
+}
+
+/* 16-bit linear or 8-bit sRGB, the two kinds the other writers make. */
+static ct_status png_encode(ct_blob *blob, const char *what, const uint16_t *px16, const uint8_t *px8, size_t w,
+                            size_t h, size_t c, unsigned char *scratch)
+{
+    return png_encode_as(blob, what, px16, px8, w, h, c, px16 == NULL, scratch);
 }
 
 /* A whole image encoded and written to tmp. */
@@ -237,6 +248,22 @@ static void tone_map(const ct_table_info *info, const void *slice, float *sorted
     }
 }
 
+/* The sRGB transfer curve (IEC 61966-2-1) of a linear value in [0, 1]. */
+static double srgb_encode(double v) { return v <= 0.0031308 ? 12.92 * v : 1.055 * pow(v, 1 / 2.4) - 0.055; }
+
+/* The 16-bit linear image as the slices' samples: sRGB-encoded and/or 8
+ * bits if asked, in place (8-bit samples into the first count bytes). */
+static void encode_samples(const ct_output_options *op, uint16_t *image, size_t count)
+{
+    uint8_t *px8 = (uint8_t *)image;
+    for (size_t i = 0; i < count; i++) {
+        double v = image[i] / 65535.0;
+        if (op->png_srgb) v = srgb_encode(v);
+        if (op->png_bits == 8) px8[i] = (uint8_t)__builtin_rint(v * 255.0);  /* i bytes behind: never ahead */
+        else image[i] = (uint16_t)__builtin_rint(v * 65535.0);
+    }
+}
+
 /* ------------------------------------------------------------ the sheet */
 
 static void sheet_layout(struct sheet *sh, size_t n, size_t depths, size_t channels)
@@ -306,6 +333,8 @@ static void png_destroy(void *state)
 static ct_status png_open(const char *path, const ct_table_info *info, ct_fileset *files, void **state)
 {
     if (info->n > 0x7fffffff / 2) CT_FAIL(CT_ELIMIT, "%s: N = %zu is too large for PNG", path, info->n);
+    int bits = info->options.png_bits;
+    if (bits && bits != 8 && bits != 16) CT_FAIL(CT_EINVAL, "png_bits %d (--png-bits): accepted 8 or 16", bits);
     struct pngw *s = calloc(1, sizeof *s);
     if (!s) CT_FAIL(CT_ENOMEM, "%s: out of memory", path);
     s->info = info;
@@ -336,8 +365,12 @@ static ct_status png_encode_slice(const void *state, size_t frame, size_t depth,
     float *sorted = blob->scratch;
     uint16_t *image = (uint16_t *)(sorted + count), *row = image + count;
     tone_map(s->info, slice, sorted, image);
-    thumbnail(&s->sheet, n, image, blob->aux);
-    return png_encode(blob, s->path, image, NULL, n, n, c, (unsigned char *)row);
+    if (s->info->depth_count > 1) thumbnail(&s->sheet, n, image, blob->aux);
+    const ct_output_options *op = &s->info->options;
+    if (op->png_srgb || op->png_bits == 8) encode_samples(op, image, count);
+    int eight = op->png_bits == 8;
+    return png_encode_as(blob, s->path, eight ? NULL : image, eight ? (const uint8_t *)image : NULL, n, n, c,
+                         op->png_srgb, (unsigned char *)row);
 }
 
 static ct_status add_file(struct pngw *s, const char *suffix, const ct_blob *blob)
@@ -355,13 +388,18 @@ static ct_status png_slice_encoded(void *state, size_t frame, size_t depth, cons
 {
     struct pngw *s = state;
     char suffix[48];
+    if (s->info->depth_count == 1) {  /* a texture: NAME.png, NAME.FFFF.png */
+        if (s->info->animated) snprintf(suffix, sizeof suffix, ".%04zu.png", frame + 1);
+        else snprintf(suffix, sizeof suffix, ".png");
+        return add_file(s, suffix, blob);
+    }
     if (s->info->animated) snprintf(suffix, sizeof suffix, ".%04zu.d%04zu.png", frame + 1, depth);
     else snprintf(suffix, sizeof suffix, ".d%04zu.png", depth);
     CT_TRY(add_file(s, suffix, blob));
     sheet_add(s, depth, blob->aux);
     if (depth + 1 < s->info->depth_count) return CT_OK;
-    if (s->info->animated) snprintf(suffix, sizeof suffix, ".%04zu.png", frame + 1);
-    else snprintf(suffix, sizeof suffix, ".png");
+    if (s->info->animated) snprintf(suffix, sizeof suffix, ".sheet.%04zu.png", frame + 1);
+    else snprintf(suffix, sizeof suffix, ".sheet.png");
     struct sheet *sh = &s->sheet;
     size_t c = sh->channels;
     unsigned char *row = malloc(6 * sh->width * c + 1);
@@ -395,8 +433,8 @@ static void png_size(const struct ct_size_in *z, struct ct_size_out *o)
 
 const struct ct_format ct_format_png = {
     .extension = ".png",
-    .files_still = "NAME.png (contact sheet) + NAME.dDDDD.png",
-    .files_animated = "NAME.FFFF.png (contact sheets) + NAME.FFFF.dDDDD.png",
+    .files_still = "NAME.dDDDD.png + NAME.sheet.png (contact sheet); one depth: NAME.png",
+    .files_animated = "NAME.FFFF.dDDDD.png + NAME.sheet.FFFF.png (contact sheets); one depth: NAME.FFFF.png",
     .per_frame = 1,
     .open = png_open,
     .slice = png_slice,
