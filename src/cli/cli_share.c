@@ -68,6 +68,8 @@ struct cli_share {
     size_t frame0;               /* units: the span's first frame (rank 0's) */
     size_t depths;               /* per frame */
     size_t sent, received;       /* units: slices sent to owners, received from builders */
+    size_t slice_bytes;          /* of one slice of the outputs */
+    uint64_t data_at;            /* where a shared .npy's slice 0 starts */
     struct shared_npy npy[CLI_MAX_OUTPUTS];
     size_t npy_count;
     struct shared_df3 df3[CLI_MAX_OUTPUTS];
@@ -210,6 +212,8 @@ int cli_share_begin(struct cli *c, struct cli_share *s)
     memcpy(s->outputs, c->outputs, sizeof s->outputs);
     s->frame_begin = c->job.frame_begin, s->frame_end = c->job.frame_end;
     s->depths = c->job.depth_count;
+    s->slice_bytes = ct_job_slice_bytes(&c->job);  /* once: the hooks below run for every slice */
+    s->data_at = ct_npy_shared_offset(&c->job, 0);
     if (s->how == CLI_SHARE_NONE) {
         if (cli_rank_count() > 1 && cli_rank() == 0 && !c->quiet)
             fprintf(stderr, "caustab: rank 0 builds this alone (a .npy or .df3 with --resume or --frame-range); "
@@ -242,8 +246,8 @@ int cli_share_begin(struct cli *c, struct cli_share *s)
  * another rank writes its frame, to that rank. */
 int cli_share_slice(struct cli_share *s, const ct_job *job, size_t frame, size_t depth, const void *values)
 {
-    size_t bytes = ct_job_slice_bytes(job), index = frame * job->depth_count + depth;
-    uint64_t at = ct_npy_shared_offset(job, index);
+    size_t bytes = s->slice_bytes, index = frame * job->depth_count + depth;
+    uint64_t at = s->data_at + (uint64_t)index * bytes;
     for (size_t k = 0; k < s->npy_count; k++)
         if (cli_shared_write_at(s->npy[k].file, at, values, bytes) != 0) {
             fprintf(stderr, "caustab: rank %d of %d: %s: write failed (frame %zu, depth %zu): %s\n", cli_rank(),
@@ -272,16 +276,16 @@ int cli_share_slice(struct cli_share *s, const ct_job *job, size_t frame, size_t
 int cli_share_fetch(struct cli_share *s, const ct_job *job, size_t frame, size_t depth, void *values)
 {
     s->received++;
-    return cli_ranks_recv_slice(builder(s, frame * job->depth_count + depth), values, ct_job_slice_bytes(job));
+    return cli_ranks_recv_slice(builder(s, frame * job->depth_count + depth), values, s->slice_bytes);
 }
 
 /* units, at the end whatever happened: the slices this rank still owes
  * (filler) and those still owed to it (discarded), so that every send and
  * receive of the plan is matched. */
-static void settle_exchange(const struct cli *c, struct cli_share *s)
+static void settle_exchange(struct cli_share *s)
 {
     if (s->how != CLI_SHARE_UNITS) return;
-    size_t bytes = ct_job_slice_bytes(&c->job), d = s->depths, k = 0;
+    size_t bytes = s->slice_bytes, d = s->depths, k = 0;
     for (size_t i = s->begin; i < s->end; i += ranks()) {  /* this rank's slices, in the order built */
         if (owns(s, i / d)) continue;
         if (k++ >= s->sent) cli_ranks_send_filler(owner(s, i / d), bytes, 1);
@@ -401,7 +405,7 @@ int cli_share_end(struct cli *c, struct cli_share *s, int rc, int stopped, ct_jo
 {
     if (s->how != CLI_SHARE_NONE && cli_share_runs(s) && !rc) renumber_outputs(c, s, res);
     if (s->failed) cli_ranks_stop_others();
-    settle_exchange(c, s);
+    settle_exchange(s);
     for (size_t k = 0; k < s->npy_count; k++)
         if (s->npy[k].file && cli_shared_close(s->npy[k].file) != 0 && !rc) {
             fprintf(stderr, "caustab: rank %d of %d: %s: write failed at close: %s\n", cli_rank(), cli_rank_count(),

@@ -24,11 +24,6 @@ struct tonemap {
     double exposure, white;
 };
 
-static double srgb_encode(double v)
-{
-    return v <= 0.0031308 ? 12.92 * v : 1.055 * pow(v, 1 / 2.4) - 0.055;
-}
-
 /* One pixel: linear rgb in, display rgb in [0, 1] out. */
 static void map_pixel(const struct tonemap *t, const float in[3], double out[3])
 {
@@ -89,7 +84,7 @@ ct_status ct_tonemap(const char *in, const char *out, double exposure, double wh
     for (size_t i = 0; i < count; i++) {
         double d[3];
         map_pixel(t, rgb + 3 * i, d);
-        for (int c = 0; c < 3; c++) px[3 * i + c] = (uint8_t)lround(255 * srgb_encode(d[c]));
+        for (int c = 0; c < 3; c++) px[3 * i + c] = (uint8_t)lround(255 * ct_srgb_encode(d[c]));
         at_white += px[3 * i] == 255 && px[3 * i + 1] == 255 && px[3 * i + 2] == 255;
     }
     *white_share = (double)at_white / (double)count;

@@ -248,8 +248,7 @@ static void tone_map(const ct_table_info *info, const void *slice, float *sorted
     }
 }
 
-/* The sRGB transfer curve (IEC 61966-2-1) of a linear value in [0, 1]. */
-static double srgb_encode(double v) { return v <= 0.0031308 ? 12.92 * v : 1.055 * pow(v, 1 / 2.4) - 0.055; }
+double ct_srgb_encode(double v) { return v <= 0.0031308 ? 12.92 * v : 1.055 * pow(v, 1 / 2.4) - 0.055; }
 
 /* The 16-bit linear image as the slices' samples: sRGB-encoded and/or 8
  * bits if asked, in place (8-bit samples into the first count bytes). */
@@ -258,7 +257,7 @@ static void encode_samples(const ct_output_options *op, uint16_t *image, size_t 
     uint8_t *px8 = (uint8_t *)image;
     for (size_t i = 0; i < count; i++) {
         double v = image[i] / 65535.0;
-        if (op->png_srgb) v = srgb_encode(v);
+        if (op->png_srgb) v = ct_srgb_encode(v);
         if (op->png_bits == 8) px8[i] = (uint8_t)__builtin_rint(v * 255.0);  /* i bytes behind: never ahead */
         else image[i] = (uint16_t)__builtin_rint(v * 65535.0);
     }

@@ -130,6 +130,10 @@ ct_status ct_png_write_gray16(const char *tmp, const char *path, const uint16_t 
 /* An 8-bit RGB PNG tagged sRGB: px already encoded (caustab tonemap). */
 ct_status ct_png_write_srgb8(const char *tmp, const char *path, const uint8_t *px, size_t w, size_t h);
 
+/* The sRGB transfer curve (IEC 61966-2-1) of a linear value in [0, 1]
+ * (write_png.c: PNG slices, tonemap). */
+double ct_srgb_encode(double v);
+
 /* The pct-th percentile of v[0..n-1], nearest rank; v is reordered
  * (write_png.c: the tone mapping of every PNG). */
 float ct_percentile(float *v, size_t n, double pct);

@@ -22,17 +22,23 @@ static int host_is_little_endian(void)
     return *(const uint8_t *)&one == 1;
 }
 
-static size_t header_bytes(const ct_job *job, unsigned char *head)
+/* What the writers would be told about the job's table (the wavelength
+ * does not change a header or a slice's size). */
+static ct_table_info info_of(const ct_job *job)
 {
     ct_job_result none = {0};
-    ct_table_info info = ct_job_table_info(job, &none);
+    return ct_job_table_info(job, &none);
+}
+
+static size_t header_bytes(const ct_job *job, unsigned char *head)
+{
+    ct_table_info info = info_of(job);
     return ct_npy_table_header(&info, head, CT_NPY_HEADER_MAX);
 }
 
 size_t ct_job_slice_bytes(const ct_job *job)
 {
-    ct_job_result none = {0};
-    ct_table_info info = ct_job_table_info(job, &none);
+    ct_table_info info = info_of(job);
     return ct_info_slice_bytes(&info);
 }
 
@@ -96,11 +102,6 @@ ct_status ct_npy_shared_commit(const ct_job *job, const ct_job_result *result, c
 
 /* ------------------------------------------------------------------ df3 */
 
-static ct_table_info info_of(const ct_job *job)
-{
-    ct_job_result none = {0};
-    return ct_job_table_info(job, &none);
-}
 
 /* The temporary of frame f's file: the file's name, ".tmp.", the token. */
 static char *df3_tmp(const char *path, const ct_table_info *info, size_t frame, const char *token)
