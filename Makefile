@@ -57,6 +57,11 @@ $(B)/obj/lib/%.o: src/lib/%.c $(HEADERS)
 	@mkdir -p $(@D)
 	$(CC) $(CFLAGS) $(LIB_FLAGS) $(LIB_INC) -c $< -o $@
 
+# The rasterizer's selects are if-converted (and so vectorized) only when
+# GCC may assume no floating-point trap: the library never unmasks one, and
+# the values are the same either way.
+$(B)/obj/lib/propagate/beams.o: override CFLAGS += -fno-trapping-math
+
 $(B)/obj/cli/%.o: src/cli/%.c $(HEADERS)
 	@mkdir -p $(@D)
 	$(CC) $(CFLAGS) $(CLI_INC) -c $< -o $@

@@ -2,6 +2,8 @@
 # make bench: speed against the floor and against NumPy, into out/bench/.
 #   slice.csv  per-slice time vs one bare single-precision FFTW inverse
 #              transform of the same size (medians of alternating batches)
+#   beam.csv   the default beam (sun's disk included) per slice at 0.15 .. 2.5 m
+#              vs a wave slice, N = 512, one thread (issue 12's target: <= 10x)
 #   numpy.csv  a whole 64-depth N = 512 build vs scripts/numpy_build.py
 #   plan.csv   caustab plan's predicted time vs the build's wall time
 #   error.csv  speed against error of every method, sun overhead and at 50 degrees
@@ -17,6 +19,8 @@ sizes="256 512 1024"
 [ "${QUICK:-0}" = 1 ] && sizes="256 512"
 echo "bench: per-slice time vs bare FFT (one thread), N = $sizes"
 ./build/bench_slice $sizes | tee out/bench/slice.csv
+echo "bench: the beam per slice vs a wave slice (one thread), N = 512"
+./build/bench_slice --beam 512 | tee out/bench/beam.csv
 
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT

@@ -4,6 +4,16 @@
  * in this run (same planning effort, same wisdom, one thread).
  * Prints CSV: n,precision,propagator,fft_ms,slice_ms,ratio (medians).
  * usage: bench_slice [N ...]   (default 256 512 1024)
+ *
+ * bench_slice --beam [N ...] (default 512): the beam (the default method:
+ * one cell per pixel, the real sun's disk overhead) at the depths of the
+ * accuracy tables, 0.15 .. 2.5 m, on a pool-like ocean (1 m tile, rms
+ * height 2.5 mm), against a wave slice (asm, float) with the disk and
+ * without it, timed in alternating batches (and the beam of a point sun,
+ * to show what the disk costs). Prints CSV:
+ * n,depth_m,beam_ms,beam_point_ms,wave_ms,wave_sun_ms,x_wave,x_wave_sun
+ * (medians; x_: the beam's ratios; the last row, depth "all", is the
+ * five depths in turn).
  */
 #define _POSIX_C_SOURCE 200809L
 #include "caustab.h"
@@ -85,10 +95,87 @@ static int measure(size_t n, ct_precision prec, ct_propagator_kind kind, struct 
     return 0;
 }
 
+/* A propagator of the given kind and sun over heights h. */
+static int propagator_over(size_t n, const double *h, ct_propagator_kind kind, double sun_radius, ct_propagator **p,
+                           ct_workspace **ws)
+{
+    ct_optics o = {.n = n, .tile = 1, .wavelength = 0.5 / (double)n, .ior = 1.333, .kind = kind,
+                   .precision = CT_FLOAT, .effort = CT_FFT_MEASURE, .sun = {.radius_deg = sun_radius}};
+    if (ct_propagator_create(&o, p) || ct_workspace_create(*p, ws)) return -1;
+    return ct_propagator_set_heights(*p, h) ? -1 : 0;
+}
+
+static const double beam_depths[] = {0.15, 0.4, 0.8, 1.5, 2.5};
+#define BEAM_DEPTHS (sizeof beam_depths / sizeof *beam_depths)
+
+/* ms per slice of each propagator at depth z (z < 0: the five depths in turn). */
+static void time_slices(ct_propagator **p, ct_workspace **ws, size_t kinds, double z, int reps, void *out, double *ms)
+{
+    for (size_t k = 0; k < kinds; k++) {
+        double t0 = now();
+        for (int r = 0; r < reps; r++)
+            ct_propagator_intensity(p[k], z >= 0 ? z : beam_depths[r % BEAM_DEPTHS], ws[k], out);
+        ms[k] = (now() - t0) / reps * 1e3;
+    }
+}
+
+static int measure_beam(size_t n)
+{
+    ct_surface_params sp;
+    ct_surface_params_default(&sp);
+    sp.n = n, sp.rms_height = 0.0025, sp.rms_slope = 0;
+    ct_surface *s;
+    double *h = malloc(n * n * sizeof *h);
+    void *out = malloc(n * n * sizeof(float));
+    if (!h || !out || ct_surface_create(&sp, &s) || ct_surface_heights(s, 0, h)) return -1;
+    enum { BEAM, BEAM_POINT, WAVE, WAVE_SUN, KINDS };
+    ct_propagator *p[KINDS];
+    ct_workspace *ws[KINDS];
+    if (propagator_over(n, h, CT_PROP_BEAM, CT_SUN_RADIUS, &p[BEAM], &ws[BEAM]) ||
+        propagator_over(n, h, CT_PROP_BEAM, 0, &p[BEAM_POINT], &ws[BEAM_POINT]) ||
+        propagator_over(n, h, CT_PROP_ASM, 0, &p[WAVE], &ws[WAVE]) ||
+        propagator_over(n, h, CT_PROP_ASM, CT_SUN_RADIUS, &p[WAVE_SUN], &ws[WAVE_SUN]))
+        return -1;
+    int reps = n >= 1024 ? 5 : n >= 512 ? 15 : 40;
+    for (size_t d = 0; d <= BEAM_DEPTHS; d++) {
+        double z = d < BEAM_DEPTHS ? beam_depths[d] : -1, ms[BATCHES][KINDS], col[KINDS][BATCHES];
+        double x_wave[BATCHES], x_sun[BATCHES];
+        for (int b = 0; b < BATCHES; b++) {
+            time_slices(p, ws, KINDS, z, reps, out, ms[b]);
+            for (int k = 0; k < KINDS; k++) col[k][b] = ms[b][k];
+            x_wave[b] = ms[b][BEAM] / ms[b][WAVE], x_sun[b] = ms[b][BEAM] / ms[b][WAVE_SUN];
+        }
+        char depth[16];
+        snprintf(depth, sizeof depth, d < BEAM_DEPTHS ? "%g" : "all", z);
+        printf("%zu,%s,%.3f,%.3f,%.3f,%.3f,%.2f,%.2f\n", n, depth, median(col[BEAM], BATCHES),
+               median(col[BEAM_POINT], BATCHES), median(col[WAVE], BATCHES), median(col[WAVE_SUN], BATCHES),
+               median(x_wave, BATCHES), median(x_sun, BATCHES));
+        fflush(stdout);
+    }
+    for (int k = 0; k < KINDS; k++) ct_workspace_destroy(ws[k]), ct_propagator_destroy(p[k]);
+    ct_surface_destroy(s);
+    free(h), free(out);
+    return 0;
+}
+
+static int beam_main(int argc, char **argv)
+{
+    printf("n,depth_m,beam_ms,beam_point_ms,wave_ms,wave_sun_ms,x_wave,x_wave_sun\n");
+    if (argc < 1) return measure_beam(512) ? 1 : 0;
+    for (int i = 0; i < argc; i++)
+        if (measure_beam((size_t)strtoul(argv[i], NULL, 10))) return 1;
+    return 0;
+}
+
 int main(int argc, char **argv)
 {
     const char *wisdom = getenv("CAUSTAB_WISDOM");
     if (wisdom && *wisdom) ct_wisdom_load(wisdom);
+    if (argc > 1 && strcmp(argv[1], "--beam") == 0) {
+        int rc = beam_main(argc - 2, argv + 2);
+        if (wisdom && *wisdom) ct_wisdom_save(wisdom);
+        return rc;
+    }
     size_t sizes[16] = {256, 512, 1024};
     int count = 3;
     if (argc > 1) {

@@ -4,10 +4,10 @@
  *
  * The ray map X(x0) = x0 + (z + h(x0)) t(x0) (t: the refracted direction's
  * lateral travel per meter of depth, sun.c) is evaluated at the N x N
- * samples (S N x S N with S cells per pixel side) and each grid cell's image at depth z is taken as the
- * quadrilateral of its corners' images. Each cell carries the power its
- * source area intercepts and lays it uniformly over its image: the intensity is the
- * exact area coverage of the pixel grid by those images ("illumination
+ * samples (S N x S N with S cells per pixel side) and each grid cell's
+ * image at depth z is taken as the quadrilateral of its corners' images.
+ * Each cell carries the power its source area intercepts and lays it
+ * uniformly over its image: the intensity is the exact area coverage of the pixel grid by those images ("illumination
  * volumes", Nishita and Nakamae, SIGGRAPH 94), so one sample per pixel is
  * free of the point-splat noise of rays, energy is conserved exactly (the
  * mean is 1 to rounding), a flat surface gives 1 everywhere, and images
@@ -20,12 +20,19 @@
  * row then gives every pixel's coverage. An edge is shared by two
  * cells traversed in opposite senses, so it is drawn once with the
  * difference of their densities: 2 N^2 edges per slice (and a diagonal in
- * each cell the map folds). Edges are cut
- * into pieces at most one pixel long each way (coverage is additive over
- * pieces), and pieces are drawn in batches: first the geometry of every
- * piece of a batch (at most two rows, three cells in each: no branches,
- * so it vectorizes), then the adds. The tile is periodic: rows wrap, and
- * the cells a piece reaches past x = N (or below 0) fold onto the tile
+ * each cell the map folds). Edges are cut row by row into parts
+ * (coverage is additive over parts), and parts are drawn in batches:
+ * first the geometry of every part (no branches, so it vectorizes), then
+ * the adds -- four values and, for a part wider than two cells, a run
+ * over the cells it crosses whole. Most edges span one or two
+ * rows, so the edges of a block of cells are cut together, with selects
+ * instead of branches (split_short()); those stretched past a focus are
+ * gathered and cut again with up to five rows (split_long()), and only
+ * what is left -- longer still, a fold's diagonal, the seam -- is cut
+ * edge by edge (edge()). Each slice is drawn less the light's mean drift
+ * in whole pixels (an oblique sun's light lands tiles away at depth) and
+ * moved back when the rows are summed. The tile is periodic: rows wrap, and
+ * the cells a part reaches past x = N (or below 0) fold onto the tile
  * with a per-row constant that restores the running sum (add_folded()).
  * Sums are in double; a triangle whose image has collapsed (area below
  * DEGENERATE pixels^2, a fold) deposits its power at its centroid instead,
@@ -39,19 +46,21 @@
 #include "internal.h"
 
 #include <math.h>
+#include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
 
 /* An image below this area [pixels^2] is a fold: its power goes to a point
  * (the densities stay below ~1e9, whose rounding in the sums is ~1e-7). */
 #define DEGENERATE 1e-9
-#define BATCH 256  /* row parts whose geometry is computed together */
+#define BATCH 256  /* parts of edges cut one by one whose geometry is computed together */
 #define STRIDE 8   /* parts apart in the order of adds */
-
+#define BLOCK 64   /* cells whose edges are cut into parts together (32 and 128 measured alike) */
 
 struct ct_beams {
     size_t n, s, m;    /* N pixels, S x S cells per pixel, M = S N vertices per side */
     double reach;      /* the largest lateral travel per meter of depth [pixels / m] */
+    double drift[2];   /* the mean lateral travel per meter of depth [pixels / m] (x, y) */
     double *bx, *by;   /* M x M: vertex (i, j) at depth 0 [pixels, +1/2]: i / S + h t_x / dx */
     double *tx, *ty;   /* lateral travel per meter of depth [pixels / m] */
     double *power;     /* M x (M + 1): power intercepted around each vertex,
@@ -60,11 +69,19 @@ struct ct_beams {
 };
 
 /* Row parts of edges, as structure of arrays: the input (the part's x
- * extent, at most two pixels, the coverage it carries, its row on the
- * tile), then its first cell and the four values from there. */
-struct batch {
-    double lo[BATCH], hi[BATCH], d[BATCH], row[BATCH];
-    double k[BATCH], a0[BATCH], a1[BATCH], a2[BATCH], a3[BATCH];
+ * extent, the coverage it carries, its row on the tile), then what it adds
+ * to the row's derivative (parts_geometry()). */
+struct parts {
+    double *lo, *hi, *d, *row;
+    double *k0, *k1, *a0, *a1, *a2, *a3, *run;
+    int64_t *at0, *at1; /* k0, k1 as indices into the accumulator, or at0 = -1: folded */
+    uint32_t *live;  /* the parts that carry something */
+    size_t count, cap;
+};
+
+/* The gathered edges a block left, as split_long() takes them (zero: the densities' other term). */
+struct long_edges {
+    double x0[BLOCK], y0[BLOCK], x1[BLOCK], y1[BLOCK], w[BLOCK], zero[BLOCK], slow[BLOCK];
     size_t count;
 };
 
@@ -74,9 +91,14 @@ struct ct_beam_scratch {
     double *row_base;  /* N: the running sum's start per row (folding) */
     double *vx, *vy;   /* 2 x (M + 1): mapped vertices of two vertex rows */
     double *wa, *wb;   /* M: densities of the lower / upper triangle of a cell row */
+    double *wa_pad;    /* M + 1: 0, then wa */
     double *wb_prev;   /* M: the upper densities of the cell row above */
     double *area_a, *area_b; /* M: the image areas of a cell row's triangles */
-    struct batch *batch;
+    struct parts batch;      /* BATCH parts of the edges drawn one by one */
+    struct parts block;      /* 4 BLOCK parts: two for each edge of a block of cells */
+    struct parts long_parts; /* 5 BLOCK parts: five for each gathered edge */
+    double *slow;            /* 2 BLOCK: 1 where an edge of the block is gathered */
+    struct long_edges *long_edges;
 };
 
 ct_status ct_beams_create(size_t n, size_t s, ct_beams **out)
@@ -110,6 +132,7 @@ ct_status ct_beams_set_heights(ct_beams *b, const double *h, double tile, const 
 {
     size_t m = b->m, mm = m * m;
     b->reach = 0;
+    double sum[2] = {0, 0};
     double *f[3] = {malloc(mm * sizeof(double)), malloc(mm * sizeof(double)), malloc(mm * sizeof(double))};
     ct_status st = f[0] && f[1] && f[2] ? ct_surface_interpolant(h, b->n, tile, b->s, f)
                                         : ct_fail(CT_ENOMEM, "beams: out of memory");
@@ -126,13 +149,30 @@ ct_status ct_beams_set_heights(ct_beams *b, const double *h, double tile, const 
         b->tx[v] = tx * per_meter;
         b->ty[v] = ty * per_meter;
         b->reach = fmax(b->reach, fmax(fabs(b->tx[v]), fabs(b->ty[v])));
+        sum[0] += b->tx[v], sum[1] += b->ty[v];
         b->bx[v] = (double)i * step + 0.5 + f[0][v] * b->tx[v];  /* the ray starts on the surface, h above 0 */
         b->by[v] = (double)j * step + 0.5 + f[0][v] * b->ty[v];
         b->power[j * (m + 1) + i] = power * area;
         if (i == 0) b->power[j * (m + 1) + m] = power * area;
     }
     free(f[0]), free(f[1]), free(f[2]);
+    b->drift[0] = sum[0] / (double)mm, b->drift[1] = sum[1] / (double)mm;
     return st;
+}
+
+/* cap parts in one aligned block (one array a field) */
+static int parts_init(struct parts *p, size_t cap)
+{
+    double *all = NULL;
+    double **field[] = {&p->lo, &p->hi, &p->d, &p->row, &p->k0, &p->k1, &p->a0, &p->a1, &p->a2, &p->a3, &p->run};
+    size_t fields = sizeof field / sizeof *field;
+    if (posix_memalign((void **)&all, 64, fields * cap * sizeof *all) != 0) return 0;
+    if (!(p->live = malloc(cap * sizeof *p->live))) return free(all), 0;
+    if (posix_memalign((void **)&p->at0, 64, 2 * cap * sizeof *p->at0) != 0) return free(all), free(p->live), 0;
+    p->at1 = p->at0 + cap;
+    for (size_t f = 0; f < fields; f++) *field[f] = all + f * cap;
+    p->count = 0, p->cap = cap;
+    return 1;
 }
 
 ct_status ct_beam_scratch_create(const ct_beams *b, ct_beam_scratch **out)
@@ -145,11 +185,16 @@ ct_status ct_beam_scratch_create(const ct_beams *b, ct_beam_scratch **out)
     s->acc = malloc(n * n * sizeof *s->acc);
     s->row_base = malloc(n * sizeof *s->row_base);
     s->vx = malloc(2 * (m + 1) * sizeof *s->vx), s->vy = malloc(2 * (m + 1) * sizeof *s->vy);
-    s->wa = malloc(m * sizeof *s->wa), s->wb = malloc(m * sizeof *s->wb), s->wb_prev = malloc(m * sizeof *s->wb_prev);
+    /* wa has a 0 before it: the density left of cell 0 (drawn apart, at the seam) */
+    s->wa_pad = calloc(m + 1, sizeof *s->wa_pad), s->wa = s->wa_pad ? s->wa_pad + 1 : NULL;
+    s->wb = malloc(m * sizeof *s->wb), s->wb_prev = malloc(m * sizeof *s->wb_prev);
     s->area_a = malloc(m * sizeof *s->area_a), s->area_b = malloc(m * sizeof *s->area_b);
-    if (posix_memalign((void **)&s->batch, 64, sizeof *s->batch) != 0) s->batch = NULL;
+    s->slow = malloc(2 * BLOCK * sizeof *s->slow);
+    s->long_edges = calloc(1, sizeof *s->long_edges);
+    int parts = parts_init(&s->batch, BATCH) && parts_init(&s->block, 4 * BLOCK) &&
+                parts_init(&s->long_parts, 5 * BLOCK);
     if (!s->acc || !s->row_base || !s->vx || !s->vy || !s->wa || !s->wb || !s->wb_prev || !s->area_a ||
-        !s->area_b || !s->batch) {
+        !s->area_b || !s->slow || !s->long_edges || !parts) {
         ct_beam_scratch_destroy(s);
         CT_FAIL(CT_ENOMEM, "beams: out of memory for a %zu x %zu slice", n, n);
     }
@@ -159,8 +204,10 @@ ct_status ct_beam_scratch_create(const ct_beams *b, ct_beam_scratch **out)
 void ct_beam_scratch_destroy(ct_beam_scratch *s)
 {
     if (!s) return;
-    free(s->acc), free(s->row_base), free(s->vx), free(s->vy), free(s->wa), free(s->wb), free(s->wb_prev);
-    free(s->area_a), free(s->area_b), free(s->batch);
+    free(s->acc), free(s->row_base), free(s->vx), free(s->vy), free(s->wa_pad), free(s->wb), free(s->wb_prev);
+    free(s->area_a), free(s->area_b), free(s->slow), free(s->long_edges), free(s->batch.lo), free(s->block.lo);
+    free(s->long_parts.lo), free(s->batch.live), free(s->block.live), free(s->long_parts.live);
+    free(s->batch.at0), free(s->block.at0), free(s->long_parts.at0);
     free(s);
 }
 
@@ -174,7 +221,7 @@ static inline long floor_div(long a, long n) { return a >= 0 ? a / n : -((-a - 1
 static inline double floor_px(double x)
 {
     double r = (x + 0x1.8p52) - 0x1.8p52;
-    return r > x ? r - 1 : r;
+    return r - (r > x ? 1.0 : 0.0);  /* a select of constants: if-converted under -ftrapping-math */
 }
 
 /* a mod n in [0, n) for an a usually already there. */
@@ -197,90 +244,110 @@ static void add_folded(double *row, double *base, long n, long k, double v)
     *base -= v * (double)q;
 }
 
-/* a0 .. a3 to cells k .. k + 3 of row r. */
-static inline void add_four(ct_beam_scratch *s, long r, long k, double a0, double a1, double a2, double a3)
+/* A part's adds to row r, folded onto the tile: a0, a1 to cells k0,
+ * k0 + 1, a2, a3 to cells k1, k1 + 1 and run to each cell from k0 + 2 to
+ * k1 - 1 (the cells it crosses whole, none unless it is wide). */
+static void add_values_folded(ct_beam_scratch *s, long r, long k0, long k1, double a0, double a1, double a2,
+                              double a3, double run)
 {
     long n = (long)s->n;
-    double *row = s->acc + r * n;
-    if ((unsigned long)k < (unsigned long)(n - 3)) {
-        row[k] += a0;
-        row[k + 1] += a1;
-        row[k + 2] += a2;
-        row[k + 3] += a3;
+    double *row = s->acc + r * n, *base = s->row_base + r;
+    add_folded(row, base, n, k0, a0);
+    add_folded(row, base, n, k0 + 1, a1);
+    add_folded(row, base, n, k1, a2);
+    add_folded(row, base, n, k1 + 1, a3);
+    for (long c = k0 + 2; c < k1; c++) add_folded(row, base, n, c, run);
+}
+
+/* The geometry of every part. A part runs from x = lo to hi while its
+ * edge descends d in the row (signed, times the density). Within one cell
+ * c the coverage to the right of a piece of it is the piece's share of d
+ * times (c + 1 - its mid x) in cell c and all of it from cell c + 1 on, so
+ * the derivative goes to c and c + 1. A part is its head, the piece in its
+ * first cell k0, its tail, the piece in its last cell k1, and the cells it
+ * crosses whole in between, each of which gives half its share to itself
+ * and half to the next: a run of whole shares from k0 + 2 to k1 - 1, with
+ * the halves at the ends joining the head's second value and the tail's
+ * first. Selects instead of branches, so the loop vectorizes (whether a
+ * part crosses a border is a coin toss no branch predictor wins); the
+ * quotients are of differences formed exactly, so a near-vertical part
+ * loses no accuracy. */
+CT_INLINE void parts_geometry(struct parts *p, double n)
+{
+    int64_t *restrict at0 = p->at0, *restrict at1 = p->at1;
+    const double *restrict lo = p->lo, *restrict hi = p->hi, *restrict dd = p->d, *restrict row = p->row;
+    double *restrict k0 = p->k0, *restrict k1 = p->k1, *restrict a0 = p->a0, *restrict a1 = p->a1;
+    double *restrict a2 = p->a2, *restrict a3 = p->a3, *restrict run = p->run;
+    size_t count = p->count;
+#pragma GCC ivdep  /* the arrays are apart */
+    for (size_t e = 0; e < count; e++) {
+        double l = lo[e], h = hi[e], d = dd[e], fl = floor_px(l), fh = floor_px(h), t = h - l;
+        int one = fh == fl;  /* in one cell (t = 0 too) */
+        double per = d / (t > 0 ? t : 1), head_end = one ? h : fl + 1;
+        double p1 = one ? d : per * (head_end - l), c1 = p1 * (fl + 1 - 0.5 * (l + head_end));
+        double p3 = one ? 0 : per * (h - fh), c3 = p3 * (fh + 1 - 0.5 * (fh + h));
+        double whole = fh - fl - 1, half = whole > 0 ? 0.5 * per : 0;
+        k0[e] = fl, k1[e] = fh;
+        int inside = (fl >= 0) & (fh < n - 1);
+        at0[e] = inside ? (int64_t)(row[e] * n + fl) : -1;
+        at1[e] = inside ? (int64_t)(row[e] * n + fh) : -1;
+        a0[e] = c1;
+        a1[e] = p1 - c1 + half;
+        a2[e] = half + c3;
+        a3[e] = p3 - c3;
+        run[e] = per;
+    }
+}
+
+/* Part e's adds (see add_values_folded()): where they all fall on the
+ * tile, at the accumulator indices parts_geometry() formed. */
+CT_INLINE void add_part_values(ct_beam_scratch *s, const struct parts *p, size_t e)
+{
+    int64_t at0 = p->at0[e], at1 = p->at1[e];
+    if (at0 < 0) {
+        add_values_folded(s, (long)p->row[e], (long)p->k0[e], (long)p->k1[e], p->a0[e], p->a1[e], p->a2[e], p->a3[e],
+                   p->run[e]);
         return;
     }
-    double v[4] = {a0, a1, a2, a3};
-    for (long c = 0; c < 4; c++) add_folded(row, s->row_base + r, n, k + c, v[c]);
+    double *acc = s->acc;
+    acc[at0] += p->a0[e];
+    acc[at0 + 1] += p->a1[e];
+    acc[at1] += p->a2[e];
+    acc[at1 + 1] += p->a3[e];
+    for (int64_t c = at0 + 2; c < at1; c++) acc[c] += p->run[e];
 }
 
-/* The geometry of every row part in the batch. A part runs from x = lo to
- * hi (at most two cells apart) while its edge descends d in the row
- * (signed, times the density). Within one cell c the coverage to the right
- * of a segment is its d times (c + 1 - its mid x) in cell c and all of it
- * from cell c + 1 on, so the derivative goes to c and c + 1; a part is its
- * pieces in (up to) three cells, each with its share of d. Clamps instead
- * of branches, so the loop vectorizes (whether a part crosses a border is
- * a coin toss no branch predictor wins); the quotients are of differences
- * formed exactly, so a near-vertical part loses no accuracy. */
-CT_INLINE void batch_geometry(struct batch *bt)
+/* The geometry of the parts, then their adds. Parts come in the order of
+ * their edges, and neighbours add to the same cells: taken STRIDE apart,
+ * successive adds do not wait on each other's stores. The first `full`
+ * parts nearly all carry something (an edge's part in its first row);
+ * of the rest, those that carry nothing (an edge ended in an earlier row)
+ * are passed over. */
+CT_INLINE void draw_parts(ct_beam_scratch *s, struct parts *p, size_t full)
 {
-    const double *restrict lo = bt->lo, *restrict hi = bt->hi, *restrict dd = bt->d;
-    double *restrict kk = bt->k, *restrict a0 = bt->a0, *restrict a1 = bt->a1, *restrict a2 = bt->a2;
-    double *restrict a3 = bt->a3;
-    size_t count = bt->count;
-    for (size_t e = 0; e < count; e++) {
-        double l = lo[e], h = hi[e], d = dd[e], fl = floor_px(l), b1 = fl + 1, b2 = fl + 2, t = h - l;
-        double e1 = h < b1 ? h : b1, e2 = h < b2 ? (h > b1 ? h : b1) : b2, e3 = h > b2 ? h : b2;
-        double per = d / (t > 0 ? t : 1);
-        double p1 = t > 0 ? per * (e1 - l) : d, p2 = per * (e2 - b1), p3 = per * (e3 - b2);
-        double c1 = p1 * (b1 - 0.5 * (l + e1)), c2 = p2 * (b2 - 0.5 * (b1 + e2)), c3 = p3 * (b2 + 1 - 0.5 * (b2 + e3));
-        kk[e] = fl;
-        a0[e] = c1;
-        a1[e] = p1 - c1 + c2;
-        a2[e] = p2 - c2 + c3;
-        a3[e] = p3 - c3;
+    parts_geometry(p, (double)s->n);
+    size_t live = 0;
+    for (size_t e = full; e < p->count; e++) {  /* no branch: whether a part is empty is a coin toss */
+        p->live[live] = (uint32_t)e;
+        live += p->d[e] != 0;
     }
+    for (size_t phase = 0; phase < STRIDE; phase++)
+        for (size_t e = phase; e < full; e += STRIDE) add_part_values(s, p, e);
+    for (size_t phase = 0; phase < STRIDE; phase++)
+        for (size_t i = phase; i < live; i += STRIDE) add_part_values(s, p, p->live[i]);
+    p->count = 0;
 }
 
-CT_HOT static void flush(ct_beam_scratch *s)
-{
-    struct batch *bt = s->batch;
-    batch_geometry(bt);
-    /* parts come in the order of their edges, and neighbours add to the
-     * same cells: taken STRIDE apart, successive adds do not wait on each
-     * other's stores */
-    for (size_t phase = 0; phase < STRIDE; phase++)
-        for (size_t e = phase; e < bt->count; e += STRIDE)
-            add_four(s, (long)bt->row[e], (long)bt->k[e], bt->a0[e], bt->a1[e], bt->a2[e], bt->a3[e]);
-    bt->count = 0;
-}
+CT_HOT static void flush(ct_beam_scratch *s) { draw_parts(s, &s->batch, s->batch.count); }
 
 /* A part from x = xa to xb in row r (on the tile) carrying d. */
 static inline void add_part(ct_beam_scratch *s, long r, double xa, double xb, double d)
 {
-    struct batch *bt = s->batch;
+    struct parts *bt = &s->batch;
     size_t e = bt->count;
     int swap = xa > xb;
     bt->lo[e] = swap ? xb : xa, bt->hi[e] = swap ? xa : xb, bt->d[e] = d, bt->row[e] = (double)r;
     if (++bt->count == BATCH) flush(s);
-}
-
-/* A segment of an edge within row r, cut into parts at most two pixels
- * wide (the coverage is additive over parts). */
-CT_INLINE void row_segment(ct_beam_scratch *s, long r, double xa, double xb, double d)
-{
-    double width = fabs(xb - xa);
-    if (width <= 2) {
-        add_part(s, r, xa, xb, d);
-        return;
-    }
-    size_t parts = (size_t)ceil(width / 2);
-    double step = 1.0 / (double)parts, x = xa;
-    for (size_t i = 1; i <= parts; i++) {
-        double next = i == parts ? xb : xa + (xb - xa) * ((double)i * step);
-        add_part(s, r, x, next, d * step);
-        x = next;
-    }
 }
 
 /* Edge from (x0, y0) to (x1, y1) [raster coordinates] with density w on
@@ -298,14 +365,14 @@ CT_INLINE void edge(ct_beam_scratch *s, double x0, double y0, double x1, double 
     double fy = floor_px(y0), next = fy + 1;
     long r = wrap((long)fy, n);
     if (y1 <= next) {
-        row_segment(s, r, x0, x1, (y1 - y0) * w);
+        add_part(s, r, x0, x1, (y1 - y0) * w);
         return;
     }
     double dxdy = (x1 - x0) / (y1 - y0), x = x0, y = y0;
     for (;;) {
         int last = y1 <= next;
         double xe = last ? x1 : x0 + dxdy * (next - y0), ye = last ? y1 : next;
-        row_segment(s, r, x, xe, (ye - y) * w);
+        add_part(s, r, x, xe, (ye - y) * w);
         if (last) return;
         x = xe, y = ye, next += 1;
         if (++r == n) r = 0;
@@ -316,18 +383,21 @@ CT_INLINE void edge(ct_beam_scratch *s, double x0, double y0, double x1, double 
 static void point(ct_beam_scratch *s, double x, double y, double p)
 {
     long n = (long)s->n;
-    add_four(s, wrap((long)floor(y), n), (long)floor(x), p, -p, 0, 0);
+    long k = (long)floor(x);
+    add_values_folded(s, wrap((long)floor(y), n), k, k, p, -p, 0, 0, 0);
 }
 
 /* Vertex row j (0 .. M; row M is row 0 one tile, N pixels, down) at depth
- * z into (vx, vy)[0 .. M]; column M is column 0 one tile right. */
-CT_HOT static void map_row(const ct_beams *b, size_t j, double z, double *restrict vx, double *restrict vy)
+ * z into (vx, vy)[0 .. M], less the whole pixels (sx, sy) the light has
+ * drifted on average; column M is column 0 one tile right. */
+CT_HOT static void map_row(const ct_beams *b, size_t j, double z, double sx, double sy, double *restrict vx,
+                           double *restrict vy)
 {
     size_t m = b->m, jr = j % m;
-    double shift = j == m ? (double)b->n : 0;
+    double shift = (j == m ? (double)b->n : 0) - sy;
     const double *bx = b->bx + jr * m, *by = b->by + jr * m, *tx = b->tx + jr * m, *ty = b->ty + jr * m;
     for (size_t i = 0; i < m; i++) {
-        vx[i] = bx[i] + z * tx[i];
+        vx[i] = bx[i] + z * tx[i] - sx;
         vy[i] = by[i] + z * ty[i] + shift;
     }
     vx[m] = vx[0] + (double)b->n;
@@ -384,22 +454,114 @@ CT_HOT static void row_densities(const ct_beams *b, ct_beam_scratch *s, size_t j
     }
 }
 
+/* r mod n for an integer r (as a double, |r| < 2^51): the rounded
+ * quotient's floor can be one off, which the two selects mend. */
+CT_INLINE double row_on_tile(double r, double n)
+{
+    double t = r - floor_px(r / n) * n;
+    t += t < 0 ? n : 0.0;
+    return t - (t >= n ? n : 0.0);
+}
+
+/* The edges c = 0 .. count - 1 from (xa, ya)[c] to (xb, yb)[c] with
+ * densities wl[c] - wr[c], cut into the parts edge() would cut them into
+ * when an edge spans at most ROWS rows: the part of its q-th row at first + c + q stride
+ * (carrying nothing past the edge's end). Any other edge carries nothing
+ * here and slow[first + c] marks it. The boundaries' x are formed as
+ * edge() forms them, so the parts are the same to the bit. Selects, no
+ * branches: the loop vectorizes. */
+#define SPLIT_EDGES(NAME, ROWS)                                                                              \
+    CT_HOT static void NAME(struct parts *p, double *slow_out, size_t first, size_t count, size_t stride,    \
+                            double n, const double *restrict xa, const double *restrict ya,                  \
+                            const double *restrict xb, const double *restrict yb, const double *restrict wl, \
+                            const double *restrict wr)                                                       \
+    {                                                                                                        \
+        double *restrict lo = p->lo + first, *restrict hi = p->hi + first, *restrict dd = p->d + first;     \
+        double *restrict row = p->row + first, *restrict slow = slow_out + first;                           \
+        _Pragma("GCC ivdep") /* the arrays are apart: no run-time alias checks needed */                     \
+        for (size_t c = 0; c < count; c++) {                                                                 \
+            int down = ya[c] <= yb[c];                                                                       \
+            double x0 = down ? xa[c] : xb[c], y0 = down ? ya[c] : yb[c], x1 = down ? xb[c] : xa[c];          \
+            double y1 = down ? yb[c] : ya[c], w = (wl[c] - wr[c]) * (down ? 1.0 : -1.0);                    \
+            double fy = floor_px(y0), dxdy = (x1 - x0) / (y1 > y0 ? y1 - y0 : 1); /* never 0 / 0 */          \
+            double r = row_on_tile(fy, n), xs = x0, ys = y0;                                                 \
+            int one_by_one = y1 > fy + ROWS;                                                                 \
+            for (int q = 0; q < ROWS; q++) {                                                                 \
+                double next = fy + (q + 1);                                                                  \
+                int last = y1 <= next;                                                                       \
+                double xe = last ? x1 : x0 + dxdy * (next - y0), ye = last ? y1 : next;                      \
+                size_t e = c + (size_t)q * stride;                                                           \
+                lo[e] = xs < xe ? xs : xe, hi[e] = xs < xe ? xe : xs;                                        \
+                dd[e] = (ye - ys) * w, row[e] = r;                                                           \
+                xs = xe, ys = ye;                                                                            \
+                r += r + 1 < n ? 1.0 : 1.0 - n;                                                              \
+            }                                                                                                \
+            slow[c] = one_by_one;                                                                            \
+            for (int q = 0; q < ROWS; q++) dd[c + (size_t)q * stride] *= one_by_one ? 0.0 : 1.0;             \
+        }                                                                                                    \
+    }
+SPLIT_EDGES(split_short, 2)  /* the edges of a block: most span one or two rows */
+SPLIT_EDGES(split_long, 5)   /* the rest, gathered: stretched past a focus */
+
+/* Draws the gathered edges: those split_long() cuts in parts, the rest one by one. */
+CT_HOT static void draw_long(ct_beam_scratch *s)
+{
+    struct long_edges *l = s->long_edges;
+    struct parts *p = &s->long_parts;
+    split_long(p, l->slow, 0, l->count, l->count, (double)s->n, l->x0, l->y0, l->x1, l->y1, l->w, l->zero);
+    p->count = 5 * l->count;
+    draw_parts(s, p, l->count);
+    for (size_t c = 0; c < l->count; c++)
+        if (l->slow[c]) edge(s, l->x0[c], l->y0[c], l->x1[c], l->y1[c], l->w[c]);
+    l->count = 0;
+}
+
+static void gather_long(ct_beam_scratch *s, double x0, double y0, double x1, double y1, double w)
+{
+    struct long_edges *l = s->long_edges;
+    size_t c = l->count;
+    l->x0[c] = x0, l->y0[c] = y0, l->x1[c] = x1, l->y1[c] = y1, l->w[c] = w;
+    if (++l->count == BLOCK) draw_long(s);
+}
+
 /* The edges that start on vertex row j: along x (between cell row j and
  * the row above), along y (between cells i - 1 and i), and the diagonal
  * inside a cell only where it folds; each once with the difference of the
  * densities on its sides, except at the tile's seam, where cell N - 1's
  * right side (at x ~ N) and cell 0's left side (at x ~ 0) are drawn apart:
  * each outline must close where it lies for the folding in add_folded()
- * to hold. */
+ * to hold. The edges along x and y go in blocks of BLOCK cells, split
+ * into parts together; those that reach further are gathered and split
+ * again with more rows; what is left, the diagonals and the seam are
+ * drawn one by one (edge()). */
 CT_HOT static void row_edges(ct_beam_scratch *s, const double *x0, const double *y0, const double *x1, const double *y1)
 {
     size_t m = s->m;
-    for (size_t i = 0; i < m; i++) {
-        edge(s, x0[i], y0[i], x0[i + 1], y0[i + 1], s->wa[i] - s->wb_prev[i]);
-        edge(s, x0[i], y0[i], x1[i], y1[i], (i ? s->wa[i - 1] : 0) - s->wb[i]);
-        if (s->wb[i] != s->wa[i]) edge(s, x0[i], y0[i], x1[i + 1], y1[i + 1], s->wb[i] - s->wa[i]);
+    double n = (double)s->n;
+    const double *wa = s->wa, *wb = s->wb, *wp = s->wb_prev;
+    struct parts *p = &s->block;
+    for (size_t i0 = 0; i0 < m; i0 += BLOCK) {
+        size_t cells = m - i0 < BLOCK ? m - i0 : BLOCK, half = 2 * cells;
+        const double *bx0 = x0 + i0, *by0 = y0 + i0, *bx1 = x1 + i0, *by1 = y1 + i0;
+        split_short(p, s->slow, 0, cells, half, n, bx0, by0, bx0 + 1, by0 + 1, wa + i0, wp + i0);
+        split_short(p, s->slow, cells, cells, half, n, bx0, by0, bx1, by1, wa + i0 - 1, wb + i0);
+        p->count = 2 * half;
+        draw_parts(s, p, half);
+        size_t gathered = 0;
+        for (size_t c = 0; c < half; c++) {  /* no branch, as in draw_parts() */
+            p->live[gathered] = (uint32_t)c;
+            gathered += s->slow[c] != 0;
+        }
+        for (size_t g = 0; g < gathered; g++) {
+            size_t c = p->live[g], i = i0 + c % cells;
+            if (c < cells) gather_long(s, x0[i], y0[i], x0[i + 1], y0[i + 1], wa[i] - wp[i]);
+            else gather_long(s, x0[i], y0[i], x1[i], y1[i], wa[i - 1] - wb[i]);
+        }
     }
-    edge(s, x0[m], y0[m], x1[m], y1[m], s->wa[m - 1]);
+    if (s->long_edges->count) draw_long(s);
+    for (size_t i = 0; i < m; i++)
+        if (wb[i] != wa[i]) edge(s, x0[i], y0[i], x1[i + 1], y1[i + 1], wb[i] - wa[i]);
+    edge(s, x0[m], y0[m], x1[m], y1[m], wa[m - 1]);
 }
 
 ct_status ct_beams_check_depth(const ct_beams *b, double z)
@@ -412,22 +574,36 @@ ct_status ct_beams_check_depth(const ct_beams *b, double z)
     return CT_OK;
 }
 
+/* Row r of the accumulator, drawn less (sx, sy), as the coverage's row
+ * (r + sy) mod N from column sx mod N on: out[N][N], [y][x]. */
+#define PUT_ROW(REAL)                                                            \
+    do {                                                                         \
+        REAL *o = (REAL *)out + ((r + sy) % n) * n;                              \
+        for (size_t i = 0, c = sx; i < n; i++, c = c + 1 < n ? c + 1 : 0) o[c] = (REAL)(sum += a[i]); \
+    } while (0)
+
 CT_HOT static void beams_intensity_cloned(const ct_beams *b, double z, ct_beam_scratch *s, ct_precision prec, void *out)
 {
     size_t n = b->n, m = b->m;
     memset(s->acc, 0, n * n * sizeof *s->acc);
     memset(s->row_base, 0, n * sizeof *s->row_base);
-    s->batch->count = 0;
+    s->batch.count = 0;
+    /* Drawn where the light lands less its mean drift in whole pixels, so
+     * that the parts of an oblique sun's light fall on the tile (folding is
+     * slow) and not tiles away; the coverage is periodic, so moving it back
+     * is an index shift. */
+    double dx = nearbyint(z * b->drift[0]), dy = nearbyint(z * b->drift[1]), nd = (double)n;
+    size_t sx = (size_t)(dx - floor(dx / nd) * nd) % n, sy = (size_t)(dy - floor(dy / nd) * nd) % n;
     double *x0 = s->vx, *y0 = s->vy, *x1 = s->vx + m + 1, *y1 = s->vy + m + 1;
     /* the upper densities of the last cell row border row 0 from above
      * (areas only: its deposits are made when the loop reaches it) */
-    map_row(b, m - 1, z, x0, y0);
-    map_row(b, m, z, x1, y1);
+    map_row(b, m - 1, z, dx, dy, x0, y0);
+    map_row(b, m, z, dx, dy, x1, y1);
     row_densities(b, s, m - 1, x0, y0, x1, y1, 0);
     memcpy(s->wb_prev, s->wb, m * sizeof *s->wb);
-    map_row(b, 0, z, x0, y0);
+    map_row(b, 0, z, dx, dy, x0, y0);
     for (size_t j = 0; j < m; j++) {
-        map_row(b, j + 1, z, x1, y1);
+        map_row(b, j + 1, z, dx, dy, x1, y1);
         row_densities(b, s, j, x0, y0, x1, y1, 1);
         row_edges(s, x0, y0, x1, y1);
         memcpy(s->wb_prev, s->wb, m * sizeof *s->wb);
@@ -438,13 +614,8 @@ CT_HOT static void beams_intensity_cloned(const ct_beams *b, double z, ct_beam_s
     for (size_t r = 0; r < n; r++) {
         const double *a = s->acc + r * n;
         double sum = s->row_base[r];
-        if (prec == CT_DOUBLE) {
-            double *o = (double *)out + r * n;
-            for (size_t i = 0; i < n; i++) o[i] = sum += a[i];
-        } else {
-            float *o = (float *)out + r * n;
-            for (size_t i = 0; i < n; i++) o[i] = (float)(sum += a[i]);
-        }
+        if (prec == CT_DOUBLE) PUT_ROW(double);
+        else PUT_ROW(float);
     }
 }
 

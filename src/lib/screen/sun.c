@@ -182,7 +182,9 @@ ct_status ct_sun_disk_create(size_t n, double tile, const ct_refraction *light, 
     double a, b;
     disk_axes(light, radius_deg, &a, &b);
     s->axis = fmax(a, b);
-    s->table_len = (size_t)(RADIAL_STEPS * (double)n) + 4;  /* s up to sqrt(2) N/2 steps */
+    /* a bin's radius is at most |(l, m)| <= sqrt(2) N / 2 steps (the axes
+     * are scaled by at most 1): the table ends past it */
+    s->table_len = (size_t)(RADIAL_STEPS * 0.7072 * (double)n) + 4;
     s->radius = malloc(n * s->nh * sizeof *s->radius);
     ct_status st = s->radius ? plan_pair(s, ct_fftw_flags(effort)) : ct_fail(CT_ENOMEM, "sun: out of memory");
     if (st != CT_OK) {
@@ -241,18 +243,35 @@ void ct_sun_scratch_destroy(ct_sun_scratch *s)
 /* 2 J1(x) / x, continuous at 0. */
 static double airy(double x) { return fabs(x) < 1e-8 ? 1.0 - x * x / 8 : 2.0 * j1(x) / x; }
 
-/* The spectrum times the disk's transform (with the 1/N^2 of the pair). */
+/* The spectrum times the disk's transform (with the 1/N^2 of the pair).
+ * The radii stay inside the table (ct_sun_disk_create), so every lookup
+ * is in bounds without a test, and the loop vectorizes (gathers). */
 #define SUN_MULTIPLY(REAL)                                                                 \
     do {                                                                                   \
-        REAL *spec = s->spec;                                                              \
+        REAL *restrict spec = s->spec;                                                     \
+        const double *restrict radius = d->radius, *restrict table = s->table;            \
         for (size_t b = 0; b < n * nh; b++) {                                              \
-            double u = d->radius[b], f = floor(u);                                         \
-            size_t t = (size_t)f;                                                          \
-            double w = u - f;                                                              \
-            REAL m = (REAL)((t + 1 < d->table_len ? s->table[t] * (1 - w) + s->table[t + 1] * w : 0) * scale); \
+            double u = radius[b];                                                          \
+            size_t t = (size_t)u;  /* u >= 0: the floor */                                 \
+            double w = u - (double)t;                                                      \
+            REAL m = (REAL)((table[t] * (1 - w) + table[t + 1] * w) * scale);              \
             spec[2 * b] *= m;                                                              \
             spec[2 * b + 1] *= m;                                                          \
         }                                                                                  \
+    } while (0)
+
+/* r2c, multiply, c2r. A slice aligned as FFTW planned (the library's own
+ * buffers are) is transformed where it lies (an out-of-place r2c leaves
+ * its input alone); any other goes through the scratch copy. */
+#define SUN_FILTER(FFTW, REAL)                                                           \
+    do {                                                                                 \
+        REAL *in = slice;                                                                \
+        int direct = FFTW##alignment_of(in) == FFTW##alignment_of(s->real);              \
+        if (!direct) memcpy(s->real, slice, nn * sizeof(REAL)), in = s->real;            \
+        FFTW##execute_dft_r2c(d->fwd, in, s->spec);                                      \
+        SUN_MULTIPLY(REAL);                                                              \
+        FFTW##execute_dft_c2r(d->inv, s->spec, in);                                      \
+        if (!direct) memcpy(slice, s->real, nn * sizeof(REAL));                          \
     } while (0)
 
 CT_HOT static void sun_disk_apply_cloned(const ct_sun_disk *d, ct_sun_scratch *s, double z, ct_precision prec, void *slice)
@@ -263,17 +282,8 @@ CT_HOT static void sun_disk_apply_cloned(const ct_sun_disk *d, ct_sun_scratch *s
     double dq = d->dk / RADIAL_STEPS, scale = 1.0 / (double)nn;
     for (size_t t = 0; t < d->table_len; t++) s->table[t] = airy((double)t * dq * r);
     (void)prec;  /* the disk was made for the slices' precision */
-    if (d->precision == CT_DOUBLE) {
-        memcpy(s->real, slice, nn * sizeof(double));
-        fftw_execute_dft_r2c(d->fwd, s->real, s->spec);
-        SUN_MULTIPLY(double);
-        fftw_execute_dft_c2r(d->inv, s->spec, slice);
-    } else {
-        memcpy(s->real, slice, nn * sizeof(float));
-        fftwf_execute_dft_r2c(d->fwd, s->real, s->spec);
-        SUN_MULTIPLY(float);
-        fftwf_execute_dft_c2r(d->inv, s->spec, slice);
-    }
+    if (d->precision == CT_DOUBLE) SUN_FILTER(fftw_, double);
+    else SUN_FILTER(fftwf_, float);
 }
 
 /* The clones of a non-static function would be exported whatever the
