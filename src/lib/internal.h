@@ -96,6 +96,12 @@ void ct_parallel_for(int threads, size_t count, ct_range_fn fn, void *ctx);
 /* Seconds on the monotonic clock (parallel.c): the library's timings. */
 double ct_wall_seconds(void);
 
+/* Large arrays (buffers.c): 2 MiB aligned on transparent huge pages from
+ * 2 MiB up, 64-byte aligned below (any FFTW plan runs on them); NULL for
+ * 0 bytes or out of memory. Freed with ct_free_big. */
+void *ct_alloc_big(size_t bytes);
+void ct_free_big(void *ptr);
+
 /* ct_stack_run_channels that also adds to *compute_seconds the time its
  * compute threads spent computing slices (summed over threads). */
 ct_status ct_stack_run_timed(const ct_propagator *const *props, size_t channels, const double *z, size_t count,
@@ -252,14 +258,14 @@ ct_status ct_gradient(const double *h, size_t n, double tile, double *gx, double
 ct_status ct_slope_stats(const double *h, size_t n, double tile, const double *toward,
                          double *max_slope, double *rms_slope, double *max_toward);
 /* ct_surface_heights on the caller's work (ct_surface_work_bytes, from
- * fftw_malloc), on the calling thread only: several threads may call it
+ * ct_alloc_big), on the calling thread only: several threads may call it
  * at once on one surface, each with its own work and h (surface.c). */
 size_t ct_surface_work_bytes(const ct_surface *s);
 ct_status ct_surface_heights_with(const ct_surface *s, double t, void *work, double *h);
 
 /* The same, planned once for many height fields (screen.c): create and
  * destroy on one thread (FFTW's planner); stats from any thread at once,
- * each with its own work of ct_slope_work_bytes(n) from fftw_malloc. */
+ * each with its own work of ct_slope_work_bytes(n) from ct_alloc_big. */
 typedef struct ct_slope_plan ct_slope_plan;
 ct_status ct_slope_plan_create(size_t n, double tile, ct_slope_plan **out);
 size_t ct_slope_work_bytes(size_t n);

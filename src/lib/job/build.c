@@ -230,8 +230,8 @@ static void slope_samples(void *ctx, size_t f0, size_t f1)
     struct slope_pass *p = ctx;
     const ct_job *j = p->r->job;
     size_t n = j->surface.n;
-    void *surf = fftw_malloc(ct_surface_work_bytes(p->r->surface)), *work = fftw_malloc(ct_slope_work_bytes(n));
-    double *h = malloc(n * n * sizeof *h);
+    void *surf = ct_alloc_big(ct_surface_work_bytes(p->r->surface)), *work = ct_alloc_big(ct_slope_work_bytes(n));
+    double *h = ct_alloc_big(n * n * sizeof *h);
     for (size_t f = f0; f < f1 && surf && work && h; f++) {
         double rms;
         ct_surface_heights_with(p->r->surface, slope_time(j, f), surf, h);  /* times are finite: checked */
@@ -239,7 +239,7 @@ static void slope_samples(void *ctx, size_t f0, size_t f1)
         if (f == 0) memcpy(p->r->h, h, n * n * sizeof *h);
     }
     if (!surf || !work || !h) p->failed = 1;
-    fftw_free(surf), fftw_free(work), free(h);
+    ct_free_big(surf), ct_free_big(work), ct_free_big(h);
 }
 
 /* Largest slope the screen will have (the sampling rule must hold for
@@ -319,7 +319,7 @@ static ct_status prepare(struct run *r)
     double toward_sun;
     char *wisdom = ct_wisdom_set_aside();  /* the same heights and slopes in every job */
     ct_status st = ct_surface_create(&sp, &r->surface);
-    if (st == CT_OK && !(r->h = malloc(n * n * sizeof *r->h))) st = ct_fail(CT_ENOMEM, "heights: out of memory");
+    if (st == CT_OK && !(r->h = ct_alloc_big(n * n * sizeof *r->h))) st = ct_fail(CT_ENOMEM, "heights: out of memory");
     if (st == CT_OK) st = slopes_over_frames(r, &r->res->max_slope, &toward_sun);
     ct_wisdom_restore(wisdom);
     CT_TRY(st);
@@ -710,7 +710,7 @@ ct_status ct_section_run(const ct_job *job, int axis, double position, const ct_
         info.section_position = position;
         st = run_line(&r, axis, position, &info);
     }
-    free(r.h);
+    ct_free_big(r.h);
     destroy_props(&r);
     ct_surface_destroy(r.surface);
     return st;
@@ -724,7 +724,7 @@ ct_status ct_job_prepare_only(const ct_job *job, const ct_job_hooks *hooks, ct_j
     CT_TRY(check_outputs(job));  /* a plan may have no outputs */
     CT_TRY(check_memory(job));   /* the set-up allocates at full N */
     ct_status st = prepare(&r);
-    free(r.h);
+    ct_free_big(r.h);
     destroy_props(&r);
     ct_surface_destroy(r.surface);
     return st;
@@ -759,7 +759,7 @@ ct_status ct_job_run(const ct_job *job, const ct_job_hooks *hooks, ct_job_result
     free(r.scaled);
     free(r.fetched);
     free(r.z_here);
-    free(r.h);
+    ct_free_big(r.h);
     destroy_props(&r);
     ct_surface_destroy(r.surface);
     return st;

@@ -111,9 +111,9 @@ ct_status ct_beams_create(size_t n, size_t s, ct_beams **out)
     ct_beams *b = calloc(1, sizeof *b);
     if (!b) CT_FAIL(CT_ENOMEM, "beams: out of memory");
     b->n = n, b->s = s, b->m = m;
-    b->bx = malloc(mm * sizeof *b->bx), b->by = malloc(mm * sizeof *b->by);
-    b->tx = malloc(mm * sizeof *b->tx), b->ty = malloc(mm * sizeof *b->ty);
-    b->power = malloc(m * (m + 1) * sizeof *b->power);
+    b->bx = ct_alloc_big(mm * sizeof *b->bx), b->by = ct_alloc_big(mm * sizeof *b->by);
+    b->tx = ct_alloc_big(mm * sizeof *b->tx), b->ty = ct_alloc_big(mm * sizeof *b->ty);
+    b->power = ct_alloc_big(m * (m + 1) * sizeof *b->power);
     if (!b->bx || !b->by || !b->tx || !b->ty || !b->power) {
         ct_beams_destroy(b);
         CT_FAIL(CT_ENOMEM, "beams: out of memory for %zu x %zu beams", m, m);
@@ -124,7 +124,7 @@ ct_status ct_beams_create(size_t n, size_t s, ct_beams **out)
 void ct_beams_destroy(ct_beams *b)
 {
     if (!b) return;
-    free(b->bx), free(b->by), free(b->tx), free(b->ty), free(b->power);
+    ct_free_big(b->bx), ct_free_big(b->by), ct_free_big(b->tx), ct_free_big(b->ty), ct_free_big(b->power);
     free(b);
 }
 
@@ -133,7 +133,7 @@ ct_status ct_beams_set_heights(ct_beams *b, const double *h, double tile, const 
     size_t m = b->m, mm = m * m;
     b->reach = 0;
     double sum[2] = {0, 0};
-    double *f[3] = {malloc(mm * sizeof(double)), malloc(mm * sizeof(double)), malloc(mm * sizeof(double))};
+    double *f[3] = {ct_alloc_big(mm * sizeof(double)), ct_alloc_big(mm * sizeof(double)), ct_alloc_big(mm * sizeof(double))};
     ct_status st = f[0] && f[1] && f[2] ? ct_surface_interpolant(h, b->n, tile, b->s, f)
                                         : ct_fail(CT_ENOMEM, "beams: out of memory");
     double per_meter = (double)b->n / tile, step = 1.0 / (double)b->s, area = step * step;
@@ -155,7 +155,7 @@ ct_status ct_beams_set_heights(ct_beams *b, const double *h, double tile, const 
         b->power[j * (m + 1) + i] = power * area;
         if (i == 0) b->power[j * (m + 1) + m] = power * area;
     }
-    free(f[0]), free(f[1]), free(f[2]);
+    ct_free_big(f[0]), ct_free_big(f[1]), ct_free_big(f[2]);
     b->drift[0] = sum[0] / (double)mm, b->drift[1] = sum[1] / (double)mm;
     return st;
 }
@@ -182,7 +182,7 @@ ct_status ct_beam_scratch_create(const ct_beams *b, ct_beam_scratch **out)
     if (!s) CT_FAIL(CT_ENOMEM, "beams: out of memory");
     size_t n = b->n, m = b->m;
     s->n = n, s->m = m;
-    s->acc = malloc(n * n * sizeof *s->acc);
+    s->acc = ct_alloc_big(n * n * sizeof *s->acc);
     s->row_base = malloc(n * sizeof *s->row_base);
     s->vx = malloc(2 * (m + 1) * sizeof *s->vx), s->vy = malloc(2 * (m + 1) * sizeof *s->vy);
     /* wa has a 0 before it: the density left of cell 0 (drawn apart, at the seam) */
@@ -204,7 +204,7 @@ ct_status ct_beam_scratch_create(const ct_beams *b, ct_beam_scratch **out)
 void ct_beam_scratch_destroy(ct_beam_scratch *s)
 {
     if (!s) return;
-    free(s->acc), free(s->row_base), free(s->vx), free(s->vy), free(s->wa_pad), free(s->wb), free(s->wb_prev);
+    ct_free_big(s->acc), free(s->row_base), free(s->vx), free(s->vy), free(s->wa_pad), free(s->wb), free(s->wb_prev);
     free(s->area_a), free(s->area_b), free(s->slow), free(s->long_edges), free(s->batch.lo), free(s->block.lo);
     free(s->long_parts.lo), free(s->batch.live), free(s->block.live), free(s->long_parts.live);
     free(s->batch.at0), free(s->block.at0), free(s->long_parts.at0);

@@ -30,7 +30,6 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
-#include <sys/mman.h>
 #include <unistd.h>
 
 struct ct_propagator;
@@ -104,22 +103,6 @@ struct ct_section {
     void *plan;         /* 1D inverse, in place on g */
 };
 
-/* Large buffers: 2 MiB aligned and marked for transparent huge pages (the
- * column pass strides through N rows; huge pages spare the TLB). Small
- * ones: 64-byte aligned, which satisfies every FFTW SIMD codelet, so plans
- * made on one buffer run on any other. */
-static void *ct_alloc_big(size_t bytes)
-{
-    size_t align = bytes >= ((size_t)2 << 20) ? ((size_t)2 << 20) : 64;
-    void *ptr = NULL;
-    if (bytes == 0 || posix_memalign(&ptr, align, bytes) != 0) return NULL;
-#ifdef MADV_HUGEPAGE
-    if (align > 64) madvise(ptr, bytes, MADV_HUGEPAGE);
-#endif
-    return ptr;
-}
-
-static void ct_free_big(void *ptr) { free(ptr); }
 
 #define KSUFFIX f
 #define KFLOAT 1
@@ -209,8 +192,8 @@ static ct_status check_optics(const ct_optics *o)
 static ct_status create_wave(ct_propagator *p)
 {
     size_t side = p->oblique ? p->n : p->nq;
-    p->rate = malloc(side * side * sizeof *p->rate);
-    p->decay = malloc(side * side * sizeof *p->decay);
+    p->rate = ct_alloc_big(side * side * sizeof *p->rate);
+    p->decay = ct_alloc_big(side * side * sizeof *p->decay);
     p->prop_end = malloc(p->nq * sizeof *p->prop_end);
     if (!p->rate || !p->decay || !p->prop_end)
         CT_FAIL(CT_ENOMEM, "propagator %zu x %zu: out of memory", p->n, p->n);
@@ -272,8 +255,8 @@ void ct_propagator_destroy(ct_propagator *p)
     ct_rays_destroy(p->rays);
     ct_beams_destroy(p->beams);
     ct_sun_disk_destroy(p->sun);
-    free(p->rate);
-    free(p->decay);
+    ct_free_big(p->rate);
+    ct_free_big(p->decay);
     free(p->prop_end);
     free(p);
 }

@@ -209,7 +209,7 @@ static void K(field)(const ct_propagator *p, double z, ct_workspace *ws, double 
  * so T is folded once over the summed axis (T(l) + T(-l)): per depth that
  * leaves N (N/2 + 1) multiply-adds against the same transfer rows a full
  * slice uses, and one 1D inverse FFT of length N. */
-static void K(line_intensity)(const ct_propagator *p, ct_section *ln, double z, void *out)
+CT_HOT static void K(line_intensity)(const ct_propagator *p, ct_section *ln, double z, void *out)
 {
     size_t n = p->n, nq = p->nq;
     REAL *hq = (REAL *)ln->hq, *restrict hfull = (REAL *)ln->hfull, *restrict g = (REAL *)ln->g;

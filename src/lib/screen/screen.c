@@ -49,7 +49,7 @@ struct ct_slope_plan {
 };
 
 /* The caller's scratch: real N^2, two half spectra, gx N^2; offsets in
- * doubles, each a multiple of 8 (64 bytes) from an fftw_malloc base. */
+ * doubles, each a multiple of 8 (64 bytes) from a ct_alloc_big base. */
 static size_t round8(size_t v) { return (v + 7) / 8 * 8; }
 static size_t half_doubles(size_t n) { return round8(2 * n * (n / 2 + 1)); }
 
@@ -70,9 +70,9 @@ ct_status ct_slope_plan_create(size_t n, double tile, ct_slope_plan **out)
 {
     *out = NULL;
     ct_slope_plan *sp = calloc(1, sizeof *sp);
-    double *work = fftw_malloc(ct_slope_work_bytes(n));
+    double *work = ct_alloc_big(ct_slope_work_bytes(n));
     if (!sp || !work) {
-        free(sp), fftw_free(work);
+        free(sp), ct_free_big(work);
         CT_FAIL(CT_ENOMEM, "slope of %zu x %zu heights: out of memory", n, n);
     }
     sp->n = n, sp->tile = tile;
@@ -80,7 +80,7 @@ ct_status ct_slope_plan_create(size_t n, double tile, ct_slope_plan **out)
     fftw_complex *hs = (fftw_complex *)(work + round8(n * n)), *ds = (fftw_complex *)(work + round8(n * n) + half_doubles(n));
     sp->fwd = fftw_plan_dft_r2c_2d((int)n, (int)n, real, hs, FFTW_ESTIMATE);
     sp->inv = fftw_plan_dft_c2r_2d((int)n, (int)n, ds, real, FFTW_ESTIMATE);
-    fftw_free(work);
+    ct_free_big(work);
     if (!sp->fwd || !sp->inv) {
         ct_slope_plan_destroy(sp);
         CT_FAIL(CT_EFFTW, "slope: FFTW plan %zu x %zu failed", n, n);
@@ -127,7 +127,7 @@ static ct_status with_plan(size_t n, double tile, ct_slope_plan **sp, double **w
 {
     *work = NULL;
     CT_TRY(ct_slope_plan_create(n, tile, sp));
-    if (!(*work = fftw_malloc(ct_slope_work_bytes(n)))) {
+    if (!(*work = ct_alloc_big(ct_slope_work_bytes(n)))) {
         ct_slope_plan_destroy(*sp);
         *sp = NULL;
         CT_FAIL(CT_ENOMEM, "slope of %zu x %zu heights: out of memory", n, n);
@@ -142,7 +142,7 @@ ct_status ct_gradient(const double *h, size_t n, double tile, double *gx, double
     CT_TRY(with_plan(n, tile, &sp, &work));
     const double *g = gradient_into(sp, h, work, gx);
     memcpy(gy, g, n * n * sizeof *gy);
-    fftw_free(work);
+    ct_free_big(work);
     ct_slope_plan_destroy(sp);
     return CT_OK;
 }
@@ -154,7 +154,7 @@ ct_status ct_slope_stats(const double *h, size_t n, double tile, const double *t
     double *work;
     CT_TRY(with_plan(n, tile, &sp, &work));
     ct_slope_plan_stats(sp, h, toward, work, max_slope, rms_slope, max_toward);
-    fftw_free(work);
+    ct_free_big(work);
     ct_slope_plan_destroy(sp);
     return CT_OK;
 }

@@ -222,8 +222,8 @@ ct_status ct_sun_scratch_create(const ct_sun_disk *d, ct_sun_scratch **out)
     ct_sun_scratch *s = calloc(1, sizeof *s);
     if (!s) CT_FAIL(CT_ENOMEM, "sun: out of memory");
     size_t e = d->precision == CT_DOUBLE ? sizeof(double) : sizeof(float);
-    s->real = fftw_malloc(d->n * d->n * e);
-    s->spec = fftw_malloc(2 * d->n * d->nh * e);
+    s->real = ct_alloc_big(d->n * d->n * e);
+    s->spec = ct_alloc_big(2 * d->n * d->nh * e);
     s->table = malloc(d->table_len * sizeof *s->table);
     if (!s->real || !s->spec || !s->table) {
         ct_sun_scratch_destroy(s);
@@ -235,7 +235,7 @@ ct_status ct_sun_scratch_create(const ct_sun_disk *d, ct_sun_scratch **out)
 void ct_sun_scratch_destroy(ct_sun_scratch *s)
 {
     if (!s) return;
-    fftw_free(s->real), fftw_free(s->spec);
+    ct_free_big(s->real), ct_free_big(s->spec);
     free(s->table);
     free(s);
 }

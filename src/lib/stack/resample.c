@@ -30,10 +30,10 @@ ct_status ct_resampler_create(size_t n, size_t m, ct_precision precision, ct_res
     ct_resampler *r = calloc(1, sizeof *r);
     if (!r) CT_FAIL(CT_ENOMEM, "resampler: out of memory");
     r->n = n, r->m = m, r->precision = precision;
-    r->in = fftw_alloc_real(n * n);
-    r->spec = fftw_alloc_complex(n * (n / 2 + 1));
-    r->small = fftw_alloc_complex(m * (m / 2 + 1));
-    r->out = fftw_alloc_real(m * m);
+    r->in = ct_alloc_big(n * n * sizeof *r->in);
+    r->spec = ct_alloc_big(n * (n / 2 + 1) * sizeof *r->spec);
+    r->small = ct_alloc_big(m * (m / 2 + 1) * sizeof *r->small);
+    r->out = ct_alloc_big(m * m * sizeof *r->out);
     ct_status st = (r->in && r->spec && r->small && r->out) ? CT_OK : ct_fail(CT_ENOMEM, "resampler: out of memory");
     if (st == CT_OK) {
         r->fwd = fftw_plan_dft_r2c_2d((int)n, (int)n, r->in, r->spec, FFTW_ESTIMATE);
@@ -52,7 +52,7 @@ void ct_resampler_destroy(ct_resampler *r)
     if (!r) return;
     if (r->fwd) fftw_destroy_plan(r->fwd);
     if (r->inv) fftw_destroy_plan(r->inv);
-    fftw_free(r->in), fftw_free(r->spec), fftw_free(r->small), fftw_free(r->out);
+    ct_free_big(r->in), ct_free_big(r->spec), ct_free_big(r->small), ct_free_big(r->out);
     free(r);
 }
 

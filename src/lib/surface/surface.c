@@ -274,11 +274,11 @@ static ct_status ocean_create(ct_surface *s)
     if ((unsigned)p->spectrum >= sizeof spectra / sizeof spectra[0])
         CT_FAIL(CT_EINVAL, "unknown spectrum %d", (int)p->spectrum);
     size_t n = s->n, bins = n * (n / 2 + 1);
-    s->h0_pos = fftw_alloc_complex(bins);
-    s->h0_neg = fftw_alloc_complex(bins);
-    s->spec = fftw_alloc_complex(bins);
-    s->rate = fftw_alloc_real(bins);
-    s->out = fftw_alloc_real(n * n);
+    s->h0_pos = ct_alloc_big(bins * sizeof *s->h0_pos);
+    s->h0_neg = ct_alloc_big(bins * sizeof *s->h0_neg);
+    s->spec = ct_alloc_big(bins * sizeof *s->spec);
+    s->rate = ct_alloc_big(bins * sizeof *s->rate);
+    s->out = ct_alloc_big(n * n * sizeof *s->out);
     if (!s->h0_pos || !s->h0_neg || !s->spec || !s->rate || !s->out)
         CT_FAIL(CT_ENOMEM, "ocean surface %zu x %zu: out of memory", n, n);
     s->plan = fftw_plan_dft_c2r_2d((int)n, (int)n, s->spec, s->out, FFTW_ESTIMATE);
@@ -433,11 +433,11 @@ void ct_surface_destroy(ct_surface *s)
 {
     if (!s) return;
     if (s->plan) fftw_destroy_plan(s->plan);
-    fftw_free(s->h0_pos);
-    fftw_free(s->h0_neg);
-    fftw_free(s->spec);
-    fftw_free(s->rate);
-    fftw_free(s->out);
+    ct_free_big(s->h0_pos);
+    ct_free_big(s->h0_neg);
+    ct_free_big(s->spec);
+    ct_free_big(s->rate);
+    ct_free_big(s->out);
     free(s->static_h);
     free(s);
 }
@@ -470,7 +470,7 @@ ct_status ct_surface_heights(ct_surface *s, double t, double *h)
 void ct_surface_get_stats(const ct_surface *s, ct_surface_stats *stats) { *stats = s->stats; }
 
 /* work: the half spectrum, then the c2r output, each from a 64-byte
- * boundary (the alignment of the plan's own arrays, from fftw_malloc). */
+ * boundary (the alignment of the plan's own arrays, from ct_alloc_big). */
 static size_t work_half_doubles(const ct_surface *s) { return (2 * s->n * (s->n / 2 + 1) + 7) / 8 * 8; }
 
 size_t ct_surface_work_bytes(const ct_surface *s) { return (work_half_doubles(s) + s->n * s->n) * sizeof(double); }
