@@ -81,7 +81,7 @@ expect 2 'nan.npy.*row 3, column 7.*finite' "heightmap NaN" -- --heightmap "$T/n
 expect 2 'inf.npy.*finite' "heightmap Inf" -- --heightmap "$T/inf.npy" -o "$O"
 expect 2 'trunc.npy.*truncated' "heightmap truncated" -- --heightmap "$T/trunc.npy" -o "$O"
 expect 2 'junk.npy.*not a .npy' "heightmap not npy" -- --heightmap "$T/junk.npy" -o "$O"
-expect 2 'junk.png.*corrupt PNG' "heightmap corrupt PNG" -- --heightmap "$T/junk.png" --height-scale 0.01 -o "$O"
+expect 2 'junk.png.*not a readable PNG' "heightmap corrupt PNG" -- --heightmap "$T/junk.png" --height-scale 0.01 -o "$O"
 expect 2 'junk.png.*--height-scale' "PNG heightmap without scale" -- --heightmap "$T/junk.png" -o "$O"
 expect 2 'missing.npy.*No such file' "heightmap missing" -- --heightmap "$T/missing.npy" -o "$O"
 expect 2 '--size 64 contradicts' "size contradicts heightmap" -- --size 64 --heightmap "$T/good.npy" -o "$O"

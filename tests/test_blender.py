@@ -44,6 +44,27 @@ def bspline(a):
     return a
 
 
+def test_z_up(t, n, depths, integral, mean_depth, inner):
+    """The same table written z-up (--vdb-up z) is placed as it is: the same depth integral and the same mean
+    depth of the light as the default +z-down file, which the script mirrors."""
+    r = subprocess.run([CT, "build", "--quiet", "--preset", "sea", "--size", "256", "--out-size", str(n),
+                        "--depths", "0:2:%d" % depths, "--sun-elevation", "55", "--sun-azimuth", "40",
+                        "--vdb-up", "z", "-o", t + "/tz.vdb"], capture_output=True, text=True)
+    a = blender("--vdb", t + "/tz.vdb", "-o", t + "/integral_z.exr", "--width", str(n), "--height", str(n),
+                "--samples", "64", "--probe", "integral")
+    b = blender("--vdb", t + "/tz.vdb", "-o", t + "/depth_z.exr", "--width", str(n), "--height", str(n),
+                "--samples", "64", "--probe", "depth")
+    if r.returncode or a.returncode or b.returncode:
+        check(False, "blender: a --vdb-up z table renders", (r.stderr + a.stderr + b.stderr)[-300:])
+        return
+    got = read(t + "/integral_z.exr")[:, :, 0]
+    depth = read(t + "/depth_z.exr")[:, :, 0] / got
+    e_int, e_depth = np.abs(got / integral - 1)[inner].max(), np.abs(depth - mean_depth)[inner].max()
+    print("# --vdb-up z in Blender vs the +z-down file: depth integral %.2e relative, mean depth %.2e m" % (e_int, e_depth))
+    check("z up (--vdb-up z)" in a.stdout and e_int < 1e-3 and e_depth < 1e-3,
+          "blender: a --vdb-up z table (z-up already) gives the same volume as the default file", (e_int, e_depth))
+
+
 def main():
     t = tempfile.mkdtemp()
     n, depths = 64, 33
@@ -80,13 +101,14 @@ def main():
                 "--samples", "64", "--probe", "depth")
     if b.returncode == 0:
         mean_depth = read(t + "/depth.exr")[:, :, 0] / got
-        z = np.arange(depths) * dz + 0.5 * dz  # Blender's voxel centres
+        z = np.arange(depths) * dz  # the table's depths: the script moves Blender's voxel centres back onto them
         down = bspline(np.tensordot(z, table, 1) * dz) / want
         up = bspline(np.tensordot(z[::-1], table, 1) * dz) / want
         e_down, e_up = np.abs(mean_depth - down)[inner].max(), np.abs(mean_depth - up)[inner].max()
         print("# mean depth of the light: Blender vs the table going down %.2e m, vs reversed %.3f m" % (e_down, e_up))
         check(e_down < 0.01 and e_up > 0.05, "blender: the depth axis points down the table (z = depth, mirrored "
-              "into Blender's z-up world)", (e_down, e_up))
+              "into Blender's z-up world), each plane at its own depth", (e_down, e_up))
+        test_z_up(t, n, depths, got, mean_depth, inner)
     else:
         check(False, "blender: the depth probe renders", b.stderr[-300:])
 

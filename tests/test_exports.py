@@ -79,15 +79,17 @@ def test_vdb_tolerance_and_up(t, vdb):
     g = vdb.read(pruned, "density")
     arr = np.zeros((64, 64, 8), dtype=np.float32)
     g.copyToArray(arr, ijk=(0, 0, 0))
-    got = np.transpose(arr, (2, 1, 0))
+    got = np.transpose(arr, (2, 1, 0))[::-1]  # z up: index k holds depth 7 - k
     want = np.where(table > 0.5, table, 0)
     check(g.activeVoxelCount() == int((table > 0.5).sum()) and np.array_equal(got, want),
           "--vdb-tolerance 0.5: the %d voxels above it active with their values, the rest 0 (error <= 0.5)"
           % int((table > 0.5).sum()), (g.activeVoxelCount(), int((table > 0.5).sum())))
     world = g.transform.indexToWorld((3, 5, 2))
     z = np.linspace(0.1, 1.5, 8)
-    check(abs(world[2] + z[2]) < 1e-12 and abs(world[0] - 3 / 64) < 1e-12 and "+z up" in g.metadata["depth_axis"],
-          "--vdb-up z: index (i, j, k) -> world (x, y, -depth), said in the metadata", world)
+    check(abs(world[2] + z[5]) < 1e-12 and abs(world[0] - 3 / 64) < 1e-12 and "+z up" in g.metadata["depth_axis"]
+          and g.transform.voxelSize()[2] > 0,
+          "--vdb-up z: index (i, j, k) -> world (x, y, -depth of plane 7 - k): z up, no reflection (positive voxel "
+          "size), said in the metadata", world)
 
 
 def test_df3(t, table, depths):
@@ -147,11 +149,28 @@ def test_png_textures(t):
           "-o", os.path.join(d, "floor.npy"))
     names = sorted(f for f in os.listdir(d) if f.endswith(".png"))
     table = np.load(os.path.join(d, "floor.npy"))  # (frames, 1, N, N)
-    _, px = read_oiio(os.path.join(d, "floor.0002.png"))
-    s = np.sort(table[1, 0].ravel())
-    want = np.clip(table[1, 0] / s[int(np.floor(99.5 / 100 * (s.size - 1) + 0.5))], 0, 1)
-    check(names == ["floor.0001.png", "floor.0002.png", "floor.0003.png"] and np.abs(px[:, :, 0] - want).max() <= 1.01 / 65535,
-          "one depth: NAME.FFFF.png is the frame's texture (I / P99.5), nothing else", names)
+    s = np.sort(table[0, 0].ravel())
+    white = s[int(np.floor(99.5 / 100 * (s.size - 1) + 0.5))]  # frame 1's P99.5, computed here
+    err = max(np.abs(read_oiio(os.path.join(d, "floor.%04d.png" % (f + 1)))[1][:, :, 0]
+                     - np.clip(table[f, 0] / white, 0, 1)).max() for f in range(3))
+    check(names == ["floor.0001.png", "floor.0002.png", "floor.0003.png"] and err <= 1.01 / 65535,
+          "one depth: NAME.FFFF.png is the frame's texture, every frame I / (frame 1's P99.5): one exposure", (names, err))
+    own = [np.sort(table[f, 0].ravel())[int(np.floor(99.5 / 100 * (48 * 48 - 1) + 0.5))] for f in range(3)]
+    check(max(own) / min(own) > 1.001, "(the frames' own percentiles differ, so a per-frame exposure would flicker)", own)
+    build("--size", "48", "--depth", "1", "--loop", "2", "--frames", "3", "--frame-range", "2:3",
+          "-o", os.path.join(d, "part.png"))
+    same = all(open(os.path.join(d, "floor.%04d.png" % f), "rb").read() == open(os.path.join(d, "part.%04d.png" % f), "rb").read()
+               for f in (2, 3))
+    check(same and not os.path.exists(os.path.join(d, "part.0001.png")),
+          "--frame-range 2:3 writes the same bytes as the whole run (the exposure is still frame 1's)")
+    build("--size", "48", "--depth", "1", "--loop", "2", "--frames", "3", "--png-white", "2.5",
+          "-o", os.path.join(d, "fixed.png"))
+    err = max(np.abs(read_oiio(os.path.join(d, "fixed.%04d.png" % (f + 1)))[1][:, :, 0]
+                     - np.clip(table[f, 0] / 2.5, 0, 1)).max() for f in range(3))
+    check(err <= 1.01 / 65535, "--png-white 2.5: every frame I / 2.5", err)
+    r = run("--size", "48", "--depth", "1", "--png-white", "2", "-o", os.path.join(d, "x.npy"))
+    check(r.returncode == 2 and "--png-white" in r.stderr and ".png" in r.stderr,
+          "a PNG option without a PNG output is refused, naming it", r.stderr.strip())
     build("--size", "48", "--depth", "1", "--png-bits", "8", "--png-encoding", "srgb", "-o", os.path.join(d, "s.png"),
           "-o", os.path.join(d, "s.npy"))
     spec, px = read_oiio(os.path.join(d, "s.png"))
@@ -263,8 +282,21 @@ def test_info(t, table):
         ok = dx and abs(float(dx.group(1)) - want[0]) < 1e-6 and (
             want[1] is None or (dz and abs(float(dz.group(1)) - want[1]) < 1e-6))
         check(ok, "caustab info %s: dx %.6g m%s" % (name, want[0], ", dz %g m" % want[1] if want[1] else ""), out[:200])
+    # a PNG slice: its stored samples as OpenImageIO reads them, and what caustab wrote into it
+    r = subprocess.run([CT, "info", os.path.join(t, "a.d0001.png")], capture_output=True, text=True)
+    _, px = read_oiio(os.path.join(t, "a.d0001.png"))
+    m = re.search(r"values min ([0-9.e+-]+), max ([0-9.e+-]+), mean ([0-9.e+-]+)", r.stdout)
+    full = re.search(r"caustab.full_scale: ([0-9.e+-]+)", r.stdout)
+    depth = re.search(r"caustab.depth_m: ([0-9.e+-]+)", r.stdout)
+    unclipped = px[:, :, 0] < 1
+    ok = (r.returncode == 0 and "64 x 64 x 1" in r.stdout and "bits: 16" in r.stdout and "gAMA 1 (linear)" in r.stdout
+          and m and abs(float(m.group(1)) - px.min()) < 1e-6 and abs(float(m.group(3)) - px.mean()) < 1e-6
+          and full and depth and abs(float(depth.group(1)) - 0.3) < 1e-12
+          and np.abs(px[:, :, 0][unclipped] * float(full.group(1)) - table[1][unclipped]).max() < 1e-4 * table[1].max())
+    check(ok, "caustab info a.d0001.png: its samples (as OpenImageIO reads them), depth, and the full scale that "
+          "turns samples back into the table's intensities", r.stdout[:400] + r.stderr)
     r = subprocess.run([CT, "info", os.path.join(t, "a.json")], capture_output=True, text=True)
-    check(r.returncode == 2 and "accepted: .npy, .vdb, .exr, .df3" in r.stderr, "caustab info rejects other files",
+    check(r.returncode == 2 and "accepted: .npy, .vdb, .exr, .df3, .png" in r.stderr, "caustab info rejects other files",
           r.stderr)
 
 

@@ -65,6 +65,13 @@ def main():
           and "under --strict" in err and "aliasing" in kinds(aliased),
           "plan --json lists the warnings a build gives, strict or not (strict: exit 2 after the plan)",
           (kinds(frozen), rc_strict, kinds(aliased), err))
+    rc_mem, mem, _ = plan_of("--max-memory", "1K")
+    text = subprocess.run([CT, "plan", "--size", "64", "--depths", "0.5", "--max-memory", "1K", "-o",
+                           os.path.join(t, "w.npy")], capture_output=True, text=True).stdout
+    check(rc_mem == 0 and kinds(mem) == ["memory"] and "would be refused" in mem["warnings"][0]["message"]
+          and mem["peak_memory_bytes"] > 1024 and "warning     memory:" in text,
+          "plan says (text and --json) that a build over --max-memory would be refused, and still plans it",
+          (kinds(mem), text[:200]))
     _, beam, _ = plan_of()
     _, asm, _ = plan_of("--propagator", "asm")
     _, fresnel, _ = plan_of("--propagator", "fresnel")

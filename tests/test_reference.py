@@ -94,14 +94,36 @@ def smooth_random(n, seed, rms):
 
 
 def write_png16(path, values):
-    """Grayscale 16-bit PNG, no filter, from a uint16 array."""
+    """Grayscale (h x w) or RGB (h x w x 3) 16-bit PNG, no filter, from a uint16 array."""
     rows = b"".join(b"\x00" + v.astype(">u2").tobytes() for v in values)
     def chunk(kind, data):
         return struct.pack(">I", len(data)) + kind + data + struct.pack(">I", zlib.crc32(kind + data) & 0xFFFFFFFF)
-    h, w = values.shape
-    png = b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", struct.pack(">IIBBBBB", w, h, 16, 0, 0, 0, 0))
+    h, w = values.shape[:2]
+    colour = 2 if values.ndim == 3 else 0
+    png = b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", struct.pack(">IIBBBBB", w, h, 16, colour, 0, 0, 0))
     png += chunk(b"IDAT", zlib.compress(rows)) + chunk(b"IEND", b"")
     open(path, "wb").write(png)
+
+
+def test_rgb_heightmaps(t, gray, table):
+    """An RGB height map is read as the luminance of its samples (a gray one saved as RGB gives the gray
+    table exactly), with a note; the heights checked through --surface-out against the luminance here."""
+    write_png16(os.path.join(t, "g3.png"), np.repeat(gray[:, :, None], 3, axis=2))
+    r = subprocess.run([CT, "build", "--heightmap", os.path.join(t, "g3.png"), "--height-scale", "0.01",
+                        "--depths", "0.2,0.6", "--precision", "double", "-o", os.path.join(t, "g3.npy")],
+                       capture_output=True, text=True)
+    check(r.returncode == 0 and np.array_equal(np.load(os.path.join(t, "g3.npy")), table)
+          and "luminance" in r.stderr and "g3.png" in r.stderr,
+          "a gray height map saved as RGB gives the gray one's table exactly, with a note", r.stderr.strip())
+    rng = np.random.default_rng(4)
+    rgb = rng.integers(0, 65536, size=(64, 64, 3)).astype(np.uint16)
+    write_png16(os.path.join(t, "c3.png"), rgb)
+    build("--heightmap", os.path.join(t, "c3.png"), "--height-scale", "0.002", "--depth", "0.3",
+          "--surface-out", os.path.join(t, "c3h.npy"), "-o", os.path.join(t, "c3.npy"))
+    want = (0.2126 * rgb[:, :, 0] + 0.7152 * rgb[:, :, 1] + 0.0722 * rgb[:, :, 2]) / 65535 * 0.002
+    got = np.load(os.path.join(t, "c3h.npy"))
+    check(np.abs(got - want).max() < 1e-15, "RGB height map: heights = (0.2126 R + 0.7152 G + 0.0722 B) / 65535 x scale",
+          np.abs(got - want).max())
 
 
 def main():
@@ -154,6 +176,10 @@ def main():
           "--precision", "double", "-o", os.path.join(t, "p2.npy"))
     a, b = np.load(os.path.join(t, "p1.npy")), np.load(os.path.join(t, "p2.npy"))
     check(rel_l2(a, b) < 1e-12, "16-bit PNG heightmap equals its npy", "rel L2 %.3g" % rel_l2(a, b))
+    side = json.load(open(os.path.join(t, "p1.json")))["surface"]
+    check(side == {"kind": "heightmap", "heightmap": os.path.join(t, "h.png"), "height_scale": 0.01},
+          "a PNG heightmap's sidecar records the file and its height scale, nothing else (no wind, no seed)", side)
+    test_rgb_heightmaps(t, v, a)
 
     test_exr_heightmaps(t, v.astype(np.float64) / 65535 * 0.01, b)
 

@@ -7,7 +7,10 @@ The .vdb (caustab build --depths 0:D:K -o TABLE.vdb) is loaded as a Blender
 volume. caustab's grid has +z pointing down from the water surface (world
 (x, y, z) = (x, y, depth)); Blender's world is z-up, so the object is
 mirrored in z (scale (1, 1, -1)): table x, y stay Blender's x, y, and depth
-d lies at z = -d under the water level z = 0. The grid "density" (the
+d lies at z = -d under the water level z = 0. A table written with
+--vdb-up z is z-up already (its grid maps depth d to z = -d, the deepest
+plane at index 0, as its metadata depth_axis says: its translation in z is
+negative) and is placed as it is. The grid "density" (the
 table's relative intensity, mean 1) drives the volume's emission: sunlight
 scattered toward the eye in proportion to the local irradiance, times the
 sunlight left at that depth after absorption. Copies of the volume (one
@@ -70,23 +73,36 @@ def load_volume(path):
     if "density" not in names:
         sys.exit("caustab_volume: %s: no grid 'density' (grids: %s)" % (path, ", ".join(names) or "none"))
     grid = vol.grids["density"]
-    m = grid.matrix_object  # index -> object space: voxel size (dx, dx, dz)
+    m = grid.matrix_object  # index -> object space: voxel size (dx, dx, dz), translation (0, 0, z of index 0)
+    global DEPTH_SIGN, DEPTH_STEP
     dx, dz = m[0][0], m[2][2]
-    print("caustab_volume: %s: grid density, %s, voxel %.5g x %.5g x %.5g m" % (path, grid.data_type, dx, m[1][1], dz))
+    DEPTH_STEP = dz
+    DEPTH_SIGN = -1 if m[2][3] < 0 else 1  # --vdb-up z: index 0 at z = -(deepest depth)
+    print("caustab_volume: %s: grid density, %s, voxel %.5g x %.5g x %.5g m, %s" % (
+        path, grid.data_type, dx, m[1][1], dz, "z up (--vdb-up z)" if DEPTH_SIGN < 0 else "+z down"))
     return vol, dx, dz
+
+
+# +1: the grid's object-space z is the depth (caustab's default); -1: it is
+# minus the depth (--vdb-up z). Set by load_volume, with the depth step.
+DEPTH_SIGN = 1
+DEPTH_STEP = 0.0
 
 
 def table_extent(vol_obj):
     """The volume's bounding box in its own (table) space: x, y, depth."""
     bpy.context.view_layer.update()
     xs, ys, zs = zip(*(tuple(c) for c in vol_obj.bound_box))
-    return (min(xs), max(xs)), (min(ys), max(ys)), (min(zs), max(zs))
+    depths = [DEPTH_SIGN * z for z in zs]
+    return (min(xs), max(xs)), (min(ys), max(ys)), (min(depths), max(depths))
 
 
 def volume_object(vol, name, offset=(0, 0)):
     obj = bpy.data.objects.new(name, vol)
-    obj.scale = (1, 1, -1)  # caustab's +z down -> Blender's z up: depth d at z = -d
-    obj.location = (offset[0], offset[1], 0)
+    obj.scale = (1, 1, -DEPTH_SIGN)  # depth d at Blender's z = -d: +z down mirrored, a z-up grid as it is
+    # Blender samples voxel k half a voxel past OpenVDB's k: moved back, so
+    # that each depth plane's values sit at its depth
+    obj.location = (offset[0], offset[1], DEPTH_SIGN * BLENDER_VOXEL_CENTRE * DEPTH_STEP)
     bpy.context.scene.collection.objects.link(obj)
     return obj
 
@@ -108,17 +124,18 @@ def emission_volume_material(weight_by_depth, strength, colour):
     emit = nodes.new("ShaderNodeEmission")
     emit.inputs["Color"].default_value = (*colour, 1)
     value = attr.outputs["Fac"]
-    if weight_by_depth:  # object-space z of the grid is the depth (the object is mirrored, not the data)
+    if weight_by_depth:  # the depth is -z in Blender's world (volume_object places the planes at z = -depth)
         geo = nodes.new("ShaderNodeNewGeometry")
         sep = nodes.new("ShaderNodeSeparateXYZ")
-        to_obj = nodes.new("ShaderNodeVectorTransform")
-        to_obj.convert_from, to_obj.convert_to, to_obj.vector_type = "WORLD", "OBJECT", "POINT"
-        links.new(geo.outputs["Position"], to_obj.inputs["Vector"])
-        links.new(to_obj.outputs["Vector"], sep.inputs["Vector"])
+        links.new(geo.outputs["Position"], sep.inputs["Vector"])
+        depth = nodes.new("ShaderNodeMath")
+        depth.operation = "MULTIPLY"
+        depth.inputs[1].default_value = -1.0
+        links.new(sep.outputs["Z"], depth.inputs[0])
         mul = nodes.new("ShaderNodeMath")
         mul.operation = "MULTIPLY"
         links.new(value, mul.inputs[0])
-        links.new(sep.outputs["Z"], mul.inputs[1])
+        links.new(depth.outputs["Value"], mul.inputs[1])
         value = mul.outputs["Value"]
     scale = nodes.new("ShaderNodeMath")
     scale.operation = "MULTIPLY"

@@ -39,6 +39,8 @@ struct cli {
     int ranks;            /* caustab plan --ranks R: the run of build/caustab-mpi on R ranks */
     int section_axis;        /* caustab slice: 'x' (--y Y) or 'y' (--x X) */
     double section_position;
+    double png_white;        /* --png-white V: every PNG slice's white (0: not given) */
+    double *png_whites;      /* V for each depth: job.options.png_white */
 };
 
 /* Parses the options of build, slice or plan (argv without the command)

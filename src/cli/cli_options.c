@@ -81,6 +81,7 @@ struct option {
     unsigned commands;        /* FOR_*: who takes it; 0 = every command */
     unsigned surfaces;        /* the surfaces it shapes (1 << ct_surface_kind); 0 = all */
     const char *refusal;      /* why a command that does not take it refuses it */
+    const char *format;       /* the outputs it shapes (".exr"); NULL = all */
 };
 
 static int takes(const struct option *o, enum cli_mode mode) { return !o->commands || (o->commands & (1u << mode)); }
@@ -414,16 +415,17 @@ static const struct option options[] = {
     OPT("--plan", OPT_NAME, AT(job.effort), "NAME", "alias of --fft-effort (kept for old scripts)", .names = CT_NAMES_FFT_EFFORT),
     OPT("--threads", OPT_INT, AT(job.threads), "K", "threads splitting the depths (default: all cores)", .lo = 1, .hi = CT_MAX_THREADS),
     OPT("--surface-out", OPT_CUSTOM, 0, "PATH", "also write the heights h(x, y) in meters: .npy or .exr (NAME.FFFF.ext per frame)", .custom = opt_surface_out),
-    OPT("--exr-half", OPT_FLAG, AT(job.options.exr_half), NULL, "EXR slices in HALF instead of FLOAT"),
-    OPT("--exr-compression", OPT_NAME, AT(job.options.exr_compression), "NAME", "EXR: auto (default: none for FLOAT, which zlib shrinks by ~2%; zip for HALF) | none | zip | piz", .names = CT_NAMES_EXR_COMPRESSION),
-    OPT("--exr-multipart", OPT_FLAG, AT(job.options.exr_multipart), NULL, "one EXR per frame, one part per depth"),
-    OPT("--df3-bits", OPT_INT, AT(job.options.df3_bits), "8|16", "POV-Ray df3 voxel width (default 16)", .lo = 8, .hi = 16),
-    OPT("--vdb-tolerance", OPT_NONNEG, AT(job.options.vdb_tolerance), "T", "VDB: voxels below T stay inactive, read as 0 (default 0: every lit voxel)", .max = 1e3),
-    OPT("--vdb-up", OPT_CUSTOM, 0, "down|z", "VDB: down (default: +z is depth) or z (a z-up world: z = -depth, as Blender and Houdini)", .custom = opt_vdb_up),
-    OPT("--png-bits", OPT_INT, AT(job.options.png_bits), "8|16", "PNG slices: bits a sample (default 16)", .lo = 8, .hi = 16),
-    OPT("--png-encoding", OPT_CUSTOM, 0, "linear|srgb", "PNG slices: linear samples, gAMA 1.0 (default: data for POV-Ray, compositors) or the sRGB curve (for viewers)", .custom = opt_png_encoding),
-    OPT("--png-exposure", OPT_REAL, AT(job.options.png_exposure), "STOPS", "PNG: brighten by 2^STOPS (default 0)", .min = -30, .max = 30),
-    OPT("--png-percentile", OPT_POSITIVE, AT(job.options.png_percentile), "P", "PNG: this percentile maps to white (default 99.5)", .min = 1e-9, .max = 100),
+    OPT("--exr-half", OPT_FLAG, AT(job.options.exr_half), NULL, "EXR slices in HALF instead of FLOAT", .format = ".exr"),
+    OPT("--exr-compression", OPT_NAME, AT(job.options.exr_compression), "NAME", "EXR: auto (default: none for FLOAT, which zlib shrinks by ~2%; zip for HALF) | none | zip | piz", .names = CT_NAMES_EXR_COMPRESSION, .format = ".exr"),
+    OPT("--exr-multipart", OPT_FLAG, AT(job.options.exr_multipart), NULL, "one EXR per frame, one part per depth", .format = ".exr"),
+    OPT("--df3-bits", OPT_INT, AT(job.options.df3_bits), "8|16", "POV-Ray df3 voxel width (default 16)", .lo = 8, .hi = 16, .format = ".df3"),
+    OPT("--vdb-tolerance", OPT_NONNEG, AT(job.options.vdb_tolerance), "T", "VDB: voxels below T stay inactive, read as 0 (default 0: every lit voxel)", .max = 1e3, .format = ".vdb"),
+    OPT("--vdb-up", OPT_CUSTOM, 0, "down|z", "VDB: down (default: +z is depth) or z (a z-up world: z = -depth, as Blender and Houdini)", .custom = opt_vdb_up, .format = ".vdb"),
+    OPT("--png-bits", OPT_INT, AT(job.options.png_bits), "8|16", "PNG slices: bits a sample (default 16)", .lo = 8, .hi = 16, .format = ".png"),
+    OPT("--png-encoding", OPT_CUSTOM, 0, "linear|srgb", "PNG slices: linear samples, gAMA 1.0 (default: data for POV-Ray, compositors) or the sRGB curve (for viewers)", .custom = opt_png_encoding, .format = ".png"),
+    OPT("--png-exposure", OPT_REAL, AT(job.options.png_exposure), "STOPS", "PNG: brighten by 2^STOPS (default 0)", .min = -30, .max = 30, .format = ".png"),
+    OPT("--png-percentile", OPT_POSITIVE, AT(job.options.png_percentile), "P", "PNG: this percentile maps to white (default 99.5: of each slice of a still; of frame 1 at each depth for every frame of an animation)", .min = 1e-9, .max = 100, .format = ".png"),
+    OPT("--png-white", OPT_POSITIVE, AT(png_white), "V", "PNG: intensity V maps to white in every slice and frame (default: --png-percentile)", .max = 1e12, .commands = FOR_BUILD | FOR_PLAN, .refusal = "a slice's PNG is one image, scaled by --png-percentile", .format = ".png"),
     OPT("--y", OPT_CUSTOM, 0, "Y", "the line along x at y = Y meters (wraps with the tile)", .custom = opt_line, .commands = FOR_SLICE, .refusal = "it is for caustab slice: build makes whole tables"),
     OPT("--x", OPT_CUSTOM, 0, "X", "the line along y at x = X meters (wraps with the tile)", .custom = opt_line, .commands = FOR_SLICE, .refusal = "it is for caustab slice: build makes whole tables"),
     OPT("--max-memory", OPT_CUSTOM, 0, "BYTES", "refuse builds predicted above this (K/M/G/T; default 80% of RAM)", .custom = opt_memory),
@@ -455,11 +457,14 @@ void cli_print_help(FILE *fp, enum cli_mode mode)
                     "evanescent share, Fresnel validity, transforms, peak memory, time, output sizes.\n\n");
     else if (mode == CLI_SLICE)
         fprintf(fp, "usage: caustab slice [options] --y Y | --x X -o OUT.npy|.exr|.png [-o ...]\n\n"
-                    "A vertical slice I[depth][x] at y = Y (or I[depth][y] at x = X) without the table:\n"
-                    "per depth N^2 multiply-adds and one 1D FFT instead of a 2D FFT. One frame, mono.\n\n");
+                    "A vertical slice I[depth][x] at y = Y (or I[depth][y] at x = X) without the table: for\n"
+                    "waves under a point sun overhead, per depth N^2 multiply-adds and one 1D FFT instead of a\n"
+                    "2D FFT; otherwise each depth's slice is made and its line kept. One frame, mono.\n\n");
     else
         fprintf(fp, "usage: caustab build [options] -o OUT.npy [-o ...]\n\n"
-                    "Builds a caustic table I[depth][y][x] (mean 1) under a water surface by wave optics.\n\n");
+                    "Builds a caustic table I[depth][y][x] (mean 1: relative to a flat surface) under a water\n"
+                    "surface: sunlight by noise-free geometric optics (beam) by default; waves with\n"
+                    "--propagator asm|fresnel; Stam's setting of the paper with --preset stam96.\n\n");
     for (size_t i = 0; i < OPTION_COUNT; i++) {
         if (!takes(&options[i], mode)) continue;
         char left[40];
@@ -551,7 +556,16 @@ static int load_heightmap(struct cli *c)
                            c->job.surface.n, c->heightmap, n, n);
     c->job.surface.n = n;
     c->job.surface.heights = c->heights;
+    c->job.surface.height_scale = c->height_scale;
     c->job.heightmap_path = c->heightmap;
+    ct_file_info in;  /* an RGB height map is read as luminance: say so */
+    if (ct_path_has_extension(c->heightmap, ".png") && ct_file_info_read(c->heightmap, &in) == CT_OK) {
+        if (in.ndim == 3 && in.dims[2] >= 3 && !c->quiet)
+            fprintf(stderr, "caustab: note: %s is %s: its heights are the luminance 0.2126 R + 0.7152 G + 0.0722 B "
+                    "of the stored samples%s\n", c->heightmap, in.dims[2] == 4 ? "RGBA" : "RGB",
+                    in.dims[2] == 4 ? " (alpha ignored)" : "");
+        ct_file_info_free(&in);
+    }
     return 0;
 }
 
@@ -574,6 +588,11 @@ static int finish_job(struct cli *c, int slice, int plan)
     c->job.animated = c->frames > 0;
     c->job.depths = c->depths;
     c->job.depth_count = c->depth_count;
+    if (c->png_white > 0) {
+        if (!(c->png_whites = malloc(c->depth_count * sizeof *c->png_whites))) return cli_usage_error("out of memory");
+        for (size_t d = 0; d < c->depth_count; d++) c->png_whites[d] = c->png_white;
+        c->job.options.png_white = c->png_whites;
+    }
     c->job.outputs = c->outputs;
     c->job.output_count = c->output_count;
     return 0;
@@ -605,9 +624,24 @@ static int check_surface_options(const struct cli *c)
     return 0;
 }
 
+/* An option for one format's outputs with no output of that format (a plan
+ * without outputs plans the compute alone: it takes them). */
+static int check_format_options(const struct cli *c)
+{
+    for (size_t i = 0; c->output_count && i < OPTION_COUNT; i++) {
+        if (!given[i] || !options[i].format) continue;
+        int any = 0;
+        for (size_t o = 0; o < c->output_count; o++) any |= ct_path_has_extension(c->outputs[o], options[i].format);
+        if (!any)
+            return cli_usage_error("%s shapes %s outputs, and there is none: add -o NAME%s or leave it out",
+                                   options[i].name, options[i].format, options[i].format);
+    }
+    return 0;
+}
+
 static int check_combinations(const struct cli *c)
 {
-    if (check_surface_options(c)) return CLI_EXIT_USAGE;
+    if (check_surface_options(c) || check_format_options(c)) return CLI_EXIT_USAGE;
     int slice = c->mode == CLI_SLICE;
     if (slice && !c->section_axis) return cli_usage_error("slice needs --y Y (a line along x) or --x X (along y)");
     if (!slice && c->section_axis) return cli_usage_error("--x and --y are for caustab slice; build makes whole tables");
@@ -652,7 +686,8 @@ void cli_free(struct cli *c)
     free(c->depths);
     free(c->times);
     free(c->heights);
-    c->depths = c->times = c->heights = NULL;
+    free(c->png_whites);
+    c->depths = c->times = c->heights = c->png_whites = NULL;
 }
 
 int cli_exit_code(ct_status st)

@@ -141,7 +141,7 @@ static void print_summary(const struct cli *c, const ct_job_result *res, double 
             writing, seconds);
     for (size_t o = 0; o < c->output_count; o++) {
         char files[600];
-        ct_writer_files(c->outputs[o], j->animated, j->options.exr_multipart, files, sizeof files);
+        ct_writer_files(c->outputs[o], j->animated, j->depth_count, j->options.exr_multipart, files, sizeof files);
         fprintf(stderr, "caustab: wrote %s\n", files);
     }
 }
@@ -509,11 +509,12 @@ static int cmd_focus(int argc, char **argv)
 
 static void print_help(FILE *fp)
 {
-    fprintf(fp, "caustab %s -- volumetric caustic tables by wave optics (Stam, Random Caustics, 1996)\n\n"
+    fprintf(fp, "caustab %s -- volumetric caustic tables: sunlight under a rippling water surface, by noise-free\n"
+                "geometric optics (default) or by waves as in Stam's Random Caustics (1996: --preset stam96)\n\n"
                 "usage: caustab build [options] -o OUT.npy   build a table (see caustab build --help)\n"
                 "       caustab slice [options] --y Y -o OUT.npy   a vertical slice I[depth][x] (see slice --help)\n"
                 "       caustab plan [options] [--json]      what a build would choose and cost\n"
-                "       caustab info FILE...                 what a .npy/.vdb/.exr/.df3 table holds\n"
+                "       caustab info FILE...                 what a .npy/.vdb/.exr/.df3/.png file holds\n"
                 "       caustab focus FILE.npy [--json]      focusing curves, first focus, brightest depth\n"
                 "       caustab tonemap IN.exr -o OUT.png    an HDR render to an sRGB PNG, highlights compressed\n"
                 "       caustab --version | --help\n", CT_VERSION);

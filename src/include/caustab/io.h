@@ -37,6 +37,14 @@ typedef struct ct_output_options {
     double png_exposure;   /* PNG: stops applied before normalization */
     double png_percentile; /* PNG: percentile of a slice mapped to white
                               (0 = default 99.5; 100 = the maximum) */
+    const double *png_white; /* PNG: per depth (depth_count values, > 0), the
+                              intensity mapped to white (before the
+                              exposure) in every frame; NULL: a still's
+                              slices each by its own percentile, and an
+                              animation's by that of frame 1 at their depth
+                              (ct_job_run fills it in: one exposure for the
+                              whole sequence, however its frames are split
+                              over runs). Borrowed. */
     int png_bits;          /* PNG: 16 (0 = default) or 8 bits a sample */
     int png_srgb;          /* PNG: 0 = linear samples (gAMA 1.0: what POV-Ray
                               and compositors take as data); 1 = the sRGB
@@ -46,7 +54,9 @@ typedef struct ct_output_options {
                               0 = every nonzero voxel active */
     int vdb_up;            /* VDB: 0 = index z is depth (+z down, world z =
                               depth); 'z' = a z-up world (Blender, Houdini):
-                              world z = -depth, the surface at z = 0 */
+                              world z = -depth, the surface at z = 0, index
+                              k the (K-1-k)-th depth (deepest first), so the
+                              transform has no reflection */
 } ct_output_options;
 
 /* Everything a file records about the table. Pointers are borrowed. */
@@ -146,9 +156,11 @@ CT_API int ct_writer_per_frame(const char *path);
 /* Nonzero if outputs a and b would write the same file (the same path, or
  * NAME.exr and NAME.df3, which both write NAME.inc). */
 CT_API int ct_writer_conflict(const char *a, const char *b);
-/* The files -o path produces, e.g. "out/t.dDDDD.exr" (D: depth index from
- * 0, F: frame number from 1), into buf. */
-CT_API void ct_writer_files(const char *path, int animated, int exr_multipart, char *buf, size_t size);
+/* The files -o path produces for a table of depth_count depths, e.g.
+ * "out/t.dDDDD.exr" (D: depth index from 0, F: frame number from 1), into
+ * buf. */
+CT_API void ct_writer_files(const char *path, int animated, size_t depth_count, int exr_multipart, char *buf,
+                            size_t size);
 /* Comma-separated supported extensions, e.g. ".npy". */
 CT_API const char *ct_writer_formats(void);
 
@@ -156,16 +168,17 @@ CT_API const char *ct_writer_formats(void);
 
 /* What a table file holds, read back by `caustab info`. */
 typedef struct ct_file_info {
-    const char *format;      /* "npy", "vdb", "exr", "df3" */
+    const char *format;      /* "npy", "vdb", "exr", "df3", "png" */
     int ndim;
     size_t dims[5];          /* as stored, slowest axis first */
     char layout[48];         /* what the axes are, e.g. "[depth][y][x]" */
     double dx, dz;           /* sample spacing [m], 0 where the file does not say */
-    double min, max, mean;   /* over every value (df3: stored 0..1 values) */
+    double min, max, mean;   /* over every value (df3, png: stored 0..1 values) */
     char *metadata;          /* "key: value" lines; free with ct_file_info_free */
 } ct_file_info;
 
-/* Reads path (.npy with its .json sidecar, .vdb, .exr, .df3 with its .inc).
+/* Reads path (.npy with its .json sidecar, .vdb, .exr, .df3 with its .inc,
+ * .png: any PNG, its stored samples as 0..1, its text chunks as metadata).
  * Errors: CT_ENOENT, CT_EFORMAT, CT_ENOMEM. */
 CT_API ct_status ct_file_info_read(const char *path, ct_file_info *info);
 CT_API void ct_file_info_free(ct_file_info *info);

@@ -116,7 +116,8 @@ typedef enum ct_warning {
     CT_WARN_ALIASING = 0,  /* slope past the sampling limit */
     CT_WARN_EVANESCENT,    /* energy lost to evanescent bins */
     CT_WARN_FRESNEL,       /* Fresnel phase error too large */
-    CT_WARN_FROZEN         /* loop quantization froze modes */
+    CT_WARN_FROZEN,        /* loop quantization froze modes */
+    CT_WARN_MEMORY         /* plan: the build's peak memory is near or past the limit */
 } ct_warning;
 
 /* Thresholds of the warnings. */

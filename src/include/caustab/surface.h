@@ -53,6 +53,9 @@ typedef struct ct_surface_params {
 
     /* heightmap: n*n heights [m], [y][x]; copied by ct_surface_create */
     const double *heights;
+    double height_scale;   /* heightmap: the meters at full white of the PNG it
+                              was read from (recorded in the metadata); 0 for
+                              heights given in meters */
 
     /* how, not what: threads that synthesize the ocean's modes and frames
      * (0 or 1: the calling thread only); no value depends on it */
@@ -91,7 +94,9 @@ CT_API void ct_surface_get_stats(const ct_surface *surface, ct_surface_stats *st
  * order; heights in meters.
  * .exr: a scanline image, channel Y, else the only channel, else R (HALF,
  * FLOAT or UINT); heights in meters; the top row is row 0 (y = 0).
- * PNG: 8- or 16-bit grayscale; height = value / max * height_scale [m].
+ * PNG: any PNG, 1 to 16 bits; height = value / max * height_scale [m],
+ * value the gray sample or, for RGB(A), the luminance 0.2126 R + 0.7152 G +
+ * 0.0722 B of the stored samples (alpha ignored).
  * Errors: CT_ENOENT (cannot open), CT_EFORMAT (corrupt, not square, NaN/Inf,
  * unsupported type), CT_ENOMEM. */
 CT_API ct_status ct_heightmap_load(const char *path, double height_scale,

@@ -5,6 +5,7 @@
  */
 #define _POSIX_C_SOURCE 200809L
 #include "exr_io.h"
+#include "png_io.h"
 #include "writer.h"
 #include "vdb/vdb_shim.h"
 
@@ -222,6 +223,31 @@ static ct_status info_vdb(const char *path, FILE *fp, ct_file_info *in)
     return CT_OK;
 }
 
+/* ------------------------------------------------------------------ png */
+
+/* A PNG slice (or any PNG): its samples as stored, 0..1; what the file
+ * says they are (caustab's text chunks: depth, frame, the intensity at 1). */
+static ct_status info_png(const char *path, FILE *fp, ct_file_info *in)
+{
+    (void)fp;
+    ct_png_image img;
+    CT_TRY(ct_png_read(path, (size_t)1 << 20, &img));
+    struct stats s = {0};
+    for (size_t i = 0; i < img.w * img.h * img.channels; i++) stats_add(&s, img.samples[i] / (double)img.max);
+    stats_store(&s, in);
+    in->ndim = 3;
+    in->dims[0] = img.h, in->dims[1] = img.w, in->dims[2] = img.channels;
+    snprintf(in->layout, sizeof in->layout, "[y][x][channel] (stored 0..1)");
+    size_t len = 0;
+    char gamma[48] = "";
+    if (img.gamma > 0) snprintf(gamma, sizeof gamma, "gAMA %g%s", img.gamma, img.gamma == 1 ? " (linear)" : "");
+    append(&in->metadata, &len, "color: %s\nbits: %d\nencoding: %s\n", img.color, img.bits,
+           img.srgb ? "sRGB" : img.gamma > 0 ? gamma : "unstated");
+    if (img.text) append(&in->metadata, &len, "%s", img.text);
+    ct_png_image_free(&img);
+    return CT_OK;
+}
+
 /* ------------------------------------------------------------ interface */
 
 /* The reader of each format of the format table (writer.c names them by
@@ -229,6 +255,7 @@ static ct_status info_vdb(const char *path, FILE *fp, ct_file_info *in)
 typedef ct_status (*info_fn)(const char *path, FILE *fp, ct_file_info *in);
 static const struct { const struct ct_format *format; info_fn read; } readers[] = {
     {&ct_format_npy, info_npy}, {&ct_format_df3, info_df3}, {&ct_format_exr, info_exr}, {&ct_format_vdb, info_vdb},
+    {&ct_format_png, info_png},
 };
 
 /* dx and dz from the sidecar text where the format has no fields of its own. */
@@ -266,7 +293,7 @@ ct_status ct_file_info_read(const char *path, ct_file_info *in)
         }
         return CT_OK;
     }
-    CT_FAIL(CT_EFORMAT, "%s: unknown table format (accepted: .npy, .vdb, .exr, .df3)", path);
+    CT_FAIL(CT_EFORMAT, "%s: unknown table format (accepted: .npy, .vdb, .exr, .df3, .png)", path);
 }
 
 void ct_file_info_free(ct_file_info *in)

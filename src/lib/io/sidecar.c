@@ -4,7 +4,7 @@
  * optics, surface and program version.
  */
 #define _POSIX_C_SOURCE 200809L
-#include "internal.h"
+#include "writer.h"
 
 #include <stdarg.h>
 #include <stdlib.h>
@@ -43,22 +43,54 @@ static void put_array(struct out *o, const double *v, size_t count)
     put(o, "]");
 }
 
-static void put_surface(struct out *o, const ct_table_info *in)
+/* Which groups of parameters decide each kind of surface. */
+enum { AMPLITUDE = 1, SINE = 2, RADIUS = 4, OCEAN = 8, HEIGHTMAP = 16 };
+static const unsigned surface_groups[] = {
+    [CT_SURFACE_OCEAN] = OCEAN, [CT_SURFACE_SINE] = AMPLITUDE | SINE, [CT_SURFACE_BUMP] = AMPLITUDE | RADIUS,
+    [CT_SURFACE_STEP] = AMPLITUDE, [CT_SURFACE_HEIGHTMAP] = HEIGHTMAP,
+};
+
+size_t ct_surface_fields(const ct_table_info *in, struct ct_surface_field out[CT_SURFACE_FIELDS])
 {
     const ct_surface_params *s = in->surface;
-    put(o, "  \"surface\": {\"kind\": ");
-    put_string(o, ct_name(CT_NAMES_SURFACE, s->kind));
-    put(o, ", \"amplitude\": %.17g, \"sine_period\": %.17g, \"sine_dims\": %d, \"radius\": %.17g,\n",
-        s->amplitude, s->sine_period, s->sine_dims, s->radius);
-    put(o, "    \"spectrum\": ");
-    put_string(o, ct_name(CT_NAMES_SPECTRUM, s->spectrum));
-    put(o, ", \"wind\": %.17g, \"direction_deg\": %.17g, \"rms_height\": %.17g, "
-        "\"rms_slope\": %.17g, \"cutoff\": %.17g, \"water_depth\": %.17g,\n",
-        s->wind, s->direction_deg, s->rms_height, s->rms_slope, s->cutoff, s->water_depth);
-    put(o, "    \"seed\": %llu, \"loop\": %.17g, \"speed\": %.17g, \"heightmap\": ", (unsigned long long)s->seed,
-        s->loop, s->speed);
-    if (in->heightmap) put_string(o, in->heightmap);
-    else put(o, "null");
+    size_t k = 0;
+    if (!s) return 0;
+    unsigned g = (size_t)s->kind < sizeof surface_groups / sizeof *surface_groups ? surface_groups[s->kind] : 0;
+#define TEXT(N, V) out[k++] = (struct ct_surface_field){.name = N, .text = V}
+#define NUMBER(N, V) out[k++] = (struct ct_surface_field){.name = N, .number = V}
+#define INTEGER(N, V) out[k++] = (struct ct_surface_field){.name = N, .whole = (unsigned long long)(V), .integer = 1}
+    TEXT("kind", ct_name(CT_NAMES_SURFACE, s->kind));
+    if (g & AMPLITUDE) NUMBER("amplitude", s->amplitude);
+    if (g & SINE) NUMBER("sine_period", s->sine_period), INTEGER("sine_dims", s->sine_dims);
+    if (g & RADIUS) NUMBER("radius", s->radius);
+    if (g & OCEAN) {
+        TEXT("spectrum", ct_name(CT_NAMES_SPECTRUM, s->spectrum));
+        NUMBER("wind", s->wind), NUMBER("direction_deg", s->direction_deg);
+        NUMBER("rms_height", s->rms_height), NUMBER("rms_slope", s->rms_slope);
+        NUMBER("cutoff", s->cutoff), NUMBER("water_depth", s->water_depth);
+        INTEGER("seed", s->seed), NUMBER("loop", s->loop), NUMBER("speed", s->speed);
+    }
+    if (g & HEIGHTMAP) {
+        TEXT("heightmap", in->heightmap ? in->heightmap : "");
+        if (s->height_scale > 0) NUMBER("height_scale", s->height_scale);
+    }
+#undef TEXT
+#undef NUMBER
+#undef INTEGER
+    return k;
+}
+
+static void put_surface(struct out *o, const ct_table_info *in)
+{
+    struct ct_surface_field f[CT_SURFACE_FIELDS];
+    size_t count = ct_surface_fields(in, f);
+    put(o, "  \"surface\": {");
+    for (size_t i = 0; i < count; i++) {
+        put(o, "%s\"%s\": ", i ? ", " : "", f[i].name);
+        if (f[i].text) put_string(o, f[i].text);
+        else if (f[i].integer) put(o, "%llu", f[i].whole);
+        else put(o, "%.17g", f[i].number);
+    }
     put(o, "},\n");
 }
 
@@ -138,6 +170,7 @@ void ct_table_id(const ct_table_info *in, char id[CT_JOB_ID_LEN + 1])
             put(&o, "vdb %.17g %d\n", op->vdb_tolerance, op->vdb_up);
         if ((op->png_bits && op->png_bits != 16) || op->png_srgb)
             put(&o, "png %d %d\n", op->png_bits, op->png_srgb);
+        for (size_t d = 0; op->png_white && d < in->depth_count; d++) put(&o, "png_white %.17g\n", op->png_white[d]);
         fclose(o.fp);
         h = fnv1a(h, text, len);
     }

@@ -1,8 +1,9 @@
 /*
  * write_png.c -- 16-bit grayscale (colour tables: RGB) PNG previews with
  * gAMA 1.0 (linear, so POV-Ray and viewers do not apply an sRGB curve).
- * Each slice is tone mapped by itself: I * 2^exposure / (the P-th
- * percentile of its values, every channel), clipped to 1.
+ * A slice is tone mapped as I * 2^exposure / white, clipped to 1, where
+ * white is the P-th percentile of its values (every channel) or, given
+ * (png_white: an animation's, from frame 1), its depth's.
  * For -o NAME.png of one depth: the texture itself, NAME.png (a still) or
  * NAME.FFFF.png (frame FFFF from 1: the sequence a compositor loads as
  * NAME.####.png). Of several depths: one image per depth, NAME.dDDDD.png
@@ -143,12 +144,28 @@ static int deflate_rows(ct_blob *blob, const uint16_t *px16, const uint8_t *px8,
     return rc == Z_STREAM_END ? 0 : -1;
 }
 
+/* A tEXt chunk per key and value of text (key, value, key, value, ...,
+ * NULL; Latin-1, keys of 1 to 79 characters). */
+static int put_text(ct_blob *blob, const char *const *text)
+{
+    for (size_t i = 0; text && text[i] && text[i + 1]; i += 2) {
+        size_t k = strlen(text[i]), v = strlen(text[i + 1]);
+        unsigned char buf[512];
+        if (k == 0 || k > 79 || k + 1 + v > sizeof buf) continue;
+        memcpy(buf, text[i], k + 1);
+        memcpy(buf + k + 1, text[i + 1], v);
+        if (put_chunk(blob, "tEXt", buf, k + 1 + v)) return -1;
+    }
+    return 0;
+}
+
 /* Encodes a gray (channels 1) or RGB (3) image, interleaved, into
  * blob->data (what names it in messages): 16-bit (px16) or 8-bit (px8)
  * samples, linear (gAMA 1.0) or sRGB-encoded (the sRGB, gAMA and cHRM
- * chunks libpng writes for sRGB). scratch is 3 * 2 * w * c + 1 bytes. */
+ * chunks libpng writes for sRGB), with text chunks (put_text; NULL: none).
+ * scratch is 3 * 2 * w * c + 1 bytes. */
 static ct_status png_encode_as(ct_blob *blob, const char *what, const uint16_t *px16, const uint8_t *px8, size_t w,
-                               size_t h, size_t c, int srgb, unsigned char *scratch)
+                               size_t h, size_t c, int srgb, const char *const *text, unsigned char *scratch)
 {
     static const unsigned char signature[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
     static const uint32_t srgb_chrm[8] = {31270, 32900, 64000, 33000, 30000, 60000, 15000, 6000};
@@ -160,7 +177,7 @@ static ct_status png_encode_as(ct_blob *blob, const char *what, const uint16_t *
     blob->size = 0;
     int bad = ct_blob_append(blob, signature, 8) || put_chunk(blob, "IHDR", ihdr, 13) ||
               (srgb && put_chunk(blob, "sRGB", &intent, 1)) || put_chunk(blob, "gAMA", gama, 4) ||
-              (srgb && put_chunk(blob, "cHRM", chrm, 32));
+              (srgb && put_chunk(blob, "cHRM", chrm, 32)) || put_text(blob, text);
     ct_blob z = {0};
     bad = bad || deflate_rows(&z, px16, px8, w, h, c, scratch) || put_chunk(blob, "IDAT", z.data, z.size) ||
           put_chunk(blob, "IEND", NULL, 0);
@@ -173,7 +190,7 @@ static ct_status png_encode_as(ct_blob *blob, const char *what, const uint16_t *
 static ct_status png_encode(ct_blob *blob, const char *what, const uint16_t *px16, const uint8_t *px8, size_t w,
                             size_t h, size_t c, unsigned char *scratch)
 {
-    return png_encode_as(blob, what, px16, px8, w, h, c, px16 == NULL, scratch);
+    return png_encode_as(blob, what, px16, px8, w, h, c, px16 == NULL, NULL, scratch);
 }
 
 /* A whole image encoded and written to tmp. */
@@ -232,20 +249,29 @@ float ct_percentile(float *v, size_t n, double pct)
     return select_kth(v, n, k);
 }
 
-/* The slice as 16-bit pixels: I * 2^exposure / (its P-th percentile),
- * clipped to [0, 1]. sorted is count floats of scratch. */
-static void tone_map(const ct_table_info *info, const void *slice, float *sorted, uint16_t *image)
+double ct_png_white(const ct_table_info *info, const void *slice, float *sorted)
 {
     size_t count = info->n * info->n * ct_info_channels(info);
     for (size_t i = 0; i < count; i++) sorted[i] = (float)ct_slice_value(info, slice, i);
     double pct = info->options.png_percentile > 0 ? info->options.png_percentile : 99.5;
-    double q = ct_percentile(sorted, count, pct), white = q > 0 ? q : 1.0;
+    double q = ct_percentile(sorted, count, pct);
+    return q > 0 ? q : 1.0;
+}
+
+/* The slice of depth d as 16-bit pixels: I * 2^exposure / white, clipped
+ * to [0, 1]; returns white. sorted is count floats of scratch. */
+static double tone_map(const ct_table_info *info, size_t depth, const void *slice, float *sorted, uint16_t *image)
+{
+    size_t count = info->n * info->n * ct_info_channels(info);
+    const double *given = info->options.png_white;
+    double white = given ? given[depth] : ct_png_white(info, slice, sorted);
     double gain = exp2(info->options.png_exposure) / white * 65535.0;
     for (size_t i = 0; i < count; i++) {
         double v = ct_slice_value(info, slice, i) * gain;
         v = v > 65535.0 ? 65535.0 : v > 0 ? v : 0.0;  /* NaN -> 0 */
         image[i] = (uint16_t)__builtin_rint(v);        /* as lrint: to nearest, ties to even */
     }
+    return white;
 }
 
 double ct_srgb_encode(double v) { return v <= 0.0031308 ? 12.92 * v : 1.055 * pow(v, 1 / 2.4) - 0.055; }
@@ -353,7 +379,6 @@ static ct_status png_open(const char *path, const ct_table_info *info, ct_filese
  * reads only the table's description, so any thread may run it. */
 static ct_status png_encode_slice(const void *state, size_t frame, size_t depth, const void *slice, ct_blob *blob)
 {
-    (void)frame, (void)depth;
     const struct pngw *s = state;
     size_t n = s->info->n, c = ct_info_channels(s->info), count = n * n * c;
     size_t thumb_bytes = s->sheet.thumb * s->sheet.thumb * c * sizeof(uint16_t);
@@ -363,13 +388,24 @@ static ct_status png_encode_slice(const void *state, size_t frame, size_t depth,
         CT_FAIL(CT_ENOMEM, "%s: out of memory", s->path);
     float *sorted = blob->scratch;
     uint16_t *image = (uint16_t *)(sorted + count), *row = image + count;
-    tone_map(s->info, slice, sorted, image);
-    if (s->info->depth_count > 1) thumbnail(&s->sheet, n, image, blob->aux);
-    const ct_output_options *op = &s->info->options;
+    const ct_table_info *in = s->info;
+    double white = tone_map(in, depth, slice, sorted, image);
+    if (in->depth_count > 1) thumbnail(&s->sheet, n, image, blob->aux);
+    const ct_output_options *op = &in->options;
     if (op->png_srgb || op->png_bits == 8) encode_samples(op, image, count);
+    /* what a sample means, for caustab info and anyone reading the file */
+    char depth_m[32], frame_no[24], time_s[32], full[32];
+    snprintf(depth_m, sizeof depth_m, "%.17g", in->depths[depth]);
+    snprintf(frame_no, sizeof frame_no, "%zu", frame + 1);
+    snprintf(time_s, sizeof time_s, "%.17g", in->times[frame]);
+    snprintf(full, sizeof full, "%.9g", white / exp2(op->png_exposure));
+    const char *text[] = {"Software", "caustab " CT_VERSION, "caustab.depth_m", depth_m, "caustab.frame", frame_no,
+                          "caustab.time_s", time_s, "caustab.full_scale", full,
+                          "caustab.samples", op->png_srgb ? "sRGB-encoded I / full_scale, clipped to 1"
+                                                          : "linear: I / full_scale, clipped to 1", NULL};
     int eight = op->png_bits == 8;
     return png_encode_as(blob, s->path, eight ? NULL : image, eight ? (const uint8_t *)image : NULL, n, n, c,
-                         op->png_srgb, (unsigned char *)row);
+                         op->png_srgb, text, (unsigned char *)row);
 }
 
 static ct_status add_file(struct pngw *s, const char *suffix, const ct_blob *blob)
@@ -432,8 +468,10 @@ static void png_size(const struct ct_size_in *z, struct ct_size_out *o)
 
 const struct ct_format ct_format_png = {
     .extension = ".png",
-    .files_still = "NAME.dDDDD.png + NAME.sheet.png (contact sheet); one depth: NAME.png",
-    .files_animated = "NAME.FFFF.dDDDD.png + NAME.sheet.FFFF.png (contact sheets); one depth: NAME.FFFF.png",
+    .files_still = "NAME.dDDDD.png + NAME.sheet.png (contact sheet)",
+    .files_animated = "NAME.FFFF.dDDDD.png + NAME.sheet.FFFF.png (contact sheets)",
+    .files_still_one = "NAME.png",
+    .files_animated_one = "NAME.FFFF.png",
     .per_frame = 1,
     .open = png_open,
     .slice = png_slice,

@@ -37,15 +37,10 @@ struct vdb {
 static ct_status add_metadata(struct vdb *s, size_t frame)
 {
     const ct_table_info *in = s->info;
-    const ct_surface_params *sp = in->surface;
     const struct { const char *name; double value; } reals[] = {
         {"tile", in->tile}, {"dx", in->dx}, {"dz", s->dz}, {"depth_first", in->depths[0]},
         {"depth_last", in->depths[in->depth_count - 1]}, {"wavelength", in->wavelength}, {"ior", in->ior},
-        {"time", in->times[frame]}, {"loop", sp ? sp->loop : 0}, {"speed", sp ? sp->speed : 1}, {"amplitude", sp ? sp->amplitude : 0},
-        {"sine_period", sp ? sp->sine_period : 0}, {"radius", sp ? sp->radius : 0},
-        {"wind", sp ? sp->wind : 0}, {"direction_deg", sp ? sp->direction_deg : 0},
-        {"rms_height", sp ? sp->rms_height : 0}, {"rms_slope", sp ? sp->rms_slope : 0},
-        {"cutoff", sp ? sp->cutoff : 0}, {"sun_elevation_deg", 90 - in->sun.zenith_deg},
+        {"time", in->times[frame]}, {"sun_elevation_deg", 90 - in->sun.zenith_deg},
         {"sun_azimuth_deg", in->sun.azimuth_deg}, {"sun_radius_deg", in->sun.radius_deg},
         {"irradiance", in->irradiance}, {"fresnel", in->fresnel ? 1.0 : 0.0}, {"tolerance", in->options.vdb_tolerance},
     };
@@ -53,14 +48,19 @@ static ct_status add_metadata(struct vdb *s, size_t frame)
         VDB_TRY(s, ct_vdb_meta_double(s->grid, reals[i].name, reals[i].value, s->err, sizeof s->err));
     VDB_TRY(s, ct_vdb_meta_int(s->grid, "depth_count", (long)in->depth_count, s->err, sizeof s->err));
     VDB_TRY(s, ct_vdb_meta_int(s->grid, "frame", (long)frame + 1, s->err, sizeof s->err));
-    VDB_TRY(s, ct_vdb_meta_int(s->grid, "seed", sp ? (long)sp->seed : 0, s->err, sizeof s->err));
+    struct ct_surface_field f[CT_SURFACE_FIELDS];
+    size_t fields = ct_surface_fields(in, f);
+    for (size_t i = 0; i < fields; i++) {  /* what decided the surface (its kind as "surface") */
+        const char *name = strcmp(f[i].name, "kind") == 0 ? "surface" : f[i].name;
+        if (f[i].text) VDB_TRY(s, ct_vdb_meta_string(s->grid, name, f[i].text, s->err, sizeof s->err));
+        else if (f[i].integer) VDB_TRY(s, ct_vdb_meta_int(s->grid, name, (long)f[i].whole, s->err, sizeof s->err));
+        else VDB_TRY(s, ct_vdb_meta_double(s->grid, name, f[i].number, s->err, sizeof s->err));
+    }
     const struct { const char *name, *value; } strings[] = {
-        {"surface", sp ? ct_name(CT_NAMES_SURFACE, sp->kind) : "?"},
-        {"spectrum", sp ? ct_name(CT_NAMES_SPECTRUM, sp->spectrum) : "?"},
         {"propagator", ct_name(CT_NAMES_PROPAGATOR, in->propagator)},
         {"wavelength_rule", ct_name(CT_NAMES_WAVELENGTH, in->wavelength_rule)},
-        {"heightmap", in->heightmap ? in->heightmap : ""},
-        {"depth_axis", in->options.vdb_up == 'z' ? "+z up: world z = -depth below the mean water level [m] (z-up worlds)"
+        {"depth_axis", in->options.vdb_up == 'z' ? "+z up: world z = -depth below the mean water level [m] (z-up worlds); "
+                                                   "index k is the (K-1-k)-th depth, the deepest first"
                                                   : "+z down: world z = depth below the mean water level [m]"},
         {"values", "density: the intensity, not a 0..1 fog density: >= 0, mean 1 over a flat surface's slice, "
                    "tens at a focus (scale the renderer's density to taste)"},

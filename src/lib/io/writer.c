@@ -100,10 +100,12 @@ int ct_writer_conflict(const char *a, const char *b)
     return same_stem(a, b) && fa->writes_include && fb->writes_include;
 }
 
-void ct_writer_files(const char *path, int animated, int exr_multipart, char *buf, size_t size)
+void ct_writer_files(const char *path, int animated, size_t depth_count, int exr_multipart, char *buf, size_t size)
 {
     const struct ct_format *f = ct_format_for(path);
     const char *pattern = !f ? "?" : animated ? f->files_animated : f->files_still;
+    const char *one = !f ? NULL : animated ? f->files_animated_one : f->files_still_one;
+    if (depth_count == 1 && one) pattern = one;
     if (f == &ct_format_exr && exr_multipart) pattern = animated ? "NAME.FFFF.exr (one part per depth)" : "NAME.exr (one part per depth)";
     size_t stem = strlen(path) - strlen(ct_path_extension(path)), o = 0;
     for (const char *p = pattern; *p && o + 1 < size; p++) {

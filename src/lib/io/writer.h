@@ -30,8 +30,10 @@ struct ct_size_out {
 struct ct_format {
     const char *extension;   /* ".npy" */
     /* What -o NAME.ext produces, for a still and for an animation, with
-     * NAME standing for the path without its extension. */
+     * NAME standing for the path without its extension; of one depth, if
+     * that differs. */
     const char *files_still, *files_animated;
+    const char *files_still_one, *files_animated_one;
     int writes_include;      /* also writes NAME.inc (POV-Ray) */
     /* An animation's frames are separate files, each complete once its
      * last depth is written: writer.c commits (and --resume keeps) them
@@ -62,6 +64,20 @@ struct ct_size_in ct_job_size_in(const ct_job *job);
 /* The format of path by its extension (any case), or NULL: the one place
  * that maps extensions to formats (writers, readers, size models). */
 const struct ct_format *ct_format_for(const char *path);
+
+/* What decided a surface's heights, for the metadata of every format: the
+ * parameters of its kind only (an ocean's wind and seed, a sine's period,
+ * a heightmap's file and PNG height scale), each a number or a text
+ * (sidecar.c). Returns how many (at most CT_SURFACE_FIELDS). */
+#define CT_SURFACE_FIELDS 16
+struct ct_surface_field {
+    const char *name;
+    const char *text;        /* or NULL: */
+    double number;           /* unless integer: */
+    int integer;
+    unsigned long long whole;
+};
+size_t ct_surface_fields(const ct_table_info *info, struct ct_surface_field out[CT_SURFACE_FIELDS]);
 /* The size model of path's format; 0 if no format has its extension. */
 int ct_format_size(const char *path, const struct ct_size_in *in, struct ct_size_out *out);
 
@@ -137,6 +153,9 @@ double ct_srgb_encode(double v);
 /* The pct-th percentile of v[0..n-1], nearest rank; v is reordered
  * (write_png.c: the tone mapping of every PNG). */
 float ct_percentile(float *v, size_t n, double pct);
+/* A PNG slice's white: the P-th percentile of its values (every channel;
+ * 1 if that is 0); sorted is n^2 x channels floats of scratch. */
+double ct_png_white(const ct_table_info *info, const void *slice, float *sorted);
 
 /* The height field that made a table (write_surface.c), .npy or .exr:
  * PATH for a still (frame 0), PATH with ".FFFF" before the extension for

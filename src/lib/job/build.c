@@ -434,11 +434,10 @@ static int catch_up(struct run *r, size_t depth)
     return 0;
 }
 
-/* The depth stack's callback: the slice as the outputs take it. */
-static int sink(void *user, size_t index, double z, const void *slice)
+/* A slice from the depth stack as the outputs take it (resampled, in
+ * absolute units): in the run's buffers, or the slice itself. */
+static const void *as_written(struct run *r, const void *slice)
 {
-    (void)z;
-    struct run *r = user;
     if (r->resampler) {
         resample(r, slice);
         slice = r->small;
@@ -448,11 +447,79 @@ static int sink(void *user, size_t index, double z, const void *slice)
         to_irradiance(r, slice, m * m * r->channels);
         slice = r->scaled;
     }
+    return slice;
+}
+
+/* The depth stack's callback: the slice as the outputs take it. */
+static int sink(void *user, size_t index, double z, const void *slice)
+{
+    (void)z;
+    struct run *r = user;
+    slice = as_written(r, slice);
     size_t depth = r->first + index * r->step;
     return catch_up(r, depth) || deliver(r, depth, slice, 1);
 }
 
+/* ------------------------------------------- one exposure for a sequence */
+
 static void note(struct run *r, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
+
+/* An animation's PNG textures share one exposure, so that they do not
+ * flicker: at each depth the white of frame 1 (its P-th percentile), the
+ * same whichever frames a run builds (--frame-range, --resume, ranks), at
+ * the price of building frame 1 once more. */
+struct exposure {
+    struct run *r;
+    ct_table_info info;  /* of the slices as written */
+    double *white;       /* per depth */
+    float *sorted;       /* scratch */
+};
+
+static int exposure_sink(void *user, size_t index, double z, const void *slice)
+{
+    (void)z;
+    struct exposure *x = user;
+    x->white[index] = ct_png_white(&x->info, as_written(x->r, slice), x->sorted);
+    const ct_job_hooks *h = x->r->hooks;
+    return h && h->cancel && h->cancel(h->user);
+}
+
+static int writes_png(const ct_job *j)
+{
+    for (size_t o = 0; o < j->output_count; o++)
+        if (ct_path_has_extension(j->outputs[o], ".png")) return 1;
+    return 0;
+}
+
+/* *white: the depths' whites when the job's PNG outputs need them made
+ * here, else NULL (a still, no PNG, or the job's own png_white). */
+static ct_status sequence_exposure(struct run *r, const ct_table_info *info, double **white)
+{
+    const ct_job *j = r->job;
+    *white = NULL;
+    if (!j->animated || j->options.png_white || !writes_png(j)) return CT_OK;
+    struct exposure x = {.r = r, .info = *info};
+    x.white = malloc(j->depth_count * sizeof *x.white);
+    x.sorted = malloc(info->n * info->n * r->channels * sizeof *x.sorted);
+    ct_status st = x.white && x.sorted ? CT_OK : ct_fail(CT_ENOMEM, "PNG exposure: out of memory");
+    /* the propagators hold frame 1's heights (prepare) */
+    if (st == CT_OK)
+        st = ct_stack_run_timed((const ct_propagator *const *)r->props, r->channels, j->depths, j->depth_count,
+                                j->threads, exposure_sink, &x, &r->res->slice_seconds);
+    if (st == CT_ECANCELED)
+        st = ct_fail(CT_ECANCELED, "interrupted while taking the PNG exposure from frame 1; nothing written");
+    free(x.sorted);
+    if (st != CT_OK) {
+        free(x.white);
+        return st;
+    }
+    double pct = j->options.png_percentile > 0 ? j->options.png_percentile : 99.5;
+    note(r, "PNG: one exposure for all %zu frames: white at each depth is frame 1's percentile %g there "
+         "(--png-white V fixes it)", j->frame_count, pct);
+    *white = x.white;
+    return CT_OK;
+}
+
 static void note(struct run *r, const char *fmt, ...)
 {
     char msg[600];
@@ -588,7 +655,8 @@ static ct_status start_encoder(struct run *r, const ct_table_info *info)
                              r->job->output_count, &r->encoder);
 }
 
-static ct_status run_frames(struct run *r, const ct_table_info *info)
+/* The buffers between the depth stack and the writers (as_written). */
+static ct_status prepare_delivery(struct run *r, const ct_table_info *info)
 {
     const ct_job *j = r->job;
     if (info->n != j->surface.n) {
@@ -607,6 +675,12 @@ static ct_status run_frames(struct run *r, const ct_table_info *info)
     if (j->slice_end && j->output_count && !(r->fetched = malloc(ct_info_slice_bytes(info))))
         CT_FAIL(CT_ENOMEM, "slice: out of memory");
     if (!(r->z_here = malloc(j->depth_count * sizeof *r->z_here))) CT_FAIL(CT_ENOMEM, "slice: out of memory");
+    return CT_OK;
+}
+
+static ct_status run_frames(struct run *r, const ct_table_info *info)
+{
+    const ct_job *j = r->job;
     CT_TRY(open_writers(r, info));
     CT_TRY(start_encoder(r, info));
     size_t heights_frame = 0;  /* prepare() set frame 0's heights */
@@ -742,8 +816,14 @@ ct_status ct_job_run(const ct_job *job, const ct_job_hooks *hooks, ct_job_result
     r.write_seconds = calloc(job->output_count, sizeof *r.write_seconds);
     ct_status st = r.writers && r.active && r.write_seconds ? prepare(&r) : ct_fail(CT_ENOMEM, "writers: out of memory");
     ct_table_info info;  /* outlives the writers, which borrow it */
+    double *white = NULL;
     if (st == CT_OK) {
         info = ct_job_table_info(job, r.res);
+        st = prepare_delivery(&r, &info);
+    }
+    if (st == CT_OK) st = sequence_exposure(&r, &info, &white);
+    if (st == CT_OK) {
+        if (white) info.options.png_white = white;
         ct_table_id(&info, info.job_id);
         snprintf(r.res->job_id, sizeof r.res->job_id, "%s", info.job_id);
         st = run_frames(&r, &info);
@@ -760,6 +840,7 @@ ct_status ct_job_run(const ct_job *job, const ct_job_hooks *hooks, ct_job_result
     free(r.fetched);
     free(r.z_here);
     ct_free_big(r.h);
+    free(white);
     destroy_props(&r);
     ct_surface_destroy(r.surface);
     return st;

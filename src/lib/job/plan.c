@@ -11,6 +11,7 @@
 #include <math.h>
 #include <string.h>
 #include <strings.h>
+#include <unistd.h>
 
 /* Frames this run builds: the --frame-range, or all. */
 static size_t frames_built(const ct_job *j)
@@ -50,13 +51,40 @@ static void keep_warning(void *user, ct_warning kind, const char *message)
     snprintf(p->warnings[p->warning_count++], sizeof p->warnings[0], "%s", message);
 }
 
+/* An animation's PNG outputs take their exposure from frame 1, built once
+ * more before the frames (unless the job gives the whites). */
+static int exposure_pass(const ct_job *j)
+{
+    if (!j->animated || j->options.png_white) return 0;
+    for (size_t o = 0; o < j->output_count; o++)
+        if (ct_path_has_extension(j->outputs[o], ".png")) return 1;
+    return 0;
+}
+
+/* A build that --max-memory would refuse, or that needs most of the
+ * machine's memory, is said before it starts. */
+static void memory_warning(const ct_job *j, ct_plan *plan)
+{
+    double gib = 1024.0 * 1024.0 * 1024.0, need = (double)plan->peak_memory_bytes / gib;
+    long pages = sysconf(_SC_PHYS_PAGES), page = sysconf(_SC_PAGESIZE);
+    double ram = pages > 0 && page > 0 ? (double)pages * (double)page / gib : 0;
+    char msg[400] = "";
+    if (j->max_memory && plan->peak_memory_bytes > j->max_memory)
+        snprintf(msg, sizeof msg, "the build needs %.3g GiB, more than --max-memory %.3g GiB: it would be refused; "
+                 "lower --size, --out-size or the depths, or raise --max-memory", need, (double)j->max_memory / gib);
+    else if (ram > 0 && need > 0.5 * ram)
+        snprintf(msg, sizeof msg, "the build needs %.3g GiB, more than half of this machine's %.3g GiB", need, ram);
+    if (msg[0]) keep_warning(plan, CT_WARN_MEMORY, msg);
+}
+
 ct_status ct_job_plan(const ct_job *j, ct_plan *plan)
 {
     memset(plan, 0, sizeof *plan);
     if (j->output_count > CT_PLAN_MAX_OUTPUTS) CT_FAIL(CT_ELIMIT, "at most %d outputs", CT_PLAN_MAX_OUTPUTS);
     ct_job_result res;
     ct_job relaxed = *j;
-    relaxed.strict = 0;  /* every warning said, none refused: the caller decides */
+    relaxed.strict = 0;      /* every warning said, none refused: the caller decides */
+    relaxed.max_memory = 0;  /* a build over the limit is planned, and the plan says it would be refused */
     ct_job_hooks hooks = {.warning = keep_warning, .user = plan};
     CT_TRY(ct_job_prepare_only(&relaxed, &hooks, &res));  /* checks the limits first: the products below cannot wrap */
     size_t n = j->surface.n, e = j->precision == CT_DOUBLE ? 8 : 4;
@@ -92,6 +120,8 @@ ct_status ct_job_plan(const ct_job *j, ct_plan *plan)
         write += out.disk * out.ns_per_byte * 1e-9 / (out.parallel ? size.threads : 1.0);
     }
     double setup = 0.15 + (double)(j->surface.loop > 0 ? 16 : j->frame_count) * 4 * plan->calibration_seconds;
+    if (exposure_pass(j)) compute *= 1 + 1.0 / (double)frames_built(j);  /* frame 1 once more (build.c) */
     plan->predicted_seconds = setup + fmax(compute, write) + 0.2 * fmin(compute, write);
+    memory_warning(j, plan);
     return CT_OK;
 }

@@ -2,16 +2,16 @@
  * heightmap.c -- height fields from files: NumPy .npy (2D, square,
  * float32/float64 of either byte order, C or Fortran order), OpenEXR
  * (scanline, the channel Y, the only channel or R; HALF, FLOAT or UINT; in
- * meters, like .npy) and grayscale PNG (8 or 16 bit; value / max * scale
- * meters). Row j is y = j*dx, x fastest, the same layout as the tables
+ * meters, like .npy) and PNG (1 to 16 bits; value / max * scale meters;
+ * RGB as the luminance of its samples, alpha ignored). Row j is y = j*dx, x fastest, the same layout as the tables
  * (an EXR's top row is row 0). Every rejection names the file and the reason.
  */
 #define _POSIX_C_SOURCE 200809L
 #include "io/exr_io.h"
+#include "io/png_io.h"
 
 #include <errno.h>
 #include <math.h>
-#include <png.h>
 #include <stdlib.h>
 #include <string.h>
 #include <strings.h>
@@ -71,81 +71,32 @@ static ct_status load_npy(const char *path, FILE *fp, double **heights, size_t *
 
 /* ------------------------------------------------------------------ png */
 
-/* Lives on the heap: after a longjmp out of libpng, only memory reached
- * through an unmodified pointer is reliable. */
-struct png_ctx {
-    char message[200];
-    unsigned char *row;
-    double *out;
-};
+/* Rec. 709 luma weights: an RGB height map is read as the luminance of its
+ * stored samples (a gray one saved as RGB, whose three samples are equal,
+ * as that gray exactly). */
+static const double luma[3] = {0.2126, 0.7152, 0.0722};
 
-static void png_error_fn(png_structp png, png_const_charp msg)
+/* Gray (1 or 2 channels: alpha ignored) or RGB(A) as luminance, 0..1. */
+static double png_height(const ct_png_image *img, size_t pixel)
 {
-    struct png_ctx *c = png_get_error_ptr(png);
-    snprintf(c->message, sizeof c->message, "%s", msg);
-    png_longjmp(png, 1);
+    const uint16_t *p = img->samples + pixel * img->channels;
+    if (img->channels < 3 || (p[0] == p[1] && p[1] == p[2])) return p[0] / (double)img->max;
+    return (luma[0] * p[0] + luma[1] * p[1] + luma[2] * p[2]) / (double)img->max;
 }
 
-static void png_warning_fn(png_structp png, png_const_charp msg) { (void)png, (void)msg; }
-
-static ct_status png_check(const char *path, png_structp png, png_infop info)
+static ct_status load_png(const char *path, double scale, double **heights, size_t *n)
 {
-    png_uint_32 w = png_get_image_width(png, info), h = png_get_image_height(png, info);
-    int depth = png_get_bit_depth(png, info), type = png_get_color_type(png, info);
-    if (type != PNG_COLOR_TYPE_GRAY)
-        CT_FAIL(CT_EFORMAT, "%s: heightmap PNG must be grayscale without alpha (8 or 16 bit)", path);
-    if (depth != 8 && depth != 16)
-        CT_FAIL(CT_EFORMAT, "%s: heightmap PNG bit depth %d: accepted 8 or 16", path, depth);
-    if (w != h) CT_FAIL(CT_EFORMAT, "%s: heightmap must be square, this one is %u x %u", path, w, h);
-    if (w < 4 || w > CT_MAX_N)
-        CT_FAIL(CT_EFORMAT, "%s: heightmap side %u: accepted 4 .. %d", path, w, CT_MAX_N);
-    if (png_get_interlace_type(png, info) != PNG_INTERLACE_NONE)
-        CT_FAIL(CT_EFORMAT, "%s: interlaced PNG heightmaps are not supported", path);
-    return CT_OK;
-}
-
-static void png_decode(png_structp png, struct png_ctx *c, size_t side, int depth, double scale)
-{
-    double max = depth == 16 ? 65535.0 : 255.0;
-    for (size_t j = 0; j < side; j++) {
-        png_read_row(png, c->row, NULL);
-        for (size_t i = 0; i < side; i++) {
-            unsigned v = depth == 16 ? (unsigned)c->row[2 * i] << 8 | c->row[2 * i + 1] : c->row[i];
-            c->out[j * side + i] = v / max * scale;
-        }
-    }
-    png_read_end(png, NULL);
-}
-
-static ct_status load_png(const char *path, FILE *fp, double scale, double **heights, size_t *n)
-{
-    struct png_ctx *c = calloc(1, sizeof *c);
-    png_structp png = c ? png_create_read_struct(PNG_LIBPNG_VER_STRING, c, png_error_fn, png_warning_fn) : NULL;
-    png_infop info = png ? png_create_info_struct(png) : NULL;
-    ct_status st = info ? CT_OK : ct_fail(CT_ENOMEM, "%s: out of memory", path);
-    if (st == CT_OK && setjmp(png_jmpbuf(png))) {
-        st = ct_fail(CT_EFORMAT, "%s: corrupt PNG: %s", path, c->message);
-    } else if (st == CT_OK) {
-        png_init_io(png, fp);
-        png_read_info(png, info);
-        st = png_check(path, png, info);
-        if (st == CT_OK) {
-            size_t side = png_get_image_width(png, info);
-            int depth = png_get_bit_depth(png, info);
-            c->row = malloc(side * (size_t)(depth / 8));
-            c->out = malloc(side * side * sizeof *c->out);
-            if (!c->row || !c->out) st = ct_fail(CT_ENOMEM, "%s: out of memory", path);
-            else png_decode(png, c, side, depth, scale);
-            *n = side;
-        }
-    }
-    if (png) png_destroy_read_struct(&png, info ? &info : NULL, NULL);
-    if (c) {
-        free(c->row);
-        if (st == CT_OK) *heights = c->out;
-        else free(c->out);
-        free(c);
-    }
+    ct_png_image img;
+    ct_status st = ct_png_read(path, CT_MAX_N, &img);
+    if (st == CT_OK && img.w != img.h)
+        st = ct_fail(CT_EFORMAT, "%s: heightmap must be square, this one is %zu x %zu", path, img.w, img.h);
+    if (st == CT_OK && img.w < 4) st = ct_fail(CT_EFORMAT, "%s: heightmap side %zu: accepted 4 .. %d", path, img.w, CT_MAX_N);
+    double *out = st == CT_OK ? malloc(img.w * img.h * sizeof *out) : NULL;
+    if (st == CT_OK && !out) st = ct_fail(CT_ENOMEM, "%s: out of memory", path);
+    for (size_t i = 0; st == CT_OK && i < img.w * img.h; i++) out[i] = png_height(&img, i) * scale;
+    if (st == CT_OK) *heights = out, *n = img.w;
+    else free(out);
+    ct_png_image_free(&img);
     return st;
 }
 
@@ -195,7 +146,7 @@ ct_status ct_heightmap_load(const char *path, double height_scale, double **heig
         CT_FAIL(CT_EINVAL, "height scale %g m: must be > 0 for a PNG heightmap", height_scale);
     FILE *fp = fopen(path, "rb");
     if (!fp) CT_FAIL(CT_ENOENT, "%s: cannot open: %s", path, strerror(errno));
-    ct_status st = is_png ? load_png(path, fp, height_scale, heights, n)
+    ct_status st = is_png ? load_png(path, height_scale, heights, n)  /* libpng reads it by name */
                  : is_exr ? load_exr(path, heights, n)  /* OpenEXR opens it by name */
                           : load_npy(path, fp, heights, n);
     fclose(fp);

@@ -35,6 +35,7 @@ struct ct_vdb {
     std::vector<float> pending, pending_rgb;  // planes [z][y][x] (rgb: [z][y][x][3]) not yet in the tree
     size_t pending_first = 0, pending_count = 0;
     float tolerance = 0;  // voxels within it of the background stay inactive
+    bool z_up = false;    // index k holds depth nz - 1 - k (a z-up world without a reflection)
 };
 
 namespace {
@@ -70,8 +71,13 @@ static int shim_create(ct_vdb **out, size_t nx, size_t ny, size_t nz, double dx,
         v->grid = openvdb::FloatGrid::create(0.0f);
         v->nx = nx, v->ny = ny, v->nz = nz;
         v->tolerance = (float)tolerance;
-        double sz = z_up ? -dz : dz, tz = z_up ? -z0 : z0;  // z up: depth k lies at world z = -(z0 + k dz)
-        openvdb::math::Mat4d m(dx, 0.0, 0.0, 0.0, 0.0, dx, 0.0, 0.0, 0.0, 0.0, sz, 0.0, 0.0, 0.0, tz, 1.0);
+        // z up: depth d lies at world z = -d. The depth planes are stored the
+        // other way round (index k holds depth nz - 1 - k) so that the
+        // voxel size stays positive: a grid with a reflection in its
+        // transform renders empty in Blender's Cycles (measured).
+        v->z_up = z_up != 0;
+        double tz = z_up ? -(z0 + (double)(nz - 1) * dz) : z0;
+        openvdb::math::Mat4d m(dx, 0.0, 0.0, 0.0, 0.0, dx, 0.0, 0.0, 0.0, 0.0, dz, 0.0, 0.0, 0.0, tz, 1.0);
         auto xform = openvdb::math::Transform::createLinearTransform(m);
         v->grid->setTransform(xform);
         v->grid->setName("density");
@@ -91,8 +97,20 @@ static int shim_create(ct_vdb **out, size_t nx, size_t ny, size_t nz, double dx,
 static void flush_pending(ct_vdb *v)
 {
     if (!v->pending_count) return;
-    openvdb::CoordBBox box(openvdb::Coord(0, 0, (int)v->pending_first),
-                           openvdb::Coord((int)v->nx - 1, (int)v->ny - 1, (int)(v->pending_first + v->pending_count - 1)));
+    size_t first = v->pending_first, last = v->pending_first + v->pending_count - 1;
+    if (v->z_up) {  // depths first .. last are indices nz - 1 - last .. nz - 1 - first, planes reversed
+        size_t plane = v->nx * v->ny;
+        for (size_t a = 0, b = v->pending_count - 1; a < b; a++, b--) {
+            std::swap_ranges(v->pending.begin() + a * plane, v->pending.begin() + (a + 1) * plane,
+                             v->pending.begin() + b * plane);
+            if (v->color)
+                std::swap_ranges(v->pending_rgb.begin() + 3 * a * plane, v->pending_rgb.begin() + 3 * (a + 1) * plane,
+                                 v->pending_rgb.begin() + 3 * b * plane);
+        }
+        size_t f = v->nz - 1 - last;
+        last = v->nz - 1 - first, first = f;
+    }
+    openvdb::CoordBBox box(openvdb::Coord(0, 0, (int)first), openvdb::Coord((int)v->nx - 1, (int)v->ny - 1, (int)last));
     // LayoutXYZ: x varies fastest, then y, then z, as the planes are stored
     openvdb::tools::Dense<const float, openvdb::tools::LayoutXYZ> dense(box, v->pending.data());
     openvdb::tools::copyFromDense(dense, *v->grid, v->tolerance);
