@@ -201,7 +201,7 @@ static void df3_size(const struct ct_size_in *z, struct ct_size_out *o)
 {
     o->held = 6 * z->slice;
     o->disk = z->slice * z->depths * z->frames * (z->options->df3_bits == 8 ? 1 : 2) + 6 * z->frames + 1024;
-    o->ns_per_byte = 6.5;
+    o->ns_per_byte = 3.5;  /* measured: make bench, plan.csv */
 }
 
 const struct ct_format ct_format_df3 = {

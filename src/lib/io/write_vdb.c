@@ -148,8 +148,12 @@ static void vdb_size(const struct ct_size_in *z, struct ct_size_out *o)
     double grids = z->channels > 1 ? 1 + z->channels : 1;
     o->held = 1.08 * 4.0 * z->slice * z->depths * grids + 4 * z->slice * (1 + z->channels);
     o->disk = z->slice * z->depths * z->frames * 4.0 * 0.9 * (z->channels > 1 ? 4.0 : 1.0);
-    o->ns_per_byte = 5.5;
+    /* the planes into the tree beside the compute, then the tree through
+     * Blosc to disk at the end: measured 11 ns a byte of the file (make
+     * bench, plan.csv: 384^2 x 48 depths, every propagator) */
+    o->ns_per_byte = 11.0;
     o->loads_vdb = 1;
+    o->at_finish = 1;
 }
 
 const struct ct_format ct_format_vdb = {

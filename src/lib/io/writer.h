@@ -25,6 +25,8 @@ struct ct_size_out {
     double held, disk, ns_per_byte;
     int parallel;            /* ns_per_byte is spread over the threads */
     int loads_vdb;           /* the OpenVDB module (~33 MiB) is loaded */
+    int at_finish;           /* most of its writing comes after the last slice,
+                                not beside the compute (a VDB's tree to disk) */
 };
 
 struct ct_format {

@@ -110,18 +110,20 @@ ct_status ct_job_plan(const ct_job *j, ct_plan *plan)
     factor *= j->channel_count > 1 ? (double)j->channel_count : 1;
     size_t threads = (size_t)(j->threads > 0 ? j->threads : 1);
     double compute = (double)plan->slices * factor * plan->calibration_seconds / (0.85 * (double)(threads > 1 ? threads : 1) + (threads > 1 ? 0 : 0.15));
-    double write = 0;
+    double write = 0, after = 0;  /* beside the compute; after it (and the OpenVDB module's loading) */
     struct ct_size_in size = ct_job_size_in(j);
     for (size_t o = 0; o < j->output_count; o++) {
         struct ct_size_out out;
         ct_format_size(j->outputs[o], &size, &out);
         plan->output_bytes[o] = ct_saturate_size(out.disk);
         plan->output_bytes_total += plan->output_bytes[o];
-        write += out.disk * out.ns_per_byte * 1e-9 / (out.parallel ? size.threads : 1.0);
+        double t = out.disk * out.ns_per_byte * 1e-9 / (out.parallel ? size.threads : 1.0);
+        *(out.at_finish ? &after : &write) += t;
+        if (out.loads_vdb) after += 0.05 / (double)j->output_count;  /* ~50 ms: dlopen, openvdb::initialize */
     }
     double setup = 0.15 + (double)(j->surface.loop > 0 ? 16 : j->frame_count) * 4 * plan->calibration_seconds;
     if (exposure_pass(j)) compute *= 1 + 1.0 / (double)frames_built(j);  /* frame 1 once more (build.c) */
-    plan->predicted_seconds = setup + fmax(compute, write) + 0.2 * fmin(compute, write);
+    plan->predicted_seconds = setup + fmax(compute, write) + 0.2 * fmin(compute, write) + after;
     memory_warning(j, plan);
     return CT_OK;
 }
