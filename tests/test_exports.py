@@ -168,6 +168,15 @@ def test_png_textures(t):
     err = max(np.abs(read_oiio(os.path.join(d, "fixed.%04d.png" % (f + 1)))[1][:, :, 0]
                      - np.clip(table[f, 0] / 2.5, 0, 1)).max() for f in range(3))
     check(err <= 1.01 / 65535, "--png-white 2.5: every frame I / 2.5", err)
+    build("--size", "32", "--depths", "0.2:0.6:3", "--loop", "1", "--frames", "2", "-o", os.path.join(d, "deep.png"))
+    build("--size", "32", "--depths", "0.2:0.6:3", "--loop", "1", "--frames", "2", "--png-sheet", "yes",
+          "-o", os.path.join(d, "asked.png"))
+    deep = sorted(f for f in os.listdir(d) if f.startswith("deep.") and f.endswith(".png"))
+    asked = sorted(f for f in os.listdir(d) if f.startswith("asked.sheet."))
+    check(deep == ["deep.%04d.d%04d.png" % (f, k) for f in (1, 2) for k in range(3)]
+          and asked == ["asked.sheet.0001.png", "asked.sheet.0002.png"],
+          "an animation of several depths: NAME.FFFF.dDDDD.png, its contact sheets only with --png-sheet yes",
+          (deep, asked))
     r = run("--size", "48", "--depth", "1", "--png-white", "2", "-o", os.path.join(d, "x.npy"))
     check(r.returncode == 2 and "--png-white" in r.stderr and ".png" in r.stderr,
           "a PNG option without a PNG output is refused, naming it", r.stderr.strip())

@@ -285,6 +285,14 @@ static int opt_png_encoding(struct cli *c, const struct option *o, const char *a
     return 0;
 }
 
+static int opt_png_sheet(struct cli *c, const struct option *o, const char *arg)
+{
+    static const struct { const char *name; int value; } choices[] = {{"auto", 0}, {"yes", 1}, {"no", -1}};
+    for (size_t i = 0; i < sizeof choices / sizeof choices[0]; i++)
+        if (!strcmp(arg, choices[i].name)) return c->job.options.png_sheet = choices[i].value, 0;
+    return cli_usage_error("%s %s: accepted auto (a still's), yes (every frame's too) or no", o->name, arg);
+}
+
 static int opt_vdb_up(struct cli *c, const struct option *o, const char *arg)
 {
     if (!strcmp(arg, "z")) c->job.options.vdb_up = 'z';
@@ -423,6 +431,7 @@ static const struct option options[] = {
     OPT("--vdb-up", OPT_CUSTOM, 0, "down|z", "VDB: down (default: +z is depth) or z (a z-up world: z = -depth, as Blender and Houdini)", .custom = opt_vdb_up, .format = ".vdb"),
     OPT("--png-bits", OPT_INT, AT(job.options.png_bits), "8|16", "PNG slices: bits a sample (default 16)", .lo = 8, .hi = 16, .format = ".png"),
     OPT("--png-encoding", OPT_CUSTOM, 0, "linear|srgb", "PNG slices: linear samples, gAMA 1.0 (default: data for POV-Ray, compositors) or the sRGB curve (for viewers)", .custom = opt_png_encoding, .format = ".png"),
+    OPT("--png-sheet", OPT_CUSTOM, 0, "auto|yes|no", "PNG of several depths: the contact sheet NAME.sheet.png of a still (auto), of every frame too (yes), or none", .custom = opt_png_sheet, .commands = FOR_BUILD | FOR_PLAN, .refusal = "a slice's PNG is one image", .format = ".png"),
     OPT("--png-exposure", OPT_REAL, AT(job.options.png_exposure), "STOPS", "PNG: brighten by 2^STOPS (default 0)", .min = -30, .max = 30, .format = ".png"),
     OPT("--png-percentile", OPT_POSITIVE, AT(job.options.png_percentile), "P", "PNG: this percentile maps to white (default 99.5: of each slice of a still; of frame 1 at each depth for every frame of an animation)", .min = 1e-9, .max = 100, .format = ".png"),
     OPT("--png-white", OPT_POSITIVE, AT(png_white), "V", "PNG: intensity V maps to white in every slice and frame (default: --png-percentile)", .max = 1e12, .commands = FOR_BUILD | FOR_PLAN, .refusal = "a slice's PNG is one image, scaled by --png-percentile", .format = ".png"),

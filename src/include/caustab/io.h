@@ -37,6 +37,10 @@ typedef struct ct_output_options {
     double png_exposure;   /* PNG: stops applied before normalization */
     double png_percentile; /* PNG: percentile of a slice mapped to white
                               (0 = default 99.5; 100 = the maximum) */
+    int png_sheet;         /* PNG of several depths: the contact sheet of the
+                              depth stack for a still (0, the default), for
+                              every frame of an animation too (1), or never
+                              (-1) */
     const double *png_white; /* PNG: per depth (depth_count values, > 0), the
                               intensity mapped to white (before the
                               exposure) in every frame; NULL: a still's

@@ -7,9 +7,9 @@
  * For -o NAME.png of one depth: the texture itself, NAME.png (a still) or
  * NAME.FFFF.png (frame FFFF from 1: the sequence a compositor loads as
  * NAME.####.png). Of several depths: one image per depth, NAME.dDDDD.png
- * (NAME.FFFF.dDDDD.png), and a contact sheet of the depth stack,
- * NAME.sheet.png (NAME.sheet.FFFF.png: no pattern of the slices picks it
- * up), like Figure 1 of Stam's paper: thumbnails (box-filtered to <= 256
+ * (NAME.FFFF.dDDDD.png), and for a still a contact sheet of the depth
+ * stack, NAME.sheet.png (an animation's, NAME.sheet.FFFF.png, when asked:
+ * png_sheet; no pattern of the slices picks them up), like Figure 1 of Stam's paper: thumbnails (box-filtered to <= 256
  * px) left to right, top to bottom, each labelled with its depth in
  * meters. --png-bits 8 and --png-encoding srgb change the slices' samples
  * (the sheet stays 16-bit linear). A still's images appear together at the
@@ -291,6 +291,14 @@ static void encode_samples(const ct_output_options *op, uint16_t *image, size_t 
 
 /* ------------------------------------------------------------ the sheet */
 
+/* Of several depths: a still's sheet by default, an animation's when asked
+ * (its frames' sheets would otherwise mix with a texture sequence). */
+static int wants_sheet(const ct_table_info *info)
+{
+    int sheet = info->options.png_sheet;
+    return info->depth_count > 1 && (sheet > 0 || (sheet == 0 && !info->animated));
+}
+
 static void sheet_layout(struct sheet *sh, size_t n, size_t depths, size_t channels)
 {
     sh->channels = channels;
@@ -367,8 +375,8 @@ static ct_status png_open(const char *path, const ct_table_info *info, ct_filese
     s->files = files;
     size_t c = ct_info_channels(info);
     sheet_layout(&s->sheet, info->n, info->depth_count, c);
-    s->sheet.pixels = calloc(s->sheet.width * s->sheet.height * c, sizeof *s->sheet.pixels);
-    if (!s->sheet.pixels) {
+    if (wants_sheet(info)) s->sheet.pixels = calloc(s->sheet.width * s->sheet.height * c, sizeof *s->sheet.pixels);
+    if (wants_sheet(info) && !s->sheet.pixels) {
         png_destroy(s);
         CT_FAIL(CT_ENOMEM, "%s: out of memory", path);
     }
@@ -390,7 +398,7 @@ static ct_status png_encode_slice(const void *state, size_t frame, size_t depth,
     uint16_t *image = (uint16_t *)(sorted + count), *row = image + count;
     const ct_table_info *in = s->info;
     double white = tone_map(in, depth, slice, sorted, image);
-    if (in->depth_count > 1) thumbnail(&s->sheet, n, image, blob->aux);
+    if (wants_sheet(in)) thumbnail(&s->sheet, n, image, blob->aux);
     const ct_output_options *op = &in->options;
     if (op->png_srgb || op->png_bits == 8) encode_samples(op, image, count);
     /* what a sample means, for caustab info and anyone reading the file */
@@ -431,6 +439,7 @@ static ct_status png_slice_encoded(void *state, size_t frame, size_t depth, cons
     if (s->info->animated) snprintf(suffix, sizeof suffix, ".%04zu.d%04zu.png", frame + 1, depth);
     else snprintf(suffix, sizeof suffix, ".d%04zu.png", depth);
     CT_TRY(add_file(s, suffix, blob));
+    if (!wants_sheet(s->info)) return CT_OK;
     sheet_add(s, depth, blob->aux);
     if (depth + 1 < s->info->depth_count) return CT_OK;
     if (s->info->animated) snprintf(suffix, sizeof suffix, ".sheet.%04zu.png", frame + 1);
@@ -468,8 +477,8 @@ static void png_size(const struct ct_size_in *z, struct ct_size_out *o)
 
 const struct ct_format ct_format_png = {
     .extension = ".png",
-    .files_still = "NAME.dDDDD.png + NAME.sheet.png (contact sheet)",
-    .files_animated = "NAME.FFFF.dDDDD.png + NAME.sheet.FFFF.png (contact sheets)",
+    .files_still = "NAME.dDDDD.png + NAME.sheet.png (the contact sheet, unless --png-sheet no)",
+    .files_animated = "NAME.FFFF.dDDDD.png (contact sheets NAME.sheet.FFFF.png with --png-sheet yes)",
     .files_still_one = "NAME.png",
     .files_animated_one = "NAME.FFFF.png",
     .per_frame = 1,

@@ -429,8 +429,9 @@ CT_HOT static void row_densities(const ct_beams *b, ct_beam_scratch *s, size_t j
         double power = 0.25 * (p0[i] + p0[i + 1] + p1[i] + p1[i + 1]);
         int whole = (a > 0) == (c > 0);
         aa[i] = a, ab[i] = c;
-        wa[i] = whole ? -power / (a + c) : -0.5 * power / a;
-        wb[i] = whole ? wa[i] : -0.5 * power / c;
+        /* two divisions, not three; -power / (2 a) is -0.5 power / a to the bit */
+        wa[i] = -power / (whole ? a + c : 2 * a);
+        wb[i] = -power / (whole ? a + c : 2 * c);
     }
     for (size_t i = 0; i < m; i++) {  /* the rare collapsed images */
         int whole = (aa[i] > 0) == (ab[i] > 0);
