@@ -28,8 +28,8 @@
  * rows, so the edges of a block of cells are cut together, with selects
  * instead of branches (split_short()); those stretched past a focus are
  * gathered and cut again with up to five rows (split_long()), and only
- * what is left -- longer still, a fold's diagonal, the seam -- is cut
- * edge by edge (edge()). Each slice is drawn less the light's mean drift
+ * what is left -- longer still, and the seam -- is cut edge by edge
+ * (edge()); a fold's diagonals go with the gathered edges. Each slice is drawn less the light's mean drift
  * in whole pixels (an oblique sun's light lands tiles away at depth) and
  * moved back when the rows are summed. The tile is periodic: rows wrap, and
  * the cells a part reaches past x = N (or below 0) fold onto the tile
@@ -532,8 +532,8 @@ static void gather_long(ct_beam_scratch *s, double x0, double y0, double x1, dou
  * right side (at x ~ N) and cell 0's left side (at x ~ 0) are drawn apart:
  * each outline must close where it lies for the folding in add_folded()
  * to hold. The edges along x and y go in blocks of BLOCK cells, split
- * into parts together; those that reach further are gathered and split
- * again with more rows; what is left, the diagonals and the seam are
+ * into parts together; those that reach further and the diagonals are
+ * gathered and split again with more rows; what is left and the seam are
  * drawn one by one (edge()). */
 CT_HOT static void row_edges(ct_beam_scratch *s, const double *x0, const double *y0, const double *x1, const double *y1)
 {
@@ -559,9 +559,9 @@ CT_HOT static void row_edges(ct_beam_scratch *s, const double *x0, const double 
             else gather_long(s, x0[i], y0[i], x1[i], y1[i], wa[i - 1] - wb[i]);
         }
     }
+    for (size_t i = 0; i < m; i++)  /* the diagonals of the cells that fold */
+        if (wb[i] != wa[i]) gather_long(s, x0[i], y0[i], x1[i + 1], y1[i + 1], wb[i] - wa[i]);
     if (s->long_edges->count) draw_long(s);
-    for (size_t i = 0; i < m; i++)
-        if (wb[i] != wa[i]) edge(s, x0[i], y0[i], x1[i + 1], y1[i + 1], wb[i] - wa[i]);
     edge(s, x0[m], y0[m], x1[m], y1[m], wa[m - 1]);
 }
 
