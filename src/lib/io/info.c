@@ -231,7 +231,7 @@ static ct_status info_png(const char *path, FILE *fp, ct_file_info *in)
 {
     (void)fp;
     ct_png_image img;
-    CT_TRY(ct_png_read(path, (size_t)1 << 20, &img));
+    CT_TRY(ct_png_read(path, (size_t)1 << 16, &img));  /* a contact sheet may be wider than CT_MAX_N */
     struct stats s = {0};
     for (size_t i = 0; i < img.w * img.h * img.channels; i++) stats_add(&s, img.samples[i] / (double)img.max);
     stats_store(&s, in);

@@ -502,10 +502,12 @@ static ct_status sequence_exposure(struct run *r, const ct_table_info *info, dou
     x.white = malloc(j->depth_count * sizeof *x.white);
     x.sorted = malloc(info->n * info->n * r->channels * sizeof *x.sorted);
     ct_status st = x.white && x.sorted ? CT_OK : ct_fail(CT_ENOMEM, "PNG exposure: out of memory");
-    /* the propagators hold frame 1's heights (prepare) */
+    /* the propagators hold frame 1's heights (prepare); its time is not
+     * the slices' (the summary's ms/slice counts the slices written) */
+    double seconds = 0;
     if (st == CT_OK)
         st = ct_stack_run_timed((const ct_propagator *const *)r->props, r->channels, j->depths, j->depth_count,
-                                j->threads, exposure_sink, &x, &r->res->slice_seconds);
+                                j->threads, exposure_sink, &x, &seconds);
     if (st == CT_ECANCELED)
         st = ct_fail(CT_ECANCELED, "interrupted while taking the PNG exposure from frame 1; nothing written");
     free(x.sorted);
