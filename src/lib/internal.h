@@ -107,6 +107,10 @@ void ct_free_big(void *ptr);
 ct_status ct_stack_run_timed(const ct_propagator *const *props, size_t channels, const double *z, size_t count,
                              int threads, ct_slice_fn fn, void *user, double *compute_seconds);
 
+/* Whether ct_job_run builds frame 1 once more for the PNG exposure of an
+ * animation (build.c; plan.c counts it). */
+int ct_job_png_exposure_pass(const ct_job *job);
+
 /* An encoded slice (writer.h: encode, slice_encoded): data holds the bytes
  * of a file, aux what else the format keeps of the slice (a PNG contact
  * sheet's thumbnail), scratch the encoder's working memory. Each buffer

@@ -253,8 +253,7 @@ double ct_png_white(const ct_table_info *info, const void *slice, float *sorted)
 {
     size_t count = info->n * info->n * ct_info_channels(info);
     for (size_t i = 0; i < count; i++) sorted[i] = (float)ct_slice_value(info, slice, i);
-    double pct = info->options.png_percentile > 0 ? info->options.png_percentile : 99.5;
-    double q = ct_percentile(sorted, count, pct);
+    double q = ct_percentile(sorted, count, ct_png_percentile(&info->options));
     return q > 0 ? q : 1.0;
 }
 

@@ -155,6 +155,11 @@ double ct_srgb_encode(double v);
 /* The pct-th percentile of v[0..n-1], nearest rank; v is reordered
  * (write_png.c: the tone mapping of every PNG). */
 float ct_percentile(float *v, size_t n, double pct);
+/* The percentile a PNG maps to white: --png-percentile, else 99.5. */
+static inline double ct_png_percentile(const ct_output_options *op)
+{
+    return op->png_percentile > 0 ? op->png_percentile : 99.5;
+}
 /* A PNG slice's white: the P-th percentile of its values (every channel;
  * 1 if that is 0); sorted is n^2 x channels floats of scratch. */
 double ct_png_white(const ct_table_info *info, const void *slice, float *sorted);

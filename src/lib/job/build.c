@@ -484,8 +484,9 @@ static int exposure_sink(void *user, size_t index, double z, const void *slice)
     return h && h->cancel && h->cancel(h->user);
 }
 
-static int writes_png(const ct_job *j)
+int ct_job_png_exposure_pass(const ct_job *j)
 {
+    if (!j->animated || j->options.png_white) return 0;
     for (size_t o = 0; o < j->output_count; o++)
         if (ct_path_has_extension(j->outputs[o], ".png")) return 1;
     return 0;
@@ -497,7 +498,7 @@ static ct_status sequence_exposure(struct run *r, const ct_table_info *info, dou
 {
     const ct_job *j = r->job;
     *white = NULL;
-    if (!j->animated || j->options.png_white || !writes_png(j)) return CT_OK;
+    if (!ct_job_png_exposure_pass(j)) return CT_OK;
     struct exposure x = {.r = r, .info = *info};
     x.white = malloc(j->depth_count * sizeof *x.white);
     x.sorted = malloc(info->n * info->n * r->channels * sizeof *x.sorted);
@@ -515,9 +516,8 @@ static ct_status sequence_exposure(struct run *r, const ct_table_info *info, dou
         free(x.white);
         return st;
     }
-    double pct = j->options.png_percentile > 0 ? j->options.png_percentile : 99.5;
     note(r, "PNG: one exposure for all %zu frames: white at each depth is frame 1's percentile %g there "
-         "(--png-white V fixes it)", j->frame_count, pct);
+         "(--png-white V fixes it)", j->frame_count, ct_png_percentile(&j->options));
     *white = x.white;
     return CT_OK;
 }

@@ -51,16 +51,6 @@ static void keep_warning(void *user, ct_warning kind, const char *message)
     snprintf(p->warnings[p->warning_count++], sizeof p->warnings[0], "%s", message);
 }
 
-/* An animation's PNG outputs take their exposure from frame 1, built once
- * more before the frames (unless the job gives the whites). */
-static int exposure_pass(const ct_job *j)
-{
-    if (!j->animated || j->options.png_white) return 0;
-    for (size_t o = 0; o < j->output_count; o++)
-        if (ct_path_has_extension(j->outputs[o], ".png")) return 1;
-    return 0;
-}
-
 /* A build that --max-memory would refuse, or that needs most of the
  * machine's memory, is said before it starts. */
 static void memory_warning(const ct_job *j, ct_plan *plan)
@@ -110,7 +100,8 @@ ct_status ct_job_plan(const ct_job *j, ct_plan *plan)
     factor *= j->channel_count > 1 ? (double)j->channel_count : 1;
     size_t threads = (size_t)(j->threads > 0 ? j->threads : 1);
     double compute = (double)plan->slices * factor * plan->calibration_seconds / (0.85 * (double)(threads > 1 ? threads : 1) + (threads > 1 ? 0 : 0.15));
-    double write = 0, after = 0;  /* beside the compute; after it (and the OpenVDB module's loading) */
+    double write = 0, after = 0;  /* beside the compute; after it */
+    int vdb = 0;
     struct ct_size_in size = ct_job_size_in(j);
     for (size_t o = 0; o < j->output_count; o++) {
         struct ct_size_out out;
@@ -119,10 +110,11 @@ ct_status ct_job_plan(const ct_job *j, ct_plan *plan)
         plan->output_bytes_total += plan->output_bytes[o];
         double t = out.disk * out.ns_per_byte * 1e-9 / (out.parallel ? size.threads : 1.0);
         *(out.at_finish ? &after : &write) += t;
-        if (out.loads_vdb) after += 0.05 / (double)j->output_count;  /* ~50 ms: dlopen, openvdb::initialize */
+        vdb |= out.loads_vdb;
     }
+    if (vdb) after += 0.05;  /* the OpenVDB module, loaded once: dlopen, openvdb::initialize (~50 ms) */
     double setup = 0.15 + (double)(j->surface.loop > 0 ? 16 : j->frame_count) * 4 * plan->calibration_seconds;
-    if (exposure_pass(j)) compute *= 1 + 1.0 / (double)frames_built(j);  /* frame 1 once more (build.c) */
+    if (ct_job_png_exposure_pass(j)) compute *= 1 + 1.0 / (double)frames_built(j);  /* frame 1 once more (build.c) */
     plan->predicted_seconds = setup + fmax(compute, write) + 0.2 * fmin(compute, write) + after;
     memory_warning(j, plan);
     return CT_OK;

@@ -168,7 +168,11 @@ static int parts_init(struct parts *p, size_t cap)
     size_t fields = sizeof field / sizeof *field;
     if (posix_memalign((void **)&all, 64, fields * cap * sizeof *all) != 0) return 0;
     if (!(p->live = malloc(cap * sizeof *p->live))) return free(all), 0;
-    if (posix_memalign((void **)&p->at0, 64, 2 * cap * sizeof *p->at0) != 0) return free(all), free(p->live), 0;
+    if (posix_memalign((void **)&p->at0, 64, 2 * cap * sizeof *p->at0) != 0) {
+        free(all), free(p->live);
+        p->live = NULL, p->at0 = NULL;  /* the scratch's destroy frees what is set */
+        return 0;
+    }
     p->at1 = p->at0 + cap;
     for (size_t f = 0; f < fields; f++) *field[f] = all + f * cap;
     p->count = 0, p->cap = cap;
