@@ -61,6 +61,9 @@ $(B)/obj/lib/%.o: src/lib/%.c $(HEADERS)
 # GCC may assume no floating-point trap: the library never unmasks one, and
 # the values are the same either way.
 $(B)/obj/lib/propagate/beams.o: override CFLAGS += -fno-trapping-math
+# The ocean's per-mode loops likewise, and sqrt vectorizes only when it
+# need not set errno (its arguments are never negative there).
+$(B)/obj/lib/surface/surface.o: override CFLAGS += -fno-trapping-math -fno-math-errno
 
 $(B)/obj/cli/%.o: src/cli/%.c $(HEADERS)
 	@mkdir -p $(@D)

@@ -4,10 +4,14 @@
  *     FFT derivative), exact loop (bitwise at t = T), same seed same sea,
  *     another seed another sea, the same sea on a finer grid, no seam;
  *   - sine, bump, step: the analytic formulas at sample points;
- *   - heightmap: copied, NaN rejected; bad parameters rejected.
+ *   - heightmap: copied, NaN rejected; bad parameters rejected;
+ *   - the set-up's own functions: sin/cos against long double libm, and the
+ *     ocean's modes divided by an independent Phillips spectrum are one
+ *     Gaussian (skew 0, kurtosis 3, the same variance at low and high k).
  */
 #include "caustab.h"
 #include "check.h"
+#include "internal.h"  /* ct_sincos_cycles */
 
 #include <fftw3.h>
 #include <math.h>
@@ -243,8 +247,69 @@ static void test_rejects(void)
     CHECK(ct_surface_create(&p, &s) == CT_EFORMAT, "NaN height rejected", "accepted");
 }
 
+static void test_sincos(void)
+{
+    double worst = 0;
+    for (long i = -500000; i <= 500000; i++) {
+        double f = (double)i / 1000000.0 * 0.999999, sn, cs;
+        ct_sincos_cycles(f, &sn, &cs);
+        long double a = 2.0L * 3.14159265358979323846264338327950288L * (long double)f;
+        worst = fmax(worst, fmax(fabs((double)((long double)sn - sinl(a))), fabs((double)((long double)cs - cosl(a)))));
+    }
+    CHECK(worst < 3e-16, "sin and cos of 2 pi f (the screen, the ocean) within 3e-16 of long double libm",
+          "worst %.3g", worst);
+}
+
+static double phillips_power(double kx, double ky, double wind, double dir_deg, double cutoff)
+{
+    double k = sqrt(kx * kx + ky * ky), lw = wind * wind / 9.81, a = dir_deg * TWO_PI / 360;
+    double c = (kx * cos(a) + ky * sin(a)) / k;
+    return exp(-1 / (k * lw * k * lw)) / (k * k * k * k) * c * c * exp(-k * k * cutoff * cutoff);
+}
+
+static void test_modes(void)
+{
+    size_t n = 256, nh = n / 2 + 1;
+    ct_surface *s = ocean(n, 7, 0, 0.002, 0, 0.004);
+    double *h = fftw_malloc(n * n * sizeof *h);
+    fftw_complex *S = fftw_malloc(n * nh * sizeof *S);
+    fftw_plan plan = fftw_plan_dft_r2c_2d((int)n, (int)n, h, S, FFTW_ESTIMATE);
+    ct_surface_heights(s, 0, h);
+    fftw_execute(plan);
+    /* re and im of each mode over sqrt(P): the sum of two seeded normals */
+    double m1 = 0, m2 = 0, m3 = 0, m4 = 0, low = 0, high = 0;
+    size_t count = 0, nlow = 0, nhigh = 0;
+    for (size_t j = 0; j < n; j++)
+        for (size_t i = 1; i < n / 2; i++) {
+            long l = j <= n / 2 ? (long)j : (long)j - (long)n;
+            if ((size_t)labs(l) == n / 2) continue;
+            double kx = TWO_PI * (double)i, ky = TWO_PI * (double)l, k = sqrt(kx * kx + ky * ky);
+            if (fabs(kx * cos(TWO_PI / 12) + ky * sin(TWO_PI / 12)) < 0.3 * k) continue;  /* across the wind */
+            double a = sqrt(phillips_power(kx, ky, 2.0, 30.0, 0.004)) * (double)(n * n);
+            for (int c = 0; c < 2; c++) {
+                double z = S[j * nh + i][c] / a;
+                m1 += z, m2 += z * z, m3 += z * z * z, m4 += z * z * z * z, count++;
+                if (k < TWO_PI * 40) low += z * z, nlow++;
+                else high += z * z, nhigh++;
+            }
+        }
+    m1 /= (double)count, m2 /= (double)count, m3 /= (double)count, m4 /= (double)count;
+    double var = m2 - m1 * m1, skew = m3 / pow(var, 1.5), kurt = m4 / (var * var);
+    double ratio = (high / (double)nhigh) / (low / (double)nlow);
+    printf("# %zu mode values: skew %.3g, kurtosis %.4g, variance high k / low k %.4g (%zu / %zu)\n", count, skew,
+           kurt, ratio, nhigh, nlow);
+    CHECK(fabs(skew) < 0.06 && fabs(kurt - 3) < 0.12 && fabs(ratio - 1) < 0.06,
+          "ocean modes over an independent Phillips spectrum: one Gaussian at every k",
+          "skew %.3g kurtosis %.4g ratio %.4g", skew, kurt, ratio);
+    fftw_destroy_plan(plan);
+    fftw_free(h), fftw_free(S);
+    ct_surface_destroy(s);
+}
+
 int main(void)
 {
+    test_sincos();
+    test_modes();
     test_ocean();
     test_analytic();
     test_rejects();

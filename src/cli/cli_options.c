@@ -483,8 +483,8 @@ void cli_print_help(FILE *fp, enum cli_mode mode)
     }
     fprintf(fp, "\nOutput formats: %s. A .npy gets a .json sidecar with every parameter.\n"
                 "Exit status: 0 ok, 1 I/O failure, 2 bad input, 130/143 interrupted (nothing written).\n"
-                "FFTW wisdom is cached in $CAUSTAB_WISDOM (default ~/.cache/caustab/fftw-wisdom;\n"
-                "set it empty to disable).\n", ct_writer_formats());
+                "FFTW wisdom is cached in $CAUSTAB_WISDOM-N.f/.d per grid size N (default prefix\n"
+                "~/.cache/caustab/fftw-wisdom; set it empty to disable).\n", ct_writer_formats());
 }
 
 static const struct option *find_option(const char *name)

@@ -37,6 +37,28 @@ static inline void ct_frame_span(size_t range_begin, size_t range_end, size_t co
 /* Reduces x (cycles) to [-0.5, 0.5]: the fractional part that sin/cos need. */
 static inline double ct_frac_cycles(double x) { return x - __builtin_rint(x); }
 
+/* sin and cos of 2 pi f for f in [-1/2, 1/2] (a phase in cycles, after
+ * ct_frac_cycles): the quadrant q = rint(4 f) taken out exactly (f - q/4
+ * is exact there), then Taylor polynomials on [-pi/4, pi/4] to t^17 and
+ * t^16 (truncation < 1e-18, within 2 ulp of libm's: tests/test_surface.c).
+ * Branch-free, so the loops that call it vectorize, and the same on every
+ * CPU given the same FMA contraction. */
+static inline void ct_sincos_cycles(double f, double *s_out, double *c_out)
+{
+    double q = __builtin_rint(4.0 * f);
+    double t = CT_TWO_PI * (f - 0.25 * q), t2 = t * t;
+    double s = t * (1 + t2 * (-1.0 / 6 + t2 * (1.0 / 120 + t2 * (-1.0 / 5040 + t2 * (1.0 / 362880 +
+               t2 * (-1.0 / 39916800 + t2 * (1.0 / 6227020800.0 + t2 * (-1.0 / 1307674368000.0 +
+               t2 * (1.0 / 355687428096000.0)))))))));
+    double c = 1 + t2 * (-0.5 + t2 * (1.0 / 24 + t2 * (-1.0 / 720 + t2 * (1.0 / 40320 +
+               t2 * (-1.0 / 3628800 + t2 * (1.0 / 479001600 + t2 * (-1.0 / 87178291200.0 +
+               t2 * (1.0 / 20922789888000.0))))))));
+    int qi = (int)q & 3;
+    double so = (qi & 1) ? c : s, co = (qi & 1) ? s : c;
+    *s_out = (qi & 2) ? -so : so;
+    *c_out = ((qi + 1) & 2) ? -co : co;
+}
+
 
 /* Several files that appear together: each is written under its temporary
  * name (created empty by ct_fileset_add); commit syncs and renames them
@@ -86,6 +108,8 @@ ct_status ct_fsync_path(const char *tmp, const char *path);
  * (forgotten) and restored (NULL is fine). */
 char *ct_wisdom_set_aside(void);
 void ct_wisdom_restore(char *wisdom);
+/* Both precisions' wisdom in memory as one string (malloc'd, or NULL). */
+char *ct_wisdom_snapshot(void);
 
 /* fn(ctx, begin, end) over [0, count) in at most threads contiguous parts
  * at once, the calling thread taking the first (parallel.c). Each index is
@@ -266,6 +290,13 @@ ct_status ct_slope_stats(const double *h, size_t n, double tile, const double *t
  * at once on one surface, each with its own work and h (surface.c). */
 size_t ct_surface_work_bytes(const ct_surface *s);
 ct_status ct_surface_heights_with(const ct_surface *s, double t, void *work, double *h);
+/* The same in two steps, for an ocean: its half spectrum at t (N x
+ * (N/2+1) complex, [l][m]: the c2r input of the heights, without a 1/N^2)
+ * into work, returned (NULL for a static surface, or t not finite); then,
+ * if the heights are wanted, their transform into h (a ct_alloc_big
+ * array), which consumes the spectrum. */
+const void *ct_surface_spectrum_with(const ct_surface *s, double t, void *work);
+void ct_surface_transform_with(const ct_surface *s, void *work, double *h);
 
 /* The same, planned once for many height fields (screen.c): create and
  * destroy on one thread (FFTW's planner); stats from any thread at once,
@@ -275,6 +306,10 @@ ct_status ct_slope_plan_create(size_t n, double tile, ct_slope_plan **out);
 size_t ct_slope_work_bytes(size_t n);
 void ct_slope_plan_stats(const ct_slope_plan *sp, const double *h, const double *toward, void *work,
                          double *max_slope, double *rms_slope, double *max_toward);
+/* The same from the heights' half spectrum (ct_surface_spectrum_with; left
+ * as it is): two transforms instead of three, no heights needed. */
+void ct_slope_plan_stats_spectrum(const ct_slope_plan *sp, const void *spectrum, const double *toward, void *work,
+                                  double *max_slope, double *rms_slope, double *max_toward);
 void ct_slope_plan_destroy(ct_slope_plan *sp);
 
 /* The sampling limit 2 dx c max_slope [m] (screen.c). */
@@ -285,9 +320,7 @@ double ct_lambda_min(size_t n, double tile, double screen_factor, double max_slo
 static inline void ct_screen_sample(double h, double cycles_per_meter,
                                     double *re, double *im)
 {
-    double cyc = ct_frac_cycles(h * cycles_per_meter);
-    *re = __builtin_cos(CT_TWO_PI * cyc);
-    *im = __builtin_sin(CT_TWO_PI * cyc);
+    ct_sincos_cycles(ct_frac_cycles(h * cycles_per_meter), im, re);
 }
 
 /* Screen phase per meter of height [cycles/m]: c / lambda (ct_screen_factor). */

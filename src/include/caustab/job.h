@@ -40,7 +40,9 @@ typedef struct ct_job {
     const char *const *outputs;  /* paths; the extension picks the format */
     size_t output_count;
     int strict;                  /* warnings become errors (CT_EINVAL) */
-    const char *wisdom;          /* FFTW wisdom file prefix, or NULL */
+    const char *wisdom;          /* FFTW wisdom file prefix, or NULL: the job
+                                    loads and saves wisdom + "-N" (ct_wisdom_load),
+                                    N the grid size, saving only what is new */
     ct_output_options options;   /* per-format options of the outputs */
     size_t rays;                 /* CT_PROP_RAY: rays per pixel side (0 = 1) */
     ct_sun sun;                  /* direction and disk */

@@ -89,7 +89,7 @@ typedef struct ct_surface_stats {
 
 CT_API void ct_surface_get_stats(const ct_surface *surface, ct_surface_stats *stats);
 
-/* Heightmap files. The array is [y][x], N*N doubles, malloc'd for the caller
+/* Heightmap files. The array is [y][x], N*N doubles, allocated for the caller
  * (free()). .npy: 2D square float32/float64, either byte order, C or Fortran
  * order; heights in meters.
  * .exr: a scanline image, channel Y, else the only channel, else R (HALF,

@@ -12,6 +12,12 @@
  * in the propagator's column pass, which strides through N rows. Smaller
  * arrays are 64-byte aligned, which satisfies every FFTW SIMD codelet, so
  * FFTW plans made on one buffer run on any other.
+ * (Small pages are dear here: a first write of a 4 KiB page costs ~12 us
+ * under this machine kind's hypervisor, ~3 ms per MiB, against ~0.07 ms
+ * per MiB on huge pages; so every array of the set-up and the slices is
+ * allocated here, not with malloc. Rounding each array up to whole huge
+ * pages was faster still, by ~3 ms of a 512^2 slice, but at N = 384 it
+ * held 1.5x the memory: not done.)
  */
 #include "internal.h"
 

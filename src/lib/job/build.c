@@ -63,6 +63,33 @@ void ct_job_preset_sea(ct_job *job)
                                          .speed = 1});
 }
 
+/* The job's FFTW wisdom: one file pair per grid size (prefix-N.f, .d), so
+ * a run parses only the plans of its N (one file of every size ever
+ * planned took 4-6 ms to read here), rewritten only when planning added
+ * to it. */
+struct wisdom_cache {
+    char path[4096];
+    char *loaded;             /* the wisdom after loading, or NULL: no cache */
+};
+
+static void wisdom_open(const ct_job *j, struct wisdom_cache *w)
+{
+    w->loaded = NULL;
+    if (!j->wisdom || (size_t)snprintf(w->path, sizeof w->path, "%s-%zu", j->wisdom, j->surface.n) >= sizeof w->path)
+        return;
+    ct_wisdom_load(w->path);  /* a missing file is an empty cache */
+    w->loaded = ct_wisdom_snapshot();
+}
+
+static void wisdom_close(struct wisdom_cache *w)
+{
+    if (!w->loaded) return;
+    char *now = ct_wisdom_snapshot();
+    if (!now || strcmp(now, w->loaded) != 0) ct_wisdom_save(w->path);  /* a cache: failure is harmless */
+    free(now), free(w->loaded);
+    w->loaded = NULL;
+}
+
 struct run {
     const ct_job *job;
     const ct_job_hooks *hooks;
@@ -86,8 +113,10 @@ struct run {
     int writes;               /* whether any writer takes the frame */
     double *z_here;           /* the depths [m] built here */
     void *fetched;            /* a slice from hooks->fetch */
+    struct wisdom_cache wisdom;
     ct_status sink_status;
     char sink_message[512];  /* the writer's error, kept across the stack's */
+    int line;                 /* ct_section_run */
 };
 
 /* Mono jobs have one channel, with the job's ior. */
@@ -231,14 +260,21 @@ static void slope_samples(void *ctx, size_t f0, size_t f1)
     const ct_job *j = p->r->job;
     size_t n = j->surface.n;
     void *surf = ct_alloc_big(ct_surface_work_bytes(p->r->surface)), *work = ct_alloc_big(ct_slope_work_bytes(n));
-    double *h = ct_alloc_big(n * n * sizeof *h);
-    for (size_t f = f0; f < f1 && surf && work && h; f++) {
-        double rms;
-        ct_surface_heights_with(p->r->surface, slope_time(j, f), surf, h);  /* times are finite: checked */
+    int ocean = j->surface.kind == CT_SURFACE_OCEAN;
+    double *h = ocean ? NULL : ct_alloc_big(n * n * sizeof *h);
+    for (size_t f = f0; f < f1 && surf && work && (ocean || h); f++) {
+        double rms, t = slope_time(j, f);  /* finite: checked */
+        const void *spectrum = ct_surface_spectrum_with(p->r->surface, t, surf);
+        if (spectrum) {  /* an ocean: the slopes from its spectrum, the heights only for sample 0 */
+            ct_slope_plan_stats_spectrum(p->plan, spectrum, p->toward, work, &p->slope[f], &rms, &p->up[f]);
+            if (f == 0) ct_surface_transform_with(p->r->surface, surf, p->r->h);
+            continue;
+        }
+        ct_surface_heights_with(p->r->surface, t, surf, h);
         ct_slope_plan_stats(p->plan, h, p->toward, work, &p->slope[f], &rms, &p->up[f]);
         if (f == 0) memcpy(p->r->h, h, n * n * sizeof *h);
     }
-    if (!surf || !work || !h) p->failed = 1;
+    if (!surf || !work || (!ocean && !h)) p->failed = 1;
     ct_free_big(surf), ct_free_big(work), ct_free_big(h);
 }
 
@@ -248,9 +284,24 @@ static void slope_samples(void *ctx, size_t f0, size_t f1)
  * samples are spread over the job's threads (each its own scratch, one
  * plan); the maxima do not depend on the order, so neither on the
  * threads. r->h is left holding slope_time(j, 0). */
+/* A static surface measured its slopes when it was made: the steepest is
+ * the sampling rule's, and it bounds the slope toward the sun, which only
+ * a sun that low needs exactly (0: it does). */
+static int static_slopes(struct run *r, double *slope, double *toward_sun)
+{
+    const ct_job *j = r->job;
+    ct_surface_stats stats;
+    ct_surface_get_stats(r->surface, &stats);
+    if (atan(stats.max_slope) * (180.0 / CT_PI) >= 90 - j->sun.zenith_deg - j->sun.radius_deg - 1e-6) return 0;
+    *slope = *toward_sun = stats.max_slope;
+    return 1;
+}
+
 static ct_status slopes_over_frames(struct run *r, double *slope, double *toward_sun)
 {
     const ct_job *j = r->job;
+    if (j->surface.kind != CT_SURFACE_OCEAN && static_slopes(r, slope, toward_sun))
+        return ct_surface_heights(r->surface, slope_time(j, 0), r->h);
     size_t n = j->surface.n, count = j->surface.kind == CT_SURFACE_OCEAN ? slope_time_count(j) : 1;
     ct_refraction light;
     ct_refraction_init(&light, &j->sun, j->ior, 0);
@@ -332,7 +383,7 @@ static ct_status prepare(struct run *r)
         if (channel_ior(j, c) > channel_ior(j, most)) most = c;
     CT_TRY(ct_choose_wavelength(j->wavelength_rule, j->wavelength, r->res->max_slope, n,
                                 j->surface.tile, channel_ior(j, most), j->sun.zenith_deg, &r->res->wavelength));
-    if (j->wisdom) ct_wisdom_load(j->wisdom);
+    wisdom_open(j, &r->wisdom);
     if (slope_time(j, 0) != j->times[0])  /* else r->h holds frame 0 already (a still: computed once) */
         CT_TRY(ct_surface_heights(r->surface, j->times[0], r->h));
     for (size_t c = 0; c < r->channels; c++) {
@@ -342,7 +393,7 @@ static ct_status prepare(struct run *r)
         CT_TRY(ct_propagator_create(&o, &r->props[c]));
         CT_TRY(ct_propagator_set_heights(r->props[c], r->h));
     }
-    if (j->wisdom) ct_wisdom_save(j->wisdom);  /* a cache: failure is harmless */
+    if (!r->line) wisdom_close(&r->wisdom);  /* a line's plan is still to come */
     r->res->slice_bytes = r->channels * ct_propagator_slice_bytes(r->props[0]);
     double zmax = 0;
     for (size_t d = 0; d < j->depth_count; d++) zmax = fmax(zmax, j->depths[d]);
@@ -746,8 +797,10 @@ static ct_status run_line(struct run *r, int axis, double position, ct_table_inf
     const ct_job *j = r->job;
     size_t n = j->surface.n, elem = j->precision == CT_DOUBLE ? sizeof(double) : sizeof(float);
     ct_section *ln;
-    CT_TRY(ct_section_create(r->props[0], axis, position, &ln));
-    unsigned char *data = malloc(j->depth_count * n * elem);
+    ct_status made = ct_section_create(r->props[0], axis, position, &ln);
+    wisdom_close(&r->wisdom);
+    CT_TRY(made);
+    unsigned char *data = ct_alloc_big(j->depth_count * n * elem);
     ct_status st = data ? CT_OK : ct_fail(CT_ENOMEM, "slice: out of memory");
     double t0 = ct_wall_seconds();
     for (size_t d = 0; d < j->depth_count && st == CT_OK; d++) {
@@ -758,7 +811,7 @@ static ct_status run_line(struct run *r, int axis, double position, ct_table_inf
     }
     r->res->compute_seconds = ct_wall_seconds() - t0;
     for (size_t o = 0; o < j->output_count && st == CT_OK; o++) st = ct_section_write(j->outputs[o], info, data);
-    free(data);
+    ct_free_big(data);
     ct_section_destroy(ln);
     return st;
 }
@@ -766,7 +819,7 @@ static ct_status run_line(struct run *r, int axis, double position, ct_table_inf
 ct_status ct_section_run(const ct_job *job, int axis, double position, const ct_job_hooks *hooks, ct_job_result *result)
 {
     ct_job_result local;
-    struct run r = {.job = job, .hooks = hooks, .res = result ? result : &local};
+    struct run r = {.job = job, .hooks = hooks, .res = result ? result : &local, .line = 1};
     memset(r.res, 0, sizeof *r.res);
     if (axis != 'x' && axis != 'y') CT_FAIL(CT_EINVAL, "section axis '%c': accepted 'x' or 'y'", axis);
     if (!isfinite(position)) CT_FAIL(CT_EINVAL, "section position %g m: must be finite", position);
@@ -786,6 +839,7 @@ ct_status ct_section_run(const ct_job *job, int axis, double position, const ct_
         info.section_position = position;
         st = run_line(&r, axis, position, &info);
     }
+    wisdom_close(&r.wisdom);  /* a set-up that failed after planning */
     ct_free_big(r.h);
     destroy_props(&r);
     ct_surface_destroy(r.surface);
@@ -800,6 +854,7 @@ ct_status ct_job_prepare_only(const ct_job *job, const ct_job_hooks *hooks, ct_j
     CT_TRY(check_outputs(job));  /* a plan may have no outputs */
     CT_TRY(check_memory(job));   /* the set-up allocates at full N */
     ct_status st = prepare(&r);
+    wisdom_close(&r.wisdom);  /* a set-up that failed after planning */
     ct_free_big(r.h);
     destroy_props(&r);
     ct_surface_destroy(r.surface);
@@ -841,6 +896,7 @@ ct_status ct_job_run(const ct_job *job, const ct_job_hooks *hooks, ct_job_result
     free(r.scaled);
     free(r.fetched);
     free(r.z_here);
+    wisdom_close(&r.wisdom);
     ct_free_big(r.h);
     free(white);
     destroy_props(&r);

@@ -133,12 +133,19 @@ static const struct kernels *const kernel_tables[] = {
  * (m, l) (wave numbers in steps of 2 pi / L, signed) for a propagator
  * kind: H = exp(i z (kz(q + kp) - kz0)) in its stable form. Overhead
  * (kp = 0, kz0 = k) these are -q^2 / (k + kz) and -q^2 / (2k). */
+/* |q|^2, q.kp and |q + kp|^2 of bin (m, l). */
+static double bin_big2(const ct_propagator *p, double m, double l, double *q2, double *qk)
+{
+    double dk = CT_TWO_PI / p->o.tile;
+    *q2 = dk * dk * (m * m + l * l);
+    *qk = dk * (m * p->kp[0] + l * p->kp[1]);
+    return p->oblique ? *q2 + 2 * *qk + p->kp[0] * p->kp[0] + p->kp[1] * p->kp[1] : *q2;
+}
+
 static void bin_rate(const ct_propagator *p, ct_propagator_kind kind, double m, double l, double *rate,
                      double *decay)
 {
-    double dk = CT_TWO_PI / p->o.tile, k2 = p->k * p->k;
-    double q2 = dk * dk * (m * m + l * l), qk = dk * (m * p->kp[0] + l * p->kp[1]);
-    double big2 = p->oblique ? q2 + 2 * qk + p->kp[0] * p->kp[0] + p->kp[1] * p->kp[1] : q2;  /* |q + kp|^2 */
+    double k2 = p->k * p->k, q2, qk, big2 = bin_big2(p, m, l, &q2, &qk);
     *rate = *decay = 0;
     if (kind == CT_PROP_FRESNEL) {
         double c = p->kz0;
@@ -148,6 +155,13 @@ static void bin_rate(const ct_propagator *p, ct_propagator_kind kind, double m, 
     } else {
         *rate = -(q2 + 2 * qk) / (sqrt(k2 - big2) + p->kz0) / CT_TWO_PI;
     }
+}
+
+/* Whether bin (m, l) is evanescent (bin_rate's decay > 0), without the root. */
+static int bin_evanescent(const ct_propagator *p, double m, double l)
+{
+    double q2, qk;
+    return bin_big2(p, m, l, &q2, &qk) > p->k * p->k;
 }
 
 /* Overhead: the quadrant m, l = 0 .. N/2 (H is even in both); obliquely
@@ -385,7 +399,7 @@ ct_status ct_section_create(const ct_propagator *p, int axis, double position, c
         if (st == CT_OK) p->kern->line_twist(p, ln, position);
     } else {
         st = ct_workspace_create(p, &ln->ws);
-        if (st == CT_OK && !(ln->slice = malloc(ct_propagator_slice_bytes(p))))
+        if (st == CT_OK && !(ln->slice = ct_alloc_big(ct_propagator_slice_bytes(p))))
             st = ct_fail(CT_ENOMEM, "line: out of memory");
     }
     if (st != CT_OK) {
@@ -438,7 +452,7 @@ void ct_section_destroy(ct_section *ln)
     ct_free_big(ln->hfull);
     ct_free_big(ln->g);
     ct_workspace_destroy(ln->ws);
-    free(ln->slice);
+    ct_free_big(ln->slice);
     free(ln);
 }
 
@@ -452,50 +466,71 @@ static void bin_index(const ct_propagator *p, size_t b, double *m, double *l)
     *l = j <= p->n / 2 ? (double)j : (double)j - (double)p->n;
 }
 
-/* Radius q_s [rad/m] outside which the spectrum holds < 1e-6 of its energy. */
-static double support_radius(const ct_propagator *p, double total)
+/* Radius q_s [rad/m] outside which the spectrum holds < 1e-6 of its
+ * energy, from its energy per shell of radius s steps 2 pi / L. */
+static double support_radius(const double *shell, size_t shells, double total, double dk)
 {
-    size_t shells = p->nq * 2, nn = p->n * p->n;
-    double *e = calloc(shells, sizeof *e), dk = CT_TWO_PI / p->o.tile, q = 0;
-    if (!e) return INFINITY;
-    for (size_t b = 0; b < nn; b++) {
-        double m, l;
-        bin_index(p, b, &m, &l);
-        size_t s = (size_t)sqrt(m * m + l * l);
-        e[s < shells ? s : shells - 1] += p->kern->bin_energy(p, b);
-    }
     double outside = 0;
     for (size_t s = shells; s-- > 0;) {
-        outside += e[s];
-        if (outside > 1e-6 * total) {
-            q = (double)(s + 1) * dk;
-            break;
-        }
+        outside += shell[s];
+        if (outside > 1e-6 * total) return (double)(s + 1) * dk;
     }
-    free(e);
-    return q;
+    return 0;
+}
+
+/* |Fresnel - exact| phase rate [cycles/m] of bin (m, l); infinite if it is
+ * evanescent. */
+static double fresnel_rate_error(const ct_propagator *p, double m, double l)
+{
+    double ra, da, rf, df;
+    bin_rate(p, CT_PROP_ASM, m, l, &ra, &da);
+    if (da > 0) return INFINITY;
+    bin_rate(p, CT_PROP_FRESNEL, m, l, &rf, &df);
+    return fabs(rf - ra);
+}
+
+/* The largest of it over the bins within r steps of the origin: the disk
+ * only. Overhead both rates depend on |q|^2 alone and their difference
+ * q^2 (1/(k + kz) - 1/(2k)) grows with it (and evanescence comes past
+ * k), so each row's outermost bin is the one that counts. */
+static double worst_fresnel_rate(const ct_propagator *p, double r)
+{
+    long n = (long)p->n, lo = -(n - n / 2 - 1), hi = n / 2, reach = r < (double)n ? (long)floor(r) : n;
+    long first = lo > -reach ? lo : -reach, last = hi < reach ? hi : reach;
+    double worst = 0;
+    for (long l = first; l <= last; l++) {
+        if (!p->oblique) {  /* |m| up to hi, either sign (lo >= -hi) */
+            long m = last;
+            while (m > 0 && (double)(m * m + l * l) > r * r) m--;
+            if ((double)(m * m + l * l) <= r * r) worst = fmax(worst, fresnel_rate_error(p, (double)m, (double)l));
+            continue;
+        }
+        for (long m = first; m <= last; m++)
+            if ((double)(m * m + l * l) <= r * r) worst = fmax(worst, fresnel_rate_error(p, (double)m, (double)l));
+    }
+    return worst;
 }
 
 /* Evanescent share of the screen's energy, and the largest phase error
  * [rad] of Fresnel against the exact filter at depth z over the bins
- * inside the spectrum's support (infinite if one of them is evanescent). */
+ * inside the spectrum's support (infinite if one of them is evanescent).
+ * One pass over the grid, then the support's disk. */
 static void wave_report(const ct_propagator *p, double z_max, ct_screen_report *r)
 {
-    size_t nn = p->n * p->n;
-    double total = 0, ev = 0;
-    for (size_t b = 0; b < nn; b++) total += p->kern->bin_energy(p, b);
-    double qs = support_radius(p, total), steps2 = pow(qs / (CT_TWO_PI / p->o.tile), 2), worst = 0;
+    size_t nn = p->n * p->n, shells = p->nq * 2;
+    double *shell = calloc(shells, sizeof *shell), total = 0, ev = 0, dk = CT_TWO_PI / p->o.tile;
     for (size_t b = 0; b < nn; b++) {
-        double m, l, ra, da, rf, df;
+        double m, l, e = p->kern->bin_energy(p, b);
+        total += e;
         bin_index(p, b, &m, &l);
-        bin_rate(p, CT_PROP_ASM, m, l, &ra, &da);
-        if (da > 0 && p->o.kind == CT_PROP_ASM) ev += p->kern->bin_energy(p, b);
-        if (m * m + l * l > steps2) continue;
-        bin_rate(p, CT_PROP_FRESNEL, m, l, &rf, &df);
-        worst = da > 0 ? INFINITY : fmax(worst, CT_TWO_PI * fabs(rf - ra));
+        size_t s = (size_t)sqrt(m * m + l * l);
+        if (shell) shell[s < shells ? s : shells - 1] += e;
+        if (p->o.kind == CT_PROP_ASM && bin_evanescent(p, m, l)) ev += e;
     }
+    double qs = shell ? support_radius(shell, shells, total, dk) : INFINITY;
+    free(shell);
     r->evanescent_share = total > 0 ? ev / total : 0;
-    r->fresnel_error = fabs(z_max) * worst;
+    r->fresnel_error = fabs(z_max) * CT_TWO_PI * worst_fresnel_rate(p, qs / dk);
 }
 
 ct_status ct_propagator_report(const ct_propagator *p, double max_slope,
@@ -535,6 +570,14 @@ void ct_wisdom_restore(char *wisdom)
     if (!wisdom) return;
     fftw_import_wisdom_from_string(wisdom);
     free(wisdom);
+}
+
+char *ct_wisdom_snapshot(void)
+{
+    char *f = fftwf_export_wisdom_to_string(), *d = fftw_export_wisdom_to_string(), *both = NULL;
+    if (f && d && (both = malloc(strlen(f) + strlen(d) + 1))) strcat(strcpy(both, f), d);
+    free(f), free(d);
+    return both;
 }
 
 ct_status ct_wisdom_load(const char *path)

@@ -14,30 +14,25 @@
 #define KNAME(a, b) KNAME_(a, b)
 #define K(name) KNAME(name, KSUFFIX)
 
-/* sin and cos of 2 pi f for f in [-1/2, 1/2]: reduction to an octant in
- * double, then Taylor polynomials on [-pi/4, pi/4] (float: terms to t^9,
- * error < 1e-7; double: terms to t^17, error < 1e-16). Branch-free, so the
- * loops over a row vectorize. */
+/* sin and cos of 2 pi f for f in [-1/2, 1/2]: float, reduction to an
+ * octant in double, then Taylor polynomials on [-pi/4, pi/4] to t^9 (error
+ * < 1e-7); double: ct_sincos_cycles. Branch-free, so the loops over a row
+ * vectorize. */
 static inline void K(sincos_cycles)(double f, REAL *s_out, REAL *c_out)
 {
+#if KFLOAT
     double q = __builtin_rint(4.0 * f);
     REAL t = (REAL)(CT_TWO_PI * (f - 0.25 * q));
     REAL t2 = t * t;
-#if KFLOAT
     REAL s = t * (1.0f + t2 * (-1.0f / 6 + t2 * (1.0f / 120 + t2 * (-1.0f / 5040 + t2 * (1.0f / 362880)))));
     REAL c = 1.0f + t2 * (-0.5f + t2 * (1.0f / 24 + t2 * (-1.0f / 720 + t2 * (1.0f / 40320))));
-#else
-    REAL s = t * (1 + t2 * (-1.0 / 6 + t2 * (1.0 / 120 + t2 * (-1.0 / 5040 + t2 * (1.0 / 362880 +
-             t2 * (-1.0 / 39916800 + t2 * (1.0 / 6227020800.0 + t2 * (-1.0 / 1307674368000.0 +
-             t2 * (1.0 / 355687428096000.0)))))))));
-    REAL c = 1 + t2 * (-0.5 + t2 * (1.0 / 24 + t2 * (-1.0 / 720 + t2 * (1.0 / 40320 +
-             t2 * (-1.0 / 3628800 + t2 * (1.0 / 479001600 + t2 * (-1.0 / 87178291200.0 +
-             t2 * (1.0 / 20922789888000.0))))))));
-#endif
     int qi = (int)q & 3;
     REAL so = (qi & 1) ? c : s, co = (qi & 1) ? s : c;
     *s_out = (qi & 2) ? -so : so;
     *c_out = ((qi + 1) & 2) ? -co : co;
+#else
+    ct_sincos_cycles(f, s_out, c_out);
+#endif
 }
 
 /* Transfer function for quadrant row l at depth z into hq[0..nq-1]
@@ -212,20 +207,20 @@ static void K(field)(const ct_propagator *p, double z, ct_workspace *ws, double 
 CT_HOT static void K(line_intensity)(const ct_propagator *p, ct_section *ln, double z, void *out)
 {
     size_t n = p->n, nq = p->nq;
-    REAL *hq = (REAL *)ln->hq, *restrict hfull = (REAL *)ln->hfull, *restrict g = (REAL *)ln->g;
+    REAL *hq = (REAL *)ln->hq, *restrict g = (REAL *)ln->g;
     const REAL *tf = (const REAL *)ln->twisted;
     memset(g, 0, 2 * n * sizeof(REAL));
     for (size_t l = 0; l < nq; l++) {
         K(transfer_row)(p, l, z, hq);
-        if (ln->axis == 0) {  /* folded rows l = 0 .. N/2, each N long */
-            for (size_t i = 0; i < n; i++) {
-                size_t m = i < nq ? i : n - i;
-                hfull[2 * i] = hq[2 * m];
-                hfull[2 * i + 1] = hq[2 * m + 1];
-            }
+        if (ln->axis == 0) {  /* folded rows l = 0 .. N/2, each N long: H at |m| */
             const REAL *restrict t = tf + 2 * l * n;
-            for (size_t i = 0; i < n; i++) {
-                REAL a = t[2 * i], b = t[2 * i + 1], c = hfull[2 * i], d = hfull[2 * i + 1];
+            for (size_t i = 0; i < nq; i++) {
+                REAL a = t[2 * i], b = t[2 * i + 1], c = hq[2 * i], d = hq[2 * i + 1];
+                g[2 * i] += a * c - b * d;
+                g[2 * i + 1] += a * d + b * c;
+            }
+            for (size_t i = nq; i < n; i++) {
+                REAL a = t[2 * i], b = t[2 * i + 1], c = hq[2 * (n - i)], d = hq[2 * (n - i) + 1];
                 g[2 * i] += a * c - b * d;
                 g[2 * i + 1] += a * d + b * c;
             }
@@ -259,7 +254,8 @@ static void K(twist_bin)(const ct_propagator *p, const ct_section *ln, double u,
     size_t n = p->n, idx = ln->axis == 0 ? j : i, b = j * n + i;
     const REAL *s = (const REAL *)p->spectrum;
     long k = idx <= n / 2 ? (long)idx : (long)idx - (long)n;
-    double cyc = ct_frac_cycles((double)k * u), c = cos(CT_TWO_PI * cyc), sn = sin(CT_TWO_PI * cyc);
+    double c, sn;
+    ct_sincos_cycles(ct_frac_cycles((double)k * u), &sn, &c);
     if (n % 2 == 0 && idx == n / 2) sn = 0;
     *re = s[2 * b] * c - s[2 * b + 1] * sn;
     *im = s[2 * b] * sn + s[2 * b + 1] * c;
@@ -302,7 +298,7 @@ static void K(line_unplan)(ct_section *ln)
 }
 
 /* Stores psi0 (from heights, or given) and transforms it forward. */
-static void K(load_heights)(ct_propagator *p, const double *h)
+CT_HOT static void K(load_heights)(ct_propagator *p, const double *h)
 {
     REAL *s = (REAL *)p->spectrum;
     double cpm = ct_screen_cycles_per_meter(p->o.wavelength, p->screen_factor);

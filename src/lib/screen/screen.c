@@ -20,10 +20,10 @@
 #include <stdlib.h>
 #include <string.h>
 
-/* i k_axis * H for one axis of the half spectrum (Nyquist bin zeroed: its
- * derivative is not real). */
+/* i k_axis * H / div for one axis of the half spectrum (Nyquist bin
+ * zeroed: its derivative is not real); div N^2 for a spectrum from r2c. */
 static void derivative(const fftw_complex *hs, fftw_complex *ds, size_t n,
-                       double tile, int axis)
+                       double tile, int axis, double div)
 {
     size_t nh = n / 2 + 1;
     double dk = CT_TWO_PI / tile;
@@ -32,7 +32,7 @@ static void derivative(const fftw_complex *hs, fftw_complex *ds, size_t n,
             size_t idx = axis == 0 ? i : j;
             long m = idx <= n / 2 ? (long)idx : (long)idx - (long)n;
             if (n % 2 == 0 && idx == n / 2) m = 0;
-            double k = m * dk / (double)(n * n);  /* with the 1/N^2 of c2r */
+            double k = m * dk / div;
             size_t b = j * nh + i;
             ds[b][0] = -k * hs[b][1];
             ds[b][1] = k * hs[b][0];
@@ -88,28 +88,37 @@ ct_status ct_slope_plan_create(size_t n, double tile, ct_slope_plan **out)
     return *out = sp, CT_OK;
 }
 
-/* gx into gx, gy into the scratch's real array (returned). */
-static const double *gradient_into(const ct_slope_plan *sp, const double *h, double *work, double *gx)
+/* gx into gx, gy into the scratch's real array (returned), from the half
+ * spectrum hs of the heights times div. */
+static const double *gradient_of_spectrum(const ct_slope_plan *sp, const fftw_complex *hs, double div, double *work,
+                                          double *gx)
 {
     size_t n = sp->n, nn = n * n;
     double *real = work;
-    fftw_complex *hs = (fftw_complex *)(work + round8(nn)), *ds = (fftw_complex *)(work + round8(nn) + half_doubles(n));
-    for (size_t i = 0; i < nn; i++) real[i] = h[i];
-    fftw_execute_dft_r2c(sp->fwd, real, hs);
+    fftw_complex *ds = (fftw_complex *)(work + round8(nn) + half_doubles(n));
     for (int axis = 0; axis < 2; axis++) {
-        derivative(hs, ds, n, sp->tile, axis);
-        fftw_execute_dft_c2r(sp->inv, ds, real);
-        if (axis == 0) memcpy(gx, real, nn * sizeof *gx);
+        derivative(hs, ds, n, sp->tile, axis, div);
+        fftw_execute_dft_c2r(sp->inv, ds, axis == 0 ? gx : real);
     }
     return real;
 }
 
-void ct_slope_plan_stats(const ct_slope_plan *sp, const double *h, const double *toward, void *work,
-                         double *max_slope, double *rms_slope, double *max_toward)
+/* The same from the heights (their r2c: N^2 times the spectrum). */
+static const double *gradient_into(const ct_slope_plan *sp, const double *h, double *work, double *gx)
+{
+    size_t n = sp->n, nn = n * n;
+    double *real = work;
+    fftw_complex *hs = (fftw_complex *)(work + round8(nn));
+    for (size_t i = 0; i < nn; i++) real[i] = h[i];
+    fftw_execute_dft_r2c(sp->fwd, real, hs);
+    return gradient_of_spectrum(sp, hs, (double)(n * n), work, gx);
+}
+
+/* Max and rms |(gx, gy)|, and the largest slope along toward (or none). */
+static void slope_stats_of(const ct_slope_plan *sp, const double *gx, const double *gy, const double *toward,
+                           double *max_slope, double *rms_slope, double *max_toward)
 {
     size_t nn = sp->n * sp->n;
-    double *gx = (double *)work + round8(nn) + 2 * half_doubles(sp->n);
-    const double *gy = gradient_into(sp, h, work, gx);
     double max2 = 0, sum2 = 0, up = 0;
     for (size_t i = 0; i < nn; i++) {
         double g2 = gx[i] * gx[i] + gy[i] * gy[i];
@@ -121,6 +130,23 @@ void ct_slope_plan_stats(const ct_slope_plan *sp, const double *h, const double 
     *rms_slope = sqrt(sum2 / (double)nn);
     if (max_toward) *max_toward = up;
 }
+
+void ct_slope_plan_stats(const ct_slope_plan *sp, const double *h, const double *toward, void *work,
+                         double *max_slope, double *rms_slope, double *max_toward)
+{
+    double *gx = (double *)work + round8(sp->n * sp->n) + 2 * half_doubles(sp->n);
+    const double *gy = gradient_into(sp, h, work, gx);
+    slope_stats_of(sp, gx, gy, toward, max_slope, rms_slope, max_toward);
+}
+
+void ct_slope_plan_stats_spectrum(const ct_slope_plan *sp, const void *spectrum, const double *toward, void *work,
+                                  double *max_slope, double *rms_slope, double *max_toward)
+{
+    double *gx = (double *)work + round8(sp->n * sp->n) + 2 * half_doubles(sp->n);
+    const double *gy = gradient_of_spectrum(sp, spectrum, 1.0, work, gx);
+    slope_stats_of(sp, gx, gy, toward, max_slope, rms_slope, max_toward);
+}
+
 
 /* One-off uses: a plan and scratch for one call. */
 static ct_status with_plan(size_t n, double tile, ct_slope_plan **sp, double **work)

@@ -23,11 +23,11 @@ static ct_status read_npy_data(const char *path, FILE *fp, const ct_npy_header *
     int swap = ct_npy_needs_swap(h);
     size_t rows = h->dims[0], cols = h->dims[1];
     size_t count = rows * cols, width = (size_t)h->width;
-    unsigned char *raw = malloc(count * width);
+    unsigned char *raw = ct_alloc_big(count * width);
     if (!raw) CT_FAIL(CT_ENOMEM, "%s: out of memory", path);
     size_t got = fread(raw, width, count, fp);
     if (got != count) {
-        free(raw);
+        ct_free_big(raw);
         CT_FAIL(CT_EFORMAT, "%s: truncated: %zu of %zu values present", path, got, count);
     }
     ct_status st = CT_OK;
@@ -40,7 +40,7 @@ static ct_status read_npy_data(const char *path, FILE *fp, const ct_npy_header *
             st = ct_fail(CT_EFORMAT, "%s: value at row %zu, column %zu is %g (must be finite)", path, row, col, v);
         out[row * cols + col] = v;
     }
-    free(raw);
+    ct_free_big(raw);
     if (st == CT_OK && fgetc(fp) != EOF) st = ct_fail(CT_EFORMAT, "%s: trailing bytes after the array", path);
     return st;
 }
@@ -57,11 +57,11 @@ static ct_status load_npy(const char *path, FILE *fp, double **heights, size_t *
     if (h.dims[0] < 4 || h.dims[0] > CT_MAX_N)
         CT_FAIL(h.dims[0] > CT_MAX_N ? CT_ELIMIT : CT_EFORMAT,
                 "%s: heightmap side %zu: accepted 4 .. %d", path, h.dims[0], CT_MAX_N);
-    double *out = malloc(h.dims[0] * h.dims[1] * sizeof *out);
+    double *out = ct_alloc_big(h.dims[0] * h.dims[1] * sizeof *out);  /* free() frees it */
     if (!out) CT_FAIL(CT_ENOMEM, "%s: out of memory for %zu x %zu heights", path, h.dims[0], h.dims[1]);
     ct_status st = read_npy_data(path, fp, &h, out);
     if (st != CT_OK) {
-        free(out);
+        ct_free_big(out);
         return st;
     }
     *heights = out;
@@ -91,11 +91,11 @@ static ct_status load_png(const char *path, double scale, double **heights, size
     if (st == CT_OK && img.w != img.h)
         st = ct_fail(CT_EFORMAT, "%s: heightmap must be square, this one is %zu x %zu", path, img.w, img.h);
     if (st == CT_OK && img.w < 4) st = ct_fail(CT_EFORMAT, "%s: heightmap side %zu: accepted 4 .. %d", path, img.w, CT_MAX_N);
-    double *out = st == CT_OK ? malloc(img.w * img.h * sizeof *out) : NULL;
+    double *out = st == CT_OK ? ct_alloc_big(img.w * img.h * sizeof *out) : NULL;
     if (st == CT_OK && !out) st = ct_fail(CT_ENOMEM, "%s: out of memory", path);
     for (size_t i = 0; st == CT_OK && i < img.w * img.h; i++) out[i] = png_height(&img, i) * scale;
     if (st == CT_OK) *heights = out, *n = img.w;
-    else free(out);
+    else ct_free_big(out);
     ct_png_image_free(&img);
     return st;
 }
@@ -113,7 +113,7 @@ static ct_status load_exr(const char *path, double **heights, size_t *n)
     if (st == CT_OK && w != h)
         st = ct_fail(CT_EFORMAT, "%s: heightmap must be square, this one is %zu x %zu", path, w, h);
     if (st == CT_OK && w < 4) st = ct_fail(CT_EFORMAT, "%s: heightmap side %zu: accepted 4 .. %d", path, w, CT_MAX_N);
-    double *out = st == CT_OK ? malloc(w * h * sizeof *out) : NULL;
+    double *out = st == CT_OK ? ct_alloc_big(w * h * sizeof *out) : NULL;
     if (st == CT_OK && !out) st = ct_fail(CT_ENOMEM, "%s: out of memory", path);
     for (size_t i = 0; st == CT_OK && i < w * h; i++) {
         if (!isfinite(v[i]))
@@ -124,7 +124,7 @@ static ct_status load_exr(const char *path, double **heights, size_t *n)
     exr_finish(&c);
     free(v);
     if (st != CT_OK) {
-        free(out);
+        ct_free_big(out);
         return st;
     }
     *heights = out;

@@ -57,7 +57,13 @@ void ct_surface_params_default(ct_surface_params *p)
 
 /* ------------------------------------------------------------ randomness */
 
-static uint64_t splitmix64(uint64_t x)
+/* The set-up draws two Gaussian pairs and a spectrum value for each of the
+ * N^2/2 modes (131k at 512^2); with libm's scalar log, exp, sin and cos
+ * that was 25 ms of a 512^2 still. The functions below are branch-free,
+ * so the loops over a row of modes vectorize (fill_rows is built per CPU
+ * level, CT_HOT), each within a few ulp of libm's. */
+
+CT_INLINE uint64_t splitmix64(uint64_t x)
 {
     x += 0x9E3779B97F4A7C15ull;
     x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
@@ -65,23 +71,80 @@ static uint64_t splitmix64(uint64_t x)
     return x ^ (x >> 31);
 }
 
-/* Uniform in (0, 1], from the 53 high bits. */
-static double unit_uniform(uint64_t bits)
+CT_INLINE double bits_double(uint64_t u)
 {
-    return ((double)(bits >> 11) + 1.0) * (1.0 / 9007199254740992.0);
+    double d;
+    memcpy(&d, &u, sizeof d);
+    return d;
 }
 
-/* Two independent standard normals for mode (m, l): Box-Muller on a hash. */
-static void mode_gaussians(uint64_t seed, long m, long l, double *g1, double *g2)
+CT_INLINE uint64_t double_bits(double d)
 {
-    uint64_t key = splitmix64(seed);
-    key = splitmix64(key ^ (uint64_t)(int64_t)m);
+    uint64_t u;
+    memcpy(&u, &d, sizeof u);
+    return u;
+}
+
+/* An integer below 2^52 as a double, exactly, without a 64-bit integer
+ * conversion (x86-64 has none in vectors before AVX-512). */
+CT_INLINE double small_u64_double(uint64_t x)
+{
+    return bits_double(0x4330000000000000ull | x) - 4503599627370496.0;  /* 2^52 */
+}
+
+/* Uniform in (0, 1], from the 53 high bits: (bits >> 11) + 1 over 2^53. */
+CT_INLINE double unit_uniform(uint64_t bits)
+{
+    uint64_t x = (bits >> 11) + 1;  /* 1 .. 2^53 */
+    double v = small_u64_double(x >> 26) * 67108864.0 + small_u64_double(x & 0x3FFFFFFull);  /* exact */
+    return v * (1.0 / 9007199254740992.0);
+}
+
+#define LN2_HI 6.93147180369123816490e-01  /* ln 2 in two parts (fdlibm's): */
+#define LN2_LO 1.90821492927058770002e-10  /* n LN2_HI is exact for |n| < 2^11 */
+
+/* ln u for u in [2^-53, 1]: u = 2^e m, m in [sqrt(1/2), sqrt(2)), ln m =
+ * 2 atanh(f), f = (m - 1)/(m + 1), |f| < 0.172, by its series to f^21. */
+CT_INLINE double log_unit(double u)
+{
+    uint64_t bits = double_bits(u), mant = bits & 0x000FFFFFFFFFFFFFull;
+    int high = mant > 0x6A09E667F3BCDull;  /* m > sqrt(2): take m/2 */
+    double m = bits_double(mant | (high ? 0x3FE0000000000000ull : 0x3FF0000000000000ull));
+    double e = small_u64_double(bits >> 52) - (high ? 1022.0 : 1023.0);
+    double f = (m - 1) / (m + 1), f2 = f * f;
+    double series = 1 + f2 * (1.0 / 3 + f2 * (1.0 / 5 + f2 * (1.0 / 7 + f2 * (1.0 / 9 + f2 * (1.0 / 11 +
+                    f2 * (1.0 / 13 + f2 * (1.0 / 15 + f2 * (1.0 / 17 + f2 * (1.0 / 19 + f2 * (1.0 / 21))))))))));
+    return e * LN2_HI + (2 * f * series + e * LN2_LO);
+}
+
+/* e^x for x <= 0 (0 below -745.2): x = n ln 2 + r, |r| <= ln2/2, e^r by
+ * its Taylor series to r^13, times 2^n in two steps (subnormal results). */
+CT_INLINE double exp_nonpositive(double x)
+{
+    double xc = x < -746.0 ? -746.0 : x;
+    double n = __builtin_rint(xc * 1.44269504088896340736);
+    double r = (xc - n * LN2_HI) - n * LN2_LO;
+    double er = 1 + r * (1 + r * (1.0 / 2 + r * (1.0 / 6 + r * (1.0 / 24 + r * (1.0 / 120 + r * (1.0 / 720 +
+                r * (1.0 / 5040 + r * (1.0 / 40320 + r * (1.0 / 362880 + r * (1.0 / 3628800 +
+                r * (1.0 / 39916800 + r * (1.0 / 479001600 + r * (1.0 / 6227020800.0)))))))))))));
+    int64_t ni = (int64_t)(double_bits(n + 6755399441055744.0) - 0x4338000000000000ull);  /* n, exactly */
+    int64_t n1 = ni / 2, n2 = ni - n1;                   /* each >= -1023: 2^n1 2^n2 normal */
+    double v = er * bits_double((uint64_t)(n1 + 1023) << 52) * bits_double((uint64_t)(n2 + 1023) << 52);
+    return x < -746.0 ? 0.0 : v;
+}
+
+/* Two independent standard normals for mode (m, l): Box-Muller on a
+ * hash of the seed and the mode; key0 = splitmix64(seed). */
+CT_INLINE void mode_gaussians(uint64_t key0, int m, int l, double *g1, double *g2)
+{
+    uint64_t key = splitmix64(key0 ^ (uint64_t)(int64_t)m);
     key = splitmix64(key ^ ((uint64_t)(int64_t)l << 1));
     double u1 = unit_uniform(splitmix64(key ^ 1));
     double u2 = unit_uniform(splitmix64(key ^ 2));
-    double r = sqrt(-2.0 * log(u1));
-    *g1 = r * cos(CT_TWO_PI * u2);
-    *g2 = r * sin(CT_TWO_PI * u2);
+    double r = sqrt(-2.0 * log_unit(u1)), sn, cs;
+    ct_sincos_cycles(ct_frac_cycles(u2), &sn, &cs);
+    *g1 = r * cs;
+    *g2 = r * sn;
 }
 
 /* ------------------------------------------------------------- the ocean */
@@ -112,18 +175,20 @@ static struct wind_dir wind_dir_of(const ct_surface_params *p)
     return (struct wind_dir){cos(a), sin(a)};
 }
 
-/* Directional factor |khat . what|^2 (waves along the wind, both ways). */
-static double directional(double kx, double ky, double k, struct wind_dir w)
+/* Spectrum values of count wavenumbers k > 0 [rad/m] into out, before
+ * normalization (the directional factor and the cutoff come after). */
+typedef void (*spectrum_row_fn)(const double *k, size_t count, const ct_surface_params *p, double *out);
+
+CT_INLINE double phillips(double k, double lw)
 {
-    double c = (kx * w.c + ky * w.s) / k;
-    return c * c;
+    double kl = k * lw;
+    return exp_nonpositive(-1.0 / (kl * kl)) / (k * k * k * k);
 }
 
-static double phillips(double k, const ct_surface_params *p)
+CT_HOT static void phillips_row(const double *k, size_t count, const ct_surface_params *p, double *out)
 {
     double lw = p->wind * p->wind / GRAVITY;
-    double kl = k * lw;
-    return exp(-1.0 / (kl * kl)) / (k * k * k * k);
+    for (size_t c = 0; c < count; c++) out[c] = phillips(k[c], lw);
 }
 
 static double jonswap(double k, const ct_surface_params *p)
@@ -137,72 +202,98 @@ static double jonswap(double k, const ct_surface_params *p)
     return sw * domega_dk(k, p->water_depth) / k;  /* S(w) dw/dk / k */
 }
 
-typedef double (*spectrum_fn)(double k, const ct_surface_params *p);
-static const spectrum_fn spectra[] = {
-    [CT_SPECTRUM_PHILLIPS] = phillips,
-    [CT_SPECTRUM_JONSWAP] = jonswap,
-};
-
-/* Power of a mode of wave vector (kx, ky), |k| = k > 0, before
- * normalization; the same for -k (the factors are even in k). */
-static double mode_power(double kx, double ky, double k, const ct_surface_params *p, struct wind_dir w)
+static void jonswap_row(const double *k, size_t count, const ct_surface_params *p, double *out)
 {
-    double damp = exp(-k * k * p->cutoff * p->cutoff);
-    return spectra[p->spectrum](k, p) * directional(kx, ky, k, w) * damp;
+    for (size_t c = 0; c < count; c++) out[c] = jonswap(k[c], p);
 }
+
+static const spectrum_row_fn spectra[] = {
+    [CT_SPECTRUM_PHILLIPS] = phillips_row,
+    [CT_SPECTRUM_JONSWAP] = jonswap_row,
+};
 
 static long signed_index(size_t i, size_t n) { return i <= n / 2 ? (long)i : (long)i - (long)n; }
 
-/* Frequency of a mode of wavenumber k: w [rad/s], or for a loop its
- * harmonic q (w' = q 2 pi / T). */
-static double mode_rate(double k, const ct_surface_params *p)
+/* Frequencies of count modes of wavenumbers k: w [rad/s], or for a loop
+ * their harmonics q (w' = q 2 pi / T). Deep water has no tanh, and its
+ * loop vectorizes. */
+CT_INLINE void rates_row(const double *k, size_t count, const ct_surface_params *p, double *out)
 {
-    double w = p->speed * omega_of(k, p->water_depth);
-    if (p->loop <= 0) return w;
-    return floor(w * p->loop / CT_TWO_PI);
+    if (p->water_depth > 0)
+        for (size_t c = 0; c < count; c++) out[c] = p->speed * omega_of(k[c], p->water_depth);
+    else
+        for (size_t c = 0; c < count; c++) out[c] = p->speed * sqrt(GRAVITY * k[c] + SURFACE_TENSION * k[c] * k[c] * k[c]);
+    if (p->loop > 0)
+        for (size_t c = 0; c < count; c++) out[c] = floor(out[c] * p->loop / CT_TWO_PI);
 }
 
-struct fill { ct_surface *s; struct wind_dir wind; };
+struct fill { ct_surface *s; struct wind_dir wind; uint64_t key0; };
 
-/* Rows [j0, j1) of the half spectrum: amplitudes h0(k) and conj(h0(-k))
- * (amplitude sqrt(P/2) times a seeded normal pair each) and rates. Nyquist
- * rows/columns and the mean stay zero so the field is a real
- * trigonometric polynomial. */
-static void fill_rows(void *ctx, size_t j0, size_t j1)
+#define FILL_CHUNK 256  /* modes of a row at once: the row's scratch on the stack */
+
+/* Modes i0 .. i0 + count - 1 of row j (signed l): amplitudes h0(k) and
+ * conj(h0(-k)) (amplitude sqrt(P/2) times a seeded normal pair each) and
+ * rates. The power is the spectrum times the directional factor
+ * |khat . what|^2 (waves along the wind, both ways) times the cutoff's
+ * e^{-k^2 c^2}: the same for -k, as every factor is even in k. */
+CT_INLINE void fill_modes(const struct fill *f, size_t j, long l, size_t i0, size_t count)
+{
+    ct_surface *s = f->s;
+    const ct_surface_params *p = &s->p;
+    size_t b0 = j * (s->n / 2 + 1) + i0;
+    double dk = CT_TWO_PI / p->tile, c2 = p->cutoff * p->cutoff, k[FILL_CHUNK], power[FILL_CHUNK];
+    /* int indices: vectors convert int32 to double, int64 only with AVX-512 */
+    int first = (int)i0, last = (int)(i0 + count), li = (int)l;
+    double lf = (double)li, wc = f->wind.c, ws = f->wind.s;
+    for (int m = first; m < last; m++) {
+        double mf = (double)m;
+        k[m - first] = dk * sqrt(mf * mf + lf * lf);  /* m^2 + l^2 exact */
+    }
+    spectra[p->spectrum](k, count, p, power);
+    rates_row(k, count, p, s->rate + b0);
+    for (int m = first; m < last; m++) {
+        size_t c = (size_t)(m - first);
+        double dir = (dk * (double)m * wc + dk * lf * ws) / k[c];
+        double a = sqrt(power[c] * (dir * dir) * exp_nonpositive(-k[c] * k[c] * c2) / 2.0), g1, g2, g3, g4;
+        mode_gaussians(f->key0, m, li, &g1, &g2);
+        mode_gaussians(f->key0, -m, -li, &g3, &g4);
+        double *pos = s->h0_pos[b0 + c], *neg = s->h0_neg[b0 + c];
+        pos[0] = a * g1;
+        pos[1] = a * g2;
+        neg[0] = a * g3;    /* conj(h0(-k)) */
+        neg[1] = -(a * g4);
+    }
+}
+
+/* The modes that stay zero, so that the field is a real trigonometric
+ * polynomial: the mean, and (N even) the Nyquist row and column. */
+static void zero_mode(ct_surface *s, size_t b)
+{
+    s->h0_pos[b][0] = s->h0_pos[b][1] = 0;
+    s->h0_neg[b][0] = s->h0_neg[b][1] = 0;
+    s->rate[b] = 0;
+}
+
+/* Rows [j0, j1) of the half spectrum. */
+CT_HOT static void fill_rows(void *ctx, size_t j0, size_t j1)
 {
     struct fill *f = ctx;
     ct_surface *s = f->s;
     size_t n = s->n, nh = n / 2 + 1;
-    const ct_surface_params *p = &s->p;
-    double dk = CT_TWO_PI / p->tile;
     for (size_t j = j0; j < j1; j++) {
         long l = signed_index(j, n);
-        for (size_t i = 0; i < nh; i++) {
-            long m = (long)i;
-            size_t b = j * nh + i;
-            int nyquist = (n % 2 == 0) && ((size_t)labs(m) == n / 2 || (size_t)labs(l) == n / 2);
-            double kx = m * dk, ky = l * dk, k = hypot(kx, ky);
-            if (nyquist || k == 0) {
-                s->h0_pos[b][0] = s->h0_pos[b][1] = 0;
-                s->h0_neg[b][0] = s->h0_neg[b][1] = 0;
-                s->rate[b] = 0;
-                continue;
-            }
-            double a = sqrt(mode_power(kx, ky, k, p, f->wind) / 2.0), g1, g2;
-            mode_gaussians(p->seed, m, l, &g1, &g2);
-            s->h0_pos[b][0] = a * g1;
-            s->h0_pos[b][1] = a * g2;
-            mode_gaussians(p->seed, -m, -l, &g1, &g2);
-            s->h0_neg[b][0] = a * g1;    /* conj(h0(-k)) */
-            s->h0_neg[b][1] = -(a * g2);
-            s->rate[b] = mode_rate(k, p);
-        }
+        for (size_t i0 = 0; i0 < nh; i0 += FILL_CHUNK)
+            fill_modes(f, j, l, i0, nh - i0 < FILL_CHUNK ? nh - i0 : FILL_CHUNK);
+        if (n % 2 == 0 && (size_t)labs(l) == n / 2)
+            for (size_t i = 0; i < nh; i++) zero_mode(s, j * nh + i);
+        if (n % 2 == 0) zero_mode(s, j * nh + n / 2);
+        if (l == 0) zero_mode(s, j * nh);
     }
 }
 
 static void ocean_fill(ct_surface *s)
 {
-    struct fill f = {s, wind_dir_of(&s->p)};
+    struct fill f = {s, wind_dir_of(&s->p), splitmix64(s->p.seed)};
     ct_parallel_for(s->p.threads, s->n, fill_rows, &f);
 }
 
@@ -289,12 +380,25 @@ static ct_status ocean_create(ct_surface *s)
 
 struct advance { const ct_surface *s; double u; fftw_complex *spec; };
 
+/* Cycles per unit rate at t: t/T for loop harmonics, t/(2 pi) for w [rad/s]. */
+static double cycles_per_rate(const ct_surface *s, double t)
+{
+    return s->p.loop > 0 ? t / s->p.loop : t / CT_TWO_PI;
+}
+
 /* Bins [b0, b1) of the spectrum at time u (cycles per unit rate). */
 static void advance_bins(void *ctx, size_t b0, size_t b1)
 {
     const struct advance *a = ctx;
     const ct_surface *s = a->s;
     fftw_complex *spec = a->spec;
+    if (a->u == 0) {  /* e^{i 0} = 1: a still's heights, without 2 N^2/2 sin and cos */
+        for (size_t b = b0; b < b1; b++) {
+            spec[b][0] = s->h0_pos[b][0] + s->h0_neg[b][0];
+            spec[b][1] = s->h0_pos[b][1] + s->h0_neg[b][1];
+        }
+        return;
+    }
     for (size_t b = b0; b < b1; b++) {
         double cyc = ct_frac_cycles(s->rate[b] * a->u);
         double c = cos(CT_TWO_PI * cyc), sn = sin(CT_TWO_PI * cyc);
@@ -395,7 +499,7 @@ static ct_status static_stats(ct_surface *s)
 
 static ct_status static_create(ct_surface *s)
 {
-    s->static_h = malloc(s->n * s->n * sizeof *s->static_h);
+    s->static_h = ct_alloc_big(s->n * s->n * sizeof *s->static_h);
     if (!s->static_h) CT_FAIL(CT_ENOMEM, "surface %zu x %zu: out of memory", s->n, s->n);
     CT_TRY(static_fills[s->p.kind](&s->p, s->n, s->static_h));
     return static_stats(s);
@@ -438,7 +542,7 @@ void ct_surface_destroy(ct_surface *s)
     ct_free_big(s->spec);
     ct_free_big(s->rate);
     ct_free_big(s->out);
-    free(s->static_h);
+    ct_free_big(s->static_h);
     free(s);
 }
 
@@ -454,8 +558,7 @@ static ct_status heights_into(const ct_surface *s, double t, fftw_complex *spec,
         memcpy(h, s->static_h, s->n * s->n * sizeof *h);
         return CT_OK;
     }
-    /* cycles per unit rate: t/T for loop harmonics, t/(2 pi) for w [rad/s] */
-    struct advance a = {s, s->p.loop > 0 ? t / s->p.loop : t / CT_TWO_PI, spec};
+    struct advance a = {s, cycles_per_rate(s, t), spec};
     ct_parallel_for(threads, s->n * (s->n / 2 + 1), advance_bins, &a);
     fftw_execute_dft_c2r(s->plan, spec, out);
     memcpy(h, out, s->n * s->n * sizeof *h);
@@ -479,4 +582,17 @@ ct_status ct_surface_heights_with(const ct_surface *s, double t, void *work, dou
 {
     /* the caller's thread only: it runs several of these at once */
     return heights_into(s, t, work, (double *)work + work_half_doubles(s), 1, h);
+}
+
+const void *ct_surface_spectrum_with(const ct_surface *s, double t, void *work)
+{
+    if (s->static_h || !isfinite(t)) return NULL;
+    struct advance a = {s, cycles_per_rate(s, t), work};
+    advance_bins(&a, 0, s->n * (s->n / 2 + 1));
+    return work;
+}
+
+void ct_surface_transform_with(const ct_surface *s, void *work, double *h)
+{
+    fftw_execute_dft_c2r(s->plan, work, h);
 }
