@@ -256,7 +256,9 @@ static void test_sincos(void)
         long double a = 2.0L * 3.14159265358979323846264338327950288L * (long double)f;
         worst = fmax(worst, fmax(fabs((double)((long double)sn - sinl(a))), fabs((double)((long double)cs - cosl(a)))));
     }
-    CHECK(worst < 3e-16, "sin and cos of 2 pi f (the screen, the ocean) within 3e-16 of long double libm",
+    /* 6e-16: valgrind runs long double as double, so the reference itself
+     * is then only within an ulp; a wrong term would show 1e-10 or more */
+    CHECK(worst < 6e-16, "sin and cos of 2 pi f (the screen, the ocean) within 6e-16 of long double libm",
           "worst %.3g", worst);
 }
 
