@@ -302,7 +302,9 @@ void ct_surface_transform_with(const ct_surface *s, void *work, double *h);
  * destroy on one thread (FFTW's planner); stats from any thread at once,
  * each with its own work of ct_slope_work_bytes(n) from ct_alloc_big. */
 typedef struct ct_slope_plan ct_slope_plan;
-ct_status ct_slope_plan_create(size_t n, double tile, ct_slope_plan **out);
+/* from_heights 0: for ct_slope_plan_stats_spectrum only (no r2c planned:
+ * 1.2 ms at 512^2). */
+ct_status ct_slope_plan_create(size_t n, double tile, int from_heights, ct_slope_plan **out);
 size_t ct_slope_work_bytes(size_t n);
 void ct_slope_plan_stats(const ct_slope_plan *sp, const double *h, const double *toward, void *work,
                          double *max_slope, double *rms_slope, double *max_toward);

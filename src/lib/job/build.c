@@ -309,7 +309,7 @@ static ct_status slopes_over_frames(struct run *r, double *slope, double *toward
     p.slope = calloc(count, sizeof *p.slope);
     p.up = calloc(count, sizeof *p.up);
     ct_slope_plan *plan = NULL;
-    ct_status st = p.slope && p.up ? ct_slope_plan_create(n, j->surface.tile, &plan)
+    ct_status st = p.slope && p.up ? ct_slope_plan_create(n, j->surface.tile, j->surface.kind != CT_SURFACE_OCEAN, &plan)
                                    : ct_fail(CT_ENOMEM, "slopes: out of memory");
     p.plan = plan;
     if (st == CT_OK) ct_parallel_for(count > 1 ? j->threads : 1, count, slope_samples, &p);

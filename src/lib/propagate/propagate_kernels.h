@@ -13,6 +13,13 @@
 #define KNAME_(a, b) a##_##b
 #define KNAME(a, b) KNAME_(a, b)
 #define K(name) KNAME(name, KSUFFIX)
+/* Rows ahead that the column pass's gather prefetches: a strip's rows are
+ * 2 ld REALs apart, too far for the hardware prefetcher. Measured at N =
+ * 1024 (scripts/bench_slice, float asm, alternating runs): 1.27-1.34x the
+ * bare transform without, 1.19-1.25x with 8 or 16; 512 and 2048 no worse. */
+#ifndef PREFETCH_ROWS
+#define PREFETCH_ROWS 8
+#endif
 
 /* sin and cos of 2 pi f for f in [-1/2, 1/2]: float, reduction to an
  * octant in double, then Taylor polynomials on [-pi/4, pi/4] to t^9 (error
@@ -140,6 +147,9 @@ CT_INLINE void K(column_block)(const ct_propagator *p, size_t i0, size_t width, 
     REAL *restrict buf = (REAL *)ws->block;
     for (size_t j = 0; j < n; j++) {
         const REAL *restrict src = w + 2 * (j * ld + i0);
+        if (j + PREFETCH_ROWS < n)
+            for (size_t c = 0; c < 2 * width * sizeof(REAL); c += 64)
+                __builtin_prefetch((const char *)(src + 2 * PREFETCH_ROWS * ld) + c);
         for (size_t b = 0; b < width; b++) {
             buf[2 * (b * cl + j)] = src[2 * b];
             buf[2 * (b * cl + j) + 1] = src[2 * b + 1];

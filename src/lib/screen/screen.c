@@ -66,7 +66,7 @@ void ct_slope_plan_destroy(ct_slope_plan *sp)
     free(sp);
 }
 
-ct_status ct_slope_plan_create(size_t n, double tile, ct_slope_plan **out)
+ct_status ct_slope_plan_create(size_t n, double tile, int from_heights, ct_slope_plan **out)
 {
     *out = NULL;
     ct_slope_plan *sp = calloc(1, sizeof *sp);
@@ -78,10 +78,10 @@ ct_status ct_slope_plan_create(size_t n, double tile, ct_slope_plan **out)
     sp->n = n, sp->tile = tile;
     double *real = work;
     fftw_complex *hs = (fftw_complex *)(work + round8(n * n)), *ds = (fftw_complex *)(work + round8(n * n) + half_doubles(n));
-    sp->fwd = fftw_plan_dft_r2c_2d((int)n, (int)n, real, hs, FFTW_ESTIMATE);
+    if (from_heights) sp->fwd = fftw_plan_dft_r2c_2d((int)n, (int)n, real, hs, FFTW_ESTIMATE);
     sp->inv = fftw_plan_dft_c2r_2d((int)n, (int)n, ds, real, FFTW_ESTIMATE);
     ct_free_big(work);
-    if (!sp->fwd || !sp->inv) {
+    if ((from_heights && !sp->fwd) || !sp->inv) {
         ct_slope_plan_destroy(sp);
         CT_FAIL(CT_EFFTW, "slope: FFTW plan %zu x %zu failed", n, n);
     }
@@ -152,7 +152,7 @@ void ct_slope_plan_stats_spectrum(const ct_slope_plan *sp, const void *spectrum,
 static ct_status with_plan(size_t n, double tile, ct_slope_plan **sp, double **work)
 {
     *work = NULL;
-    CT_TRY(ct_slope_plan_create(n, tile, sp));
+    CT_TRY(ct_slope_plan_create(n, tile, 1, sp));
     if (!(*work = ct_alloc_big(ct_slope_work_bytes(n)))) {
         ct_slope_plan_destroy(*sp);
         *sp = NULL;
