@@ -100,6 +100,7 @@ struct ct_section {
                            the summed axis: (N/2+1) x N or N x (N/2+1) */
     void *hq, *hfull;   /* transfer rows */
     void *g;            /* N complex REAL: the line's spectrum, then psi */
+    double *factors;    /* cos, then sin, of k 2 pi position / L for the N wave numbers */
     void *plan;         /* 1D inverse, in place on g */
 };
 
@@ -394,7 +395,8 @@ ct_status ct_section_create(const ct_propagator *p, int axis, double position, c
         ln->hq = ct_alloc_big(2 * e * p->nq);
         ln->hfull = ct_alloc_big(2 * e * p->n);
         ln->g = ct_alloc_big(2 * e * p->n);
-        st = (ln->twisted && ln->hq && ln->hfull && ln->g) ? p->kern->line_plan(p, ln)
+        ln->factors = ct_alloc_big(2 * p->n * sizeof *ln->factors);
+        st = (ln->twisted && ln->hq && ln->hfull && ln->g && ln->factors) ? p->kern->line_plan(p, ln)
                                                            : ct_fail(CT_ENOMEM, "line: out of memory");
         if (st == CT_OK) p->kern->line_twist(p, ln, position);
     } else {
@@ -448,6 +450,7 @@ void ct_section_destroy(ct_section *ln)
     if (!ln) return;
     ln->owner->kern->line_unplan(ln);
     ct_free_big(ln->twisted);
+    ct_free_big(ln->factors);
     ct_free_big(ln->hq);
     ct_free_big(ln->hfull);
     ct_free_big(ln->g);

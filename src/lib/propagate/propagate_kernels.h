@@ -257,40 +257,36 @@ CT_HOT static void K(line_intensity)(const ct_propagator *p, ct_section *ln, dou
     }
 }
 
-/* S(m, l) e^{i k Y} for bin (row j, column i), in double. The Nyquist bin
- * of an even N takes cos (its sign is ambiguous off the grid). */
-static void K(twist_bin)(const ct_propagator *p, const ct_section *ln, double u, size_t j, size_t i, double *re, double *im)
-{
-    size_t n = p->n, idx = ln->axis == 0 ? j : i, b = j * n + i;
-    const REAL *s = (const REAL *)p->spectrum;
-    long k = idx <= n / 2 ? (long)idx : (long)idx - (long)n;
-    double c, sn;
-    ct_sincos_cycles(ct_frac_cycles((double)k * u), &sn, &c);
-    if (n % 2 == 0 && idx == n / 2) sn = 0;
-    *re = s[2 * b] * c - s[2 * b + 1] * sn;
-    *im = s[2 * b] * sn + s[2 * b + 1] * c;
-}
-
 /* The folded twisted spectrum: axis 0, rows l = 0 .. N/2 of
  * T(l) + T(N - l); axis 1, every row with columns m = 0 .. N/2 of
- * T(m) + T(N - m) (a bin that is its own mirror is taken once). */
+ * T(m) + T(N - m) (a bin that is its own mirror is taken once), where
+ * T(k) = S e^{i k 2 pi u}, u = position / L, the factor of the summed
+ * axis's signed wave number k: N of them, made once (the Nyquist bin of
+ * an even N takes cos: its sign is ambiguous off the grid). */
 static void K(line_twist)(const ct_propagator *p, ct_section *ln, double position)
 {
     size_t n = p->n, nq = p->nq;
+    const REAL *s = (const REAL *)p->spectrum;
     REAL *t = (REAL *)ln->twisted;
-    double u = position / p->o.tile, a, b, c, d;
-    for (size_t r = 0; r < (ln->axis == 0 ? nq : n); r++)
-        for (size_t q = 0; q < (ln->axis == 0 ? n : nq); q++) {
-            size_t mirror = (n - (ln->axis == 0 ? r : q)) % n, self = ln->axis == 0 ? r : q;
-            K(twist_bin)(p, ln, u, r, q, &a, &b);  /* r is the row j, q the column i */
-            c = d = 0;
+    double u = position / p->o.tile, *fc = ln->factors, *fs = ln->factors + n;
+    for (size_t idx = 0; idx < n; idx++) {
+        long k = idx <= n / 2 ? (long)idx : (long)idx - (long)n;
+        ct_sincos_cycles(ct_frac_cycles((double)k * u), &fs[idx], &fc[idx]);
+        if (n % 2 == 0 && idx == n / 2) fs[idx] = 0;
+    }
+    size_t rows = ln->axis == 0 ? nq : n, cols = ln->axis == 0 ? n : nq;
+    for (size_t r = 0; r < rows; r++)
+        for (size_t q = 0; q < cols; q++) {
+            size_t self = ln->axis == 0 ? r : q, mirror = (n - self) % n;
+            size_t b = r * n + q, bm = ln->axis == 0 ? mirror * n + q : r * n + mirror;
+            double re = s[2 * b] * fc[self] - s[2 * b + 1] * fs[self];
+            double im = s[2 * b] * fs[self] + s[2 * b + 1] * fc[self];
             if (mirror != self) {
-                if (ln->axis == 0) K(twist_bin)(p, ln, u, mirror, q, &c, &d);
-                else K(twist_bin)(p, ln, u, r, mirror, &c, &d);
+                re += s[2 * bm] * fc[mirror] - s[2 * bm + 1] * fs[mirror];
+                im += s[2 * bm] * fs[mirror] + s[2 * bm + 1] * fc[mirror];
             }
-            size_t w = ln->axis == 0 ? n : nq;
-            t[2 * (r * w + q)] = (REAL)(a + c);
-            t[2 * (r * w + q) + 1] = (REAL)(b + d);
+            t[2 * (r * cols + q)] = (REAL)re;
+            t[2 * (r * cols + q) + 1] = (REAL)im;
         }
 }
 

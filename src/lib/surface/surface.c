@@ -27,6 +27,7 @@ struct ct_surface {
     size_t n;
     double *static_h;       /* analytic / heightmap heights, or NULL */
     /* ocean: per half-spectrum bin (N x (N/2+1)): amplitudes and rates */
+    unsigned char *block;   /* the ocean's arrays below, each from a 64-byte boundary */
     fftw_complex *h0_pos;   /* h0(k) */
     fftw_complex *h0_neg;   /* conj(h0(-k)) */
     double *rate;           /* w [rad/s], or loop harmonics q (cycles/T) */
@@ -365,13 +366,16 @@ static ct_status ocean_create(ct_surface *s)
     if ((unsigned)p->spectrum >= sizeof spectra / sizeof spectra[0])
         CT_FAIL(CT_EINVAL, "unknown spectrum %d", (int)p->spectrum);
     size_t n = s->n, bins = n * (n / 2 + 1);
-    s->h0_pos = ct_alloc_big(bins * sizeof *s->h0_pos);
-    s->h0_neg = ct_alloc_big(bins * sizeof *s->h0_neg);
-    s->spec = ct_alloc_big(bins * sizeof *s->spec);
-    s->rate = ct_alloc_big(bins * sizeof *s->rate);
-    s->out = ct_alloc_big(n * n * sizeof *s->out);
-    if (!s->h0_pos || !s->h0_neg || !s->spec || !s->rate || !s->out)
+    /* one block: its arrays' tails share huge pages (buffers.c: small
+     * pages are dear here; the 1 MiB of rates alone were 256 faults) */
+    size_t half = (bins * sizeof(fftw_complex) + 63) / 64 * 64, rates = (bins * sizeof(double) + 63) / 64 * 64;
+    if (!(s->block = ct_alloc_big(3 * half + rates + n * n * sizeof *s->out)))
         CT_FAIL(CT_ENOMEM, "ocean surface %zu x %zu: out of memory", n, n);
+    s->h0_pos = (fftw_complex *)s->block;
+    s->h0_neg = (fftw_complex *)(s->block + half);
+    s->spec = (fftw_complex *)(s->block + 2 * half);
+    s->rate = (double *)(s->block + 3 * half);
+    s->out = (double *)(s->block + 3 * half + rates);
     s->plan = fftw_plan_dft_c2r_2d((int)n, (int)n, s->spec, s->out, FFTW_ESTIMATE);
     if (!s->plan) CT_FAIL(CT_EFFTW, "ocean surface: FFTW c2r plan %zu x %zu failed", n, n);
     ocean_fill(s);
@@ -537,11 +541,7 @@ void ct_surface_destroy(ct_surface *s)
 {
     if (!s) return;
     if (s->plan) fftw_destroy_plan(s->plan);
-    ct_free_big(s->h0_pos);
-    ct_free_big(s->h0_neg);
-    ct_free_big(s->spec);
-    ct_free_big(s->rate);
-    ct_free_big(s->out);
+    ct_free_big(s->block);
     ct_free_big(s->static_h);
     free(s);
 }
