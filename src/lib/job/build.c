@@ -278,12 +278,6 @@ static void slope_samples(void *ctx, size_t f0, size_t f1)
     ct_free_big(surf), ct_free_big(work), ct_free_big(h);
 }
 
-/* Largest slope the screen will have (the sampling rule must hold for
- * all), and the steepest slope toward the sun (no facet may face away
- * from it). A static surface's heights are those of every frame. The
- * samples are spread over the job's threads (each its own scratch, one
- * plan); the maxima do not depend on the order, so neither on the
- * threads. r->h is left holding slope_time(j, 0). */
 /* A static surface measured its slopes when it was made: the steepest is
  * the sampling rule's, and it bounds the slope toward the sun, which only
  * a sun that low needs exactly (0: it does). */
@@ -297,6 +291,12 @@ static int static_slopes(struct run *r, double *slope, double *toward_sun)
     return 1;
 }
 
+/* Largest slope the screen will have (the sampling rule must hold for
+ * all), and the steepest slope toward the sun (no facet may face away
+ * from it). A static surface's heights are those of every frame. The
+ * samples are spread over the job's threads (each its own scratch, one
+ * plan); the maxima do not depend on the order, so neither on the
+ * threads. r->h is left holding slope_time(j, 0). */
 static ct_status slopes_over_frames(struct run *r, double *slope, double *toward_sun)
 {
     const ct_job *j = r->job;
