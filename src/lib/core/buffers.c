@@ -14,8 +14,11 @@
  * FFTW plans made on one buffer run on any other.
  * (Small pages are dear here: a first write of a 4 KiB page costs ~12 us
  * under this machine kind's hypervisor, ~3 ms per MiB, against ~0.07 ms
- * per MiB on huge pages; so every array of the set-up and the slices is
- * allocated here, not with malloc. Rounding each array up to whole huge
+ * per MiB on huge pages; so the set-up's arrays, the height maps read
+ * and a section's buffers are allocated here, not with malloc (the depth
+ * stack's slots and the sun's tables stay with malloc: from here they
+ * doubled the MPI program's resident memory, Open MPI's allocator
+ * settings and glibc's heap at odds). Rounding each array up to whole huge
  * pages was faster still, by ~3 ms of a 512^2 slice, but at N = 384 it
  * held 1.5x the memory: not done.)
  */

@@ -123,9 +123,14 @@ struct run {
 static size_t channel_count(const ct_job *j) { return j->channel_count > 1 ? j->channel_count : 1; }
 static double channel_ior(const ct_job *j, size_t c) { return j->channel_count > 1 ? j->channels[c].ior : j->ior; }
 
-static void destroy_props(struct run *r)
+/* What prepare() made: the wisdom saved if a failed set-up left it open,
+ * the heights, the propagators, the surface. */
+static void end_setup(struct run *r)
 {
+    wisdom_close(&r->wisdom);
+    ct_free_big(r->h);
     for (size_t c = 0; c < CT_MAX_CHANNELS; c++) ct_propagator_destroy(r->props[c]);
+    ct_surface_destroy(r->surface);
 }
 
 static ct_status check_channels(const ct_job *j)
@@ -839,10 +844,7 @@ ct_status ct_section_run(const ct_job *job, int axis, double position, const ct_
         info.section_position = position;
         st = run_line(&r, axis, position, &info);
     }
-    wisdom_close(&r.wisdom);  /* a set-up that failed after planning */
-    ct_free_big(r.h);
-    destroy_props(&r);
-    ct_surface_destroy(r.surface);
+    end_setup(&r);
     return st;
 }
 
@@ -854,10 +856,7 @@ ct_status ct_job_prepare_only(const ct_job *job, const ct_job_hooks *hooks, ct_j
     CT_TRY(check_outputs(job));  /* a plan may have no outputs */
     CT_TRY(check_memory(job));   /* the set-up allocates at full N */
     ct_status st = prepare(&r);
-    wisdom_close(&r.wisdom);  /* a set-up that failed after planning */
-    ct_free_big(r.h);
-    destroy_props(&r);
-    ct_surface_destroy(r.surface);
+    end_setup(&r);
     return st;
 }
 
@@ -896,10 +895,7 @@ ct_status ct_job_run(const ct_job *job, const ct_job_hooks *hooks, ct_job_result
     free(r.scaled);
     free(r.fetched);
     free(r.z_here);
-    wisdom_close(&r.wisdom);
-    ct_free_big(r.h);
     free(white);
-    destroy_props(&r);
-    ct_surface_destroy(r.surface);
+    end_setup(&r);
     return st;
 }

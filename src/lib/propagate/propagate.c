@@ -98,12 +98,11 @@ struct ct_section {
     void *slice;        /* its workspace and one slice */
     void *twisted;      /* the spectrum times e^{i k position}, folded over
                            the summed axis: (N/2+1) x N or N x (N/2+1) */
-    void *hq, *hfull;   /* transfer rows */
+    void *hq;           /* a transfer row */
     void *g;            /* N complex REAL: the line's spectrum, then psi */
     double *factors;    /* cos, then sin, of k 2 pi position / L for the N wave numbers */
     void *plan;         /* 1D inverse, in place on g */
 };
-
 
 #define KSUFFIX f
 #define KFLOAT 1
@@ -130,10 +129,6 @@ static const struct kernels *const kernel_tables[] = {
     [CT_DOUBLE] = &kernels_d,
 };
 
-/* Phase rate [cycles/m] and evanescent decay [1/m] of the envelope's bin
- * (m, l) (wave numbers in steps of 2 pi / L, signed) for a propagator
- * kind: H = exp(i z (kz(q + kp) - kz0)) in its stable form. Overhead
- * (kp = 0, kz0 = k) these are -q^2 / (k + kz) and -q^2 / (2k). */
 /* |q|^2, q.kp and |q + kp|^2 of bin (m, l). */
 static double bin_big2(const ct_propagator *p, double m, double l, double *q2, double *qk)
 {
@@ -143,6 +138,10 @@ static double bin_big2(const ct_propagator *p, double m, double l, double *q2, d
     return p->oblique ? *q2 + 2 * *qk + p->kp[0] * p->kp[0] + p->kp[1] * p->kp[1] : *q2;
 }
 
+/* Phase rate [cycles/m] and evanescent decay [1/m] of the envelope's bin
+ * (m, l) (wave numbers in steps of 2 pi / L, signed) for a propagator
+ * kind: H = exp(i z (kz(q + kp) - kz0)) in its stable form. Overhead
+ * (kp = 0, kz0 = k) these are -q^2 / (k + kz) and -q^2 / (2k). */
 static void bin_rate(const ct_propagator *p, ct_propagator_kind kind, double m, double l, double *rate,
                      double *decay)
 {
@@ -393,10 +392,9 @@ ct_status ct_section_create(const ct_propagator *p, int axis, double position, c
     if (line_from_spectrum(p)) {
         ln->twisted = ct_alloc_big(2 * e * p->n * p->nq);
         ln->hq = ct_alloc_big(2 * e * p->nq);
-        ln->hfull = ct_alloc_big(2 * e * p->n);
         ln->g = ct_alloc_big(2 * e * p->n);
         ln->factors = ct_alloc_big(2 * p->n * sizeof *ln->factors);
-        st = (ln->twisted && ln->hq && ln->hfull && ln->g && ln->factors) ? p->kern->line_plan(p, ln)
+        st = (ln->twisted && ln->hq && ln->g && ln->factors) ? p->kern->line_plan(p, ln)
                                                            : ct_fail(CT_ENOMEM, "line: out of memory");
         if (st == CT_OK) p->kern->line_twist(p, ln, position);
     } else {
@@ -452,7 +450,6 @@ void ct_section_destroy(ct_section *ln)
     ct_free_big(ln->twisted);
     ct_free_big(ln->factors);
     ct_free_big(ln->hq);
-    ct_free_big(ln->hfull);
     ct_free_big(ln->g);
     ct_workspace_destroy(ln->ws);
     ct_free_big(ln->slice);

@@ -131,10 +131,13 @@ static void slope_stats_of(const ct_slope_plan *sp, const double *gx, const doub
     if (max_toward) *max_toward = up;
 }
 
+/* The scratch's gx array (ct_slope_work_bytes). */
+static double *gx_of(const ct_slope_plan *sp, void *work) { return (double *)work + round8(sp->n * sp->n) + 2 * half_doubles(sp->n); }
+
 void ct_slope_plan_stats(const ct_slope_plan *sp, const double *h, const double *toward, void *work,
                          double *max_slope, double *rms_slope, double *max_toward)
 {
-    double *gx = (double *)work + round8(sp->n * sp->n) + 2 * half_doubles(sp->n);
+    double *gx = gx_of(sp, work);
     const double *gy = gradient_into(sp, h, work, gx);
     slope_stats_of(sp, gx, gy, toward, max_slope, rms_slope, max_toward);
 }
@@ -142,11 +145,10 @@ void ct_slope_plan_stats(const ct_slope_plan *sp, const double *h, const double 
 void ct_slope_plan_stats_spectrum(const ct_slope_plan *sp, const void *spectrum, const double *toward, void *work,
                                   double *max_slope, double *rms_slope, double *max_toward)
 {
-    double *gx = (double *)work + round8(sp->n * sp->n) + 2 * half_doubles(sp->n);
+    double *gx = gx_of(sp, work);
     const double *gy = gradient_of_spectrum(sp, spectrum, 1.0, work, gx);
     slope_stats_of(sp, gx, gy, toward, max_slope, rms_slope, max_toward);
 }
-
 
 /* One-off uses: a plan and scratch for one call. */
 static ct_status with_plan(size_t n, double tile, ct_slope_plan **sp, double **work)

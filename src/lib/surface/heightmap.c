@@ -45,18 +45,24 @@ static ct_status read_npy_data(const char *path, FILE *fp, const ct_npy_header *
     return st;
 }
 
+/* Every format's grid: square, 4 .. CT_MAX_N a side. */
+static ct_status check_grid(const char *path, size_t rows, size_t cols)
+{
+    if (rows != cols)
+        CT_FAIL(CT_EFORMAT, "%s: heightmap must be square, this one is %zu x %zu (rows x columns)", path, rows, cols);
+    if (rows < 4 || rows > CT_MAX_N)
+        CT_FAIL(rows > CT_MAX_N ? CT_ELIMIT : CT_EFORMAT, "%s: heightmap side %zu: accepted 4 .. %d", path, rows,
+                CT_MAX_N);
+    return CT_OK;
+}
+
 static ct_status load_npy(const char *path, FILE *fp, double **heights, size_t *n)
 {
     ct_npy_header h;
     CT_TRY(ct_npy_read_header(path, fp, &h));
     if (h.ndim != 2)
         CT_FAIL(CT_EFORMAT, "%s: heightmap must be a 2D array, this one has %d dimensions", path, h.ndim);
-    if (h.dims[0] != h.dims[1])
-        CT_FAIL(CT_EFORMAT, "%s: heightmap must be square, this one is %zu x %zu (rows x columns)",
-                path, h.dims[0], h.dims[1]);
-    if (h.dims[0] < 4 || h.dims[0] > CT_MAX_N)
-        CT_FAIL(h.dims[0] > CT_MAX_N ? CT_ELIMIT : CT_EFORMAT,
-                "%s: heightmap side %zu: accepted 4 .. %d", path, h.dims[0], CT_MAX_N);
+    CT_TRY(check_grid(path, h.dims[0], h.dims[1]));
     double *out = ct_alloc_big(h.dims[0] * h.dims[1] * sizeof *out);  /* free() frees it */
     if (!out) CT_FAIL(CT_ENOMEM, "%s: out of memory for %zu x %zu heights", path, h.dims[0], h.dims[1]);
     ct_status st = read_npy_data(path, fp, &h, out);
@@ -88,9 +94,7 @@ static ct_status load_png(const char *path, double scale, double **heights, size
 {
     ct_png_image img;
     ct_status st = ct_png_read(path, CT_MAX_N, &img);
-    if (st == CT_OK && img.w != img.h)
-        st = ct_fail(CT_EFORMAT, "%s: heightmap must be square, this one is %zu x %zu", path, img.w, img.h);
-    if (st == CT_OK && img.w < 4) st = ct_fail(CT_EFORMAT, "%s: heightmap side %zu: accepted 4 .. %d", path, img.w, CT_MAX_N);
+    if (st == CT_OK) st = check_grid(path, img.h, img.w);
     double *out = st == CT_OK ? ct_alloc_big(img.w * img.h * sizeof *out) : NULL;
     if (st == CT_OK && !out) st = ct_fail(CT_ENOMEM, "%s: out of memory", path);
     for (size_t i = 0; st == CT_OK && i < img.w * img.h; i++) out[i] = png_height(&img, i) * scale;
@@ -110,9 +114,7 @@ static ct_status load_exr(const char *path, double **heights, size_t *n)
     size_t w = 0, h = 0;
     const char *channel = "";
     ct_status st = ct_exr_decode_part(path, c, 0, &v, &w, &h, &channel);
-    if (st == CT_OK && w != h)
-        st = ct_fail(CT_EFORMAT, "%s: heightmap must be square, this one is %zu x %zu", path, w, h);
-    if (st == CT_OK && w < 4) st = ct_fail(CT_EFORMAT, "%s: heightmap side %zu: accepted 4 .. %d", path, w, CT_MAX_N);
+    if (st == CT_OK) st = check_grid(path, h, w);
     double *out = st == CT_OK ? ct_alloc_big(w * h * sizeof *out) : NULL;
     if (st == CT_OK && !out) st = ct_fail(CT_ENOMEM, "%s: out of memory", path);
     for (size_t i = 0; st == CT_OK && i < w * h; i++) {

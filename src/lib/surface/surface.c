@@ -348,6 +348,12 @@ static ct_status ocean_normalize(ct_surface *s)
     return CT_OK;
 }
 
+/* The half spectrum in doubles, rounded to 64 bytes: the stride of the
+ * ocean's block and of a caller's work (the half spectrum, then the c2r
+ * output, each from a 64-byte boundary: the alignment of the plan's own
+ * arrays, from ct_alloc_big). */
+static size_t work_half_doubles(const ct_surface *s) { return (2 * s->n * (s->n / 2 + 1) + 7) / 8 * 8; }
+
 static ct_status ocean_create(ct_surface *s)
 {
     const ct_surface_params *p = &s->p;
@@ -368,7 +374,7 @@ static ct_status ocean_create(ct_surface *s)
     size_t n = s->n, bins = n * (n / 2 + 1);
     /* one block: its arrays' tails share huge pages (buffers.c: small
      * pages are dear here; the 1 MiB of rates alone were 256 faults) */
-    size_t half = (bins * sizeof(fftw_complex) + 63) / 64 * 64, rates = (bins * sizeof(double) + 63) / 64 * 64;
+    size_t half = work_half_doubles(s) * sizeof(double), rates = (bins + 7) / 8 * 8 * sizeof(double);
     if (!(s->block = ct_alloc_big(3 * half + rates + n * n * sizeof *s->out)))
         CT_FAIL(CT_ENOMEM, "ocean surface %zu x %zu: out of memory", n, n);
     s->h0_pos = (fftw_complex *)s->block;
@@ -572,9 +578,6 @@ ct_status ct_surface_heights(ct_surface *s, double t, double *h)
 
 void ct_surface_get_stats(const ct_surface *s, ct_surface_stats *stats) { *stats = s->stats; }
 
-/* work: the half spectrum, then the c2r output, each from a 64-byte
- * boundary (the alignment of the plan's own arrays, from ct_alloc_big). */
-static size_t work_half_doubles(const ct_surface *s) { return (2 * s->n * (s->n / 2 + 1) + 7) / 8 * 8; }
 
 size_t ct_surface_work_bytes(const ct_surface *s) { return (work_half_doubles(s) + s->n * s->n) * sizeof(double); }
 
