@@ -15,6 +15,11 @@
  *     law at a flat surface (computed here by its own vector formula), so
  *     the phase is K z tan(theta_t) - atan2(cot e - tan(theta_t), z M K);
  *   - mean intensity 1 for every propagator and sun (energy);
+ *   - translation: beams over a surface rolled by whole pixels give the
+ *     slice rolled by the same, at depths where the light crosses the
+ *     tile's seam by a few pixels and by more than a tile (the seam, the
+ *     accumulator's margins and the folding past them are where a
+ *     rasterizer of a periodic tile can go wrong);
  *   - the screen factor c = cos(theta_t) - cos(theta_i) / n of the
  *     sampling rule is (n - 1) / n overhead.
  */
@@ -179,8 +184,50 @@ static int energy(void)
     return 0;
 }
 
+/* a rolled by (di, dj) pixels: out[j][i] = a[j - dj][i - di], periodic */
+static void roll(const double *a, size_t n, size_t di, size_t dj, double *out)
+{
+    for (size_t j = 0; j < n; j++)
+        for (size_t i = 0; i < n; i++) out[((j + dj) % n) * n + (i + di) % n] = a[j * n + i];
+}
+
+static int translation(void)
+{
+    size_t n = 64, nn = n * n, di = 23, dj = 41;
+    ct_surface_params sp;
+    ct_surface_params_default(&sp);
+    sp.n = n, sp.rms_slope = 0.15, sp.seed = 5;
+    ct_surface *s;
+    MUST(ct_surface_create(&sp, &s));
+    double *h = malloc(nn * sizeof *h), *hr = malloc(nn * sizeof *hr), *a = malloc(nn * sizeof *a);
+    double *ar = malloc(nn * sizeof *ar), *b = malloc(nn * sizeof *b);
+    MUST(ct_surface_heights(s, 0, h));
+    roll(h, n, di, dj, hr);
+    /* rms slope 0.15 spreads the light ~2.4 pixels per meter of depth here:
+     * 1.5 m crosses the seam by a few pixels, 60 m by more than two tiles */
+    const double depths[] = {0.2, 1.5, 60};
+    const ct_sun suns[] = {{0, 0, 0}, {35, 120, CT_SUN_RADIUS}};
+    double worst = 0;
+    for (int rays = 1; rays <= 2; rays++)
+        for (size_t q = 0; q < 2; q++)
+            for (size_t d = 0; d < 3; d++) {
+                ct_optics o = {.n = n, .tile = 1, .wavelength = 0.5 / (double)n, .ior = 1.333, .kind = CT_PROP_BEAM,
+                               .rays = rays, .precision = CT_DOUBLE, .effort = CT_FFT_ESTIMATE, .sun = suns[q]};
+                if (intensity(&o, h, NULL, depths[d], a) || intensity(&o, hr, NULL, depths[d], b)) return 1;
+                roll(a, n, di, dj, ar);
+                double top = 0, diff = 0;
+                for (size_t i = 0; i < nn; i++) top = fmax(top, ar[i]), diff = fmax(diff, fabs(ar[i] - b[i]));
+                worst = fmax(worst, diff / top);
+            }
+    CHECK(worst < 1e-11, "beams over a rolled surface give the rolled slice (seam, margins, folding)",
+          "worst difference %.3g of the peak", worst);
+    free(h), free(hr), free(a), free(ar), free(b);
+    ct_surface_destroy(s);
+    return 0;
+}
+
 int main(void)
 {
-    if (quantized_tilt() || grating_shift() || energy()) return 1;
+    if (quantized_tilt() || grating_shift() || energy() || translation()) return 1;
     CHECK_DONE();
 }

@@ -31,9 +31,13 @@
  * what is left -- longer still, and the seam -- is cut edge by edge
  * (edge()); a fold's diagonals go with the gathered edges. Each slice is drawn less the light's mean drift
  * in whole pixels (an oblique sun's light lands tiles away at depth) and
- * moved back when the rows are summed. The tile is periodic: rows wrap, and
- * the cells a part reaches past x = N (or below 0) fold onto the tile
- * with a per-row constant that restores the running sum (add_folded()).
+ * moved back when the rows are summed. The tile is periodic: rows wrap;
+ * along x each row of the accumulator has a margin either side of the
+ * tile (ct_beam_margin() columns), so a part that crosses the seam by up
+ * to that is drawn as it lies, and the margins are folded onto the tile
+ * once, when the row is summed (sum_row()); only the rare part that
+ * reaches further folds onto the tile as it is added, with a per-row
+ * constant that restores the running sum (add_folded()).
  * Sums are in double; a triangle whose image has collapsed (area below
  * DEGENERATE pixels^2, a fold) deposits its power at its centroid instead,
  * which keeps the densities bounded.
@@ -56,6 +60,7 @@
 #define BATCH 256  /* parts of edges cut one by one whose geometry is computed together */
 #define STRIDE 8   /* parts apart in the order of adds */
 #define BLOCK 64   /* cells whose edges are cut into parts together (32 and 128 measured alike) */
+#define PART_CAP (5 * BLOCK)  /* parts a buffer holds (BATCH, 4 BLOCK and 5 BLOCK are used) */
 
 struct ct_beams {
     size_t n, s, m;    /* N pixels, S x S cells per pixel, M = S N vertices per side */
@@ -70,14 +75,19 @@ struct ct_beams {
 
 /* Row parts of edges, as structure of arrays: the input (the part's x
  * extent, the coverage it carries, its row on the tile), then what it adds
- * to the row's derivative (parts_geometry()). */
+ * to the row's derivative (parts_geometry()). The fields lie PART_CAP
+ * apart in one block, in the order below, so that the adds reach every
+ * field of a part from one address (add_part_values()). */
 struct parts {
     double *lo, *hi, *d, *row;
     double *k0, *k1, *a0, *a1, *a2, *a3, *run;
     int64_t *at0, *at1; /* k0, k1 as indices into the accumulator, or at0 = -1: folded */
     uint32_t *live;  /* the parts that carry something */
-    size_t count, cap;
+    size_t count;
 };
+enum { FIELD_LO, FIELD_HI, FIELD_D, FIELD_ROW, FIELD_K0, FIELD_K1, FIELD_A0, FIELD_A1, FIELD_A2, FIELD_A3, FIELD_RUN,
+       FIELD_AT0, FIELD_AT1, FIELDS };
+_Static_assert(BATCH <= PART_CAP && 4 * BLOCK <= PART_CAP, "a parts buffer holds every batch");
 
 /* The gathered edges a block left, as split_long() takes them (zero: the densities' other term). */
 struct long_edges {
@@ -87,7 +97,12 @@ struct long_edges {
 
 struct ct_beam_scratch {
     size_t n, m;       /* pixels and vertices per side */
-    double *acc;       /* N x N: the coverage's derivative along x, per row */
+    size_t margin;     /* columns drawn either side of the tile (ct_beam_margin()) */
+    size_t width;      /* N + 2 margin: one row of the accumulator */
+    double *acc;       /* N x width: the coverage's derivative along x, per row;
+                          column margin + c is cell c of the tile */
+    double *left;      /* margin: a row's running sums over its left margin */
+    double *head;      /* margin: a row's sums over cells 0 .. margin - 1, before the right margin's */
     double *row_base;  /* N: the running sum's start per row (folding) */
     double *vx, *vy;   /* 2 x (M + 1): mapped vertices of two vertex rows */
     double *wa, *wb;   /* M: densities of the lower / upper triangle of a cell row */
@@ -98,6 +113,7 @@ struct ct_beam_scratch {
     struct parts block;      /* 4 BLOCK parts: two for each edge of a block of cells */
     struct parts long_parts; /* 5 BLOCK parts: five for each gathered edge */
     double *slow;            /* 2 BLOCK: 1 where an edge of the block is gathered */
+    uint32_t *folded;        /* M: the cells of a row that fold */
     struct long_edges *long_edges;
 };
 
@@ -160,22 +176,17 @@ ct_status ct_beams_set_heights(ct_beams *b, const double *h, double tile, const 
     return st;
 }
 
-/* cap parts in one aligned block (one array a field) */
-static int parts_init(struct parts *p, size_t cap)
+/* PART_CAP parts in one aligned block (one array a field, lo first). */
+static int parts_init(struct parts *p)
 {
     double *all = NULL;
     double **field[] = {&p->lo, &p->hi, &p->d, &p->row, &p->k0, &p->k1, &p->a0, &p->a1, &p->a2, &p->a3, &p->run};
-    size_t fields = sizeof field / sizeof *field;
-    if (posix_memalign((void **)&all, 64, fields * cap * sizeof *all) != 0) return 0;
-    if (!(p->live = malloc(cap * sizeof *p->live))) return free(all), 0;
-    if (posix_memalign((void **)&p->at0, 64, 2 * cap * sizeof *p->at0) != 0) {
-        free(all), free(p->live);
-        p->live = NULL, p->at0 = NULL;  /* the scratch's destroy frees what is set */
-        return 0;
-    }
-    p->at1 = p->at0 + cap;
-    for (size_t f = 0; f < fields; f++) *field[f] = all + f * cap;
-    p->count = 0, p->cap = cap;
+    _Static_assert(sizeof field / sizeof *field == FIELD_AT0, "the doubles, in the order of the FIELD_ names");
+    if (posix_memalign((void **)&all, 64, FIELDS * PART_CAP * sizeof *all) != 0) return 0;
+    if (!(p->live = malloc(PART_CAP * sizeof *p->live))) return free(all), 0;
+    for (size_t f = 0; f < sizeof field / sizeof *field; f++) *field[f] = all + f * PART_CAP;
+    p->at0 = (int64_t *)(all + FIELD_AT0 * PART_CAP), p->at1 = (int64_t *)(all + FIELD_AT1 * PART_CAP);
+    p->count = 0;
     return 1;
 }
 
@@ -186,7 +197,9 @@ ct_status ct_beam_scratch_create(const ct_beams *b, ct_beam_scratch **out)
     if (!s) CT_FAIL(CT_ENOMEM, "beams: out of memory");
     size_t n = b->n, m = b->m;
     s->n = n, s->m = m;
-    s->acc = ct_alloc_big(n * n * sizeof *s->acc);
+    s->margin = ct_beam_margin(n), s->width = n + 2 * s->margin;
+    s->acc = ct_alloc_big(n * s->width * sizeof *s->acc);
+    s->left = malloc(s->margin * sizeof *s->left), s->head = malloc(s->margin * sizeof *s->head);
     s->row_base = malloc(n * sizeof *s->row_base);
     s->vx = malloc(2 * (m + 1) * sizeof *s->vx), s->vy = malloc(2 * (m + 1) * sizeof *s->vy);
     /* wa has a 0 before it: the density left of cell 0 (drawn apart, at the seam) */
@@ -194,11 +207,11 @@ ct_status ct_beam_scratch_create(const ct_beams *b, ct_beam_scratch **out)
     s->wb = malloc(m * sizeof *s->wb), s->wb_prev = malloc(m * sizeof *s->wb_prev);
     s->area_a = malloc(m * sizeof *s->area_a), s->area_b = malloc(m * sizeof *s->area_b);
     s->slow = malloc(2 * BLOCK * sizeof *s->slow);
+    s->folded = malloc(m * sizeof *s->folded);
     s->long_edges = calloc(1, sizeof *s->long_edges);
-    int parts = parts_init(&s->batch, BATCH) && parts_init(&s->block, 4 * BLOCK) &&
-                parts_init(&s->long_parts, 5 * BLOCK);
-    if (!s->acc || !s->row_base || !s->vx || !s->vy || !s->wa || !s->wb || !s->wb_prev || !s->area_a ||
-        !s->area_b || !s->slow || !s->long_edges || !parts) {
+    int parts = parts_init(&s->batch) && parts_init(&s->block) && parts_init(&s->long_parts);
+    if (!s->acc || !s->left || !s->head || !s->row_base || !s->vx || !s->vy || !s->wa || !s->wb || !s->wb_prev ||
+        !s->area_a || !s->area_b || !s->slow || !s->folded || !s->long_edges || !parts) {
         ct_beam_scratch_destroy(s);
         CT_FAIL(CT_ENOMEM, "beams: out of memory for a %zu x %zu slice", n, n);
     }
@@ -208,10 +221,9 @@ ct_status ct_beam_scratch_create(const ct_beams *b, ct_beam_scratch **out)
 void ct_beam_scratch_destroy(ct_beam_scratch *s)
 {
     if (!s) return;
-    ct_free_big(s->acc), free(s->row_base), free(s->vx), free(s->vy), free(s->wa_pad), free(s->wb), free(s->wb_prev);
-    free(s->area_a), free(s->area_b), free(s->slow), free(s->long_edges), free(s->batch.lo), free(s->block.lo);
+    ct_free_big(s->acc), free(s->left), free(s->head), free(s->row_base), free(s->vx), free(s->vy);
+    free(s->wa_pad), free(s->wb), free(s->wb_prev), free(s->area_a), free(s->area_b), free(s->slow), free(s->folded), free(s->long_edges), free(s->batch.lo), free(s->block.lo);
     free(s->long_parts.lo), free(s->batch.live), free(s->block.live), free(s->long_parts.live);
-    free(s->batch.at0), free(s->block.at0), free(s->long_parts.at0);
     free(s);
 }
 
@@ -235,6 +247,16 @@ static inline long wrap(long a, long n)
     return a - floor_div(a, n) * n;
 }
 
+/* x != 0 for a number (not NaN), as integer arithmetic: a compare of
+ * doubles also tests for NaN, which costs two more instructions in the
+ * loops that gather parts by it. */
+static inline int nonzero(double x)
+{
+    uint64_t bits;
+    memcpy(&bits, &x, sizeof bits);
+    return (bits << 1) != 0;  /* +0 and -0 */
+}
+
 /* Adds v to the derivative at unwrapped cell k of a row (the row already
  * on the tile; base is its start). Folding k onto the tile (k = q N + c)
  * keeps the running sum right if the row starts at -sum(v q): a closed
@@ -255,7 +277,7 @@ static void add_values_folded(ct_beam_scratch *s, long r, long k0, long k1, doub
                               double a3, double run)
 {
     long n = (long)s->n;
-    double *row = s->acc + r * n, *base = s->row_base + r;
+    double *row = s->acc + (size_t)r * s->width + s->margin, *base = s->row_base + r;
     add_folded(row, base, n, k0, a0);
     add_folded(row, base, n, k0 + 1, a1);
     add_folded(row, base, n, k1, a2);
@@ -276,8 +298,9 @@ static void add_values_folded(ct_beam_scratch *s, long r, long k0, long k1, doub
  * part crosses a border is a coin toss no branch predictor wins); the
  * quotients are of differences formed exactly, so a near-vertical part
  * loses no accuracy. */
-CT_INLINE void parts_geometry(struct parts *p, double n)
+CT_INLINE void parts_geometry(struct parts *p, double n, double margin)
 {
+    double width = n + 2 * margin;
     int64_t *restrict at0 = p->at0, *restrict at1 = p->at1;
     const double *restrict lo = p->lo, *restrict hi = p->hi, *restrict dd = p->d, *restrict row = p->row;
     double *restrict k0 = p->k0, *restrict k1 = p->k1, *restrict a0 = p->a0, *restrict a1 = p->a1;
@@ -292,9 +315,9 @@ CT_INLINE void parts_geometry(struct parts *p, double n)
         double p3 = one ? 0 : per * (h - fh), c3 = p3 * (fh + 1 - 0.5 * (fh + h));
         double whole = fh - fl - 1, half = whole > 0 ? 0.5 * per : 0;
         k0[e] = fl, k1[e] = fh;
-        int inside = (fl >= 0) & (fh < n - 1);
-        at0[e] = inside ? (int64_t)(row[e] * n + fl) : -1;
-        at1[e] = inside ? (int64_t)(row[e] * n + fh) : -1;
+        int inside = (fl >= -margin) & (fh < n + margin - 1);  /* all four adds within the row's margins */
+        at0[e] = inside ? (int64_t)(row[e] * width + (margin + fl)) : -1;
+        at1[e] = inside ? (int64_t)(row[e] * width + (margin + fh)) : -1;
         a0[e] = c1;
         a1[e] = p1 - c1 + half;
         a2[e] = half + c3;
@@ -303,22 +326,24 @@ CT_INLINE void parts_geometry(struct parts *p, double n)
     }
 }
 
-/* Part e's adds (see add_values_folded()): where they all fall on the
- * tile, at the accumulator indices parts_geometry() formed. */
+/* Part e's adds (see add_values_folded()): where they all fall within
+ * the row's margins, at the accumulator indices parts_geometry() formed. */
 CT_INLINE void add_part_values(ct_beam_scratch *s, const struct parts *p, size_t e)
 {
-    int64_t at0 = p->at0[e], at1 = p->at1[e];
+    const double *f = p->lo + e;  /* field k of part e is f[k PART_CAP] */
+    int64_t at0 = ((const int64_t *)f)[FIELD_AT0 * PART_CAP], at1 = ((const int64_t *)f)[FIELD_AT1 * PART_CAP];
     if (at0 < 0) {
         add_values_folded(s, (long)p->row[e], (long)p->k0[e], (long)p->k1[e], p->a0[e], p->a1[e], p->a2[e], p->a3[e],
                    p->run[e]);
         return;
     }
     double *acc = s->acc;
-    acc[at0] += p->a0[e];
-    acc[at0 + 1] += p->a1[e];
-    acc[at1] += p->a2[e];
-    acc[at1 + 1] += p->a3[e];
-    for (int64_t c = at0 + 2; c < at1; c++) acc[c] += p->run[e];
+    acc[at0] += f[FIELD_A0 * PART_CAP];
+    acc[at0 + 1] += f[FIELD_A1 * PART_CAP];
+    acc[at1] += f[FIELD_A2 * PART_CAP];
+    acc[at1 + 1] += f[FIELD_A3 * PART_CAP];
+    double run = f[FIELD_RUN * PART_CAP];
+    for (int64_t c = at0 + 2; c < at1; c++) acc[c] += run;
 }
 
 /* The geometry of the parts, then their adds. Parts come in the order of
@@ -329,11 +354,11 @@ CT_INLINE void add_part_values(ct_beam_scratch *s, const struct parts *p, size_t
  * are passed over. */
 CT_INLINE void draw_parts(ct_beam_scratch *s, struct parts *p, size_t full)
 {
-    parts_geometry(p, (double)s->n);
+    parts_geometry(p, (double)s->n, (double)s->margin);
     size_t live = 0;
     for (size_t e = full; e < p->count; e++) {  /* no branch: whether a part is empty is a coin toss */
         p->live[live] = (uint32_t)e;
-        live += p->d[e] != 0;
+        live += nonzero(p->d[e]);
     }
     for (size_t phase = 0; phase < STRIDE; phase++)
         for (size_t e = phase; e < full; e += STRIDE) add_part_values(s, p, e);
@@ -408,6 +433,28 @@ CT_HOT static void map_row(const ct_beams *b, size_t j, double z, double sx, dou
     vy[m] = vy[0];
 }
 
+/* The image areas and densities of cells 0 .. m - 1 (see row_densities()):
+ * plain arrays, so that the loop vectorizes (inside row_densities() GCC 12
+ * did not). */
+CT_INLINE void cell_densities(size_t m, const double *restrict x0, const double *restrict y0,
+                              const double *restrict x1, const double *restrict y1, const double *restrict p0,
+                              const double *restrict p1, double *restrict wa, double *restrict wb,
+                              double *restrict aa, double *restrict ab)
+{
+    for (size_t i = 0; i < m; i++) {
+        double ux = x0[i + 1] - x0[i], uy = y0[i + 1] - y0[i];   /* v10 - v00 */
+        double dx = x1[i + 1] - x0[i], dy = y1[i + 1] - y0[i];   /* v11 - v00 */
+        double vx = x1[i] - x0[i], vy = y1[i] - y0[i];           /* v01 - v00 */
+        double a = 0.5 * (ux * dy - dx * uy), c = 0.5 * (dx * vy - vx * dy);
+        double power = 0.25 * (p0[i] + p0[i + 1] + p1[i] + p1[i + 1]);
+        int whole = (a > 0) == (c > 0);
+        aa[i] = a, ab[i] = c;
+        /* two divisions, not three; -power / (2 a) is -0.5 power / a to the bit */
+        wa[i] = -power / (whole ? a + c : 2 * a);
+        wb[i] = -power / (whole ? a + c : 2 * c);
+    }
+}
+
 /* Densities of cell row j from its vertex rows (x0, y0) and (x1, y1). A
  * cell's image is a quadrilateral; its power (the mean of its corners'
  * shares) spread over the image's area, with the sign that makes the
@@ -424,19 +471,8 @@ CT_HOT static void row_densities(const ct_beams *b, ct_beam_scratch *s, size_t j
 {
     size_t m = b->m;
     const double *p0 = b->power + (j % m) * (m + 1), *p1 = b->power + ((j + 1) % m) * (m + 1);
-    double *restrict wa = s->wa, *restrict wb = s->wb, *restrict aa = s->area_a, *restrict ab = s->area_b;
-    for (size_t i = 0; i < m; i++) {
-        double ux = x0[i + 1] - x0[i], uy = y0[i + 1] - y0[i];   /* v10 - v00 */
-        double dx = x1[i + 1] - x0[i], dy = y1[i + 1] - y0[i];   /* v11 - v00 */
-        double vx = x1[i] - x0[i], vy = y1[i] - y0[i];           /* v01 - v00 */
-        double a = 0.5 * (ux * dy - dx * uy), c = 0.5 * (dx * vy - vx * dy);
-        double power = 0.25 * (p0[i] + p0[i + 1] + p1[i] + p1[i + 1]);
-        int whole = (a > 0) == (c > 0);
-        aa[i] = a, ab[i] = c;
-        /* two divisions, not three; -power / (2 a) is -0.5 power / a to the bit */
-        wa[i] = -power / (whole ? a + c : 2 * a);
-        wb[i] = -power / (whole ? a + c : 2 * c);
-    }
+    double *wa = s->wa, *wb = s->wb, *aa = s->area_a, *ab = s->area_b;
+    cell_densities(m, x0, y0, x1, y1, p0, p1, wa, wb, aa, ab);
     for (size_t i = 0; i < m; i++) {  /* the rare collapsed images */
         int whole = (aa[i] > 0) == (ab[i] > 0);
         if (whole ? fabs(aa[i] + ab[i]) >= DEGENERATE : fabs(aa[i]) >= DEGENERATE && fabs(ab[i]) >= DEGENERATE)
@@ -555,7 +591,7 @@ CT_HOT static void row_edges(ct_beam_scratch *s, const double *x0, const double 
         size_t gathered = 0;
         for (size_t c = 0; c < half; c++) {  /* no branch, as in draw_parts() */
             p->live[gathered] = (uint32_t)c;
-            gathered += s->slow[c] != 0;
+            gathered += nonzero(s->slow[c]);
         }
         for (size_t g = 0; g < gathered; g++) {
             size_t c = p->live[g], i = i0 + c % cells;
@@ -563,8 +599,15 @@ CT_HOT static void row_edges(ct_beam_scratch *s, const double *x0, const double 
             else gather_long(s, x0[i], y0[i], x1[i], y1[i], wa[i - 1] - wb[i]);
         }
     }
-    for (size_t i = 0; i < m; i++)  /* the diagonals of the cells that fold */
-        if (wb[i] != wa[i]) gather_long(s, x0[i], y0[i], x1[i + 1], y1[i + 1], wb[i] - wa[i]);
+    size_t folds = 0;
+    for (size_t i = 0; i < m; i++) {  /* the cells that fold, without a branch (past a focus, a coin toss) */
+        s->folded[folds] = (uint32_t)i;
+        folds += nonzero(wb[i] - wa[i]);
+    }
+    for (size_t f = 0; f < folds; f++) {  /* their diagonals */
+        size_t i = s->folded[f];
+        gather_long(s, x0[i], y0[i], x1[i + 1], y1[i + 1], wb[i] - wa[i]);
+    }
     if (s->long_edges->count) draw_long(s);
     edge(s, x0[m], y0[m], x1[m], y1[m], wa[m - 1]);
 }
@@ -579,18 +622,38 @@ ct_status ct_beams_check_depth(const ct_beams *b, double z)
     return CT_OK;
 }
 
-/* Row r of the accumulator, drawn less (sx, sy), as the coverage's row
- * (r + sy) mod N from column sx mod N on: out[N][N], [y][x]. */
-#define PUT_ROW(REAL)                                                            \
-    do {                                                                         \
-        REAL *o = (REAL *)out + ((r + sy) % n) * n;                              \
-        for (size_t i = 0, c = sx; i < n; i++, c = c + 1 < n ? c + 1 : 0) o[c] = (REAL)(sum += a[i]); \
-    } while (0)
+/* Row r of the accumulator, drawn less (sx, sy), summed into the
+ * coverage's row (r + sy) mod N from column sx mod N on: out[N][N],
+ * [y][x]. With S(w) the running sum from the left margin's first column
+ * (w = -G) to column w and T its total, tile cell c holds what lies at c
+ * and at c -+ N: S(c), plus S(c - N) - S(-G - 1) where c - N is in the
+ * left margin, plus S(c + N) - T where c + N is in the right one (the
+ * derivative's values at c + N count for c, not for every cell after it).
+ * G <= N / 2, so no cell has both. */
+#define SUM_ROW(NAME, REAL)                                                                               \
+    static void NAME(ct_beam_scratch *s, size_t r, size_t sx, size_t sy, void *out)                     \
+    {                                                                                                     \
+        size_t n = s->n, g = s->margin;                                                                   \
+        double *a = s->acc + r * s->width, base = s->row_base[r], sum = base;                            \
+        REAL *o = (REAL *)out + ((r + sy) % n) * n;                                                       \
+        for (size_t w = 0; w < g; w++) s->left[w] = sum += a[w];                                          \
+        a += g;                                                                                           \
+        for (size_t c = 0; c < g; c++) s->head[c] = sum += a[c];                                          \
+        for (size_t c = g, k = (g + sx) % n; c < n - g; c++, k = k + 1 < n ? k + 1 : 0)                   \
+            o[k] = (REAL)(sum += a[c]);                                                                   \
+        for (size_t c = n - g, k = (n - g + sx) % n; c < n; c++, k = k + 1 < n ? k + 1 : 0)               \
+            o[k] = (REAL)((sum += a[c]) + (s->left[c - (n - g)] - base));                                 \
+        for (size_t w = 0; w < g; w++) a[n + w] = sum += a[n + w];  /* S(N + w), in place */              \
+        for (size_t c = 0, k = sx; c < g; c++, k = k + 1 < n ? k + 1 : 0)                                 \
+            o[k] = (REAL)(s->head[c] + (a[n + c] - sum));                                                 \
+    }
+SUM_ROW(sum_row_double, double)
+SUM_ROW(sum_row_float, float)
 
 CT_HOT static void beams_intensity_cloned(const ct_beams *b, double z, ct_beam_scratch *s, ct_precision prec, void *out)
 {
     size_t n = b->n, m = b->m;
-    memset(s->acc, 0, n * n * sizeof *s->acc);
+    memset(s->acc, 0, n * s->width * sizeof *s->acc);
     memset(s->row_base, 0, n * sizeof *s->row_base);
     s->batch.count = 0;
     /* Drawn where the light lands less its mean drift in whole pixels, so
@@ -616,12 +679,7 @@ CT_HOT static void beams_intensity_cloned(const ct_beams *b, double z, ct_beam_s
         t = y0; y0 = y1; y1 = t;
     }
     flush(s);
-    for (size_t r = 0; r < n; r++) {
-        const double *a = s->acc + r * n;
-        double sum = s->row_base[r];
-        if (prec == CT_DOUBLE) PUT_ROW(double);
-        else PUT_ROW(float);
-    }
+    for (size_t r = 0; r < n; r++) (prec == CT_DOUBLE ? sum_row_double : sum_row_float)(s, r, sx, sy, out);
 }
 
 /* The clones of a non-static function would be exported whatever the
