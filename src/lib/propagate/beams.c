@@ -61,6 +61,7 @@
 #define STRIDE 8   /* parts apart in the order of adds */
 #define BLOCK 64   /* cells whose edges are cut into parts together (32 and 128 measured alike) */
 #define PART_CAP (5 * BLOCK)  /* parts a buffer holds (BATCH, 4 BLOCK and 5 BLOCK are used) */
+#define SUM_ROWS 4  /* rows of the accumulator summed side by side (sum_rows_*()) */
 
 struct ct_beams {
     size_t n, s, m;    /* N pixels, S x S cells per pixel, M = S N vertices per side */
@@ -101,8 +102,9 @@ struct ct_beam_scratch {
     size_t width;      /* N + 2 margin: one row of the accumulator */
     double *acc;       /* N x width: the coverage's derivative along x, per row;
                           column margin + c is cell c of the tile */
-    double *left;      /* margin: a row's running sums over its left margin */
-    double *head;      /* margin: a row's sums over cells 0 .. margin - 1, before the right margin's */
+    double *left;      /* SUM_ROWS x margin: rows' running sums over their left margins */
+    double *head;      /* SUM_ROWS x margin: rows' sums over cells 0 .. margin - 1, before the right margin's */
+    double *right;     /* SUM_ROWS x margin: rows' running sums over their right margins */
     double *row_base;  /* N: the running sum's start per row (folding) */
     double *vx, *vy;   /* 2 x (M + 1): mapped vertices of two vertex rows */
     double *wa, *wb;   /* M: densities of the lower / upper triangle of a cell row */
@@ -199,7 +201,9 @@ ct_status ct_beam_scratch_create(const ct_beams *b, ct_beam_scratch **out)
     s->n = n, s->m = m;
     s->margin = ct_beam_margin(n), s->width = n + 2 * s->margin;
     s->acc = ct_alloc_big(n * s->width * sizeof *s->acc);
-    s->left = malloc(s->margin * sizeof *s->left), s->head = malloc(s->margin * sizeof *s->head);
+    size_t sums = SUM_ROWS * s->margin;
+    s->left = malloc(sums * sizeof *s->left), s->head = malloc(sums * sizeof *s->head);
+    s->right = malloc(sums * sizeof *s->right);
     s->row_base = malloc(n * sizeof *s->row_base);
     s->vx = malloc(2 * (m + 1) * sizeof *s->vx), s->vy = malloc(2 * (m + 1) * sizeof *s->vy);
     /* wa has a 0 before it: the density left of cell 0 (drawn apart, at the seam) */
@@ -210,7 +214,7 @@ ct_status ct_beam_scratch_create(const ct_beams *b, ct_beam_scratch **out)
     s->folded = malloc(m * sizeof *s->folded);
     s->long_edges = calloc(1, sizeof *s->long_edges);
     int parts = parts_init(&s->batch) && parts_init(&s->block) && parts_init(&s->long_parts);
-    if (!s->acc || !s->left || !s->head || !s->row_base || !s->vx || !s->vy || !s->wa || !s->wb || !s->wb_prev ||
+    if (!s->acc || !s->left || !s->head || !s->right || !s->row_base || !s->vx || !s->vy || !s->wa || !s->wb || !s->wb_prev ||
         !s->area_a || !s->area_b || !s->slow || !s->folded || !s->long_edges || !parts) {
         ct_beam_scratch_destroy(s);
         CT_FAIL(CT_ENOMEM, "beams: out of memory for a %zu x %zu slice", n, n);
@@ -221,7 +225,7 @@ ct_status ct_beam_scratch_create(const ct_beams *b, ct_beam_scratch **out)
 void ct_beam_scratch_destroy(ct_beam_scratch *s)
 {
     if (!s) return;
-    ct_free_big(s->acc), free(s->left), free(s->head), free(s->row_base), free(s->vx), free(s->vy);
+    ct_free_big(s->acc), free(s->left), free(s->head), free(s->right), free(s->row_base), free(s->vx), free(s->vy);
     free(s->wa_pad), free(s->wb), free(s->wb_prev), free(s->area_a), free(s->area_b), free(s->slow), free(s->folded), free(s->long_edges), free(s->batch.lo), free(s->block.lo);
     free(s->long_parts.lo), free(s->batch.live), free(s->block.live), free(s->long_parts.live);
     free(s);
@@ -622,33 +626,51 @@ ct_status ct_beams_check_depth(const ct_beams *b, double z)
     return CT_OK;
 }
 
-/* Row r of the accumulator, drawn less (sx, sy), summed into the
- * coverage's row (r + sy) mod N from column sx mod N on: out[N][N],
- * [y][x]. With S(w) the running sum from the left margin's first column
- * (w = -G) to column w and T its total, tile cell c holds what lies at c
- * and at c -+ N: S(c), plus S(c - N) - S(-G - 1) where c - N is in the
- * left margin, plus S(c + N) - T where c + N is in the right one (the
- * derivative's values at c + N count for c, not for every cell after it).
- * G <= N / 2, so no cell has both. */
-#define SUM_ROW(NAME, REAL)                                                                               \
-    static void NAME(ct_beam_scratch *s, size_t r, size_t sx, size_t sy, void *out)                     \
+/* Rows r .. r + R - 1 of the accumulator, drawn less (sx, sy), summed
+ * into the coverage's rows (r + sy) mod N, ... from column sx mod N on:
+ * out[N][N], [y][x]. With S(w) a row's running sum from the left margin's
+ * first column (w = -G) to column w and T its total, tile cell c holds
+ * what lies at c and at c -+ N: S(c), plus S(c - N) - S(-G - 1) where
+ * c - N is in the left margin, plus S(c + N) - T where c + N is in the
+ * right one (the derivative's values at c + N count for c, not for every
+ * cell after it). G <= N / 2, so no cell has both. A running sum waits on
+ * each add, so SUM_ROWS rows are summed side by side (each in its own
+ * order: the same bits as one at a time). */
+#define SUM_ROWS_FN(NAME, REAL)                                                                           \
+    static void NAME(ct_beam_scratch *s, size_t r, size_t rows, size_t sx, size_t sy, void *out)        \
     {                                                                                                     \
         size_t n = s->n, g = s->margin;                                                                   \
-        double *a = s->acc + r * s->width, base = s->row_base[r], sum = base;                            \
-        REAL *o = (REAL *)out + ((r + sy) % n) * n;                                                       \
-        for (size_t w = 0; w < g; w++) s->left[w] = sum += a[w];                                          \
-        a += g;                                                                                           \
-        for (size_t c = 0; c < g; c++) s->head[c] = sum += a[c];                                          \
+        const double *m[SUM_ROWS], *a[SUM_ROWS];  /* a row's left margin, its tile */                     \
+        double base[SUM_ROWS], sum[SUM_ROWS], *left = s->left, *head = s->head, *right = s->right;       \
+        REAL *o[SUM_ROWS];                                                                                \
+        for (size_t q = 0; q < SUM_ROWS; q++) {                                                           \
+            size_t row = r + (q < rows ? q : 0);  /* past the last row: the first again, not stored */    \
+            m[q] = s->acc + row * s->width, a[q] = m[q] + g;                                              \
+            sum[q] = base[q] = s->row_base[row];                                                          \
+            o[q] = (REAL *)out + ((row + sy) % n) * n;                                                    \
+        }                                                                                                 \
+        for (size_t w = 0; w < g; w++)                                                                    \
+            for (size_t q = 0; q < SUM_ROWS; q++) left[w * SUM_ROWS + q] = sum[q] += m[q][w];             \
+        for (size_t c = 0; c < g; c++)                                                                    \
+            for (size_t q = 0; q < SUM_ROWS; q++) head[c * SUM_ROWS + q] = sum[q] += a[q][c];             \
         for (size_t c = g, k = (g + sx) % n; c < n - g; c++, k = k + 1 < n ? k + 1 : 0)                   \
-            o[k] = (REAL)(sum += a[c]);                                                                   \
+            for (size_t q = 0; q < SUM_ROWS; q++) {                                                       \
+                sum[q] += a[q][c];                                                                        \
+                if (q < rows) o[q][k] = (REAL)sum[q];                                                     \
+            }                                                                                             \
         for (size_t c = n - g, k = (n - g + sx) % n; c < n; c++, k = k + 1 < n ? k + 1 : 0)               \
-            o[k] = (REAL)((sum += a[c]) + (s->left[c - (n - g)] - base));                                 \
-        for (size_t w = 0; w < g; w++) a[n + w] = sum += a[n + w];  /* S(N + w), in place */              \
-        for (size_t c = 0, k = sx; c < g; c++, k = k + 1 < n ? k + 1 : 0)                                 \
-            o[k] = (REAL)(s->head[c] + (a[n + c] - sum));                                                 \
+            for (size_t q = 0; q < SUM_ROWS; q++) {                                                       \
+                sum[q] += a[q][c];                                                                        \
+                if (q < rows) o[q][k] = (REAL)(sum[q] + (left[(c - (n - g)) * SUM_ROWS + q] - base[q]));  \
+            }                                                                                             \
+        for (size_t w = 0; w < g; w++)  /* S(N + w) */                                                    \
+            for (size_t q = 0; q < SUM_ROWS; q++) right[w * SUM_ROWS + q] = sum[q] += a[q][n + w];        \
+        for (size_t q = 0; q < rows; q++)                                                                 \
+            for (size_t c = 0, k = sx; c < g; c++, k = k + 1 < n ? k + 1 : 0)                             \
+                o[q][k] = (REAL)(head[c * SUM_ROWS + q] + (right[c * SUM_ROWS + q] - sum[q]));            \
     }
-SUM_ROW(sum_row_double, double)
-SUM_ROW(sum_row_float, float)
+SUM_ROWS_FN(sum_rows_double, double)
+SUM_ROWS_FN(sum_rows_float, float)
 
 CT_HOT static void beams_intensity_cloned(const ct_beams *b, double z, ct_beam_scratch *s, ct_precision prec, void *out)
 {
@@ -679,7 +701,8 @@ CT_HOT static void beams_intensity_cloned(const ct_beams *b, double z, ct_beam_s
         t = y0; y0 = y1; y1 = t;
     }
     flush(s);
-    for (size_t r = 0; r < n; r++) (prec == CT_DOUBLE ? sum_row_double : sum_row_float)(s, r, sx, sy, out);
+    for (size_t r = 0; r < n; r += SUM_ROWS)
+        (prec == CT_DOUBLE ? sum_rows_double : sum_rows_float)(s, r, n - r < SUM_ROWS ? n - r : SUM_ROWS, sx, sy, out);
 }
 
 /* The clones of a non-static function would be exported whatever the
