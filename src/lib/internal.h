@@ -273,10 +273,11 @@ void ct_beam_scratch_destroy(ct_beam_scratch *s);
 /* CT_EINVAL if depth z is too far for the rasterizer's coordinates. */
 ct_status ct_beams_check_depth(const ct_beams *b, double z);
 /* Columns a beam slice's accumulator draws either side of an N-wide tile
- * (folded onto it once per row): 64, or N / 2 for N < 128. Under a
+ * (folded onto it once per row): CT_BEAM_MARGIN, or N / 2 for N < 128. Under a
  * pool-like 512^2 surface 1.7% of a slice's row parts cross the seam at
  * 2.5 m, and none by more than 64 columns down to 5 m (counted). */
-static inline size_t ct_beam_margin(size_t n) { return n / 2 < 64 ? n / 2 : 64; }
+#define CT_BEAM_MARGIN 64
+static inline size_t ct_beam_margin(size_t n) { return n / 2 < CT_BEAM_MARGIN ? n / 2 : CT_BEAM_MARGIN; }
 void ct_beams_intensity(const ct_beams *b, double z, ct_beam_scratch *s, ct_precision precision, void *out);
 void ct_beams_destroy(ct_beams *b);
 

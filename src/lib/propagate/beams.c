@@ -101,7 +101,8 @@ struct ct_beam_scratch {
     size_t margin;     /* columns drawn either side of the tile (ct_beam_margin()) */
     size_t width;      /* N + 2 margin: one row of the accumulator */
     double *acc;       /* N x width: the coverage's derivative along x, per row;
-                          column margin + c is cell c of the tile */
+                          column margin + c is cell c of the tile; zero
+                          between slices (the sums clear what they read) */
     double *left;      /* SUM_ROWS x margin: rows' running sums over their left margins */
     double *head;      /* SUM_ROWS x margin: rows' sums over cells 0 .. margin - 1, before the right margin's */
     double *right;     /* SUM_ROWS x margin: rows' running sums over their right margins */
@@ -214,6 +215,7 @@ ct_status ct_beam_scratch_create(const ct_beams *b, ct_beam_scratch **out)
     s->folded = malloc(m * sizeof *s->folded);
     s->long_edges = calloc(1, sizeof *s->long_edges);
     int parts = parts_init(&s->batch) && parts_init(&s->block) && parts_init(&s->long_parts);
+    if (s->acc) memset(s->acc, 0, n * s->width * sizeof *s->acc);
     if (!s->acc || !s->left || !s->head || !s->right || !s->row_base || !s->vx || !s->vy || !s->wa || !s->wb || !s->wb_prev ||
         !s->area_a || !s->area_b || !s->slow || !s->folded || !s->long_edges || !parts) {
         ct_beam_scratch_destroy(s);
@@ -635,7 +637,8 @@ ct_status ct_beams_check_depth(const ct_beams *b, double z)
  * right one (the derivative's values at c + N count for c, not for every
  * cell after it). G <= N / 2, so no cell has both. A running sum waits on
  * each add, so SUM_ROWS rows are summed side by side (each in its own
- * order: the same bits as one at a time). */
+ * order: the same bits as one at a time). The rows are cleared for the
+ * next slice while they are in cache (a pass over memory less). */
 #define SUM_ROWS_FN(NAME, REAL)                                                                           \
     static void NAME(ct_beam_scratch *s, size_t r, size_t rows, size_t sx, size_t sy, void *out)        \
     {                                                                                                     \
@@ -668,6 +671,7 @@ ct_status ct_beams_check_depth(const ct_beams *b, double z)
         for (size_t q = 0; q < rows; q++)                                                                 \
             for (size_t c = 0, k = sx; c < g; c++, k = k + 1 < n ? k + 1 : 0)                             \
                 o[q][k] = (REAL)(head[c * SUM_ROWS + q] + (right[c * SUM_ROWS + q] - sum[q]));            \
+        memset(s->acc + r * s->width, 0, rows * s->width * sizeof *s->acc);                               \
     }
 SUM_ROWS_FN(sum_rows_double, double)
 SUM_ROWS_FN(sum_rows_float, float)
@@ -675,7 +679,6 @@ SUM_ROWS_FN(sum_rows_float, float)
 CT_HOT static void beams_intensity_cloned(const ct_beams *b, double z, ct_beam_scratch *s, ct_precision prec, void *out)
 {
     size_t n = b->n, m = b->m;
-    memset(s->acc, 0, n * s->width * sizeof *s->acc);
     memset(s->row_base, 0, n * sizeof *s->row_base);
     s->batch.count = 0;
     /* Drawn where the light lands less its mean drift in whole pixels, so
