@@ -60,7 +60,13 @@
 #define BATCH 256  /* parts of edges cut one by one whose geometry is computed together */
 #define STRIDE 8   /* parts apart in the order of adds */
 #define BLOCK 64   /* cells whose edges are cut into parts together (32 and 128 measured alike) */
-#define PART_CAP (5 * BLOCK)  /* parts a buffer holds (BATCH, 4 BLOCK and 5 BLOCK are used) */
+#define PART_CAP (6 * BLOCK)  /* parts a buffer holds (BATCH, 4 or 6 BLOCK, 5 BLOCK are used) */
+/* A cell row whose predecessor gathered more than 1 / DEEP_SHARE of its
+ * edges (stretched past a focus) cuts its block's edges into three rows,
+ * not two: a third part for every edge then costs less than gathering
+ * that many (at 2.5 m under a pool-like surface 14% of the edges span
+ * three rows; measured: a slice there 9% faster, at 0.15 m 10% slower). */
+#define DEEP_SHARE 16
 #define SUM_ROWS 4  /* rows of the accumulator summed side by side (sum_rows_*()) */
 
 struct ct_beams {
@@ -88,7 +94,7 @@ struct parts {
 };
 enum { FIELD_LO, FIELD_HI, FIELD_D, FIELD_ROW, FIELD_K0, FIELD_K1, FIELD_A0, FIELD_A1, FIELD_A2, FIELD_A3, FIELD_RUN,
        FIELD_AT0, FIELD_AT1, FIELDS };
-_Static_assert(BATCH <= PART_CAP && 4 * BLOCK <= PART_CAP, "a parts buffer holds every batch");
+_Static_assert(BATCH <= PART_CAP && 6 * BLOCK <= PART_CAP, "a parts buffer holds every batch");
 
 /* The gathered edges a block left, as split_long() takes them (zero: the densities' other term). */
 struct long_edges {
@@ -113,10 +119,11 @@ struct ct_beam_scratch {
     double *wb_prev;   /* M: the upper densities of the cell row above */
     double *area_a, *area_b; /* M: the image areas of a cell row's triangles */
     struct parts batch;      /* BATCH parts of the edges drawn one by one */
-    struct parts block;      /* 4 BLOCK parts: two for each edge of a block of cells */
+    struct parts block;      /* 4 or 6 BLOCK parts: two or three for each edge of a block of cells */
     struct parts long_parts; /* 5 BLOCK parts: five for each gathered edge */
     double *slow;            /* 2 BLOCK: 1 where an edge of the block is gathered */
     uint32_t *folded;        /* M: the cells of a row that fold */
+    size_t gathered;         /* edges the last cell row gathered (0 at a slice's start) */
     struct long_edges *long_edges;
 };
 
@@ -439,6 +446,15 @@ CT_HOT static void map_row(const ct_beams *b, size_t j, double z, double sx, dou
     vy[m] = vy[0];
 }
 
+/* Bits of a double, to OR flags across a loop: GCC 12 vectorizes an
+ * integer OR over 64-bit lanes beside double arithmetic, not an int's. */
+static inline uint64_t bits_of(double x)
+{
+    uint64_t bits;
+    memcpy(&bits, &x, sizeof bits);
+    return bits;
+}
+
 /* The image areas and densities of cells 0 .. m - 1 (see row_densities()):
  * plain arrays, so that the loop vectorizes (inside row_densities() GCC 12
  * did not). */
@@ -461,6 +477,23 @@ CT_INLINE void cell_densities(size_t m, const double *restrict x0, const double 
     }
 }
 
+/* Whether any cell of a row folds (FOLDS: its triangles' areas aa, ab
+ * have opposite signs) and whether any image has collapsed (COLLAPSED: see
+ * row_densities()), so that the scans for them are made only where they
+ * find something. A loop of its own: it vectorizes. */
+enum { FOLDS = 1, COLLAPSED = 2 };
+CT_INLINE int cell_flags(size_t m, const double *restrict aa, const double *restrict ab)
+{
+    uint64_t folds = 0, collapsed = 0;  /* one OR a loop: GCC 12 vectorizes one, not two */
+    for (size_t i = 0; i < m; i++) folds |= bits_of((aa[i] > 0) == (ab[i] > 0) ? 0.0 : 1.0);
+    for (size_t i = 0; i < m; i++) {
+        double a = aa[i], c = ab[i], fa = fabs(a), fc = fabs(c);
+        double small = (a > 0) == (c > 0) ? fabs(a + c) : fa < fc ? fa : fc;
+        collapsed |= bits_of(small >= DEGENERATE ? 0.0 : 1.0);  /* NaN too */
+    }
+    return (folds ? FOLDS : 0) | (collapsed ? COLLAPSED : 0);
+}
+
 /* Densities of cell row j from its vertex rows (x0, y0) and (x1, y1). A
  * cell's image is a quadrilateral; its power (the mean of its corners'
  * shares) spread over the image's area, with the sign that makes the
@@ -471,15 +504,16 @@ CT_INLINE void cell_densities(size_t m, const double *restrict x0, const double 
  * on its own image with half the cell's power. wa, wb are the densities of
  * the two triangles (equal when the cell is whole, so the diagonal
  * between them draws nothing). A collapsed image gets density 0 and, if
- * deposit, its power at its centroid. */
-CT_HOT static void row_densities(const ct_beams *b, ct_beam_scratch *s, size_t j, const double *x0, const double *y0,
+ * deposit, its power at its centroid. Returns the row's cell_flags(). */
+CT_HOT static int row_densities(const ct_beams *b, ct_beam_scratch *s, size_t j, const double *x0, const double *y0,
                           const double *x1, const double *y1, int deposit)
 {
     size_t m = b->m;
     const double *p0 = b->power + (j % m) * (m + 1), *p1 = b->power + ((j + 1) % m) * (m + 1);
     double *wa = s->wa, *wb = s->wb, *aa = s->area_a, *ab = s->area_b;
     cell_densities(m, x0, y0, x1, y1, p0, p1, wa, wb, aa, ab);
-    for (size_t i = 0; i < m; i++) {  /* the rare collapsed images */
+    int flags = cell_flags(m, aa, ab);
+    for (size_t i = 0; flags & COLLAPSED && i < m; i++) {  /* the rare collapsed images */
         int whole = (aa[i] > 0) == (ab[i] > 0);
         if (whole ? fabs(aa[i] + ab[i]) >= DEGENERATE : fabs(aa[i]) >= DEGENERATE && fabs(ab[i]) >= DEGENERATE)
             continue;
@@ -499,6 +533,7 @@ CT_HOT static void row_densities(const ct_beams *b, ct_beam_scratch *s, size_t j
             if (deposit) point(s, (x0[i] + x1[i + 1] + x1[i]) / 3, (y0[i] + y1[i + 1] + y1[i]) / 3, 0.5 * power);
         }
     }
+    return flags;
 }
 
 /* r mod n for an integer r (as a double, |r| < 2^51): the rounded
@@ -548,6 +583,7 @@ CT_INLINE double row_on_tile(double r, double n)
         }                                                                                                    \
     }
 SPLIT_EDGES(split_short, 2)  /* the edges of a block: most span one or two rows */
+SPLIT_EDGES(split_deep, 3)   /* the same past a focus (DEEP_SHARE) */
 SPLIT_EDGES(split_long, 5)   /* the rest, gathered: stretched past a focus */
 
 /* Draws the gathered edges: those split_long() cuts in parts, the rest one by one. */
@@ -580,19 +616,28 @@ static void gather_long(ct_beam_scratch *s, double x0, double y0, double x1, dou
  * to hold. The edges along x and y go in blocks of BLOCK cells, split
  * into parts together; those that reach further and the diagonals are
  * gathered and split again with more rows; what is left and the seam are
- * drawn one by one (edge()). */
-CT_HOT static void row_edges(ct_beam_scratch *s, const double *x0, const double *y0, const double *x1, const double *y1)
+ * drawn one by one (edge()). flags: the cell row's cell_flags() (no fold,
+ * no diagonal to look for). */
+CT_HOT static void row_edges(ct_beam_scratch *s, const double *x0, const double *y0, const double *x1, const double *y1,
+                             int flags)
 {
     size_t m = s->m;
     double n = (double)s->n;
     const double *wa = s->wa, *wb = s->wb, *wp = s->wb_prev;
     struct parts *p = &s->block;
+    int deep = s->gathered * DEEP_SHARE > 2 * m;
+    size_t rows = deep ? 3 : 2, gathered_row = 0;
     for (size_t i0 = 0; i0 < m; i0 += BLOCK) {
         size_t cells = m - i0 < BLOCK ? m - i0 : BLOCK, half = 2 * cells;
         const double *bx0 = x0 + i0, *by0 = y0 + i0, *bx1 = x1 + i0, *by1 = y1 + i0;
-        split_short(p, s->slow, 0, cells, half, n, bx0, by0, bx0 + 1, by0 + 1, wa + i0, wp + i0);
-        split_short(p, s->slow, cells, cells, half, n, bx0, by0, bx1, by1, wa + i0 - 1, wb + i0);
-        p->count = 2 * half;
+        if (deep) {  /* the x edges, then the y edges */
+            split_deep(p, s->slow, 0, cells, half, n, bx0, by0, bx0 + 1, by0 + 1, wa + i0, wp + i0);
+            split_deep(p, s->slow, cells, cells, half, n, bx0, by0, bx1, by1, wa + i0 - 1, wb + i0);
+        } else {
+            split_short(p, s->slow, 0, cells, half, n, bx0, by0, bx0 + 1, by0 + 1, wa + i0, wp + i0);
+            split_short(p, s->slow, cells, cells, half, n, bx0, by0, bx1, by1, wa + i0 - 1, wb + i0);
+        }
+        p->count = rows * half;
         draw_parts(s, p, half);
         size_t gathered = 0;
         for (size_t c = 0; c < half; c++) {  /* no branch, as in draw_parts() */
@@ -604,9 +649,11 @@ CT_HOT static void row_edges(ct_beam_scratch *s, const double *x0, const double 
             if (c < cells) gather_long(s, x0[i], y0[i], x0[i + 1], y0[i + 1], wa[i] - wp[i]);
             else gather_long(s, x0[i], y0[i], x1[i], y1[i], wa[i - 1] - wb[i]);
         }
+        gathered_row += gathered;
     }
+    s->gathered = gathered_row;
     size_t folds = 0;
-    for (size_t i = 0; i < m; i++) {  /* the cells that fold, without a branch (past a focus, a coin toss) */
+    for (size_t i = 0; flags & FOLDS && i < m; i++) {  /* the cells that fold, without a branch (a coin toss) */
         s->folded[folds] = (uint32_t)i;
         folds += nonzero(wb[i] - wa[i]);
     }
@@ -680,7 +727,7 @@ CT_HOT static void beams_intensity_cloned(const ct_beams *b, double z, ct_beam_s
 {
     size_t n = b->n, m = b->m;
     memset(s->row_base, 0, n * sizeof *s->row_base);
-    s->batch.count = 0;
+    s->batch.count = 0, s->gathered = 0;
     /* Drawn where the light lands less its mean drift in whole pixels, so
      * that the parts of an oblique sun's light fall on the tile (folding is
      * slow) and not tiles away; the coverage is periodic, so moving it back
@@ -697,8 +744,8 @@ CT_HOT static void beams_intensity_cloned(const ct_beams *b, double z, ct_beam_s
     map_row(b, 0, z, dx, dy, x0, y0);
     for (size_t j = 0; j < m; j++) {
         map_row(b, j + 1, z, dx, dy, x1, y1);
-        row_densities(b, s, j, x0, y0, x1, y1, 1);
-        row_edges(s, x0, y0, x1, y1);
+        int flags = row_densities(b, s, j, x0, y0, x1, y1, 1);
+        row_edges(s, x0, y0, x1, y1, flags);
         memcpy(s->wb_prev, s->wb, m * sizeof *s->wb);
         double *t = x0; x0 = x1; x1 = t;
         t = y0; y0 = y1; y1 = t;
