@@ -64,6 +64,8 @@ $(B)/obj/lib/propagate/beams.o: override CFLAGS += -fno-trapping-math
 # The ocean's per-mode loops likewise, and sqrt vectorizes only when it
 # need not set errno (its arguments are never negative there).
 $(B)/obj/lib/surface/surface.o: override CFLAGS += -fno-trapping-math -fno-math-errno
+# The PNG writer's tone mapping (a clamp to [0, 65535]) likewise.
+$(B)/obj/lib/io/write_png.o: override CFLAGS += -fno-trapping-math
 
 $(B)/obj/cli/%.o: src/cli/%.c $(HEADERS)
 	@mkdir -p $(@D)

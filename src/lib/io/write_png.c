@@ -58,11 +58,15 @@ struct pngw {
 /* ------------------------------------------------------------ encoding */
 
 /* PNG is written here, not by libpng (which reads the height maps): one
- * fixed filter, Paeth, and zlib's run-length strategy at level 1 instead of
- * libpng's five-filter search at level 3. Measured on this program's
- * 512^2 16-bit slices: encoding 2-3x faster, files 1-2% smaller, pixels
- * identical (the bits of a caustic image are mostly noise to deflate:
- * string matching finds little that run lengths do not). */
+ * fixed filter, Paeth, instead of libpng's five-filter search, and for the
+ * slices deflate blocks of Huffman-coded literals (deflate.c) instead of
+ * zlib's string matching. The bits of a caustic image are mostly noise to
+ * deflate: zlib's run-length strategy at level 1 was already 2-3x faster
+ * than libpng's defaults with files 1-2% smaller, its Huffman-only
+ * strategy gives the same sizes as run lengths on the slices, and the
+ * literal coder halves the PNG writer's thread time again (pixels
+ * identical, files within 0.3%). */
+#define BLOCK_BYTES 32768  /* rows of filtered bytes per deflate block, at most */
 
 static void put32(unsigned char *p, uint32_t v)
 {
@@ -82,16 +86,19 @@ static int put_chunk(ct_blob *blob, const char type[4], const unsigned char *dat
     return ct_blob_append(blob, head, 8) || (len && ct_blob_append(blob, data, len)) || ct_blob_append(blob, tail, 4);
 }
 
-static unsigned paeth(unsigned a, unsigned b, unsigned c)
+/* PNG's Paeth predictor with p = a + b - c, as selects (the loop below
+ * vectorizes: no byte waits on a filtered one). */
+static inline int paeth(int a, int b, int c)
 {
-    int p = (int)a + (int)b - (int)c, pa = abs(p - (int)a), pb = abs(p - (int)b), pc = abs(p - (int)c);
-    return pa <= pb && pa <= pc ? a : pb <= pc ? b : c;
+    int pa = abs(b - c), pb = abs(a - c), pc = abs(a + b - 2 * c);  /* |p - a|, |p - b|, |p - c| */
+    int bc = pb <= pc ? b : c;
+    return pa <= pb && pa <= pc ? a : bc;
 }
 
 /* out[0] = 4 (Paeth), out[1..len] the filtered bytes of cur; prev is the
  * row above (zeros for the first), bpp the bytes per pixel. */
-static void filter_paeth(const unsigned char *cur, const unsigned char *prev, size_t len, size_t bpp,
-                         unsigned char *out)
+static void filter_paeth(const unsigned char *restrict cur, const unsigned char *restrict prev, size_t len, size_t bpp,
+                         unsigned char *restrict out)
 {
     out[0] = 4;
     for (size_t i = 0; i < bpp && i < len; i++) out[1 + i] = (unsigned char)(cur[i] - prev[i]);  /* a = c = 0 */
@@ -110,38 +117,44 @@ static void raw_row(const uint16_t *px16, const uint8_t *px8, size_t j, size_t s
     for (size_t i = 0; i < samples; i++) row[2 * i] = (unsigned char)(p[i] >> 8), row[2 * i + 1] = (unsigned char)p[i];
 }
 
-/* Deflates the filtered rows into blob->data. */
-static int deflate_rows(ct_blob *blob, const uint16_t *px16, const uint8_t *px8, size_t w, size_t h, size_t c,
-                        unsigned char *scratch)
+/* in[0..n-1] deflated by zlib with run-length matching at level 1. */
+static int deflate_runs(ct_blob *blob, const unsigned char *in, size_t n)
 {
-    size_t samples = w * c, len = px16 ? 2 * samples : samples, bpp = px16 ? 2 * c : c;
-    unsigned char *prev = scratch, *cur = scratch + len, *out = scratch + 2 * len;
     z_stream z;
     memset(&z, 0, sizeof z);
     if (deflateInit2(&z, 1, Z_DEFLATED, 15, 8, Z_RLE) != Z_OK) return -1;
-    memset(prev, 0, len);
-    int rc = Z_OK;
-    for (size_t j = 0; j <= h && (rc == Z_OK || rc == Z_BUF_ERROR); j++) {
-        int flush = j == h ? Z_FINISH : Z_NO_FLUSH;
-        if (j < h) {
-            raw_row(px16, px8, j, samples, cur);
-            filter_paeth(cur, prev, len, bpp, out);
-            unsigned char *t = prev;
-            prev = cur, cur = t;
-        }
-        z.next_in = out, z.avail_in = j < h ? (uInt)(len + 1) : 0;
-        do {
-            if (ct_blob_reserve((void **)&blob->data, &blob->cap, blob->size + len + 64) != 0) {
-                deflateEnd(&z);
-                return -1;
-            }
-            z.next_out = blob->data + blob->size, z.avail_out = (uInt)(blob->cap - blob->size);
-            rc = deflate(&z, flush);
-            blob->size = blob->cap - z.avail_out;
-        } while (z.avail_out == 0 || (flush == Z_FINISH && rc == Z_OK));
+    size_t bound = deflateBound(&z, (uLong)n);
+    int rc = ct_blob_reserve((void **)&blob->data, &blob->cap, bound) == 0 ? Z_OK : Z_MEM_ERROR;
+    if (rc == Z_OK) {
+        z.next_in = (unsigned char *)in, z.avail_in = (uInt)n;
+        z.next_out = blob->data, z.avail_out = (uInt)bound;
+        rc = deflate(&z, Z_FINISH);
+        blob->size = bound - z.avail_out;
     }
     deflateEnd(&z);
     return rc == Z_STREAM_END ? 0 : -1;
+}
+
+/* Deflates the image's filtered rows into blob->data: all rows filtered
+ * into scratch (h rows of 1 + the row's bytes, after two raw rows), then
+ * as literals (a slice: deflate.c, blocks of whole rows) or with zlib's
+ * run-length matching (the contact sheet and the other whole images,
+ * whose flat margins and labels repeat: 6% smaller so). */
+static int deflate_rows(ct_blob *blob, const uint16_t *px16, const uint8_t *px8, size_t w, size_t h, size_t c,
+                        int literal, unsigned char *scratch)
+{
+    size_t samples = w * c, len = px16 ? 2 * samples : samples, bpp = px16 ? 2 * c : c;
+    unsigned char *prev = scratch, *cur = scratch + len, *rows = scratch + 2 * len, *out = rows;
+    memset(prev, 0, len);
+    for (size_t j = 0; j < h; j++, out += len + 1) {
+        raw_row(px16, px8, j, samples, cur);
+        filter_paeth(cur, prev, len, bpp, out);
+        unsigned char *t = prev;
+        prev = cur, cur = t;
+    }
+    size_t block_rows = BLOCK_BYTES / (len + 1) ? BLOCK_BYTES / (len + 1) : 1;
+    return literal ? ct_deflate_literals(blob, rows, h * (len + 1), block_rows * (len + 1))
+                   : deflate_runs(blob, rows, h * (len + 1));
 }
 
 /* A tEXt chunk per key and value of text (key, value, key, value, ...,
@@ -159,13 +172,19 @@ static int put_text(ct_blob *blob, const char *const *text)
     return 0;
 }
 
+/* The encoder's scratch for a w x h image of c channels (16-bit at most):
+ * two raw rows and every filtered row. */
+static size_t png_scratch_bytes(size_t w, size_t h, size_t c) { return 2 * (2 * w * c) + h * (2 * w * c + 1); }
+
 /* Encodes a gray (channels 1) or RGB (3) image, interleaved, into
  * blob->data (what names it in messages): 16-bit (px16) or 8-bit (px8)
  * samples, linear (gAMA 1.0) or sRGB-encoded (the sRGB, gAMA and cHRM
- * chunks libpng writes for sRGB), with text chunks (put_text; NULL: none).
- * scratch is 3 * 2 * w * c + 1 bytes. */
+ * chunks libpng writes for sRGB), with text chunks (put_text; NULL: none),
+ * its rows deflated as literals or with run lengths (deflate_rows()).
+ * scratch is png_scratch_bytes(w, h, c) bytes. */
 static ct_status png_encode_as(ct_blob *blob, const char *what, const uint16_t *px16, const uint8_t *px8, size_t w,
-                               size_t h, size_t c, int srgb, const char *const *text, unsigned char *scratch)
+                               size_t h, size_t c, int srgb, const char *const *text, int literal,
+                               unsigned char *scratch)
 {
     static const unsigned char signature[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
     static const uint32_t srgb_chrm[8] = {31270, 32900, 64000, 33000, 30000, 60000, 15000, 6000};
@@ -179,7 +198,7 @@ static ct_status png_encode_as(ct_blob *blob, const char *what, const uint16_t *
               (srgb && put_chunk(blob, "sRGB", &intent, 1)) || put_chunk(blob, "gAMA", gama, 4) ||
               (srgb && put_chunk(blob, "cHRM", chrm, 32)) || put_text(blob, text);
     ct_blob z = {0};
-    bad = bad || deflate_rows(&z, px16, px8, w, h, c, scratch) || put_chunk(blob, "IDAT", z.data, z.size) ||
+    bad = bad || deflate_rows(&z, px16, px8, w, h, c, literal, scratch) || put_chunk(blob, "IDAT", z.data, z.size) ||
           put_chunk(blob, "IEND", NULL, 0);
     ct_blob_free(&z);
     if (bad) CT_FAIL(CT_ENOMEM, "%s: PNG encoding: out of memory", what);
@@ -190,7 +209,7 @@ static ct_status png_encode_as(ct_blob *blob, const char *what, const uint16_t *
 static ct_status png_encode(ct_blob *blob, const char *what, const uint16_t *px16, const uint8_t *px8, size_t w,
                             size_t h, size_t c, unsigned char *scratch)
 {
-    return png_encode_as(blob, what, px16, px8, w, h, c, px16 == NULL, NULL, scratch);
+    return png_encode_as(blob, what, px16, px8, w, h, c, px16 == NULL, NULL, 0, scratch);
 }
 
 /* A whole image encoded and written to tmp. */
@@ -198,7 +217,7 @@ static ct_status png_write(const char *tmp, const char *path, const uint16_t *px
                            size_t h, size_t c)
 {
     ct_blob blob = {0};
-    unsigned char *row = malloc(6 * w * c + 1);
+    unsigned char *row = malloc(png_scratch_bytes(w, h, c));
     ct_status st = row ? png_encode(&blob, path, px16, px8, w, h, c, row) : ct_fail(CT_ENOMEM, "%s: out of memory", path);
     if (st == CT_OK) st = ct_blob_write_file(tmp, path, &blob);
     free(row);
@@ -219,28 +238,41 @@ ct_status ct_png_write_srgb8(const char *tmp, const char *path, const uint8_t *p
 /* --------------------------------------------------------- tone mapping */
 
 
-/* The k-th smallest of v[0..n-1] (Hoare's selection; v is reordered). */
+/* A float's bits as an unsigned integer in the floats' order (negative
+ * numbers reversed below the positive ones; -0 just below +0). */
+static inline uint32_t ordered_bits(float x)
+{
+    uint32_t b;
+    memcpy(&b, &x, sizeof b);
+    return b & 0x80000000u ? ~b : b | 0x80000000u;
+}
+
+/* The k-th smallest of v[0..n-1] (v is reordered), by its bits' digits
+ * from the top: count one digit of every candidate, keep the candidates
+ * of the digit holding rank k (moved to the front), repeat. Three passes
+ * of 11, 11 and 10 bits, each over fewer values: linear, and the counts
+ * stay in L1 (Hoare's selection took 0.6 ms of a 512^2 slice's PNG). */
 static float select_kth(float *v, size_t n, size_t k)
 {
-    size_t lo = 0, hi = n - 1;
-    while (lo < hi) {
-        float pivot = v[lo + (hi - lo) / 2];
-        size_t i = lo, j = hi;
-        while (i <= j) {
-            while (v[i] < pivot) i++;
-            while (v[j] > pivot) j--;
-            if (i <= j) {
-                float t = v[i];
-                v[i] = v[j], v[j] = t;
-                i++;
-                if (j-- == 0) break;
-            }
+    static const unsigned shift[3] = {21, 10, 0}, width[3] = {11, 11, 10};
+    uint32_t prefix = 0;  /* the digits chosen so far, in place */
+    for (int pass = 0; pass < 3; pass++) {
+        uint32_t count[2048] = {0}, mask = (1u << width[pass]) - 1, high = pass ? ~0u << shift[pass - 1] : 0;
+        size_t kept = 0;
+        for (size_t i = 0; i < n; i++) {  /* the candidates: the digits above this one equal prefix's */
+            uint32_t b = ordered_bits(v[i]);
+            if ((b & high) != prefix) continue;
+            v[kept++] = v[i];
+            count[(b >> shift[pass]) & mask]++;
         }
-        if (k <= j) hi = j;
-        else if (k >= i) lo = i;
-        else break;
+        n = kept;
+        uint32_t digit = 0;
+        while (k >= count[digit]) k -= count[digit++];
+        prefix |= digit << shift[pass];
     }
-    return v[k];
+    for (size_t i = 0; i < n; i++)
+        if (ordered_bits(v[i]) == prefix) return v[i];
+    return v[0];  /* not reached: rank k is among the candidates */
 }
 
 float ct_percentile(float *v, size_t n, double pct)
@@ -268,7 +300,7 @@ static double tone_map(const ct_table_info *info, size_t depth, const void *slic
     for (size_t i = 0; i < count; i++) {
         double v = ct_slice_value(info, slice, i) * gain;
         v = v > 65535.0 ? 65535.0 : v > 0 ? v : 0.0;  /* NaN -> 0 */
-        image[i] = (uint16_t)__builtin_rint(v);        /* as lrint: to nearest, ties to even */
+        image[i] = (uint16_t)((v + 0x1.8p52) - 0x1.8p52);  /* to nearest, ties to even, as rint: v < 2^51 */
     }
     return white;
 }
@@ -390,7 +422,7 @@ static ct_status png_encode_slice(const void *state, size_t frame, size_t depth,
     size_t n = s->info->n, c = ct_info_channels(s->info), count = n * n * c;
     size_t thumb_bytes = s->sheet.thumb * s->sheet.thumb * c * sizeof(uint16_t);
     /* scratch: the floats to select from, the pixels, the encoder's rows */
-    if (ct_blob_reserve(&blob->scratch, &blob->scratch_cap, count * (sizeof(float) + sizeof(uint16_t)) + 6 * n * c + 1) != 0 ||
+    if (ct_blob_reserve(&blob->scratch, &blob->scratch_cap, count * (sizeof(float) + sizeof(uint16_t)) + png_scratch_bytes(n, n, c)) != 0 ||
         ct_blob_reserve(&blob->aux, &blob->aux_cap, thumb_bytes) != 0)
         CT_FAIL(CT_ENOMEM, "%s: out of memory", s->path);
     float *sorted = blob->scratch;
@@ -412,7 +444,7 @@ static ct_status png_encode_slice(const void *state, size_t frame, size_t depth,
                                                           : "linear: I / full_scale, clipped to 1", NULL};
     int eight = op->png_bits == 8;
     return png_encode_as(blob, s->path, eight ? NULL : image, eight ? (const uint8_t *)image : NULL, n, n, c,
-                         op->png_srgb, text, (unsigned char *)row);
+                         op->png_srgb, text, 1, (unsigned char *)row);
 }
 
 static ct_status add_file(struct pngw *s, const char *suffix, const ct_blob *blob)
@@ -445,7 +477,7 @@ static ct_status png_slice_encoded(void *state, size_t frame, size_t depth, cons
     else snprintf(suffix, sizeof suffix, ".sheet.png");
     struct sheet *sh = &s->sheet;
     size_t c = sh->channels;
-    unsigned char *row = malloc(6 * sh->width * c + 1);
+    unsigned char *row = malloc(png_scratch_bytes(sh->width, sh->height, c));
     ct_status st = row ? png_encode(&s->own, s->path, sh->pixels, NULL, sh->width, sh->height, c, row)
                        : ct_fail(CT_ENOMEM, "%s: out of memory", s->path);
     free(row);
@@ -465,12 +497,12 @@ static ct_status png_finish(void *state) { (void)state; return CT_OK; }  /* writ
 
 /* ~2.3 bytes a 16-bit pixel; the contact sheet's thumbnails, and the
  * encoder's ring: 2 slots a thread, each the slice, the floats to select
- * the percentile from, the pixels and the bytes. */
+ * the percentile from, the pixels, the filtered rows and the bytes. */
 static void png_size(const struct ct_size_in *z, struct ct_size_out *o)
 {
-    o->held = z->channels * 2 * 300 * 300 * z->depths + 2 * z->threads * z->channels * z->slice * (z->value + 4 + 2 + 2);
+    o->held = z->channels * 2 * 300 * 300 * z->depths + 2 * z->threads * z->channels * z->slice * (z->value + 4 + 2 + 2 + 2);
     o->disk = z->slice * z->depths * z->frames * 2.3 * z->channels;
-    o->ns_per_byte = 22.0;
+    o->ns_per_byte = 10.0;  /* 22 with zlib; the encoder's thread time halved (2026-12-17) */
     o->parallel = 1;
 }
 
