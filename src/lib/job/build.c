@@ -5,6 +5,7 @@
  */
 #define _POSIX_C_SOURCE 200809L
 #include "io/writer.h"
+#include "vdb/vdb_shim.h"
 
 #include <fftw3.h>
 #include <math.h>
@@ -762,15 +763,23 @@ static ct_status run_frames(struct run *r, const ct_table_info *info)
     return CT_OK;
 }
 
-static ct_status check_memory(const ct_job *job)
+/* Whether an output is a .vdb (it holds the whole volume, and needs the
+ * OpenVDB module). */
+static int writes_vdb(const ct_job *job)
 {
-    size_t need = ct_job_memory(job);
-    int vdb = 0;  /* an output that holds the whole volume */
+    int vdb = 0;
     struct ct_size_in size = ct_job_size_in(job);
     for (size_t o = 0; o < job->output_count; o++) {
         struct ct_size_out out;
         vdb |= ct_format_size(job->outputs[o], &size, &out) && out.loads_vdb;
     }
+    return vdb;
+}
+
+static ct_status check_memory(const ct_job *job)
+{
+    size_t need = ct_job_memory(job);
+    int vdb = writes_vdb(job);
     if (job->max_memory && need > job->max_memory)
         CT_FAIL(CT_ELIMIT, "this build needs about %.2f GiB (N = %zu, %zu depths, %d threads), over max_memory (--max-memory) "
                 "%.2f GiB: lower --size, --out-size or --threads%s, or raise --max-memory",
@@ -867,6 +876,7 @@ ct_status ct_job_run(const ct_job *job, const ct_job_hooks *hooks, ct_job_result
     memset(r.res, 0, sizeof *r.res);
     CT_TRY(check_job(job, hooks));
     CT_TRY(check_memory(job));  /* before any large allocation */
+    if (writes_vdb(job)) ct_vdb_preload();  /* on the other core, during the set-up */
     r.writers = calloc(job->output_count, sizeof *r.writers);
     r.active = calloc(job->output_count, 1);
     r.write_seconds = calloc(job->output_count, sizeof *r.write_seconds);

@@ -72,6 +72,29 @@ static void load(void)
                  "(build it with make, or set CAUSTAB_VDB_MODULE to its path)");
 }
 
+static void *preload_main(void *unused)
+{
+    (void)unused;
+    pthread_once(&load_once, load);
+    return NULL;
+}
+
+static void start_preload(void)
+{
+    pthread_attr_t attr;
+    pthread_t thread;
+    if (pthread_attr_init(&attr) != 0) return;  /* then it loads on first use */
+    pthread_attr_setdetachstate(&attr, PTHREAD_CREATE_DETACHED);
+    pthread_create(&thread, &attr, preload_main, NULL);
+    pthread_attr_destroy(&attr);
+}
+
+void ct_vdb_preload(void)
+{
+    static pthread_once_t started = PTHREAD_ONCE_INIT;
+    pthread_once(&started, start_preload);
+}
+
 int ct_vdb_available(char *err, size_t errlen)
 {
     pthread_once(&load_once, load);

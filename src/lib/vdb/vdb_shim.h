@@ -46,6 +46,11 @@ void ct_vdb_destroy(ct_vdb *v);
 /* 0 if the module is (or can now be) loaded, else -1 and the reason in err.
  * Thread-safe; the module is loaded at most once and never unloaded. */
 int ct_vdb_available(char *err, size_t errlen);
+/* Starts loading the module on a thread of its own (once; if no thread can
+ * be made, it loads on first use): a job that will write a .vdb calls it
+ * before its single-threaded set-up, so the ~40 ms of dynamic loading run
+ * on the other core. ct_vdb_available() then waits for it. */
+void ct_vdb_preload(void);
 
 /* The module's one exported symbol, "ct_vdb_module_v1": the functions above
  * (but ct_vdb_available) in this order. abi must equal CT_VDB_MODULE_ABI. */
