@@ -58,7 +58,7 @@ size_t ct_job_memory(const ct_job *j)
     double slots = (depths > 1 ? 2.0 * threads : 1.0) * e * nn * ch;
     double s = j->rays ? (double)j->rays : 1;
     double rays = j->propagator == CT_PROP_RAY ? 40.0 * nn * s * s + 3 * 8 * nn * s * s
-                : j->propagator == CT_PROP_BEAM ? 40.0 * nn * s * s + 3 * 8 * nn * s * s : 0;  /* + the interpolant while set */
+                : j->propagator == CT_PROP_BEAM ? 32.0 * nn * s * s + 3 * 8 * nn * s * s : 0;  /* + the interpolant while set */
     double resample = m < n ? 8 * nn + half + half_m + 8.0 * m * m * ch + (ch > 1 ? 16 * nn : 0) : 0;
     double writers = 0, vdb_module = 0;
     struct ct_size_in size = ct_job_size_in(j);

@@ -73,7 +73,8 @@ struct ct_beams {
     size_t n, s, m;    /* N pixels, S x S cells per pixel, M = S N vertices per side */
     double reach;      /* the largest lateral travel per meter of depth [pixels / m] */
     double drift[2];   /* the mean lateral travel per meter of depth [pixels / m] (x, y) */
-    double *bx, *by;   /* M x M: vertex (i, j) at depth 0 [pixels, +1/2]: i / S + h t_x / dx */
+    double *h;         /* M x M: the surface's height at vertex (i, j) [m]; at depth 0 the vertex
+                          lies at (i / S + 1/2 + h t_x, j / S + 1/2 + h t_y) [pixels] (map_row()) */
     double *tx, *ty;   /* lateral travel per meter of depth [pixels / m] */
     double *power;     /* M x (M + 1): power intercepted around each vertex,
                           relative to flat, times its cell's area in pixels
@@ -137,10 +138,10 @@ ct_status ct_beams_create(size_t n, size_t s, ct_beams **out)
     ct_beams *b = calloc(1, sizeof *b);
     if (!b) CT_FAIL(CT_ENOMEM, "beams: out of memory");
     b->n = n, b->s = s, b->m = m;
-    b->bx = ct_alloc_big(mm * sizeof *b->bx), b->by = ct_alloc_big(mm * sizeof *b->by);
+    b->h = ct_alloc_big(mm * sizeof *b->h);
     b->tx = ct_alloc_big(mm * sizeof *b->tx), b->ty = ct_alloc_big(mm * sizeof *b->ty);
     b->power = ct_alloc_big(m * (m + 1) * sizeof *b->power);
-    if (!b->bx || !b->by || !b->tx || !b->ty || !b->power) {
+    if (!b->h || !b->tx || !b->ty || !b->power) {
         ct_beams_destroy(b);
         CT_FAIL(CT_ENOMEM, "beams: out of memory for %zu x %zu beams", m, m);
     }
@@ -150,7 +151,7 @@ ct_status ct_beams_create(size_t n, size_t s, ct_beams **out)
 void ct_beams_destroy(ct_beams *b)
 {
     if (!b) return;
-    ct_free_big(b->bx), ct_free_big(b->by), ct_free_big(b->tx), ct_free_big(b->ty), ct_free_big(b->power);
+    ct_free_big(b->h), ct_free_big(b->tx), ct_free_big(b->ty), ct_free_big(b->power);
     free(b);
 }
 
@@ -176,8 +177,7 @@ ct_status ct_beams_set_heights(ct_beams *b, const double *h, double tile, const 
         b->ty[v] = ty * per_meter;
         b->reach = fmax(b->reach, fmax(fabs(b->tx[v]), fabs(b->ty[v])));
         sum[0] += b->tx[v], sum[1] += b->ty[v];
-        b->bx[v] = (double)i * step + 0.5 + f[0][v] * b->tx[v];  /* the ray starts on the surface, h above 0 */
-        b->by[v] = (double)j * step + 0.5 + f[0][v] * b->ty[v];
+        b->h[v] = f[0][v];  /* the ray starts on the surface, h above 0 */
         b->power[j * (m + 1) + i] = power * area;
         if (i == 0) b->power[j * (m + 1) + m] = power * area;
     }
@@ -431,16 +431,18 @@ static void point(ct_beam_scratch *s, double x, double y, double p)
 
 /* Vertex row j (0 .. M; row M is row 0 one tile, N pixels, down) at depth
  * z into (vx, vy)[0 .. M], less the whole pixels (sx, sy) the light has
- * drifted on average; column M is column 0 one tile right. */
+ * drifted on average; column M is column 0 one tile right. The start on
+ * the surface is formed here from h, not stored: three arrays streamed
+ * per slice instead of four. */
 CT_HOT static void map_row(const ct_beams *b, size_t j, double z, double sx, double sy, double *restrict vx,
                            double *restrict vy)
 {
     size_t m = b->m, jr = j % m;
-    double shift = (j == m ? (double)b->n : 0) - sy;
-    const double *bx = b->bx + jr * m, *by = b->by + jr * m, *tx = b->tx + jr * m, *ty = b->ty + jr * m;
-    for (size_t i = 0; i < m; i++) {
-        vx[i] = bx[i] + z * tx[i] - sx;
-        vy[i] = by[i] + z * ty[i] + shift;
+    double shift = (j == m ? (double)b->n : 0) - sy, step = 1.0 / (double)b->s, y0 = (double)jr * step + 0.5;
+    const double *h = b->h + jr * m, *tx = b->tx + jr * m, *ty = b->ty + jr * m;
+    for (int i = 0; i < (int)m; i++) {  /* int: converts to double in vectors */
+        vx[i] = ((double)i * step + 0.5 + h[i] * tx[i]) + z * tx[i] - sx;
+        vy[i] = (y0 + h[i] * ty[i]) + z * ty[i] + shift;
     }
     vx[m] = vx[0] + (double)b->n;
     vy[m] = vy[0];
