@@ -98,6 +98,10 @@ static inline size_t ct_saturate_size(double bytes) { return bytes < 0x1p64 - 0x
 
 /* The mode a new file gets here (0666 less the umask), for temporaries. */
 unsigned ct_default_file_mode(void);
+/* Starts writing fp's data to the disk without waiting (Linux:
+ * sync_file_range; elsewhere nothing), so that the fsync at commit finds
+ * little left: a 64 MiB .npy on this machine's disk waited ~40 ms there. */
+void ct_start_writeback(FILE *fp);
 /* fsync a file written under tmp (path names it in messages). */
 ct_status ct_fsync_path(const char *tmp, const char *path);
 

@@ -4,7 +4,7 @@
  * (same file system, so rename is atomic) and is renamed only after every
  * write, the flush and the sync have succeeded.
  */
-#define _POSIX_C_SOURCE 200809L
+#define _GNU_SOURCE  /* sync_file_range */
 #include "internal.h"
 
 #include <errno.h>
@@ -79,6 +79,15 @@ ct_status ct_fileset_add(ct_fileset *s, const char *path, char **tmp_out)
     s->count++;
     *tmp_out = tmp;
     return CT_OK;
+}
+
+void ct_start_writeback(FILE *fp)
+{
+#ifdef SYNC_FILE_RANGE_WRITE
+    if (fflush(fp) == 0) sync_file_range(fileno(fp), 0, 0, SYNC_FILE_RANGE_WRITE);  /* advice: errors show at fsync */
+#else
+    (void)fp;
+#endif
 }
 
 ct_status ct_fsync_path(const char *tmp, const char *path)

@@ -97,7 +97,9 @@ static ct_status npy_slice(void *state, size_t frame, size_t depth, const void *
     (void)frame, (void)depth;
     struct npy *s = state;
     size_t bytes = ct_info_slice_bytes(s->info);
-    return put(s, little_endian(s, slice, bytes), bytes);
+    CT_TRY(put(s, little_endian(s, slice, bytes), bytes));
+    ct_start_writeback(s->fp);
+    return CT_OK;
 }
 
 /* Closes the table and writes the sidecar beside it (committed together). */
