@@ -117,31 +117,46 @@ static void raw_row(const uint16_t *px16, const uint8_t *px8, size_t j, size_t s
     for (size_t i = 0; i < samples; i++) row[2 * i] = (unsigned char)(p[i] >> 8), row[2 * i + 1] = (unsigned char)p[i];
 }
 
-/* in[0..n-1] deflated by zlib with run-length matching at level 1. */
-static int deflate_runs(ct_blob *blob, const unsigned char *in, size_t n)
+/* Deflates the filtered rows into blob->data with zlib's run-length
+ * matching at level 1, row by row (scratch: three rows). */
+static int deflate_runs(ct_blob *blob, const uint16_t *px16, const uint8_t *px8, size_t w, size_t h, size_t c,
+                        unsigned char *scratch)
 {
+    size_t samples = w * c, len = px16 ? 2 * samples : samples, bpp = px16 ? 2 * c : c;
+    unsigned char *prev = scratch, *cur = scratch + len, *out = scratch + 2 * len;
     z_stream z;
     memset(&z, 0, sizeof z);
     if (deflateInit2(&z, 1, Z_DEFLATED, 15, 8, Z_RLE) != Z_OK) return -1;
-    size_t bound = deflateBound(&z, (uLong)n);
-    int rc = ct_blob_reserve((void **)&blob->data, &blob->cap, bound) == 0 ? Z_OK : Z_MEM_ERROR;
-    if (rc == Z_OK) {
-        z.next_in = (unsigned char *)in, z.avail_in = (uInt)n;
-        z.next_out = blob->data, z.avail_out = (uInt)bound;
-        rc = deflate(&z, Z_FINISH);
-        blob->size = bound - z.avail_out;
+    memset(prev, 0, len);
+    int rc = Z_OK;
+    for (size_t j = 0; j <= h && (rc == Z_OK || rc == Z_BUF_ERROR); j++) {
+        int flush = j == h ? Z_FINISH : Z_NO_FLUSH;
+        if (j < h) {
+            raw_row(px16, px8, j, samples, cur);
+            filter_paeth(cur, prev, len, bpp, out);
+            unsigned char *t = prev;
+            prev = cur, cur = t;
+        }
+        z.next_in = out, z.avail_in = j < h ? (uInt)(len + 1) : 0;
+        do {
+            if (ct_blob_reserve((void **)&blob->data, &blob->cap, blob->size + len + 64) != 0) {
+                deflateEnd(&z);
+                return -1;
+            }
+            z.next_out = blob->data + blob->size, z.avail_out = (uInt)(blob->cap - blob->size);
+            rc = deflate(&z, flush);
+            blob->size = blob->cap - z.avail_out;
+        } while (z.avail_out == 0 || (flush == Z_FINISH && rc == Z_OK));
     }
     deflateEnd(&z);
     return rc == Z_STREAM_END ? 0 : -1;
 }
 
-/* Deflates the image's filtered rows into blob->data: all rows filtered
- * into scratch (h rows of 1 + the row's bytes, after two raw rows), then
- * as literals (a slice: deflate.c, blocks of whole rows) or with zlib's
- * run-length matching (the contact sheet and the other whole images,
- * whose flat margins and labels repeat: 6% smaller so). */
-static int deflate_rows(ct_blob *blob, const uint16_t *px16, const uint8_t *px8, size_t w, size_t h, size_t c,
-                        int literal, unsigned char *scratch)
+/* Deflates the filtered rows into blob->data as Huffman-coded literals
+ * (deflate.c), in blocks of whole rows: every row filtered into scratch
+ * first (two raw rows, then h rows of 1 + the row's bytes). */
+static int deflate_literals(ct_blob *blob, const uint16_t *px16, const uint8_t *px8, size_t w, size_t h, size_t c,
+                            unsigned char *scratch)
 {
     size_t samples = w * c, len = px16 ? 2 * samples : samples, bpp = px16 ? 2 * c : c;
     unsigned char *prev = scratch, *cur = scratch + len, *rows = scratch + 2 * len, *out = rows;
@@ -153,8 +168,7 @@ static int deflate_rows(ct_blob *blob, const uint16_t *px16, const uint8_t *px8,
         prev = cur, cur = t;
     }
     size_t block_rows = BLOCK_BYTES / (len + 1) ? BLOCK_BYTES / (len + 1) : 1;
-    return literal ? ct_deflate_literals(blob, rows, h * (len + 1), block_rows * (len + 1))
-                   : deflate_runs(blob, rows, h * (len + 1));
+    return ct_deflate_literals(blob, rows, h * (len + 1), block_rows * (len + 1));
 }
 
 /* A tEXt chunk per key and value of text (key, value, key, value, ...,
@@ -173,15 +187,20 @@ static int put_text(ct_blob *blob, const char *const *text)
 }
 
 /* The encoder's scratch for a w x h image of c channels (16-bit at most):
- * two raw rows and every filtered row. */
-static size_t png_scratch_bytes(size_t w, size_t h, size_t c) { return 2 * (2 * w * c) + h * (2 * w * c + 1); }
+ * two raw rows and every filtered row (literals) or one (run lengths). */
+static size_t png_scratch_bytes(size_t w, size_t h, size_t c, int literal)
+{
+    return 2 * (2 * w * c) + (literal ? h : 1) * (2 * w * c + 1);
+}
 
 /* Encodes a gray (channels 1) or RGB (3) image, interleaved, into
  * blob->data (what names it in messages): 16-bit (px16) or 8-bit (px8)
  * samples, linear (gAMA 1.0) or sRGB-encoded (the sRGB, gAMA and cHRM
  * chunks libpng writes for sRGB), with text chunks (put_text; NULL: none),
- * its rows deflated as literals or with run lengths (deflate_rows()).
- * scratch is png_scratch_bytes(w, h, c) bytes. */
+ * its rows deflated as literals (a slice) or with zlib's run lengths (the
+ * contact sheet and the other whole images, whose flat margins and labels
+ * repeat: 6% smaller so, and streamed row by row). scratch is
+ * png_scratch_bytes(w, h, c, literal) bytes. */
 static ct_status png_encode_as(ct_blob *blob, const char *what, const uint16_t *px16, const uint8_t *px8, size_t w,
                                size_t h, size_t c, int srgb, const char *const *text, int literal,
                                unsigned char *scratch)
@@ -198,7 +217,7 @@ static ct_status png_encode_as(ct_blob *blob, const char *what, const uint16_t *
               (srgb && put_chunk(blob, "sRGB", &intent, 1)) || put_chunk(blob, "gAMA", gama, 4) ||
               (srgb && put_chunk(blob, "cHRM", chrm, 32)) || put_text(blob, text);
     ct_blob z = {0};
-    bad = bad || deflate_rows(&z, px16, px8, w, h, c, literal, scratch) || put_chunk(blob, "IDAT", z.data, z.size) ||
+    bad = bad || (literal ? deflate_literals : deflate_runs)(&z, px16, px8, w, h, c, scratch) || put_chunk(blob, "IDAT", z.data, z.size) ||
           put_chunk(blob, "IEND", NULL, 0);
     ct_blob_free(&z);
     if (bad) CT_FAIL(CT_ENOMEM, "%s: PNG encoding: out of memory", what);
@@ -217,7 +236,7 @@ static ct_status png_write(const char *tmp, const char *path, const uint16_t *px
                            size_t h, size_t c)
 {
     ct_blob blob = {0};
-    unsigned char *row = malloc(png_scratch_bytes(w, h, c));
+    unsigned char *row = malloc(png_scratch_bytes(w, h, c, 0));
     ct_status st = row ? png_encode(&blob, path, px16, px8, w, h, c, row) : ct_fail(CT_ENOMEM, "%s: out of memory", path);
     if (st == CT_OK) st = ct_blob_write_file(tmp, path, &blob);
     free(row);
@@ -422,7 +441,8 @@ static ct_status png_encode_slice(const void *state, size_t frame, size_t depth,
     size_t n = s->info->n, c = ct_info_channels(s->info), count = n * n * c;
     size_t thumb_bytes = s->sheet.thumb * s->sheet.thumb * c * sizeof(uint16_t);
     /* scratch: the floats to select from, the pixels, the encoder's rows */
-    if (ct_blob_reserve(&blob->scratch, &blob->scratch_cap, count * (sizeof(float) + sizeof(uint16_t)) + png_scratch_bytes(n, n, c)) != 0 ||
+    size_t scratch = count * (sizeof(float) + sizeof(uint16_t)) + png_scratch_bytes(n, n, c, 1);
+    if (ct_blob_reserve(&blob->scratch, &blob->scratch_cap, scratch) != 0 ||
         ct_blob_reserve(&blob->aux, &blob->aux_cap, thumb_bytes) != 0)
         CT_FAIL(CT_ENOMEM, "%s: out of memory", s->path);
     float *sorted = blob->scratch;
@@ -477,7 +497,7 @@ static ct_status png_slice_encoded(void *state, size_t frame, size_t depth, cons
     else snprintf(suffix, sizeof suffix, ".sheet.png");
     struct sheet *sh = &s->sheet;
     size_t c = sh->channels;
-    unsigned char *row = malloc(png_scratch_bytes(sh->width, sh->height, c));
+    unsigned char *row = malloc(png_scratch_bytes(sh->width, sh->height, c, 0));
     ct_status st = row ? png_encode(&s->own, s->path, sh->pixels, NULL, sh->width, sh->height, c, row)
                        : ct_fail(CT_ENOMEM, "%s: out of memory", s->path);
     free(row);
