@@ -97,7 +97,7 @@ static inline int paeth(int a, int b, int c)
 
 /* out[0] = 4 (Paeth), out[1..len] the filtered bytes of cur; prev is the
  * row above (zeros for the first), bpp the bytes per pixel. */
-static void filter_paeth(const unsigned char *restrict cur, const unsigned char *restrict prev, size_t len, size_t bpp,
+CT_HOT static void filter_paeth(const unsigned char *restrict cur, const unsigned char *restrict prev, size_t len, size_t bpp,
                          unsigned char *restrict out)
 {
     out[0] = 4;
@@ -319,7 +319,7 @@ static double tone_map(const ct_table_info *info, size_t depth, const void *slic
     for (size_t i = 0; i < count; i++) {
         double v = ct_slice_value(info, slice, i) * gain;
         v = v > 65535.0 ? 65535.0 : v > 0 ? v : 0.0;  /* NaN -> 0 */
-        image[i] = (uint16_t)((v + 0x1.8p52) - 0x1.8p52);  /* to nearest, ties to even, as rint: v < 2^51 */
+        image[i] = (uint16_t)ct_round_even(v);
     }
     return white;
 }
@@ -334,8 +334,8 @@ static void encode_samples(const ct_output_options *op, uint16_t *image, size_t 
     for (size_t i = 0; i < count; i++) {
         double v = image[i] / 65535.0;
         if (op->png_srgb) v = ct_srgb_encode(v);
-        if (op->png_bits == 8) px8[i] = (uint8_t)__builtin_rint(v * 255.0);  /* i bytes behind: never ahead */
-        else image[i] = (uint16_t)__builtin_rint(v * 65535.0);
+        if (op->png_bits == 8) px8[i] = (uint8_t)ct_round_even(v * 255.0);  /* i bytes behind: never ahead */
+        else image[i] = (uint16_t)ct_round_even(v * 65535.0);
     }
 }
 
@@ -385,7 +385,7 @@ static void thumbnail(const struct sheet *sh, size_t n, const uint16_t *image, u
                 size_t count = 0;
                 for (size_t j = ty * f; j < ty * f + f && j < n; j++)
                     for (size_t i = tx * f; i < tx * f + f && i < n; i++) sum += image[(j * n + i) * c + k], count++;
-                thumb[(ty * sh->thumb + tx) * c + k] = (uint16_t)lrint(sum / (double)count);
+                thumb[(ty * sh->thumb + tx) * c + k] = (uint16_t)ct_round_even(sum / (double)count);
             }
 }
 

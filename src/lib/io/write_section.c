@@ -62,7 +62,7 @@ static ct_status line_png(const char *tmp, const char *path, const ct_table_info
     for (size_t i = 0; i < count; i++) sorted[i] = (float)value(in, data, i);
     double white = ct_percentile(sorted, count, ct_png_percentile(&in->options));
     double gain = exp2(in->options.png_exposure) / (white > 0 ? white : 1.0) * 65535.0;
-    for (size_t i = 0; i < count; i++) px[i] = (uint16_t)lrint(fmin(65535.0, fmax(0.0, value(in, data, i) * gain)));
+    for (size_t i = 0; i < count; i++) px[i] = (uint16_t)ct_round_even(fmin(65535.0, fmax(0.0, value(in, data, i) * gain)));
     ct_status st = ct_png_write_gray16(tmp, path, px, in->n, in->depth_count);
     free(sorted), free(px);
     return st;
