@@ -117,26 +117,34 @@ static void raw_row(const uint16_t *px16, const uint8_t *px8, size_t j, size_t s
     for (size_t i = 0; i < samples; i++) row[2 * i] = (unsigned char)(p[i] >> 8), row[2 * i + 1] = (unsigned char)p[i];
 }
 
+/* Row j of a w x h image of c channels, filtered into out (1 + its
+ * bytes); rows[0] holds row j - 1's raw bytes (zeros are taken for j = 0),
+ * rows[1] is room for row j's, and the two are swapped for the next row. */
+static void filter_row(const uint16_t *px16, const uint8_t *px8, size_t w, size_t c, size_t j, unsigned char *rows[2],
+                       unsigned char *out)
+{
+    size_t samples = w * c, len = px16 ? 2 * samples : samples;
+    if (j == 0) memset(rows[0], 0, len);
+    raw_row(px16, px8, j, samples, rows[1]);
+    filter_paeth(rows[1], rows[0], len, px16 ? 2 * c : c, out);
+    unsigned char *t = rows[0];
+    rows[0] = rows[1], rows[1] = t;
+}
+
 /* Deflates the filtered rows into blob->data with zlib's run-length
  * matching at level 1, row by row (scratch: three rows). */
 static int deflate_runs(ct_blob *blob, const uint16_t *px16, const uint8_t *px8, size_t w, size_t h, size_t c,
                         unsigned char *scratch)
 {
-    size_t samples = w * c, len = px16 ? 2 * samples : samples, bpp = px16 ? 2 * c : c;
-    unsigned char *prev = scratch, *cur = scratch + len, *out = scratch + 2 * len;
+    size_t len = (px16 ? 2 : 1) * w * c;
+    unsigned char *rows[2] = {scratch, scratch + len}, *out = scratch + 2 * len;
     z_stream z;
     memset(&z, 0, sizeof z);
     if (deflateInit2(&z, 1, Z_DEFLATED, 15, 8, Z_RLE) != Z_OK) return -1;
-    memset(prev, 0, len);
     int rc = Z_OK;
     for (size_t j = 0; j <= h && (rc == Z_OK || rc == Z_BUF_ERROR); j++) {
         int flush = j == h ? Z_FINISH : Z_NO_FLUSH;
-        if (j < h) {
-            raw_row(px16, px8, j, samples, cur);
-            filter_paeth(cur, prev, len, bpp, out);
-            unsigned char *t = prev;
-            prev = cur, cur = t;
-        }
+        if (j < h) filter_row(px16, px8, w, c, j, rows, out);
         z.next_in = out, z.avail_in = j < h ? (uInt)(len + 1) : 0;
         do {
             if (ct_blob_reserve((void **)&blob->data, &blob->cap, blob->size + len + 64) != 0) {
@@ -158,17 +166,11 @@ static int deflate_runs(ct_blob *blob, const uint16_t *px16, const uint8_t *px8,
 static int deflate_literals(ct_blob *blob, const uint16_t *px16, const uint8_t *px8, size_t w, size_t h, size_t c,
                             unsigned char *scratch)
 {
-    size_t samples = w * c, len = px16 ? 2 * samples : samples, bpp = px16 ? 2 * c : c;
-    unsigned char *prev = scratch, *cur = scratch + len, *rows = scratch + 2 * len, *out = rows;
-    memset(prev, 0, len);
-    for (size_t j = 0; j < h; j++, out += len + 1) {
-        raw_row(px16, px8, j, samples, cur);
-        filter_paeth(cur, prev, len, bpp, out);
-        unsigned char *t = prev;
-        prev = cur, cur = t;
-    }
+    size_t len = (px16 ? 2 : 1) * w * c;
+    unsigned char *rows[2] = {scratch, scratch + len}, *filtered = scratch + 2 * len;
+    for (size_t j = 0; j < h; j++) filter_row(px16, px8, w, c, j, rows, filtered + j * (len + 1));
     size_t block_rows = BLOCK_BYTES / (len + 1) ? BLOCK_BYTES / (len + 1) : 1;
-    return ct_deflate_literals(blob, rows, h * (len + 1), block_rows * (len + 1));
+    return ct_deflate_literals(blob, filtered, h * (len + 1), block_rows * (len + 1));
 }
 
 /* A tEXt chunk per key and value of text (key, value, key, value, ...,

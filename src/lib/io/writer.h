@@ -101,13 +101,13 @@ static inline size_t ct_info_slice_bytes(const ct_table_info *info)
     return ct_info_channels(info) * info->n * info->n * (info->precision == CT_DOUBLE ? sizeof(double) : sizeof(float));
 }
 
-/* Value k of a slice (any precision) as a double. */
 /* v rounded to the nearest integer, ties to even, for 0 <= v < 2^51:
  * what rint() and lrint() give in the default rounding mode, without the
  * call, so that a quantizing loop vectorizes (adding and removing 1.5 x
  * 2^52 leaves the integer; -std=c11 keeps GCC from folding it away). */
 static inline double ct_round_even(double v) { return (v + 0x1.8p52) - 0x1.8p52; }
 
+/* Value k of a slice (any precision) as a double. */
 static inline double ct_slice_value(const ct_table_info *info, const void *slice, size_t k)
 {
     return info->precision == CT_DOUBLE ? ((const double *)slice)[k] : ((const float *)slice)[k];

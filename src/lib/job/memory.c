@@ -53,7 +53,7 @@ size_t ct_job_memory(const ct_job *j)
     double propagator = geometric ? 0 : 2.0 * e * nn + tables;
     double workspace = geometric ? 0 : 2.0 * e * n * ld + 2.0 * e * col_ld * block;
     if (j->sun.radius_deg > 0) workspace += 12 * nn + half;          /* the sun's disk filter */
-    if (j->propagator == CT_PROP_BEAM) workspace += 8 * n * (n + 2 * fmin(floor(n / 2), CT_BEAM_MARGIN)) + 76 * n * (j->rays ? (double)j->rays : 1) + 30000;
+    if (j->propagator == CT_PROP_BEAM) workspace += 8 * n * (n + 2.0 * (double)(n <= CT_MAX_N ? ct_beam_margin((size_t)n) : CT_BEAM_MARGIN)) + 76 * n * (j->rays ? (double)j->rays : 1) + 30000;
     if (ch > 1) workspace += e * nn;  /* each channel's slice before interleaving */
     double slots = (depths > 1 ? 2.0 * threads : 1.0) * e * nn * ch;
     double s = j->rays ? (double)j->rays : 1;

@@ -35,7 +35,7 @@
  * along x each row of the accumulator has a margin either side of the
  * tile (ct_beam_margin() columns), so a part that crosses the seam by up
  * to that is drawn as it lies, and the margins are folded onto the tile
- * once, when the row is summed (sum_row()); only the rare part that
+ * once, when the rows are summed (sum_rows_*()); only the rare part that
  * reaches further folds onto the tile as it is added, with a per-row
  * constant that restores the running sum (add_folded()).
  * Sums are in double; a triangle whose image has collapsed (area below
@@ -223,8 +223,8 @@ ct_status ct_beam_scratch_create(const ct_beams *b, ct_beam_scratch **out)
     s->long_edges = calloc(1, sizeof *s->long_edges);
     int parts = parts_init(&s->batch) && parts_init(&s->block) && parts_init(&s->long_parts);
     if (s->acc) memset(s->acc, 0, n * s->width * sizeof *s->acc);
-    if (!s->acc || !s->left || !s->head || !s->right || !s->row_base || !s->vx || !s->vy || !s->wa || !s->wb || !s->wb_prev ||
-        !s->area_a || !s->area_b || !s->slow || !s->folded || !s->long_edges || !parts) {
+    if (!s->acc || !s->left || !s->head || !s->right || !s->row_base || !s->vx || !s->vy || !s->wa || !s->wb ||
+        !s->wb_prev || !s->area_a || !s->area_b || !s->slow || !s->folded || !s->long_edges || !parts) {
         ct_beam_scratch_destroy(s);
         CT_FAIL(CT_ENOMEM, "beams: out of memory for a %zu x %zu slice", n, n);
     }
@@ -235,7 +235,8 @@ void ct_beam_scratch_destroy(ct_beam_scratch *s)
 {
     if (!s) return;
     ct_free_big(s->acc), free(s->left), free(s->head), free(s->right), free(s->row_base), free(s->vx), free(s->vy);
-    free(s->wa_pad), free(s->wb), free(s->wb_prev), free(s->area_a), free(s->area_b), free(s->slow), free(s->folded), free(s->long_edges), free(s->batch.lo), free(s->block.lo);
+    free(s->wa_pad), free(s->wb), free(s->wb_prev), free(s->area_a), free(s->area_b), free(s->slow), free(s->folded);
+    free(s->long_edges), free(s->batch.lo), free(s->block.lo);
     free(s->long_parts.lo), free(s->batch.live), free(s->block.live), free(s->long_parts.live);
     free(s);
 }
