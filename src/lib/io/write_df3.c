@@ -113,7 +113,9 @@ void ct_df3_quantize(const float *lum, size_t count, double max, int bits, unsig
 {
     double top = bits == 16 ? 65535.0 : 255.0, scale = max > 0 ? top / max : 0;
     for (size_t i = 0; i < count; i++) {
-        unsigned v = (unsigned)ct_round_even(fmin(top, fmax(0.0, lum[i] * scale)));
+        double x = lum[i] * scale;  /* clamped as fmin(top, fmax(0, x)), NaN to 0, without two libm calls */
+        x = x > 0 ? x : 0;
+        unsigned v = (unsigned)ct_round_even(x < top ? x : top);
         if (bits == 16) out[2 * i] = (unsigned char)(v >> 8), out[2 * i + 1] = (unsigned char)v;
         else out[i] = (unsigned char)v;
     }

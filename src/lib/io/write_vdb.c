@@ -6,7 +6,8 @@
  * index (i, j, k) = (x, y, depth index), voxel size (dx, dx, dz), world
  * (x, y, z) = (i dx, j dx, depth): world +z points down from the water
  * surface (rotate by 180 degrees about x for a z-up scene). Slices go into
- * the tree as they arrive. Files, for -o NAME.vdb: NAME.vdb, or one per
+ * the tree as they arrive; a still's tree goes to its file at the finish,
+ * an animation's at each frame's last depth. Files, for -o NAME.vdb: NAME.vdb, or one per
  * frame NAME.FFFF.vdb (FFFF from 0001), as Houdini and Blender expect for
  * sequences. Metadata: tile, dx, dz, depths, wavelength, ior, surface and
  * its parameters, seed, time, loop, program version.
@@ -136,10 +137,16 @@ static ct_status vdb_slice(void *state, size_t frame, size_t depth, const void *
     for (size_t i = 0; s->rgb && i < in->n * in->n * ct_info_channels(in); i++)
         s->rgb[i] = (float)ct_slice_value(in, slice, i);
     VDB_TRY(s, ct_vdb_add_slice(s->grid, depth, s->buf, s->rgb, s->err, sizeof s->err));
-    return depth + 1 == in->depth_count ? finish_frame(s, frame) : CT_OK;
+    /* an animation's frame is written (and committed) whole; a still's at
+     * the finish, beside the other outputs' finishes (build.c) */
+    return depth + 1 == in->depth_count && in->animated ? finish_frame(s, frame) : CT_OK;
 }
 
-static ct_status vdb_finish(void *state) { (void)state; return CT_OK; }  /* each frame is written whole */
+static ct_status vdb_finish(void *state)
+{
+    struct vdb *s = state;
+    return s->grid ? finish_frame(s, 0) : CT_OK;
+}
 
 /* The whole volume, as float (x1.08 for the tree), a colour table's vec3
  * grid beside it, and two slice buffers; Blosc barely compresses. */

@@ -737,6 +737,43 @@ static ct_status prepare_delivery(struct run *r, const ct_table_info *info)
     return CT_OK;
 }
 
+/* Each output's finish on a thread of its own: what a writer keeps to the
+ * end (a .vdb's tree through Blosc, a .df3's quantized volume, a file set's
+ * commit) ran one after another on one core while the other waited: ~0.2 s
+ * of a 64-depth 512^2 build of all five formats. The first failure in
+ * output order is the run's. */
+struct finishing {
+    struct run *run;
+    ct_status status;
+    char message[512];
+};
+
+static void finish_range(void *ctx, size_t begin, size_t end)
+{
+    struct finishing *f = ctx;
+    for (size_t o = begin; o < end; o++) {
+        struct run *r = f[o].run;
+        double t0 = ct_wall_seconds();
+        f[o].status = ct_writer_finish(r->writers[o]);
+        r->write_seconds[o] += ct_wall_seconds() - t0;
+        if (f[o].status != CT_OK) snprintf(f[o].message, sizeof f[o].message, "%s", ct_last_error());
+    }
+}
+
+static ct_status finish_writers(struct run *r)
+{
+    size_t count = r->job->output_count;
+    struct finishing *f = calloc(count ? count : 1, sizeof *f);
+    if (!f) CT_FAIL(CT_ENOMEM, "out of memory");
+    for (size_t o = 0; o < count; o++) f[o].run = r;
+    ct_parallel_for(count > CT_MAX_THREADS ? CT_MAX_THREADS : (int)count, count, finish_range, f);
+    ct_status st = CT_OK;
+    for (size_t o = 0; o < count && st == CT_OK; o++)
+        if (f[o].status != CT_OK) st = ct_fail(f[o].status, "%s", f[o].message);
+    free(f);
+    return st;
+}
+
 static ct_status run_frames(struct run *r, const ct_table_info *info)
 {
     const ct_job *j = r->job;
@@ -751,11 +788,7 @@ static ct_status run_frames(struct run *r, const ct_table_info *info)
         }
         for (size_t o = 0; o < j->output_count; o++) CT_TRY(ct_writer_skip_frame(r->writers[o], r->frame));
     }
-    for (size_t o = 0; o < j->output_count; o++) {
-        double t0 = ct_wall_seconds();
-        CT_TRY(ct_writer_finish(r->writers[o]));
-        r->write_seconds[o] += ct_wall_seconds() - t0;
-    }
+    CT_TRY(finish_writers(r));
     report_writing(r);
     if (j->surface_out && !j->animated && frame_depths(j, 0).count && frame_depths(j, 0).first == 0)
         /* frame 0's heights, still in r->h, by whoever builds its first depth */

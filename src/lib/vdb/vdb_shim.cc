@@ -1,6 +1,8 @@
 // vdb_shim.cc -- the only C++ in caustab: a FloatGrid filled slice by slice
-// (tools::copyFromDense of one z plane at a time, so the dense table is
-// never held) and written with Blosc. Exceptions stop at this boundary.
+// (tools::copyFromDense of a leaf's depth of planes at a time, so the dense
+// table is never held) and written in OpenVDB's format with Blosc, its
+// leaves compressed once each and in parallel (Writer, below). Exceptions
+// stop at this boundary.
 // Built as its own shared module (libcaustab-vdb.so) that exports one
 // symbol, the function table ct_vdb_module_v1; vdb_module.c loads it the
 // first time a .vdb is read or written, so nothing of OpenVDB, TBB or the
@@ -8,8 +10,11 @@
 #include "vdb_shim.h"
 
 #include <openvdb/openvdb.h>
-#include <openvdb/io/Stream.h>
+#include <openvdb/io/Archive.h>
+#include <openvdb/io/GridDescriptor.h>
 #include <openvdb/tools/Dense.h>
+
+#include <tbb/parallel_for.h>
 
 #include <algorithm>
 #include <cerrno>
@@ -21,6 +26,7 @@
 #include <string>
 #include <exception>
 #include <mutex>
+#include <sstream>
 #include <vector>
 
 // Slices are gathered a leaf deep (8 planes) before they go into the tree:
@@ -163,10 +169,96 @@ static int shim_meta_string(ct_vdb *v, const char *name, const char *value, char
     return guarded(err, errlen, [&] { meta<openvdb::StringMetadata>(v, name, std::string(value)); });
 }
 
+// The grids in OpenVDB's stream format (what io::Stream writes: the
+// header, the grids' descriptors, metadata with the file statistics,
+// transform, topology, Blosc-compressed leaves), but without the
+// "file_delayed_load" metadata: to fill it, OpenVDB 10's Archive::writeGrid
+// compresses every leaf once more only to learn its size (measured: a
+// third of a 512^2 x 64 .vdb's writing time). Readers treat that metadata
+// as optional (io::File, pyopenvdb, vdb_print and Blender read the result).
+class Writer : public openvdb::io::Archive
+{
+public:
+    void write(std::ostream &os, const openvdb::GridCPtrVec &grids) const
+    {
+        namespace io = openvdb::io;
+        io::StreamMetadata::Ptr file_meta(new io::StreamMetadata);
+        io::setStreamMetadataPtr(os, file_meta, /*transfer=*/false);
+        io::setDataCompression(os, compression());
+        io::setWriteGridStatsMetadata(os, true);
+        writeHeader(os, /*seekable=*/false);
+        openvdb::MetaMap().writeMeta(os);
+        int32_t count = (int32_t)grids.size();
+        os.write(reinterpret_cast<const char *>(&count), sizeof count);
+        for (const auto &grid : grids) {
+            write_grid(os, *grid, file_meta);
+            io::setDataCompression(os, compression());  // mask compression is set per grid
+        }
+        io::clearStreamMetadataPtr(os);
+    }
+
+private:
+    void write_grid(std::ostream &os, const openvdb::GridBase &grid, openvdb::io::StreamMetadata::Ptr &file_meta) const
+    {
+        namespace io = openvdb::io;
+        io::StreamMetadata::Ptr meta(new io::StreamMetadata(*file_meta));  // per grid, as OpenVDB does
+        meta->setHalfFloat(grid.saveFloatAsHalf());
+        meta->gridMetadata() = static_cast<const openvdb::MetaMap &>(grid);
+        io::setStreamMetadataPtr(os, meta, /*transfer=*/false);
+        io::GridDescriptor gd(grid.getName(), grid.type(), grid.saveFloatAsHalf());
+        gd.writeHeader(os);
+        gd.writeStreamPos(os);  // offsets are 0 in a stream that does not seek
+        setGridCompression(os, grid);
+        // the file statistics (bounding box, voxel count, memory) on a
+        // shallow copy that shares the tree, as Archive::writeGrid does
+        auto stats = openvdb::ConstPtrCast<openvdb::GridBase>(grid.copyGrid());
+        stats->addStatsMetadata();
+        stats->insertMeta(openvdb::GridBase::META_FILE_COMPRESSION,
+                          openvdb::StringMetadata(io::compressionToString(io::getDataCompression(os))));
+        stats->writeMeta(os);
+        grid.writeTransform(os);
+        grid.writeTopology(os);
+        if (auto *g = dynamic_cast<const openvdb::FloatGrid *>(&grid)) write_leaves(os, *g);
+        else if (auto *c = dynamic_cast<const openvdb::Vec3SGrid *>(&grid)) write_leaves(os, *c);
+        else grid.writeBuffers(os);
+        io::setStreamMetadataPtr(os, file_meta, /*transfer=*/false);
+    }
+
+    // What Grid::writeBuffers writes -- every leaf's value mask and
+    // compressed values, in the tree's order (root table, then each
+    // internal node's children) -- with the leaves compressed on TBB's
+    // threads a batch at a time: Blosc on one thread was the serial tail
+    // of a run (~0.25 s of a 512^2 x 64 build). Each batch's leaves go
+    // into a string stream that carries the file stream's state (iword and
+    // pword: compression, background, metadata), so the bytes are the
+    // serial writer's.
+    template <class GridT> static void write_leaves(std::ostream &os, const GridT &grid)
+    {
+        using LeafT = typename GridT::TreeType::LeafNodeType;
+        std::vector<const LeafT *> leaves;
+        leaves.reserve(grid.tree().leafCount());
+        for (auto it = grid.tree().cbeginLeaf(); it; ++it) leaves.push_back(it.getLeaf());
+        constexpr size_t kBatch = 2048, kParts = 16;  // 4 MiB of floats a batch, 16 parts to share
+        const bool half = grid.saveFloatAsHalf();
+        std::vector<std::string> parts(kParts);
+        for (size_t first = 0; first < leaves.size(); first += kBatch) {
+            size_t count = std::min(kBatch, leaves.size() - first);
+            tbb::parallel_for(size_t(0), kParts, [&](size_t p) {
+                std::ostringstream part;
+                part.copyfmt(os);
+                part.exceptions(std::ios::goodbit);
+                for (size_t i = first + count * p / kParts; i < first + count * (p + 1) / kParts; i++)
+                    leaves[i]->writeBuffers(part, half);
+                parts[p] = std::move(part).str();
+            });
+            for (const auto &part : parts) os.write(part.data(), (std::streamsize)part.size());
+        }
+    }
+};
+
 // io::File writes through an ofstream whose failures it never checks: on
 // a full disk it returned success with a truncated file. So the grids go
-// through io::Stream into an ofstream of ours that throws on any failure
-// (io::File, pyopenvdb and vdb_print read the result: the same format).
+// into an ofstream of ours that throws on any failure.
 static int shim_write(ct_vdb *v, const char *path, char *err, size_t errlen)
 {
     return guarded(err, errlen, [&] {
@@ -176,11 +268,11 @@ static int shim_write(ct_vdb *v, const char *path, char *err, size_t errlen)
         errno = 0;
         try {
             os.open(path, std::ios::out | std::ios::binary | std::ios::trunc);
-            openvdb::io::Stream stream(os);
-            stream.setCompression(openvdb::io::COMPRESS_BLOSC | openvdb::io::COMPRESS_ACTIVE_MASK);
-            openvdb::GridPtrVec grids{v->grid};
+            Writer writer;
+            writer.setCompression(openvdb::io::COMPRESS_BLOSC | openvdb::io::COMPRESS_ACTIVE_MASK);
+            openvdb::GridCPtrVec grids{v->grid};
             if (v->color) grids.push_back(v->color);
-            stream.write(grids);
+            writer.write(os, grids);
             os.close();
         } catch (const std::ios_base::failure &) {  // "basic_ios::clear" hides the reason
             throw std::runtime_error(std::string("write failed: ") + std::strerror(errno ? errno : EIO));
