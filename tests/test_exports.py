@@ -68,6 +68,32 @@ def test_vdb(t, table, depths):
         ok = px[:, :, :3].max() > 0.01
     check(ok, "vdb_render renders the table to a non-empty image", r.stderr)
     test_vdb_tolerance_and_up(t, vdb)
+    test_vdb_many_leaves(t, vdb)
+
+
+def test_vdb_many_leaves(t, vdb):
+    """A table of more leaves than the writer compresses at once (2048), with
+    partial leaves at every edge, and a colour grid: values and active voxels
+    read back by pyopenvdb equal the .npy exactly, the grids' leaf counts the
+    table's 8^3 blocks."""
+    npy, out = os.path.join(t, "big.npy"), os.path.join(t, "big.vdb")
+    build("--size", "300", "--depths", "0.1:1.5:21", "--channels", "rgb", "-o", npy, "-o", out)
+    table = np.load(npy)  # [depth][y][x][rgb]
+    grids, _ = vdb.readAll(out)
+    by = {g.name: g for g in grids}
+    blocks = 38 * 38 * 3  # ceil(300 / 8)^2 x ceil(21 / 8)
+    check(by["density"].leafCount() == blocks and by["Cd"].leafCount() == blocks and blocks > 2048,
+          "VDB of %d leaves in each grid (more than a batch of 2048)" % blocks,
+          (by["density"].leafCount(), by["Cd"].leafCount()))
+    cd = np.zeros((300, 300, 21, 3), dtype=np.float32)
+    by["Cd"].copyToArray(cd, ijk=(0, 0, 0))
+    lum = np.zeros((300, 300, 21), dtype=np.float32)
+    by["density"].copyToArray(lum, ijk=(0, 0, 0))
+    want = (0.2126 * table[..., 0].astype(np.float64) + 0.7152 * table[..., 1] + 0.0722 * table[..., 2])
+    check(np.array_equal(np.transpose(cd, (2, 1, 0, 3)), table)
+          and np.abs(np.transpose(lum, (2, 1, 0)) - want).max() < 1e-5 * want.max()
+          and by["density"].activeVoxelCount() == np.count_nonzero(want != 0),
+          "many-leaf VDB: Cd equals the npy exactly, density its luminance, every nonzero voxel active (pyopenvdb)")
 
 
 def test_vdb_tolerance_and_up(t, vdb):
