@@ -11,9 +11,30 @@
 #include <stdlib.h>
 #include <unistd.h>
 
+/* glibc's malloc on transparent huge pages for the commands that build: on
+ * this project's machines (VMs) the first touch of a 4 KiB page costs ~9 us
+ * and of a 2 MiB page ~0.1 ms, and a build touches hundreds of MiB it
+ * mallocs (OpenVDB's leaves, the encoders' buffers, FFTW's): measured, a
+ * 64-depth 512^2 build 12% faster with .npy, 14% with all five formats,
+ * 20% with .vdb (farm-bench, docs/BENCHMARKS.md). glibc reads its tunables
+ * only when a program starts, so the process starts itself once more with
+ * GLIBC_TUNABLES=glibc.malloc.hugetlb=1 -- unless GLIBC_TUNABLES is set
+ * (the user's choice, and what stops a second exec) or valgrind runs the
+ * process (/proc/self/exe would be valgrind's). If the exec fails, the
+ * run goes on as it is. */
+static void start_on_huge_pages(int argc, char **argv)
+{
+    if (argc < 2 || (strcmp(argv[1], "build") != 0 && strcmp(argv[1], "slice") != 0)) return;
+    const char *preload = getenv("LD_PRELOAD");
+    if (getenv("GLIBC_TUNABLES") || (preload && strstr(preload, "vgpreload"))) return;
+    if (setenv("GLIBC_TUNABLES", "glibc.malloc.hugetlb=1", 1) != 0) return;
+    execv("/proc/self/exe", argv);
+    unsetenv("GLIBC_TUNABLES");
+}
+
 int cli_ranks_init(int *argc, char ***argv)
 {
-    (void)argc, (void)argv;
+    start_on_huge_pages(*argc, *argv);
     return 1;
 }
 

@@ -238,9 +238,8 @@ int ct_deflate_literals(ct_blob *out, const unsigned char *in, size_t n, size_t 
 {
     if (block == 0 || block > STORED_MAX) block = STORED_MAX;
     size_t blocks = n / block + 1, bound = n + n / 8 + 1024 * blocks + 6;
-    out->size = 0;
-    if (ct_blob_reserve((void **)&out->data, &out->cap, bound) != 0) return -1;
-    struct bitwriter w = {out->data, 0, 0};
+    if (ct_blob_reserve((void **)&out->data, &out->cap, out->size + bound) != 0) return -1;
+    struct bitwriter w = {out->data + out->size, 0, 0};
     *w.out++ = 0x78, *w.out++ = 0x01;  /* deflate, 32 KiB window, the fastest level: (0x7801 % 31 == 0) */
     size_t at = 0;
     do {

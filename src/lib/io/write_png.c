@@ -86,6 +86,18 @@ static int put_chunk(ct_blob *blob, const char type[4], const unsigned char *dat
     return ct_blob_append(blob, head, 8) || (len && ct_blob_append(blob, data, len)) || ct_blob_append(blob, tail, 4);
 }
 
+/* The IDAT chunk that starts at `at`, its data deflated in place behind
+ * its head: its length, and its CRC-32 appended. */
+static int close_idat(ct_blob *blob, size_t at)
+{
+    size_t len = blob->size - at - 8;
+    if (len > 0x7fffffff) return -1;  /* PNG's limit for a chunk */
+    put32(blob->data + at, (uint32_t)len);
+    unsigned char crc[4];
+    put32(crc, (uint32_t)crc32_z(0L, blob->data + at + 4, len + 4));
+    return ct_blob_append(blob, crc, 4);
+}
+
 /* PNG's Paeth predictor with p = a + b - c, as selects (the loop below
  * vectorizes: no byte waits on a filtered one). */
 static inline int paeth(int a, int b, int c)
@@ -131,7 +143,7 @@ static void filter_row(const uint16_t *px16, const uint8_t *px8, size_t w, size_
     rows[0] = rows[1], rows[1] = t;
 }
 
-/* Deflates the filtered rows into blob->data with zlib's run-length
+/* Deflates the filtered rows onto the end of blob->data with zlib's run-length
  * matching at level 1, row by row (scratch: three rows). */
 static int deflate_runs(ct_blob *blob, const uint16_t *px16, const uint8_t *px8, size_t w, size_t h, size_t c,
                         unsigned char *scratch)
@@ -160,7 +172,7 @@ static int deflate_runs(ct_blob *blob, const uint16_t *px16, const uint8_t *px8,
     return rc == Z_STREAM_END ? 0 : -1;
 }
 
-/* Deflates the filtered rows into blob->data as Huffman-coded literals
+/* Deflates the filtered rows onto the end of blob->data as Huffman-coded literals
  * (deflate.c), in blocks of whole rows: every row filtered into scratch
  * first (two raw rows, then h rows of 1 + the row's bytes). */
 static int deflate_literals(ct_blob *blob, const uint16_t *px16, const uint8_t *px8, size_t w, size_t h, size_t c,
@@ -218,10 +230,10 @@ static ct_status png_encode_as(ct_blob *blob, const char *what, const uint16_t *
     int bad = ct_blob_append(blob, signature, 8) || put_chunk(blob, "IHDR", ihdr, 13) ||
               (srgb && put_chunk(blob, "sRGB", &intent, 1)) || put_chunk(blob, "gAMA", gama, 4) ||
               (srgb && put_chunk(blob, "cHRM", chrm, 32)) || put_text(blob, text);
-    ct_blob z = {0};
-    bad = bad || (literal ? deflate_literals : deflate_runs)(&z, px16, px8, w, h, c, scratch) || put_chunk(blob, "IDAT", z.data, z.size) ||
+    size_t at = blob->size;  /* the rows deflated straight into the IDAT chunk, behind its head */
+    bad = bad || ct_blob_append(blob, "\0\0\0\0IDAT", 8) ||
+          (literal ? deflate_literals : deflate_runs)(blob, px16, px8, w, h, c, scratch) || close_idat(blob, at) ||
           put_chunk(blob, "IEND", NULL, 0);
-    ct_blob_free(&z);
     if (bad) CT_FAIL(CT_ENOMEM, "%s: PNG encoding: out of memory", what);
     return CT_OK;
 }

@@ -153,7 +153,8 @@ ct_status ct_exr_write_channels(const char *tmp, const char *path, size_t w, siz
 ct_status ct_png_write_gray16(const char *tmp, const char *path, const uint16_t *px, size_t w, size_t h);
 /* in[0..n-1] as a zlib stream of deflate blocks of at most block bytes
  * (0: the most, 65535) coding literals only, each block with its own
- * Huffman code or stored (deflate.c), into out->data (out->size set).
+ * Huffman code or stored (deflate.c), appended to out->data (out->size
+ * advanced).
  * Returns 0, or -1 out of memory. */
 int ct_deflate_literals(ct_blob *out, const unsigned char *in, size_t n, size_t block);
 /* An 8-bit RGB PNG tagged sRGB: px already encoded (caustab tonemap). */
