@@ -15,6 +15,7 @@ packages=(
   blender                                       # make render-blender and its tests (Cycles, headless)
   gnuplot-nox                                   # scripts/plot.sh: slice maps and focusing curves
   valgrind                                      # make leakcheck
+  strace                                        # tests/cli.sh: the huge-page re-exec, counted
   openmpi-bin libopenmpi-dev                    # make mpi: build/caustab-mpi and its tests (the ordinary build needs no MPI)
 )
 # `setup.sh fuzz` (make fuzz): clang and its sanitizer and libFuzzer runtime

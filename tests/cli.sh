@@ -249,3 +249,21 @@ expect 2 '--frames.*1 \.\. 100000' "frame count past the limit" -- --loop 1 --fr
 expect 2 'needs about .* GiB.*--max-memory' "a terabyte table is refused by the memory budget" -- --size 65536 \
   --depths 0:1:1000000 -o "$T/out/t.vdb"
 expect 2 '--max-memory.*accepted: bytes' "max-memory garbage" -- --max-memory 12Q -o "$O"
+
+# glibc's malloc on huge pages: build and slice start themselves once more
+# with GLIBC_TUNABLES=glibc.malloc.hugetlb=1, not when the user set it, and
+# the table is the same bits either way
+if command -v strace >/dev/null; then
+  execs() { strace -f -qq -e trace=execve "$@" 2>&1 >/dev/null | grep -c 'execve("/proc/self/exe"'; }
+  args=(build --quiet --size 64 --depths 0.1:1:4)
+  once=$(execs "$CT" "${args[@]}" -o "$T/h1.npy")
+  kept=$(execs env GLIBC_TUNABLES= "$CT" "${args[@]}" -o "$T/h2.npy")
+  info=$(execs "$CT" info "$T/h1.npy")
+  if [ "$once" = 1 ] && [ "$kept" = 0 ] && [ "$info" = 0 ] && cmp -s "$T/h1.npy" "$T/h2.npy"; then
+    pass "build re-executes itself once on huge pages (not with GLIBC_TUNABLES set, not for info); same table"
+  else
+    fail "huge-page re-exec" "execs: $once default, $kept with GLIBC_TUNABLES set, $info for info; tables differ: $(cmp "$T/h1.npy" "$T/h2.npy")"
+  fi
+else
+  fail "huge-page re-exec" "strace is not installed (scripts/setup.sh installs it)"
+fi
