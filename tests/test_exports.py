@@ -94,6 +94,13 @@ def test_vdb_many_leaves(t, vdb):
           and np.abs(np.transpose(lum, (2, 1, 0)) - want).max() < 1e-5 * want.max()
           and by["density"].activeVoxelCount() == np.count_nonzero(want != 0),
           "many-leaf VDB: Cd equals the npy exactly, density its luminance, every nonzero voxel active (pyopenvdb)")
+    # z up: index k holds depth 20 - k, so the 8 depths of each flush straddle leaves (13..20, 5..12, 0..4)
+    up = os.path.join(t, "big_up.vdb")
+    build("--size", "300", "--depths", "0.1:1.5:21", "--channels", "rgb", "--vdb-up", "z", "-o", up)
+    cd_up = np.zeros((300, 300, 21, 3), dtype=np.float32)
+    vdb.read(up, "Cd").copyToArray(cd_up, ijk=(0, 0, 0))
+    check(np.array_equal(np.transpose(cd_up, (2, 1, 0, 3))[::-1], table),
+          "many-leaf VDB, z up (depth planes straddling leaves): Cd equals the npy reversed in depth, exactly")
 
 
 def test_vdb_tolerance_and_up(t, vdb):
