@@ -174,8 +174,10 @@ static int shim_meta_string(ct_vdb *v, const char *name, const char *value, char
 // transform, topology, Blosc-compressed leaves), but without the
 // "file_delayed_load" metadata: to fill it, OpenVDB 10's Archive::writeGrid
 // compresses every leaf once more only to learn its size (measured: a
-// third of a 512^2 x 64 .vdb's writing time). Readers treat that metadata
+// 512^2 x 64 .vdb build 7% faster without). Readers treat that metadata
 // as optional (io::File, pyopenvdb, vdb_print and Blender read the result).
+// The grids' names are unique here ("density", "Cd"), so none is renamed
+// as Archive would.
 class Writer : public openvdb::io::Archive
 {
 public:
@@ -245,11 +247,10 @@ private:
             size_t count = std::min(kBatch, leaves.size() - first);
             tbb::parallel_for(size_t(0), kParts, [&](size_t p) {
                 std::ostringstream part;
-                part.copyfmt(os);
-                part.exceptions(std::ios::goodbit);
+                part.copyfmt(os);  // with its exception mask: a part that fails (memory) throws
                 for (size_t i = first + count * p / kParts; i < first + count * (p + 1) / kParts; i++)
                     leaves[i]->writeBuffers(part, half);
-                parts[p] = std::move(part).str();
+                parts[p] = part.str();
             });
             for (const auto &part : parts) os.write(part.data(), (std::streamsize)part.size());
         }
