@@ -53,6 +53,7 @@ struct pngw {
     ct_fileset *files;
     ct_blob own;        /* a slice encoded here (png_slice), then the sheet */
     struct sheet sheet;
+    int sheet_due;      /* a still's sheet is complete: written at the finish */
 };
 
 /* ------------------------------------------------------------ encoding */
@@ -491,7 +492,26 @@ static ct_status add_file(struct pngw *s, const char *suffix, const ct_blob *blo
     return st;
 }
 
-/* Writes an encoded slice; after the last depth, the contact sheet. */
+/* The contact sheet of a frame's depths, encoded and added to the files;
+ * then cleared for the next frame. */
+static ct_status write_sheet(struct pngw *s, size_t frame)
+{
+    char suffix[48];
+    if (s->info->animated) snprintf(suffix, sizeof suffix, ".sheet.%04zu.png", frame + 1);
+    else snprintf(suffix, sizeof suffix, ".sheet.png");
+    struct sheet *sh = &s->sheet;
+    size_t c = sh->channels;
+    unsigned char *row = malloc(png_scratch_bytes(sh->width, sh->height, c, 0));
+    ct_status st = row ? png_encode(&s->own, s->path, sh->pixels, NULL, sh->width, sh->height, c, row)
+                       : ct_fail(CT_ENOMEM, "%s: out of memory", s->path);
+    free(row);
+    if (st == CT_OK) st = add_file(s, suffix, &s->own);
+    if (s->info->animated) memset(sh->pixels, 0, sh->width * sh->height * c * sizeof *sh->pixels);
+    return st;
+}
+
+/* Writes an encoded slice; after an animation's last depth, its contact
+ * sheet (a still's waits for the finish). */
 static ct_status png_slice_encoded(void *state, size_t frame, size_t depth, const ct_blob *blob)
 {
     struct pngw *s = state;
@@ -507,17 +527,8 @@ static ct_status png_slice_encoded(void *state, size_t frame, size_t depth, cons
     if (!wants_sheet(s->info)) return CT_OK;
     sheet_add(s, depth, blob->aux);
     if (depth + 1 < s->info->depth_count) return CT_OK;
-    if (s->info->animated) snprintf(suffix, sizeof suffix, ".sheet.%04zu.png", frame + 1);
-    else snprintf(suffix, sizeof suffix, ".sheet.png");
-    struct sheet *sh = &s->sheet;
-    size_t c = sh->channels;
-    unsigned char *row = malloc(png_scratch_bytes(sh->width, sh->height, c, 0));
-    ct_status st = row ? png_encode(&s->own, s->path, sh->pixels, NULL, sh->width, sh->height, c, row)
-                       : ct_fail(CT_ENOMEM, "%s: out of memory", s->path);
-    free(row);
-    if (st == CT_OK) st = add_file(s, suffix, &s->own);
-    memset(sh->pixels, 0, sh->width * sh->height * c * sizeof *sh->pixels);
-    return st;
+    if (!s->info->animated) return s->sheet_due = 1, CT_OK;  /* at the finish, beside the other outputs' */
+    return write_sheet(s, frame);
 }
 
 static ct_status png_slice(void *state, size_t frame, size_t depth, const void *slice)
@@ -527,7 +538,15 @@ static ct_status png_slice(void *state, size_t frame, size_t depth, const void *
     return png_slice_encoded(s, frame, depth, &s->own);
 }
 
-static ct_status png_finish(void *state) { (void)state; return CT_OK; }  /* written as the slices come */
+/* A still's contact sheet (the slices were written as they came): its
+ * 0.1 s of zlib runs beside the other outputs' finishes, not before them. */
+static ct_status png_finish(void *state)
+{
+    struct pngw *s = state;
+    if (!s->sheet_due) return CT_OK;
+    s->sheet_due = 0;
+    return write_sheet(s, 0);
+}
 
 /* ~2.3 bytes a 16-bit pixel; the contact sheet's thumbnails, and the
  * encoder's ring: 2 slots a thread, each the slice, the floats to select
