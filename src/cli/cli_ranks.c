@@ -15,8 +15,8 @@
  * this project's machines (VMs) the first touch of a 4 KiB page costs ~9 us
  * and of a 2 MiB page ~0.1 ms, and a build touches hundreds of MiB it
  * mallocs (OpenVDB's leaves, the encoders' buffers, FFTW's): measured, a
- * 64-depth 512^2 build 12% faster with .npy, 14% with all five formats,
- * 20% with .vdb (farm-bench, docs/BENCHMARKS.md). glibc reads its tunables
+ * 64-depth 512^2 build 7.5% faster with .npy, 13.5% with all five formats,
+ * 15% with .vdb (farm-bench, docs/BENCHMARKS.md). glibc reads its tunables
  * only when a program starts, so the process starts itself once more with
  * GLIBC_TUNABLES=glibc.malloc.hugetlb=1 -- unless GLIBC_TUNABLES is set
  * (the user's choice, and what stops a second exec) or valgrind runs the

@@ -144,8 +144,8 @@ static void filter_row(const uint16_t *px16, const uint8_t *px8, size_t w, size_
     rows[0] = rows[1], rows[1] = t;
 }
 
-/* Deflates the filtered rows onto the end of blob->data with zlib's run-length
- * matching at level 1, row by row (scratch: three rows). */
+/* Deflates the filtered rows onto the end of blob->data with zlib's
+ * run-length matching at level 1, row by row (scratch: three rows). */
 static int deflate_runs(ct_blob *blob, const uint16_t *px16, const uint8_t *px8, size_t w, size_t h, size_t c,
                         unsigned char *scratch)
 {
@@ -173,9 +173,9 @@ static int deflate_runs(ct_blob *blob, const uint16_t *px16, const uint8_t *px8,
     return rc == Z_STREAM_END ? 0 : -1;
 }
 
-/* Deflates the filtered rows onto the end of blob->data as Huffman-coded literals
- * (deflate.c), in blocks of whole rows: every row filtered into scratch
- * first (two raw rows, then h rows of 1 + the row's bytes). */
+/* Deflates the filtered rows onto the end of blob->data as Huffman-coded
+ * literals (deflate.c), in blocks of whole rows: every row filtered into
+ * scratch first (two raw rows, then h rows of 1 + the row's bytes). */
 static int deflate_literals(ct_blob *blob, const uint16_t *px16, const uint8_t *px8, size_t w, size_t h, size_t c,
                             unsigned char *scratch)
 {

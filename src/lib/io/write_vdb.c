@@ -7,10 +7,11 @@
  * (x, y, z) = (i dx, j dx, depth): world +z points down from the water
  * surface (rotate by 180 degrees about x for a z-up scene). Slices go into
  * the tree as they arrive; a still's tree goes to its file at the finish,
- * an animation's at each frame's last depth. Files, for -o NAME.vdb: NAME.vdb, or one per
- * frame NAME.FFFF.vdb (FFFF from 0001), as Houdini and Blender expect for
- * sequences. Metadata: tile, dx, dz, depths, wavelength, ior, surface and
- * its parameters, seed, time, loop, program version.
+ * an animation's at each frame's last depth. Files, for -o NAME.vdb:
+ * NAME.vdb, or one per frame NAME.FFFF.vdb (FFFF from 0001), as Houdini
+ * and Blender expect for sequences. Metadata: tile, dx, dz, depths,
+ * wavelength, ior, surface and its parameters, seed, time, loop, program
+ * version.
  */
 #define _POSIX_C_SOURCE 200809L
 #include "writer.h"
