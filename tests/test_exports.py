@@ -246,6 +246,19 @@ def test_sequences_and_failures(t):
     r = run("--size", "32", "--depths", "0.1:0.2:2", "-o", os.path.join(d, "x.npy"), "-o", os.path.join(d, "no/x.exr"))
     check(r.returncode == 1 and "no/x.d0000.exr" in r.stderr and os.listdir(d) == [],
           "a failing writer leaves no other output behind", (r.returncode, r.stderr, os.listdir(d)))
+    # a failure at the finish (the PNG contact sheet over a 100 kB file-size
+    # limit; every slice is under it) while the EXR's finish commits beside it
+    import resource, signal
+
+    def small_files():
+        signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
+        resource.setrlimit(resource.RLIMIT_FSIZE, (100000, 100000))
+    r = subprocess.run([CT, "build", "--quiet", "--size", "64", "--depths", "0.1:1:64", "-o", os.path.join(d, "a.exr"),
+                        "-o", os.path.join(d, "b.png")], capture_output=True, text=True, preexec_fn=small_files,
+                       env=dict(os.environ, CAUSTAB_WISDOM=""))
+    check(r.returncode == 1 and "b.sheet.png: write failed" in r.stderr and os.listdir(d) == [],
+          "an output failing at the finish leaves no other output behind (none is renamed into place)",
+          (r.returncode, r.stderr, os.listdir(d)[:4]))
 
 
 def test_exr(t, table, table3, depths):

@@ -166,6 +166,11 @@ ct_status ct_blob_write_file(const char *tmp, const char *path, const ct_blob *b
 int ct_writer_can_encode(const ct_writer *w);
 ct_status ct_writer_encode(const ct_writer *w, size_t frame, size_t depth, const void *slice, ct_blob *blob);
 ct_status ct_writer_slice_encoded(ct_writer *w, size_t frame, size_t depth, const ct_blob *blob);
+/* ct_writer_finish in two halves (writer.c): what the format kept for the
+ * end into its temporaries (writers may run it side by side: it touches
+ * only w), then the files renamed into place and recorded. */
+ct_status ct_writer_finish_files(ct_writer *w);
+ct_status ct_writer_commit(ct_writer *w);
 
 /* The encoder pool (encoder.c): slices copied into a ring of slots, their
  * encodable outputs encoded by threads, written in order by the thread

@@ -227,15 +227,24 @@ ct_status ct_writer_skip_frame(ct_writer *w, size_t frame)
     return CT_OK;
 }
 
-ct_status ct_writer_finish(ct_writer *w)
+ct_status ct_writer_finish_files(ct_writer *w)
 {
     if (w->next_frame != w->frame_count)
         CT_FAIL(CT_EINVAL, "writer finished after %zu of %zu frames", w->next_frame, w->frame_count);
-    if (!w->state) return ct_manifest_finish(w->manifest);  /* kept whole by a resume */
-    CT_TRY(w->format->finish(w->state));
+    return w->state ? w->format->finish(w->state) : CT_OK;  /* no state: kept whole by a resume */
+}
+
+ct_status ct_writer_commit(ct_writer *w)
+{
     /* per-frame animations: what is left (NAME.inc) belongs to no frame */
-    CT_TRY(commit(w, CT_UNIT_ALL, !w->format->per_frame));
+    if (w->state) CT_TRY(commit(w, CT_UNIT_ALL, !w->format->per_frame));
     return ct_manifest_finish(w->manifest);
+}
+
+ct_status ct_writer_finish(ct_writer *w)
+{
+    CT_TRY(ct_writer_finish_files(w));
+    return ct_writer_commit(w);
 }
 
 void ct_writer_destroy(ct_writer *w)

@@ -738,10 +738,12 @@ static ct_status prepare_delivery(struct run *r, const ct_table_info *info)
 }
 
 /* Each output's finish on a thread of its own: what a writer keeps to the
- * end (a .vdb's tree through Blosc, a .df3's quantized volume, a file set's
- * commit) ran one after another on one core while the other waited: ~0.2 s
- * of a 64-depth 512^2 build of all five formats. The first failure in
- * output order is the run's. */
+ * end (a .vdb's tree through Blosc, a .df3's quantized volume, a PNG
+ * contact sheet) ran one after another on one core while the other
+ * waited: ~0.2 s of a 64-depth 512^2 build of all five formats. Only when
+ * every output finished are the files renamed into place, so one that
+ * fails at the end leaves no other behind; the first failure in output
+ * order is the run's. */
 struct finishing {
     struct run *run;
     ct_status status;
@@ -754,7 +756,7 @@ static void finish_range(void *ctx, size_t begin, size_t end)
     for (size_t o = begin; o < end; o++) {
         struct run *r = f[o].run;
         double t0 = ct_wall_seconds();
-        f[o].status = ct_writer_finish(r->writers[o]);
+        f[o].status = ct_writer_finish_files(r->writers[o]);
         r->write_seconds[o] += ct_wall_seconds() - t0;
         if (f[o].status != CT_OK) snprintf(f[o].message, sizeof f[o].message, "%s", ct_last_error());
     }
@@ -771,6 +773,7 @@ static ct_status finish_writers(struct run *r)
     for (size_t o = 0; o < count && st == CT_OK; o++)
         if (f[o].status != CT_OK) st = ct_fail(f[o].status, "%s", f[o].message);
     free(f);
+    for (size_t o = 0; o < count && st == CT_OK; o++) st = ct_writer_commit(r->writers[o]);
     return st;
 }
 
