@@ -53,7 +53,6 @@ struct pngw {
     ct_fileset *files;
     ct_blob own;        /* a slice encoded here (png_slice), then the sheet */
     struct sheet sheet;
-    int sheet_due;      /* a still's sheet is complete: written at the finish */
 };
 
 /* ------------------------------------------------------------ encoding */
@@ -75,21 +74,10 @@ static void put32(unsigned char *p, uint32_t v)
     p[3] = (unsigned char)v;
 }
 
-/* Appends a chunk: length, type, data, CRC-32 of type and data. */
-static int put_chunk(ct_blob *blob, const char type[4], const unsigned char *data, size_t len)
-{
-    unsigned char head[8], tail[4];
-    put32(head, (uint32_t)len);
-    memcpy(head + 4, type, 4);
-    uLong crc = crc32(crc32(0L, Z_NULL, 0), (const Bytef *)type, 4);
-    if (len) crc = crc32(crc, data, (uInt)len);
-    put32(tail, (uint32_t)crc);
-    return ct_blob_append(blob, head, 8) || (len && ct_blob_append(blob, data, len)) || ct_blob_append(blob, tail, 4);
-}
-
-/* The IDAT chunk that starts at `at`, its data deflated in place behind
- * its head: its length, and its CRC-32 appended. */
-static int close_idat(ct_blob *blob, size_t at)
+/* The chunk that starts at `at` in blob (its length and type, then its
+ * data, up to the blob's end): its length written in, its CRC-32 of type
+ * and data appended. */
+static int close_chunk(ct_blob *blob, size_t at)
 {
     size_t len = blob->size - at - 8;
     if (len > 0x7fffffff) return -1;  /* PNG's limit for a chunk */
@@ -97,6 +85,22 @@ static int close_idat(ct_blob *blob, size_t at)
     unsigned char crc[4];
     put32(crc, (uint32_t)crc32_z(0L, blob->data + at + 4, len + 4));
     return ct_blob_append(blob, crc, 4);
+}
+
+/* Appends the head of a chunk of the type (its length written when it is
+ * closed). */
+static int open_chunk(ct_blob *blob, const char type[4])
+{
+    unsigned char head[8] = {0};
+    memcpy(head + 4, type, 4);
+    return ct_blob_append(blob, head, 8);
+}
+
+/* Appends a chunk: length, type, data, CRC-32 of type and data. */
+static int put_chunk(ct_blob *blob, const char type[4], const unsigned char *data, size_t len)
+{
+    size_t at = blob->size;
+    return open_chunk(blob, type) || (len && ct_blob_append(blob, data, len)) || close_chunk(blob, at);
 }
 
 /* PNG's Paeth predictor with p = a + b - c, as selects (the loop below
@@ -232,8 +236,8 @@ static ct_status png_encode_as(ct_blob *blob, const char *what, const uint16_t *
               (srgb && put_chunk(blob, "sRGB", &intent, 1)) || put_chunk(blob, "gAMA", gama, 4) ||
               (srgb && put_chunk(blob, "cHRM", chrm, 32)) || put_text(blob, text);
     size_t at = blob->size;  /* the rows deflated straight into the IDAT chunk, behind its head */
-    bad = bad || ct_blob_append(blob, "\0\0\0\0IDAT", 8) ||
-          (literal ? deflate_literals : deflate_runs)(blob, px16, px8, w, h, c, scratch) || close_idat(blob, at) ||
+    bad = bad || open_chunk(blob, "IDAT") ||
+          (literal ? deflate_literals : deflate_runs)(blob, px16, px8, w, h, c, scratch) || close_chunk(blob, at) ||
           put_chunk(blob, "IEND", NULL, 0);
     if (bad) CT_FAIL(CT_ENOMEM, "%s: PNG encoding: out of memory", what);
     return CT_OK;
@@ -527,8 +531,7 @@ static ct_status png_slice_encoded(void *state, size_t frame, size_t depth, cons
     if (!wants_sheet(s->info)) return CT_OK;
     sheet_add(s, depth, blob->aux);
     if (depth + 1 < s->info->depth_count) return CT_OK;
-    if (!s->info->animated) return s->sheet_due = 1, CT_OK;  /* at the finish, beside the other outputs' */
-    return write_sheet(s, frame);
+    return s->info->animated ? write_sheet(s, frame) : CT_OK;  /* a still's: at the finish */
 }
 
 static ct_status png_slice(void *state, size_t frame, size_t depth, const void *slice)
@@ -543,9 +546,7 @@ static ct_status png_slice(void *state, size_t frame, size_t depth, const void *
 static ct_status png_finish(void *state)
 {
     struct pngw *s = state;
-    if (!s->sheet_due) return CT_OK;
-    s->sheet_due = 0;
-    return write_sheet(s, 0);
+    return wants_sheet(s->info) && !s->info->animated ? write_sheet(s, 0) : CT_OK;
 }
 
 /* ~2.3 bytes a 16-bit pixel; the contact sheet's thumbnails, and the

@@ -746,33 +746,31 @@ static ct_status prepare_delivery(struct run *r, const ct_table_info *info)
  * order is the run's. */
 struct finishing {
     struct run *run;
-    ct_status status;
-    char message[512];
+    ct_status *status;        /* per output */
+    char (*message)[512];     /* per output: the failure's message */
 };
 
 static void finish_range(void *ctx, size_t begin, size_t end)
 {
     struct finishing *f = ctx;
     for (size_t o = begin; o < end; o++) {
-        struct run *r = f[o].run;
         double t0 = ct_wall_seconds();
-        f[o].status = ct_writer_finish_files(r->writers[o]);
-        r->write_seconds[o] += ct_wall_seconds() - t0;
-        if (f[o].status != CT_OK) snprintf(f[o].message, sizeof f[o].message, "%s", ct_last_error());
+        f->status[o] = ct_writer_finish_files(f->run->writers[o]);
+        f->run->write_seconds[o] += ct_wall_seconds() - t0;
+        if (f->status[o] != CT_OK) snprintf(f->message[o], sizeof f->message[o], "%s", ct_last_error());
     }
 }
 
 static ct_status finish_writers(struct run *r)
 {
     size_t count = r->job->output_count;
-    struct finishing *f = calloc(count ? count : 1, sizeof *f);
-    if (!f) CT_FAIL(CT_ENOMEM, "out of memory");
-    for (size_t o = 0; o < count; o++) f[o].run = r;
-    ct_parallel_for(count > CT_MAX_THREADS ? CT_MAX_THREADS : (int)count, count, finish_range, f);
-    ct_status st = CT_OK;
+    struct finishing f = {r, calloc(count ? count : 1, sizeof *f.status), calloc(count ? count : 1, sizeof *f.message)};
+    ct_status st = f.status && f.message ? CT_OK : ct_fail(CT_ENOMEM, "out of memory");
+    if (st == CT_OK) ct_parallel_for(count > CT_MAX_THREADS ? CT_MAX_THREADS : (int)count, count, finish_range, &f);
     for (size_t o = 0; o < count && st == CT_OK; o++)
-        if (f[o].status != CT_OK) st = ct_fail(f[o].status, "%s", f[o].message);
-    free(f);
+        if (f.status[o] != CT_OK) st = ct_fail(f.status[o], "%s", f.message[o]);
+    free(f.status);
+    free(f.message);
     for (size_t o = 0; o < count && st == CT_OK; o++) st = ct_writer_commit(r->writers[o]);
     return st;
 }
