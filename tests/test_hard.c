@@ -4,8 +4,13 @@
  *   - prime N = 257 and tiny N = 8: exact gratings / mean intensity 1;
  *   - lambda > 2 dx: the energy lost equals the evanescent share reported;
  *   - a long stack: the 1000th slice is the first one, bit for bit;
- *   - the sun's disk: each harmonic of a grating's intensity scaled by
- *     2 J1(q r)/(q r), r = z tan(asin(sin(theta)/n)), J1 by its power series;
+ *   - the sun's disk: the response to one bright pixel equals the disk's
+ *     image traced here (10^6 directions on the disk refracted by a flat
+ *     surface, each counted in its pixel), overhead and oblique; never
+ *     below 0, the mean kept, a disk inside its pixel changes nothing;
+ *     a grating's harmonics scaled by the disk's transform 2 J1(q r)/(q r),
+ *     r = z tan(asin(sin(rho)/n)) (J1 by its power series), within the
+ *     pixel's own width; a beam's foci under a steep ocean stay >= 0;
  *   - rays: a flat surface gives I = 1; energy is conserved; a grating before
  *     its focus matches the Snell-exact ray map I = 1 / |dX/dx0| (Newton).
  */
@@ -162,30 +167,115 @@ static double complex harmonic(const double *row, size_t n, long k)
     return s / (double)n;
 }
 
+/* The disk's image on the plane at depth z, traced: directions spread
+ * evenly over the disk (a sunflower spiral), refracted by a flat surface
+ * (the horizontal part of a unit direction shrinks by 1/ior), followed to
+ * depth z and counted in the pixel they reach, relative to the centre's. */
+static void traced_disk(double elevation, double azimuth, double radius_deg, double z, double dx, size_t n,
+                        long count, double *out)
+{
+    double e = elevation * M_PI / 180, a = azimuth * M_PI / 180, rho = radius_deg * M_PI / 180, ior = 1.333;
+    double d0[3] = {-cos(e) * cos(a), -cos(e) * sin(a), sin(e)};
+    double up[3] = {-sin(e) * cos(a), -sin(e) * sin(a), -cos(e)};  /* unit, normal to d0 */
+    double side[3] = {d0[1] * up[2] - d0[2] * up[1], d0[2] * up[0] - d0[0] * up[2], d0[0] * up[1] - d0[1] * up[0]};
+    double h0x = d0[0] / ior, h0y = d0[1] / ior, v0 = sqrt(1 - h0x * h0x - h0y * h0y);
+    long sn = (long)n;
+    memset(out, 0, n * n * sizeof *out);
+    for (long k = 0; k < count; k++) {
+        double r = rho * sqrt(((double)k + 0.5) / (double)count), th = M_PI * (3 - sqrt(5.0)) * ((double)k + 0.5), d[3];
+        for (int c = 0; c < 3; c++) d[c] = cos(r) * d0[c] + sin(r) * (cos(th) * up[c] + sin(th) * side[c]);
+        double hx = d[0] / ior, hy = d[1] / ior, v = sqrt(1 - hx * hx - hy * hy);
+        long i = lround(z * (hx / v - h0x / v0) / dx), j = lround(z * (hy / v - h0y / v0) / dx);
+        out[(size_t)((j % sn + sn) % sn) * n + (size_t)((i % sn + sn) % sn)] += 1.0 / (double)count;
+    }
+}
+
+/* One bright pixel through the library's disk, against the traced image
+ * (about 1000 directions a pixel of the disk, 10^6 at least), within tol
+ * of the kernel's peak: 1% where the directions are dense, 5% on a disk of
+ * thousands of pixels (the count's own noise is ~3%). */
+static void check_disk_response(double elevation, double azimuth, double z, size_t n, double tol)
+{
+    size_t nn = n * n;
+    double dx = 1.0 / 256, r_px = z * tan(asin(sin(CT_SUN_RADIUS * M_PI / 180) / 1.333)) / dx;
+    ct_sun sun = {.zenith_deg = 90 - elevation, .azimuth_deg = azimuth, .radius_deg = CT_SUN_RADIUS};
+    ct_refraction light;
+    ct_refraction_init(&light, &sun, 1.333, 0);
+    ct_sun_disk *disk;
+    ct_sun_scratch *scratch;
+    if (ct_sun_disk_create(n, (double)n * dx, &light, CT_SUN_RADIUS, CT_DOUBLE, CT_FFT_ESTIMATE, &disk) ||
+        ct_sun_scratch_create(disk, &scratch)) {
+        printf("FAIL sun disk: %s\n", ct_last_error());
+        exit(1);
+    }
+    double *slice = fftw_malloc(nn * sizeof *slice), *ref = malloc(nn * sizeof *ref);
+    memset(slice, 0, nn * sizeof *slice);
+    slice[0] = 1;
+    ct_sun_disk_apply(disk, scratch, z, CT_DOUBLE, slice);
+    traced_disk(elevation, azimuth, CT_SUN_RADIUS, z, dx, n, (long)fmax(1e6, 1000 * M_PI * r_px * r_px), ref);
+    double lowest = 0, sum = 0, worst = 0, peak = 0;
+    for (size_t i = 0; i < nn; i++) {
+        lowest = fmin(lowest, slice[i]), sum += slice[i], peak = fmax(peak, ref[i]);
+        worst = fmax(worst, fabs(slice[i] - ref[i]));
+    }
+    char name[160];
+    printf("# sun disk, elevation %g azimuth %g, z %g m (radius %.2f px): centre %.4f (traced %.4f), worst %.3g\n",
+           elevation, azimuth, z, r_px, slice[0], ref[0], worst);
+    snprintf(name, sizeof name, "sun disk (elevation %g, %g m, N %zu): one pixel spreads as the traced disk", elevation, z, n);
+    CHECK(worst < tol * peak, name, "worst %.3g of a peak %.3g", worst, peak);
+    snprintf(name, sizeof name, "sun disk (elevation %g, %g m, N %zu): never below 0, total 1", elevation, z, n);
+    CHECK(lowest > -1e-14 && fabs(sum - 1) < 1e-12, name, "lowest %.3g, total %.17g", lowest, sum);
+    fftw_free(slice), free(ref);
+    ct_sun_scratch_destroy(scratch), ct_sun_disk_destroy(disk);
+}
+
 static void test_sun(void)
 {
+    check_disk_response(90, 0, 2.5, 64, 0.01);
+    check_disk_response(90, 0, 0.3, 64, 0.01);    /* 0.27 px: inside the centre pixel */
+    check_disk_response(40, 30, 2.5, 64, 0.01);
+    check_disk_response(25, -120, 1.2, 64, 0.01);
+    check_disk_response(90, 0, 40, 128, 0.05);    /* 36 px: rasterized and transformed by FFTW */
+    check_disk_response(60, 200, 30, 48, 0.05);   /* wider than the tile: wrapped onto itself */
+
     size_t n = 256, nn = n * n;
     long periods = 4;
     double *h = malloc(nn * sizeof *h), *plain = malloc(nn * sizeof *plain), *sunny = malloc(nn * sizeof *sunny);
     sine(n, 0.003, periods, 1, h);
     ct_workspace *w0, *w1;
-    double theta = 0.5, z = 0.6, ior = 1.333;
+    double theta = 0.5, z = 0.6, ior = 1.333, dx = 1.0 / (double)n;
     ct_propagator *p0 = make(n, 1.0 / (double)n, CT_PROP_ASM, CT_DOUBLE, h, 0, 0, &w0);
     ct_propagator *p1 = make(n, 1.0 / (double)n, CT_PROP_ASM, CT_DOUBLE, h, theta, 0, &w1);
     ct_propagator_intensity(p0, z, w0, plain);
     ct_propagator_intensity(p1, z, w1, sunny);
+    /* the pixel kernel's transform is the disk's, 1 - (q r)^2 / 8 + ..., up
+     * to the pixel's own variance (at most 1/12 dx^2 an axis): within
+     * (q dx)^2 / 12 */
     double r = z * tan(asin(sin(theta * M_PI / 180) / ior)), worst = 0;
-    for (long m = 0; m <= 10; m++) {
-        double q = TWO_PI * (double)(m * periods), x = q * r, want = m ? 2 * j1_series(x) / x : 1;
+    for (long m = 1; m <= 10; m++) {
+        double q = TWO_PI * (double)(m * periods), x = q * r, want = 2 * j1_series(x) / x;
         double complex a = harmonic(plain, n, m * periods), b = harmonic(sunny, n, m * periods);
-        if (cabs(a) > 1e-6) worst = fmax(worst, cabs(b - want * a) / cabs(a));
+        if (cabs(a) > 1e-6) worst = fmax(worst, cabs(b - want * a) / cabs(a) / ((q * dx) * (q * dx) / 12));
     }
-    printf("# sun disk r = %.3g mm: worst harmonic error %.3g\n", r * 1e3, worst);
-    CHECK(worst < 1e-9, "sun disk scales each harmonic by 2 J1(qr)/(qr)", "worst %.3g", worst);
+    printf("# sun disk r = %.3g mm (%.2f px): harmonics vs 2 J1(qr)/(qr), worst %.3g of (q dx)^2/12\n", r * 1e3,
+           r / dx, worst);
+    CHECK(worst < 1, "sun disk scales each harmonic by 2 J1(qr)/(qr), within the pixel's width", "worst %.3g", worst);
     double m0 = 0, m1 = 0;
     for (size_t i = 0; i < nn; i++) m0 += plain[i], m1 += sunny[i];
     CHECK(fabs(m1 - m0) / m0 < 1e-12, "sun disk keeps the mean", "%.3g", (m1 - m0) / m0);
     ct_workspace_destroy(w0), ct_workspace_destroy(w1), ct_propagator_destroy(p0), ct_propagator_destroy(p1);
+
+    /* a beam under a steep ocean: sharp foci the disk blurs */
+    ocean(n, h);
+    p1 = make(n, 1.0 / (double)n, CT_PROP_BEAM, CT_DOUBLE, h, CT_SUN_RADIUS, 0, &w1);
+    double lowest = 1, highest = 0;
+    for (int d = 1; d <= 8; d++) {
+        ct_propagator_intensity(p1, 0.25 * d, w1, sunny);
+        for (size_t i = 0; i < nn; i++) lowest = fmin(lowest, sunny[i]), highest = fmax(highest, sunny[i]);
+    }
+    printf("# beam under the sun's disk, a steep ocean at 0.25 .. 2 m: %.3g .. %.3g\n", lowest, highest);
+    CHECK(lowest >= 0, "sun disk on a beam's foci: never below 0", "lowest %.3g (highest %.3g)", lowest, highest);
+    ct_workspace_destroy(w1), ct_propagator_destroy(p1);
     free(h), free(plain), free(sunny);
 }
 

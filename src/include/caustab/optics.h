@@ -32,7 +32,8 @@ typedef enum ct_propagator_kind {
  * and depth z, so an oblique pattern moves away from the sun by
  * z tan(theta_t) with depth. The disk averages every propagator's slice
  * over the sun's directions (a convolution with the disk's image, an
- * ellipse for an oblique sun). */
+ * ellipse for an oblique sun, by the part of its area in each pixel:
+ * non-negative weights, so intensities stay >= 0 and the mean is kept). */
 typedef struct ct_sun {
     double zenith_deg;     /* angle from the zenith (the incidence angle on a
                               flat surface), [0, 90): 0 = overhead; the CLI's

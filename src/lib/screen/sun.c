@@ -21,10 +21,15 @@
  * circle of radius z tan(asin(sin rho / n)), obliquely an ellipse whose
  * semi-axes are half the exact travel between the disk's opposite edges
  * (along the azimuth) and the travel of its side edges (across). On the
- * periodic grid the convolution is a multiplication of the slice's spectrum
- * by the ellipse's transform 2 J1(s) / s, s = z sqrt((A q.u)^2 + (B q.v)^2),
- * tabulated per depth on a fine grid and interpolated linearly; the mean
- * (q = 0) is kept.
+ * periodic grid the slice's pixels are box averages, so the disk's weight
+ * on a neighbour is the part of the ellipse's area inside that pixel
+ * (exact across each row, 16 chords down it), normalized to 1: a
+ * non-negative kernel, so a non-negative slice stays non-negative. (The
+ * ellipse's continuous transform 2 J1(s) / s cut at the grid's Nyquist
+ * frequency, used before, rings below 0 beside sharp foci: -0.125 at a
+ * default 300^2 table's.) The kernel is transformed (r2c) and the slice's
+ * spectrum multiplied by it; an ellipse inside its own pixel is the
+ * identity, and the slice is left as it is.
  */
 #include "internal.h"
 
@@ -33,7 +38,8 @@
 #include <stdlib.h>
 #include <string.h>
 
-#define RADIAL_STEPS 8  /* table points per wave-number step 2 pi / L */
+#define ROW_SAMPLES 16  /* the ellipse's chords per pixel row */
+#define DIRECT_ROWS 32  /* a kernel reaching fewer rows above its centre is transformed by sums, not FFTW */
 
 static double radians(double deg) { return deg * (CT_PI / 180.0); }
 
@@ -109,22 +115,25 @@ double ct_shadow_elevation(const ct_refraction *r, const double *gx, const doubl
 
 /* --------------------------------------------------------------- disk */
 
-/* Shared by every thread (read only once made): the plans and, per bin of
- * the half spectrum, the ellipse's s / (z dk axis) in table steps. */
+/* Shared by every thread (read only once made): the plans and the
+ * ellipse's semi-axes per meter of depth. */
 struct ct_sun_disk {
-    size_t n, nh, table_len;
+    size_t n, nh;
     ct_precision precision;  /* of the slices: the transforms match it */
-    double dk;
-    double axis;        /* the larger semi-axis per meter of depth [m/m] */
-    double *radius;
-    void *fwd, *inv;    /* fftw(f)_plan, executed on each scratch's buffers (new-array) */
+    double pixel;            /* dx [m] */
+    double along, across;    /* semi-axes along and across the azimuth, per meter of depth [m/m] */
+    double toward[2];        /* the azimuth's unit vector */
+    double *cosine, *sine;   /* of 2 pi k / N, k < N */
+    void *fwd, *inv;         /* fftw(f)_plan, executed on each scratch's buffers (new-array) */
 };
 
-/* One thread's buffers: the slice and its half spectrum, in the slices'
- * precision. */
+/* One thread's buffers, in the slices' precision: a real array (the
+ * kernel, or an unaligned slice's copy), a half spectrum, and the kernel's
+ * transform (real: the kernel is centrally symmetric), divided by N^2. */
 struct ct_sun_scratch {
-    void *real, *spec;
-    double *table;
+    void *real, *spec, *gain;
+    double *rows;  /* 3 n + 1: a kernel row's end parts, runs and sum */
+    double *sums;  /* DIRECT_ROWS x 2 x nh: each row's cosine and sine sums */
 };
 
 /* Lateral travel per meter of depth under a flat surface at incidence ti
@@ -178,27 +187,20 @@ ct_status ct_sun_disk_create(size_t n, double tile, const ct_refraction *light, 
     s->n = n;
     s->nh = n / 2 + 1;
     s->precision = precision;
-    s->dk = CT_TWO_PI / tile;
-    double a, b;
-    disk_axes(light, radius_deg, &a, &b);
-    s->axis = fmax(a, b);
-    /* a bin's radius is at most |(l, m)| <= sqrt(2) N / 2 steps (the axes
-     * are scaled by at most 1): the table ends past it */
-    s->table_len = (size_t)(RADIAL_STEPS * 0.7072 * (double)n) + 4;
-    s->radius = malloc(n * s->nh * sizeof *s->radius);
-    ct_status st = s->radius ? plan_pair(s, ct_fftw_flags(effort)) : ct_fail(CT_ENOMEM, "sun: out of memory");
+    s->pixel = tile / (double)n;
+    disk_axes(light, radius_deg, &s->along, &s->across);
+    s->toward[0] = light->toward[0];
+    s->toward[1] = light->toward[1];
+    s->cosine = malloc(2 * n * sizeof *s->cosine);
+    ct_status st = s->cosine ? plan_pair(s, ct_fftw_flags(effort)) : ct_fail(CT_ENOMEM, "sun: out of memory");
     if (st != CT_OK) {
         ct_sun_disk_destroy(s);
         return st;
     }
-    /* bin (l, m) in grid steps, signed l: s / (z dk axis) = |(a/axis q.u, b/axis q.v)| */
-    double ua = light->toward[0], ub = light->toward[1], fa = a / s->axis, fb = b / s->axis;
-    for (size_t j = 0; j < n; j++) {
-        double l = j <= n / 2 ? (double)j : (double)j - (double)n;
-        for (size_t i = 0; i < s->nh; i++) {
-            double m = (double)i, along = fa * (m * ua + l * ub), across = fb * (-m * ub + l * ua);
-            s->radius[j * s->nh + i] = sqrt(along * along + across * across) * RADIAL_STEPS;
-        }
+    s->sine = s->cosine + n;
+    for (size_t k = 0; k < n; k++) {
+        double t = CT_TWO_PI * (double)k / (double)n;
+        s->cosine[k] = cos(t), s->sine[k] = sin(t);
     }
     return *out = s, CT_OK;
 }
@@ -212,7 +214,7 @@ void ct_sun_disk_destroy(ct_sun_disk *s)
         if (s->precision == CT_DOUBLE) fftw_destroy_plan(plans[i]);
         else fftwf_destroy_plan(plans[i]);
     }
-    free(s->radius);
+    free(s->cosine);
     free(s);
 }
 
@@ -224,8 +226,10 @@ ct_status ct_sun_scratch_create(const ct_sun_disk *d, ct_sun_scratch **out)
     size_t e = d->precision == CT_DOUBLE ? sizeof(double) : sizeof(float);
     s->real = ct_alloc_big(d->n * d->n * e);
     s->spec = ct_alloc_big(2 * d->n * d->nh * e);
-    s->table = malloc(d->table_len * sizeof *s->table);
-    if (!s->real || !s->spec || !s->table) {
+    s->gain = ct_alloc_big(d->n * d->nh * e);
+    s->rows = malloc((3 * d->n + 1) * sizeof *s->rows);
+    s->sums = malloc(DIRECT_ROWS * 2 * d->nh * sizeof *s->sums);
+    if (!s->real || !s->spec || !s->gain || !s->rows || !s->sums) {
         ct_sun_scratch_destroy(s);
         CT_FAIL(CT_ENOMEM, "sun: out of memory");
     }
@@ -235,60 +239,196 @@ ct_status ct_sun_scratch_create(const ct_sun_disk *d, ct_sun_scratch **out)
 void ct_sun_scratch_destroy(ct_sun_scratch *s)
 {
     if (!s) return;
-    ct_free_big(s->real), ct_free_big(s->spec);
-    free(s->table);
+    ct_free_big(s->real), ct_free_big(s->spec), ct_free_big(s->gain);
+    free(s->rows), free(s->sums);
     free(s);
 }
 
-/* 2 J1(x) / x, continuous at 0. */
-static double airy(double x) { return fabs(x) < 1e-8 ? 1.0 - x * x / 8 : 2.0 * j1(x) / x; }
+/* The ellipse at one depth in pixel units: the points p with
+ * al x^2 + 2 be x y + ga y^2 <= 1 (al = ux^2/A^2 + uy^2/B^2, be = ux uy
+ * (1/A^2 - 1/B^2), ga = uy^2/A^2 + ux^2/B^2, A and B its semi-axes along
+ * u and across); the chord at height y is centred on -be y / al with the
+ * half-width sqrt(al - y^2 / (A B)^2) / al, and rows reach |y| <= ey. */
+typedef struct {
+    double al, be, inv_ab2;
+    double ex, ey;  /* half extents along x and y [pixels] */
+} ellipse;
 
-/* The spectrum times the disk's transform (with the 1/N^2 of the pair).
- * The radii stay inside the table (ct_sun_disk_create), so every lookup
- * is in bounds without a test, and the loop vectorizes (gathers). */
-#define SUN_MULTIPLY(REAL)                                                                 \
-    do {                                                                                   \
-        REAL *restrict spec = s->spec;                                                     \
-        const double *restrict radius = d->radius, *restrict table = s->table;            \
-        for (size_t b = 0; b < n * nh; b++) {                                              \
-            double u = radius[b];                                                          \
-            size_t t = (size_t)u;  /* u >= 0: the floor */                                 \
-            double w = u - (double)t;                                                      \
-            REAL m = (REAL)((table[t] * (1 - w) + table[t + 1] * w) * scale);              \
-            spec[2 * b] *= m;                                                              \
-            spec[2 * b + 1] *= m;                                                          \
-        }                                                                                  \
+static ellipse ellipse_at(const ct_sun_disk *d, double z)
+{
+    double a = fabs(z) * d->along / d->pixel, b = fabs(z) * d->across / d->pixel;
+    double ux = d->toward[0], uy = d->toward[1];
+    ellipse e;
+    e.al = ux * ux / (a * a) + uy * uy / (b * b);
+    e.be = ux * uy * (1 / (a * a) - 1 / (b * b));
+    e.inv_ab2 = 1 / (a * a * b * b);
+    e.ex = sqrt(a * a * ux * ux + b * b * uy * uy);
+    e.ey = sqrt(a * a * uy * uy + b * b * ux * ux);
+    return e;
+}
+
+static long wrap(long i, long n) { return ((i % n) + n) % n; }
+
+/* Adds the length of [x0, x1] inside each pixel [i - 1/2, i + 1/2] of a
+ * periodic row of n, times w: the end pixels' parts into row, the whole
+ * pixels between as a +w / -w pair into run (summed afterwards). */
+static void add_chord(double x0, double x1, double w, long n, double *row, double *run)
+{
+    double turns = floor((x1 - x0) / (double)n);  /* whole turns of a chord longer than the tile */
+    if (turns > 0) run[0] += turns * w, run[n] -= turns * w, x1 -= turns * (double)n;
+    long i0 = (long)floor(x0 + 0.5), i1 = (long)floor(x1 + 0.5);
+    if (i0 == i1) {
+        row[wrap(i0, n)] += (x1 - x0) * w;
+        return;
+    }
+    row[wrap(i0, n)] += ((double)i0 + 0.5 - x0) * w;
+    row[wrap(i1, n)] += (x1 - ((double)i1 - 0.5)) * w;
+    if (i1 - i0 < 2) return;
+    long a = wrap(i0 + 1, n), b = wrap(i1, n);  /* whole pixels a .. b - 1, wrapping past n */
+    run[a] += w, run[b] -= w;
+    if (a > b) run[0] += w;
+}
+
+/* Pixel row j of the kernel (rows wrap onto j mod n): the ellipse's area
+ * inside each pixel, into out (n doubles). Down the row the chords are
+ * taken at y = ey sin t, midpoints of ROW_SAMPLES equal steps of t, each
+ * weighted by its dy = ey cos t dt: the chord's square-root ends at the
+ * ellipse's top and bottom become smooth in t. */
+static void kernel_row(const ellipse *e, long j, long n, double *row, double *run, double *out)
+{
+    memset(row, 0, (size_t)n * sizeof *row);
+    memset(run, 0, (size_t)(n + 1) * sizeof *run);
+    double y0 = fmax((double)j - 0.5, -e->ey), y1 = fmin((double)j + 0.5, e->ey);
+    double t0 = asin(fmax(-1, y0 / e->ey)), t1 = asin(fmin(1, y1 / e->ey)), dt = (t1 - t0) / ROW_SAMPLES;
+    for (int k = 0; y0 < y1 && k < ROW_SAMPLES; k++) {
+        double t = t0 + (k + 0.5) * dt, y = e->ey * sin(t), disc = e->al - y * y * e->inv_ab2;
+        if (disc <= 0) continue;
+        double c = -e->be * y / e->al, h = sqrt(disc) / e->al;
+        add_chord(c - h, c + h, e->ey * cos(t) * dt, n, row, run);
+    }
+    double sum = 0;
+    for (long i = 0; i < n; i++) sum += run[i], out[i] = row[i] + sum;
+}
+
+/* Adds the kernel's pixel row j (wrapped onto row j mod n) into real. */
+#define ADD_ROW(REAL)                                                               \
+    do {                                                                            \
+        REAL *dst = (REAL *)s->real + (size_t)wrap(j, (long)n) * n;                 \
+        for (size_t i = 0; i < n; i++) dst[i] += (REAL)out[i];                      \
     } while (0)
 
-/* r2c, multiply, c2r. A slice aligned as FFTW planned (the library's own
- * buffers are) is transformed where it lies (an out-of-place r2c leaves
- * its input alone); any other goes through the scratch copy. */
-#define SUN_FILTER(FFTW, REAL)                                                           \
-    do {                                                                                 \
-        REAL *in = slice;                                                                \
-        int direct = FFTW##alignment_of(in) == FFTW##alignment_of(s->real);              \
-        if (!direct) memcpy(s->real, slice, nn * sizeof(REAL)), in = s->real;            \
-        FFTW##execute_dft_r2c(d->fwd, in, s->spec);                                      \
-        SUN_MULTIPLY(REAL);                                                              \
-        FFTW##execute_dft_c2r(d->inv, s->spec, in);                                      \
-        if (!direct) memcpy(slice, s->real, nn * sizeof(REAL));                          \
+/* The kernel, unnormalized, into the scratch's real array (zero outside its
+ * rows); returns its sum. */
+static double fill_kernel(const ct_sun_disk *d, ct_sun_scratch *s, const ellipse *e)
+{
+    size_t n = d->n, bytes = n * n * (d->precision == CT_DOUBLE ? sizeof(double) : sizeof(float));
+    double *row = s->rows, *run = row + n, *out = run + n + 1, total = 0;
+    memset(s->real, 0, bytes);
+    long reach = (long)ceil(e->ey - 0.5);
+    for (long j = -reach; j <= reach; j++) {
+        kernel_row(e, j, (long)n, row, run, out);
+        for (size_t i = 0; i < n; i++) total += out[i];
+        if (d->precision == CT_DOUBLE) ADD_ROW(double);
+        else ADD_ROW(float);
+    }
+    return total;
+}
+
+/* The kernel's transform, its real part divided by its sum and by the N^2
+ * of the pair; the mean's gain exactly 1 / N^2. */
+#define KERNEL_GAIN(FFTW, REAL)                                                     \
+    do {                                                                            \
+        FFTW##execute_dft_r2c(d->fwd, s->real, s->spec);                            \
+        const REAL *restrict spec = s->spec;                                        \
+        REAL *restrict gain = s->gain, g = (REAL)(1.0 / (total * (double)nn));      \
+        for (size_t b = 0; b < n * nh; b++) gain[b] = spec[2 * b] * g;              \
+        gain[0] = (REAL)(1.0 / (double)nn);                                         \
     } while (0)
 
-CT_HOT static void sun_disk_apply_cloned(const ct_sun_disk *d, ct_sun_scratch *s, double z, ct_precision prec, void *slice)
+/* r2c, multiply by the gain, c2r. A slice aligned as FFTW planned (the
+ * library's own buffers are) is transformed where it lies (an out-of-place
+ * r2c leaves its input alone); any other goes through the real array. */
+#define SUN_FILTER(FFTW, REAL)                                                      \
+    do {                                                                            \
+        REAL *in = slice;                                                           \
+        int direct = FFTW##alignment_of(in) == FFTW##alignment_of(s->real);         \
+        if (!direct) memcpy(s->real, slice, nn * sizeof(REAL)), in = s->real;       \
+        FFTW##execute_dft_r2c(d->fwd, in, s->spec);                                 \
+        REAL *restrict spec = s->spec;                                              \
+        const REAL *restrict gain = s->gain;                                        \
+        for (size_t b = 0; b < n * nh; b++) spec[2 * b] *= gain[b], spec[2 * b + 1] *= gain[b]; \
+        FFTW##execute_dft_c2r(d->inv, s->spec, in);                                 \
+        if (!direct) memcpy(slice, s->real, nn * sizeof(REAL));                     \
+    } while (0)
+
+/* A small kernel's transform by sums, row by row: with w(a, b) its
+ * weights and C_b, S_b the cosine and sine sums of row b over a at bin i,
+ * the real transform at (i, j) is C_0 + 2 sum_{b >= 1} (C_b cos - S_b sin)
+ * (2 pi b j / N), the rows below the centre being those above mirrored
+ * (the kernel is centrally symmetric). Returns the kernel's sum. */
+static double row_sums(const ct_sun_disk *d, ct_sun_scratch *s, const ellipse *e, long reach)
+{
+    size_t n = d->n, nh = d->nh;
+    double *row = s->rows, *run = row + n, *out = run + n + 1;
+    memset(s->sums, 0, (size_t)(reach + 1) * 2 * nh * sizeof *s->sums);
+    for (long b = 0; b <= reach; b++) {
+        kernel_row(e, b, (long)n, row, run, out);
+        double *c = s->sums + (size_t)b * 2 * nh, *sn = c + nh;
+        for (size_t x = 0; x < n; x++) {
+            if (out[x] == 0) continue;
+            size_t k = 0;  /* x i mod N */
+            for (size_t i = 0; i < nh; i++) {
+                c[i] += out[x] * d->cosine[k], sn[i] += out[x] * d->sine[k];
+                k += x, k -= k >= n ? n : 0;
+            }
+        }
+    }
+    double total = s->sums[0];
+    for (long b = 1; b <= reach; b++) total += 2 * s->sums[(size_t)b * 2 * nh];
+    return total;
+}
+
+#define SUMS_GAIN(REAL)                                                             \
+    do {                                                                            \
+        REAL *gain = s->gain;                                                       \
+        double *g = s->rows, scale = 1.0 / (total * (double)nn);                    \
+        for (size_t j = 0; j < n; j++) {                                            \
+            memcpy(g, s->sums, nh * sizeof *g);                                     \
+            for (long b = 1; b <= reach; b++) {                                     \
+                size_t k = (size_t)b * j % n;                                       \
+                const double *c = s->sums + (size_t)b * 2 * nh, *sn = c + nh;       \
+                double cb = 2 * d->cosine[k], sb = 2 * d->sine[k];                  \
+                for (size_t i = 0; i < nh; i++) g[i] += c[i] * cb - sn[i] * sb;     \
+            }                                                                       \
+            for (size_t i = 0; i < nh; i++) gain[j * nh + i] = (REAL)(g[i] * scale); \
+        }                                                                           \
+        gain[0] = (REAL)(1.0 / (double)nn);                                         \
+    } while (0)
+
+CT_HOT static void sun_disk_apply_cloned(const ct_sun_disk *d, ct_sun_scratch *s, double z, void *slice)
 {
     size_t n = d->n, nh = d->nh, nn = n * n;
-    double r = fabs(z) * d->axis;
-    if (r * d->dk * (double)n < 1e-3) return;  /* far below a pixel: nothing to blur */
-    double dq = d->dk / RADIAL_STEPS, scale = 1.0 / (double)nn;
-    for (size_t t = 0; t < d->table_len; t++) s->table[t] = airy((double)t * dq * r);
-    (void)prec;  /* the disk was made for the slices' precision */
-    if (d->precision == CT_DOUBLE) SUN_FILTER(fftw_, double);
-    else SUN_FILTER(fftwf_, float);
+    if (z == 0) return;
+    ellipse e = ellipse_at(d, z);
+    if (e.ex <= 0.5 && e.ey <= 0.5) return;  /* inside its own pixel: the identity */
+    long reach = (long)ceil(e.ey - 0.5);     /* rows above the centre */
+    int sums = reach < DIRECT_ROWS;
+    double total = sums ? row_sums(d, s, &e, reach) : fill_kernel(d, s, &e);
+    if (d->precision == CT_DOUBLE) {
+        if (sums) SUMS_GAIN(double);
+        else KERNEL_GAIN(fftw_, double);
+        SUN_FILTER(fftw_, double);
+    } else {
+        if (sums) SUMS_GAIN(float);
+        else KERNEL_GAIN(fftwf_, float);
+        SUN_FILTER(fftwf_, float);
+    }
 }
 
 /* The clones of a non-static function would be exported whatever the
  * visibility (GCC 12): the entry point is a plain function. */
 void ct_sun_disk_apply(const ct_sun_disk *d, ct_sun_scratch *s, double z, ct_precision prec, void *slice)
 {
-    sun_disk_apply_cloned(d, s, z, prec, slice);
+    (void)prec;  /* the disk was made for the slices' precision */
+    sun_disk_apply_cloned(d, s, z, slice);
 }
