@@ -156,7 +156,7 @@ static void lowpass(const double *ref, size_t n_ref, size_t n, double *out)
         memcpy(out, ref, ND * n * n * sizeof *out);
         return;
     }
-    ct_resampler_create(n_ref, n, CT_DOUBLE, &r);
+    ct_resampler_create(n_ref, n, CT_OUT_BAND, CT_DOUBLE, &r);
     for (int d = 0; d < ND; d++) ct_resampler_run(r, ref + d * n_ref * n_ref, out + d * n * n);
     ct_resampler_destroy(r);
 }

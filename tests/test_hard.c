@@ -364,7 +364,7 @@ static void test_convergence(ct_surface_kind kind, const char *name, double min_
         size_t n = sizes[s];
         double *t = table_at(kind, n, lambda, z), *low = malloc(n * n * sizeof *low), mean = 0;
         ct_resampler *r;
-        ct_resampler_create(ref_n, n, CT_DOUBLE, &r);
+        ct_resampler_create(ref_n, n, CT_OUT_BAND, CT_DOUBLE, &r);
         ct_resampler_run(r, ref, low);
         ct_resampler_destroy(r);
         for (size_t i = 0; i < n * n; i++) finite &= isfinite(t[i]), mean += t[i] / (double)(n * n);

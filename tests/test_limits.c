@@ -87,7 +87,7 @@ static void test_objects(void)
         if (!refused(ct_propagator_create(&o, &p), "65536") || p)
             ok = 0, snprintf(detail, sizeof detail, "propagator %zu: %s", huge[i], ct_last_error());
         ct_resampler *r = NULL;
-        if (ct_resampler_create(huge[i], 4, CT_FLOAT, &r) == CT_OK || r)
+        if (ct_resampler_create(huge[i], 4, CT_OUT_AREA, CT_FLOAT, &r) == CT_OK || r)
             ok = 0, snprintf(detail, sizeof detail, "resampler %zu accepted", huge[i]);
         ct_rays *rays = NULL;
         if (ct_rays_create(huge[i], 4, 1, &rays) == CT_OK || ct_rays_create(64, huge[i], 1, &rays) == CT_OK)

@@ -197,9 +197,9 @@ def main():
     c = np.load(os.path.join(t, "t2.npy"))
     check(np.array_equal(c, a[0]), "caustics loop exactly: I(t = T) == I(0)", "rel L2 %.3g" % rel_l2(c, a[0]))
 
-    # --out-size: the band-limited downsample equals a low-passed full table
+    # --out-size --out-filter band: the band-limited downsample equals a low-passed full table
     build("--size", "128", "--depths", "0.3,0.9", "--precision", "double", "-o", os.path.join(t, "full.npy"))
-    build("--size", "128", "--depths", "0.3,0.9", "--precision", "double", "--out-size", "32",
+    build("--size", "128", "--depths", "0.3,0.9", "--precision", "double", "--out-size", "32", "--out-filter", "band",
           "-o", os.path.join(t, "small.npy"))
     full, small = np.load(os.path.join(t, "full.npy")), np.load(os.path.join(t, "small.npy"))
     F = np.fft.fft2(full)
@@ -213,6 +213,38 @@ def main():
           "rel L2 %.3g" % rel_l2(small, want))
     check(rel_l2(small, full[:, ::4, ::4]) > 1e-3, "and differs from plain decimation (|psi|^2 has 2x the bandwidth)",
           rel_l2(small, full[:, ::4, ::4]))
+
+    # --out-size by area (the default): each output pixel the mean of the
+    # full table over its square, centred on its sample; made here on a
+    # common grid of 2 M cells a table pixel, where both pixel grids' edges
+    # fall on cell edges
+    def area_mean(a, m, axis):
+        n = a.shape[axis]
+        fine = np.roll(np.repeat(a, 2 * m, axis=axis), -m, axis=axis)  # cell c covers [c, c+1) / (2 m) - 1/2
+        fine = np.roll(fine, n, axis=axis)  # output pixel I: cells [(2 I - 1) n, (2 I + 1) n) + ... from 0
+        shape = list(fine.shape)
+        shape[axis:axis + 1] = [m, 2 * n]
+        return fine.reshape(shape).mean(axis=axis + 1)
+
+    for m in (32, 48):
+        out = os.path.join(t, "area%d.npy" % m)
+        build("--size", "128", "--depths", "0.3,0.9", "--precision", "double", "--out-size", str(m), "-o", out)
+        got = np.load(out)
+        want = area_mean(area_mean(full, m, 2), m, 1)
+        meta = json.load(open(os.path.join(t, "area%d.json" % m)))
+        check(got.shape == (2, m, m) and rel_l2(got, want) < 1e-12 and meta["out_filter"] == "area",
+              "--out-size %d (area, the default): each pixel the full table's mean over its square" % m,
+              "rel L2 %.3g" % rel_l2(got, want))
+        check(abs(got.mean() - full.mean()) < 1e-12 * full.mean() and got.min() >= 0,
+              "--out-size %d (area): the mean kept, nothing below 0" % m, (got.mean(), full.mean(), got.min()))
+    # beside the sharp foci of the default beam the band filter rings below 0; area does not
+    build("--size", "256", "--depths", "1.2", "--rms-slope", "0.12", "--out-size", "64", "-o", os.path.join(t, "a.npy"))
+    build("--size", "256", "--depths", "1.2", "--rms-slope", "0.12", "--out-size", "64", "--out-filter", "band",
+          "-o", os.path.join(t, "b.npy"))
+    a, b = np.load(os.path.join(t, "a.npy")), np.load(os.path.join(t, "b.npy"))
+    print("# a steep ocean at 1.2 m, 256 -> 64: lowest value %.3g (area), %.3g (band)" % (a.min(), b.min()))
+    check(a.min() >= 0 and b.min() < 0, "a steep ocean's beam downsampled: area >= 0 where band rings below 0",
+          (a.min(), b.min()))
 
     # evanescent energy warning at a long wavelength on a rough screen
     r = subprocess.run([CT, "build", "--surface", "step", "--amplitude", "0.03", "--size", "64", "--depth", "0.1",

@@ -381,7 +381,8 @@ static int opt_frame_range(struct cli *c, const struct option *o, const char *ar
 static const struct option options[] = {
     OPT("-o", OPT_CUSTOM, 0, "PATH", "output file, repeatable; the extension picks the format", .custom = opt_output),
     OPT("--size", OPT_CUSTOM, AT(job.surface.n), "N", "samples per tile side (default 512)", .lo = 4, .hi = CT_MAX_N, .custom = opt_size),
-    OPT("--out-size", OPT_SIZE, AT(job.out_size), "M", "outputs M x M: band-limited downsampling of each slice", .lo = 4, .hi = CT_MAX_N, .commands = FOR_BUILD | FOR_PLAN, .refusal = "a slice keeps the simulation's N samples"),
+    OPT("--out-size", OPT_SIZE, AT(job.out_size), "M", "outputs M x M: each slice downsampled (see --out-filter)", .lo = 4, .hi = CT_MAX_N, .commands = FOR_BUILD | FOR_PLAN, .refusal = "a slice keeps the simulation's N samples"),
+    OPT("--out-filter", OPT_NAME, AT(job.out_filter), "NAME", "--out-size by area (default: each pixel the mean over its square, never below 0) | band (the modes the M grid holds: rings below 0 beside foci)", .names = CT_NAMES_OUT_FILTER, .commands = FOR_BUILD | FOR_PLAN),
     OPT("--tile", OPT_POSITIVE, AT(job.surface.tile), "L", "tile side in meters (default 1)", .max = 1e5),
     OPT("--depths", OPT_CUSTOM, 0, "SPEC", "Z0:Z1:COUNT, geom:Z0:Z1:COUNT or Z1,Z2,... [m] (default 0:2:41)", .custom = opt_depths),
     OPT("--depth", OPT_CUSTOM, 0, "Z", "a single depth in meters", .custom = opt_depths),

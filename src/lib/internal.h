@@ -215,9 +215,9 @@ double ct_npy_decode(const unsigned char *p, int width, int swap);
  * 64), or 0 if buf is too small. */
 size_t ct_npy_header_bytes(unsigned char *buf, size_t size, int width, const char *shape);
 
-/* Band-limited downsampling of N x N slices to M x M (resample.c). */
+/* Downsampling of N x N slices to M x M, by area or band (resample.c). */
 typedef struct ct_resampler ct_resampler;
-ct_status ct_resampler_create(size_t n, size_t m, ct_precision precision, ct_resampler **out);
+ct_status ct_resampler_create(size_t n, size_t m, ct_out_filter filter, ct_precision precision, ct_resampler **out);
 void ct_resampler_run(ct_resampler *r, const void *slice, void *out);
 void ct_resampler_destroy(ct_resampler *r);
 

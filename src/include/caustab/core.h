@@ -69,7 +69,8 @@ typedef enum ct_name_set {
     CT_NAMES_WAVELENGTH,   /* ct_wavelength_rule: moravec auto given */
     CT_NAMES_FFT_EFFORT,         /* ct_fft_effort: estimate measure patient */
     CT_NAMES_EXR_COMPRESSION, /* ct_exr_compression: auto none zip piz */
-    CT_NAMES_WARNING       /* ct_warning: aliasing evanescent fresnel frozen memory */
+    CT_NAMES_WARNING,      /* ct_warning: aliasing evanescent fresnel frozen memory */
+    CT_NAMES_OUT_FILTER    /* ct_out_filter: area band */
 } ct_name_set;
 
 /* Name of an enum value, or "?" if out of range. */

@@ -63,10 +63,24 @@ typedef struct ct_output_options {
                               transform has no reflection */
 } ct_output_options;
 
+/* How a job's out_size takes a slice onto the coarser M x M grid (sample I at
+ * I dx', dx' = tile / M). Both keep the mean. */
+typedef enum ct_out_filter {
+    CT_OUT_AREA = 0,  /* each output pixel the mean over its square of the
+                         input's pixels (weighted by overlap): never below 0,
+                         and for the box-averaged pixels of the geometric
+                         propagators the mean irradiance over the larger
+                         pixel */
+    CT_OUT_BAND       /* the Fourier modes the M grid holds (|k| < M/2),
+                         evaluated there: exact for a band-limited slice,
+                         but it rings below 0 beside sharp foci */
+} ct_out_filter;
+
 /* Everything a file records about the table. Pointers are borrowed. */
 typedef struct ct_table_info {
     size_t n;                  /* samples per side of the slices written */
     size_t sim_n;              /* N of the simulation (> n when downsampled) */
+    ct_out_filter out_filter;  /* how, when downsampled */
     size_t depth_count;
     const double *depths;      /* [m], depth_count values */
     size_t frame_count;        /* frames (1 for a still) */

@@ -61,8 +61,9 @@ typedef struct ct_job {
     size_t max_memory;           /* refuse a build whose predicted peak memory
                                     (ct_job_memory) is larger [bytes]; 0 = none */
     size_t out_size;             /* lateral samples of the outputs, <= N: slices
-                                    are low-passed (band-limited, mean kept) and
-                                    resampled; 0 = N */
+                                    are resampled by out_filter, the mean kept;
+                                    0 = N */
+    ct_out_filter out_filter;    /* how out_size resamples (CT_OUT_AREA) */
     size_t frame_begin, frame_end; /* animations: build only frames [begin,
                                     end) of the loop (0-based; end 0 = all),
                                     for per-frame outputs (.vdb .exr .png);

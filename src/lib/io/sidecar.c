@@ -108,6 +108,11 @@ static void describe(struct out *o, const ct_table_info *in)
             in->section_axis == 'x' ? "y" : "x", in->section_position);
     put(o, "  \"n\": %zu, \"simulation_n\": %zu, \"tile\": %.17g, \"dx\": %.17g,\n", in->n,
         in->sim_n ? in->sim_n : in->n, in->tile, in->dx);
+    if (in->sim_n > in->n) {
+        put(o, "  \"out_filter\": ");
+        put_string(o, ct_name(CT_NAMES_OUT_FILTER, in->out_filter));
+        put(o, ",\n");
+    }
     put(o, "  \"depths\": ");
     put_array(o, in->depths, in->depth_count);
     put(o, ",\n  \"times\": ");

@@ -181,6 +181,8 @@ static ct_status check_inputs(const ct_job *j)
                 j->slice_begin, j->slice_end, slices);
     if (j->out_size && (j->out_size < 4 || j->out_size > j->surface.n))
         CT_FAIL(CT_EINVAL, "out_size %zu (--out-size): accepted 4 .. N = %zu (the simulation grid)", j->out_size, j->surface.n);
+    if (!strcmp(ct_name(CT_NAMES_OUT_FILTER, (int)j->out_filter), "?"))
+        CT_FAIL(CT_EINVAL, "out_filter %d (--out-filter): accepted %s", (int)j->out_filter, ct_name_list(CT_NAMES_OUT_FILTER));
     for (size_t d = 0; d < j->depth_count; d++)
         if (!(j->depths[d] >= 0) || !isfinite(j->depths[d]))
             CT_FAIL(CT_EINVAL, "depth %g m: depths must be finite and >= 0", j->depths[d]);
@@ -410,7 +412,7 @@ static ct_status prepare(struct run *r)
     return CT_OK;
 }
 
-/* --out-size: each channel of the slice low-passed to the output grid
+/* --out-size: each channel of the slice resampled onto the output grid
  * (the resampler takes one plane; colour is interleaved). */
 static void resample(struct run *r, const void *slice)
 {
@@ -719,7 +721,7 @@ static ct_status prepare_delivery(struct run *r, const ct_table_info *info)
 {
     const ct_job *j = r->job;
     if (info->n != j->surface.n) {
-        CT_TRY(ct_resampler_create(j->surface.n, info->n, j->precision, &r->resampler));
+        CT_TRY(ct_resampler_create(j->surface.n, info->n, j->out_filter, j->precision, &r->resampler));
         size_t nn = j->surface.n * j->surface.n;
         if (!(r->small = malloc(r->channels * info->n * info->n * sizeof(double)))) CT_FAIL(CT_ENOMEM, "slice: out of memory");
         if (r->channels > 1 && (!(r->plane[0] = malloc(nn * sizeof(double))) || !(r->plane[1] = malloc(nn * sizeof(double)))))
@@ -827,7 +829,7 @@ ct_table_info ct_job_table_info(const ct_job *job, const ct_job_result *res)
 {
     size_t n = job->out_size ? job->out_size : job->surface.n;
     return (ct_table_info){
-        .n = n, .sim_n = job->surface.n, .depth_count = job->depth_count, .depths = job->depths,
+        .n = n, .sim_n = job->surface.n, .out_filter = job->out_filter, .depth_count = job->depth_count, .depths = job->depths,
         .frame_count = job->frame_count, .animated = job->animated, .times = job->times,
         .tile = job->surface.tile, .dx = job->surface.tile / (double)n, .wavelength = res->wavelength,
         .ior = job->ior, .precision = job->precision, .propagator = job->propagator,
