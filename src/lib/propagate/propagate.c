@@ -43,7 +43,7 @@ struct kernels {
     void (*field)(const struct ct_propagator *, double, struct ct_workspace *, double *);
     void (*load_heights)(struct ct_propagator *, const double *);
     void (*load_field)(struct ct_propagator *, const double *);
-    double (*bin_energy)(const struct ct_propagator *, size_t);
+    void (*row_energy)(const struct ct_propagator *, size_t, double *);
     ct_status (*plan)(struct ct_propagator *);
     void (*unplan)(struct ct_propagator *);
     void (*line_intensity)(const struct ct_propagator *, struct ct_section *, double, void *);
@@ -459,13 +459,6 @@ void ct_section_destroy(ct_section *ln)
 /* ------------------------------------------------------------- reporting */
 
 /* Signed wave numbers (m, l) [steps of 2 pi / L] of bin b = j*N + i. */
-static void bin_index(const ct_propagator *p, size_t b, double *m, double *l)
-{
-    size_t i = b % p->n, j = b / p->n;
-    *m = i <= p->n / 2 ? (double)i : (double)i - (double)p->n;
-    *l = j <= p->n / 2 ? (double)j : (double)j - (double)p->n;
-}
-
 /* Radius q_s [rad/m] outside which the spectrum holds < 1e-6 of its
  * energy, from its energy per shell of radius s steps 2 pi / L. */
 static double support_radius(const double *shell, size_t shells, double total, double dk)
@@ -515,22 +508,32 @@ static double worst_fresnel_rate(const ct_propagator *p, double r)
  * [rad] of Fresnel against the exact filter at depth z over the bins
  * inside the spectrum's support (infinite if one of them is evanescent).
  * One pass over the grid, then the support's disk. */
-static void wave_report(const ct_propagator *p, double z_max, ct_screen_report *r)
+static ct_status wave_report(const ct_propagator *p, double z_max, ct_screen_report *r)
 {
-    size_t nn = p->n * p->n, shells = p->nq * 2;
-    double *shell = calloc(shells, sizeof *shell), total = 0, ev = 0, dk = CT_TWO_PI / p->o.tile;
-    for (size_t b = 0; b < nn; b++) {
-        double m, l, e = p->kern->bin_energy(p, b);
-        total += e;
-        bin_index(p, b, &m, &l);
-        size_t s = (size_t)sqrt(m * m + l * l);
-        if (shell) shell[s < shells ? s : shells - 1] += e;
-        if (p->o.kind == CT_PROP_ASM && bin_evanescent(p, m, l)) ev += e;
+    size_t n = p->n, shells = p->nq * 2;
+    double *shell = calloc(shells, sizeof *shell), *e = malloc(n * sizeof *e);
+    double total = 0, ev = 0, dk = CT_TWO_PI / p->o.tile;
+    if (!shell || !e) {
+        free(shell), free(e);
+        CT_FAIL(CT_ENOMEM, "screen report: out of memory");
     }
-    double qs = shell ? support_radius(shell, shells, total, dk) : INFINITY;
-    free(shell);
+    int asm_kind = p->o.kind == CT_PROP_ASM;
+    for (size_t j = 0; j < n; j++) {
+        p->kern->row_energy(p, j, e);
+        double l = j <= n / 2 ? (double)j : (double)j - (double)n;
+        for (size_t i = 0; i < n; i++) {
+            double m = i <= n / 2 ? (double)i : (double)i - (double)n;
+            size_t s = (size_t)sqrt(m * m + l * l);
+            total += e[i];
+            shell[s < shells ? s : shells - 1] += e[i];
+            if (asm_kind && bin_evanescent(p, m, l)) ev += e[i];
+        }
+    }
+    double qs = support_radius(shell, shells, total, dk);
+    free(shell), free(e);
     r->evanescent_share = total > 0 ? ev / total : 0;
     r->fresnel_error = fabs(z_max) * CT_TWO_PI * worst_fresnel_rate(p, qs / dk);
+    return CT_OK;
 }
 
 ct_status ct_propagator_report(const ct_propagator *p, double max_slope,
@@ -545,8 +548,7 @@ ct_status ct_propagator_report(const ct_propagator *p, double max_slope,
     r->margin = r->lambda_min > 0 ? p->o.wavelength / r->lambda_min : INFINITY;
     r->aliased = r->margin < 1.0;
     r->n_needed = (size_t)ceil(CT_SAMPLING_MARGIN * r->lambda_min * (double)p->n / p->o.wavelength);
-    wave_report(p, z_max, r);
-    return CT_OK;
+    return wave_report(p, z_max, r);
 }
 
 /* ---------------------------------------------------------------- wisdom */

@@ -324,10 +324,11 @@ static void K(load_field)(ct_propagator *p, const double *psi0)
     FFTW(execute)((FFTW(plan))p->plan_fwd);
 }
 
-static double K(bin_energy)(const ct_propagator *p, size_t b)
+/* |S|^2 of row j of the spectrum into e (N values). */
+static void K(row_energy)(const ct_propagator *p, size_t j, double *e)
 {
-    const REAL *s = (const REAL *)p->spectrum;
-    return (double)s[2 * b] * s[2 * b] + (double)s[2 * b + 1] * s[2 * b + 1];
+    const REAL *s = (const REAL *)p->spectrum + 2 * j * p->n;
+    for (size_t i = 0; i < p->n; i++) e[i] = (double)s[2 * i] * s[2 * i] + (double)s[2 * i + 1] * s[2 * i + 1];
 }
 
 static ct_status K(plan)(ct_propagator *p)
@@ -371,7 +372,7 @@ static const struct kernels K(kernels) = {
     .field = K(field),
     .load_heights = K(load_heights),
     .load_field = K(load_field),
-    .bin_energy = K(bin_energy),
+    .row_energy = K(row_energy),
     .plan = K(plan),
     .unplan = K(unplan),
     .line_intensity = K(line_intensity),
