@@ -264,6 +264,18 @@ if command -v strace >/dev/null; then
   else
     fail "huge-page re-exec" "execs: $once default, $kept with GLIBC_TUNABLES set, $info for info; tables differ: $(cmp "$T/h1.npy" "$T/h2.npy")"
   fi
+  # --threads 1 keeps OpenVDB's own parallel work (copying slices in,
+  # compressing and freeing leaves) on the calling thread: a .vdb build
+  # starts no thread beyond the .npy build's and those of loading the module
+  # (as many as reading a .vdb with caustab info starts); before the arena a
+  # TBB worker started at the grid's release
+  made() { strace -f -e trace=clone,clone3 -o "$T/clones" "$@" >/dev/null 2>&1; echo $(( $(grep -c 'exited with' "$T/clones") - 1 )); }
+  args=(build --quiet --threads 1 --size 128 --depths 0:1:17)
+  npy=$(made "$CT" "${args[@]}" -o "$T/t1.npy")
+  vdb=$(made "$CT" "${args[@]}" -o "$T/t1.vdb")
+  load=$(made "$CT" info "$T/t1.vdb")
+  if [ "$vdb" -le $((npy + load)) ]; then pass "--threads 1: OpenVDB's work starts no thread of its own ($vdb = .npy's $npy + the module's $load)"
+  else fail "--threads 1: OpenVDB's work starts no thread of its own" "$vdb threads, the .npy build $npy, loading the module $load"; fi
 else
   fail "huge-page re-exec" "strace is not installed (scripts/setup.sh installs it)"
 fi

@@ -106,6 +106,9 @@ typedef struct ct_table_info {
     size_t frame_begin, frame_end; /* the frames written, [begin, end) of
                                   frame_count; end 0 = all (animations of
                                   per-frame formats only) */
+    size_t threads;            /* at most this many threads for a writer's own
+                                  parallel work (the .vdb's copy and leaf
+                                  compression: the job's threads); 0 = no limit */
     char job_id[17];           /* 16 hex digits naming the job's parameters
                                   (recorded in the files; --resume compares
                                   it); "" until the job sets it */

@@ -132,8 +132,8 @@ static ct_status vdb_slice(void *state, size_t frame, size_t depth, const void *
     const ct_table_info *in = s->info;
     if (depth == 0)
         VDB_TRY(s, ct_vdb_create(&s->grid, in->n, in->n, in->depth_count, in->dx, s->dz, in->depths[0],
-                                 s->rgb != NULL, in->options.vdb_tolerance, in->options.vdb_up == 'z', s->err,
-                                 sizeof s->err));
+                                 s->rgb != NULL, in->options.vdb_tolerance, in->options.vdb_up == 'z',
+                                 (int)in->threads, s->err, sizeof s->err));
     ct_slice_luminance(in, slice, s->buf);
     for (size_t i = 0; s->rgb && i < in->n * in->n * ct_info_channels(in); i++)
         s->rgb[i] = (float)ct_slice_value(in, slice, i);

@@ -768,7 +768,9 @@ static ct_status finish_writers(struct run *r)
     size_t count = r->job->output_count;
     struct finishing f = {r, calloc(count ? count : 1, sizeof *f.status), calloc(count ? count : 1, sizeof *f.message)};
     ct_status st = f.status && f.message ? CT_OK : ct_fail(CT_ENOMEM, "out of memory");
-    if (st == CT_OK) ct_parallel_for(count > CT_MAX_THREADS ? CT_MAX_THREADS : (int)count, count, finish_range, &f);
+    /* side by side, on no more threads than the job's (--threads K: about K busy cores) */
+    int threads = r->job->threads > 0 ? r->job->threads : 1;
+    if (st == CT_OK) ct_parallel_for((size_t)threads < count ? threads : (int)count, count, finish_range, &f);
     for (size_t o = 0; o < count && st == CT_OK; o++)
         if (f.status[o] != CT_OK) st = ct_fail(f.status[o], "%s", f.message[o]);
     free(f.status);
@@ -837,6 +839,7 @@ ct_table_info ct_job_table_info(const ct_job *job, const ct_job_result *res)
         .options = job->options, .rays = job->propagator == CT_PROP_RAY || job->propagator == CT_PROP_BEAM ? (job->rays ? job->rays : 1) : 0,
         .sun = job->sun, .fresnel = job->fresnel, .irradiance = job->irradiance, .channel_count = channel_count(job), .channels = job->channel_count > 1 ? job->channels : NULL,
         .frame_begin = job->frame_begin, .frame_end = job->frame_end,
+        .threads = job->threads > 0 ? (size_t)job->threads : 0,
     };
 }
 

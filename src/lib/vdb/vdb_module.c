@@ -109,11 +109,11 @@ int ct_vdb_available(char *err, size_t errlen)
     } while (0)
 
 int ct_vdb_create(ct_vdb **out, size_t nx, size_t ny, size_t nz, double dx, double dz, double z0, int color,
-                  double tolerance, int z_up, char *err, size_t errlen)
+                  double tolerance, int z_up, int threads, char *err, size_t errlen)
 {
     *out = NULL;
     NEED_MODULE(err, errlen);
-    return module->create(out, nx, ny, nz, dx, dz, z0, color, tolerance, z_up, err, errlen);
+    return module->create(out, nx, ny, nz, dx, dz, z0, color, tolerance, z_up, threads, err, errlen);
 }
 
 int ct_vdb_add_slice(ct_vdb *v, size_t k, const float *slice, const float *rgb, char *err, size_t errlen)

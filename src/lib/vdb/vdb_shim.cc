@@ -15,10 +15,12 @@
 #include <openvdb/tools/Dense.h>
 
 #include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
 
 #include <algorithm>
 #include <cerrno>
 #include <fstream>
+#include <memory>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -42,6 +44,7 @@ struct ct_vdb {
     size_t pending_first = 0, pending_count = 0;
     float tolerance = 0;  // voxels within it of the background stay inactive
     bool z_up = false;    // index k holds depth nz - 1 - k (a z-up world without a reflection)
+    std::unique_ptr<tbb::task_arena> arena;  // the job's threads for OpenVDB's own parallel work
 };
 
 namespace {
@@ -67,7 +70,7 @@ template <class F> int guarded(char *err, size_t errlen, F &&body)
 }  // namespace
 
 static int shim_create(ct_vdb **out, size_t nx, size_t ny, size_t nz, double dx, double dz,
-                             double z0, int color, double tolerance, int z_up, char *err, size_t errlen)
+                             double z0, int color, double tolerance, int z_up, int threads, char *err, size_t errlen)
 {
     *out = nullptr;
     return guarded(err, errlen, [&] {
@@ -77,6 +80,7 @@ static int shim_create(ct_vdb **out, size_t nx, size_t ny, size_t nz, double dx,
         v->grid = openvdb::FloatGrid::create(0.0f);
         v->nx = nx, v->ny = ny, v->nz = nz;
         v->tolerance = (float)tolerance;
+        v->arena = std::make_unique<tbb::task_arena>(threads > 0 ? threads : int(tbb::task_arena::automatic));
         // z up: depth d lies at world z = -d. The depth planes are stored the
         // other way round (index k holds depth nz - 1 - k) so that the
         // voxel size stays positive: a grid with a reflection in its
@@ -119,11 +123,11 @@ static void flush_pending(ct_vdb *v)
     openvdb::CoordBBox box(openvdb::Coord(0, 0, (int)first), openvdb::Coord((int)v->nx - 1, (int)v->ny - 1, (int)last));
     // LayoutXYZ: x varies fastest, then y, then z, as the planes are stored
     openvdb::tools::Dense<const float, openvdb::tools::LayoutXYZ> dense(box, v->pending.data());
-    openvdb::tools::copyFromDense(dense, *v->grid, v->tolerance);
+    v->arena->execute([&] { openvdb::tools::copyFromDense(dense, *v->grid, v->tolerance); });
     if (v->color) {  // three floats per voxel are one Vec3s
         openvdb::tools::Dense<const openvdb::Vec3s, openvdb::tools::LayoutXYZ> cd(
             box, reinterpret_cast<const openvdb::Vec3s *>(v->pending_rgb.data()));
-        openvdb::tools::copyFromDense(cd, *v->color, openvdb::Vec3s(v->tolerance));
+        v->arena->execute([&] { openvdb::tools::copyFromDense(cd, *v->color, openvdb::Vec3s(v->tolerance)); });
     }
     v->pending_count = 0;
 }
@@ -273,7 +277,7 @@ static int shim_write(ct_vdb *v, const char *path, char *err, size_t errlen)
             writer.setCompression(openvdb::io::COMPRESS_BLOSC | openvdb::io::COMPRESS_ACTIVE_MASK);
             openvdb::GridCPtrVec grids{v->grid};
             if (v->color) grids.push_back(v->color);
-            writer.write(os, grids);
+            v->arena->execute([&] { writer.write(os, grids); });  // its leaves compressed in the arena
             os.close();
         } catch (const std::ios_base::failure &) {  // "basic_ios::clear" hides the reason
             throw std::runtime_error(std::string("write failed: ") + std::strerror(errno ? errno : EIO));
@@ -319,7 +323,21 @@ static int shim_read_info(const char *path, size_t dims[3], double voxel[3], dou
     });
 }
 
-static void shim_destroy(ct_vdb *v) { delete v; }
+// The trees are freed in the arena too: OpenVDB deallocates their nodes
+// with a parallel_for. Nothing may throw out of here (a C caller).
+static void shim_destroy(ct_vdb *v)
+{
+    if (!v) return;
+    try {
+        if (v->arena)
+            v->arena->execute([&] {
+                v->grid.reset();
+                v->color.reset();
+            });
+    } catch (...) {
+    }
+    delete v;
+}
 
 extern "C" const struct ct_vdb_module ct_vdb_module_v1 = {
     CT_VDB_MODULE_ABI, shim_create, shim_add_slice, shim_meta_double, shim_meta_int, shim_meta_string,

@@ -25,9 +25,11 @@ typedef struct ct_vdb ct_vdb;
 /* A grid of nx x ny x nz voxels of size (dx, dx, dz) [m], world origin at
  * (0, 0, z0): world (x, y, z) = (i dx, j dx, z0 + k dz), +z down; z_up:
  * (i dx, j dx, -(z0 + k dz)), a z-up world. Voxels within tolerance of 0
- * stay inactive (background 0). */
+ * stay inactive (background 0). OpenVDB's parallel work for this grid
+ * (copying slices in, compressing leaves) runs on at most threads threads
+ * (a TBB arena; 0: as many as TBB likes). */
 int ct_vdb_create(ct_vdb **out, size_t nx, size_t ny, size_t nz, double dx, double dz, double z0, int color,
-                  double tolerance, int z_up,
+                  double tolerance, int z_up, int threads,
                   char *err, size_t errlen);
 /* Copies slice k (nx*ny floats, [y][x]) into the density tree, and (with
  * color) rgb (nx*ny*3 floats, [y][x][channel]) into the colour tree. */
@@ -54,10 +56,10 @@ void ct_vdb_preload(void);
 
 /* The module's one exported symbol, "ct_vdb_module_v1": the functions above
  * (but ct_vdb_available) in this order. abi must equal CT_VDB_MODULE_ABI. */
-#define CT_VDB_MODULE_ABI 3
+#define CT_VDB_MODULE_ABI 4
 struct ct_vdb_module {
     int abi;
-    int (*create)(ct_vdb **, size_t, size_t, size_t, double, double, double, int, double, int, char *, size_t);
+    int (*create)(ct_vdb **, size_t, size_t, size_t, double, double, double, int, double, int, int, char *, size_t);
     int (*add_slice)(ct_vdb *, size_t, const float *, const float *, char *, size_t);
     int (*meta_double)(ct_vdb *, const char *, double, char *, size_t);
     int (*meta_int)(ct_vdb *, const char *, long, char *, size_t);
