@@ -27,9 +27,10 @@
  * non-negative kernel, so a non-negative slice stays non-negative. (The
  * ellipse's continuous transform 2 J1(s) / s cut at the grid's Nyquist
  * frequency, used before, rings below 0 beside sharp foci: -0.125 at a
- * default 300^2 table's.) The kernel is transformed (r2c) and the slice's
- * spectrum multiplied by it; an ellipse inside its own pixel is the
- * identity, and the slice is left as it is.
+ * default 300^2 table's.) The slice's spectrum is multiplied by the
+ * kernel's transform, summed row by row for a kernel of up to DIRECT_ROWS
+ * rows above its centre, by FFTW (r2c) for a larger one; an ellipse inside
+ * its own pixel is the identity, and the slice is left as it is.
  */
 #include "internal.h"
 

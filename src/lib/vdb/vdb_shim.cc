@@ -76,7 +76,7 @@ static int shim_create(ct_vdb **out, size_t nx, size_t ny, size_t nz, double dx,
     return guarded(err, errlen, [&] {
         static std::once_flag once;
         std::call_once(once, [] { openvdb::initialize(); });
-        auto *v = new ct_vdb;
+        std::unique_ptr<ct_vdb> v(new ct_vdb);  // freed if anything below throws
         v->grid = openvdb::FloatGrid::create(0.0f);
         v->nx = nx, v->ny = ny, v->nz = nz;
         v->tolerance = (float)tolerance;
@@ -98,7 +98,7 @@ static int shim_create(ct_vdb **out, size_t nx, size_t ny, size_t nz, double dx,
             v->color->setName("Cd");
             v->color->setVectorType(openvdb::VEC_INVARIANT);  // a colour: no transform of its own
         }
-        *out = v;
+        *out = v.release();
     });
 }
 
