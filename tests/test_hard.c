@@ -224,8 +224,27 @@ static void check_disk_response(double elevation, double azimuth, double z, size
     snprintf(name, sizeof name, "sun disk (elevation %g, %g m, N %zu): one pixel spreads as the traced disk", elevation, z, n);
     CHECK(worst < tol * peak, name, "worst %.3g of a peak %.3g", worst, peak);
     snprintf(name, sizeof name, "sun disk (elevation %g, %g m, N %zu): never below 0, total 1", elevation, z, n);
-    CHECK(lowest > -1e-14 && fabs(sum - 1) < 1e-12, name, "lowest %.3g, total %.17g", lowest, sum);
+    CHECK(lowest >= 0 && fabs(sum - 1) < 1e-12, name, "lowest %.3g, total %.17g", lowest, sum);
     fftw_free(slice), free(ref);
+    ct_sun_scratch_destroy(scratch), ct_sun_disk_destroy(disk);
+
+    /* in float the transforms' rounding (~1e-7) must not leave the dark
+     * pixels around the disk below 0 */
+    float *f = fftwf_malloc(nn * sizeof *f);
+    if (ct_sun_disk_create(n, (double)n * dx, &light, CT_SUN_RADIUS, CT_FLOAT, CT_FFT_ESTIMATE, &disk) ||
+        ct_sun_scratch_create(disk, &scratch)) {
+        printf("FAIL sun disk: %s\n", ct_last_error());
+        exit(1);
+    }
+    memset(f, 0, nn * sizeof *f);
+    f[0] = 1;
+    ct_sun_disk_apply(disk, scratch, z, CT_FLOAT, f);
+    float low = 0;
+    double fsum = 0;
+    for (size_t i = 0; i < nn; i++) low = fminf(low, f[i]), fsum += f[i];
+    snprintf(name, sizeof name, "sun disk in float (elevation %g, %g m, N %zu): never below 0, total 1", elevation, z, n);
+    CHECK(low >= 0 && fabs(fsum - 1) < 1e-5, name, "lowest %.3g, total %.9g", (double)low, fsum);
+    fftwf_free(f);
     ct_sun_scratch_destroy(scratch), ct_sun_disk_destroy(disk);
 }
 

@@ -58,14 +58,17 @@ static ct_status add_metadata(struct vdb *s, size_t frame)
         else if (f[i].integer) VDB_TRY(s, ct_vdb_meta_int(s->grid, name, (long)f[i].whole, s->err, sizeof s->err));
         else VDB_TRY(s, ct_vdb_meta_double(s->grid, name, f[i].number, s->err, sizeof s->err));
     }
+    int ringing = in->sim_n > in->n && in->out_filter == CT_OUT_BAND;  /* the only way a table dips below 0 */
     const struct { const char *name, *value; } strings[] = {
         {"propagator", ct_name(CT_NAMES_PROPAGATOR, in->propagator)},
         {"wavelength_rule", ct_name(CT_NAMES_WAVELENGTH, in->wavelength_rule)},
         {"depth_axis", in->options.vdb_up == 'z' ? "+z up: world z = -depth below the mean water level [m] (z-up worlds); "
                                                    "index k is the (K-1-k)-th depth, the deepest first"
                                                   : "+z down: world z = depth below the mean water level [m]"},
-        {"values", "density: the intensity, not a 0..1 fog density: >= 0, mean 1 over a flat surface's slice, "
-                   "tens at a focus (scale the renderer's density to taste)"},
+        {"values", ringing ? "density: the intensity, not a 0..1 fog density: mean 1 over a flat surface's slice, tens "
+                             "at a focus, and below 0 in places (--out-filter band rings beside foci)"
+                           : "density: the intensity, not a 0..1 fog density: >= 0, mean 1 over a flat surface's slice, "
+                             "tens at a focus (scale the renderer's density to taste)"},
         {"units", in->irradiance > 0 ? "meters; irradiance on the horizontal plane, in the unit of the irradiance given"
                                      : "meters; intensity relative to a flat surface under the same sun (mean 1)"},
         {"program", "caustab " CT_VERSION},

@@ -348,7 +348,10 @@ static double fill_kernel(const ct_sun_disk *d, ct_sun_scratch *s, const ellipse
 
 /* r2c, multiply by the gain, c2r. A slice aligned as FFTW planned (the
  * library's own buffers are) is transformed where it lies (an out-of-place
- * r2c leaves its input alone); any other goes through the real array. */
+ * r2c leaves its input alone); any other goes through the real array.
+ * Non-negative weights on a non-negative slice give >= 0 exactly, so what
+ * comes back below 0 is the transforms' rounding (~1e-6 in float where
+ * rays left a pixel dark): it is set to 0. */
 #define SUN_FILTER(FFTW, REAL)                                                      \
     do {                                                                            \
         REAL *in = slice;                                                           \
@@ -359,6 +362,7 @@ static double fill_kernel(const ct_sun_disk *d, ct_sun_scratch *s, const ellipse
         const REAL *restrict gain = s->gain;                                        \
         for (size_t b = 0; b < n * nh; b++) spec[2 * b] *= gain[b], spec[2 * b + 1] *= gain[b]; \
         FFTW##execute_dft_c2r(d->inv, s->spec, in);                                 \
+        for (size_t i = 0; i < nn; i++) in[i] = in[i] < 0 ? 0 : in[i];              \
         if (!direct) memcpy(slice, s->real, nn * sizeof(REAL));                     \
     } while (0)
 
