@@ -23,7 +23,7 @@ extern "C" {
 
 /* 0.2: ct_output_options and ct_surface_params grew, ct_writer_files takes
  * the depth count (a 0.x library: the soname stays libcaustab.so.0) */
-#define CT_VERSION "0.2.0"
+#define CT_VERSION "0.3.0"
 
 /* Limits of a job, checked before anything is allocated (CT_ELIMIT names
  * the one exceeded): they keep every size product far from SIZE_MAX. */
