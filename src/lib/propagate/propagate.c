@@ -458,7 +458,6 @@ void ct_section_destroy(ct_section *ln)
 
 /* ------------------------------------------------------------- reporting */
 
-/* Signed wave numbers (m, l) [steps of 2 pi / L] of bin b = j*N + i. */
 /* Radius q_s [rad/m] outside which the spectrum holds < 1e-6 of its
  * energy, from its energy per shell of radius s steps 2 pi / L. */
 static double support_radius(const double *shell, size_t shells, double total, double dk)
