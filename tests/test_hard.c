@@ -190,6 +190,17 @@ static void traced_disk(double elevation, double azimuth, double radius_deg, dou
     }
 }
 
+/* The real sun's disk on an n x n grid of pixel dx, with one scratch. */
+static void make_disk(size_t n, double dx, const ct_refraction *light, ct_precision prec, ct_sun_disk **disk,
+                      ct_sun_scratch **scratch)
+{
+    if (ct_sun_disk_create(n, (double)n * dx, light, CT_SUN_RADIUS, prec, CT_FFT_ESTIMATE, disk) ||
+        ct_sun_scratch_create(*disk, scratch)) {
+        printf("FAIL sun disk: %s\n", ct_last_error());
+        exit(1);
+    }
+}
+
 /* One bright pixel through the library's disk, against the traced image
  * (about 1000 directions a pixel of the disk, 10^6 at least), within tol
  * of the kernel's peak: 1% where the directions are dense, 5% on a disk of
@@ -203,11 +214,7 @@ static void check_disk_response(double elevation, double azimuth, double z, size
     ct_refraction_init(&light, &sun, 1.333, 0);
     ct_sun_disk *disk;
     ct_sun_scratch *scratch;
-    if (ct_sun_disk_create(n, (double)n * dx, &light, CT_SUN_RADIUS, CT_DOUBLE, CT_FFT_ESTIMATE, &disk) ||
-        ct_sun_scratch_create(disk, &scratch)) {
-        printf("FAIL sun disk: %s\n", ct_last_error());
-        exit(1);
-    }
+    make_disk(n, dx, &light, CT_DOUBLE, &disk, &scratch);
     double *slice = fftw_malloc(nn * sizeof *slice), *ref = malloc(nn * sizeof *ref);
     memset(slice, 0, nn * sizeof *slice);
     slice[0] = 1;
@@ -231,11 +238,7 @@ static void check_disk_response(double elevation, double azimuth, double z, size
     /* in float the transforms' rounding (~1e-7) must not leave the dark
      * pixels around the disk below 0 */
     float *f = fftwf_malloc(nn * sizeof *f);
-    if (ct_sun_disk_create(n, (double)n * dx, &light, CT_SUN_RADIUS, CT_FLOAT, CT_FFT_ESTIMATE, &disk) ||
-        ct_sun_scratch_create(disk, &scratch)) {
-        printf("FAIL sun disk: %s\n", ct_last_error());
-        exit(1);
-    }
+    make_disk(n, dx, &light, CT_FLOAT, &disk, &scratch);
     memset(f, 0, nn * sizeof *f);
     f[0] = 1;
     ct_sun_disk_apply(disk, scratch, z, CT_FLOAT, f);

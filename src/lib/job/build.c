@@ -181,7 +181,7 @@ static ct_status check_inputs(const ct_job *j)
                 j->slice_begin, j->slice_end, slices);
     if (j->out_size && (j->out_size < 4 || j->out_size > j->surface.n))
         CT_FAIL(CT_EINVAL, "out_size %zu (--out-size): accepted 4 .. N = %zu (the simulation grid)", j->out_size, j->surface.n);
-    if (!strcmp(ct_name(CT_NAMES_OUT_FILTER, (int)j->out_filter), "?"))
+    if ((unsigned)j->out_filter > CT_OUT_BAND)
         CT_FAIL(CT_EINVAL, "out_filter %d (--out-filter): accepted %s", (int)j->out_filter, ct_name_list(CT_NAMES_OUT_FILTER));
     for (size_t d = 0; d < j->depth_count; d++)
         if (!(j->depths[d] >= 0) || !isfinite(j->depths[d]))
