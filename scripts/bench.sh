@@ -68,12 +68,24 @@ f_ms=$(awk -F, '$1 == 512 && $2 == "float" && $3 == "asm" {print $5}' out/bench/
 e=$(/usr/bin/python3 -c "
 import numpy as np; s = np.load('$tmp/sl.npy').astype(float); t = np.load('$tmp/tb.npy')[:, 154, :].astype(float)
 print('%.3g' % (np.linalg.norm(s - t) / np.linalg.norm(t)))")
+# the default (beam, the sun's disk): the slice draws of each depth only the rows its line needs;
+# whole processes, one thread, against the table build it replaces
+bs() { ./build/caustab slice --threads 1 --y 0.30078125 --depths 0:2:256 -o "$tmp/bs.npy"; }
+bb() { ./build/caustab build --threads 1 --depths 0:2:256 -o "$tmp/bb.npy"; }
+bs >/dev/null 2>&1; bb >/dev/null 2>&1  # wisdom, page cache
+bs_ms=$(for i in $(seq $runs); do timeit bs; done | median | awk '{printf "%.4f", $1 * 1000 / 256}')
+bb_ms=$(for i in $(seq $runs); do timeit bb; done | median | awk '{printf "%.4f", $1 * 1000 / 256}')
+eb=$(/usr/bin/python3 -c "
+import numpy as np; s = np.load('$tmp/bs.npy').astype(float); t = np.load('$tmp/bb.npy')[:, 154, :].astype(float)
+print('%.3g' % (np.abs(s - t) / t.max(axis=1, keepdims=True)).max())")
 {
   echo "what,n,depths,ms_per_depth,speedup,rel_l2_vs_table_row"
   echo "table build (compute + writing 1 MiB per slice),512,256,$t_ms,1,0"
   echo "table slices only (bench_slice),512,256,$f_ms,$(ratio "$t_ms" "$f_ms"),0"
   echo "caustab slice,512,256,$s_ms,$(ratio "$t_ms" "$s_ms"),$e"
   echo "caustab slice vs slices only,512,256,$s_ms,$(ratio "$f_ms" "$s_ms"),$e"
+  echo "default beam: table build (whole process),512,256,$bb_ms,1,0"
+  echo "default beam: caustab slice (whole process; error: max over the depths' peaks),512,256,$bs_ms,$(ratio "$bb_ms" "$bs_ms"),$eb"
 } | tee out/bench/line.csv
 
 echo "bench: whole processes end to end -> out/bench/outputs.csv, startup.csv, e2e.csv"

@@ -242,6 +242,21 @@ for sig in INT TERM; do
   else fail "SIG$sig: exit $want, nothing left" "rc $rc, left: $(ls -A "$T/sig"), $(cat "$T/err")"; fi
 done
 
+# a slice stops at SIGINT too, whichever way it makes its lines: beams along x (their rows alone, on the
+# job's threads) and along y (full slices from the depth stack); the calling thread polls, nothing is written
+for line in "--y 0.3 --size 512 --depths 0:2:20000" "--x 0.3 --size 256 --depths 0:2:3000"; do
+  rm -rf "$T/sig"; mkdir -p "$T/sig"
+  "$CT" slice --quiet $line -o "$T/sig/s.npy" -o "$T/sig/s.png" 2>"$T/err" &
+  pid=$!
+  sleep 0.7
+  kill -INT "$pid"
+  wait "$pid"
+  rc=$?
+  if [ "$rc" -eq 130 ] && [ -z "$(ls -A "$T/sig")" ] && grep -q "interrupted after [0-9]* of [0-9]* depths" "$T/err"; then
+    pass "slice ${line%% --size*} at SIGINT: exit 130, nothing left"
+  else fail "slice ${line%% --size*} at SIGINT: exit 130, nothing left" "rc $rc, left: $(ls -A "$T/sig"), $(cat "$T/err")"; fi
+done
+
 # limits: absurd sizes and counts are refused, naming the limit, at once
 expect 2 '--size.*4 \.\. 65536' "size past the limit" -- --size 65537 -o "$O"
 expect 2 '--depths.*1 \.\. 1000000' "depth count past the limit" -- --depths 0:1:1000001 -o "$O"

@@ -78,6 +78,7 @@ def main():
           and abs(float(lines[1].split(",")[3])) < 1e-5 and float(lines[-1].split(",")[3]) > 0.01,
           "focus: CSV per depth; S^2 = 0 at the surface, > 0 below", r.stdout[:200])
     test_first_focus(t)
+    test_lines_of_full_slices(t)
     return status()
 
 
@@ -124,6 +125,46 @@ def test_first_focus(t):
     check(r.stdout.startswith("depth_index,") and "depth index" in r.stderr,
           "focus without a sidecar labels depths as indices, not meters", r.stdout[:60] + r.stderr)
 
+
+def test_lines_of_full_slices(t):
+    """Lines the spectrum cannot sum. Beams along x draw of each depth only the rows the line and the sun's disk need
+    (the disk summed directly there): equal to the table's row to float rounding -- overhead, the sun at 50 degrees
+    (the light drifts), no disk, a steep ocean past its foci (folds, edges across many rows), a line by the tile's
+    seam. Others (waves under an oblique sun, beams along y) are read from each depth's full slice, made on --threads
+    threads as a build makes it: the table's row (column) bit for bit. Both the same for 1 and 2 threads, and a line a
+    quarter pixel off the grid is 0.75 and 0.25 of the two rows (NumPy)."""
+    n = 128
+    steep = ["--rms-slope", "0.25", "--depths", "0.5:4:10"]
+    cases = (("beam, sun's disk", [], "x", 40, 0), ("beam, sun at 50 degrees", ["--sun-elevation", "50"], "x", 40, 0),
+             ("beam, point sun", ["--sun", "0"], "x", 40, 0), ("beam, steep ocean", steep, "x", 40, 0),
+             ("beam, by the seam", [], "x", 127, 0), ("beam, along y", [], "y", 40, 1),
+             ("asm, sun at 60 degrees", ["--propagator", "asm", "--sun-elevation", "60"], "x", 40, 1))
+    for name, extra, axis, j, exact in cases:
+        common = ["--size", str(n), "--depths", "0.05:1.5:10", *extra]
+        ct("build", *common, "--threads", "2", "-o", t + "/full.npy")
+        tab = np.load(t + "/full.npy").astype(np.float64)
+        line = (lambda k: tab[:, k % n, :]) if axis == "x" else (lambda k: tab[:, :, k % n])
+        got = {}
+        for threads, at in (("1", j), ("2", j), ("2", j + 0.25)):  # 40/128 m and 40.25/128 m: exact in binary
+            r = ct("slice", *common, "--threads", threads, "--" + ("y" if axis == "x" else "x"), repr(at / n),
+                   "-o", t + "/l.npy")
+            got[threads, at] = np.load(t + "/l.npy").astype(np.float64) if r.returncode == 0 else None
+        if any(v is None for v in got.values()):
+            check(False, "slice (%s) runs" % name)
+            continue
+        want_on = line(j)
+        want_off = (0.75 * line(j) + 0.25 * line(j + 1)).astype(np.float32).astype(np.float64)
+        scale = want_on.max(axis=1, keepdims=True)
+        e_on, e_off = (float((np.abs(got[k] - w) / scale).max()) for k, w in ((("2", j), want_on), (("2", j + 0.25), want_off)))
+        same = np.array_equal(got["1", j], got["2", j])
+        if exact:
+            check(same and e_on == 0 and e_off == 0, "slice (%s): the table's line bit for bit, on and off the grid, "
+                  "1 and 2 threads" % name, (e_on, e_off, same))
+        else:
+            print("# %s: slice vs table row, max |difference| / the depth's peak: %.2g on the grid, %.2g off it"
+                  % (name, e_on, e_off))
+            check(same and e_on <= 1e-6 and e_off <= 1e-6, "slice (%s): the table's row to float rounding, on and "
+                  "off the grid, 1 and 2 threads the same" % name, (e_on, e_off, same))
 
 if __name__ == "__main__":
     sys.exit(main())

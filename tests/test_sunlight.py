@@ -208,8 +208,10 @@ def main():
     r = subprocess.run([CT, "slice", "--quiet", *common, "--y", str(37 * TILE / N), "-o", sl],
                        capture_output=True, text=True)
     table = build(t, "t3", *common)
-    check(r.returncode == 0 and np.array_equal(np.load(sl), table[:, 37, :]),
-          "caustab slice of the default (beam) build equals the table's row", r.stderr)
+    err = (float((np.abs(np.load(sl).astype(np.float64) - table[:, 37, :]) / table[:, 37, :].max(axis=1, keepdims=True)).max())
+           if r.returncode == 0 else np.inf)
+    check(err <= 1e-6, "caustab slice of the default (beam) build equals the table's row to float rounding "
+          "(its rows drawn alone, the disk summed directly)", (err, r.stderr))
     return status()
 
 

@@ -130,6 +130,19 @@ double ct_wall_seconds(void);
 void *ct_alloc_big(size_t bytes);
 void ct_free_big(void *ptr);
 
+/* Sections (propagate.c). Whether ct_section_create sums its line from
+ * the twisted spectrum (a wave propagator under a point sun overhead);
+ * otherwise a section is read from full slices, which ct_section_run
+ * then makes on the job's threads through the depth stack. */
+int ct_section_summed(const ct_propagator *p);
+/* The line along axis ('x' or 'y') at position [m] of a full slice of p
+ * (N values in p's precision): the row (column) on the grid, linear
+ * between the two nearest off it; the tile wraps. */
+void ct_section_line_of_slice(const ct_propagator *p, int axis, double position, const void *slice, void *out);
+/* Whether a section along axis draws of each depth only the rows it needs
+ * (beams along x: ct_beams_intensity_rows()) rather than the full slice. */
+int ct_section_from_rows(const ct_propagator *p, int axis);
+
 /* ct_stack_run_channels that also adds to *compute_seconds the time its
  * compute threads spent computing slices (summed over threads). */
 ct_status ct_stack_run_timed(const ct_propagator *const *props, size_t channels, const double *z, size_t count,
@@ -260,6 +273,13 @@ void ct_sun_disk_destroy(ct_sun_disk *d);
 ct_status ct_sun_scratch_create(const ct_sun_disk *d, ct_sun_scratch **out);
 void ct_sun_scratch_destroy(ct_sun_scratch *s);
 void ct_sun_disk_apply(const ct_sun_disk *d, ct_sun_scratch *s, double z, ct_precision precision, void *slice);
+/* The rows above and below its centre the disk's kernel reaches at depth
+ * z (0 where it is the identity, or one row wide). */
+size_t ct_sun_disk_reach(const ct_sun_disk *d, double z);
+/* Row y of ct_sun_disk_apply's result, summed directly from the slice's
+ * rows y - R .. y + R (mod N; R = ct_sun_disk_reach(), no other row is
+ * read) into out (N doubles): the same weights, rounded apart. */
+void ct_sun_disk_row(const ct_sun_disk *d, ct_sun_scratch *s, double z, const void *slice, size_t y, double *out);
 
 /* Geometric optics (rays.c): the sun refracted exactly (Snell) at the
  * surface's trigonometric interpolant, S x S rays per pixel splatted into
@@ -288,6 +308,11 @@ ct_status ct_beams_check_depth(const ct_beams *b, double z);
 #define CT_BEAM_MARGIN 64
 static inline size_t ct_beam_margin(size_t n) { return n / 2 < CT_BEAM_MARGIN ? n / 2 : CT_BEAM_MARGIN; }
 void ct_beams_intensity(const ct_beams *b, double z, ct_beam_scratch *s, ct_precision precision, void *out);
+/* Only rows first .. first + count - 1 of the slice (mod N; the rest of
+ * out is left as it was), at a cost that falls with the rows the light
+ * reaching them comes from: what a section along x needs. */
+void ct_beams_intensity_rows(const ct_beams *b, double z, ct_beam_scratch *s, ct_precision precision, size_t first,
+                             size_t count, void *out);
 void ct_beams_destroy(ct_beams *b);
 
 /* Heights, dh/dx and dh/dy of the heights' trigonometric interpolant on

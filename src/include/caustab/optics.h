@@ -183,13 +183,18 @@ CT_API ct_status ct_propagator_intensity(const ct_propagator *prop, double z,
 CT_API ct_status ct_propagator_field(const ct_propagator *prop, double z,
                               ct_workspace *ws, double *out);
 
-/* A vertical section: the intensity on one line of the tile at any depth,
- * without the 2D transform -- along x at y = position (axis 'x') or along y
- * at x = position (axis 'y'), position in meters (any value: the tile is
- * periodic; off-grid positions are exact too, as the field is
- * band-limited). (A "slice" is a whole depth, N x N; a section is one line
- * of it.) Made from the propagator's current screen (recreate it after a
- * new one); the propagator must outlive it. */
+/* A vertical section: the intensity on one line of the tile at any depth
+ * -- along x at y = position (axis 'x') or along y at x = position (axis
+ * 'y'), position in meters (any value: the tile is periodic). (A "slice"
+ * is a whole depth, N x N; a section is one line of it.) How it is made:
+ * waves under a point sun overhead, summed from the spectrum without the
+ * 2D transform (off-grid positions exact too: the field is band-limited);
+ * beams along x, only the rows of each depth the line and the sun's disk
+ * need (equal to the slice's row to float rounding); otherwise the full
+ * slice, its row (column), linear between the two nearest off the grid.
+ * Made from the propagator's current screen (recreate it after a new
+ * one); the propagator must outlive it. One section is used by one thread
+ * at a time; several sections of one propagator may run at once. */
 typedef struct ct_section ct_section;
 CT_API ct_status ct_section_create(const ct_propagator *prop, int axis, double position, ct_section **out);
 /* N values (float or double, as the propagator) into out. */

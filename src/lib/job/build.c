@@ -9,6 +9,7 @@
 
 #include <fftw3.h>
 #include <math.h>
+#include <pthread.h>
 #include <stdarg.h>
 #include <stdlib.h>
 #include <string.h>
@@ -843,29 +844,145 @@ ct_table_info ct_job_table_info(const ct_job *job, const ct_job_result *res)
     };
 }
 
+/* A section read from full slices: each depth's slice from the depth
+ * stack (on the job's threads, the same slices a build makes), its line
+ * kept on the calling thread. */
+struct line_pick {
+    struct run *r;
+    int axis;
+    double position;
+    unsigned char *data;
+    size_t line_bytes;
+};
+
+static int pick_line(void *user, size_t index, double z, const void *slice)
+{
+    (void)z;
+    struct line_pick *lp = user;
+    const ct_job_hooks *h = lp->r->hooks;
+    ct_section_line_of_slice(lp->r->props[0], lp->axis, lp->position, slice, lp->data + index * lp->line_bytes);
+    lp->r->done = index + 1;
+    if (h && h->progress) h->progress(h->user, lp->r->done, lp->r->job->depth_count);
+    return h && h->cancel && h->cancel(h->user);
+}
+
+static ct_status lines_from_slices(struct run *r, int axis, double position, unsigned char *data, size_t line_bytes)
+{
+    const ct_job *j = r->job;
+    struct line_pick lp = {r, axis, position, data, line_bytes};
+    wisdom_close(&r->wisdom);
+    double t0 = ct_wall_seconds(), busy = 0;
+    ct_status st = ct_stack_run_timed((const ct_propagator *const *)r->props, 1, j->depths, j->depth_count, j->threads,
+                                      pick_line, &lp, &busy);
+    r->res->compute_seconds = ct_wall_seconds() - t0;
+    r->res->slice_seconds = busy;
+    return st;
+}
+
+/* Sections that make their own lines (summed from the twisted spectrum,
+ * or beams along x from the rows they need): one per worker, each taking
+ * every workers-th depth. Worker 0 runs on the calling thread: it reports
+ * the progress and polls the cancel hook; a failure stops every worker. */
+struct section_pass {
+    struct run *r;
+    ct_section **sections;
+    size_t workers;
+    unsigned char *data;
+    size_t line_bytes;
+    pthread_mutex_t lock;
+    size_t done;
+    int stop;
+    double busy;  /* the workers' time, summed */
+    ct_status failed;
+    char message[512];
+};
+
+/* After a depth of worker w: whether it goes on. */
+static int section_step(struct section_pass *sp, size_t w, ct_status st)
+{
+    const ct_job_hooks *h = sp->r->hooks;
+    pthread_mutex_lock(&sp->lock);
+    sp->done += st == CT_OK;
+    if (st != CT_OK && sp->failed == CT_OK) {
+        sp->failed = st;
+        snprintf(sp->message, sizeof sp->message, "%s", ct_last_error());
+    }
+    sp->stop |= st != CT_OK;
+    size_t done = sp->done;
+    int stop = sp->stop;
+    pthread_mutex_unlock(&sp->lock);
+    if (w != 0 || stop) return !stop;
+    if (h && h->progress) h->progress(h->user, done, sp->r->job->depth_count);
+    if (!(h && h->cancel && h->cancel(h->user))) return 1;
+    pthread_mutex_lock(&sp->lock);
+    sp->stop = 1;
+    if (sp->failed == CT_OK) sp->failed = CT_ECANCELED;
+    pthread_mutex_unlock(&sp->lock);
+    return 0;
+}
+
+/* Worker w's depths: w, w + workers, ... */
+static void section_depths(struct section_pass *sp, size_t w)
+{
+    const ct_job *j = sp->r->job;
+    for (size_t d = w; d < j->depth_count; d += sp->workers)
+        if (!section_step(sp, w, ct_section_intensity(sp->sections[w], j->depths[d], sp->data + d * sp->line_bytes)))
+            return;
+}
+
+static void section_worker(void *ctx, size_t w0, size_t w1)
+{
+    struct section_pass *sp = ctx;
+    double t0 = ct_wall_seconds();
+    for (size_t w = w0; w < w1; w++) section_depths(sp, w);
+    pthread_mutex_lock(&sp->lock);
+    sp->busy += ct_wall_seconds() - t0;
+    pthread_mutex_unlock(&sp->lock);
+}
+
+/* A summed line costs a 1D transform a depth: one worker (another would
+ * twist the spectrum once more for little); beams, one per thread. */
+static ct_status lines_of_sections(struct run *r, int axis, double position, unsigned char *data, size_t line_bytes)
+{
+    const ct_job *j = r->job;
+    size_t threads = j->threads > 1 ? (size_t)j->threads : 1;
+    struct section_pass sp = {.r = r, .data = data, .line_bytes = line_bytes};
+    sp.workers = ct_section_summed(r->props[0]) ? 1 : threads < j->depth_count ? threads : j->depth_count;
+    sp.sections = calloc(sp.workers, sizeof *sp.sections);
+    ct_status st = sp.sections ? CT_OK : ct_fail(CT_ENOMEM, "slice: out of memory");
+    for (size_t w = 0; w < sp.workers && st == CT_OK; w++)  /* here: a summed section plans its transform */
+        st = ct_section_create(r->props[0], axis, position, &sp.sections[w]);
+    wisdom_close(&r->wisdom);  /* after the line's plan */
+    if (st == CT_OK && pthread_mutex_init(&sp.lock, NULL) != 0) st = ct_fail(CT_ETHREAD, "slice: no mutex");
+    if (st == CT_OK) {
+        double t0 = ct_wall_seconds();
+        ct_parallel_for((int)sp.workers, sp.workers, section_worker, &sp);
+        r->res->compute_seconds = ct_wall_seconds() - t0;
+        r->res->slice_seconds = sp.busy;
+        pthread_mutex_destroy(&sp.lock);
+        r->done = sp.done;
+        st = sp.failed == CT_OK ? CT_OK : sp.failed == CT_ECANCELED ? CT_ECANCELED : ct_fail(sp.failed, "%s", sp.message);
+    }
+    for (size_t w = 0; sp.sections && w < sp.workers; w++) ct_section_destroy(sp.sections[w]);
+    free(sp.sections);
+    return st;
+}
+
 /* The slice: every depth of one line into a depths x N array, then the
  * files (small: written whole at the end). */
 static ct_status run_line(struct run *r, int axis, double position, ct_table_info *info)
 {
     const ct_job *j = r->job;
-    size_t n = j->surface.n, elem = j->precision == CT_DOUBLE ? sizeof(double) : sizeof(float);
-    ct_section *ln;
-    ct_status made = ct_section_create(r->props[0], axis, position, &ln);
-    wisdom_close(&r->wisdom);
-    CT_TRY(made);
-    unsigned char *data = ct_alloc_big(j->depth_count * n * elem);
-    ct_status st = data ? CT_OK : ct_fail(CT_ENOMEM, "slice: out of memory");
-    double t0 = ct_wall_seconds();
-    for (size_t d = 0; d < j->depth_count && st == CT_OK; d++) {
-        st = ct_section_intensity(ln, j->depths[d], data + d * n * elem);
-        if (r->hooks && r->hooks->progress) r->hooks->progress(r->hooks->user, d + 1, j->depth_count);
-        if (st == CT_OK && r->hooks && r->hooks->cancel && r->hooks->cancel(r->hooks->user))
-            st = ct_fail(CT_ECANCELED, "interrupted at depth %zu of %zu; nothing written", d + 1, j->depth_count);
-    }
-    r->res->compute_seconds = ct_wall_seconds() - t0;
+    size_t n = j->surface.n, line_bytes = n * (j->precision == CT_DOUBLE ? sizeof(double) : sizeof(float));
+    unsigned char *data = ct_alloc_big(j->depth_count * line_bytes);
+    if (!data) return ct_fail(CT_ENOMEM, "slice: out of memory");
+    int own = ct_section_summed(r->props[0]) || ct_section_from_rows(r->props[0], axis);
+    ct_status st = own ? lines_of_sections(r, axis, position, data, line_bytes)
+                       : lines_from_slices(r, axis, position, data, line_bytes);
+    if (st == CT_ECANCELED)
+        st = ct_fail(CT_ECANCELED, "interrupted after %zu of %zu depths; nothing written", r->done, j->depth_count);
     for (size_t o = 0; o < j->output_count && st == CT_OK; o++) st = ct_section_write(j->outputs[o], info, data);
     ct_free_big(data);
-    ct_section_destroy(ln);
     return st;
 }
 

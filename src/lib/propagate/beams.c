@@ -73,6 +73,8 @@ struct ct_beams {
     size_t n, s, m;    /* N pixels, S x S cells per pixel, M = S N vertices per side */
     double reach;      /* the largest lateral travel per meter of depth [pixels / m] */
     double drift[2];   /* the mean lateral travel per meter of depth [pixels / m] (x, y) */
+    double spread_y;   /* the largest |ty - drift[1]| [pixels / m] */
+    double h_max;      /* the largest |h| [m] */
     double *h;         /* M x M: the surface's height at vertex (i, j) [m]; at depth 0 the vertex
                           lies at (i / S + 1/2 + h t_x, j / S + 1/2 + h t_y) [pixels] (map_row()) */
     double *tx, *ty;   /* lateral travel per meter of depth [pixels / m] */
@@ -126,6 +128,8 @@ struct ct_beam_scratch {
     uint32_t *folded;        /* M: the cells of a row that fold */
     size_t gathered;         /* edges the last cell row gathered (0 at a slice's start) */
     struct long_edges *long_edges;
+    size_t band_first;       /* the accumulator rows a slice is drawn for: band_count from band_first on, */
+    size_t band_count;       /* wrapping (N: all); a block of cells with no part there is passed over */
 };
 
 ct_status ct_beams_create(size_t n, size_t s, ct_beams **out)
@@ -183,6 +187,11 @@ ct_status ct_beams_set_heights(ct_beams *b, const double *h, double tile, const 
     }
     ct_free_big(f[0]), ct_free_big(f[1]), ct_free_big(f[2]);
     b->drift[0] = sum[0] / (double)mm, b->drift[1] = sum[1] / (double)mm;
+    b->spread_y = b->h_max = 0;
+    for (size_t v = 0; st == CT_OK && v < mm; v++) {
+        b->spread_y = fmax(b->spread_y, fabs(b->ty[v] - b->drift[1]));
+        b->h_max = fmax(b->h_max, fabs(b->h[v]));
+    }
     return st;
 }
 
@@ -548,6 +557,31 @@ CT_INLINE double row_on_tile(double r, double n)
     return t - (t >= n ? n : 0.0);
 }
 
+/* Whether the rows lo .. hi (unwrapped, integers) meet the band of rows
+ * being drawn: lo's row counted from the band's first, on the tile, is
+ * inside it, or the rows run on past the tile's end into its start. */
+static int rows_meet_band(const ct_beam_scratch *s, double lo, double hi)
+{
+    double n = (double)s->n;
+    if (s->band_count >= s->n || hi - lo + 1 >= n) return 1;
+    double off = row_on_tile(lo - (double)s->band_first, n);
+    return off < (double)s->band_count || off + (hi - lo) >= n;
+}
+
+/* Whether the edges of the block of cells whose vertices are y0[0 ..
+ * cells] (its top) and y1[0 .. cells - 1] (its bottom) have a part in the
+ * band: each part lies in a row between the lowest and the highest. */
+static int block_meets_band(const ct_beam_scratch *s, const double *y0, const double *y1, size_t cells)
+{
+    double lo = y0[cells], hi = y0[cells];
+    for (size_t c = 0; c < cells; c++) {
+        double a = y0[c] < y1[c] ? y0[c] : y1[c], b = y0[c] < y1[c] ? y1[c] : y0[c];
+        lo = a < lo ? a : lo;
+        hi = b > hi ? b : hi;
+    }
+    return rows_meet_band(s, floor_px(lo), floor_px(hi));
+}
+
 /* The edges c = 0 .. count - 1 from (xa, ya)[c] to (xb, yb)[c] with
  * densities wl[c] - wr[c], cut into the parts edge() would cut them into
  * when an edge spans at most ROWS rows: the part of its q-th row at first + c + q stride
@@ -633,6 +667,7 @@ CT_HOT static void row_edges(ct_beam_scratch *s, const double *x0, const double 
     for (size_t i0 = 0; i0 < m; i0 += BLOCK) {
         size_t cells = m - i0 < BLOCK ? m - i0 : BLOCK, half = 2 * cells;
         const double *bx0 = x0 + i0, *by0 = y0 + i0, *bx1 = x1 + i0, *by1 = y1 + i0;
+        if (s->band_count < s->n && !block_meets_band(s, by0, by1, cells)) continue;
         if (deep) {  /* the x edges, then the y edges */
             split_deep(p, s->slow, 0, cells, half, n, bx0, by0, bx0 + 1, by0 + 1, wa + i0, wp + i0);
             split_deep(p, s->slow, cells, cells, half, n, bx0, by0, bx1, by1, wa + i0 - 1, wb + i0);
@@ -726,9 +761,58 @@ ct_status ct_beams_check_depth(const ct_beams *b, double z)
 SUM_ROWS_FN(sum_rows_double, double)
 SUM_ROWS_FN(sum_rows_float, float)
 
-CT_HOT static void beams_intensity_cloned(const ct_beams *b, double z, ct_beam_scratch *s, ct_precision prec, void *out)
+/* How far a vertex can lie from its place on the surface grid, across
+ * the rows, at depth z once the whole pixels dy = nearbyint(z drift) are
+ * taken off: |(z + h) ty - dy| <= |z drift - dy| + |h| |drift| + (|z| +
+ * |h|) |ty - drift|, and a pixel more for the rounding [pixels]. */
+static double row_reach(const ct_beams *b, double z)
+{
+    return 1.5 + b->h_max * fabs(b->drift[1]) + (fabs(z) + b->h_max) * b->spread_y;
+}
+
+/* Before cell row j when the row above was not drawn (j = 0: at a slice's
+ * start): the upper densities of the row above into wb_prev (areas only:
+ * its deposits are made where it is drawn; above row 0 is row M - 1, whose
+ * lower vertices are row 0's one tile down), then row j's top vertices. */
+static void start_row(const ct_beams *b, ct_beam_scratch *s, size_t j, double z, double dx, double dy, double *x0,
+                      double *y0, double *x1, double *y1)
+{
+    size_t m = b->m, above = j == 0 ? m - 1 : j - 1;
+    map_row(b, above, z, dx, dy, x0, y0);
+    map_row(b, above + 1, z, dx, dy, x1, y1);
+    row_densities(b, s, above, x0, y0, x1, y1, 0);
+    memcpy(s->wb_prev, s->wb, m * sizeof *s->wb);
+    map_row(b, j, z, dx, dy, x0, y0);
+    s->gathered = 0;
+}
+
+/* Clears the rows a band's cell rows may have drawn beyond the band (the
+ * band's own are cleared as they are summed): every part of a cell row
+ * that meets the band lies within `reach` rows of it. */
+static void clear_beside_band(ct_beam_scratch *s, size_t reach)
+{
+    size_t n = s->n, width = s->width;
+    if (s->band_count + 2 * reach >= n) {
+        memset(s->acc, 0, n * width * sizeof *s->acc);
+        return;
+    }
+    for (size_t k = 1; k <= reach; k++) {
+        memset(s->acc + (s->band_first + n - k) % n * width, 0, width * sizeof *s->acc);
+        memset(s->acc + (s->band_first + s->band_count - 1 + k) % n * width, 0, width * sizeof *s->acc);
+    }
+}
+
+/* Output rows first .. first + count - 1 (mod N; count >= N: the whole
+ * slice) into out; out's other rows are left as they were. The cell rows
+ * whose images cannot reach those rows (row_reach()) are not mapped, the
+ * blocks of cells with no part there not drawn, and only the rows asked
+ * for are summed: what they hold is what the whole slice's rows hold (the
+ * same parts, added in the same order but for the blocks passed over). */
+CT_HOT static void beams_rows_cloned(const ct_beams *b, double z, ct_beam_scratch *s, ct_precision prec, size_t first,
+                                     size_t count, void *out)
 {
     size_t n = b->n, m = b->m;
+    int all = count >= n;
     memset(s->row_base, 0, n * sizeof *s->row_base);
     s->batch.count = 0, s->gathered = 0;
     /* Drawn where the light lands less its mean drift in whole pixels, so
@@ -737,30 +821,44 @@ CT_HOT static void beams_intensity_cloned(const ct_beams *b, double z, ct_beam_s
      * is an index shift. */
     double dx = nearbyint(z * b->drift[0]), dy = nearbyint(z * b->drift[1]), nd = (double)n;
     size_t sx = (size_t)(dx - floor(dx / nd) * nd) % n, sy = (size_t)(dy - floor(dy / nd) * nd) % n;
+    s->band_first = all ? 0 : (first + n - sy) % n;
+    s->band_count = all ? n : count;
+    double reach = all ? 0 : row_reach(b, z), step = 1.0 / (double)b->s;
     double *x0 = s->vx, *y0 = s->vy, *x1 = s->vx + m + 1, *y1 = s->vy + m + 1;
-    /* the upper densities of the last cell row border row 0 from above
-     * (areas only: its deposits are made when the loop reaches it) */
-    map_row(b, m - 1, z, dx, dy, x0, y0);
-    map_row(b, m, z, dx, dy, x1, y1);
-    row_densities(b, s, m - 1, x0, y0, x1, y1, 0);
-    memcpy(s->wb_prev, s->wb, m * sizeof *s->wb);
-    map_row(b, 0, z, dx, dy, x0, y0);
+    size_t next = m;  /* the cell row whose top vertices x0, y0 hold (none yet) */
     for (size_t j = 0; j < m; j++) {
+        if (!all && !rows_meet_band(s, floor_px((double)j * step + 0.5 - reach),
+                                    floor_px((double)(j + 1) * step + 0.5 + reach)))
+            continue;
+        if (next != j) start_row(b, s, j, z, dx, dy, x0, y0, x1, y1);
         map_row(b, j + 1, z, dx, dy, x1, y1);
         int flags = row_densities(b, s, j, x0, y0, x1, y1, 1);
         row_edges(s, x0, y0, x1, y1, flags);
         memcpy(s->wb_prev, s->wb, m * sizeof *s->wb);
         double *t = x0; x0 = x1; x1 = t;
         t = y0; y0 = y1; y1 = t;
+        next = j + 1;
     }
     flush(s);
-    for (size_t r = 0; r < n; r += SUM_ROWS)
-        (prec == CT_DOUBLE ? sum_rows_double : sum_rows_float)(s, r, n - r < SUM_ROWS ? n - r : SUM_ROWS, sx, sy, out);
+    for (size_t k = 0; k < s->band_count;) {
+        size_t r = (s->band_first + k) % n, rows = s->band_count - k;
+        rows = rows < SUM_ROWS ? rows : SUM_ROWS;
+        rows = rows < n - r ? rows : n - r;
+        (prec == CT_DOUBLE ? sum_rows_double : sum_rows_float)(s, r, rows, sx, sy, out);
+        k += rows;
+    }
+    if (!all) clear_beside_band(s, (size_t)ceil(2 * reach + step) + 2);
 }
 
 /* The clones of a non-static function would be exported whatever the
  * visibility (GCC 12): the entry point is a plain function. */
 void ct_beams_intensity(const ct_beams *b, double z, ct_beam_scratch *s, ct_precision prec, void *out)
 {
-    beams_intensity_cloned(b, z, s, prec, out);
+    beams_rows_cloned(b, z, s, prec, 0, b->n, out);
+}
+
+void ct_beams_intensity_rows(const ct_beams *b, double z, ct_beam_scratch *s, ct_precision prec, size_t first,
+                             size_t count, void *out)
+{
+    beams_rows_cloned(b, z, s, prec, first % b->n, count, out);
 }

@@ -100,6 +100,7 @@ struct ct_section {
                            the summed axis: (N/2+1) x N or N x (N/2+1) */
     void *hq;           /* a transfer row */
     void *g;            /* N complex REAL: the line's spectrum, then psi */
+    double *rows;       /* beams along x: the two rows the line lies between, 2 N */
     double *factors;    /* cos, then sin, of k 2 pi position / L for the N wave numbers */
     void *plan;         /* 1D inverse, in place on g */
 };
@@ -370,7 +371,7 @@ ct_status ct_propagator_field(const ct_propagator *p, double z, ct_workspace *ws
  * is even in kx and ky and nothing mixes lines: a wave propagator, the sun
  * overhead and a point. Otherwise (rays, beams, an oblique sun, the sun's
  * disk) each depth's full slice is made and the line read from it. */
-static int line_from_spectrum(const ct_propagator *p)
+int ct_section_summed(const ct_propagator *p)
 {
     return !p->geometric && !p->oblique && !(p->o.sun.radius_deg > 0);
 }
@@ -389,7 +390,7 @@ ct_status ct_section_create(const ct_propagator *p, int axis, double position, c
     ln->axis = axis == 'x' ? 0 : 1;
     ln->position = position;
     ct_status st;
-    if (line_from_spectrum(p)) {
+    if (ct_section_summed(p)) {
         ln->twisted = ct_alloc_big(2 * e * p->n * p->nq);
         ln->hq = ct_alloc_big(2 * e * p->nq);
         ln->g = ct_alloc_big(2 * e * p->n);
@@ -401,6 +402,8 @@ ct_status ct_section_create(const ct_propagator *p, int axis, double position, c
         st = ct_workspace_create(p, &ln->ws);
         if (st == CT_OK && !(ln->slice = ct_alloc_big(ct_propagator_slice_bytes(p))))
             st = ct_fail(CT_ENOMEM, "line: out of memory");
+        if (st == CT_OK && ct_section_from_rows(p, axis) && !(ln->rows = malloc(2 * p->n * sizeof *ln->rows)))
+            st = ct_fail(CT_ENOMEM, "line: out of memory");
     }
     if (st != CT_OK) {
         ct_section_destroy(ln);
@@ -409,26 +412,74 @@ ct_status ct_section_create(const ct_propagator *p, int axis, double position, c
     return *out = ln, CT_OK;
 }
 
-/* The line at the position from a full slice: the row (column) on the
- * grid, linear between the two nearest off it; the tile wraps. */
-static void line_from_slice(const ct_section *ln, void *out)
+/* Where a line at position [m] lies: between rows (columns) a and b =
+ * a + 1 of the grid, b's weight f (0 on the grid); the tile wraps. */
+static void grid_position(const ct_propagator *p, double position, size_t *a, size_t *b, double *f)
+{
+    size_t n = p->n;
+    double u = position / p->o.tile * (double)n;
+    u -= (double)n * floor(u / (double)n);
+    *a = (size_t)u % n, *b = (*a + 1) % n;
+    *f = u - floor(u);
+}
+
+/* The line's values from the two rows' (or columns'), as the slice holds
+ * them: REAL, mixed in double. */
+static double mix(double f, double va, double vb) { return f == 0 ? va : (1 - f) * va + f * vb; }
+
+void ct_section_line_of_slice(const ct_propagator *p, int axis, double position, const void *slice, void *out)
+{
+    size_t n = p->n, a, b;
+    double f;
+    grid_position(p, position, &a, &b, &f);
+    for (size_t i = 0; i < n; i++) {
+        size_t ia = axis == 'x' ? a * n + i : i * n + a, ib = axis == 'x' ? b * n + i : i * n + b;
+        if (p->o.precision == CT_DOUBLE) {
+            const double *s = slice;
+            ((double *)out)[i] = mix(f, s[ia], s[ib]);
+        } else {
+            const float *s = slice;
+            ((float *)out)[i] = (float)mix(f, s[ia], s[ib]);
+        }
+    }
+}
+
+int ct_section_from_rows(const ct_propagator *p, int axis) { return p->beams && axis == 'x'; }
+
+/* Row y of the depth's slice, the sun's disk applied, from the rows the
+ * beams drew, rounded as the slice would hold it. */
+static void row_of(const ct_section *ln, double z, size_t y, double *out)
 {
     const ct_propagator *p = ln->owner;
     size_t n = p->n;
-    double u = ln->position / p->o.tile * (double)n;
-    u -= (double)n * floor(u / (double)n);
-    size_t a = (size_t)u % n, b = (a + 1) % n;
-    double f = u - floor(u);
+    if (p->sun) ct_sun_disk_row(p->sun, ln->ws->sun, z, ln->slice, y, out);
+    else
+        for (size_t i = 0; i < n; i++)
+            out[i] = p->o.precision == CT_DOUBLE ? ((const double *)ln->slice)[y * n + i] : ((const float *)ln->slice)[y * n + i];
+    if (p->o.precision == CT_FLOAT)
+        for (size_t i = 0; i < n; i++) out[i] = (float)out[i];
+}
+
+/* A line along x under beams: of each depth only the rows the line lies
+ * between and those the sun's disk reaches from them are drawn. */
+static ct_status line_from_rows(ct_section *ln, double z, void *out)
+{
+    const ct_propagator *p = ln->owner;
+    CT_TRY(ct_beams_check_depth(p->beams, z));
+    size_t n = p->n, a, b, reach = p->sun ? ct_sun_disk_reach(p->sun, z) : 0;
+    double f;
+    grid_position(p, ln->position, &a, &b, &f);
+    size_t rows = 2 * reach + (f == 0 ? 1 : 2);
+    ct_beams_intensity_rows(p->beams, z, ln->ws->beam, p->o.precision, (a + n - reach % n) % n, rows, ln->slice);
+    double *ra = ln->rows, *rb = ln->rows + n;
+    row_of(ln, z, a, ra);
+    if (f != 0) row_of(ln, z, b, rb);
     for (size_t i = 0; i < n; i++) {
-        size_t ia = ln->axis == 0 ? a * n + i : i * n + a, ib = ln->axis == 0 ? b * n + i : i * n + b;
-        if (p->o.precision == CT_DOUBLE) {
-            const double *s = ln->slice;
-            ((double *)out)[i] = f == 0 ? s[ia] : (1 - f) * s[ia] + f * s[ib];
-        } else {
-            const float *s = ln->slice;
-            ((float *)out)[i] = f == 0 ? s[ia] : (float)((1 - f) * s[ia] + f * s[ib]);
-        }
+        double v = mix(f, ra[i], f != 0 ? rb[i] : 0);
+        if (p->o.precision == CT_DOUBLE) ((double *)out)[i] = v;
+        else ((float *)out)[i] = (float)v;
     }
+    return CT_OK;
 }
 
 ct_status ct_section_intensity(ct_section *ln, double z, void *out)
@@ -438,8 +489,9 @@ ct_status ct_section_intensity(ct_section *ln, double z, void *out)
         ln->owner->kern->line_intensity(ln->owner, ln, z, out);
         return CT_OK;
     }
+    if (ln->rows) return line_from_rows(ln, z, out);
     CT_TRY(ct_propagator_intensity(ln->owner, z, ln->ws, ln->slice));
-    line_from_slice(ln, out);
+    ct_section_line_of_slice(ln->owner, ln->axis == 0 ? 'x' : 'y', ln->position, ln->slice, out);
     return CT_OK;
 }
 
@@ -453,6 +505,7 @@ void ct_section_destroy(ct_section *ln)
     ct_free_big(ln->g);
     ct_workspace_destroy(ln->ws);
     ct_free_big(ln->slice);
+    free(ln->rows);
     free(ln);
 }
 

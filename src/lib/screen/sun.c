@@ -430,6 +430,58 @@ CT_HOT static void sun_disk_apply_cloned(const ct_sun_disk *d, ct_sun_scratch *s
     }
 }
 
+static int disk_is_identity(const ellipse *e, double z) { return z == 0 || (e->ex <= 0.5 && e->ey <= 0.5); }
+
+size_t ct_sun_disk_reach(const ct_sun_disk *d, double z)
+{
+    ellipse e = ellipse_at(d, z);
+    return disk_is_identity(&e, z) ? 0 : (size_t)ceil(e.ey - 0.5);
+}
+
+/* out[x] += w src[x - i] around the periodic row: the convolution's term
+ * of the kernel's weight w at column offset i (apart arrays: the loops
+ * vectorize). */
+#define ADD_SHIFTED(NAME, REAL)                                                                      \
+    CT_INLINE void NAME(double *restrict out, const REAL *restrict src, size_t n, size_t i, double w) \
+    {                                                                                               \
+        for (size_t x = 0; x < i; x++) out[x] += w * (double)src[x + n - i];                        \
+        for (size_t x = i; x < n; x++) out[x] += w * (double)src[x - i];                            \
+    }
+ADD_SHIFTED(add_shifted_float, float)
+ADD_SHIFTED(add_shifted_double, double)
+
+CT_HOT static void disk_row_cloned(const ct_sun_disk *d, ct_sun_scratch *s, const ellipse *e, const void *slice,
+                                   size_t y, double *out)
+{
+    size_t n = d->n;
+    long reach = (long)ceil(e->ey - 0.5);
+    double *row = s->rows, *run = row + n, *w = run + n + 1, total = 0;
+    memset(out, 0, n * sizeof *out);
+    for (long j = -reach; j <= reach; j++) {
+        kernel_row(e, j, (long)n, row, run, w);
+        size_t src = (size_t)wrap((long)y - j, (long)n) * n;
+        for (size_t i = 0; i < n; i++) {
+            if (w[i] == 0) continue;
+            total += w[i];
+            if (d->precision == CT_DOUBLE) add_shifted_double(out, (const double *)slice + src, n, i, w[i]);
+            else add_shifted_float(out, (const float *)slice + src, n, i, w[i]);
+        }
+    }
+    for (size_t x = 0; x < n; x++) out[x] /= total;
+}
+
+void ct_sun_disk_row(const ct_sun_disk *d, ct_sun_scratch *s, double z, const void *slice, size_t y, double *out)
+{
+    size_t n = d->n;
+    ellipse e = ellipse_at(d, z);
+    if (!disk_is_identity(&e, z)) {
+        disk_row_cloned(d, s, &e, slice, y, out);
+        return;
+    }
+    for (size_t x = 0; x < n; x++)
+        out[x] = d->precision == CT_DOUBLE ? ((const double *)slice)[y * n + x] : ((const float *)slice)[y * n + x];
+}
+
 /* The clones of a non-static function would be exported whatever the
  * visibility (GCC 12): the entry point is a plain function. */
 void ct_sun_disk_apply(const ct_sun_disk *d, ct_sun_scratch *s, double z, ct_precision prec, void *slice)
