@@ -468,9 +468,10 @@ void cli_print_help(FILE *fp, enum cli_mode mode)
     else if (mode == CLI_SLICE)
         fprintf(fp, "usage: caustab slice [options] --y Y | --x X -o OUT.npy|.exr|.png [-o ...]\n\n"
                     "A vertical slice I[depth][x] at y = Y (or I[depth][y] at x = X) without the table: for\n"
-                    "waves under a point sun overhead, per depth N^2 multiply-adds and one 1D FFT instead of a\n"
-                    "2D FFT; otherwise (the default beam, the sun's disk, an oblique sun) each depth's slice is\n"
-                    "made on --threads threads, as a build makes it, and its line kept. One frame, mono.\n\n");
+                    "the default beams along x (--y), of each depth only the rows the line and the sun's disk\n"
+                    "need; for waves under a point sun overhead, per depth N^2 multiply-adds and one 1D FFT\n"
+                    "instead of a 2D FFT; otherwise each depth's full slice, as a build makes it, and its line.\n"
+                    "Beams and full slices on --threads threads. One frame, mono.\n\n");
     else
         fprintf(fp, "usage: caustab build [options] -o OUT.npy [-o ...]\n\n"
                     "Builds a caustic table I[depth][y][x] (mean 1: relative to a flat surface) under a water\n"

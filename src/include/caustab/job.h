@@ -181,13 +181,16 @@ typedef struct ct_job_result {
 
 /* One vertical section instead of the table (caustab slice): the line along
  * x at y = position (axis 'x') or along y at x = position (axis 'y'), at
- * every depth: summed on the calling thread where ct_section_create sums
- * it (a wave propagator, a point sun overhead), else read from each
- * depth's full slice, made on job->threads threads as ct_job_run makes it
- * (the same values: a line on the grid is the table's row bit for bit);
- * written to job->outputs as a [depth][x] (or [depth][y]) image: .npy
- * (shape (depths, N)), .exr, .png. One frame (job->times[0]). Progress
- * and cancel hooks are called on the calling thread after every depth. */
+ * every depth, made as ct_section_create makes it: summed from the
+ * spectrum on the calling thread (waves under a point sun overhead); beams
+ * along x, of each depth only the rows the line needs, one section per
+ * job->threads thread, each taking every threads-th depth (to float
+ * rounding the table's row); otherwise from each depth's full slice, made
+ * on job->threads threads as ct_job_run makes it (a line on the grid is
+ * the table's bit for bit). Written to job->outputs as a [depth][x] (or
+ * [depth][y]) image: .npy (shape (depths, N)), .exr, .png. One frame
+ * (job->times[0]). The progress and cancel hooks are called on the calling
+ * thread as depths complete. */
 CT_API ct_status ct_section_run(const ct_job *job, int axis, double position, const ct_job_hooks *hooks,
                        ct_job_result *result);
 

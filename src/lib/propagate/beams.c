@@ -38,6 +38,14 @@
  * once, when the rows are summed (sum_rows_*()); only the rare part that
  * reaches further folds onto the tile as it is added, with a per-row
  * constant that restores the running sum (add_folded()).
+ * A row's coverage is the running sum of the parts in that row alone, so
+ * a section along x, which needs a few rows of each slice, draws only
+ * those (ct_beams_intensity_rows()): the cell rows whose vertices cannot
+ * reach them (row_reach(): a bound from the largest height and sideways
+ * travel) are not mapped, the blocks of cells whose vertices span none of
+ * them are not cut, only those rows are summed, and the other rows the
+ * drawn cells touched are cleared for the next slice. (Along y no such
+ * cut exists: a part left out of a row changes the sum to its right.)
  * Sums are in double; a triangle whose image has collapsed (area below
  * DEGENERATE pixels^2, a fold) deposits its power at its centroid instead,
  * which keeps the densities bounded.

@@ -369,8 +369,10 @@ ct_status ct_propagator_field(const ct_propagator *p, double z, ct_workspace *ws
 
 /* A line is summed from the twisted spectrum (propagate_kernels.h) when H
  * is even in kx and ky and nothing mixes lines: a wave propagator, the sun
- * overhead and a point. Otherwise (rays, beams, an oblique sun, the sun's
- * disk) each depth's full slice is made and the line read from it. */
+ * overhead and a point. Beams along x draw only the rows the line needs
+ * (line_from_rows()). Otherwise (rays, beams along y, waves under an
+ * oblique sun or with the sun's disk) each depth's full slice is made and
+ * the line read from it. */
 int ct_section_summed(const ct_propagator *p)
 {
     return !p->geometric && !p->oblique && !(p->o.sun.radius_deg > 0);

@@ -410,12 +410,20 @@ static double row_sums(const ct_sun_disk *d, ct_sun_scratch *s, const ellipse *e
         gain[0] = (REAL)(1.0 / (double)nn);                                         \
     } while (0)
 
+/* At the surface, and while the disk's image lies inside its own pixel,
+ * the kernel is the identity; else *e is the image. */
+static int disk_is_identity(const ct_sun_disk *d, double z, ellipse *e)
+{
+    if (z == 0) return 1;
+    *e = ellipse_at(d, z);
+    return e->ex <= 0.5 && e->ey <= 0.5;
+}
+
 CT_HOT static void sun_disk_apply_cloned(const ct_sun_disk *d, ct_sun_scratch *s, double z, void *slice)
 {
     size_t n = d->n, nh = d->nh, nn = n * n;
-    if (z == 0) return;
-    ellipse e = ellipse_at(d, z);
-    if (e.ex <= 0.5 && e.ey <= 0.5) return;  /* inside its own pixel: the identity */
+    ellipse e;
+    if (disk_is_identity(d, z, &e)) return;
     long reach = (long)ceil(e.ey - 0.5);     /* rows above the centre */
     int sums = reach < DIRECT_ROWS;
     double total = sums ? row_sums(d, s, &e, reach) : fill_kernel(d, s, &e);
@@ -430,12 +438,10 @@ CT_HOT static void sun_disk_apply_cloned(const ct_sun_disk *d, ct_sun_scratch *s
     }
 }
 
-static int disk_is_identity(const ellipse *e, double z) { return z == 0 || (e->ex <= 0.5 && e->ey <= 0.5); }
-
 size_t ct_sun_disk_reach(const ct_sun_disk *d, double z)
 {
-    ellipse e = ellipse_at(d, z);
-    return disk_is_identity(&e, z) ? 0 : (size_t)ceil(e.ey - 0.5);
+    ellipse e;
+    return disk_is_identity(d, z, &e) ? 0 : (size_t)ceil(e.ey - 0.5);
 }
 
 /* out[x] += w src[x - i] around the periodic row: the convolution's term
@@ -473,8 +479,8 @@ CT_HOT static void disk_row_cloned(const ct_sun_disk *d, ct_sun_scratch *s, cons
 void ct_sun_disk_row(const ct_sun_disk *d, ct_sun_scratch *s, double z, const void *slice, size_t y, double *out)
 {
     size_t n = d->n;
-    ellipse e = ellipse_at(d, z);
-    if (!disk_is_identity(&e, z)) {
+    ellipse e;
+    if (!disk_is_identity(d, z, &e)) {
         disk_row_cloned(d, s, &e, slice, y, out);
         return;
     }
