@@ -242,9 +242,9 @@ for sig in INT TERM; do
   else fail "SIG$sig: exit $want, nothing left" "rc $rc, left: $(ls -A "$T/sig"), $(cat "$T/err")"; fi
 done
 
-# a slice stops at SIGINT too, whichever way it makes its lines: beams along x (their rows alone, on the
-# job's threads) and along y (full slices from the depth stack); the calling thread polls, nothing is written
-for line in "--y 0.3 --size 512 --depths 0:2:20000" "--x 0.3 --size 256 --depths 0:2:3000"; do
+# a slice stops at SIGINT too, whichever way it makes its lines: beams (their rows alone, one section a
+# thread) and rays (full slices from the depth stack); the calling thread polls, nothing is written
+for line in "--y 0.3 --size 512 --depths 0:2:20000" "--x 0.3 --propagator ray --size 256 --depths 0:2:3000"; do
   rm -rf "$T/sig"; mkdir -p "$T/sig"
   "$CT" slice --quiet $line -o "$T/sig/s.npy" -o "$T/sig/s.png" 2>"$T/err" &
   pid=$!

@@ -127,17 +127,19 @@ def test_first_focus(t):
 
 
 def test_lines_of_full_slices(t):
-    """Lines the spectrum cannot sum. Beams along x draw of each depth only the rows the line and the sun's disk need
-    (the disk summed directly there): equal to the table's row to float rounding -- overhead, the sun at 50 degrees
-    (the light drifts), no disk, a steep ocean past its foci (folds, edges across many rows), a line by the tile's
-    seam. Others (waves under an oblique sun, beams along y) are read from each depth's full slice, made on --threads
-    threads as a build makes it: the table's row (column) bit for bit. Both the same for 1 and 2 threads, and a line a
-    quarter pixel off the grid is 0.75 and 0.25 of the two rows (NumPy)."""
+    """Lines the spectrum cannot sum. Beams draw of each depth only the rows the line and the sun's disk need (the
+    disk summed directly there; along y, rows of the transposed beams): equal to the table's line to float rounding --
+    overhead, the sun at 50 degrees (the light drifts), no disk, a steep ocean past its foci (folds, edges across many
+    rows), a line by the tile's seam, along y. Others (rays, waves under an oblique sun) are read from each depth's
+    full slice, made on --threads threads as a build makes it: the table's line bit for bit. Both the same for 1 and
+    2 threads, and a line a quarter pixel off the grid is 0.75 and 0.25 of the two rows (NumPy)."""
     n = 128
     steep = ["--rms-slope", "0.25", "--depths", "0.5:4:10"]
     cases = (("beam, sun's disk", [], "x", 40, 0), ("beam, sun at 50 degrees", ["--sun-elevation", "50"], "x", 40, 0),
              ("beam, point sun", ["--sun", "0"], "x", 40, 0), ("beam, steep ocean", steep, "x", 40, 0),
-             ("beam, by the seam", [], "x", 127, 0), ("beam, along y", [], "y", 40, 1),
+             ("beam, by the seam", [], "x", 127, 0), ("beam, along y", [], "y", 40, 0),
+             ("beam, along y, sun at 50 degrees", ["--sun-elevation", "50", "--sun-azimuth", "70"], "y", 40, 0),
+             ("rays, along y", ["--propagator", "ray"], "y", 40, 1),
              ("asm, sun at 60 degrees", ["--propagator", "asm", "--sun-elevation", "60"], "x", 40, 1))
     for name, extra, axis, j, exact in cases:
         common = ["--size", str(n), "--depths", "0.05:1.5:10", *extra]

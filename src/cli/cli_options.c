@@ -468,7 +468,7 @@ void cli_print_help(FILE *fp, enum cli_mode mode)
     else if (mode == CLI_SLICE)
         fprintf(fp, "usage: caustab slice [options] --y Y | --x X -o OUT.npy|.exr|.png [-o ...]\n\n"
                     "A vertical slice I[depth][x] at y = Y (or I[depth][y] at x = X) without the table: for\n"
-                    "the default beams along x (--y), of each depth only the rows the line and the sun's disk\n"
+                    "the default beams, of each depth only the rows (columns) the line and the sun's disk\n"
                     "need; for waves under a point sun overhead, per depth N^2 multiply-adds and one 1D FFT\n"
                     "instead of a 2D FFT; otherwise each depth's full slice, as a build makes it, and its line.\n"
                     "Beams and full slices on --threads threads. One frame, mono.\n\n");

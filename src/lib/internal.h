@@ -140,7 +140,8 @@ int ct_section_summed(const ct_propagator *p);
  * between the two nearest off it; the tile wraps. */
 void ct_section_line_of_slice(const ct_propagator *p, int axis, double position, const void *slice, void *out);
 /* Whether a section along axis draws of each depth only the rows it needs
- * (beams along x: ct_beams_intensity_rows()) rather than the full slice. */
+ * (beams: ct_beams_intensity_rows(), along y of the transposed beams)
+ * rather than the full slice. */
 int ct_section_from_rows(const ct_propagator *p, int axis);
 
 /* ct_stack_run_channels that also adds to *compute_seconds the time its
@@ -274,12 +275,16 @@ ct_status ct_sun_scratch_create(const ct_sun_disk *d, ct_sun_scratch **out);
 void ct_sun_scratch_destroy(ct_sun_scratch *s);
 void ct_sun_disk_apply(const ct_sun_disk *d, ct_sun_scratch *s, double z, ct_precision precision, void *slice);
 /* The rows above and below its centre the disk's kernel reaches at depth
- * z (0 where it is the identity, or one row wide). */
-size_t ct_sun_disk_reach(const ct_sun_disk *d, double z);
+ * z (0 where it is the identity, or one row wide); transposed: the
+ * columns either side. */
+size_t ct_sun_disk_reach(const ct_sun_disk *d, double z, int transposed);
 /* Row y of ct_sun_disk_apply's result, summed directly from the slice's
  * rows y - R .. y + R (mod N; R = ct_sun_disk_reach(), no other row is
- * read) into out (N doubles): the same weights, rounded apart. */
-void ct_sun_disk_row(const ct_sun_disk *d, ct_sun_scratch *s, double z, const void *slice, size_t y, double *out);
+ * read) into out (N doubles): the same weights, rounded apart. Transposed:
+ * slice is the transpose of a slice, and out column y of the result, from
+ * its rows y - R .. y + R (the kernel's columns). */
+void ct_sun_disk_row(const ct_sun_disk *d, ct_sun_scratch *s, double z, const void *slice, size_t y, int transposed,
+                     double *out);
 
 /* Geometric optics (rays.c): the sun refracted exactly (Snell) at the
  * surface's trigonometric interpolant, S x S rays per pixel splatted into
@@ -310,9 +315,13 @@ static inline size_t ct_beam_margin(size_t n) { return n / 2 < CT_BEAM_MARGIN ? 
 void ct_beams_intensity(const ct_beams *b, double z, ct_beam_scratch *s, ct_precision precision, void *out);
 /* Only rows first .. first + count - 1 of the slice (mod N; the rest of
  * out is left as it was), at a cost that falls with the rows the light
- * reaching them comes from: what a section along x needs. */
+ * reaching them comes from: what a section needs. */
 void ct_beams_intensity_rows(const ct_beams *b, double z, ct_beam_scratch *s, ct_precision precision, size_t first,
                              size_t count, void *out);
+/* The same beams with x and y swapped (heights, travels, powers
+ * transposed): its slices are the transposes of b's, so a section along y
+ * draws rows of it. A copy of b's arrays; its own scratch fits b's too. */
+ct_status ct_beams_transposed(const ct_beams *b, ct_beams **out);
 void ct_beams_destroy(ct_beams *b);
 
 /* Heights, dh/dx and dh/dy of the heights' trigonometric interpolant on

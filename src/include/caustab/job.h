@@ -182,8 +182,8 @@ typedef struct ct_job_result {
 /* One vertical section instead of the table (caustab slice): the line along
  * x at y = position (axis 'x') or along y at x = position (axis 'y'), at
  * every depth, made as ct_section_create makes it: summed from the
- * spectrum on the calling thread (waves under a point sun overhead); beams
- * along x, of each depth only the rows the line needs, one section per
+ * spectrum on the calling thread (waves under a point sun overhead); beams,
+ * of each depth only the rows (columns) the line needs, one section per
  * job->threads thread, each taking every threads-th depth (to float
  * rounding the table's row); otherwise from each depth's full slice, made
  * on job->threads threads as ct_job_run makes it (a line on the grid is

@@ -189,8 +189,9 @@ CT_API ct_status ct_propagator_field(const ct_propagator *prop, double z,
  * is a whole depth, N x N; a section is one line of it.) How it is made:
  * waves under a point sun overhead, summed from the spectrum without the
  * 2D transform (off-grid positions exact too: the field is band-limited);
- * beams along x, only the rows of each depth the line and the sun's disk
- * need (equal to the slice's row to float rounding); otherwise the full
+ * beams, only the rows (columns: rows of the beams transposed) of each
+ * depth the line and the sun's disk need (equal to the slice's line to
+ * float rounding; a copy of the beams' arrays along y); otherwise the full
  * slice, its row (column), linear between the two nearest off the grid.
  * Made from the propagator's current screen (recreate it after a new
  * one); the propagator must outlive it. One section is used by one thread

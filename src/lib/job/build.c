@@ -880,7 +880,7 @@ static ct_status lines_from_slices(struct run *r, int axis, double position, uns
 }
 
 /* Sections that make their own lines (summed from the twisted spectrum,
- * or beams along x from the rows they need): one per worker, each taking
+ * or beams from the rows they need): one per worker, each taking
  * every workers-th depth. Worker 0 runs on the calling thread: it reports
  * the progress and polls the cancel hook; a failure stops every worker. */
 struct section_pass {

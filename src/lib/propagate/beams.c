@@ -45,7 +45,8 @@
  * travel) are not mapped, the blocks of cells whose vertices span none of
  * them are not cut, only those rows are summed, and the other rows the
  * drawn cells touched are cleared for the next slice. (Along y no such
- * cut exists: a part left out of a row changes the sum to its right.)
+ * cut exists: a part left out of a row changes the sum to its right; a
+ * section along y draws rows of the transposed beams, ct_beams_transposed().)
  * Sums are in double; a triangle whose image has collapsed (area below
  * DEGENERATE pixels^2, a fold) deposits its power at its centroid instead,
  * which keeps the densities bounded.
@@ -201,6 +202,26 @@ ct_status ct_beams_set_heights(ct_beams *b, const double *h, double tile, const 
         b->h_max = fmax(b->h_max, fabs(b->h[v]));
     }
     return st;
+}
+
+ct_status ct_beams_transposed(const ct_beams *b, ct_beams **out)
+{
+    CT_TRY(ct_beams_create(b->n, b->s, out));
+    ct_beams *t = *out;
+    size_t m = b->m;
+    for (size_t j = 0; j < m; j++)
+        for (size_t i = 0; i < m; i++) {
+            t->h[i * m + j] = b->h[j * m + i];
+            t->tx[i * m + j] = b->ty[j * m + i];
+            t->ty[i * m + j] = b->tx[j * m + i];
+            t->power[i * (m + 1) + j] = b->power[j * (m + 1) + i];
+        }
+    for (size_t j = 0; j < m; j++) t->power[j * (m + 1) + m] = t->power[j * (m + 1)];
+    t->reach = b->reach, t->h_max = b->h_max;
+    t->drift[0] = b->drift[1], t->drift[1] = b->drift[0];
+    t->spread_y = 0;
+    for (size_t v = 0; v < m * m; v++) t->spread_y = fmax(t->spread_y, fabs(t->ty[v] - t->drift[1]));
+    return CT_OK;
 }
 
 /* PART_CAP parts in one aligned block (one array a field, lo first). */

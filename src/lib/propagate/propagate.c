@@ -100,7 +100,8 @@ struct ct_section {
                            the summed axis: (N/2+1) x N or N x (N/2+1) */
     void *hq;           /* a transfer row */
     void *g;            /* N complex REAL: the line's spectrum, then psi */
-    double *rows;       /* beams along x: the two rows the line lies between, 2 N */
+    double *rows;       /* beams: the two rows the line lies between, 2 N */
+    ct_beams *transposed; /* beams along y: the owner's, transposed (its rows are the slice's columns) */
     double *factors;    /* cos, then sin, of k 2 pi position / L for the N wave numbers */
     void *plan;         /* 1D inverse, in place on g */
 };
@@ -369,10 +370,10 @@ ct_status ct_propagator_field(const ct_propagator *p, double z, ct_workspace *ws
 
 /* A line is summed from the twisted spectrum (propagate_kernels.h) when H
  * is even in kx and ky and nothing mixes lines: a wave propagator, the sun
- * overhead and a point. Beams along x draw only the rows the line needs
- * (line_from_rows()). Otherwise (rays, beams along y, waves under an
- * oblique sun or with the sun's disk) each depth's full slice is made and
- * the line read from it. */
+ * overhead and a point. Beams draw only the rows the line needs
+ * (line_from_rows()). Otherwise (rays, waves under an oblique sun or with
+ * the sun's disk) each depth's full slice is made and the line read from
+ * it. */
 int ct_section_summed(const ct_propagator *p)
 {
     return !p->geometric && !p->oblique && !(p->o.sun.radius_deg > 0);
@@ -406,6 +407,7 @@ ct_status ct_section_create(const ct_propagator *p, int axis, double position, c
             st = ct_fail(CT_ENOMEM, "line: out of memory");
         if (st == CT_OK && ct_section_from_rows(p, axis) && !(ln->rows = malloc(2 * p->n * sizeof *ln->rows)))
             st = ct_fail(CT_ENOMEM, "line: out of memory");
+        if (st == CT_OK && ln->rows && axis == 'y') st = ct_beams_transposed(p->beams, &ln->transposed);
     }
     if (st != CT_OK) {
         ct_section_destroy(ln);
@@ -446,15 +448,19 @@ void ct_section_line_of_slice(const ct_propagator *p, int axis, double position,
     }
 }
 
-int ct_section_from_rows(const ct_propagator *p, int axis) { return p->beams && axis == 'x'; }
+int ct_section_from_rows(const ct_propagator *p, int axis)
+{
+    (void)axis;  /* along y: rows of the transposed beams */
+    return p->beams != NULL;
+}
 
-/* Row y of the depth's slice, the sun's disk applied, from the rows the
- * beams drew, rounded as the slice would hold it. */
+/* Row y of the depth's slice (of its transpose, along y), the sun's disk
+ * applied, from the rows the beams drew, rounded as the slice holds it. */
 static void row_of(const ct_section *ln, double z, size_t y, double *out)
 {
     const ct_propagator *p = ln->owner;
     size_t n = p->n;
-    if (p->sun) ct_sun_disk_row(p->sun, ln->ws->sun, z, ln->slice, y, out);
+    if (p->sun) ct_sun_disk_row(p->sun, ln->ws->sun, z, ln->slice, y, ln->transposed != NULL, out);
     else
         for (size_t i = 0; i < n; i++)
             out[i] = p->o.precision == CT_DOUBLE ? ((const double *)ln->slice)[y * n + i] : ((const float *)ln->slice)[y * n + i];
@@ -462,17 +468,19 @@ static void row_of(const ct_section *ln, double z, size_t y, double *out)
         for (size_t i = 0; i < n; i++) out[i] = (float)out[i];
 }
 
-/* A line along x under beams: of each depth only the rows the line lies
- * between and those the sun's disk reaches from them are drawn. */
+/* A line under beams: of each depth only the rows the line lies between
+ * and those the sun's disk reaches from them are drawn (along y, rows of
+ * the transposed beams: the slice's columns). */
 static ct_status line_from_rows(ct_section *ln, double z, void *out)
 {
     const ct_propagator *p = ln->owner;
-    CT_TRY(ct_beams_check_depth(p->beams, z));
-    size_t n = p->n, a, b, reach = p->sun ? ct_sun_disk_reach(p->sun, z) : 0;
+    const ct_beams *beams = ln->transposed ? ln->transposed : p->beams;
+    CT_TRY(ct_beams_check_depth(beams, z));
+    size_t n = p->n, a, b, reach = p->sun ? ct_sun_disk_reach(p->sun, z, ln->transposed != NULL) : 0;
     double f;
     grid_position(p, ln->position, &a, &b, &f);
     size_t rows = 2 * reach + (f == 0 ? 1 : 2);
-    ct_beams_intensity_rows(p->beams, z, ln->ws->beam, p->o.precision, (a + n - reach % n) % n, rows, ln->slice);
+    ct_beams_intensity_rows(beams, z, ln->ws->beam, p->o.precision, (a + n - reach % n) % n, rows, ln->slice);
     double *ra = ln->rows, *rb = ln->rows + n;
     row_of(ln, z, a, ra);
     if (f != 0) row_of(ln, z, b, rb);
@@ -508,6 +516,7 @@ void ct_section_destroy(ct_section *ln)
     ct_workspace_destroy(ln->ws);
     ct_free_big(ln->slice);
     free(ln->rows);
+    ct_beams_destroy(ln->transposed);
     free(ln);
 }
 

@@ -438,10 +438,10 @@ CT_HOT static void sun_disk_apply_cloned(const ct_sun_disk *d, ct_sun_scratch *s
     }
 }
 
-size_t ct_sun_disk_reach(const ct_sun_disk *d, double z)
+size_t ct_sun_disk_reach(const ct_sun_disk *d, double z, int transposed)
 {
     ellipse e;
-    return disk_is_identity(d, z, &e) ? 0 : (size_t)ceil(e.ey - 0.5);
+    return disk_is_identity(d, z, &e) ? 0 : (size_t)ceil((transposed ? e.ex : e.ey) - 0.5);
 }
 
 /* out[x] += w src[x - i] around the periodic row: the convolution's term
@@ -456,32 +456,38 @@ size_t ct_sun_disk_reach(const ct_sun_disk *d, double z)
 ADD_SHIFTED(add_shifted_float, float)
 ADD_SHIFTED(add_shifted_double, double)
 
+/* out[x] = sum over the kernel's weights w(j, i) of w(j, i) slice(y - j,
+ * x - i) / their sum, the kernel's rows made as the transform's are;
+ * transposed, out[x] = the same at (x, y) from the transposed slice:
+ * w(j, i) slice'(y - i, x - j). */
 CT_HOT static void disk_row_cloned(const ct_sun_disk *d, ct_sun_scratch *s, const ellipse *e, const void *slice,
-                                   size_t y, double *out)
+                                   size_t y, int transposed, double *out)
 {
-    size_t n = d->n;
+    long n = (long)d->n;
     long reach = (long)ceil(e->ey - 0.5);
     double *row = s->rows, *run = row + n, *w = run + n + 1, total = 0;
-    memset(out, 0, n * sizeof *out);
+    memset(out, 0, (size_t)n * sizeof *out);
     for (long j = -reach; j <= reach; j++) {
-        kernel_row(e, j, (long)n, row, run, w);
-        size_t src = (size_t)wrap((long)y - j, (long)n) * n;
-        for (size_t i = 0; i < n; i++) {
+        kernel_row(e, j, n, row, run, w);
+        for (long i = 0; i < n; i++) {
             if (w[i] == 0) continue;
             total += w[i];
-            if (d->precision == CT_DOUBLE) add_shifted_double(out, (const double *)slice + src, n, i, w[i]);
-            else add_shifted_float(out, (const float *)slice + src, n, i, w[i]);
+            size_t src = (size_t)wrap((long)y - (transposed ? i : j), n) * (size_t)n;
+            size_t shift = (size_t)(transposed ? wrap(j, n) : i);
+            if (d->precision == CT_DOUBLE) add_shifted_double(out, (const double *)slice + src, (size_t)n, shift, w[i]);
+            else add_shifted_float(out, (const float *)slice + src, (size_t)n, shift, w[i]);
         }
     }
-    for (size_t x = 0; x < n; x++) out[x] /= total;
+    for (long x = 0; x < n; x++) out[x] /= total;
 }
 
-void ct_sun_disk_row(const ct_sun_disk *d, ct_sun_scratch *s, double z, const void *slice, size_t y, double *out)
+void ct_sun_disk_row(const ct_sun_disk *d, ct_sun_scratch *s, double z, const void *slice, size_t y, int transposed,
+                     double *out)
 {
     size_t n = d->n;
     ellipse e;
     if (!disk_is_identity(d, z, &e)) {
-        disk_row_cloned(d, s, &e, slice, y, out);
+        disk_row_cloned(d, s, &e, slice, y, transposed, out);
         return;
     }
     for (size_t x = 0; x < n; x++)
