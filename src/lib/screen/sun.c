@@ -464,12 +464,17 @@ CT_HOT static void disk_row_cloned(const ct_sun_disk *d, ct_sun_scratch *s, cons
                                    size_t y, int transposed, double *out)
 {
     long n = (long)d->n;
-    long reach = (long)ceil(e->ey - 0.5);
+    long reach = (long)ceil(e->ey - 0.5), wide = (long)ceil(e->ex - 0.5);
     double *row = s->rows, *run = row + n, *w = run + n + 1, total = 0;
     memset(out, 0, (size_t)n * sizeof *out);
+    /* the columns of the ellipse's box only: past it a row's running sum
+     * leaves rounding residue (1e-17), and transposed those columns are
+     * rows the beams did not draw */
+    long first = 2 * wide + 1 < n ? -wide : 0, last = 2 * wide + 1 < n ? wide : n - 1;
     for (long j = -reach; j <= reach; j++) {
         kernel_row(e, j, n, row, run, w);
-        for (long i = 0; i < n; i++) {
+        for (long k = first; k <= last; k++) {
+            long i = wrap(k, n);
             if (w[i] == 0) continue;
             total += w[i];
             size_t src = (size_t)wrap((long)y - (transposed ? i : j), n) * (size_t)n;
