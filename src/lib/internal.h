@@ -139,10 +139,10 @@ int ct_section_summed(const ct_propagator *p);
  * (N values in p's precision): the row (column) on the grid, linear
  * between the two nearest off it; the tile wraps. */
 void ct_section_line_of_slice(const ct_propagator *p, int axis, double position, const void *slice, void *out);
-/* Whether a section along axis draws of each depth only the rows it needs
- * (beams: ct_beams_intensity_rows(), along y of the transposed beams)
+/* Whether a section of p draws of each depth only the rows it needs
+ * (beams: ct_beams_intensity_rows(); along y, of the beams transposed)
  * rather than the full slice. */
-int ct_section_from_rows(const ct_propagator *p, int axis);
+int ct_section_from_rows(const ct_propagator *p);
 
 /* ct_stack_run_channels that also adds to *compute_seconds the time its
  * compute threads spent computing slices (summed over threads). */

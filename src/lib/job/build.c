@@ -976,7 +976,7 @@ static ct_status run_line(struct run *r, int axis, double position, ct_table_inf
     size_t n = j->surface.n, line_bytes = n * (j->precision == CT_DOUBLE ? sizeof(double) : sizeof(float));
     unsigned char *data = ct_alloc_big(j->depth_count * line_bytes);
     if (!data) return ct_fail(CT_ENOMEM, "slice: out of memory");
-    int own = ct_section_summed(r->props[0]) || ct_section_from_rows(r->props[0], axis);
+    int own = ct_section_summed(r->props[0]) || ct_section_from_rows(r->props[0]);
     ct_status st = own ? lines_of_sections(r, axis, position, data, line_bytes)
                        : lines_from_slices(r, axis, position, data, line_bytes);
     if (st == CT_ECANCELED)

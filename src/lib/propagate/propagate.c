@@ -405,7 +405,7 @@ ct_status ct_section_create(const ct_propagator *p, int axis, double position, c
         st = ct_workspace_create(p, &ln->ws);
         if (st == CT_OK && !(ln->slice = ct_alloc_big(ct_propagator_slice_bytes(p))))
             st = ct_fail(CT_ENOMEM, "line: out of memory");
-        if (st == CT_OK && ct_section_from_rows(p, axis) && !(ln->rows = malloc(2 * p->n * sizeof *ln->rows)))
+        if (st == CT_OK && ct_section_from_rows(p) && !(ln->rows = malloc(2 * p->n * sizeof *ln->rows)))
             st = ct_fail(CT_ENOMEM, "line: out of memory");
         if (st == CT_OK && ln->rows && axis == 'y') st = ct_beams_transposed(p->beams, &ln->transposed);
     }
@@ -448,11 +448,7 @@ void ct_section_line_of_slice(const ct_propagator *p, int axis, double position,
     }
 }
 
-int ct_section_from_rows(const ct_propagator *p, int axis)
-{
-    (void)axis;  /* along y: rows of the transposed beams */
-    return p->beams != NULL;
-}
+int ct_section_from_rows(const ct_propagator *p) { return p->beams != NULL; }
 
 /* Row y of the depth's slice (of its transpose, along y), the sun's disk
  * applied, from the rows the beams drew, rounded as the slice holds it. */
