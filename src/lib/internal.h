@@ -282,9 +282,10 @@ size_t ct_sun_disk_reach(const ct_sun_disk *d, double z, int transposed);
  * rows y - R .. y + R (mod N; R = ct_sun_disk_reach(), no other row is
  * read) into out (N doubles): the same weights, rounded apart. Transposed:
  * slice is the transpose of a slice, and out column y of the result, from
- * its rows y - R .. y + R (the kernel's columns). */
-void ct_sun_disk_row(const ct_sun_disk *d, ct_sun_scratch *s, double z, const void *slice, size_t y, int transposed,
-                     double *out);
+ * its rows y - R .. y + R (the kernel's columns). Returns 0, out untouched,
+ * where the disk is the identity (the row is the slice's own). */
+int ct_sun_disk_row(const ct_sun_disk *d, ct_sun_scratch *s, double z, const void *slice, size_t y, int transposed,
+                    double *out);
 
 /* Geometric optics (rays.c): the sun refracted exactly (Snell) at the
  * surface's trigonometric interpolant, S x S rays per pixel splatted into

@@ -168,6 +168,16 @@ void ct_beams_destroy(ct_beams *b)
     free(b);
 }
 
+/* spread_y and h_max from the arrays (the drift already set): row_reach()'s bound. */
+static void measure_spread(ct_beams *b)
+{
+    b->spread_y = b->h_max = 0;
+    for (size_t v = 0; v < b->m * b->m; v++) {
+        b->spread_y = fmax(b->spread_y, fabs(b->ty[v] - b->drift[1]));
+        b->h_max = fmax(b->h_max, fabs(b->h[v]));
+    }
+}
+
 ct_status ct_beams_set_heights(ct_beams *b, const double *h, double tile, const ct_refraction *light)
 {
     size_t m = b->m, mm = m * m;
@@ -196,11 +206,7 @@ ct_status ct_beams_set_heights(ct_beams *b, const double *h, double tile, const 
     }
     ct_free_big(f[0]), ct_free_big(f[1]), ct_free_big(f[2]);
     b->drift[0] = sum[0] / (double)mm, b->drift[1] = sum[1] / (double)mm;
-    b->spread_y = b->h_max = 0;
-    for (size_t v = 0; st == CT_OK && v < mm; v++) {
-        b->spread_y = fmax(b->spread_y, fabs(b->ty[v] - b->drift[1]));
-        b->h_max = fmax(b->h_max, fabs(b->h[v]));
-    }
+    if (st == CT_OK) measure_spread(b);
     return st;
 }
 
@@ -217,10 +223,9 @@ ct_status ct_beams_transposed(const ct_beams *b, ct_beams **out)
             t->power[i * (m + 1) + j] = b->power[j * (m + 1) + i];
         }
     for (size_t j = 0; j < m; j++) t->power[j * (m + 1) + m] = t->power[j * (m + 1)];
-    t->reach = b->reach, t->h_max = b->h_max;
+    t->reach = b->reach;
     t->drift[0] = b->drift[1], t->drift[1] = b->drift[0];
-    t->spread_y = 0;
-    for (size_t v = 0; v < m * m; v++) t->spread_y = fmax(t->spread_y, fabs(t->ty[v] - t->drift[1]));
+    measure_spread(t);
     return CT_OK;
 }
 

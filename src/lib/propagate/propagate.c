@@ -456,8 +456,7 @@ static void row_of(const ct_section *ln, double z, size_t y, double *out)
 {
     const ct_propagator *p = ln->owner;
     size_t n = p->n;
-    if (p->sun) ct_sun_disk_row(p->sun, ln->ws->sun, z, ln->slice, y, ln->transposed != NULL, out);
-    else
+    if (!(p->sun && ct_sun_disk_row(p->sun, ln->ws->sun, z, ln->slice, y, ln->transposed != NULL, out)))
         for (size_t i = 0; i < n; i++)
             out[i] = p->o.precision == CT_DOUBLE ? ((const double *)ln->slice)[y * n + i] : ((const float *)ln->slice)[y * n + i];
     if (p->o.precision == CT_FLOAT)

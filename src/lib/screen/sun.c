@@ -486,17 +486,13 @@ CT_HOT static void disk_row_cloned(const ct_sun_disk *d, ct_sun_scratch *s, cons
     for (long x = 0; x < n; x++) out[x] /= total;
 }
 
-void ct_sun_disk_row(const ct_sun_disk *d, ct_sun_scratch *s, double z, const void *slice, size_t y, int transposed,
-                     double *out)
+int ct_sun_disk_row(const ct_sun_disk *d, ct_sun_scratch *s, double z, const void *slice, size_t y, int transposed,
+                    double *out)
 {
-    size_t n = d->n;
     ellipse e;
-    if (!disk_is_identity(d, z, &e)) {
-        disk_row_cloned(d, s, &e, slice, y, transposed, out);
-        return;
-    }
-    for (size_t x = 0; x < n; x++)
-        out[x] = d->precision == CT_DOUBLE ? ((const double *)slice)[y * n + x] : ((const float *)slice)[y * n + x];
+    if (disk_is_identity(d, z, &e)) return 0;
+    disk_row_cloned(d, s, &e, slice, y, transposed, out);
+    return 1;
 }
 
 /* The clones of a non-static function would be exported whatever the
