@@ -2,7 +2,7 @@
 # install, uninstall, clean.
 CC      ?= cc
 # Portable by default: the hot loops carry x86-64-v3 and -v4 copies picked
-# at load time (CT_HOT in src/lib/internal.h); NATIVE=1 tunes the rest for
+# at load time (CT_HOT in src/lib/core/base.h); NATIVE=1 tunes the rest for
 # this machine too.
 CFLAGS  ?= -O3
 ifeq ($(NATIVE),1)
@@ -27,12 +27,17 @@ VDB_LIBS = -lopenvdb -ltbb -lImath-3_1
 PYTHON  ?= /usr/bin/python3
 B        = build
 
-# The library: src/lib/<stage>/*.c, the pipeline's stages in order
-# (core, surface, screen, propagate, stack, io, vdb, job);
+# The library: src/lib/<stage>/*.c, the pipeline's stages from the bottom
+# (core, read, surface, screen, propagate, stack, io, vdb, tools, job);
 # the program: src/cli/.
 LIB_SRC  = $(wildcard src/lib/*/*.c)
 LIB_OBJ  = $(LIB_SRC:src/%.c=$(B)/obj/%.o)
-HEADERS  = $(wildcard src/include/*.h src/include/*/*.h src/lib/*.h src/lib/*/*.h src/cli/*.h)
+# each object depends on the headers it really includes (-MMD -MP: the
+# compiler writes build/obj/.../NAME.d beside NAME.o, read back below)
+DEPFLAGS = -MMD -MP
+# a program compiled and linked in one step keeps its list in $(B)/dep/
+# (not beside it: tests/run.sh runs every build/tests/test_*)
+PROG_DEPFLAGS = -MMD -MP -MF $(B)/dep/$(@F).d
 VDB_MODULE = $(B)/libcaustab-vdb.so
 # the shared library: libcaustab.so.MAJOR (the soname) -> .so.VERSION
 VERSION := $(shell sed -n 's/^\#define CT_VERSION "\(.*\)"/\1/p' src/include/caustab/core.h)
@@ -53,9 +58,9 @@ HEIGHTMAP_FUZZ = $(B)/tests/fuzz_npy $(B)/tests/fuzz_png $(B)/tests/fuzz_exr
 
 all: $(B)/caustab $(SHARED) $(VDB_MODULE) $(TEST_BIN) $(FUZZ_BIN) $(B)/bench_slice $(B)/bench_error
 
-$(B)/obj/lib/%.o: src/lib/%.c $(HEADERS)
+$(B)/obj/lib/%.o: src/lib/%.c
 	@mkdir -p $(@D)
-	$(CC) $(CFLAGS) $(LIB_FLAGS) $(LIB_INC) -c $< -o $@
+	$(CC) $(CFLAGS) $(DEPFLAGS) $(LIB_FLAGS) $(LIB_INC) -c $< -o $@
 
 # The rasterizer's selects are if-converted (and so vectorized) only when
 # GCC may assume no floating-point trap: the library never unmasks one, and
@@ -67,9 +72,9 @@ $(B)/obj/lib/surface/surface.o: override CFLAGS += -fno-trapping-math -fno-math-
 # The PNG writer's tone mapping (a clamp to [0, 65535]) likewise.
 $(B)/obj/lib/io/write_png.o: override CFLAGS += -fno-trapping-math
 
-$(B)/obj/cli/%.o: src/cli/%.c $(HEADERS)
+$(B)/obj/cli/%.o: src/cli/%.c
 	@mkdir -p $(@D)
-	$(CC) $(CFLAGS) $(CLI_INC) -c $< -o $@
+	$(CC) $(CFLAGS) $(DEPFLAGS) $(CLI_INC) -c $< -o $@
 
 # the one C++ unit (OpenVDB headers take ~20 s to compile: keep it alone),
 # a shared module whose one entry point is its function table (no
@@ -90,21 +95,24 @@ $(SHARED): $(LIB_OBJ)
 $(B)/caustab: $(CLI_OBJ) $(B)/libcaustab.a
 	$(CC) $(CFLAGS) $(LDFLAGS) $(CLI_OBJ) $(B)/libcaustab.a $(LDLIBS) -o $@
 
-$(B)/tests/%: tests/%.c tests/check.h $(B)/libcaustab.a | $(B)/tests
-	$(CC) $(CFLAGS) $(LIB_INC) $(LDFLAGS) -Itests $< $(B)/libcaustab.a $(LDLIBS) -o $@
+$(B)/tests/%: tests/%.c $(B)/libcaustab.a | $(B)/tests
+	@mkdir -p $(B)/dep
+	$(CC) $(CFLAGS) $(PROG_DEPFLAGS) $(LIB_INC) $(LDFLAGS) -Itests $< $(B)/libcaustab.a $(LDLIBS) -o $@
 
 mpi: setup $(B)/caustab-mpi $(VDB_MODULE)
-$(B)/obj/cli/mpi/ranks.o: src/cli/mpi/ranks.c src/cli/cli.h src/include/caustab.h
+$(B)/obj/cli/mpi/ranks.o: src/cli/mpi/ranks.c
 	@mkdir -p $(@D)
-	$(MPICC) $(CFLAGS) $(CLI_INC) -c $< -o $@
+	$(MPICC) $(CFLAGS) $(DEPFLAGS) $(CLI_INC) -c $< -o $@
 $(B)/caustab-mpi: $(MPI_CLI_OBJ) $(B)/libcaustab.a
 	$(MPICC) $(CFLAGS) $(LDFLAGS) $(MPI_CLI_OBJ) $(B)/libcaustab.a $(LDLIBS) -o $@
 
 $(B)/bench_slice: scripts/bench_slice.c $(B)/libcaustab.a
-	$(CC) $(CFLAGS) $(CLI_INC) $< $(B)/libcaustab.a $(LDLIBS) -o $@
+	@mkdir -p $(B)/dep
+	$(CC) $(CFLAGS) $(PROG_DEPFLAGS) $(CLI_INC) $< $(B)/libcaustab.a $(LDLIBS) -o $@
 
 $(B)/bench_error: scripts/bench_error.c $(B)/libcaustab.a
-	$(CC) $(CFLAGS) $(LIB_INC) -Itests $< $(B)/libcaustab.a $(LDLIBS) -o $@
+	@mkdir -p $(B)/dep
+	$(CC) $(CFLAGS) $(PROG_DEPFLAGS) $(LIB_INC) -Itests $< $(B)/libcaustab.a $(LDLIBS) -o $@
 
 # fuzz targets: the regression drivers replay the corpora in make test
 $(HEIGHTMAP_FUZZ): $(B)/tests/fuzz_%: tests/fuzz/fuzz_heightmap.c tests/fuzz/replay.c $(B)/libcaustab.a | $(B)/tests
@@ -216,3 +224,6 @@ fuzz: setup all
 
 clean:
 	rm -rf $(B) build-asan build-ubsan build-vg build-fuzz
+
+# the headers each object, test and tool was built from (written by -MMD)
+-include $(shell find $(B)/obj $(B)/dep -name '*.d' 2>/dev/null)

@@ -21,7 +21,7 @@
  */
 #define _POSIX_C_SOURCE 200809L
 #include "caustab.h"
-#include "internal.h"
+#include "stack/resample.h"
 #include "check.h"  /* rel_l2 */
 
 #include <fftw3.h>

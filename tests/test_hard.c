@@ -16,7 +16,8 @@
  */
 #include "caustab.h"
 #include "check.h"
-#include "internal.h"  /* ct_resampler: the band-limited low-pass */
+#include "stack/resample.h"  /* ct_resampler: the band-limited low-pass */
+#include "screen/sun.h"       /* the sun's disk and the light it refracts */
 
 #include <complex.h>
 #include <fftw3.h>

@@ -5,7 +5,12 @@
  * make ubsan (with float-cast-overflow) this also proves no conversion of
  * an out-of-range double to size_t happens on the way.
  */
-#include "internal.h"
+#include "stack/resample.h"
+#include "screen/light.h"
+#include "screen/sun.h"
+#include "propagate/rays.h"
+#include "propagate/beams.h"
+#include "core/base.h"
 #include "check.h"
 
 #include <stdint.h>

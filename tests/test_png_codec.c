@@ -17,7 +17,7 @@
  *     redundancy where one symbol has p = 0.38).
  */
 #include "check.h"
-#include "internal.h"
+#include "io/blob.h"
 #include "io/writer.h"
 
 #include <math.h>

@@ -11,7 +11,7 @@
  */
 #include "caustab.h"
 #include "check.h"
-#include "internal.h"  /* ct_sincos_cycles */
+#include "core/trig.h"  /* ct_sincos_cycles */
 
 #include <fftw3.h>
 #include <math.h>

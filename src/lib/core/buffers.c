@@ -22,7 +22,7 @@
  * pages was faster still, by ~3 ms of a 512^2 slice, but at N = 384 it
  * held 1.5x the memory: not done.)
  */
-#include "internal.h"
+#include "core/buffers.h"
 
 #include <stdlib.h>
 #include <sys/mman.h>

@@ -3,9 +3,11 @@
  * The library reports, it never prints: callers fetch the message with
  * ct_last_error() after a call returned a nonzero ct_status.
  */
-#include "internal.h"
+#include "core/base.h"
+#include "caustab/core.h"
 
 #include <stdarg.h>
+#include <stdio.h>
 #include <stdint.h>
 
 static _Thread_local char last_error[512];

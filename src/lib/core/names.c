@@ -2,7 +2,8 @@
  * names.c -- one table of names per enum, shared by the CLI (parsing, help)
  * and the writers (metadata), so a name is spelled in exactly one place.
  */
-#include "internal.h"
+#include "core/base.h"
+#include "caustab/core.h"
 
 #include <pthread.h>
 #include <string.h>

@@ -5,7 +5,8 @@
  * library's timings read.
  */
 #define _POSIX_C_SOURCE 200809L
-#include "internal.h"
+#include "core/parallel.h"
+#include "caustab/core.h"  /* CT_MAX_THREADS */
 
 #include <pthread.h>
 #include <time.h>

@@ -5,7 +5,9 @@
  * write, the flush and the sync have succeeded.
  */
 #define _GNU_SOURCE  /* sync_file_range */
-#include "internal.h"
+#include "core/files.h"
+#include "core/base.h"
+#include "caustab/io.h"
 
 #include <errno.h>
 #include <fcntl.h>

@@ -14,7 +14,8 @@
  * that is smaller, so no input grows by more than the stored blocks' 5
  * bytes per 64 KiB.
  */
-#include "writer.h"
+#include "io/blob.h"
+#include "io/writer.h"
 
 #include <stdint.h>
 #include <stdlib.h>

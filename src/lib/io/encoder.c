@@ -13,7 +13,11 @@
  * ring, slots x (slice + each output's encoding).
  */
 #define _POSIX_C_SOURCE 200809L
-#include "internal.h"
+#include "io/encoder.h"
+#include "core/parallel.h"
+#include "io/blob.h"
+#include "io/writer.h"
+#include "core/base.h"
 
 #include <pthread.h>
 #include <stdlib.h>

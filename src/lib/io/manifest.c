@@ -17,7 +17,9 @@
  * units when resuming, empty otherwise.
  */
 #define _POSIX_C_SOURCE 200809L
-#include "internal.h"
+#include "io/manifest.h"
+#include "core/files.h"
+#include "core/base.h"
 
 #include <errno.h>
 #include <stdlib.h>

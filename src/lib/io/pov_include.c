@@ -6,7 +6,9 @@
  * tables it reads side by side. Lengths in meters, times in seconds.
  */
 #define _POSIX_C_SOURCE 200809L
-#include "writer.h"
+#include "core/files.h"
+#include "io/writer.h"
+#include "core/base.h"
 
 #include <ctype.h>
 #include <math.h>

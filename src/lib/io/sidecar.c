@@ -4,7 +4,9 @@
  * optics, surface and program version.
  */
 #define _POSIX_C_SOURCE 200809L
-#include "writer.h"
+#include "io/sidecar.h"
+#include "io/writer.h"
+#include "core/base.h"
 
 #include <stdarg.h>
 #include <stdlib.h>

@@ -13,7 +13,9 @@
  * extent in meters.
  */
 #define _POSIX_C_SOURCE 200809L
-#include "writer.h"
+#include "core/files.h"
+#include "io/writer.h"
+#include "core/base.h"
 
 #include <errno.h>
 #include <math.h>

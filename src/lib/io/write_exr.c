@@ -14,8 +14,11 @@
  * together when the table is complete, an animation's frame by frame.
  */
 #define _POSIX_C_SOURCE 200809L
-#include "writer.h"
-#include "exr_io.h"
+#include "core/files.h"
+#include "io/blob.h"
+#include "io/writer.h"
+#include "read/exr.h"
+#include "core/base.h"
 
 #include <errno.h>
 #include <stdlib.h>

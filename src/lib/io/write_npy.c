@@ -7,7 +7,11 @@
  * every parameter. Both appear together, when complete.
  */
 #define _POSIX_C_SOURCE 200809L
-#include "writer.h"
+#include "core/files.h"
+#include "io/writer.h"
+#include "read/npy.h"
+#include "io/sidecar.h"
+#include "core/base.h"
 
 #include <errno.h>
 #include <stdlib.h>

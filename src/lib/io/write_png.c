@@ -16,7 +16,10 @@
  * end, an animation's frame by frame.
  */
 #define _POSIX_C_SOURCE 200809L
-#include "writer.h"
+#include "core/files.h"
+#include "io/blob.h"
+#include "io/writer.h"
+#include "core/base.h"
 
 #include <errno.h>
 #include <math.h>

@@ -7,7 +7,12 @@
  * table previews (the percentile over the whole image).
  */
 #define _POSIX_C_SOURCE 200809L
-#include "writer.h"
+#include "core/files.h"
+#include "io/writer.h"
+#include "read/npy.h"
+#include "io/sidecar.h"
+#include "core/base.h"
+#include "caustab/io.h"
 
 #include <math.h>
 #include <stdlib.h>

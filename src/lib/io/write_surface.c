@@ -22,7 +22,12 @@
  * Each frame's files appear together, under temporary names until complete.
  */
 #define _POSIX_C_SOURCE 200809L
-#include "writer.h"
+#include "core/files.h"
+#include "io/writer.h"
+#include "read/npy.h"
+#include "surface/slopes.h"
+#include "core/base.h"
+#include "caustab/io.h"
 
 #include <errno.h>
 #include <math.h>

@@ -14,8 +14,10 @@
  * version.
  */
 #define _POSIX_C_SOURCE 200809L
-#include "writer.h"
+#include "core/files.h"
+#include "io/writer.h"
 #include "vdb/vdb_shim.h"
+#include "core/base.h"
 
 #include <stdlib.h>
 #include <string.h>

@@ -3,7 +3,12 @@
  * that slices arrive in order (frame by frame, depth by depth).
  */
 #define _POSIX_C_SOURCE 200809L
-#include "writer.h"
+#include "io/writer.h"
+#include "core/files.h"
+#include "io/blob.h"
+#include "io/manifest.h"
+#include "core/base.h"
+#include "caustab/io.h"
 
 #include <errno.h>
 #include <stdlib.h>

@@ -6,7 +6,9 @@
 #ifndef CT_WRITER_H
 #define CT_WRITER_H
 
-#include "internal.h"
+#include "core/files.h"
+#include "io/blob.h"
+#include "caustab/job.h"  /* ct_table_info, ct_writer, ct_job (size models) */
 
 /* What a format's size model is told (memory.c, plan.c), and what it
  * answers: the bytes its writer holds while writing, the bytes on disk of
@@ -60,6 +62,18 @@ struct ct_format {
     /* The size model (above). */
     void (*size)(const struct ct_size_in *in, struct ct_size_out *out);
 };
+
+/* Writers that encode off the writing thread (writer.c): whether w's
+ * format can, encode itself (thread-safe, w is only read), and the ordered
+ * write of what encode made; together they equal ct_writer_slice. */
+int ct_writer_can_encode(const ct_writer *w);
+ct_status ct_writer_encode(const ct_writer *w, size_t frame, size_t depth, const void *slice, ct_blob *blob);
+ct_status ct_writer_slice_encoded(ct_writer *w, size_t frame, size_t depth, const ct_blob *blob);
+/* ct_writer_finish in two halves (writer.c): what the format kept for the
+ * end into its temporaries (writers may run it side by side: it touches
+ * only w), then the files renamed into place and recorded. */
+ct_status ct_writer_finish_files(ct_writer *w);
+ct_status ct_writer_commit(ct_writer *w);
 
 /* What the size models are told about a job (memory.c). */
 struct ct_size_in ct_job_size_in(const ct_job *job);

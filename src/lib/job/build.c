@@ -4,8 +4,22 @@
  * is its own object (surface.c, screen.c, propagate.c, stack.c, writer.c).
  */
 #define _POSIX_C_SOURCE 200809L
+#include "core/fft.h"
+#include "core/parallel.h"
+#include "core/buffers.h"
+#include "propagate/section.h"
+#include "stack/timed.h"
+#include "job/prepare.h"
 #include "io/writer.h"
+#include "io/encoder.h"
+#include "stack/resample.h"
+#include "screen/light.h"
+#include "surface/slopes.h"
+#include "surface/ocean.h"
+#include "io/sidecar.h"
 #include "vdb/vdb_shim.h"
+#include "core/base.h"
+#include "caustab/job.h"
 
 #include <fftw3.h>
 #include <math.h>

@@ -4,6 +4,9 @@
  * owner. build.c refuses a job over --max-memory by it; plan.c reports it.
  */
 #include "io/writer.h"
+#include "propagate/beams.h"
+#include "core/base.h"
+#include "caustab/job.h"
 
 #include <math.h>
 #include <string.h>

@@ -5,7 +5,12 @@
  * per-slice ratios make bench measures, and the bytes each output writes.
  */
 #define _POSIX_C_SOURCE 200809L
+#include "core/fft.h"
+#include "core/parallel.h"
+#include "job/prepare.h"
 #include "io/writer.h"
+#include "core/base.h"
+#include "caustab/job.h"
 
 #include <fftw3.h>
 #include <math.h>

@@ -7,7 +7,13 @@
  * those of the formats' writers (write_npy.c, write_df3.c).
  */
 #define _POSIX_C_SOURCE 200809L
+#include "core/files.h"
+#include "job/prepare.h"
 #include "io/writer.h"
+#include "io/sidecar.h"
+#include "io/manifest.h"
+#include "core/base.h"
+#include "caustab/job.h"
 
 #include <errno.h>
 #include <fcntl.h>

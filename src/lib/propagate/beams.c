@@ -56,7 +56,11 @@
  * Pixel (i, j) is the square of side dx centred on sample (i, j); in the
  * rasterizer's coordinates (pixels, offset by 1/2) it is [i, i+1) x [j, j+1).
  */
-#include "internal.h"
+#include "propagate/beams.h"
+#include "core/buffers.h"
+#include "screen/light.h"
+#include "surface/slopes.h"
+#include "core/base.h"
 
 #include <math.h>
 #include <stdint.h>

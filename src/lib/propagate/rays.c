@@ -12,7 +12,10 @@
  * so the mean intensity is 1. Reflection losses at the surface are not
  * modelled.
  */
-#include "internal.h"
+#include "propagate/rays.h"
+#include "screen/light.h"
+#include "surface/slopes.h"
+#include "core/base.h"
 
 #include <math.h>
 #include <stdlib.h>

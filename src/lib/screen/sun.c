@@ -32,7 +32,12 @@
  * rows above its centre, by FFTW (r2c) for a larger one; an ellipse inside
  * its own pixel is the identity, and the slice is left as it is.
  */
-#include "internal.h"
+#include "screen/sun.h"
+#include "core/fft.h"
+#include "core/buffers.h"
+#include "screen/light.h"
+#include "core/base.h"
+#include "caustab/optics.h"
 
 #include <fftw3.h>
 #include <math.h>

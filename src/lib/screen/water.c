@@ -17,7 +17,8 @@
  * channels as its own, and their luminance is 0.2126 R + 0.7152 G +
  * 0.0722 B (BT.709).
  */
-#include "internal.h"
+#include "core/base.h"
+#include "caustab/optics.h"
 
 #include <string.h>
 

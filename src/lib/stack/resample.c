@@ -15,7 +15,9 @@
  * an ideal low-pass followed by exact resampling, the mean (mode 0) kept.
  * Its side lobes go below 0 beside sharp foci.
  */
-#include "internal.h"
+#include "stack/resample.h"
+#include "core/buffers.h"
+#include "core/base.h"
 
 #include <fftw3.h>
 #include <math.h>

@@ -16,10 +16,14 @@
  * compute thread; the table itself is never held.
  */
 #define _POSIX_C_SOURCE 200809L
-#include "internal.h"
+#include "core/parallel.h"
+#include "stack/timed.h"
+#include "core/base.h"
+#include "caustab/optics.h"
 
 #include <math.h>
 #include <pthread.h>
+#include <stdio.h>
 #include <stdlib.h>
 
 enum slot_state { SLOT_FREE, SLOT_BUSY, SLOT_READY };

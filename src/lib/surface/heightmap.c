@@ -7,8 +7,13 @@
  * (an EXR's top row is row 0). Every rejection names the file and the reason.
  */
 #define _POSIX_C_SOURCE 200809L
-#include "io/exr_io.h"
-#include "io/png_io.h"
+#include "core/buffers.h"
+#include "read/npy.h"
+#include "read/exr.h"
+#include "read/png.h"
+#include "core/base.h"
+#include "caustab/io.h"  /* ct_path_has_extension */
+#include "caustab/surface.h"
 
 #include <errno.h>
 #include <math.h>

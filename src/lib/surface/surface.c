@@ -11,7 +11,13 @@
  * phases are computed in cycles of T, so h(T) == h(0) bit for bit.
  * The analytic surfaces (sine, bump, step) and heightmaps are static.
  */
-#include "internal.h"
+#include "core/trig.h"
+#include "core/parallel.h"
+#include "core/buffers.h"
+#include "surface/slopes.h"
+#include "surface/ocean.h"
+#include "core/base.h"
+#include "caustab/surface.h"
 
 #include <fftw3.h>
 #include <math.h>

@@ -12,8 +12,11 @@
  * than clipped per channel. Then the sRGB transfer curve, 8 bits.
  */
 #define _POSIX_C_SOURCE 200809L
-#include "exr_io.h"
+#include "core/files.h"
 #include "io/writer.h"
+#include "read/exr.h"
+#include "core/base.h"
+#include "caustab/io.h"
 
 #include <math.h>
 #include <stdlib.h>

@@ -5,7 +5,8 @@
  * order) for the table and slice writers.
  */
 #define _POSIX_C_SOURCE 200809L
-#include "internal.h"
+#include "read/npy.h"
+#include "core/base.h"
 
 #include <errno.h>
 #include <stdlib.h>

@@ -1,10 +1,11 @@
 /*
  * read_exr.c -- decoding OpenEXR files through the core C API, for
- * caustab info and EXR heightmaps (see exr_io.h). Every header value is
+ * caustab info and EXR heightmaps (see read/exr.h). Every header value is
  * checked before it sizes an allocation: these files come from users.
  */
 #define _POSIX_C_SOURCE 200809L
-#include "exr_io.h"
+#include "read/exr.h"
+#include "core/base.h"
 
 #include <stdlib.h>
 #include <string.h>

@@ -4,10 +4,14 @@
  * reader per format in a table, like the writers.
  */
 #define _POSIX_C_SOURCE 200809L
-#include "exr_io.h"
-#include "png_io.h"
-#include "writer.h"
+#include "core/files.h"
+#include "io/writer.h"
+#include "read/npy.h"
+#include "read/exr.h"
+#include "read/png.h"
 #include "vdb/vdb_shim.h"
+#include "core/base.h"
+#include "caustab/io.h"
 
 #include <errno.h>
 #include <stdarg.h>

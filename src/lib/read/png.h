@@ -1,11 +1,11 @@
 /*
- * png_io.h -- the PNG reader (read_png.c), shared by `caustab info` and PNG
+ * read/png.h -- the PNG reader (read_png.c), shared by `caustab info` and PNG
  * height maps (not installed).
  */
-#ifndef CT_PNG_IO_H
-#define CT_PNG_IO_H
+#ifndef CT_READ_PNG_H
+#define CT_READ_PNG_H
 
-#include "internal.h"
+#include "core/base.h"
 #include <stdint.h>
 
 typedef struct ct_png_image {

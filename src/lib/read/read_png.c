@@ -5,7 +5,8 @@
  * or not, with what the file says of its encoding (sRGB, gAMA) and its
  * text chunks.
  */
-#include "png_io.h"
+#include "read/png.h"
+#include "core/base.h"
 
 #include <errno.h>
 #include <png.h>

@@ -1,12 +1,12 @@
 /*
- * exr_io.h -- what the OpenEXR readers and the writer share (not
+ * read/exr.h -- what the OpenEXR readers and the writer share (not
  * installed): the silent error handler and the decoder of one channel of a
  * scanline part (read_exr.c), used by caustab info and EXR heightmaps.
  */
-#ifndef CT_EXR_IO_H
-#define CT_EXR_IO_H
+#ifndef CT_READ_EXR_H
+#define CT_READ_EXR_H
 
-#include "internal.h"
+#include "core/base.h"
 #include <openexr.h>
 
 /* OpenEXR's error handler prints to stderr; the library never prints, so

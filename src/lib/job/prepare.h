@@ -1,0 +1,21 @@
+/*
+ * job/prepare.h -- what planning and the shared tables take of a job's
+ * run (build.c; not installed).
+ */
+#ifndef CT_JOB_PREPARE_H
+#define CT_JOB_PREPARE_H
+
+#include "caustab/job.h"
+
+/* Whether ct_job_run builds frame 1 once more for the PNG exposure of an
+ * animation (build.c; plan.c counts it). */
+int ct_job_png_exposure_pass(const ct_job *job);
+
+/* Everything ct_job_run does before the first slice (surface, wavelength,
+ * propagator, warnings), then frees it: for ct_job_plan (build.c). */
+ct_status ct_job_prepare_only(const ct_job *job, const ct_job_hooks *hooks, ct_job_result *result);
+/* What the writers of a job are told about its table (build.c); result
+ * gives the chosen wavelength (job_id is left for ct_table_id). */
+ct_table_info ct_job_table_info(const ct_job *job, const ct_job_result *result);
+
+#endif

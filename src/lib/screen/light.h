@@ -1,0 +1,38 @@
+/*
+ * screen/light.h -- the sun's light entering the water (sun.c; not
+ * installed): Snell's law in vector form at each facet, and the power the
+ * facet intercepts.
+ */
+#ifndef CT_SCREEN_LIGHT_H
+#define CT_SCREEN_LIGHT_H
+
+#include "core/base.h"
+#include "caustab/optics.h"
+
+typedef struct ct_refraction {
+    double elevation_deg;
+    double d[3];        /* unit direction of travel in air, (x, y, depth) */
+    double toward[2];   /* unit horizontal vector toward the sun */
+    double eta, ior;    /* 1/n, n */
+    double sin_i;       /* sine of the incidence angle (cos of the elevation) */
+    double cot_e;
+    double flat[2];     /* lateral travel per meter of depth under a flat surface [m/m] */
+    int fresnel;        /* weight the power by T(local) / T(flat) */
+    double t_flat;      /* Fresnel transmittance of a flat surface */
+} ct_refraction;
+
+/* The sun's elevation, azimuth and radius within range (names what is not). */
+ct_status ct_check_sun(const ct_sun *sun);
+void ct_refraction_init(ct_refraction *r, const ct_sun *sun, double ior, int fresnel);
+/* At a facet of slope (gx, gy): lateral travel per meter of depth of the
+ * refracted light (tx, ty) [m/m], and the power the facet intercepts per
+ * unit horizontal area relative to a flat surface (1 overhead; <= 0 where
+ * the facet faces away from the sun), with fresnel also times the facet's
+ * transmittance over the flat surface's. */
+void ct_refract(const ct_refraction *r, double gx, double gy, double *tx, double *ty, double *power);
+/* The slope of a facet toward the sun; the elevation [deg] below which the
+ * steepest of count facets faces away. */
+double ct_slope_toward(const ct_refraction *r, double gx, double gy);
+double ct_shadow_elevation(const ct_refraction *r, const double *gx, const double *gy, size_t count);
+
+#endif

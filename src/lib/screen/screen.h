@@ -1,0 +1,28 @@
+/*
+ * screen/screen.h -- the phase screen's samples and its sampling limit
+ * (screen.c; not installed).
+ */
+#ifndef CT_SCREEN_SCREEN_H
+#define CT_SCREEN_SCREEN_H
+
+#include "core/trig.h"
+#include "caustab/optics.h"
+
+/* The sampling limit 2 dx c max_slope [m] (screen.c). */
+double ct_lambda_min(size_t n, double tile, double screen_factor, double max_slope);
+
+/* One screen sample exp(i 2 pi h c), c = ct_screen_cycles_per_meter:
+ * the phase is formed in cycles in double and reduced before sin/cos. */
+static inline void ct_screen_sample(double h, double cycles_per_meter,
+                                    double *re, double *im)
+{
+    ct_sincos_cycles(ct_frac_cycles(h * cycles_per_meter), im, re);
+}
+
+/* Screen phase per meter of height [cycles/m]: c / lambda (ct_screen_factor). */
+static inline double ct_screen_cycles_per_meter(double wavelength, double screen_factor)
+{
+    return screen_factor / wavelength;
+}
+
+#endif
