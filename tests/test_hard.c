@@ -17,7 +17,7 @@
 #include "caustab.h"
 #include "check.h"
 #include "stack/resample.h"  /* ct_resampler: the band-limited low-pass */
-#include "screen/sun.h"       /* the sun's disk and the light it refracts */
+#include "filter/filter.h"    /* the sun's disk (a filter) and the light it refracts */
 
 #include <complex.h>
 #include <fftw3.h>
@@ -192,11 +192,12 @@ static void traced_disk(double elevation, double azimuth, double radius_deg, dou
 }
 
 /* The real sun's disk on an n x n grid of pixel dx, with one scratch. */
-static void make_disk(size_t n, double dx, const ct_refraction *light, ct_precision prec, ct_sun_disk **disk,
-                      ct_sun_scratch **scratch)
+static void make_disk(size_t n, double dx, const ct_refraction *light, ct_precision prec, ct_filters **disk,
+                      ct_filters_scratch **scratch)
 {
-    if (ct_sun_disk_create(n, (double)n * dx, light, CT_SUN_RADIUS, prec, CT_FFT_ESTIMATE, disk) ||
-        ct_sun_scratch_create(*disk, scratch)) {
+    if (ct_filters_create(n, prec, CT_FFT_ESTIMATE, disk) ||
+        ct_filters_add_sun_disk(*disk, (double)n * dx, light, CT_SUN_RADIUS) ||
+        ct_filters_scratch_create(*disk, scratch)) {
         printf("FAIL sun disk: %s\n", ct_last_error());
         exit(1);
     }
@@ -213,13 +214,13 @@ static void check_disk_response(double elevation, double azimuth, double z, size
     ct_sun sun = {.zenith_deg = 90 - elevation, .azimuth_deg = azimuth, .radius_deg = CT_SUN_RADIUS};
     ct_refraction light;
     ct_refraction_init(&light, &sun, 1.333, 0);
-    ct_sun_disk *disk;
-    ct_sun_scratch *scratch;
+    ct_filters *disk;
+    ct_filters_scratch *scratch;
     make_disk(n, dx, &light, CT_DOUBLE, &disk, &scratch);
     double *slice = fftw_malloc(nn * sizeof *slice), *ref = malloc(nn * sizeof *ref);
     memset(slice, 0, nn * sizeof *slice);
     slice[0] = 1;
-    ct_sun_disk_apply(disk, scratch, z, CT_DOUBLE, slice);
+    ct_filters_apply(disk, scratch, z, slice);
     traced_disk(elevation, azimuth, CT_SUN_RADIUS, z, dx, n, (long)fmax(1e6, 1000 * M_PI * r_px * r_px), ref);
     double lowest = 0, sum = 0, worst = 0, peak = 0;
     for (size_t i = 0; i < nn; i++) {
@@ -234,7 +235,7 @@ static void check_disk_response(double elevation, double azimuth, double z, size
     snprintf(name, sizeof name, "sun disk (elevation %g, %g m, N %zu): never below 0, total 1", elevation, z, n);
     CHECK(lowest >= 0 && fabs(sum - 1) < 1e-12, name, "lowest %.3g, total %.17g", lowest, sum);
     fftw_free(slice), free(ref);
-    ct_sun_scratch_destroy(scratch), ct_sun_disk_destroy(disk);
+    ct_filters_scratch_destroy(scratch), ct_filters_destroy(disk);
 
     /* in float the transforms' rounding (~1e-7) must not leave the dark
      * pixels around the disk below 0 */
@@ -242,18 +243,54 @@ static void check_disk_response(double elevation, double azimuth, double z, size
     make_disk(n, dx, &light, CT_FLOAT, &disk, &scratch);
     memset(f, 0, nn * sizeof *f);
     f[0] = 1;
-    ct_sun_disk_apply(disk, scratch, z, CT_FLOAT, f);
+    ct_filters_apply(disk, scratch, z, f);
     float low = 0;
     double fsum = 0;
     for (size_t i = 0; i < nn; i++) low = fminf(low, f[i]), fsum += f[i];
     snprintf(name, sizeof name, "sun disk in float (elevation %g, %g m, N %zu): never below 0, total 1", elevation, z, n);
     CHECK(low >= 0 && fabs(fsum - 1) < 1e-5, name, "lowest %.3g, total %.9g", (double)low, fsum);
     fftwf_free(f);
-    ct_sun_scratch_destroy(scratch), ct_sun_disk_destroy(disk);
+    ct_filters_scratch_destroy(scratch), ct_filters_destroy(disk);
+}
+
+/* Two filters in one stage multiply their gains: the slice filtered by a
+ * stage of two disks (one of them large enough for the r2c path) equals it
+ * filtered by each disk's own stage in turn, in double to rounding; and a
+ * stage of two is not compact (no rows of it directly). */
+static void check_two_filters(void)
+{
+    size_t n = 96, nn = n * n;
+    ct_sun sa = {.zenith_deg = 30, .azimuth_deg = 40, .radius_deg = CT_SUN_RADIUS}, sb = {.radius_deg = 9};
+    ct_refraction la, lb;
+    ct_refraction_init(&la, &sa, 1.333, 0), ct_refraction_init(&lb, &sb, 1.333, 0);
+    ct_filters *both = NULL, *one = NULL, *other = NULL;
+    ct_filters_scratch *s2 = NULL, *sa1 = NULL, *sb1 = NULL;
+    int made = !ct_filters_create(n, CT_DOUBLE, CT_FFT_ESTIMATE, &both) && !ct_filters_add_sun_disk(both, 1, &la, sa.radius_deg) &&
+               !ct_filters_add_sun_disk(both, 1, &lb, sb.radius_deg) && !ct_filters_scratch_create(both, &s2) &&
+               !ct_filters_create(n, CT_DOUBLE, CT_FFT_ESTIMATE, &one) && !ct_filters_add_sun_disk(one, 1, &la, sa.radius_deg) &&
+               !ct_filters_scratch_create(one, &sa1) && !ct_filters_create(n, CT_DOUBLE, CT_FFT_ESTIMATE, &other) &&
+               !ct_filters_add_sun_disk(other, 1, &lb, sb.radius_deg) && !ct_filters_scratch_create(other, &sb1);
+    double *x = fftw_malloc(nn * sizeof *x), *y = fftw_malloc(nn * sizeof *y), worst = 0, peak = 0, z = 3;
+    for (size_t i = 0; i < nn; i++) x[i] = y[i] = pow(sin(0.37 * (double)i) * cos(0.011 * (double)(i * i % 977)), 8);
+    if (made) {
+        ct_filters_apply(both, s2, z, x);
+        ct_filters_apply(one, sa1, z, y);
+        ct_filters_apply(other, sb1, z, y);
+        for (size_t i = 0; i < nn; i++) worst = fmax(worst, fabs(x[i] - y[i])), peak = fmax(peak, y[i]);
+    }
+    printf("# two disks in one stage (%zu and %zu rows above the centre at %g m) vs one after the other: worst %.3g of %.3g\n",
+           made ? ct_filters_reach(one, z, 0) : 0, made ? ct_filters_reach(other, z, 0) : 0, z, worst, peak);
+    CHECK(made && worst < 1e-12 * peak, "filters: a stage of two disks equals the two applied in turn", "%s worst %.3g",
+          made ? "" : ct_last_error(), worst);
+    CHECK(made && !ct_filters_compact(both) && ct_filters_compact(one), "filters: a stage of two is not compact, of one disk it is", "%s", "");
+    fftw_free(x), fftw_free(y);
+    ct_filters_scratch_destroy(s2), ct_filters_scratch_destroy(sa1), ct_filters_scratch_destroy(sb1);
+    ct_filters_destroy(both), ct_filters_destroy(one), ct_filters_destroy(other);
 }
 
 static void test_sun(void)
 {
+    check_two_filters();
     check_disk_response(90, 0, 2.5, 64, 0.01);
     check_disk_response(90, 0, 0.3, 64, 0.01);    /* 0.27 px: inside the centre pixel */
     check_disk_response(40, 30, 2.5, 64, 0.01);

@@ -7,7 +7,7 @@
  */
 #include "stack/resample.h"
 #include "screen/light.h"
-#include "screen/sun.h"
+#include "filter/filter.h"
 #include "propagate/rays.h"
 #include "propagate/beams.h"
 #include "core/base.h"
@@ -102,9 +102,9 @@ static void test_objects(void)
             ok = 0, snprintf(detail, sizeof detail, "beams %zu accepted", huge[i]);
         ct_refraction light;
         ct_refraction_init(&light, &(ct_sun){0}, 1.333, 0);
-        ct_sun_disk *sun = NULL;
-        if (ct_sun_disk_create(huge[i], 1, &light, 0.2665, CT_FLOAT, CT_FFT_ESTIMATE, &sun) == CT_OK)
-            ok = 0, snprintf(detail, sizeof detail, "sun %zu accepted", huge[i]);
+        ct_filters *sun = NULL;
+        if (ct_filters_create(huge[i], CT_FLOAT, CT_FFT_ESTIMATE, &sun) == CT_OK || sun)
+            ok = 0, snprintf(detail, sizeof detail, "filters %zu accepted", huge[i]);
         double depths[] = {0}, times[] = {0};
         ct_table_info info = {.n = huge[i], .depth_count = 1, .depths = depths, .frame_count = 1, .times = times,
                               .tile = 1, .dx = 1.0 / 64};

@@ -3,7 +3,7 @@
  * is a beam of sunlight whose cross-section is followed to each depth.
  *
  * The ray map X(x0) = x0 + (z + h(x0)) t(x0) (t: the refracted direction's
- * lateral travel per meter of depth, sun.c) is evaluated at the N x N
+ * lateral travel per meter of depth, screen/light.c) is evaluated at the N x N
  * samples (S N x S N with S cells per pixel side) and each grid cell's
  * image at depth z is taken as the quadrilateral of its corners' images.
  * Each cell carries the power its source area intercepts and lays it

@@ -19,7 +19,7 @@
  * in q about the tilted carrier), and |u|^2 is the periodic intensity in
  * world coordinates. H then depends on the signs of kx, ky: full tables.
  * The geometric propagators (ray, beam) make no wave transforms; every
- * kind averages its slices over the sun's disk (sun.c).
+ * kind hands its slices to the filters (filter/: the sun's disk).
  * The object owns its FFTW plans and aligned buffers; plans are made once
  * and executed with the new-array interface from any number of threads.
  */
@@ -29,7 +29,7 @@
 #include "core/trig.h"
 #include "propagate/section.h"
 #include "screen/light.h"
-#include "screen/sun.h"
+#include "filter/filter.h"
 #include "propagate/rays.h"
 #include "propagate/beams.h"
 #include "screen/screen.h"
@@ -87,7 +87,7 @@ struct ct_propagator {
     void *plan_col_rest;/* the last, narrower strip (N % block columns) */
     ct_rays *rays;      /* CT_PROP_RAY only */
     ct_beams *beams;    /* CT_PROP_BEAM only */
-    ct_sun_disk *sun;   /* the sun's disk, when it has a radius */
+    ct_filters *filters;/* after propagation: the sun's disk, when it has a radius */
     int has_screen;
 };
 
@@ -97,7 +97,7 @@ struct ct_workspace {
     void *block;        /* one strip, N x block complex REAL */
     void *hq, *hfull;   /* one quadrant row and one full row of H */
     ct_beam_scratch *beam; /* CT_PROP_BEAM: one slice's accumulation */
-    ct_sun_scratch *sun;/* the sun-disk filter's buffers */
+    ct_filters_scratch *filters; /* the filters' buffers */
 };
 
 struct ct_section {
@@ -228,6 +228,14 @@ static ct_status create_wave(ct_propagator *p)
     return CT_OK;
 }
 
+/* The filters of each slice after propagation: none for a point sun. */
+static ct_status create_filters(ct_propagator *p)
+{
+    if (!(p->o.sun.radius_deg > 0)) return CT_OK;
+    CT_TRY(ct_filters_create(p->n, p->o.precision, p->o.effort, &p->filters));
+    return ct_filters_add_sun_disk(p->filters, p->o.tile, &p->light, p->o.sun.radius_deg);
+}
+
 ct_status ct_propagator_create(const ct_optics *optics, ct_propagator **out)
 {
     *out = NULL;
@@ -263,9 +271,7 @@ ct_status ct_propagator_create(const ct_optics *optics, ct_propagator **out)
         st = ct_beams_create(p->n, optics->rays ? optics->rays : 1, &p->beams);
     else
         st = create_wave(p);
-    if (st == CT_OK && optics->sun.radius_deg > 0)
-        st = ct_sun_disk_create(p->n, optics->tile, &p->light, optics->sun.radius_deg, optics->precision,
-                                optics->effort, &p->sun);
+    if (st == CT_OK) st = create_filters(p);
     if (st != CT_OK) {
         ct_propagator_destroy(p);
         return st;
@@ -280,7 +286,7 @@ void ct_propagator_destroy(ct_propagator *p)
     p->kern->unplan(p);
     ct_rays_destroy(p->rays);
     ct_beams_destroy(p->beams);
-    ct_sun_disk_destroy(p->sun);
+    ct_filters_destroy(p->filters);
     ct_free_big(p->rate);
     ct_free_big(p->decay);
     free(p->prop_end);
@@ -329,7 +335,7 @@ ct_status ct_workspace_create(const ct_propagator *p, ct_workspace **out)
             st = ct_fail(CT_ENOMEM, "workspace %zu x %zu: out of memory", p->n, p->n);
     }
     if (st == CT_OK && p->beams) st = ct_beam_scratch_create(p->beams, &ws->beam);
-    if (st == CT_OK && p->sun) st = ct_sun_scratch_create(p->sun, &ws->sun);
+    if (st == CT_OK && p->filters) st = ct_filters_scratch_create(p->filters, &ws->filters);
     if (st != CT_OK) {
         ct_workspace_destroy(ws);
         return st;
@@ -340,7 +346,7 @@ ct_status ct_workspace_create(const ct_propagator *p, ct_workspace **out)
 void ct_workspace_destroy(ct_workspace *ws)
 {
     if (!ws) return;
-    ct_sun_scratch_destroy(ws->sun);
+    ct_filters_scratch_destroy(ws->filters);
     ct_beam_scratch_destroy(ws->beam);
     ct_free_big(ws->work);
     ct_free_big(ws->block);
@@ -364,7 +370,7 @@ ct_status ct_propagator_intensity(const ct_propagator *p, double z, ct_workspace
     if (p->rays) ct_rays_intensity(p->rays, z, p->o.precision, out);
     else if (p->beams) ct_beams_intensity(p->beams, z, ws->beam, p->o.precision, out);
     else p->kern->intensity(p, z, ws, out);
-    if (p->sun) ct_sun_disk_apply(p->sun, ws->sun, z, p->o.precision, out);
+    if (p->filters) ct_filters_apply(p->filters, ws->filters, z, out);
     return CT_OK;
 }
 
@@ -458,7 +464,7 @@ void ct_section_line_of_slice(const ct_propagator *p, int axis, double position,
     }
 }
 
-int ct_section_from_rows(const ct_propagator *p) { return p->beams != NULL; }
+int ct_section_from_rows(const ct_propagator *p) { return p->beams != NULL && ct_filters_compact(p->filters); }
 
 /* Row y of the depth's slice (of its transpose, along y), the sun's disk
  * applied, from the rows the beams drew, rounded as the slice holds it. */
@@ -466,7 +472,7 @@ static void row_of(const ct_section *ln, double z, size_t y, double *out)
 {
     const ct_propagator *p = ln->owner;
     size_t n = p->n;
-    if (!(p->sun && ct_sun_disk_row(p->sun, ln->ws->sun, z, ln->slice, y, ln->transposed != NULL, out)))
+    if (!ct_filters_row(p->filters, ln->ws->filters, z, ln->slice, y, ln->transposed != NULL, out))
         for (size_t i = 0; i < n; i++)
             out[i] = p->o.precision == CT_DOUBLE ? ((const double *)ln->slice)[y * n + i] : ((const float *)ln->slice)[y * n + i];
     if (p->o.precision == CT_FLOAT)
@@ -481,7 +487,7 @@ static ct_status line_from_rows(ct_section *ln, double z, void *out)
     const ct_propagator *p = ln->owner;
     const ct_beams *beams = ln->transposed ? ln->transposed : p->beams;
     CT_TRY(ct_beams_check_depth(beams, z));
-    size_t n = p->n, a, b, reach = p->sun ? ct_sun_disk_reach(p->sun, z, ln->transposed != NULL) : 0;
+    size_t n = p->n, a, b, reach = ct_filters_reach(p->filters, z, ln->transposed != NULL);
     double f;
     grid_position(p, ln->position, &a, &b, &f);
     size_t rows = 2 * reach + (f == 0 ? 1 : 2);

@@ -1,6 +1,6 @@
 /*
  * rays.c -- geometric optics: sunlight refracted exactly (Snell in vector
- * form at the true normal, any slope and sun direction: sun.c) by the
+ * form at the true normal, any slope and sun direction: screen/light.c) by the
  * height field, traced in straight lines to each depth and splatted into
  * the periodic grid: X = x0 + (z + h(x0)) t(x0), t the refracted lateral
  * travel per meter of depth. Rays start on an S x S supersampled grid per

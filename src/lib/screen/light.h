@@ -1,5 +1,5 @@
 /*
- * screen/light.h -- the sun's light entering the water (sun.c; not
+ * screen/light.h -- the sun's light entering the water (light.c; not
  * installed): Snell's law in vector form at each facet, and the power the
  * facet intercepts.
  */

@@ -1,19 +1,7 @@
 /*
- * sun.c -- the sun: its light refracted into the water, and its disk.
+ * sun_disk.c -- the sun's disk, a per-depth filter (filter.h).
  *
- * Direction (docs/physics.md, "Oblique sun"). Elevation e above the
- * horizon, azimuth a toward the sun from +x toward +y; incidence
- * theta_i = 90 - e. The light travels along d = (-cos e cos a, -cos e sin a,
- * sin e) in (x, y, depth). A facet of slope g = grad h has the unit normal
- * (-g_x, -g_y, -1) / |.| toward the air; Snell in vector form gives the
- * refracted direction, followed to the plane at depth z. The facet
- * intercepts sin e - cos e (cos a, sin a) . g of the power per unit
- * horizontal area (sin e for a flat surface): relative to flat that is
- * 1 - cot e (cos a, sin a) . g, exactly 1 overhead, mean 1 on a periodic
- * tile, <= 0 where a facet faces away from the sun (the model then fails:
- * waves shadow each other).
- *
- * Disk. Sunlight is incoherent across the disk, so the intensity is the
+ * Sunlight is incoherent across the disk, so the intensity is the
  * average of the point-sun results over the disk's directions; a small
  * change of direction only shifts the pattern by z times the change of the
  * refracted lateral travel (tilt invariance), so the average is the slice
@@ -27,17 +15,15 @@
  * non-negative kernel, so a non-negative slice stays non-negative. (The
  * ellipse's continuous transform 2 J1(s) / s cut at the grid's Nyquist
  * frequency, used before, rings below 0 beside sharp foci: -0.125 at a
- * default 300^2 table's.) The slice's spectrum is multiplied by the
- * kernel's transform, summed row by row for a kernel of up to DIRECT_ROWS
- * rows above its centre, by FFTW (r2c) for a larger one; an ellipse inside
- * its own pixel is the identity, and the slice is left as it is.
+ * default 300^2 table's.) The gain is the kernel's transform, summed row
+ * by row for a kernel of up to DIRECT_ROWS rows above its centre, by the
+ * stage's r2c for a larger one; an ellipse inside its own pixel is the
+ * identity, and the slice is left as it is. A row of the result is also
+ * summed directly from the rows the kernel reaches (sections).
  */
-#include "screen/sun.h"
-#include "core/fft.h"
-#include "core/buffers.h"
+#include "filter/filter.h"
 #include "screen/light.h"
 #include "core/base.h"
-#include "caustab/optics.h"
 
 #include <fftw3.h>
 #include <math.h>
@@ -49,98 +35,22 @@
 
 static double radians(double deg) { return deg * (CT_PI / 180.0); }
 
-ct_status ct_check_sun(const ct_sun *sun)
-{
-    if (!(sun->zenith_deg >= 0) || !(sun->zenith_deg < 90))
-        CT_FAIL(CT_EINVAL, "sun elevation %g degrees: accepted above 0 (the horizon) up to 90 (overhead)",
-                90 - sun->zenith_deg);
-    if (!isfinite(sun->azimuth_deg)) CT_FAIL(CT_EINVAL, "sun azimuth %g degrees: must be finite", sun->azimuth_deg);
-    if (!(sun->radius_deg >= 0) || !(sun->radius_deg <= CT_SUN_MAX_RADIUS))
-        CT_FAIL(CT_EINVAL, "sun radius %g degrees: accepted 0 (a point: a plane wave) to %g (the real sun: %g)",
-                sun->radius_deg, CT_SUN_MAX_RADIUS, CT_SUN_RADIUS);
-    if (!(sun->zenith_deg + sun->radius_deg < 90))
-        CT_FAIL(CT_EINVAL, "sun elevation %g degrees with radius %g: part of the disk is below the horizon",
-                90 - sun->zenith_deg, sun->radius_deg);
-    return CT_OK;
-}
-
-double ct_fresnel_transmittance(double cos_i, double ior)
-{
-    double sin_t = sqrt(fmax(0, 1 - cos_i * cos_i)) / ior, cos_t = sqrt(fmax(0, 1 - sin_t * sin_t));
-    double rs = (cos_i - ior * cos_t) / (cos_i + ior * cos_t), rp = (cos_t - ior * cos_i) / (cos_t + ior * cos_i);
-    return 1 - 0.5 * (rs * rs + rp * rp);
-}
-
-void ct_refraction_init(ct_refraction *r, const ct_sun *sun, double ior, int fresnel)
-{
-    /* from the zenith angle, so that overhead is exact: cos e = sin 0 = 0 */
-    double ti = radians(sun->zenith_deg), a = radians(sun->azimuth_deg);
-    double sin_e = cos(ti), cos_e = sin(ti);
-    r->elevation_deg = 90 - sun->zenith_deg;
-    r->toward[0] = sun->azimuth_deg == 0 ? 1 : cos(a);
-    r->toward[1] = sun->azimuth_deg == 0 ? 0 : sin(a);
-    r->d[0] = -cos_e * r->toward[0];
-    r->d[1] = -cos_e * r->toward[1];
-    r->d[2] = sin_e;
-    r->eta = 1.0 / ior;
-    r->ior = ior;
-    r->sin_i = cos_e;
-    r->cot_e = cos_e / sin_e;
-    double sin_t = cos_e / ior, tan_t = sin_t / sqrt(1 - sin_t * sin_t);
-    r->flat[0] = -tan_t * r->toward[0];
-    r->flat[1] = -tan_t * r->toward[1];
-    r->fresnel = fresnel;
-    r->t_flat = ct_fresnel_transmittance(sin_e, ior);
-}
-
-void ct_refract(const ct_refraction *r, double gx, double gy, double *tx, double *ty, double *power)
-{
-    double norm = sqrt(1 + gx * gx + gy * gy), inv = 1.0 / norm;
-    double nx = -gx * inv, ny = -gy * inv, nz = -inv;                      /* toward the air */
-    double c1 = -(nx * r->d[0] + ny * r->d[1] + nz * r->d[2]);             /* cos of incidence */
-    double c2 = sqrt(fmax(0, 1 - r->eta * r->eta * (1 - c1 * c1)));        /* cos of refraction */
-    double f = r->eta * c1 - c2;
-    double t0 = r->eta * r->d[0] + f * nx, t1 = r->eta * r->d[1] + f * ny, t2 = r->eta * r->d[2] + f * nz;
-    *tx = t0 / t2;
-    *ty = t1 / t2;
-    *power = 1 - r->cot_e * (r->toward[0] * gx + r->toward[1] * gy);
-    if (r->fresnel) *power *= ct_fresnel_transmittance(c1, r->ior) / r->t_flat;
-}
-
-double ct_slope_toward(const ct_refraction *r, double gx, double gy)
-{
-    return r->toward[0] * gx + r->toward[1] * gy;
-}
-
-double ct_shadow_elevation(const ct_refraction *r, const double *gx, const double *gy, size_t count)
-{
-    double steepest = 0;
-    for (size_t i = 0; i < count; i++) steepest = fmax(steepest, ct_slope_toward(r, gx[i], gy[i]));
-    return atan(steepest) * (180.0 / CT_PI);
-}
-
-/* --------------------------------------------------------------- disk */
-
-/* Shared by every thread (read only once made): the plans and the
- * ellipse's semi-axes per meter of depth. */
-struct ct_sun_disk {
+/* Shared by every thread (read only once made): the ellipse's semi-axes
+ * per meter of depth. */
+typedef struct sun_disk {
     size_t n, nh;
     ct_precision precision;  /* of the slices: the transforms match it */
     double pixel;            /* dx [m] */
     double along, across;    /* semi-axes along and across the azimuth, per meter of depth [m/m] */
     double toward[2];        /* the azimuth's unit vector */
     double *cosine, *sine;   /* of 2 pi k / N, k < N */
-    void *fwd, *inv;         /* fftw(f)_plan, executed on each scratch's buffers (new-array) */
-};
+} sun_disk;
 
-/* One thread's buffers, in the slices' precision: a real array (the
- * kernel, or an unaligned slice's copy), a half spectrum, and the kernel's
- * transform (real: the kernel is centrally symmetric), divided by N^2. */
-struct ct_sun_scratch {
-    void *real, *spec, *gain;
+/* One thread's buffers besides the stage's. */
+typedef struct sun_scratch {
     double *rows;  /* 3 n + 1: a kernel row's end parts, runs and sum */
     double *sums;  /* DIRECT_ROWS x 2 x nh: each row's cosine and sine sums */
-};
+} sun_scratch;
 
 /* Lateral travel per meter of depth under a flat surface at incidence ti
  * (radians, signed: negative tilts toward the other side). */
@@ -160,96 +70,6 @@ static void disk_axes(const ct_refraction *r, double radius_deg, double *a, doub
     *b = sin(rho) / sqrt(r->ior * r->ior - s2);
 }
 
-/* Plans the r2c / c2r pair in the slices' precision on scratch arrays. */
-static ct_status plan_pair(ct_sun_disk *s, unsigned flags)
-{
-    size_t n = s->n, e = s->precision == CT_DOUBLE ? sizeof(double) : sizeof(float);
-    void *real = fftw_malloc(n * n * e), *spec = fftw_malloc(2 * n * s->nh * e);  /* MEASURE overwrites them */
-    if (!real || !spec) {
-        fftw_free(real), fftw_free(spec);
-        CT_FAIL(CT_ENOMEM, "sun: out of memory");
-    }
-    if (s->precision == CT_DOUBLE) {
-        s->fwd = fftw_plan_dft_r2c_2d((int)n, (int)n, real, spec, flags);
-        s->inv = fftw_plan_dft_c2r_2d((int)n, (int)n, spec, real, flags);
-    } else {
-        s->fwd = fftwf_plan_dft_r2c_2d((int)n, (int)n, real, spec, flags);
-        s->inv = fftwf_plan_dft_c2r_2d((int)n, (int)n, spec, real, flags);
-    }
-    fftw_free(real), fftw_free(spec);
-    if (!s->fwd || !s->inv) CT_FAIL(CT_EFFTW, "sun: FFTW could not plan %zu x %zu", n, n);
-    return CT_OK;
-}
-
-ct_status ct_sun_disk_create(size_t n, double tile, const ct_refraction *light, double radius_deg,
-                             ct_precision precision, ct_fft_effort effort, ct_sun_disk **out)
-{
-    *out = NULL;
-    if (n < 2 || n > CT_MAX_N) CT_FAIL(n > CT_MAX_N ? CT_ELIMIT : CT_EINVAL, "sun: N = %zu: accepted 2 .. %d", n, CT_MAX_N);
-    if (!(radius_deg > 0) || !(radius_deg <= CT_SUN_MAX_RADIUS))
-        CT_FAIL(CT_EINVAL, "sun radius %g degrees: accepted 0 (a point source) to %g", radius_deg, CT_SUN_MAX_RADIUS);
-    ct_sun_disk *s = calloc(1, sizeof *s);
-    if (!s) CT_FAIL(CT_ENOMEM, "sun: out of memory");
-    s->n = n;
-    s->nh = n / 2 + 1;
-    s->precision = precision;
-    s->pixel = tile / (double)n;
-    disk_axes(light, radius_deg, &s->along, &s->across);
-    s->toward[0] = light->toward[0];
-    s->toward[1] = light->toward[1];
-    s->cosine = malloc(2 * n * sizeof *s->cosine);
-    ct_status st = s->cosine ? plan_pair(s, ct_fftw_flags(effort)) : ct_fail(CT_ENOMEM, "sun: out of memory");
-    if (st != CT_OK) {
-        ct_sun_disk_destroy(s);
-        return st;
-    }
-    s->sine = s->cosine + n;
-    for (size_t k = 0; k < n; k++) {
-        double t = CT_TWO_PI * (double)k / (double)n;
-        s->cosine[k] = cos(t), s->sine[k] = sin(t);
-    }
-    return *out = s, CT_OK;
-}
-
-void ct_sun_disk_destroy(ct_sun_disk *s)
-{
-    if (!s) return;
-    void *plans[] = {s->fwd, s->inv};
-    for (size_t i = 0; i < 2; i++) {
-        if (!plans[i]) continue;
-        if (s->precision == CT_DOUBLE) fftw_destroy_plan(plans[i]);
-        else fftwf_destroy_plan(plans[i]);
-    }
-    free(s->cosine);
-    free(s);
-}
-
-ct_status ct_sun_scratch_create(const ct_sun_disk *d, ct_sun_scratch **out)
-{
-    *out = NULL;
-    ct_sun_scratch *s = calloc(1, sizeof *s);
-    if (!s) CT_FAIL(CT_ENOMEM, "sun: out of memory");
-    size_t e = d->precision == CT_DOUBLE ? sizeof(double) : sizeof(float);
-    s->real = ct_alloc_big(d->n * d->n * e);
-    s->spec = ct_alloc_big(2 * d->n * d->nh * e);
-    s->gain = ct_alloc_big(d->n * d->nh * e);
-    s->rows = malloc((3 * d->n + 1) * sizeof *s->rows);
-    s->sums = malloc(DIRECT_ROWS * 2 * d->nh * sizeof *s->sums);
-    if (!s->real || !s->spec || !s->gain || !s->rows || !s->sums) {
-        ct_sun_scratch_destroy(s);
-        CT_FAIL(CT_ENOMEM, "sun: out of memory");
-    }
-    return *out = s, CT_OK;
-}
-
-void ct_sun_scratch_destroy(ct_sun_scratch *s)
-{
-    if (!s) return;
-    ct_free_big(s->real), ct_free_big(s->spec), ct_free_big(s->gain);
-    free(s->rows), free(s->sums);
-    free(s);
-}
-
 /* The ellipse at one depth in pixel units: the points p with
  * al x^2 + 2 be x y + ga y^2 <= 1 (al = ux^2/A^2 + uy^2/B^2, be = ux uy
  * (1/A^2 - 1/B^2), ga = uy^2/A^2 + ux^2/B^2, A and B its semi-axes along
@@ -260,7 +80,7 @@ typedef struct {
     double ex, ey;  /* half extents along x and y [pixels] */
 } ellipse;
 
-static ellipse ellipse_at(const ct_sun_disk *d, double z)
+static ellipse ellipse_at(const sun_disk *d, double z)
 {
     double a = fabs(z) * d->along / d->pixel, b = fabs(z) * d->across / d->pixel;
     double ux = d->toward[0], uy = d->toward[1];
@@ -319,17 +139,17 @@ static void kernel_row(const ellipse *e, long j, long n, double *row, double *ru
 /* Adds the kernel's pixel row j (wrapped onto row j mod n) into real. */
 #define ADD_ROW(REAL)                                                               \
     do {                                                                            \
-        REAL *dst = (REAL *)s->real + (size_t)wrap(j, (long)n) * n;                 \
+        REAL *dst = (REAL *)t->real + (size_t)wrap(j, (long)n) * n;                 \
         for (size_t i = 0; i < n; i++) dst[i] += (REAL)out[i];                      \
     } while (0)
 
-/* The kernel, unnormalized, into the scratch's real array (zero outside its
+/* The kernel, unnormalized, into the transform's real array (zero outside its
  * rows); returns its sum. */
-static double fill_kernel(const ct_sun_disk *d, ct_sun_scratch *s, const ellipse *e)
+static double fill_kernel(const sun_disk *d, sun_scratch *s, const struct ct_filter_transform *t, const ellipse *e)
 {
     size_t n = d->n, bytes = n * n * (d->precision == CT_DOUBLE ? sizeof(double) : sizeof(float));
     double *row = s->rows, *run = row + n, *out = run + n + 1, total = 0;
-    memset(s->real, 0, bytes);
+    memset(t->real, 0, bytes);
     long reach = (long)ceil(e->ey - 0.5);
     for (long j = -reach; j <= reach; j++) {
         kernel_row(e, j, (long)n, row, run, out);
@@ -344,31 +164,11 @@ static double fill_kernel(const ct_sun_disk *d, ct_sun_scratch *s, const ellipse
  * of the pair; the mean's gain exactly 1 / N^2. */
 #define KERNEL_GAIN(FFTW, REAL)                                                     \
     do {                                                                            \
-        FFTW##execute_dft_r2c(d->fwd, s->real, s->spec);                            \
-        const REAL *restrict spec = s->spec;                                        \
-        REAL *restrict gain = s->gain, g = (REAL)(1.0 / (total * (double)nn));      \
+        FFTW##execute_dft_r2c((void *)t->fwd, t->real, t->spec);                    \
+        const REAL *restrict spec = t->spec;                                        \
+        REAL *restrict gain = gain_out, g = (REAL)(1.0 / (total * (double)nn));     \
         for (size_t b = 0; b < n * nh; b++) gain[b] = spec[2 * b] * g;              \
         gain[0] = (REAL)(1.0 / (double)nn);                                         \
-    } while (0)
-
-/* r2c, multiply by the gain, c2r. A slice aligned as FFTW planned (the
- * library's own buffers are) is transformed where it lies (an out-of-place
- * r2c leaves its input alone); any other goes through the real array.
- * Non-negative weights on a non-negative slice give >= 0 exactly, so what
- * comes back below 0 is the transforms' rounding (~1e-6 in float where
- * rays left a pixel dark): it is set to 0. */
-#define SUN_FILTER(FFTW, REAL)                                                      \
-    do {                                                                            \
-        REAL *in = slice;                                                           \
-        int direct = FFTW##alignment_of(in) == FFTW##alignment_of(s->real);         \
-        if (!direct) memcpy(s->real, slice, nn * sizeof(REAL)), in = s->real;       \
-        FFTW##execute_dft_r2c(d->fwd, in, s->spec);                                 \
-        REAL *restrict spec = s->spec;                                              \
-        const REAL *restrict gain = s->gain;                                        \
-        for (size_t b = 0; b < n * nh; b++) spec[2 * b] *= gain[b], spec[2 * b + 1] *= gain[b]; \
-        FFTW##execute_dft_c2r(d->inv, s->spec, in);                                 \
-        for (size_t i = 0; i < nn; i++) in[i] = in[i] < 0 ? 0 : in[i];              \
-        if (!direct) memcpy(slice, s->real, nn * sizeof(REAL));                     \
     } while (0)
 
 /* A small kernel's transform by sums, row by row: with w(a, b) its
@@ -376,7 +176,7 @@ static double fill_kernel(const ct_sun_disk *d, ct_sun_scratch *s, const ellipse
  * the real transform at (i, j) is C_0 + 2 sum_{b >= 1} (C_b cos - S_b sin)
  * (2 pi b j / N), the rows below the centre being those above mirrored
  * (the kernel is centrally symmetric). Returns the kernel's sum. */
-static double row_sums(const ct_sun_disk *d, ct_sun_scratch *s, const ellipse *e, long reach)
+static double row_sums(const sun_disk *d, sun_scratch *s, const ellipse *e, long reach)
 {
     size_t n = d->n, nh = d->nh;
     double *row = s->rows, *run = row + n, *out = run + n + 1;
@@ -400,7 +200,7 @@ static double row_sums(const ct_sun_disk *d, ct_sun_scratch *s, const ellipse *e
 
 #define SUMS_GAIN(REAL)                                                             \
     do {                                                                            \
-        REAL *gain = s->gain;                                                       \
+        REAL *gain = gain_out;                                                      \
         double *g = s->rows, scale = 1.0 / (total * (double)nn);                    \
         for (size_t j = 0; j < n; j++) {                                            \
             memcpy(g, s->sums, nh * sizeof *g);                                     \
@@ -417,34 +217,35 @@ static double row_sums(const ct_sun_disk *d, ct_sun_scratch *s, const ellipse *e
 
 /* At the surface, and while the disk's image lies inside its own pixel,
  * the kernel is the identity; else *e is the image. */
-static int disk_is_identity(const ct_sun_disk *d, double z, ellipse *e)
+static int disk_is_identity(const sun_disk *d, double z, ellipse *e)
 {
     if (z == 0) return 1;
     *e = ellipse_at(d, z);
     return e->ex <= 0.5 && e->ey <= 0.5;
 }
 
-CT_HOT static void sun_disk_apply_cloned(const ct_sun_disk *d, ct_sun_scratch *s, double z, void *slice)
+/* The gain at a depth where the disk is not the identity. */
+CT_HOT static void disk_gain_cloned(const sun_disk *d, sun_scratch *s, const struct ct_filter_transform *t, double z,
+                                    void *gain_out)
 {
     size_t n = d->n, nh = d->nh, nn = n * n;
     ellipse e;
-    if (disk_is_identity(d, z, &e)) return;
+    disk_is_identity(d, z, &e);
     long reach = (long)ceil(e.ey - 0.5);     /* rows above the centre */
     int sums = reach < DIRECT_ROWS;
-    double total = sums ? row_sums(d, s, &e, reach) : fill_kernel(d, s, &e);
+    double total = sums ? row_sums(d, s, &e, reach) : fill_kernel(d, s, t, &e);
     if (d->precision == CT_DOUBLE) {
         if (sums) SUMS_GAIN(double);
         else KERNEL_GAIN(fftw_, double);
-        SUN_FILTER(fftw_, double);
     } else {
         if (sums) SUMS_GAIN(float);
         else KERNEL_GAIN(fftwf_, float);
-        SUN_FILTER(fftwf_, float);
     }
 }
 
-size_t ct_sun_disk_reach(const ct_sun_disk *d, double z, int transposed)
+static size_t disk_reach(const void *self, double z, int transposed)
 {
+    const sun_disk *d = self;
     ellipse e;
     return disk_is_identity(d, z, &e) ? 0 : (size_t)ceil((transposed ? e.ex : e.ey) - 0.5);
 }
@@ -465,7 +266,7 @@ ADD_SHIFTED(add_shifted_double, double)
  * x - i) / their sum, the kernel's rows made as the transform's are;
  * transposed, out[x] = the same at (x, y) from the transposed slice:
  * w(j, i) slice'(y - i, x - j). */
-CT_HOT static void disk_row_cloned(const ct_sun_disk *d, ct_sun_scratch *s, const ellipse *e, const void *slice,
+CT_HOT static void disk_row_cloned(const sun_disk *d, sun_scratch *s, const ellipse *e, const void *slice,
                                    size_t y, int transposed, double *out)
 {
     long n = (long)d->n;
@@ -491,19 +292,88 @@ CT_HOT static void disk_row_cloned(const ct_sun_disk *d, ct_sun_scratch *s, cons
     for (long x = 0; x < n; x++) out[x] /= total;
 }
 
-int ct_sun_disk_row(const ct_sun_disk *d, ct_sun_scratch *s, double z, const void *slice, size_t y, int transposed,
-                    double *out)
+static int disk_identity(const void *self, double z)
 {
     ellipse e;
-    if (disk_is_identity(d, z, &e)) return 0;
-    disk_row_cloned(d, s, &e, slice, y, transposed, out);
-    return 1;
+    return disk_is_identity(self, z, &e);
 }
 
-/* The clones of a non-static function would be exported whatever the
- * visibility (GCC 12): the entry point is a plain function. */
-void ct_sun_disk_apply(const ct_sun_disk *d, ct_sun_scratch *s, double z, ct_precision prec, void *slice)
+static void disk_gain(const void *self, void *scratch, const struct ct_filter_transform *t, double z, void *gain)
 {
-    (void)prec;  /* the disk was made for the slices' precision */
-    sun_disk_apply_cloned(d, s, z, slice);
+    disk_gain_cloned(self, scratch, t, z, gain);
+}
+
+static void disk_row(const void *self, void *scratch, double z, const void *slice, size_t y, int transposed,
+                     double *out)
+{
+    ellipse e;
+    disk_is_identity(self, z, &e);
+    disk_row_cloned(self, scratch, &e, slice, y, transposed, out);
+}
+
+static ct_status disk_scratch_create(const void *self, void **out)
+{
+    const sun_disk *d = self;
+    *out = NULL;
+    sun_scratch *s = calloc(1, sizeof *s);
+    if (!s) CT_FAIL(CT_ENOMEM, "sun: out of memory");
+    s->rows = malloc((3 * d->n + 1) * sizeof *s->rows);
+    s->sums = malloc(DIRECT_ROWS * 2 * d->nh * sizeof *s->sums);
+    if (!s->rows || !s->sums) {
+        free(s->rows), free(s->sums), free(s);
+        CT_FAIL(CT_ENOMEM, "sun: out of memory");
+    }
+    return *out = s, CT_OK;
+}
+
+static void disk_scratch_destroy(void *scratch)
+{
+    sun_scratch *s = scratch;
+    if (!s) return;
+    free(s->rows), free(s->sums);
+    free(s);
+}
+
+static void disk_destroy(void *self)
+{
+    sun_disk *d = self;
+    if (!d) return;
+    free(d->cosine);
+    free(d);
+}
+
+static const struct ct_filter sun_disk_filter = {
+    .name = "sun disk",
+    .scratch_create = disk_scratch_create,
+    .scratch_destroy = disk_scratch_destroy,
+    .identity = disk_identity,
+    .gain = disk_gain,
+    .reach = disk_reach,
+    .row = disk_row,
+    .destroy = disk_destroy,
+};
+
+ct_status ct_filters_add_sun_disk(ct_filters *st, double tile, const ct_refraction *light, double radius_deg)
+{
+    size_t n = ct_filters_size(st);
+    if (!(radius_deg > 0) || !(radius_deg <= CT_SUN_MAX_RADIUS))
+        CT_FAIL(CT_EINVAL, "sun radius %g degrees: accepted 0 (a point source) to %g", radius_deg, CT_SUN_MAX_RADIUS);
+    sun_disk *d = calloc(1, sizeof *d);
+    if (!d || !(d->cosine = malloc(2 * n * sizeof *d->cosine))) {
+        free(d);
+        CT_FAIL(CT_ENOMEM, "sun: out of memory");
+    }
+    d->n = n;
+    d->nh = n / 2 + 1;
+    d->precision = ct_filters_precision(st);
+    d->pixel = tile / (double)n;
+    disk_axes(light, radius_deg, &d->along, &d->across);
+    d->toward[0] = light->toward[0];
+    d->toward[1] = light->toward[1];
+    d->sine = d->cosine + n;
+    for (size_t k = 0; k < n; k++) {
+        double t = CT_TWO_PI * (double)k / (double)n;
+        d->cosine[k] = cos(t), d->sine[k] = sin(t);
+    }
+    return ct_filters_add(st, &sun_disk_filter, d);
 }
