@@ -28,7 +28,7 @@ PYTHON  ?= /usr/bin/python3
 B        = build
 
 # The library: src/lib/<stage>/*.c, the pipeline's stages from the bottom
-# (core, read, surface, screen, propagate, stack, io, vdb, tools, job);
+# (core, read, surface, screen, propagate, filter, stack, io, vdb, tools, job);
 # the program: src/cli/.
 LIB_SRC  = $(wildcard src/lib/*/*.c)
 LIB_OBJ  = $(LIB_SRC:src/%.c=$(B)/obj/%.o)

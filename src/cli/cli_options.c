@@ -662,17 +662,18 @@ static int check_combinations(const struct cli *c)
     if (c->ranks && c->mode != CLI_PLAN)
         return cli_usage_error("--ranks is for caustab plan (build/caustab-mpi takes its ranks from mpirun -n)");
     ct_propagator_kind kind = c->job.propagator;
-    if (c->wavelength_given && (kind == CT_PROP_BEAM || kind == CT_PROP_RAY))
+    int geometric = ct_propagator_kind_geometric(kind);
+    if (c->wavelength_given && geometric)
         return cli_usage_error("--wavelength is for the wave propagators (--propagator asm or fresnel); %s is "
                                "geometric optics, without a wavelength", ct_name(CT_NAMES_PROPAGATOR, kind));
-    if (c->job.fresnel && kind != CT_PROP_RAY && kind != CT_PROP_BEAM)
+    if (c->job.fresnel && !geometric)
         return cli_usage_error("--fresnel is for --propagator ray and beam (a wave's screen is pure phase)");
     if (c->ior_given && c->job.channel_count > 1)
         return cli_usage_error("--ior is for mono tables: --channels rgb gives each channel water's index at its "
                                "wavelength");
     if (c->job.channel_count > 1 && slice)
         return cli_usage_error("--channels rgb is for tables: a slice is mono");
-    if (c->job.rays && kind != CT_PROP_RAY && kind != CT_PROP_BEAM)
+    if (c->job.rays && !geometric)
         return cli_usage_error("--rays is for --propagator ray and beam (%s is a wave)", ct_name(CT_NAMES_PROPAGATOR, kind));
     if (c->job.resume && !c->frames)  /* slices and plans too, which ct_job_run's check does not see */
         return cli_usage_error("--resume continues an animation (--frames F); a still is built whole");

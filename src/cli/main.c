@@ -220,7 +220,7 @@ static void json_number(const char *key, double v, int applies)
     else printf(", \"%s\": null", key);
 }
 
-static int is_wave(const ct_job *j) { return j->propagator == CT_PROP_ASM || j->propagator == CT_PROP_FRESNEL; }
+static int is_wave(const ct_job *j) { return !ct_propagator_kind_geometric(j->propagator); }
 
 static void plan_json(const struct cli *c, const ct_plan *p, const struct ranks_plan *rp)
 {

@@ -24,6 +24,11 @@ typedef enum ct_propagator_kind {
                           depth z by exact area coverage (no wavelength) */
 } ct_propagator_kind;
 
+/* Whether a kind is geometric optics (ray, beam): it traces heights, has
+ * no wavelength and no fields, and takes S x S rays or cells a pixel
+ * (ct_optics.rays); 0 for the wave kinds and for unknown values. */
+CT_API int ct_propagator_kind_geometric(ct_propagator_kind kind);
+
 /* The sun. Its light arrives along (-cos e cos a, -cos e sin a, sin e) in
  * (x, y, depth) for elevation e = 90 - zenith_deg and azimuth a; a zeroed
  * ct_sun is a point sun overhead (Stam's plane wave). Rays and beams refract that

@@ -187,7 +187,7 @@ static ct_status check_inputs(const ct_job *j)
     if (!(j->irradiance >= 0) || !isfinite(j->irradiance))
         CT_FAIL(CT_EINVAL, "irradiance %g: accepted > 0 (the sun's, on a plane facing it), or 0 for relative tables",
                 j->irradiance);
-    if (j->fresnel && j->propagator != CT_PROP_RAY && j->propagator != CT_PROP_BEAM)
+    if (j->fresnel && !ct_propagator_kind_geometric(j->propagator))
         CT_FAIL(CT_EINVAL, "Fresnel weighting is for the ray and beam propagators (a wave's screen is pure phase)");
     CT_TRY(ct_check_frame_range(NULL, j->animated, j->frame_begin, j->frame_end, j->frame_count));
     size_t slices = j->frame_count * j->depth_count;
@@ -367,7 +367,7 @@ static void check_warnings(struct run *r)
     double zmax = 0, dx = j->surface.tile / (double)j->surface.n;
     for (size_t d = 0; d < j->depth_count; d++) zmax = fmax(zmax, j->depths[d]);
     double lambda_min = rep->lambda_min;
-    int wave = j->propagator != CT_PROP_RAY && j->propagator != CT_PROP_BEAM;  /* rays have no screen */
+    int wave = !ct_propagator_kind_geometric(j->propagator);  /* rays and beams have no wavelength */
     if (wave && r->res->wavelength < lambda_min)
         warn(r, CT_WARN_ALIASING, "the screen aliases: max slope %.3g needs a wavelength >= %.4g m "
              "(have %.4g m); use --wavelength auto, or --size %zu at this wavelength",
@@ -851,7 +851,7 @@ ct_table_info ct_job_table_info(const ct_job *job, const ct_job_result *res)
         .tile = job->surface.tile, .dx = job->surface.tile / (double)n, .wavelength = res->wavelength,
         .ior = job->ior, .precision = job->precision, .propagator = job->propagator,
         .wavelength_rule = job->wavelength_rule, .surface = &job->surface, .heightmap = job->heightmap_path,
-        .options = job->options, .rays = job->propagator == CT_PROP_RAY || job->propagator == CT_PROP_BEAM ? (job->rays ? job->rays : 1) : 0,
+        .options = job->options, .rays = ct_propagator_kind_geometric(job->propagator) ? (job->rays ? job->rays : 1) : 0,
         .sun = job->sun, .fresnel = job->fresnel, .irradiance = job->irradiance, .channel_count = channel_count(job), .channels = job->channel_count > 1 ? job->channels : NULL,
         .frame_begin = job->frame_begin, .frame_end = job->frame_end,
         .threads = job->threads > 0 ? (size_t)job->threads : 0,

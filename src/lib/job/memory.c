@@ -4,7 +4,8 @@
  * owner. build.c refuses a job over --max-memory by it; plan.c reports it.
  */
 #include "io/writer.h"
-#include "propagate/beams.h"
+#include "propagate/method.h"
+#include "job/prepare.h"
 #include "core/base.h"
 #include "caustab/job.h"
 
@@ -32,12 +33,23 @@ struct ct_size_in ct_job_size_in(const ct_job *j)
     };
 }
 
+struct ct_method_size_out ct_job_method_size(const ct_job *j)
+{
+    struct ct_method_size_in in = {
+        .n = (double)j->surface.n, .value = j->precision == CT_DOUBLE ? 8 : 4,
+        .cells = j->rays ? (double)j->rays : 1, .oblique = j->sun.zenith_deg > 0,
+    };
+    struct ct_method_size_out out = {0};
+    const struct ct_method *m = ct_method_of(j->propagator);
+    if (m) m->size(&in, &out);
+    return out;
+}
+
 size_t ct_job_memory(const ct_job *j)
 {
     /* every size in double: a library caller may pass any size_t */
     double n = (double)j->surface.n, m = j->out_size ? (double)j->out_size : n;
-    double e = j->precision == CT_DOUBLE ? 8 : 4, nq = floor(n / 2) + 1, per_line = 64 / (2 * e);
-    double ld = ceil(n / per_line) * per_line, block = fmin(n, 4 * per_line), col_ld = n + per_line;
+    double e = j->precision == CT_DOUBLE ? 8 : 4, nq = floor(n / 2) + 1;
     double depths = (double)j->depth_count, threads = j->threads > 0 ? j->threads : 1;
     double ch = j->channel_count > 1 ? (double)j->channel_count : 1;  /* a propagator per channel */
     if (threads > depths) threads = depths > 0 ? depths : 1;
@@ -50,18 +62,12 @@ size_t ct_job_memory(const ct_job *j)
     int sampled = j->surface.kind == CT_SURFACE_OCEAN && (j->surface.loop > 0 || j->frame_count > 1);
     double setup_threads = sampled && j->threads > 1 ? (double)j->threads : 1;
     double slope_scratch = setup_threads * (half + 8 * nn + 16 * nn + 2.0 * half + 8 * nn);
-    int geometric = j->propagator == CT_PROP_RAY || j->propagator == CT_PROP_BEAM;
-    int oblique = j->sun.zenith_deg > 0;
-    double tables = 16.0 * (oblique ? nn : nq * nq);
-    double propagator = geometric ? 0 : 2.0 * e * nn + tables;
-    double workspace = geometric ? 0 : 2.0 * e * n * ld + 2.0 * e * col_ld * block;
+    struct ct_method_size_out method = ct_job_method_size(j);  /* the propagator's own model */
+    double propagator = method.state, rays = method.traced;
+    double workspace = method.scratch;
     if (j->sun.radius_deg > 0) workspace += 12 * nn + half;          /* the sun's disk filter */
-    if (j->propagator == CT_PROP_BEAM) workspace += 8 * n * (n + 2.0 * (double)(n <= CT_MAX_N ? ct_beam_margin((size_t)n) : CT_BEAM_MARGIN)) + 76 * n * (j->rays ? (double)j->rays : 1) + 30000;
     if (ch > 1) workspace += e * nn;  /* each channel's slice before interleaving */
     double slots = (depths > 1 ? 2.0 * threads : 1.0) * e * nn * ch;
-    double s = j->rays ? (double)j->rays : 1;
-    double rays = j->propagator == CT_PROP_RAY ? 40.0 * nn * s * s + 3 * 8 * nn * s * s
-                : j->propagator == CT_PROP_BEAM ? 32.0 * nn * s * s + 3 * 8 * nn * s * s : 0;  /* + the interpolant while set */
     double resample = m < n ? 8 * nn + half + half_m + 8.0 * m * m * ch + (ch > 1 ? 16 * nn : 0) : 0;
     double writers = 0, vdb_module = 0;
     struct ct_size_in size = ct_job_size_in(j);

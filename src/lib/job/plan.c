@@ -82,7 +82,7 @@ ct_status ct_job_plan(const ct_job *j, ct_plan *plan)
     relaxed.max_memory = 0;  /* a build over the limit is planned, and the plan says it would be refused */
     ct_job_hooks hooks = {.warning = keep_warning, .user = plan};
     CT_TRY(ct_job_prepare_only(&relaxed, &hooks, &res));  /* checks the limits first: the products below cannot wrap */
-    size_t n = j->surface.n, e = j->precision == CT_DOUBLE ? 8 : 4;
+    size_t n = j->surface.n;
     plan->slices = j->depth_count * frames_built(j);
     plan->peak_memory_bytes = ct_job_memory(j);
     plan->wavelength = res.wavelength;
@@ -91,16 +91,13 @@ ct_status ct_job_plan(const ct_job *j, ct_plan *plan)
     plan->margin = res.report.margin;
     plan->evanescent_share = res.report.evanescent_share;
     plan->fresnel_error = res.report.fresnel_error;
-    int geometric = j->propagator == CT_PROP_RAY || j->propagator == CT_PROP_BEAM;
-    size_t per_slice = (geometric ? 0 : 1) + (j->sun.radius_deg > 0 ? 1 : 0);  /* inverse, + the sun's pair */
+    struct ct_method_size_out method = ct_job_method_size(j);
+    size_t per_slice = (size_t)method.transforms + (j->sun.radius_deg > 0 ? 1 : 0);  /* the method's, + the sun's pair */
     plan->transforms = frames_built(j) + plan->slices * per_slice;
     plan->calibration_seconds = calibrate(n, j->effort);
-    /* per-slice cost in calibration transforms (make bench: ~1.3 float wave,
-     * ~2.3 double, oblique x1.3; rays ~3 per ray per pixel; beams ~8; the
-     * sun's pair ~1.5) */
-    double s = (double)(j->rays ? j->rays : 1);
-    double factor = j->propagator == CT_PROP_RAY ? 3.0 * s * s : j->propagator == CT_PROP_BEAM ? 12.0 + 8.0 * s * s
-                  : (e == 8 ? 2.3 : 1.3) * (j->sun.zenith_deg > 0 ? 1.3 : 1.0);
+    /* per-slice cost in calibration transforms: the method's (make bench),
+     * the sun's pair ~1.5 */
+    double factor = method.slice_cost;
     if (j->sun.radius_deg > 0) factor += 1.5;
     factor *= j->channel_count > 1 ? (double)j->channel_count : 1;
     size_t threads = (size_t)(j->threads > 0 ? j->threads : 1);

@@ -6,6 +6,7 @@
 #define CT_JOB_PREPARE_H
 
 #include "caustab/job.h"
+#include "propagate/method.h"  /* struct ct_method_size_out */
 
 /* Whether ct_job_run builds frame 1 once more for the PNG exposure of an
  * animation (build.c; plan.c counts it). */
@@ -17,5 +18,9 @@ ct_status ct_job_prepare_only(const ct_job *job, const ct_job_hooks *hooks, ct_j
 /* What the writers of a job are told about its table (build.c); result
  * gives the chosen wavelength (job_id is left for ct_table_id). */
 ct_table_info ct_job_table_info(const ct_job *job, const ct_job_result *result);
+
+/* The size and cost model of the job's propagator (memory.c): zero for an
+ * unknown kind (the job is refused before it matters). */
+struct ct_method_size_out ct_job_method_size(const ct_job *job);
 
 #endif

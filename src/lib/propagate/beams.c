@@ -57,6 +57,7 @@
  * rasterizer's coordinates (pixels, offset by 1/2) it is [i, i+1) x [j, j+1).
  */
 #include "propagate/beams.h"
+#include "propagate/method.h"
 #include "core/buffers.h"
 #include "screen/light.h"
 #include "surface/slopes.h"
@@ -900,3 +901,115 @@ void ct_beams_intensity_rows(const ct_beams *b, double z, ct_beam_scratch *s, ct
 {
     beams_rows_cloned(b, z, s, prec, first % b->n, count, out);
 }
+
+/* ---------------------------------------------------------------- method */
+
+typedef struct beam_method {
+    ct_beams *beams;
+    ct_refraction light;
+    double tile;
+    ct_precision precision;
+} beam_method;
+
+static void beams_method_destroy(void *state)
+{
+    beam_method *m = state;
+    if (!m) return;
+    ct_beams_destroy(m->beams);
+    free(m);
+}
+
+static ct_status beams_method_create(const ct_optics *o, const ct_refraction *light, void **out)
+{
+    *out = NULL;
+    beam_method *m = calloc(1, sizeof *m);
+    if (!m) CT_FAIL(CT_ENOMEM, "beams: out of memory");
+    m->light = *light;
+    m->tile = o->tile;
+    m->precision = o->precision;
+    ct_status st = ct_beams_create(o->n, o->rays ? o->rays : 1, &m->beams);
+    if (st != CT_OK) {
+        beams_method_destroy(m);
+        return st;
+    }
+    return *out = m, CT_OK;
+}
+
+static ct_status beams_method_set_heights(void *state, const double *h)
+{
+    beam_method *m = state;
+    return ct_beams_set_heights(m->beams, h, m->tile, &m->light);
+}
+
+static ct_status beams_method_scratch_create(const void *state, void **out)
+{
+    const beam_method *m = state;
+    ct_beam_scratch *s = NULL;
+    ct_status st = ct_beam_scratch_create(m->beams, &s);
+    *out = s;
+    return st;
+}
+
+static void beams_method_scratch_destroy(void *scratch) { ct_beam_scratch_destroy(scratch); }
+
+static ct_status beams_method_check_depth(const void *state, double z)
+{
+    return ct_beams_check_depth(((const beam_method *)state)->beams, z);
+}
+
+static void beams_method_intensity(const void *state, double z, void *scratch, void *out)
+{
+    const beam_method *m = state;
+    ct_beams_intensity(m->beams, z, scratch, m->precision, out);
+}
+
+static void beams_method_rows(const void *state, double z, void *scratch, size_t first, size_t count, void *out)
+{
+    const beam_method *m = state;
+    ct_beams_intensity_rows(m->beams, z, scratch, m->precision, first, count, out);
+}
+
+static ct_status beams_method_transposed(const void *state, void **out)
+{
+    const beam_method *m = state;
+    *out = NULL;
+    beam_method *t = malloc(sizeof *t);
+    if (!t) CT_FAIL(CT_ENOMEM, "beams: out of memory");
+    *t = *m;
+    ct_status st = ct_beams_transposed(m->beams, &t->beams);
+    if (st != CT_OK) {
+        free(t);
+        return st;
+    }
+    return *out = t, CT_OK;
+}
+
+/* Per cell: its corners' images and powers (32 bytes) and the
+ * interpolant's three S N x S N arrays while set; a thread's accumulator
+ * of N rows of N + 2 margins doubles and its row parts; ~12 + 8 S^2
+ * calibration transforms a slice (make bench). */
+static void beams_method_size(const struct ct_method_size_in *in, struct ct_method_size_out *out)
+{
+    double n = in->n, nn = n * n, s = in->cells;
+    double margin = n <= CT_MAX_N ? (double)ct_beam_margin((size_t)n) : CT_BEAM_MARGIN;
+    *out = (struct ct_method_size_out){
+        .scratch = 8 * n * (n + 2.0 * margin) + 76 * n * s + 30000,
+        .traced = 32.0 * nn * s * s + 3 * 8 * nn * s * s,
+        .slice_cost = 12.0 + 8.0 * s * s,
+    };
+}
+
+const struct ct_method ct_method_beam = {
+    .name = "beam",
+    .geometric = 1,
+    .create = beams_method_create,
+    .destroy = beams_method_destroy,
+    .set_heights = beams_method_set_heights,
+    .scratch_create = beams_method_scratch_create,
+    .scratch_destroy = beams_method_scratch_destroy,
+    .check_depth = beams_method_check_depth,
+    .intensity = beams_method_intensity,
+    .rows = beams_method_rows,
+    .transposed = beams_method_transposed,
+    .size = beams_method_size,
+};

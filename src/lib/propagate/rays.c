@@ -13,6 +13,7 @@
  * modelled.
  */
 #include "propagate/rays.h"
+#include "propagate/method.h"
 #include "screen/light.h"
 #include "surface/slopes.h"
 #include "core/base.h"
@@ -109,3 +110,66 @@ void ct_rays_intensity(const ct_rays *r, double z, ct_precision prec, void *out)
 {
     rays_intensity_cloned(r, z, prec, out);
 }
+
+/* ---------------------------------------------------------------- method */
+
+typedef struct ray_method {
+    ct_rays *rays;
+    ct_refraction light;
+    ct_precision precision;
+} ray_method;
+
+static void rays_method_destroy(void *state)
+{
+    ray_method *m = state;
+    if (!m) return;
+    ct_rays_destroy(m->rays);
+    free(m);
+}
+
+static ct_status rays_method_create(const ct_optics *o, const ct_refraction *light, void **out)
+{
+    *out = NULL;
+    ray_method *m = calloc(1, sizeof *m);
+    if (!m) CT_FAIL(CT_ENOMEM, "rays: out of memory");
+    m->light = *light;
+    m->precision = o->precision;
+    ct_status st = ct_rays_create(o->n, o->rays ? o->rays : 1, o->tile, &m->rays);
+    if (st != CT_OK) {
+        rays_method_destroy(m);
+        return st;
+    }
+    return *out = m, CT_OK;
+}
+
+static ct_status rays_method_set_heights(void *state, const double *h)
+{
+    ray_method *m = state;
+    return ct_rays_set_heights(m->rays, h, &m->light);
+}
+
+static void rays_method_intensity(const void *state, double z, void *scratch, void *out)
+{
+    const ray_method *m = state;
+    (void)scratch;
+    ct_rays_intensity(m->rays, z, m->precision, out);
+}
+
+/* Per ray: positions, heights, shifts (40 bytes) and the interpolant's
+ * three S N x S N arrays while set; ~3 calibration transforms a ray a
+ * pixel (make bench). */
+static void rays_method_size(const struct ct_method_size_in *in, struct ct_method_size_out *out)
+{
+    double nn = in->n * in->n, s = in->cells;
+    *out = (struct ct_method_size_out){.traced = 40.0 * nn * s * s + 3 * 8 * nn * s * s, .slice_cost = 3.0 * s * s};
+}
+
+const struct ct_method ct_method_ray = {
+    .name = "ray",
+    .geometric = 1,
+    .create = rays_method_create,
+    .destroy = rays_method_destroy,
+    .set_heights = rays_method_set_heights,
+    .intensity = rays_method_intensity,
+    .size = rays_method_size,
+};

@@ -1,6 +1,6 @@
 /*
- * propagate_kernels.h -- the per-precision hot loops of the propagator,
- * included twice by propagate.c: with REAL = float and FFTW(x) = fftwf_x,
+ * waves_kernels.h -- the per-precision hot loops of the wave propagators,
+ * included twice by waves.c: with REAL = float and FFTW(x) = fftwf_x,
  * and with REAL = double and FFTW(x) = fftw_x. KSUFFIX names the copies.
  *
  * One depth slice is: build the transfer function H row by row (overhead
@@ -44,7 +44,7 @@ static inline void K(sincos_cycles)(double f, REAL *s_out, REAL *c_out)
 
 /* Transfer function for quadrant row l at depth z into hq[0..nq-1]
  * (interleaved re, im), times scale. */
-CT_INLINE void K(transfer_row)(const ct_propagator *p, size_t l, double z, REAL *hq)
+CT_INLINE void K(transfer_row)(const waves *p, size_t l, double z, REAL *hq)
 {
     const double *rate = p->rate + l * p->nq, *decay = p->decay + l * p->nq;
     size_t pe = p->prop_end[l], nq = p->nq;
@@ -74,7 +74,7 @@ CT_INLINE void K(transfer_row)(const ct_propagator *p, size_t l, double z, REAL 
 /* Oblique sun: the transfer function of the whole row l (0 .. N-1) into
  * hfull, from the full tables; the evanescent bins carry the dropped phase
  * exp(-i kz0 z) of the tilted carrier. */
-CT_INLINE void K(transfer_full_row)(const ct_propagator *p, size_t l, double z, REAL *hfull)
+CT_INLINE void K(transfer_full_row)(const waves *p, size_t l, double z, REAL *hfull)
 {
     size_t n = p->n;
     const double *rate = p->rate + l * n, *decay = p->decay + l * n;
@@ -98,7 +98,7 @@ CT_INLINE void K(transfer_full_row)(const ct_propagator *p, size_t l, double z, 
 }
 
 /* W = S * H for row r of the spectrum, then its inverse FFT in cache. */
-CT_INLINE void K(multiply_row)(const ct_propagator *p, size_t r, const REAL *restrict hfull, ct_workspace *ws)
+CT_INLINE void K(multiply_row)(const waves *p, size_t r, const REAL *restrict hfull, waves_scratch *ws)
 {
     size_t n = p->n;
     const REAL *restrict s = (const REAL *)p->spectrum + 2 * r * n;
@@ -114,7 +114,7 @@ CT_INLINE void K(multiply_row)(const ct_propagator *p, size_t r, const REAL *res
 
 /* Row pass: for rows l and n-l, W = S * H (mirror columns use hq[n-i]),
  * then the inverse FFT of each row while it is in cache. */
-CT_INLINE void K(row_pass)(const ct_propagator *p, size_t l, const REAL *hq, ct_workspace *ws)
+CT_INLINE void K(row_pass)(const waves *p, size_t l, const REAL *hq, waves_scratch *ws)
 {
     size_t n = p->n, nq = p->nq;
     REAL *restrict hfull = (REAL *)ws->hfull;
@@ -139,7 +139,7 @@ CT_INLINE void K(row_pass)(const ct_propagator *p, size_t l, const REAL *hq, ct_
  * in one cache set when N is a power of two), then emit |psi|^2
  * (out_real) or psi (out_field, doubles) from the buffer while it is in
  * cache; nothing is written back to the workspace. */
-CT_INLINE void K(column_block)(const ct_propagator *p, size_t i0, size_t width, ct_workspace *ws,
+CT_INLINE void K(column_block)(const waves *p, size_t i0, size_t width, waves_scratch *ws,
                             REAL *out_real, double *out_field)
 {
     size_t n = p->n, ld = p->ld, cl = p->col_ld;
@@ -177,7 +177,7 @@ CT_INLINE void K(column_block)(const ct_propagator *p, size_t i0, size_t width, 
 /* psi(z) = IFFT2(S H): the 2D inverse transform as row transforms (with
  * the multiply fused in) then column transforms in strips (with |psi|^2
  * fused in), so the slice costs two passes over memory instead of four. */
-CT_HOT static void K(propagate)(const ct_propagator *p, double z, ct_workspace *ws, REAL *out_real, double *out_field)
+CT_HOT static void K(propagate)(const waves *p, double z, waves_scratch *ws, REAL *out_real, double *out_field)
 {
     REAL *hq = (REAL *)ws->hq;
     if (p->oblique) {
@@ -197,12 +197,12 @@ CT_HOT static void K(propagate)(const ct_propagator *p, double z, ct_workspace *
     }
 }
 
-static void K(intensity)(const ct_propagator *p, double z, ct_workspace *ws, void *out)
+static void K(intensity)(const waves *p, double z, waves_scratch *ws, void *out)
 {
     K(propagate)(p, z, ws, (REAL *)out, NULL);
 }
 
-static void K(field)(const ct_propagator *p, double z, ct_workspace *ws, double *out)
+static void K(field)(const waves *p, double z, waves_scratch *ws, double *out)
 {
     K(propagate)(p, z, ws, NULL, out);
 }
@@ -214,7 +214,7 @@ static void K(field)(const ct_propagator *p, double z, ct_workspace *ws, double 
  * so T is folded once over the summed axis (T(l) + T(-l)): per depth that
  * leaves N (N/2 + 1) multiply-adds against the same transfer rows a full
  * slice uses, and one 1D inverse FFT of length N. */
-CT_HOT static void K(line_intensity)(const ct_propagator *p, ct_section *ln, double z, void *out)
+CT_HOT static void K(line_intensity)(const waves *p, waves_line *ln, double z, void *out)
 {
     size_t n = p->n, nq = p->nq;
     REAL *hq = (REAL *)ln->hq, *restrict g = (REAL *)ln->g;
@@ -263,7 +263,7 @@ CT_HOT static void K(line_intensity)(const ct_propagator *p, ct_section *ln, dou
  * T(k) = S e^{i k 2 pi u}, u = position / L, the factor of the summed
  * axis's signed wave number k: N of them, made once (the Nyquist bin of
  * an even N takes cos: its sign is ambiguous off the grid). */
-static void K(line_twist)(const ct_propagator *p, ct_section *ln, double position)
+static void K(line_twist)(const waves *p, waves_line *ln, double position)
 {
     size_t n = p->n, nq = p->nq;
     const REAL *s = (const REAL *)p->spectrum;
@@ -290,7 +290,7 @@ static void K(line_twist)(const ct_propagator *p, ct_section *ln, double positio
         }
 }
 
-static ct_status K(line_plan)(const ct_propagator *p, ct_section *ln)
+static ct_status K(line_plan)(const waves *p, waves_line *ln)
 {
     ln->plan = FFTW(plan_dft_1d)((int)p->n, (FFTW(complex) *)ln->g, (FFTW(complex) *)ln->g, FFTW_BACKWARD,
                                  ct_fftw_flags(p->o.effort));
@@ -298,13 +298,13 @@ static ct_status K(line_plan)(const ct_propagator *p, ct_section *ln)
     return CT_OK;
 }
 
-static void K(line_unplan)(ct_section *ln)
+static void K(line_unplan)(waves_line *ln)
 {
     if (ln->plan) FFTW(destroy_plan)((FFTW(plan))ln->plan);
 }
 
 /* Stores psi0 (from heights, or given) and transforms it forward. */
-CT_HOT static void K(load_heights)(ct_propagator *p, const double *h)
+CT_HOT static void K(load_heights)(waves *p, const double *h)
 {
     REAL *s = (REAL *)p->spectrum;
     double cpm = ct_screen_cycles_per_meter(p->o.wavelength, p->screen_factor);
@@ -317,7 +317,7 @@ CT_HOT static void K(load_heights)(ct_propagator *p, const double *h)
     FFTW(execute)((FFTW(plan))p->plan_fwd);
 }
 
-static void K(load_field)(ct_propagator *p, const double *psi0)
+static void K(load_field)(waves *p, const double *psi0)
 {
     REAL *s = (REAL *)p->spectrum;
     for (size_t i = 0; i < 2 * p->n * p->n; i++) s[i] = (REAL)psi0[i];
@@ -325,13 +325,13 @@ static void K(load_field)(ct_propagator *p, const double *psi0)
 }
 
 /* |S|^2 of row j of the spectrum into e (N values). */
-static void K(row_energy)(const ct_propagator *p, size_t j, double *e)
+static void K(row_energy)(const waves *p, size_t j, double *e)
 {
     const REAL *s = (const REAL *)p->spectrum + 2 * j * p->n;
     for (size_t i = 0; i < p->n; i++) e[i] = (double)s[2 * i] * s[2 * i] + (double)s[2 * i + 1] * s[2 * i + 1];
 }
 
-static ct_status K(plan)(ct_propagator *p)
+static ct_status K(plan)(waves *p)
 {
     int n = (int)p->n, b = (int)p->block, rest = (int)(p->n % p->block), cld = (int)p->col_ld;
     unsigned flags = ct_fftw_flags(p->o.effort);
@@ -357,7 +357,7 @@ static ct_status K(plan)(ct_propagator *p)
     return st;
 }
 
-static void K(unplan)(ct_propagator *p)
+static void K(unplan)(waves *p)
 {
     void *plans[] = {p->plan_fwd, p->plan_row, p->plan_col, p->plan_col_rest};
     for (size_t i = 0; i < sizeof plans / sizeof plans[0]; i++)
