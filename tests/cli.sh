@@ -12,6 +12,8 @@ PY=/usr/bin/python3
 
 pass() { echo "PASS $1"; }
 fail() { echo "FAIL $1: $2"; }
+# checks that cannot run here: SKIP, or FAIL under CI (tests/pycheck.py)
+skip() { if [ -n "${CI:-}" ]; then fail "$1" "$2 (a skip fails under CI)"; else echo "SKIP $1: $2"; fi; }
 
 # expect CODE PATTERN NAME -- ARGS... : exit code, one-line message, no output
 expect() {
@@ -154,7 +156,7 @@ PYEOF
   else fail "full disk mid-animation" "rc $rc: $(cat "$T/err"); $check"; fi
   umount "$T/small"
 else
-  echo "# full-disk tests skipped: cannot mount a tmpfs (not root)"
+  skip "full disk mid-build and mid-animation" "needs root (mounts a small tmpfs)"
 fi
 
 # threads: bitwise identical tables
@@ -210,6 +212,8 @@ expect 2 'freezes.*--strict' "strict refuses frozen loop modes" -- --depth 0.5 -
 if command -v script >/dev/null; then
   script -qec "$CT build --size 64 --depths 0:1:30 -o $T/pr.npy" /dev/null >"$T/tty" 2>&1
   grep -q 'slice 30/30 (100%)' "$T/tty" && pass "progress line on a terminal" || fail "progress line on a terminal" "$(tail -c 300 "$T/tty")"
+else
+  skip "progress line on a terminal" "needs script (apt-get install bsdutils)"
 fi
 "$CT" build --size 64 --depths 0:1:30 -o "$T/pr.npy" 2>"$T/err"
 grep -q 'slice [0-9]*/30' "$T/err" && fail "no progress line into a file" "$(cat "$T/err")" || pass "no progress line into a file"
@@ -292,5 +296,5 @@ if command -v strace >/dev/null; then
   if [ "$vdb" -le $((npy + load)) ]; then pass "--threads 1: OpenVDB's work starts no thread of its own ($vdb = .npy's $npy + the module's $load)"
   else fail "--threads 1: OpenVDB's work starts no thread of its own" "$vdb threads, the .npy build $npy, loading the module $load"; fi
 else
-  fail "huge-page re-exec" "strace is not installed (scripts/setup.sh installs it)"
+  skip "huge-page re-exec and the writers' threads" "needs strace (apt-get install strace)"
 fi

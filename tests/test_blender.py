@@ -18,7 +18,7 @@ Prints PASS/FAIL lines.
 import json, os, subprocess, sys, tempfile
 import numpy as np
 
-from pycheck import CT, ROOT, check, status
+from pycheck import CT, ROOT, check, needs, status
 
 SCRIPT = os.path.join(ROOT, "scenes", "blender", "caustab_volume.py")
 
@@ -66,6 +66,8 @@ def test_z_up(t, n, depths, integral, mean_depth, inner):
 
 
 def main():
+    if not needs("blender: the volume in Cycles", "blender", "OpenImageIO"):
+        return status()
     t = tempfile.mkdtemp()
     n, depths = 64, 33
     r = subprocess.run([CT, "build", "--quiet", "--preset", "sea", "--size", "256", "--out-size", str(n),

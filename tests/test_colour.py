@@ -16,7 +16,7 @@ Prints PASS/FAIL lines.
 import json, os, subprocess, sys, tempfile
 import numpy as np
 
-from pycheck import CT, check, status
+from pycheck import CT, check, needs, status
 
 LUMA = np.array([0.2126, 0.7152, 0.0722])
 
@@ -123,7 +123,8 @@ def main():
     t = tempfile.mkdtemp()
     test_channels_equal_mono(t)
     test_sidecar(t)
-    test_readers(t)
+    if needs("colour: the readers' checks", "OpenImageIO", "pyopenvdb"):
+        test_readers(t)
     test_info(t)
     test_refusals(t)
     return status()

@@ -11,7 +11,7 @@ Values must equal the .npy of the same run (float exactly; HALF within
 import glob, json, os, re, shutil, subprocess, sys, tempfile
 import numpy as np
 
-from pycheck import CT, ROOT, check, status
+from pycheck import CT, ROOT, check, needs, status
 
 
 def run(*args):
@@ -364,11 +364,17 @@ def main():
     table = np.load(os.path.join(t, "a.npy"))
     build("--size", "64", "--depths", "0.1:0.6:3", "-o", os.path.join(t, "h.npy"))
     table3 = np.load(os.path.join(t, "h.npy"))
-    tests = (("exr", lambda: test_exr(t, table, table3, depths)), ("vdb", lambda: test_vdb(t, table, depths)),
-             ("df3", lambda: test_df3(t, table, depths)), ("png", lambda: test_png(t, table, depths)),
-             ("info", lambda: test_info(t, table)), ("sequences", lambda: test_sequences_and_failures(t)),
-             ("exr raw chunks", lambda: test_exr_incompressible(t)))
-    for name, fn in tests:
+    # each group, the readers it runs
+    tests = (("exr", ("OpenImageIO", "exrheader"), lambda: test_exr(t, table, table3, depths)),
+             ("vdb", ("pyopenvdb", "vdb_print", "vdb_render"), lambda: test_vdb(t, table, depths)),
+             ("df3", ("povray",), lambda: test_df3(t, table, depths)),
+             ("png", ("OpenImageIO",), lambda: test_png(t, table, depths)),
+             ("info", ("OpenImageIO",), lambda: test_info(t, table)),
+             ("sequences", (), lambda: test_sequences_and_failures(t)),
+             ("exr raw chunks", ("OpenImageIO",), lambda: test_exr_incompressible(t)))
+    for name, tools, fn in tests:
+        if not needs("exports: the %s checks" % name, *tools):
+            continue
         try:
             fn()
         except Exception as e:  # a reader that cannot even open the file is a failure

@@ -37,7 +37,7 @@ import tempfile
 import time
 
 sys.path.insert(0, os.path.dirname(__file__))
-from pycheck import check, status  # noqa: E402
+from pycheck import check, needs, status  # noqa: E402
 
 import numpy as np  # noqa: E402
 
@@ -330,8 +330,10 @@ def test_sigkill_resume(t):
 
 
 def main():
-    if not shutil.which("mpirun") or not os.path.exists(CTM):
-        print("# Open MPI or build/caustab-mpi missing (make mpi): the MPI checks are skipped")
+    if not needs("mpi: ranks equal one process", "mpirun", "pyopenvdb"):
+        return status()
+    if not os.path.exists(CTM):
+        check(False, "mpi: build/caustab-mpi is built", "make mpi builds it (make test does)")
         return status()
     t = tempfile.mkdtemp()
     try:

@@ -9,7 +9,7 @@ warning. Prints PASS/FAIL lines for tests/run.sh.
 import json, os, struct, subprocess, sys, tempfile, zlib
 import numpy as np
 
-from pycheck import CT, ROOT, check, status
+from pycheck import CT, ROOT, check, needs, status
 
 
 def build(*args):
@@ -181,7 +181,8 @@ def main():
           "a PNG heightmap's sidecar records the file and its height scale, nothing else (no wind, no seed)", side)
     test_rgb_heightmaps(t, v, a)
 
-    test_exr_heightmaps(t, v.astype(np.float64) / 65535 * 0.01, b)
+    if needs("reference: EXR heightmaps written by another writer", "OpenImageIO"):
+        test_exr_heightmaps(t, v.astype(np.float64) / 65535 * 0.01, b)
 
     # animation: (frames, depths, N, N), frames differ, one loop
     out = os.path.join(t, "anim.npy")

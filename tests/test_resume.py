@@ -12,7 +12,7 @@ table in one file (.npy) are each rebuilt; a still refuses --resume.
 import glob, os, signal, subprocess, sys, tempfile, time, zlib
 import numpy as np
 
-from pycheck import CT, check, status
+from pycheck import CT, check, needs, status
 
 JOB = ["--size", "192", "--depths", "0.05:0.6:24", "--loop", "2", "--frames", "8", "--threads", "1"]
 
@@ -125,6 +125,8 @@ def test_ranges(ref):
 
 
 def main():
+    if not needs("resume: the resumed animation read back", "OpenImageIO", "pyopenvdb"):
+        return status()
     with tempfile.TemporaryDirectory() as ref, tempfile.TemporaryDirectory() as d:
         r = build(ref)
         check(r.returncode == 0, "reference animation builds", r.stderr)

@@ -24,7 +24,7 @@ Prints PASS/FAIL lines.
 import math, os, subprocess, sys, tempfile
 import numpy as np
 
-from pycheck import CT, ROOT, check, status
+from pycheck import CT, ROOT, check, needs, status
 
 SCENES = os.path.join(ROOT, "scenes")
 
@@ -242,6 +242,8 @@ def check_frame_correlation(t):
 
 
 def main():
+    if not needs("scenes: POV-Ray renders of the tables", "povray", "OpenImageIO"):
+        return status()
     t = tempfile.mkdtemp()
     check_render_path(t)
     check_floor_is_table(t)

@@ -10,7 +10,7 @@ import json
 import os, subprocess, sys, tempfile
 import numpy as np
 
-from pycheck import CT, ROOT, check, status
+from pycheck import CT, ROOT, check, needs, status
 
 
 def ct(*args):
@@ -55,23 +55,25 @@ def main():
     r = ct("build", *common, "--y", "0.1", "-o", t + "/bad.npy")
     check(r.returncode == 2 and "slice" in r.stderr, "build refuses --y", r.stderr)
 
-    import OpenImageIO as oiio
     ct("slice", *common, "--y", "0.3", "-o", t + "/s.exr", "-o", t + "/s.png", "-o", t + "/s.npy")
-    ok = True
-    for f in ("/s.exr", "/s.png"):
-        inp = oiio.ImageInput.open(t + f)
-        ok = ok and inp is not None and (inp.spec().width, inp.spec().height) == (64, 5)
-        if inp and f == "/s.exr":
-            px = np.asarray(inp.read_image(0, 0, 0, 1, oiio.FLOAT)).reshape(5, 64)
-            ok = ok and np.array_equal(px, np.load(t + "/s.npy"))
-        if inp:
-            inp.close()
-    check(ok, "slice .exr (equal to the .npy) and .png are depths x N images")
+    if needs("slice: its images read back", "OpenImageIO"):
+        import OpenImageIO as oiio
+        ok = True
+        for f in ("/s.exr", "/s.png"):
+            inp = oiio.ImageInput.open(t + f)
+            ok = ok and inp is not None and (inp.spec().width, inp.spec().height) == (64, 5)
+            if inp and f == "/s.exr":
+                px = np.asarray(inp.read_image(0, 0, 0, 1, oiio.FLOAT)).reshape(5, 64)
+                ok = ok and np.array_equal(px, np.load(t + "/s.npy"))
+            if inp:
+                inp.close()
+        check(ok, "slice .exr (equal to the .npy) and .png are depths x N images")
 
-    r = subprocess.run(["bash", os.path.join(ROOT, "scripts", "plot.sh"), t + "/s.npy", t + "/plot"],
-                       capture_output=True, text=True)
-    ok = r.returncode == 0 and all(os.path.getsize(t + f) > 5000 for f in ("/plot.png", "/plot_focus.png"))
-    check(ok, "gnuplot slice map and focusing curves are produced", r.stderr)
+    if needs("slice: the gnuplot plots", "gnuplot"):
+        r = subprocess.run(["bash", os.path.join(ROOT, "scripts", "plot.sh"), t + "/s.npy", t + "/plot"],
+                           capture_output=True, text=True)
+        ok = r.returncode == 0 and all(os.path.getsize(t + f) > 5000 for f in ("/plot.png", "/plot_focus.png"))
+        check(ok, "gnuplot slice map and focusing curves are produced", r.stderr)
     r = subprocess.run([CT, "focus", t + "/tab.npy"], capture_output=True, text=True)
     lines = r.stdout.strip().split("\n")
     check(r.returncode == 0 and len(lines) == 13 and lines[0] == "depth_m,mean,max,scintillation"

@@ -17,7 +17,7 @@ Prints PASS/FAIL lines.
 import os, subprocess, sys, tempfile
 import numpy as np
 
-from pycheck import CT, check, status
+from pycheck import CT, check, needs, status
 
 
 def write_exr(path, px):
@@ -94,6 +94,8 @@ def check_surface_exr(t):
 
 
 def main():
+    if not needs("tonemap: EXRs of another writer, PNGs read back", "OpenImageIO"):
+        return status()
     t = tempfile.mkdtemp()
     rng = np.random.default_rng(3)
     rgb = np.exp(rng.normal(-1, 1.6, (40, 50, 3)))  # 0.01 .. 30: shadows to caustic peaks

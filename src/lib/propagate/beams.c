@@ -1000,7 +1000,6 @@ static void beams_method_size(const struct ct_method_size_in *in, struct ct_meth
 }
 
 const struct ct_method ct_method_beam = {
-    .name = "beam",
     .geometric = 1,
     .create = beams_method_create,
     .destroy = beams_method_destroy,

@@ -34,8 +34,8 @@ struct ct_method_size_out {
     double slice_cost;   /* a slice's time in calibration transforms (make bench) */
 };
 
+/* Its name is the kind's in ct_name(CT_NAMES_PROPAGATOR) (names.c). */
 struct ct_method {
-    const char *name;    /* as ct_name(CT_NAMES_PROPAGATOR) spells it */
     /* Traces heights: no wavelength, no fields, S x S rays or cells a
      * pixel (ct_optics.rays). */
     int geometric;

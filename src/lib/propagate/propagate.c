@@ -74,7 +74,7 @@ static ct_status check_optics(const ct_optics *o)
         CT_FAIL(CT_EINVAL, "wavelength %g m: must be > 0", o->wavelength);
     if (!(o->ior > 1) || !isfinite(o->ior))
         CT_FAIL(CT_EINVAL, "refractive index %g: must be > 1", o->ior);
-    if ((unsigned)o->kind > CT_PROP_BEAM)
+    if (!ct_method_of(o->kind))
         CT_FAIL(CT_EINVAL, "unknown propagator %d", (int)o->kind);
     if ((unsigned)o->precision > CT_DOUBLE)
         CT_FAIL(CT_EINVAL, "unknown precision %d", (int)o->precision);
@@ -138,7 +138,8 @@ ct_status ct_propagator_set_heights(ct_propagator *p, const double *h)
 
 ct_status ct_propagator_set_field(ct_propagator *p, const double *psi0)
 {
-    if (!p->m->set_field) CT_FAIL(CT_EINVAL, "the %s propagator traces heights, not fields", p->m->name);
+    if (!p->m->set_field)
+        CT_FAIL(CT_EINVAL, "the %s propagator traces heights, not fields", ct_name(CT_NAMES_PROPAGATOR, p->o.kind));
     CT_TRY(p->m->set_field(p->state, psi0));
     p->has_screen = 1;
     return CT_OK;
@@ -187,7 +188,8 @@ ct_status ct_propagator_intensity(const ct_propagator *p, double z, ct_workspace
 ct_status ct_propagator_field(const ct_propagator *p, double z, ct_workspace *ws, double *out)
 {
     CT_TRY(check_call(p, z, ws));
-    if (!p->m->field) CT_FAIL(CT_EINVAL, "the %s propagator has intensities, not fields", p->m->name);
+    if (!p->m->field)
+        CT_FAIL(CT_EINVAL, "the %s propagator has intensities, not fields", ct_name(CT_NAMES_PROPAGATOR, p->o.kind));
     p->m->field(p->state, z, ws->scratch, out);
     return CT_OK;
 }

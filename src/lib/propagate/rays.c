@@ -165,7 +165,6 @@ static void rays_method_size(const struct ct_method_size_in *in, struct ct_metho
 }
 
 const struct ct_method ct_method_ray = {
-    .name = "ray",
     .geometric = 1,
     .create = rays_method_create,
     .destroy = rays_method_destroy,

@@ -441,9 +441,9 @@ static void waves_size(const struct ct_method_size_in *in, struct ct_method_size
     };
 }
 
-#define WAVE_METHOD(NAME)                                                        \
+#define WAVE_METHOD                                                             \
     {                                                                            \
-        .name = NAME, .create = waves_create, .destroy = waves_destroy,          \
+        .create = waves_create, .destroy = waves_destroy,                        \
         .set_heights = waves_set_heights, .set_field = waves_set_field,          \
         .scratch_create = waves_scratch_create, .scratch_destroy = waves_scratch_destroy, \
         .intensity = waves_intensity, .field = waves_field,                      \
@@ -451,5 +451,5 @@ static void waves_size(const struct ct_method_size_in *in, struct ct_method_size
         .line_intensity = waves_line_intensity, .line_destroy = waves_line_destroy, \
         .report = waves_report, .size = waves_size,                              \
     }
-const struct ct_method ct_method_asm = WAVE_METHOD("asm");
-const struct ct_method ct_method_fresnel = WAVE_METHOD("fresnel");
+const struct ct_method ct_method_asm = WAVE_METHOD;
+const struct ct_method ct_method_fresnel = WAVE_METHOD;
