@@ -106,13 +106,23 @@ static const char *plural(size_t count, const char *noun)
     return b;
 }
 
+/* "wavelength 1.2 mm (auto)" for the wave propagators; the geometric
+ * ones have none. */
+static const char *optics_phrase(const ct_job *j, const ct_job_result *res, char *buf, size_t size)
+{
+    if (ct_propagator_kind_geometric(j->propagator)) return "geometric optics";
+    snprintf(buf, size, "wavelength %.4g mm (%s)", res->wavelength * 1e3, ct_name(CT_NAMES_WAVELENGTH, j->wavelength_rule));
+    return buf;
+}
+
 static void print_summary(const struct cli *c, const ct_job_result *res, double seconds)
 {
     const ct_job *j = &c->job;
+    char optics[64];
     if ((c->mode == CLI_SLICE)) {
-        fprintf(stderr, "caustab: slice along %c at %c = %g m, N = %zu, %zu depths, wavelength %.4g mm (%s), %s %s; "
+        fprintf(stderr, "caustab: slice along %c at %c = %g m, N = %zu, %zu depths, %s, %s %s; "
                 "%.3f ms/depth, %.3f s in all\n", c->section_axis, c->section_axis == 'x' ? 'y' : 'x', c->section_position,
-                j->surface.n, j->depth_count, res->wavelength * 1e3, ct_name(CT_NAMES_WAVELENGTH, j->wavelength_rule),
+                j->surface.n, j->depth_count, optics_phrase(j, res, optics, sizeof optics),
                 ct_name(CT_NAMES_PROPAGATOR, j->propagator), ct_name(CT_NAMES_PRECISION, j->precision),
                 1e3 * res->compute_seconds / (double)j->depth_count, seconds);
         for (size_t o = 0; o < c->output_count; o++) fprintf(stderr, "caustab: wrote %s\n", c->outputs[o]);
@@ -131,11 +141,11 @@ static void print_summary(const struct cli *c, const ct_job_result *res, double 
                  c->outputs[res->slowest_output], res->slowest_output_seconds);
     /* thread times: what computing and what writing cost, apart, even
      * where they overlap in the wall time */
-    fprintf(stderr, "caustab: %zu x %zu, %zu %s x %zu %s%s, wavelength %.4g mm (%s), %s %s, %d %s; "
+    fprintf(stderr, "caustab: %zu x %zu, %zu %s x %zu %s%s, %s, %s %s, %d %s; "
             "%zu %s in %.3f s (thread time: compute %.3f s = %.3f ms/slice%s), %.3f s in all\n",
             j->surface.n, j->surface.n, j->depth_count, j->depth_count == 1 ? "depth" : "depths", j->frame_count,
-            j->frame_count == 1 ? "frame" : "frames", kept, res->wavelength * 1e3,
-            ct_name(CT_NAMES_WAVELENGTH, j->wavelength_rule), ct_name(CT_NAMES_PROPAGATOR, j->propagator),
+            j->frame_count == 1 ? "frame" : "frames", kept, optics_phrase(j, res, optics, sizeof optics),
+            ct_name(CT_NAMES_PROPAGATOR, j->propagator),
             ct_name(CT_NAMES_PRECISION, j->precision), j->threads, j->threads == 1 ? "thread" : "threads", slices,
             slices == 1 ? "slice" : "slices", res->compute_seconds, res->slice_seconds, slices ? 1e3 * res->slice_seconds / (double)slices : 0.0,
             writing, seconds);
