@@ -30,7 +30,9 @@ mark=""
 [ -n "$ff" ] && mark="set arrow from $ff, graph 0 to $ff, graph 1 nohead dt 3 lw 2 lc rgb \"#c03030\"
 set label \"first focus $(printf %.3g "$ff") m\" at $ff, graph 0.95 offset 0.5,0 tc rgb \"#c03030\""
 # a slice's line: "line": {"along": "x", "y": 0.5}
-where=$(sed -n 's/.*"line": {"along": "\(.\)", "\(.\)": \([-0-9.eE+]*\)}.*/ along \1 at \2 = \3 m/p' "$json")
+# (the sidecar keeps every digit: 0.29999999999999999 is the 0.3 given; %g prints that)
+where=$(sed -n 's/.*"line": {"along": "\(.\)", "\(.\)": \([-0-9.eE+]*\)}.*/\1 \2 \3/p' "$json" |
+        { read -r along at pos && printf ' along %s at %s = %g m' "$along" "$at" "$pos"; })
 gnuplot <<EOT
 set terminal pngcairo size 900,500 font ",11"
 set output "${out}_focus.png"

@@ -38,6 +38,18 @@ expect 2 '--size' "size not a number" -- --size abc -o "$O"
 expect 2 '--tile.*> 0' "tile zero" -- --tile 0 -o "$O"
 expect 2 '--tile.*> 0' "tile negative" -- --tile -1 -o "$O"
 expect 2 '--tile.*not a finite' "tile NaN" -- --tile nan -o "$O"
+expect 2 "Z1 must be deeper than Z0" "depths Z0:Z1:COUNT that rise are refused" -- --depths 2:1:10 -o "$O"
+expect 2 "--rms-slope and --rms-height both normalize" "rms slope and rms height together are refused" -- --rms-slope 0.1 --rms-height 0.01 -o "$O"
+mkdir -p "$T/dir.npy"
+expect 2 "dir.npy: a directory, not a heightmap file" "a directory as height map says so" -- --heightmap "$T/dir.npy" -o "$O"
+"$CT" build --quiet --size 32 --depths 0.5,1 -o "$T/f.vdb" -o "$T/f.npy" 2>/dev/null
+"$CT" focus "$T/f.vdb" >/dev/null 2>"$T/err"
+rc=$?; [ $rc -eq 2 ] && grep -q "read from a .npy table or slice" "$T/err" && pass "focus on a .vdb names what it reads" \
+  || fail "focus on a .vdb names what it reads" "rc $rc: $(cat "$T/err")"
+"$CT" build --quiet --size 128 --depths 1,3,6,10 -o "$T/fall.npy" 2>/dev/null
+"$CT" focus "$T/fall.npy" 2>"$T/err" >/dev/null
+grep -q "falls from the first" "$T/err" && pass "focus: S^2 falling from the first depth says the focus lies above it" \
+  || fail "focus: S^2 falling from the first depth" "$(cat "$T/err")"
 expect 2 '--depths.*malformed.*Z0:Z1:COUNT' "depths missing count" -- --depths 1:2 -o "$O"
 expect 2 '--depths.*not a finite' "depths letters" -- --depths a,b -o "$O"
 expect 2 '--depths.*malformed' "depths empty item" -- --depths 1,,2 -o "$O"
@@ -151,8 +163,8 @@ others = set(os.listdir(d)) - listed - {"a.exr.frames"}
 print("ok %d" % frames if frames >= 1 and not others else "bad %d %s" % (frames, sorted(others)))
 PYEOF
 )
-  if [ $rc -eq 1 ] && grep -q 'No space left' "$T/err" && [ "${check%% *}" = ok ]; then
-    pass "full disk mid-animation: exit 1; ${check#ok } complete frames kept, listed, intact; nothing else"
+  if [ $rc -eq 1 ] && grep -q 'No space left' "$T/err" && grep -q 'kept.*add --resume to continue' "$T/err" && [ "${check%% *}" = ok ]; then
+    pass "full disk mid-animation: exit 1; ${check#ok } complete frames kept, listed, intact, the message says --resume continues; nothing else"
   else fail "full disk mid-animation" "rc $rc: $(cat "$T/err"); $check"; fi
   umount "$T/small"
 else

@@ -42,6 +42,12 @@ check "scripts/example_table.c builds out of tree with pkg-config --cflags --lib
 check "the example links the installed shared library" \
   'LD_LIBRARY_PATH=$prefix/lib ldd "$t/example_table" | grep -q "$prefix/lib/libcaustab.so"'
 LD_LIBRARY_PATH=$prefix/lib "$t/example_table" "$t/example.npy" > /dev/null 2>&1
+# a prefix the loader does not search: the README's rpath line runs as it is
+(cd "$t" && cc -std=c11 example_table.c $flags -Wl,-rpath,"$(pkg-config --variable=libdir caustab)" -o example_rpath) \
+  > "$t/cc2.log" 2>&1
+check "built with the README's -Wl,-rpath line, the example runs from a custom prefix without LD_LIBRARY_PATH" \
+  'env -u LD_LIBRARY_PATH "$t/example_rpath" "$t/example_rpath.npy" > /dev/null 2>&1 && [ -s "$t/example_rpath.npy" ]' \
+  "$(head -3 "$t/cc2.log")"
 "$prefix/bin/caustab" build --size 64 --depths 0.1,0.5,1 --quiet -o "$t/program.npy"
 # FFTW_MEASURE picks among transform algorithms by timing them, so two
 # processes without shared wisdom may round the sun disk's convolution

@@ -11,7 +11,10 @@
 #include "propagate/rays.h"
 #include "propagate/beams.h"
 #include "core/base.h"
+#include "core/text.h"
 #include "check.h"
+
+#include <stdlib.h>
 
 #include <stdint.h>
 #include <string.h>
@@ -125,8 +128,59 @@ static void test_objects(void)
     CHECK(ok, "surface, propagator, resampler, rays, sun and every writer refuse sizes near SIZE_MAX", "%s", detail);
 }
 
+/* Numbers in text: the fewest digits that read back exactly, whatever the
+ * value (a depth of 0.3 m prints 0.3; 1/3 needs 16 digits). */
+static void test_shortest(void)
+{
+    char buf[32];
+    int ok = !strcmp(ct_shortest(buf, sizeof buf, 0.3), "0.3") && !strcmp(ct_shortest(buf, sizeof buf, 2.5e-9), "2.5e-09") &&
+             !strcmp(ct_shortest(buf, sizeof buf, 0), "0") && !strcmp(ct_shortest(buf, sizeof buf, 1.0 / 3), "0.3333333333333333");  /* Python's repr too */
+    uint64_t x = 88172645463325252ULL;
+    for (int i = 0; ok && i < 100000; i++) {  /* xorshift: doubles of every exponent */
+        x ^= x << 13, x ^= x >> 7, x ^= x << 17;
+        double v;
+        memcpy(&v, &x, sizeof v);
+        if (v != v || v - v != 0) continue;  /* NaN, infinities */
+        ok = strtod(ct_shortest(buf, sizeof buf, v), NULL) == v;
+        if (!ok) printf("# %a printed %s\n", v, buf);
+    }
+    CHECK(ok, "numbers in text: the fewest digits that read back exactly (0.3, not 0.29999999999999999)", "%s", buf);
+}
+
+/* Options of a few values refuse the rest, naming the field: vdb_up = 1
+ * once wrote +z down silently (only 'z' meant up). */
+static void test_output_options(void)
+{
+    ct_output_options op = {0};
+    int ok = ct_check_output_options(&op) == CT_OK;
+    op.vdb_up = CT_VDB_Z_UP;
+    ok = ok && ct_check_output_options(&op) == CT_OK;
+    op.vdb_up = (ct_vdb_axis)1;
+    ok = ok && ct_check_output_options(&op) == CT_EINVAL && strstr(ct_last_error(), "vdb_up = 1: accepted CT_VDB_DOWN (0) or CT_VDB_Z_UP");
+    op = (ct_output_options){.png_sheet = -1, .df3_bits = 8};
+    ok = ok && ct_check_output_options(&op) == CT_OK;
+    op.png_bits = 12;
+    ok = ok && ct_check_output_options(&op) == CT_EINVAL && strstr(ct_last_error(), "png_bits = 12");
+    CHECK(ok, "output options of a few values refuse the rest, naming the field (vdb_up = 1, png_bits = 12)", "%s",
+          ct_last_error());
+}
+
+/* The version's text and numbers say the same (a bump of one alone fails
+ * here), and the library loaded is the header's. */
+static void test_version(void)
+{
+    char text[32];
+    snprintf(text, sizeof text, "%d.%d.%d", CT_VERSION_MAJOR, CT_VERSION_MINOR, CT_VERSION_PATCH);
+    CHECK(!strcmp(text, CT_VERSION) && ct_version_number() == CT_VERSION_NUMBER && !strcmp(ct_version_string(), CT_VERSION),
+          "version: CT_VERSION, its numbers and the library's run-time version agree", "%s vs %s, %d vs %d", text,
+          CT_VERSION, ct_version_number(), CT_VERSION_NUMBER);
+}
+
 int main(void)
 {
+    test_version();
+    test_shortest();
+    test_output_options();
     test_mul_size();
     test_job();
     test_objects();

@@ -174,6 +174,9 @@ static int opt_depths(struct cli *c, const struct option *o, const char *arg)
             rc = cli_usage_error("%s: '%s': depths must be >= 0 (meters below the surface)", o->name, arg);
         } else if (geometric && !(z0 > 0 && z1 > 0)) {
             rc = cli_usage_error("%s: geom:%s: geometric spacing needs Z0, Z1 > 0", o->name, arg);
+        } else if (count > 1 && !(z1 > z0)) {
+            rc = cli_usage_error("%s: '%s': Z1 must be deeper than Z0 (depths run from the surface down; "
+                                 "a list Z1,Z2,... may take any order)", o->name, arg);
         } else {
             /* uniform, or geometric (dense near the surface, where focusing changes fast) */
             for (size_t i = 0; i < count && !rc; i++) {
@@ -234,6 +237,10 @@ static int opt_rms(struct cli *c, const struct option *o, const char *arg)
     double v = 0;
     if (parse_double(o->name, arg, &v)) return CLI_EXIT_USAGE;
     if (!(v > 0)) return cli_usage_error("%s: %s: must be > 0", o->name, arg);
+    if (c->rms_given && strcmp(c->rms_given, o->name))
+        return cli_usage_error("%s and %s both normalize the ocean: give one of them",
+                               c->rms_given, o->name);
+    c->rms_given = o->name;
     c->job.surface.rms_height = height ? v : 0;
     c->job.surface.rms_slope = height ? 0 : v;
     return 0;
@@ -295,8 +302,8 @@ static int opt_png_sheet(struct cli *c, const struct option *o, const char *arg)
 
 static int opt_vdb_up(struct cli *c, const struct option *o, const char *arg)
 {
-    if (!strcmp(arg, "z")) c->job.options.vdb_up = 'z';
-    else if (!strcmp(arg, "down")) c->job.options.vdb_up = 0;
+    if (!strcmp(arg, "z")) c->job.options.vdb_up = CT_VDB_Z_UP;
+    else if (!strcmp(arg, "down")) c->job.options.vdb_up = CT_VDB_DOWN;
     else return cli_usage_error("%s %s: accepted down (+z is depth) or z (a z-up world)", o->name, arg);
     return 0;
 }

@@ -183,6 +183,9 @@ static int run_one(struct cli *c, int slice, struct report *rep, ct_job_result *
     if (st == CT_ECANCELED && !stop_signal && cli_ranks_stopped()) return *stopped = 1, CLI_EXIT_IO;
     if (cli_rank_count() > 1) fprintf(stderr, "caustab: rank %d of %d: %s\n", cli_rank(), cli_rank_count(), ct_last_error());
     else fprintf(stderr, "caustab: %s\n", ct_last_error());
+    if (st == CT_EIO && c->job.animated)  /* a cancel's message says it already; bad input wrote nothing */
+        fprintf(stderr, "caustab: the frames completed before the failure are kept (per-frame outputs: .vdb, .exr, "
+                        ".png; listed in NAME.ext.frames): mend the cause and add --resume to continue\n");
     cli_ranks_stop_others();
     return st == CT_ECANCELED && stop_signal ? 128 + stop_signal : cli_exit_code(st);
 }
@@ -356,7 +359,9 @@ static int run_plan(struct cli *c)
     const ct_job *j = &c->job;
     printf("grid        %zu x %zu on a %g m tile (dx %.4g mm)%s\n", j->surface.n, j->surface.n, j->surface.tile,
            1e3 * j->surface.tile / (double)j->surface.n, j->out_size ? ", outputs downsampled" : "");
-    if (is_wave(j)) {
+    if (!isfinite(p.max_slope)) {
+        printf("screen      not examined: the set-up alone would pass the memory limit\n");
+    } else if (is_wave(j)) {
         printf("wavelength  %.4g mm (%s); sampling limit %.4g mm (max slope %.3g), margin %.3g\n", 1e3 * p.wavelength,
                ct_name(CT_NAMES_WAVELENGTH, j->wavelength_rule), 1e3 * p.lambda_min, p.max_slope, p.margin);
         printf("screen      evanescent share %.3g%%", 100 * p.evanescent_share);
@@ -476,6 +481,16 @@ static void focus_json(const char *path, const ct_focus *f)
     printf("]}\n");
 }
 
+/* Why S^2 has no interior maximum over the table's depths: it rises to
+ * the last, falls from the first (the focus lies above it), or neither. */
+static const char *why_no_focus(const ct_focus *f)
+{
+    size_t n = f->count;
+    if (n >= 2 && f->scintillation[n - 1] > f->scintillation[n - 2]) return "S^2 still rises at the last";
+    if (n >= 2 && f->scintillation[1] < f->scintillation[0]) return "S^2 falls from the first: the focus lies above it";
+    return "S^2 has no maximum between the first and the last";
+}
+
 static int cmd_focus(int argc, char **argv)
 {
     const char *path = NULL;
@@ -509,8 +524,8 @@ static int cmd_focus(int argc, char **argv)
             fprintf(stderr, "caustab: first focus at %.4g%s (S^2 %.3g); brightest at %.4g%s", f.first_focus, unit,
                     f.first_focus_s2, f.brightest, unit);
         else
-            fprintf(stderr, "caustab: no first focus within these depths (S^2 still rises at the last); brightest "
-                    "at %.4g%s", f.brightest, unit);
+            fprintf(stderr, "caustab: no first focus within these depths (%s); brightest at %.4g%s", why_no_focus(&f),
+                    f.brightest, unit);
         fprintf(stderr, f.frames > 1 ? "; %zu frames pooled\n" : "\n", f.frames);
     }
     ct_focus_free(&f);

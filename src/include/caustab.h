@@ -1,6 +1,9 @@
 /*
- * caustab.h -- the public interface of libcaustab, a wave-optics builder of
- * volumetric caustic tables (J. Stam, "Random Caustics", SIGGRAPH 96 sketch).
+ * caustab.h -- the public interface of libcaustab, a builder of volumetric
+ * caustic tables: sunlight under a rippling water surface at a stack of
+ * depths, by noise-free geometric optics (beams, the default), rays, or
+ * waves as in J. Stam's "Random Caustics" (SIGGRAPH 96 sketch).
+ * scripts/example_table.c is a complete program against it.
  *
  * The pipeline, one object per stage:
  *

@@ -21,9 +21,15 @@
 extern "C" {
 #endif
 
-/* 0.2: ct_output_options and ct_surface_params grew, ct_writer_files takes
- * the depth count (a 0.x library: the soname stays libcaustab.so.0) */
+/* The version this header describes (CHANGELOG.md says what each
+ * changed; a 0.x library: the soname stays libcaustab.so.0), as text and
+ * as numbers for #if; ct_version_number() is the library's at run time:
+ * a program can compare the two. */
 #define CT_VERSION "0.3.0"
+#define CT_VERSION_MAJOR 0
+#define CT_VERSION_MINOR 3
+#define CT_VERSION_PATCH 0
+#define CT_VERSION_NUMBER (CT_VERSION_MAJOR * 10000 + CT_VERSION_MINOR * 100 + CT_VERSION_PATCH)
 
 /* Limits of a job, checked before anything is allocated (CT_ELIMIT names
  * the one exceeded): they keep every size product far from SIZE_MAX. */
@@ -57,6 +63,12 @@ CT_API const char *ct_status_name(ct_status status);
  * "sine period 0.3 m does not divide the 1 m tile (try 0.25 or 0.333333)".
  * Valid until the next failing call on this thread. "" if none. */
 CT_API const char *ct_last_error(void);
+
+/* The library's version at run time: CT_VERSION_NUMBER and CT_VERSION of
+ * the libcaustab that is loaded (which may be newer than the header a
+ * program was built with). */
+CT_API int ct_version_number(void);
+CT_API const char *ct_version_string(void);
 
 /* ------------------------------------------------------------------- names */
 

@@ -28,6 +28,15 @@ typedef enum ct_exr_compression {
     CT_EXR_PIZ
 } ct_exr_compression;
 
+/* Which way a .vdb's +z points. The zero value is the default. */
+typedef enum ct_vdb_axis {
+    CT_VDB_DOWN = 0,    /* index z is depth (+z down, world z = depth) */
+    CT_VDB_Z_UP = 'z'   /* a z-up world (Blender, Houdini): world z = -depth,
+                           the surface at z = 0, index k the (K-1-k)-th
+                           depth (deepest first), so the transform has no
+                           reflection */
+} ct_vdb_axis;
+
 /* Format options; zero is the default for each. */
 typedef struct ct_output_options {
     int exr_half;          /* EXR: HALF channel instead of FLOAT */
@@ -56,12 +65,14 @@ typedef struct ct_output_options {
     double vdb_tolerance;  /* VDB: voxels within this of 0 stay inactive
                               (read as 0: the error is at most this);
                               0 = every nonzero voxel active */
-    int vdb_up;            /* VDB: 0 = index z is depth (+z down, world z =
-                              depth); 'z' = a z-up world (Blender, Houdini):
-                              world z = -depth, the surface at z = 0, index
-                              k the (K-1-k)-th depth (deepest first), so the
-                              transform has no reflection */
+    ct_vdb_axis vdb_up;    /* VDB: which way +z points (below) */
 } ct_output_options;
+
+/* Checks the values of options that take one of a few: the booleans 0 or
+ * 1, df3_bits and png_bits 0, 8 or 16, png_sheet -1, 0 or 1, vdb_up a
+ * ct_vdb_axis, exr_compression a ct_exr_compression (ct_writer_open and
+ * ct_job_run refuse the rest with CT_EINVAL, the field named). */
+CT_API ct_status ct_check_output_options(const ct_output_options *options);
 
 /* How a job's out_size takes a slice onto the coarser M x M grid (sample I at
  * I dx', dx' = tile / M). Both keep the mean. */

@@ -94,7 +94,9 @@ typedef struct ct_job {
     size_t slice_step;           /* 0 or 1: every slice of the range */
 } ct_job;
 
-/* Defaults, chosen to be what sunlight does: the pool surface, water,
+/* Defaults, chosen to be what sunlight does: ct_surface_params_default's
+ * ocean (pool-like ripples on a 1 m tile, N = 512; not the 4 m tile of
+ * ct_job_preset_pool), water,
  * beams (noise-free geometric optics) in float, the real sun (radius
  * CT_SUN_RADIUS) overhead; the auto wavelength for a wave propagator;
  * FFTW_MEASURE, one thread; no depths, times or outputs. Stam's setting
@@ -268,7 +270,9 @@ typedef struct ct_plan {
 } ct_plan;
 
 /* What a build would do and cost, without building: chooses the wavelength
- * and reports on frame 0's screen like ct_job_run, times one transform. */
+ * and reports on frame 0's screen like ct_job_run, times one transform. A
+ * job over its max_memory is not set up (it would be refused): its
+ * wavelength and screen fields are NaN, and a warning says so. */
 CT_API ct_status ct_job_plan(const ct_job *job, ct_plan *plan);
 
 #ifdef __cplusplus

@@ -48,3 +48,6 @@ size_t ct_mul_size(size_t a, size_t b)
     if (a != 0 && b > SIZE_MAX / a) return 0;
     return a * b;
 }
+
+int ct_version_number(void) { return CT_VERSION_NUMBER; }
+const char *ct_version_string(void) { return CT_VERSION; }

@@ -19,6 +19,7 @@
 #include "core/files.h"
 #include "io/blob.h"
 #include "io/writer.h"
+#include "core/text.h"
 #include "core/base.h"
 
 #include <errno.h>
@@ -476,9 +477,9 @@ static ct_status png_encode_slice(const void *state, size_t frame, size_t depth,
     if (op->png_srgb || op->png_bits == 8) encode_samples(op, image, count);
     /* what a sample means, for caustab info and anyone reading the file */
     char depth_m[32], frame_no[24], time_s[32], full[32];
-    snprintf(depth_m, sizeof depth_m, "%.17g", in->depths[depth]);
+    ct_shortest(depth_m, sizeof depth_m, in->depths[depth]);
     snprintf(frame_no, sizeof frame_no, "%zu", frame + 1);
-    snprintf(time_s, sizeof time_s, "%.17g", in->times[frame]);
+    ct_shortest(time_s, sizeof time_s, in->times[frame]);
     snprintf(full, sizeof full, "%.9g", white / exp2(op->png_exposure));
     const char *text[] = {"Software", "caustab " CT_VERSION, "caustab.depth_m", depth_m, "caustab.frame", frame_no,
                           "caustab.time_s", time_s, "caustab.full_scale", full,

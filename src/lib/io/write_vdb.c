@@ -64,7 +64,7 @@ static ct_status add_metadata(struct vdb *s, size_t frame)
     const struct { const char *name, *value; } strings[] = {
         {"propagator", ct_name(CT_NAMES_PROPAGATOR, in->propagator)},
         {"wavelength_rule", ct_name(CT_NAMES_WAVELENGTH, in->wavelength_rule)},
-        {"depth_axis", in->options.vdb_up == 'z' ? "+z up: world z = -depth below the mean water level [m] (z-up worlds); "
+        {"depth_axis", in->options.vdb_up == CT_VDB_Z_UP ? "+z up: world z = -depth below the mean water level [m] (z-up worlds); "
                                                    "index k is the (K-1-k)-th depth, the deepest first"
                                                   : "+z down: world z = depth below the mean water level [m]"},
         {"values", ringing ? "density: the intensity, not a 0..1 fog density: mean 1 over a flat surface's slice, tens "
@@ -137,7 +137,7 @@ static ct_status vdb_slice(void *state, size_t frame, size_t depth, const void *
     const ct_table_info *in = s->info;
     if (depth == 0)
         VDB_TRY(s, ct_vdb_create(&s->grid, in->n, in->n, in->depth_count, in->dx, s->dz, in->depths[0],
-                                 s->rgb != NULL, in->options.vdb_tolerance, in->options.vdb_up == 'z',
+                                 s->rgb != NULL, in->options.vdb_tolerance, in->options.vdb_up == CT_VDB_Z_UP,
                                  (int)in->threads, s->err, sizeof s->err));
     ct_slice_luminance(in, slice, s->buf);
     for (size_t i = 0; s->rgb && i < in->n * in->n * ct_info_channels(in); i++)

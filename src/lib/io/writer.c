@@ -141,8 +141,41 @@ const char *ct_writer_formats(void)
     return format_list;
 }
 
+/* An option that takes one of a few values, and those values. */
+struct choice {
+    const char *field;
+    int value;
+    int accepted[4];  /* -2 ends a shorter list */
+    const char *names; /* the accepted values by name, for an enum */
+};
+
+ct_status ct_check_output_options(const ct_output_options *op)
+{
+    const struct choice choices[] = {
+        {"exr_half", op->exr_half, {0, 1, -2}, NULL},     {"exr_multipart", op->exr_multipart, {0, 1, -2}, NULL},
+        {"df3_bits", op->df3_bits, {0, 8, 16, -2}, NULL}, {"png_bits", op->png_bits, {0, 8, 16, -2}, NULL},
+        {"png_srgb", op->png_srgb, {0, 1, -2}, NULL},     {"png_sheet", op->png_sheet, {0, 1, -1, -2}, NULL},
+        {"vdb_up", (int)op->vdb_up, {CT_VDB_DOWN, CT_VDB_Z_UP, -2}, "CT_VDB_DOWN (0) or CT_VDB_Z_UP ('z')"},
+        {"exr_compression", (int)op->exr_compression, {CT_EXR_AUTO, CT_EXR_NONE, CT_EXR_ZIP, CT_EXR_PIZ},
+         "CT_EXR_AUTO (0), CT_EXR_NONE, CT_EXR_ZIP or CT_EXR_PIZ"},
+    };
+    for (size_t c = 0; c < sizeof choices / sizeof choices[0]; c++) {
+        const struct choice *ch = &choices[c];
+        int ok = 0;
+        for (size_t a = 0; a < 4 && ch->accepted[a] != -2; a++) ok |= ch->value == ch->accepted[a];
+        if (ok) continue;
+        char list[64] = "";
+        for (size_t a = 0, len = 0; a < 4 && ch->accepted[a] != -2 && len < sizeof list; a++)
+            len += (size_t)snprintf(list + len, sizeof list - len, "%s%d", a ? ", " : "", ch->accepted[a]);
+        CT_FAIL(CT_EINVAL, "output option %s = %d: accepted %s (ct_output_options in caustab/io.h)", ch->field,
+                ch->value, ch->names ? ch->names : list);
+    }
+    return CT_OK;
+}
+
 static ct_status check_info(const ct_table_info *info)
 {
+    CT_TRY(ct_check_output_options(&info->options));
     if (info->n < 1 || info->depth_count < 1 || info->frame_count < 1)
         CT_FAIL(CT_EINVAL, "table %zu x %zu, %zu depths, %zu frames: all must be >= 1",
                 info->n, info->n, info->depth_count, info->frame_count);

@@ -209,6 +209,7 @@ static ct_status check_inputs(const ct_job *j)
 /* The table outputs: known formats, no two writing the same file. */
 static ct_status check_outputs(const ct_job *j)
 {
+    CT_TRY(ct_check_output_options(&j->options));
     for (size_t o = 0; o < j->output_count; o++) {
         if (!ct_writer_supports(j->outputs[o]))
             CT_FAIL(CT_EINVAL, "%s: unknown output format (accepted: %s)", j->outputs[o], ct_writer_formats());
@@ -1025,6 +1026,12 @@ ct_status ct_section_run(const ct_job *job, int axis, double position, const ct_
     }
     end_setup(&r);
     return st;
+}
+
+ct_status ct_job_check_only(const ct_job *job)
+{
+    CT_TRY(check_inputs(job));
+    return check_outputs(job);
 }
 
 ct_status ct_job_prepare_only(const ct_job *job, const ct_job_hooks *hooks, ct_job_result *result)

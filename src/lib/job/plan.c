@@ -30,7 +30,7 @@ static size_t frames_built(const ct_job *j)
  * (forward, in place, the job's effort: with wisdom the plan is instant;
  * FFTW_ESTIMATE plans run ~15x slower here, so they would mislead), the
  * best of three. */
-static double calibrate(size_t n, ct_fft_effort effort)
+static double calibrate_at(size_t n, ct_fft_effort effort)
 {
     fftwf_complex *a = fftwf_alloc_complex(n * n);
     if (!a) return 0;
@@ -45,6 +45,16 @@ static double calibrate(size_t n, ct_fft_effort effort)
     if (p) fftwf_destroy_plan(p);
     fftwf_free(a);
     return isfinite(best) ? best : 0;
+}
+
+/* The calibration of size n; past CALIBRATE_MAX (a job too large to set
+ * up) timed at that size and scaled by N^2 log N. */
+#define CALIBRATE_MAX 2048
+static double calibrate(size_t n, ct_fft_effort effort, int fits)
+{
+    if (fits || n <= CALIBRATE_MAX) return calibrate_at(n, effort);
+    double m = CALIBRATE_MAX, big = (double)n;
+    return calibrate_at(CALIBRATE_MAX, effort) * (big * big * log(big)) / (m * m * log(m));
 }
 
 /* The set-up's warnings into the plan. */
@@ -81,10 +91,20 @@ ct_status ct_job_plan(const ct_job *j, ct_plan *plan)
     relaxed.strict = 0;      /* every warning said, none refused: the caller decides */
     relaxed.max_memory = 0;  /* a build over the limit is planned, and the plan says it would be refused */
     ct_job_hooks hooks = {.warning = keep_warning, .user = plan};
-    CT_TRY(ct_job_prepare_only(&relaxed, &hooks, &res));  /* checks the limits first: the products below cannot wrap */
+    CT_TRY(ct_job_check_only(&relaxed));  /* the limits first: the products below cannot wrap */
     size_t n = j->surface.n;
     plan->slices = j->depth_count * frames_built(j);
     plan->peak_memory_bytes = ct_job_memory(j);
+    /* a job the build would refuse for its memory is not set up here
+     * either (its surface alone may not fit): its screen is not known */
+    int fits = !j->max_memory || plan->peak_memory_bytes <= j->max_memory;
+    if (fits) {
+        CT_TRY(ct_job_prepare_only(&relaxed, &hooks, &res));
+    } else {
+        memset(&res, 0, sizeof res);
+        res.wavelength = res.max_slope = NAN;
+        res.report.lambda_min = res.report.margin = res.report.evanescent_share = res.report.fresnel_error = NAN;
+    }
     plan->wavelength = res.wavelength;
     plan->max_slope = res.max_slope;
     plan->lambda_min = res.report.lambda_min;
@@ -94,7 +114,7 @@ ct_status ct_job_plan(const ct_job *j, ct_plan *plan)
     struct ct_method_size_out method = ct_job_method_size(j);
     size_t per_slice = (size_t)method.transforms + (j->sun.radius_deg > 0 ? 1 : 0);  /* the method's, + the sun's pair */
     plan->transforms = frames_built(j) + plan->slices * per_slice;
-    plan->calibration_seconds = calibrate(n, j->effort);
+    plan->calibration_seconds = calibrate(n, j->effort, fits);
     /* per-slice cost in calibration transforms: the method's (make bench),
      * the sun's pair ~1.5 */
     double factor = method.slice_cost;

@@ -19,6 +19,10 @@ ct_status ct_job_prepare_only(const ct_job *job, const ct_job_hooks *hooks, ct_j
  * gives the chosen wavelength (job_id is left for ct_table_id). */
 ct_table_info ct_job_table_info(const ct_job *job, const ct_job_result *result);
 
+/* The checks of ct_job_prepare_only without the set-up (build.c): for a
+ * plan of a job too large to set up. */
+ct_status ct_job_check_only(const ct_job *job);
+
 /* The size and cost model of the job's propagator (memory.c): zero for an
  * unknown kind (the job is refused before it matters). */
 struct ct_method_size_out ct_job_method_size(const ct_job *job);

@@ -11,6 +11,7 @@
 #include <errno.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 
 
 /* Finds 'key': in the header dict and returns the text after the colon. */
@@ -54,8 +55,10 @@ static ct_status parse_shape(const char *path, const char *v, ct_npy_header *h)
 static ct_status parse_header(const char *path, FILE *fp, ct_npy_header *h, char **dict_out)
 {
     unsigned char pre[10];
+    struct stat sb;
+    if (fstat(fileno(fp), &sb) == 0 && S_ISDIR(sb.st_mode)) CT_FAIL(CT_EINVAL, "%s: a directory, not a .npy file", path);
     if (fread(pre, 1, 8, fp) != 8 || memcmp(pre, "\x93NUMPY", 6) != 0)
-        CT_FAIL(CT_EFORMAT, "%s: not a .npy file (no \\x93NUMPY magic)", path);
+        CT_FAIL(CT_EFORMAT, "%s: not a .npy file (it does not start as NumPy's .npy files do)", path);
     size_t len;
     if (pre[6] == 1) {
         if (fread(pre + 8, 1, 2, fp) != 2) CT_FAIL(CT_EFORMAT, "%s: truncated npy header", path);

@@ -20,6 +20,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <strings.h>
+#include <sys/stat.h>
 
 /* ------------------------------------------------------------------ npy */
 
@@ -153,6 +154,11 @@ ct_status ct_heightmap_load(const char *path, double height_scale, double **heig
         CT_FAIL(CT_EINVAL, "height scale %g m: must be > 0 for a PNG heightmap", height_scale);
     FILE *fp = fopen(path, "rb");
     if (!fp) CT_FAIL(CT_ENOENT, "%s: cannot open: %s", path, strerror(errno));
+    struct stat sb;
+    if (fstat(fileno(fp), &sb) == 0 && S_ISDIR(sb.st_mode)) {
+        fclose(fp);
+        CT_FAIL(CT_EINVAL, "%s: a directory, not a heightmap file (accepted: .npy, .exr or .png files)", path);
+    }
     ct_status st = is_png ? load_png(path, height_scale, heights, n)  /* libpng reads it by name */
                  : is_exr ? load_exr(path, heights, n)  /* OpenEXR opens it by name */
                           : load_npy(path, fp, heights, n);

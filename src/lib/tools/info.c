@@ -5,6 +5,7 @@
  */
 #define _POSIX_C_SOURCE 200809L
 #include "core/files.h"
+#include "core/text.h"
 #include "io/writer.h"
 #include "read/npy.h"
 #include "read/exr.h"
@@ -170,7 +171,8 @@ static void exr_attributes(exr_context_t c, int part, char **text, size_t *len)
     for (int32_t i = 0; i < count; i++) {
         const exr_attribute_t *a;
         if (exr_get_attribute_by_index(c, part, EXR_ATTR_LIST_FILE_ORDER, i, &a) != EXR_ERR_SUCCESS) continue;
-        if (a->type == EXR_ATTR_DOUBLE) append(text, len, "%s: %.17g\n", a->name, a->d);
+        char num[32];
+        if (a->type == EXR_ATTR_DOUBLE) append(text, len, "%s: %s\n", a->name, ct_shortest(num, sizeof num, a->d));
         else if (a->type == EXR_ATTR_FLOAT) append(text, len, "%s: %.9g\n", a->name, (double)a->f);
         else if (a->type == EXR_ATTR_INT) append(text, len, "%s: %d\n", a->name, a->i);
         else if (a->type == EXR_ATTR_STRING) append(text, len, "%s: %s\n", a->name, a->string->str);
@@ -361,6 +363,9 @@ static void find_focus(ct_focus *f)
 ct_status ct_focus_read(const char *path, ct_focus *f)
 {
     memset(f, 0, sizeof *f);
+    if (!ct_path_has_extension(path, ".npy"))
+        CT_FAIL(CT_EINVAL, "%s: focusing curves are read from a .npy table or slice (accepted: .npy; a build "
+                "writes one beside its other outputs with -o NAME.npy)", path);
     FILE *fp = fopen(path, "rb");
     if (!fp) CT_FAIL(CT_ENOENT, "%s: cannot open: %s", path, strerror(errno));
     ct_npy_header h;
