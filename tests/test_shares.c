@@ -16,8 +16,10 @@
  *   - bad ranges and a range with outputs but no fetch are refused.
  */
 #define _POSIX_C_SOURCE 200809L
+#define CT_UNSTABLE_API  /* caustab/unstable.h: the plumbing it implements or uses */
 #include "caustab.h"
 #include "check.h"
+#include "caustab/unstable.h"
 
 #include <fcntl.h>
 #include <stdlib.h>

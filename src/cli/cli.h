@@ -7,7 +7,9 @@
 #ifndef CT_CLI_H
 #define CT_CLI_H
 
+#define CT_UNSTABLE_API  /* the program uses caustab/unstable.h: its own plumbing */
 #include "caustab.h"
+#include "caustab/unstable.h"
 #include <stdint.h>
 #include <stdio.h>
 

@@ -166,33 +166,6 @@ CT_API int ct_writer_supports(const char *path);
  * (the lists are then left as they are). */
 CT_API ct_status ct_frames_merge(const char *path, const char *job_id, size_t frame_count);
 
-/* A frame range [range_begin, range_end) of count frames (range_end 0: none)
- * is valid for an animation, and, given path, for its format (per-frame
- * formats only): CT_OK, or CT_EINVAL saying why. The one check of ranges:
- * jobs, plans, writers and the program call it. */
-CT_API ct_status ct_check_frame_range(const char *path, int animated, size_t range_begin, size_t range_end, size_t count);
-/* The extension of path's last component with its dot (".npy"), or "" if
- * it has none: a dot in a directory's name does not count. */
-CT_API const char *ct_path_extension(const char *path);
-/* Nonzero if path's extension is ext (".npy"), in any case. */
-CT_API int ct_path_has_extension(const char *path, const char *ext);
-/* Nonzero if path names a format ct_section_run writes (.npy, .exr, .png). */
-CT_API int ct_section_format_supported(const char *path);
-/* Nonzero if path names a format job->surface_out can write (.npy, .exr). */
-CT_API int ct_surface_format_supported(const char *path);
-
-/* Nonzero if path's format writes an animation's frames as separate files
- * (.vdb, .exr, .png: --frame-range and per-frame --resume apply); zero for
- * the formats that hold every frame together (.npy, .df3) or unknown ones. */
-CT_API int ct_writer_per_frame(const char *path);
-/* Nonzero if outputs a and b would write the same file (the same path, or
- * NAME.exr and NAME.df3, which both write NAME.inc). */
-CT_API int ct_writer_conflict(const char *a, const char *b);
-/* The files -o path produces for a table of depth_count depths, e.g.
- * "out/t.dDDDD.exr" (D: depth index from 0, F: frame number from 1), into
- * buf. */
-CT_API void ct_writer_files(const char *path, int animated, size_t depth_count, int exr_multipart, char *buf,
-                            size_t size);
 /* Comma-separated supported extensions, e.g. ".npy". */
 CT_API const char *ct_writer_formats(void);
 

@@ -201,46 +201,6 @@ CT_API ct_status ct_section_run(const ct_job *job, int axis, double position, co
  * complete before it (per-frame formats), which job->resume continues from. */
 CT_API ct_status ct_job_run(const ct_job *job, const ct_job_hooks *hooks, ct_job_result *result);
 
-/* One .npy written by several processes at once (build/caustab-mpi:
- * every rank builds its own slices, slice_begin .. end, and writes what
- * hooks->slice gives it at its offset, through MPI-IO):
- * ct_npy_shared_create makes the table's temporary beside -o PATH.npy
- * with its header, at the table's full size, and names it in tmp (size
- * bytes: strlen(path) + 12 suffice); slice f * depth_count + d of the
- * job goes at ct_npy_shared_offset(job, f * depth_count + d), as
- * ct_job_slice_bytes(job) bytes in little-endian order; when every slice
- * is there, ct_npy_shared_commit syncs it, writes the sidecar PATH.json as
- * the job's own .npy writer would (result: of ct_job_run, for the chosen
- * wavelength and the slopes) and renames both into place, all or nothing.
- * Whoever fails on the way removes tmp. */
-CT_API ct_status ct_npy_shared_create(const ct_job *job, const char *path, char *tmp, size_t size);
-CT_API uint64_t ct_npy_shared_offset(const ct_job *job, size_t slice);
-CT_API ct_status ct_npy_shared_commit(const ct_job *job, const ct_job_result *result, const char *tmp, const char *path);
-/* The same for -o PATH.df3 (POV-Ray density: one 0..1 scale over the whole
- * table, so in two passes). ct_df3_shared_create makes the temporary of
- * every frame's file, header written, at full size, each named by the
- * file, ".tmp." and token (any short word the processes agree on);
- * ct_df3_shared_place names the temporary that holds slice s and the
- * offset of its voxels there. Pass one: ct_df3_peak of every slice (the
- * largest luminance); the processes agree on the largest of all. Pass two:
- * ct_df3_voxels turns each slice into its ct_df3_voxel_bytes(job) bytes,
- * written at its place. ct_df3_shared_commit then writes NAME.inc with
- * that scale and renames every file into place, all or nothing;
- * ct_df3_shared_discard removes the temporaries (after a failure). */
-CT_API ct_status ct_df3_shared_create(const ct_job *job, const char *path, const char *token);
-CT_API ct_status ct_df3_shared_place(const ct_job *job, const char *path, const char *token, size_t slice, char *tmp,
-                              size_t size, uint64_t *offset);
-CT_API ct_status ct_df3_peak(const ct_job *job, const void *slice, double *peak);
-CT_API size_t ct_df3_voxel_bytes(const ct_job *job);
-CT_API ct_status ct_df3_voxels(const ct_job *job, const void *slice, double peak, void *out);
-CT_API ct_status ct_df3_shared_commit(const ct_job *job, const ct_job_result *result, const char *path, const char *token,
-                               double peak);
-CT_API void ct_df3_shared_discard(const ct_job *job, const char *path, const char *token);
-
-/* Bytes of one slice of the job's outputs: out_size (or N) squared, times
- * the channels, times 4 (float) or 8 (double). */
-CT_API size_t ct_job_slice_bytes(const ct_job *job);
-
 /* ---------------------------------------------------------------- planning */
 
 /* Predicted peak resident memory of ct_job_run [bytes], from the sizes

@@ -5,9 +5,11 @@
  * write, the flush and the sync have succeeded.
  */
 #define _GNU_SOURCE  /* sync_file_range */
+#define CT_UNSTABLE_API  /* caustab/unstable.h: the plumbing it implements or uses */
 #include "core/files.h"
 #include "core/base.h"
 #include "caustab/io.h"
+#include "caustab/unstable.h"
 
 #include <errno.h>
 #include <fcntl.h>

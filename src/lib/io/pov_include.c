@@ -6,9 +6,11 @@
  * tables it reads side by side. Lengths in meters, times in seconds.
  */
 #define _POSIX_C_SOURCE 200809L
+#define CT_UNSTABLE_API  /* caustab/unstable.h: the plumbing it implements or uses */
 #include "core/files.h"
 #include "io/writer.h"
 #include "core/base.h"
+#include "caustab/unstable.h"
 
 #include <ctype.h>
 #include <math.h>

@@ -7,12 +7,14 @@
  * table previews (the percentile over the whole image).
  */
 #define _POSIX_C_SOURCE 200809L
+#define CT_UNSTABLE_API  /* caustab/unstable.h: the plumbing it implements or uses */
 #include "core/files.h"
 #include "io/writer.h"
 #include "read/npy.h"
 #include "io/sidecar.h"
 #include "core/base.h"
 #include "caustab/io.h"
+#include "caustab/unstable.h"
 
 #include <math.h>
 #include <stdlib.h>

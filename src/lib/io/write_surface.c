@@ -22,12 +22,14 @@
  * Each frame's files appear together, under temporary names until complete.
  */
 #define _POSIX_C_SOURCE 200809L
+#define CT_UNSTABLE_API  /* caustab/unstable.h: the plumbing it implements or uses */
 #include "core/files.h"
 #include "io/writer.h"
 #include "read/npy.h"
 #include "surface/slopes.h"
 #include "core/base.h"
 #include "caustab/io.h"
+#include "caustab/unstable.h"
 
 #include <errno.h>
 #include <math.h>

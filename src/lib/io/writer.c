@@ -3,12 +3,14 @@
  * that slices arrive in order (frame by frame, depth by depth).
  */
 #define _POSIX_C_SOURCE 200809L
+#define CT_UNSTABLE_API  /* caustab/unstable.h: the plumbing it implements or uses */
 #include "io/writer.h"
 #include "core/files.h"
 #include "io/blob.h"
 #include "io/manifest.h"
 #include "core/base.h"
 #include "caustab/io.h"
+#include "caustab/unstable.h"
 
 #include <errno.h>
 #include <stdlib.h>

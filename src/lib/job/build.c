@@ -4,6 +4,7 @@
  * is its own object (surface.c, screen.c, propagate.c, stack.c, writer.c).
  */
 #define _POSIX_C_SOURCE 200809L
+#define CT_UNSTABLE_API  /* caustab/unstable.h: the plumbing it implements or uses */
 #include "core/fft.h"
 #include "core/parallel.h"
 #include "core/buffers.h"
@@ -20,6 +21,7 @@
 #include "vdb/vdb_shim.h"
 #include "core/base.h"
 #include "caustab/job.h"
+#include "caustab/unstable.h"
 
 #include <fftw3.h>
 #include <math.h>

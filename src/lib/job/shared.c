@@ -7,6 +7,7 @@
  * those of the formats' writers (write_npy.c, write_df3.c).
  */
 #define _POSIX_C_SOURCE 200809L
+#define CT_UNSTABLE_API  /* caustab/unstable.h: the plumbing it implements or uses */
 #include "core/files.h"
 #include "job/prepare.h"
 #include "io/writer.h"
@@ -14,6 +15,7 @@
 #include "io/manifest.h"
 #include "core/base.h"
 #include "caustab/job.h"
+#include "caustab/unstable.h"
 
 #include <errno.h>
 #include <fcntl.h>

@@ -7,6 +7,7 @@
  * (an EXR's top row is row 0). Every rejection names the file and the reason.
  */
 #define _POSIX_C_SOURCE 200809L
+#define CT_UNSTABLE_API  /* caustab/unstable.h: the plumbing it implements or uses */
 #include "core/buffers.h"
 #include "read/npy.h"
 #include "read/exr.h"
@@ -14,6 +15,7 @@
 #include "core/base.h"
 #include "caustab/io.h"  /* ct_path_has_extension */
 #include "caustab/surface.h"
+#include "caustab/unstable.h"
 
 #include <errno.h>
 #include <math.h>

@@ -4,6 +4,7 @@
  * reader per format in a table, like the writers.
  */
 #define _POSIX_C_SOURCE 200809L
+#define CT_UNSTABLE_API  /* caustab/unstable.h: the plumbing it implements or uses */
 #include "core/files.h"
 #include "core/text.h"
 #include "io/writer.h"
@@ -13,6 +14,7 @@
 #include "vdb/vdb_shim.h"
 #include "core/base.h"
 #include "caustab/io.h"
+#include "caustab/unstable.h"
 
 #include <errno.h>
 #include <stdarg.h>
