@@ -33,6 +33,14 @@ cat "$root"/src/include/caustab/*.h | grep -o -E '^CT_API [^(]*\(' | grep -o -E 
 check "libcaustab.so exports exactly the CT_API declarations of caustab.h's parts ($(wc -l < "$t/public") functions)" \
   'cmp -s "$t/exported" "$t/public"' "$(diff "$t/exported" "$t/public" | head -5 | tr '\n' ' ')"
 
+# the unstable plumbing is apart: not in caustab.h, and refused without CT_UNSTABLE_API
+printf '#include <caustab.h>\nint main(void) { return (int)ct_job_slice_bytes(0); }\n' > "$t/plumb.c"
+printf '#include <caustab/unstable.h>\nint main(void) { return 0; }\n' > "$t/unstable.c"
+check "caustab.h declares none of caustab/unstable.h's plumbing; that header asks for CT_UNSTABLE_API" \
+  '! cc -std=c11 -Werror -I"$prefix/include" -c "$t/plumb.c" -o "$t/plumb.o" 2>/dev/null &&
+   cc -std=c11 -I"$prefix/include" -c "$t/unstable.c" -o "$t/u.o" 2>&1 | grep -q "define CT_UNSTABLE_API" &&
+   cc -std=c11 -DCT_UNSTABLE_API -I"$prefix/include" -c "$t/unstable.c" -o "$t/u.o"'
+
 cp "$root/scripts/example_table.c" "$t/"
 export PKG_CONFIG_PATH=$prefix/lib/pkgconfig
 flags=$(pkg-config --cflags --libs caustab)
