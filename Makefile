@@ -182,7 +182,7 @@ render-blender: setup all
 	bash scripts/render_blender.sh
 
 # docs/gallery/: the scenes at 1280x720 (POV-Ray and Blender), a slice plot, a contact sheet
-gallery: setup all
+gallery: setup all mpi
 	bash scripts/gallery.sh
 
 # The C tests and the CLI contract again, instrumented (own build trees).

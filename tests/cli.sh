@@ -310,3 +310,21 @@ if command -v strace >/dev/null; then
 else
   skip "huge-page re-exec and the writers' threads" "needs strace (apt-get install strace)"
 fi
+
+# the options reference and the man page are the option tables' (scripts/docs.sh)
+root=$(cd "$(dirname "$0")/.." && pwd)
+CAUSTAB=$CT bash "$root/scripts/docs.sh" --check 2>"$T/err" && pass "docs/OPTIONS.md and the man page's options are what the option tables say" \
+  || fail "docs/OPTIONS.md and the man page's options are the tables'" "$(cat "$T/err")"
+if command -v man >/dev/null; then
+  man -l "$root/docs/caustab.1" 2>/dev/null | sed 's/‐//g' | tr -s ' \n' ' ' > "$T/man.txt"
+  missing=""
+  for cmd in build slice plan tonemap; do
+    for o in $("$CT" $cmd --help 2>&1 | grep -oE '^ +(-o|--[a-z0-9-]+)' | tr -d ' '); do
+      grep -qF -- " $o " "$T/man.txt" || missing="$missing $cmd:$o"
+    done
+  done
+  [ -z "$missing" ] && pass "the man page covers every option of build, slice, plan and tonemap --help" \
+    || fail "the man page covers every option" "missing:$missing"
+else
+  skip "the man page covers every option" "needs man (apt-get install man-db)"
+fi

@@ -56,6 +56,31 @@ void cli_free(struct cli *c);
 /* The --help text of build, slice or plan. */
 void cli_print_help(FILE *fp, enum cli_mode mode);
 
+/* An option of a command with a parser of its own (tonemap, focus): its
+ * name, argument and help, in one table that both its --help and the
+ * reference print. */
+struct cli_flag {
+    const char *name, *metavar, *help;
+};
+extern const struct cli_flag cli_tonemap_flags[];
+extern const size_t cli_tonemap_flag_count;
+extern const struct cli_flag cli_focus_flags[];
+extern const size_t cli_focus_flag_count;
+
+/* The options of one such command, titled as the reference shows it. */
+struct cli_flag_set {
+    const char *title;
+    const struct cli_flag *flags;
+    size_t count;
+};
+
+/* Every option of every command, from the option tables -- build's, slice's
+ * and plan's, then the sets given -- as a Markdown reference
+ * (docs/OPTIONS.md) or as the options of the man page (roff:
+ * docs/caustab.1). scripts/docs.sh writes both; caustab
+ * --options-reference md|man prints them. */
+void cli_print_reference(FILE *fp, int roff, const struct cli_flag_set *sets, size_t set_count);
+
 /* The exit status of a library status: 0 ok, 1 I/O or system, 2 bad input. */
 int cli_exit_code(ct_status st);
 

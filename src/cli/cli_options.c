@@ -497,6 +497,94 @@ void cli_print_help(FILE *fp, enum cli_mode mode)
                 "~/.cache/caustab/fftw-wisdom; set it empty to disable).\n", ct_writer_formats());
 }
 
+/* ------------------------------------------------------------ reference */
+
+/* Who takes an option, in words: "build, slice, plan" unless it says. */
+static void commands_text(const struct option *o, char *buf, size_t size)
+{
+    static const char *const names[] = {[CLI_BUILD] = "build", [CLI_SLICE] = "slice", [CLI_PLAN] = "plan"};
+    size_t len = 0;
+    buf[0] = 0;
+    for (int m = CLI_BUILD; m <= CLI_PLAN; m++)
+        if (takes(o, (enum cli_mode)m) && len < size)
+            len += (size_t)snprintf(buf + len, size - len, "%s%s", len ? ", " : "", names[m]);
+}
+
+/* What else limits it: the surfaces it shapes, the format of its outputs. */
+static void scope_text(const struct option *o, char *buf, size_t size)
+{
+    size_t len = 0;
+    buf[0] = 0;
+    for (int k = 0; k <= CT_SURFACE_HEIGHTMAP && o->surfaces; k++)
+        if ((o->surfaces & (1u << k)) && len < size)
+            len += (size_t)snprintf(buf + len, size - len, "%s%s", len ? ", " : "", ct_name(CT_NAMES_SURFACE, k));
+    if (o->format && len < size) snprintf(buf + len, size - len, "%s%s outputs", len ? "; " : "", o->format);
+}
+
+/* Text for roff: a backslash doubled, a minus escaped, a leading dot or
+ * quote kept from being read as a request. */
+static void put_roff(FILE *fp, const char *s)
+{
+    if (*s == '.' || *s == '\'') fputs("\\&", fp);
+    for (; *s; s++) {
+        if (*s == '\\') fputs("\\e", fp);
+        else if (*s == '-') fputs("\\-", fp);
+        else fputc(*s, fp);
+    }
+}
+
+/* One option: "-o PATH" and its help, with who takes it and where it applies. */
+static void reference_row(FILE *fp, int roff, const char *name, const char *metavar, const char *help,
+                          const char *who, const char *scope)
+{
+    if (roff) {
+        fputs(".TP\n.B ", fp);
+        put_roff(fp, name);
+        if (metavar) fputs(" \\fI", fp), put_roff(fp, metavar), fputs("\\fR", fp);
+        fputs("\n", fp);
+        put_roff(fp, help);
+        if ((who && *who) || (scope && *scope)) {
+            fputs(" [", fp);
+            put_roff(fp, who && *who ? who : "");
+            if (scope && *scope) fputs(who && *who ? "; " : "", fp), put_roff(fp, scope);
+            fputs("]", fp);
+        }
+        fputs("\n", fp);
+        return;
+    }
+    fprintf(fp, "| `%s%s%s` | %s | %s | ", name, metavar ? " " : "", metavar ? metavar : "", who ? who : "",
+            scope ? scope : "");
+    for (const char *c = help; *c; c++) fputs(*c == '|' ? "\\|" : (char[2]){*c, 0}, fp);
+    fputs(" |\n", fp);
+}
+
+static void reference_flags(FILE *fp, int roff, const char *title, const struct cli_flag *flags, size_t count)
+{
+    if (roff) fprintf(fp, ".SS %s\n", title);
+    else fprintf(fp, "\n## %s\n\n| option | commands | applies to | meaning |\n|---|---|---|---|\n", title);
+    for (size_t i = 0; i < count; i++)
+        reference_row(fp, roff, flags[i].name, flags[i].metavar, flags[i].help, NULL, NULL);
+}
+
+void cli_print_reference(FILE *fp, int roff, const struct cli_flag_set *sets, size_t set_count)
+{
+    if (roff) fputs(".SS caustab build, slice and plan\n", fp);
+    else fprintf(fp, "# caustab options\n\nEvery option of every command, generated from the option tables "
+                     "(src/cli/cli_options.c, cli_tonemap.c, main.c) by `bash scripts/docs.sh`, which writes "
+                     "the man page's OPTIONS too; `caustab build --help` prints the same for one command. "
+                     "An option is refused, with the reason, by a command or for a surface or output it does "
+                     "not shape.\n\n## caustab build, slice and plan\n\n"
+                     "| option | commands | applies to | meaning |\n|---|---|---|---|\n");
+    for (size_t i = 0; i < OPTION_COUNT; i++) {
+        char who[48], scope[96];
+        commands_text(&options[i], who, sizeof who);
+        scope_text(&options[i], scope, sizeof scope);
+        reference_row(fp, roff, options[i].name, options[i].metavar, options[i].help,
+                      options[i].commands ? who : (roff ? "" : "all three"), scope);
+    }
+    for (size_t k = 0; k < set_count; k++) reference_flags(fp, roff, sets[k].title, sets[k].flags, sets[k].count);
+}
+
 static const struct option *find_option(const char *name)
 {
     for (size_t i = 0; i < OPTION_COUNT; i++)

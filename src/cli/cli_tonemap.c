@@ -15,15 +15,26 @@ struct tonemap {
     double exposure, white;
 };
 
+const struct cli_flag cli_tonemap_flags[] = {
+    {"-o", "OUT.png", "the sRGB PNG to write"},
+    {"--exposure", "STOPS", "scale the render by 2^STOPS first (default 0)"},
+    {"--white", "W", "the luminance that maps to white, > 0 (default 8)"},
+    {"--quiet", NULL, "no summary line"},
+};
+const size_t cli_tonemap_flag_count = sizeof cli_tonemap_flags / sizeof cli_tonemap_flags[0];
+
 static void tonemap_help(FILE *fp)
 {
     fprintf(fp, "usage: caustab tonemap IN.exr -o OUT.png [--exposure STOPS] [--white W]\n\n"
                 "A linear HDR render (OpenEXR R, G, B or one gray channel) to an 8-bit sRGB PNG:\n"
                 "luminance L = 2^STOPS x the render's is mapped by L (1 + L/W^2) / (1 + L), which is\n"
-                "~L in the shadows and reaches white only at L = W; hues are kept.\n\n"
-                "  --exposure STOPS   scale the render by 2^STOPS first (default 0)\n"
-                "  --white W          the luminance that maps to white, > 0 (default 8)\n"
-                "  --quiet            no summary line\n");
+                "~L in the shadows and reaches white only at L = W; hues are kept.\n\n");
+    for (size_t i = 0; i < cli_tonemap_flag_count; i++) {
+        char left[40];
+        const struct cli_flag *f = &cli_tonemap_flags[i];
+        snprintf(left, sizeof left, "%s%s%s", f->name, f->metavar ? " " : "", f->metavar ? f->metavar : "");
+        fprintf(fp, "  %-18s %s\n", left, f->help);
+    }
 }
 
 static int parse_real(const char *flag, const char *arg, double *v, int positive)

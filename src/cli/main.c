@@ -491,6 +491,11 @@ static const char *why_no_focus(const ct_focus *f)
     return "S^2 has no maximum between the first and the last";
 }
 
+const struct cli_flag cli_focus_flags[] = {
+    {"--json", NULL, "one JSON object: first_focus_m, brightest_m and the rows"},
+};
+const size_t cli_focus_flag_count = sizeof cli_focus_flags / sizeof cli_focus_flags[0];
+
 static int cmd_focus(int argc, char **argv)
 {
     const char *path = NULL;
@@ -505,7 +510,7 @@ static int cmd_focus(int argc, char **argv)
                    "Depths in meters come from the table's .json sidecar; without one, the index.\n");
             return 0;
         }
-        if (!strcmp(argv[i], "--json")) json = 1;
+        if (!strcmp(argv[i], cli_focus_flags[0].name)) json = 1;
         else if (argv[i][0] == '-' || path) bad = 1;
         else path = argv[i];
     }
@@ -561,6 +566,16 @@ static int dispatch(int argc, char **argv)
     if (!strcmp(argv[1], "--help") || !strcmp(argv[1], "-h") || !strcmp(argv[1], "help"))
         return print_help(stdout), 0;
     if (!strcmp(argv[1], "--version")) return printf("caustab %s\n", CT_VERSION), 0;
+    if (!strcmp(argv[1], "--options-reference")) {  /* scripts/docs.sh: docs/OPTIONS.md and the man page */
+        int roff = argc > 2 && !strcmp(argv[2], "man");
+        if (argc != 3 || (!roff && strcmp(argv[2], "md")))
+            return cli_usage_error("--options-reference md|man: the options as Markdown or as roff");
+        const struct cli_flag_set sets[] = {
+            {"caustab tonemap IN.exr", cli_tonemap_flags, cli_tonemap_flag_count},
+            {"caustab focus FILE.npy", cli_focus_flags, cli_focus_flag_count},
+        };
+        return cli_print_reference(stdout, roff, sets, sizeof sets / sizeof sets[0]), 0;
+    }
     if (!strcmp(argv[1], "build")) return cmd_build(argc - 2, argv + 2, CLI_BUILD);
     if (!strcmp(argv[1], "slice")) return cmd_build(argc - 2, argv + 2, CLI_SLICE);
     if (!strcmp(argv[1], "plan")) return cmd_build(argc - 2, argv + 2, CLI_PLAN);
