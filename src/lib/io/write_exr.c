@@ -17,6 +17,7 @@
 #include "core/files.h"
 #include "io/blob.h"
 #include "io/writer.h"
+#include "io/params.h"
 #include "read/exr.h"
 #include "core/base.h"
 
@@ -66,6 +67,21 @@ static exr_compression_t compression_of(const ct_output_options *op)
     return chosen[op->exr_compression];
 }
 
+/* One of the table's parameters as an attribute of a part (ct_params_each:
+ * the doubles EXR records). */
+struct exr_part {
+    exr_context_t ctxt;
+    int idx;
+    exr_result_t rv;
+};
+
+static int add_attribute(void *user, const char *name, const struct ct_param_value *v)
+{
+    struct exr_part *p = user;
+    if (v->kind == CT_PARAM_REAL) p->rv = exr_attr_set_double(p->ctxt, p->idx, name, v->real);
+    return p->rv != EXR_ERR_SUCCESS;
+}
+
 static ct_status add_part(struct exr *s, size_t depth, double time)
 {
     const ct_table_info *in = s->info;
@@ -82,12 +98,12 @@ static ct_status add_part(struct exr *s, size_t depth, double time)
                                    EXR_PERCEPTUALLY_LINEAR, 1, 1), "add_channel");
     /* zlib level 1: the size of the default level at a fraction of its time */
     if (compression == EXR_COMPRESSION_ZIP) EXR_TRY(s, exr_set_zip_compression_level(s->ctxt, idx, 1), "zip level");
-    const struct { const char *name; double value; } attrs[] = {
-        {"depth", in->depths[depth]}, {"tile", in->tile}, {"dx", in->dx},
-        {"wavelength", in->wavelength}, {"ior", in->ior}, {"time", time},
-    };
-    for (size_t a = 0; a < sizeof attrs / sizeof attrs[0]; a++)
-        EXR_TRY(s, exr_attr_set_double(s->ctxt, idx, attrs[a].name, attrs[a].value), "attribute");
+    /* the slice's depth, the table's parameters (params.c), the frame's time */
+    EXR_TRY(s, exr_attr_set_double(s->ctxt, idx, "depth", in->depths[depth]), "attribute");
+    struct exr_part part = {s->ctxt, idx, EXR_ERR_SUCCESS};
+    ct_params_each(in, CT_PARAM_EXR, add_attribute, &part);
+    EXR_TRY(s, part.rv, "attribute");
+    EXR_TRY(s, exr_attr_set_double(s->ctxt, idx, "time", time), "attribute");
     EXR_TRY(s, exr_attr_set_int(s->ctxt, idx, "depthIndex", (int32_t)depth), "attribute");
     EXR_TRY(s, exr_attr_set_string(s->ctxt, idx, "software", "caustab " CT_VERSION), "attribute");
     EXR_TRY(s, exr_attr_set_string(s->ctxt, idx, "caustabJob", in->job_id), "attribute");

@@ -16,6 +16,7 @@
 #define _POSIX_C_SOURCE 200809L
 #include "core/files.h"
 #include "io/writer.h"
+#include "io/params.h"
 #include "vdb/vdb_shim.h"
 #include "core/base.h"
 
@@ -38,15 +39,25 @@ struct vdb {
         if ((call) != 0) CT_FAIL(CT_EIO, "%s: OpenVDB: %s", (s)->path, (s)->err); \
     } while (0)
 
+/* One of the table's parameters as grid metadata (ct_params_each): 0, or
+ * 1 with the error in s->err. */
+static int add_param(void *user, const char *name, const struct ct_param_value *v)
+{
+    struct vdb *s = user;
+    if (v->kind == CT_PARAM_REAL) return ct_vdb_meta_double(s->grid, name, v->real, s->err, sizeof s->err) != 0;
+    if (v->kind == CT_PARAM_COUNT) return ct_vdb_meta_int(s->grid, name, (long)v->count, s->err, sizeof s->err) != 0;
+    return ct_vdb_meta_string(s->grid, name, v->text, s->err, sizeof s->err) != 0;
+}
+
 static ct_status add_metadata(struct vdb *s, size_t frame)
 {
     const ct_table_info *in = s->info;
+    /* the table's parameters (params.c), then what this file adds: its
+     * depth axis, this frame, the writer's options */
+    VDB_TRY(s, ct_params_each(in, CT_PARAM_VDB, add_param, s));
     const struct { const char *name; double value; } reals[] = {
-        {"tile", in->tile}, {"dx", in->dx}, {"dz", s->dz}, {"depth_first", in->depths[0]},
-        {"depth_last", in->depths[in->depth_count - 1]}, {"wavelength", in->wavelength}, {"ior", in->ior},
-        {"time", in->times[frame]}, {"sun_elevation_deg", 90 - in->sun.zenith_deg},
-        {"sun_azimuth_deg", in->sun.azimuth_deg}, {"sun_radius_deg", in->sun.radius_deg},
-        {"irradiance", in->irradiance}, {"fresnel", in->fresnel ? 1.0 : 0.0}, {"tolerance", in->options.vdb_tolerance},
+        {"dz", s->dz}, {"depth_first", in->depths[0]}, {"depth_last", in->depths[in->depth_count - 1]},
+        {"time", in->times[frame]}, {"tolerance", in->options.vdb_tolerance},
     };
     for (size_t i = 0; i < sizeof reals / sizeof reals[0]; i++)
         VDB_TRY(s, ct_vdb_meta_double(s->grid, reals[i].name, reals[i].value, s->err, sizeof s->err));
@@ -62,8 +73,6 @@ static ct_status add_metadata(struct vdb *s, size_t frame)
     }
     int ringing = in->sim_n > in->n && in->out_filter == CT_OUT_BAND;  /* the only way a table dips below 0 */
     const struct { const char *name, *value; } strings[] = {
-        {"propagator", ct_name(CT_NAMES_PROPAGATOR, in->propagator)},
-        {"wavelength_rule", ct_name(CT_NAMES_WAVELENGTH, in->wavelength_rule)},
         {"depth_axis", in->options.vdb_up == CT_VDB_Z_UP ? "+z up: world z = -depth below the mean water level [m] (z-up worlds); "
                                                    "index k is the (K-1-k)-th depth, the deepest first"
                                                   : "+z down: world z = depth below the mean water level [m]"},

@@ -84,7 +84,7 @@ const struct ct_format *ct_format_for(const char *path);
 /* What decided a surface's heights, for the metadata of every format: the
  * parameters of its kind only (an ocean's wind and seed, a sine's period,
  * a heightmap's file and PNG height scale), each a number or a text
- * (sidecar.c). Returns how many (at most CT_SURFACE_FIELDS). */
+ * (params.c). Returns how many (at most CT_SURFACE_FIELDS). */
 #define CT_SURFACE_FIELDS 16
 struct ct_surface_field {
     const char *name;
