@@ -211,7 +211,7 @@ static void check_disk_response(double elevation, double azimuth, double z, size
 {
     size_t nn = n * n;
     double dx = 1.0 / 256, r_px = z * tan(asin(sin(CT_SUN_RADIUS * M_PI / 180) / 1.333)) / dx;
-    ct_sun sun = {.zenith_deg = 90 - elevation, .azimuth_deg = azimuth, .radius_deg = CT_SUN_RADIUS};
+    ct_sun sun = {.elevation_deg = elevation, .azimuth_deg = azimuth, .radius_deg = CT_SUN_RADIUS};
     ct_refraction light;
     ct_refraction_init(&light, &sun, 1.333, 0);
     ct_filters *disk;
@@ -260,7 +260,7 @@ static void check_disk_response(double elevation, double azimuth, double z, size
 static void check_two_filters(void)
 {
     size_t n = 96, nn = n * n;
-    ct_sun sa = {.zenith_deg = 30, .azimuth_deg = 40, .radius_deg = CT_SUN_RADIUS}, sb = {.radius_deg = 9};
+    ct_sun sa = {.elevation_deg = 60, .azimuth_deg = 40, .radius_deg = CT_SUN_RADIUS}, sb = {.radius_deg = 9};
     ct_refraction la, lb;
     ct_refraction_init(&la, &sa, 1.333, 0), ct_refraction_init(&lb, &sb, 1.333, 0);
     ct_filters *both = NULL, *one = NULL, *other = NULL;

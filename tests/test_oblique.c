@@ -63,8 +63,8 @@ static int quantized_tilt(void)
     MUST(ct_surface_heights(s, 0, h));
     for (int m = 12; m <= 24; m += 12) {  /* |kp| = (k / n) sin(theta_i) = 2 pi m / L */
         double sin_i = 2 * PI * m / (k / ior), zenith = deg(asin(sin_i));
-        ct_sun sun = {.zenith_deg = zenith, .azimuth_deg = 0};  /* the light runs toward -x */
-        double c = ct_screen_factor(ior, zenith);
+        ct_sun sun = {.elevation_deg = 90 - zenith, .azimuth_deg = 0};  /* the light runs toward -x */
+        double c = ct_screen_factor(ior, 90 - zenith);
         for (size_t j = 0; j < n; j++)
             for (size_t i = 0; i < n; i++) {
                 double phase = k * c * h[j * n + i] - 2 * PI * m * (double)i / (double)n;
@@ -133,7 +133,7 @@ static int grating_shift(void)
         for (size_t d = 0; d < 3; d++) {
             ct_optics o = {.n = n, .tile = 1, .wavelength = lambda, .ior = ior, .kind = kinds[q].kind,
                            .precision = CT_DOUBLE, .effort = CT_FFT_ESTIMATE, .rays = kinds[q].rays,
-                           .sun = {.zenith_deg = zenith}};
+                           .sun = {.elevation_deg = elevation}};
             if (intensity(&o, h, NULL, zs[d], out)) return 1;
             double z = zs[d], want = K * z * tan_t - atan2(cos(e) / sin(e) - tan_t, z * M * K);
             if (kinds[q].kind == CT_PROP_ASM) {
@@ -163,7 +163,7 @@ static int energy(void)
     MUST(ct_surface_create(&sp, &s));
     double *h = malloc(nn * sizeof *h), *out = malloc(nn * sizeof *out);
     MUST(ct_surface_heights(s, 0, h));
-    const ct_sun suns[] = {{0, 0, 0}, {40, 75, 0}, {25, 200, CT_SUN_RADIUS}};
+    const ct_sun suns[] = {{0, 0, 0}, {50, 75, 0}, {65, 200, CT_SUN_RADIUS}};  /* elevation, azimuth, radius */
     double worst = 0;
     for (int kind = CT_PROP_ASM; kind <= CT_PROP_BEAM; kind++)
         for (size_t q = 0; q < 3; q++) {
@@ -177,8 +177,8 @@ static int energy(void)
             worst = fmax(worst, fabs(sum / (double)nn - 1));
         }
     CHECK(worst < 1e-10, "mean intensity 1 for every propagator and sun", "worst %.3g", worst);
-    CHECK(fabs(ct_screen_factor(1.333, 0) - 0.333 / 1.333) < 1e-15 && ct_screen_factor(1.333, 60) > ct_screen_factor(1.333, 0),
-          "screen factor: (n-1)/n overhead, larger for a low sun", "%.17g", ct_screen_factor(1.333, 0));
+    CHECK(fabs(ct_screen_factor(1.333, 0) - 0.333 / 1.333) < 1e-15 && ct_screen_factor(1.333, 30) > ct_screen_factor(1.333, 90) && ct_screen_factor(1.333, 90) == ct_screen_factor(1.333, 0),
+          "screen factor: (n-1)/n overhead (elevation 90, or 0 as in a zeroed ct_sun), larger for a low sun", "%.17g", ct_screen_factor(1.333, 0));
     free(h), free(out);
     ct_surface_destroy(s);
     return 0;
@@ -206,7 +206,7 @@ static int translation(void)
     /* rms slope 0.15 spreads the light ~2.4 pixels per meter of depth here:
      * 1.5 m crosses the seam by a few pixels, 60 m by more than two tiles */
     const double depths[] = {0.2, 1.5, 60};
-    const ct_sun suns[] = {{0, 0, 0}, {35, 120, CT_SUN_RADIUS}};
+    const ct_sun suns[] = {{0, 0, 0}, {55, 120, CT_SUN_RADIUS}};  /* elevation, azimuth, radius */
     double worst = 0;
     for (int rays = 1; rays <= 2; rays++)
         for (size_t q = 0; q < 2; q++)

@@ -63,7 +63,7 @@ static int run(size_t n, ct_precision prec, ct_propagator_kind kind, ct_sun sun,
 int main(void)
 {
     const size_t sizes[] = {128, 127};
-    const ct_sun point = {0}, disk = {.radius_deg = CT_SUN_RADIUS}, oblique = {.zenith_deg = 40, .azimuth_deg = 30,
+    const ct_sun point = {0}, disk = {.radius_deg = CT_SUN_RADIUS}, oblique = {.elevation_deg = 50, .azimuth_deg = 30,
                                                                              .radius_deg = CT_SUN_RADIUS};
     const struct { ct_propagator_kind kind; ct_sun sun; const char *light; } cases[] = {
         {CT_PROP_ASM, point, "point sun"}, {CT_PROP_FRESNEL, point, "point sun"}, {CT_PROP_BEAM, disk, "sun's disk"},

@@ -308,14 +308,13 @@ static int opt_vdb_up(struct cli *c, const struct option *o, const char *arg)
     return 0;
 }
 
-/* The library takes the sun's angle from the zenith: 90 - elevation. */
 static int opt_sun_elevation(struct cli *c, const struct option *o, const char *arg)
 {
     double v = 0;
     if (parse_double(o->name, arg, &v)) return CLI_EXIT_USAGE;
     if (!(v > 0 && v <= 90))
         return cli_usage_error("%s: %s: accepted above 0 (the horizon) up to 90 (overhead) degrees", o->name, arg);
-    c->job.sun.zenith_deg = 90 - v;
+    c->job.sun.elevation_deg = v;
     return 0;
 }
 

@@ -30,8 +30,8 @@ typedef enum ct_propagator_kind {
 CT_API int ct_propagator_kind_geometric(ct_propagator_kind kind);
 
 /* The sun. Its light arrives along (-cos e cos a, -cos e sin a, sin e) in
- * (x, y, depth) for elevation e = 90 - zenith_deg and azimuth a; a zeroed
- * ct_sun is a point sun overhead (Stam's plane wave). Rays and beams refract that
+ * (x, y, depth) for elevation e and azimuth a; a zeroed ct_sun is a point
+ * sun overhead (Stam's plane wave). Rays and beams refract that
  * direction at every facet, the wave propagators use the tilted plane wave
  * (docs/physics.md). Tables stay in world coordinates: the value at (x, y)
  * and depth z, so an oblique pattern moves away from the sun by
@@ -40,9 +40,11 @@ CT_API int ct_propagator_kind_geometric(ct_propagator_kind kind);
  * ellipse for an oblique sun, by the part of its area in each pixel:
  * non-negative weights, so intensities stay >= 0 and the mean is kept). */
 typedef struct ct_sun {
-    double zenith_deg;     /* angle from the zenith (the incidence angle on a
-                              flat surface), [0, 90): 0 = overhead; the CLI's
-                              --sun-elevation E is 90 - E */
+    double elevation_deg;  /* above the horizon, (0, 90]: 90 = overhead, and
+                              so is 0 (a zeroed ct_sun), which would be the
+                              horizon; the incidence angle on a flat surface
+                              is 90 - elevation (as --sun-elevation, and
+                              every file, say it) */
     double azimuth_deg;    /* direction toward the sun, from +x toward +y */
     double radius_deg;     /* angular radius of the disk in air, [0, 10]:
                               0 = a point (a plane wave, as in Stam's paper),
@@ -102,8 +104,8 @@ typedef enum ct_wavelength_rule {
 #define CT_SAMPLING_MARGIN 2.0
 
 /* The screen factor c above for refractive index ior and the sun's
- * zenith angle [deg] (0 overhead). */
-CT_API double ct_screen_factor(double ior, double zenith_deg);
+ * elevation [deg] (90 overhead; 0 too, as in ct_sun). */
+CT_API double ct_screen_factor(double ior, double elevation_deg);
 
 typedef struct ct_screen_report {
     double max_slope;       /* max |grad h| (spectral derivative) [1] */
@@ -121,10 +123,10 @@ typedef struct ct_screen_report {
 CT_API ct_status ct_max_slope(const double *h, size_t n, double tile, double *slope);
 
 /* Wavelength in water [m] for a rule; given is used by CT_WAVELENGTH_GIVEN;
- * zenith_deg is the sun's angle from the zenith (0 overhead). */
+ * elevation_deg is the sun's (90 overhead; 0 too, as in ct_sun). */
 CT_API ct_status ct_choose_wavelength(ct_wavelength_rule rule, double given,
                                double max_slope, size_t n, double tile,
-                               double ior, double zenith_deg, double *lambda);
+                               double ior, double elevation_deg, double *lambda);
 
 /* -------------------------------------------------------------- propagator */
 

@@ -9,6 +9,7 @@
 #define _POSIX_C_SOURCE 200809L
 #include "io/params.h"
 #include "io/writer.h"  /* struct ct_surface_field */
+#include "screen/light.h"  /* ct_sun_elevation_deg */
 #include "core/base.h"
 
 #include <stdarg.h>
@@ -127,7 +128,7 @@ static const char *dtype(const ct_table_info *in) { return in->precision == CT_D
 static const char *program(const ct_table_info *in) { (void)in; return "caustab"; }
 static const char *version(const ct_table_info *in) { (void)in; return CT_VERSION; }
 static double simulation_n(const ct_table_info *in) { return (double)(in->sim_n ? in->sim_n : in->n); }
-static double elevation(const ct_table_info *in) { return 90 - in->sun.zenith_deg; }
+static double elevation(const ct_table_info *in) { return ct_sun_elevation_deg(&in->sun); }
 
 /* When a parameter applies. */
 static int is_section(const ct_table_info *in) { return in->section_axis != 0; }

@@ -9,6 +9,7 @@
 #define CT_UNSTABLE_API  /* caustab/unstable.h: the plumbing it implements or uses */
 #include "core/files.h"
 #include "io/writer.h"
+#include "screen/light.h"  /* the sun's angles */
 #include "core/base.h"
 #include "caustab/unstable.h"
 
@@ -46,12 +47,12 @@ static void common(FILE *fp, const char *p, const char *stem, const ct_table_inf
     fprintf(fp, "#declare %s_Wavelength = %.9g;\n#declare %s_Ior = %.9g;\n", p, in->wavelength, p, in->ior);
     /* the sun the table was lit by, so the scene's light can match it:
      * degrees; _Sun_Dir points toward the sun in POV-Ray's world (x, -depth, y) */
-    double e = (90 - in->sun.zenith_deg) * (3.14159265358979323846 / 180), a = in->sun.azimuth_deg * (3.14159265358979323846 / 180);
+    double e = ct_sun_elevation_deg(&in->sun) * (3.14159265358979323846 / 180), a = in->sun.azimuth_deg * (3.14159265358979323846 / 180);
     fprintf(fp, "#declare %s_Sun_Elevation = %.9g;\n#declare %s_Sun_Azimuth = %.9g;\n#declare %s_Sun_Radius = %.9g;\n",
-            p, 90 - in->sun.zenith_deg, p, in->sun.azimuth_deg, p, in->sun.radius_deg);
+            p, ct_sun_elevation_deg(&in->sun), p, in->sun.azimuth_deg, p, in->sun.radius_deg);
     fprintf(fp, "#declare %s_Irradiance = %.9g; // 0: relative values (mean 1)\n", p, in->irradiance);
-    fprintf(fp, "#declare %s_Sun_Dir = <%.9g, %.9g, %.9g>;\n", p, in->sun.zenith_deg == 0 ? 0 : cos(e) * cos(a),
-            sin(e), in->sun.zenith_deg == 0 ? 0 : cos(e) * sin(a));
+    fprintf(fp, "#declare %s_Sun_Dir = <%.9g, %.9g, %.9g>;\n", p, ct_sun_zenith_deg(&in->sun) == 0 ? 0 : cos(e) * cos(a),
+            sin(e), ct_sun_zenith_deg(&in->sun) == 0 ? 0 : cos(e) * sin(a));
     fprintf(fp, "// frame index for clock in [0, 1) over one loop: frames are 0 .. %s_Frames - 1\n"
                 "#macro %s_Frame_Of(Clock) mod(floor(Clock * %s_Frames + 0.5), %s_Frames) #end\n", p, p, p, p);
 }

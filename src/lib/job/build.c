@@ -15,6 +15,7 @@
 #include "io/encoder.h"
 #include "stack/resample.h"
 #include "screen/light.h"
+#include "screen/screen.h"  /* ct_wavelength_zenith */
 #include "surface/slopes.h"
 #include "surface/ocean.h"
 #include "io/sidecar.h"
@@ -312,7 +313,7 @@ static int static_slopes(struct run *r, double *slope, double *toward_sun)
     const ct_job *j = r->job;
     ct_surface_stats stats;
     ct_surface_get_stats(r->surface, &stats);
-    if (atan(stats.max_slope) * (180.0 / CT_PI) >= 90 - j->sun.zenith_deg - j->sun.radius_deg - 1e-6) return 0;
+    if (atan(stats.max_slope) * (180.0 / CT_PI) >= ct_sun_elevation_deg(&j->sun) - j->sun.radius_deg - 1e-6) return 0;
     *slope = *toward_sun = stats.max_slope;
     return 1;
 }
@@ -355,10 +356,10 @@ static ct_status slopes_over_frames(struct run *r, double *slope, double *toward
 static ct_status check_shadowing(const ct_job *j, double toward_sun)
 {
     double limit = atan(toward_sun) * (180.0 / CT_PI);
-    if (90 - j->sun.zenith_deg - j->sun.radius_deg <= limit)
+    if (ct_sun_elevation_deg(&j->sun) - j->sun.radius_deg <= limit)
         CT_FAIL(CT_EINVAL, "sun elevation %g degrees%s: the steepest wave slope toward the sun (%.3g) faces away from "
                 "it below %.3g degrees, where waves shadow each other (not modelled); raise the sun above %.3g degrees",
-                90 - j->sun.zenith_deg, j->sun.radius_deg > 0 ? " less its radius" : "", toward_sun, limit,
+                ct_sun_elevation_deg(&j->sun), j->sun.radius_deg > 0 ? " less its radius" : "", toward_sun, limit,
                 limit + j->sun.radius_deg);
     return CT_OK;
 }
@@ -407,8 +408,8 @@ static ct_status prepare(struct run *r)
     size_t most = 0;
     for (size_t c = 0; c < r->channels; c++)
         if (channel_ior(j, c) > channel_ior(j, most)) most = c;
-    CT_TRY(ct_choose_wavelength(j->wavelength_rule, j->wavelength, r->res->max_slope, n,
-                                j->surface.tile, channel_ior(j, most), j->sun.zenith_deg, &r->res->wavelength));
+    CT_TRY(ct_wavelength_zenith(j->wavelength_rule, j->wavelength, r->res->max_slope, n, j->surface.tile,
+                                channel_ior(j, most), ct_sun_zenith_deg(&j->sun), &r->res->wavelength));
     wisdom_open(j, &r->wisdom);
     if (slope_time(j, 0) != j->times[0])  /* else r->h holds frame 0 already (a still: computed once) */
         CT_TRY(ct_surface_heights(r->surface, j->times[0], r->h));
@@ -746,7 +747,7 @@ static ct_status prepare_delivery(struct run *r, const ct_table_info *info)
             CT_FAIL(CT_ENOMEM, "slice: out of memory");
     }
     if (j->irradiance > 0) {
-        double sin_e = cos(j->sun.zenith_deg * (CT_PI / 180.0));
+        double sin_e = cos(ct_sun_zenith_deg(&j->sun) * (CT_PI / 180.0));
         for (size_t c = 0; c < r->channels; c++)
             r->scale[c] = j->irradiance * sin_e * ct_fresnel_transmittance(sin_e, channel_ior(j, c));
         if (!(r->scaled = malloc(ct_info_slice_bytes(info)))) CT_FAIL(CT_ENOMEM, "slice: out of memory");

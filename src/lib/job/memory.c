@@ -6,6 +6,7 @@
 #include "io/writer.h"
 #include "propagate/method.h"
 #include "job/prepare.h"
+#include "screen/light.h"  /* ct_sun_zenith_deg */
 #include "core/base.h"
 #include "caustab/job.h"
 
@@ -37,7 +38,7 @@ struct ct_method_size_out ct_job_method_size(const ct_job *j)
 {
     struct ct_method_size_in in = {
         .n = (double)j->surface.n, .value = j->precision == CT_DOUBLE ? 8 : 4,
-        .cells = j->rays ? (double)j->rays : 1, .oblique = j->sun.zenith_deg > 0,
+        .cells = j->rays ? (double)j->rays : 1, .oblique = ct_sun_zenith_deg(&j->sun) > 0,
     };
     struct ct_method_size_out out = {0};
     const struct ct_method *m = ct_method_of(j->propagator);

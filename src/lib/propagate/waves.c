@@ -301,7 +301,7 @@ static ct_status waves_create(const ct_optics *optics, const ct_refraction *ligh
     p->nq = optics->n / 2 + 1;
     p->k = CT_TWO_PI / optics->wavelength;
     p->scale = 1.0 / ((double)p->n * (double)p->n);
-    p->screen_factor = ct_screen_factor(optics->ior, optics->sun.zenith_deg);
+    p->screen_factor = ct_screen_factor_zenith(optics->ior, ct_sun_zenith_deg(&optics->sun));
     p->oblique = light->sin_i != 0;
     double sin_t = light->sin_i / optics->ior;
     p->kp[0] = -p->k * sin_t * light->toward[0];  /* (k/n) sin(theta_i) away from the sun */

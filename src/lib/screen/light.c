@@ -25,16 +25,17 @@ static double radians(double deg) { return deg * (CT_PI / 180.0); }
 
 ct_status ct_check_sun(const ct_sun *sun)
 {
-    if (!(sun->zenith_deg >= 0) || !(sun->zenith_deg < 90))
-        CT_FAIL(CT_EINVAL, "sun elevation %g degrees: accepted above 0 (the horizon) up to 90 (overhead)",
-                90 - sun->zenith_deg);
+    double zenith = ct_sun_zenith_deg(sun);
+    if (!(sun->elevation_deg >= 0) || !(sun->elevation_deg <= 90) || !(zenith < 90))
+        CT_FAIL(CT_EINVAL, "sun elevation %g degrees: accepted above 0 (the horizon) up to 90 (overhead; 0 in a "
+                "zeroed ct_sun is overhead too)", sun->elevation_deg);
     if (!isfinite(sun->azimuth_deg)) CT_FAIL(CT_EINVAL, "sun azimuth %g degrees: must be finite", sun->azimuth_deg);
     if (!(sun->radius_deg >= 0) || !(sun->radius_deg <= CT_SUN_MAX_RADIUS))
         CT_FAIL(CT_EINVAL, "sun radius %g degrees: accepted 0 (a point: a plane wave) to %g (the real sun: %g)",
                 sun->radius_deg, CT_SUN_MAX_RADIUS, CT_SUN_RADIUS);
-    if (!(sun->zenith_deg + sun->radius_deg < 90))
+    if (!(zenith + sun->radius_deg < 90))
         CT_FAIL(CT_EINVAL, "sun elevation %g degrees with radius %g: part of the disk is below the horizon",
-                90 - sun->zenith_deg, sun->radius_deg);
+                90 - zenith, sun->radius_deg);
     return CT_OK;
 }
 
@@ -48,9 +49,9 @@ double ct_fresnel_transmittance(double cos_i, double ior)
 void ct_refraction_init(ct_refraction *r, const ct_sun *sun, double ior, int fresnel)
 {
     /* from the zenith angle, so that overhead is exact: cos e = sin 0 = 0 */
-    double ti = radians(sun->zenith_deg), a = radians(sun->azimuth_deg);
+    double ti = radians(ct_sun_zenith_deg(sun)), a = radians(sun->azimuth_deg);
     double sin_e = cos(ti), cos_e = sin(ti);
-    r->elevation_deg = 90 - sun->zenith_deg;
+    r->elevation_deg = ct_sun_elevation_deg(sun);
     r->toward[0] = sun->azimuth_deg == 0 ? 1 : cos(a);
     r->toward[1] = sun->azimuth_deg == 0 ? 0 : sin(a);
     r->d[0] = -cos_e * r->toward[0];

@@ -9,6 +9,17 @@
 #include "core/base.h"
 #include "caustab/optics.h"
 
+/* The sun's angle from the zenith [deg] (the incidence angle on a flat
+ * surface), which the optics compute with: 90 - elevation, and 0 for the
+ * elevation 0 of a zeroed ct_sun (overhead, exactly). */
+static inline double ct_sun_zenith_deg(const ct_sun *sun)
+{
+    return sun->elevation_deg > 0 ? 90 - sun->elevation_deg : 0;
+}
+/* Its elevation as the files record it: 90 - the zenith angle (so that an
+ * overhead sun reads 90, whichever way it was given). */
+static inline double ct_sun_elevation_deg(const ct_sun *sun) { return 90 - ct_sun_zenith_deg(sun); }
+
 typedef struct ct_refraction {
     double elevation_deg;
     double d[3];        /* unit direction of travel in air, (x, y, depth) */

@@ -13,12 +13,13 @@
  * trigonometric interpolant (surface/slopes.c).
  */
 #include "screen/screen.h"
+#include "screen/light.h"
 #include "core/base.h"
 #include "caustab/optics.h"
 
 #include <math.h>
 
-double ct_screen_factor(double ior, double zenith_deg)
+double ct_screen_factor_zenith(double ior, double zenith_deg)
 {
     double ti = zenith_deg * (CT_PI / 180.0), sin_t = sin(ti) / ior;
     return sqrt(1 - sin_t * sin_t) - cos(ti) / ior;  /* overhead: 1 - 1/n */
@@ -29,12 +30,23 @@ double ct_lambda_min(size_t n, double tile, double screen_factor, double max_slo
     return 2.0 * (tile / (double)n) * screen_factor * max_slope;
 }
 
-ct_status ct_choose_wavelength(ct_wavelength_rule rule, double given,
-                               double max_slope, size_t n, double tile,
+/* The public calls take the elevation, as ct_sun does; inside, the zenith
+ * angle (overhead exactly 0). */
+static double zenith_of(double elevation_deg) { return ct_sun_zenith_deg(&(ct_sun){.elevation_deg = elevation_deg}); }
+
+double ct_screen_factor(double ior, double elevation_deg) { return ct_screen_factor_zenith(ior, zenith_of(elevation_deg)); }
+
+ct_status ct_choose_wavelength(ct_wavelength_rule rule, double given, double max_slope, size_t n, double tile,
+                               double ior, double elevation_deg, double *lambda)
+{
+    return ct_wavelength_zenith(rule, given, max_slope, n, tile, ior, zenith_of(elevation_deg), lambda);
+}
+
+ct_status ct_wavelength_zenith(ct_wavelength_rule rule, double given, double max_slope, size_t n, double tile,
                                double ior, double zenith_deg, double *lambda)
 {
     double dx = tile / (double)n;
-    double lambda_min = ct_lambda_min(n, tile, ct_screen_factor(ior, zenith_deg), max_slope);
+    double lambda_min = ct_lambda_min(n, tile, ct_screen_factor_zenith(ior, zenith_deg), max_slope);
     switch (rule) {
     case CT_WAVELENGTH_MORAVEC: *lambda = 2.0 * dx; return CT_OK;
     case CT_WAVELENGTH_AUTO:

@@ -8,6 +8,12 @@
 #include "core/trig.h"
 #include "caustab/optics.h"
 
+/* ct_screen_factor and ct_choose_wavelength of the sun's zenith angle
+ * [deg] (ct_sun_zenith_deg), as the optics compute: overhead exactly 0. */
+double ct_screen_factor_zenith(double ior, double zenith_deg);
+ct_status ct_wavelength_zenith(ct_wavelength_rule rule, double given, double max_slope, size_t n, double tile,
+                               double ior, double zenith_deg, double *lambda);
+
 /* The sampling limit 2 dx c max_slope [m] (screen.c). */
 double ct_lambda_min(size_t n, double tile, double screen_factor, double max_slope);
 
