@@ -90,6 +90,16 @@ size_t ct_filters_reach(const ct_filters *st, double z, int transposed);
 int ct_filters_row(const ct_filters *st, ct_filters_scratch *s, double z, const void *slice, size_t y, int transposed,
                    double *out);
 
+/* The stage's size and cost model (memory.c, plan.c): for slices of side
+ * n [values] and value bytes, with the sun's disk or not, one thread's
+ * scratch [bytes], full-grid transforms a slice, and a slice's time in
+ * calibration transforms (make bench: the pair ~1.5). All 0 without a
+ * filter. */
+struct ct_filters_size {
+    double scratch, transforms, slice_cost;
+};
+struct ct_filters_size ct_filters_model(double n, double value, int sun_disk);
+
 /* The filters (one file each). The sun's disk of angular radius
  * radius_deg (sun_disk.c): the slice averaged over the disk's directions,
  * a convolution with the disk's image on the plane at depth z, weighted

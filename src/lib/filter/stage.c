@@ -14,6 +14,7 @@
 #include "core/base.h"
 
 #include <fftw3.h>
+#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -183,6 +184,14 @@ CT_HOT static void apply_cloned(const ct_filters *st, ct_filters_scratch *s, dou
 void ct_filters_apply(const ct_filters *st, ct_filters_scratch *s, double z, void *slice)
 {
     apply_cloned(st, s, z, slice);
+}
+
+struct ct_filters_size ct_filters_model(double n, double value, int sun_disk)
+{
+    (void)value;  /* the estimate holds double precision's, the larger */
+    double half = n * (floor(n / 2) + 1) * 16;
+    if (!sun_disk) return (struct ct_filters_size){0};
+    return (struct ct_filters_size){.scratch = 12 * (n * n) + half, .transforms = 1, .slice_cost = 1.5};
 }
 
 int ct_filters_compact(const ct_filters *st)

@@ -8,6 +8,7 @@
 #include "core/fft.h"
 #include "core/parallel.h"
 #include "job/prepare.h"
+#include "filter/filter.h"
 #include "io/writer.h"
 #include "core/base.h"
 #include "caustab/job.h"
@@ -112,13 +113,14 @@ ct_status ct_job_plan(const ct_job *j, ct_plan *plan)
     plan->evanescent_share = res.report.evanescent_share;
     plan->fresnel_error = res.report.fresnel_error;
     struct ct_method_size_out method = ct_job_method_size(j);
-    size_t per_slice = (size_t)method.transforms + (j->sun.radius_deg > 0 ? 1 : 0);  /* the method's, + the sun's pair */
+    struct ct_filters_size filters = ct_filters_model((double)j->surface.n, j->precision == CT_DOUBLE ? 8 : 4,
+                                                      j->sun.radius_deg > 0);
+    size_t per_slice = (size_t)(method.transforms + filters.transforms);  /* the method's, + the filters' pair */
     plan->transforms = frames_built(j) + plan->slices * per_slice;
     plan->calibration_seconds = calibrate(n, j->effort, fits);
-    /* per-slice cost in calibration transforms: the method's (make bench),
-     * the sun's pair ~1.5 */
-    double factor = method.slice_cost;
-    if (j->sun.radius_deg > 0) factor += 1.5;
+    /* per-slice cost in calibration transforms: the method's and the
+     * filters' (make bench) */
+    double factor = method.slice_cost + filters.slice_cost;
     factor *= j->channel_count > 1 ? (double)j->channel_count : 1;
     size_t threads = (size_t)(j->threads > 0 ? j->threads : 1);
     double compute = (double)plan->slices * factor * plan->calibration_seconds / (0.85 * (double)(threads > 1 ? threads : 1) + (threads > 1 ? 0 : 0.15));

@@ -35,7 +35,7 @@ ct_status ct_check_sun(const ct_sun *sun)
                 sun->radius_deg, CT_SUN_MAX_RADIUS, CT_SUN_RADIUS);
     if (!(zenith + sun->radius_deg < 90))
         CT_FAIL(CT_EINVAL, "sun elevation %g degrees with radius %g: part of the disk is below the horizon",
-                90 - zenith, sun->radius_deg);
+                ct_sun_elevation_deg(sun), sun->radius_deg);
     return CT_OK;
 }
 
