@@ -90,7 +90,7 @@ static int slices(size_t n, double tile, const double *h, const struct method *m
     if (lambda <= 0) ct_choose_wavelength(m->rule, 0, slope, n, tile, 1.333, elevation, &lambda);
     *lambda_used = lambda;
     ct_optics o = {.n = n, .tile = tile, .wavelength = lambda, .ior = 1.333, .kind = m->kind, .precision = prec,
-                   .effort = CT_FFT_MEASURE, .rays = m->rays,
+                   .effort = CT_FFT_MEASURE, .supersample = m->rays,
                    .sun = {.elevation_deg = elevation, .azimuth_deg = elevation < 90 ? 30 : 0, .radius_deg = sun}};
     ct_propagator *p;
     ct_workspace *ws;
@@ -117,7 +117,7 @@ static double seconds_per_slice(size_t n, double tile, const double *h, const st
     ct_max_slope(h, n, tile, &slope);
     ct_choose_wavelength(m->rule, 0, slope, n, tile, 1.333, elevation, &lambda);
     ct_optics o = {.n = n, .tile = tile, .wavelength = lambda, .ior = 1.333, .kind = m->kind, .precision = m->prec,
-                   .effort = CT_FFT_MEASURE, .rays = m->rays,
+                   .effort = CT_FFT_MEASURE, .supersample = m->rays,
                    .sun = {.elevation_deg = elevation, .azimuth_deg = elevation < 90 ? 30 : 0, .radius_deg = SUN}};
     ct_propagator *p;
     if (ct_propagator_create(&o, &p) || ct_propagator_set_heights(p, h)) return -1;

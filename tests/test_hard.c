@@ -31,7 +31,7 @@ static ct_propagator *make(size_t n, double lambda, ct_propagator_kind kind, ct_
                            double sun, size_t rays, ct_workspace **ws)
 {
     ct_optics o = {.n = n, .tile = 1, .wavelength = lambda, .ior = 1.333, .kind = kind, .precision = prec,
-                   .effort = CT_FFT_ESTIMATE, .sun = {.radius_deg = sun}, .rays = rays};
+                   .effort = CT_FFT_ESTIMATE, .sun = {.radius_deg = sun}, .supersample = rays};
     ct_propagator *p = NULL;
     if (ct_propagator_create(&o, &p) || ct_workspace_create(p, ws) || ct_propagator_set_heights(p, h)) {
         printf("# make: %s\n", ct_last_error());

@@ -53,7 +53,7 @@ static void test_job(void)
     for (size_t i = 0; i < HUGE_COUNT; i++) {
         ct_job j;
         ct_plan p;
-        size_t *fields[] = {&j.surface.n, &j.depth_count, &j.frame_count, &j.rays};
+        size_t *fields[] = {&j.surface.n, &j.depth_count, &j.frame_count, &j.supersample};
         const char *words[] = {"65536", "1000000", "100000", "16"};
         const size_t limit[] = {CT_MAX_N, CT_MAX_DEPTHS, CT_MAX_FRAMES, CT_MAX_RAYS};
         for (size_t f = 0; f < 4; f++) {
@@ -109,7 +109,7 @@ static void test_objects(void)
         if (ct_filters_create(huge[i], CT_FLOAT, CT_FFT_ESTIMATE, &sun) == CT_OK || sun)
             ok = 0, snprintf(detail, sizeof detail, "filters %zu accepted", huge[i]);
         double depths[] = {0}, times[] = {0};
-        ct_table_info info = {.n = huge[i], .depth_count = 1, .depths = depths, .frame_count = 1, .times = times,
+        ct_table_info info = {.out_n = huge[i], .depth_count = 1, .depths = depths, .frame_count = 1, .times = times,
                               .tile = 1, .dx = 1.0 / 64};
         const char *paths[] = {"/tmp/caustab-limits.npy", "/tmp/caustab-limits.exr", "/tmp/caustab-limits.vdb",
                                "/tmp/caustab-limits.png", "/tmp/caustab-limits.df3"};
@@ -119,7 +119,7 @@ static void test_objects(void)
                 ok = 0, snprintf(detail, sizeof detail, "writer %s n = %zu accepted", paths[k], huge[i]);
             ct_writer_destroy(w);
         }
-        info.n = 64, info.depth_count = i + 1 < HUGE_COUNT ? huge[i] : (size_t)CT_MAX_DEPTHS + 1;
+        info.out_n = 64, info.depth_count = i + 1 < HUGE_COUNT ? huge[i] : (size_t)CT_MAX_DEPTHS + 1;
         ct_writer *w = NULL;
         if (ct_writer_open(paths[0], &info, 0, &w) != CT_ELIMIT || w)
             ok = 0, snprintf(detail, sizeof detail, "writer with %zu depths accepted", huge[i]);

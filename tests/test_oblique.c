@@ -132,7 +132,7 @@ static int grating_shift(void)
         double worst = 0, zs[] = {0.2, 0.6, 1.5};
         for (size_t d = 0; d < 3; d++) {
             ct_optics o = {.n = n, .tile = 1, .wavelength = lambda, .ior = ior, .kind = kinds[q].kind,
-                           .precision = CT_DOUBLE, .effort = CT_FFT_ESTIMATE, .rays = kinds[q].rays,
+                           .precision = CT_DOUBLE, .effort = CT_FFT_ESTIMATE, .supersample = kinds[q].rays,
                            .sun = {.elevation_deg = elevation}};
             if (intensity(&o, h, NULL, zs[d], out)) return 1;
             double z = zs[d], want = K * z * tan_t - atan2(cos(e) / sin(e) - tan_t, z * M * K);
@@ -212,7 +212,7 @@ static int translation(void)
         for (size_t q = 0; q < 2; q++)
             for (size_t d = 0; d < 3; d++) {
                 ct_optics o = {.n = n, .tile = 1, .wavelength = 0.5 / (double)n, .ior = 1.333, .kind = CT_PROP_BEAM,
-                               .rays = rays, .precision = CT_DOUBLE, .effort = CT_FFT_ESTIMATE, .sun = suns[q]};
+                               .supersample = rays, .precision = CT_DOUBLE, .effort = CT_FFT_ESTIMATE, .sun = suns[q]};
                 if (intensity(&o, h, NULL, depths[d], a) || intensity(&o, hr, NULL, depths[d], b)) return 1;
                 roll(a, n, di, dj, ar);
                 double top = 0, diff = 0;

@@ -420,7 +420,7 @@ static const struct option options[] = {
     OPT("--wavelength", OPT_CUSTOM, 0, "W", "moravec (2 dx), auto (default) or meters", .custom = opt_wavelength),
     OPT("--preset", OPT_CUSTOM, 0, "NAME", "stam96: asm, wavelength 2 dx, a point sun overhead; pool: 4 m tile, N 1024, 1 m/s breeze, speed 0.3; sea: 8 m tile, 3 m/s wind", .custom = opt_preset),
     OPT("--propagator", OPT_NAME, AT(job.propagator), "NAME", "beam (default: noise-free rays) | ray | asm (exact waves) | fresnel", .names = CT_NAMES_PROPAGATOR),
-    OPT("--rays", OPT_SIZE, AT(job.rays), "S", "ray: S x S rays per pixel; beam: S x S cells per pixel (default 1)", .lo = 1, .hi = CT_MAX_RAYS),
+    OPT("--rays", OPT_SIZE, AT(job.supersample), "S", "ray: S x S rays per pixel; beam: S x S cells per pixel (default 1)", .lo = 1, .hi = CT_MAX_RAYS),
     OPT("--sun-elevation", OPT_CUSTOM, 0, "DEG", "sun above the horizon, (0, 90] (default 90: overhead)", .custom = opt_sun_elevation),
     OPT("--sun-azimuth", OPT_REAL, AT(job.sun.azimuth_deg), "DEG", "direction toward the sun, from +x toward +y (default 0)", .min = -360, .max = 360),
     OPT("--sun-radius", OPT_CUSTOM, 0, "DEG", "sun's angular radius in air (default 0.2665: the sun; 0 = a point, a plane wave)", .custom = opt_sun_radius),
@@ -767,7 +767,7 @@ static int check_combinations(const struct cli *c)
                                "wavelength");
     if (c->job.channel_count > 1 && slice)
         return cli_usage_error("--channels rgb is for tables: a slice is mono");
-    if (c->job.rays && !geometric)
+    if (c->job.supersample && !geometric)
         return cli_usage_error("--rays is for --propagator ray and beam (%s is a wave)", ct_name(CT_NAMES_PROPAGATOR, kind));
     if (c->job.resume && !c->frames)  /* slices and plans too, which ct_job_run's check does not see */
         return cli_usage_error("--resume continues an animation (--frames F); a still is built whole");

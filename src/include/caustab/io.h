@@ -89,8 +89,9 @@ typedef enum ct_out_filter {
 
 /* Everything a file records about the table. Pointers are borrowed. */
 typedef struct ct_table_info {
-    size_t n;                  /* samples per side of the slices written */
-    size_t sim_n;              /* N of the simulation (> n when downsampled) */
+    size_t out_n;              /* samples per side of the slices written */
+    size_t grid_n;             /* N, the simulation's grid (> out_n when
+                                  downsampled; 0: out_n) */
     ct_out_filter out_filter;  /* how, when downsampled */
     size_t depth_count;
     const double *depths;      /* [m], depth_count values */
@@ -108,7 +109,8 @@ typedef struct ct_table_info {
     int section_axis;             /* a slice (caustab slice): 'x' or 'y' is the
                                   axis the line runs along; 0 for tables */
     double section_position;      /* [m] the other coordinate of the line */
-    size_t rays;               /* CT_PROP_RAY: rays per pixel side */
+    size_t supersample;        /* ray, beam: S, the S x S rays (ray) or cells
+                                  (beam) of a pixel; 0 for the waves */
     ct_sun sun;
     int fresnel;               /* the job's fresnel and irradiance */
     double irradiance;

@@ -44,7 +44,8 @@ typedef struct ct_job {
                                     loads and saves wisdom + "-N" (ct_wisdom_load),
                                     N the grid size, saving only what is new */
     ct_output_options options;   /* per-format options of the outputs */
-    size_t rays;                 /* CT_PROP_RAY: rays per pixel side (0 = 1) */
+    size_t supersample;          /* ray, beam: S x S rays (ray) or cells (beam) a
+                                    pixel (0 = 1); the CLI's --rays S */
     ct_sun sun;                  /* direction and disk */
     int fresnel;                 /* rays, beams: each carries its facet's Fresnel
                                     transmittance, relative to a flat surface's

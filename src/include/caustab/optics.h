@@ -26,7 +26,7 @@ typedef enum ct_propagator_kind {
 
 /* Whether a kind is geometric optics (ray, beam): it traces heights, has
  * no wavelength and no fields, and takes S x S rays or cells a pixel
- * (ct_optics.rays); 0 for the wave kinds and for unknown values. */
+ * (ct_optics.supersample); 0 for the wave kinds and for unknown values. */
 CT_API int ct_propagator_kind_geometric(ct_propagator_kind kind);
 
 /* The sun. Its light arrives along (-cos e cos a, -cos e sin a, sin e) in
@@ -144,7 +144,8 @@ typedef struct ct_optics {
     ct_propagator_kind kind;
     ct_precision precision;
     ct_fft_effort effort;
-    size_t rays;              /* CT_PROP_RAY: rays per pixel side (0 = 1) */
+    size_t supersample;       /* ray, beam: S x S rays (ray) or cells (beam) a
+                                 pixel (0 = 1) */
     ct_sun sun;               /* direction and disk (zero: a point overhead) */
     int fresnel;              /* rays, beams: weight each by its facet's Fresnel
                                  transmittance over a flat surface's */

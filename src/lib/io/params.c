@@ -127,12 +127,12 @@ static const char *layout(const ct_table_info *in)
 static const char *dtype(const ct_table_info *in) { return in->precision == CT_DOUBLE ? "<f8" : "<f4"; }
 static const char *program(const ct_table_info *in) { (void)in; return "caustab"; }
 static const char *version(const ct_table_info *in) { (void)in; return CT_VERSION; }
-static double simulation_n(const ct_table_info *in) { return (double)(in->sim_n ? in->sim_n : in->n); }
+static double simulation_n(const ct_table_info *in) { return (double)(in->grid_n ? in->grid_n : in->out_n); }
 static double elevation(const ct_table_info *in) { return ct_sun_elevation_deg(&in->sun); }
 
 /* When a parameter applies. */
 static int is_section(const ct_table_info *in) { return in->section_axis != 0; }
-static int downsampled(const ct_table_info *in) { return in->sim_n > in->n; }
+static int downsampled(const ct_table_info *in) { return in->grid_n > in->out_n; }
 static int has_surface(const ct_table_info *in) { return in->surface != NULL; }
 
 /* One parameter. Where it lives: a field at offset (get and text NULL),
@@ -163,7 +163,7 @@ static const struct ct_param params[] = {
     {"layout", "", CT_PARAM_TEXT, .text = layout},
     {"dtype", "", CT_PARAM_TEXT, .text = dtype, .ends_line = 1},
     {"line", "m", CT_PARAM_MEMBERS, .members = put_line, .applies = is_section, .ends_line = 1},
-    {"n", "", CT_PARAM_COUNT, AT(n)},
+    {"n", "", CT_PARAM_COUNT, AT(out_n)},
     {"simulation_n", "", CT_PARAM_COUNT, .get = simulation_n},
     {"tile", "m", CT_PARAM_REAL, AT(tile), .vdb = "tile", .exr = "tile"},
     {"dx", "m", CT_PARAM_REAL, AT(dx), .ends_line = 1, .vdb = "dx", .exr = "dx"},
@@ -176,7 +176,7 @@ static const struct ct_param params[] = {
     {"ior", "", CT_PARAM_REAL, AT(ior), .ends_line = 1, .vdb = "ior", .exr = "ior"},
     {"propagator", "", CT_PARAM_NAME, AT(propagator), .names = CT_NAMES_PROPAGATOR, .vdb = "propagator"},
     {"precision", "", CT_PARAM_NAME, AT(precision), .names = CT_NAMES_PRECISION},
-    {"rays", "", CT_PARAM_COUNT, AT(rays), .ends_line = 1},
+    {"rays", "", CT_PARAM_COUNT, AT(supersample), .ends_line = 1},
     {"elevation_deg", "deg", CT_PARAM_REAL, .get = elevation, .opens = "sun", .vdb = "sun_elevation_deg"},
     {"azimuth_deg", "deg", CT_PARAM_REAL, AT(sun.azimuth_deg), .vdb = "sun_azimuth_deg"},
     {"radius_deg", "deg", CT_PARAM_REAL, AT(sun.radius_deg), .closes = 1, .ends_line = 1, .vdb = "sun_radius_deg"},

@@ -33,7 +33,7 @@ static void make_prefix(const char *out_path, char *buf, size_t size)
 static void common(FILE *fp, const char *p, const char *stem, const ct_table_info *in)
 {
     fprintf(fp, "#declare %s_Stem = \"%s\"; // file names start with this\n", p, stem);
-    fprintf(fp, "#declare %s_N = %zu;\n#declare %s_Tile = %.9g;\n#declare %s_Dx = %.9g;\n", p, in->n, p, in->tile,
+    fprintf(fp, "#declare %s_N = %zu;\n#declare %s_Tile = %.9g;\n#declare %s_Dx = %.9g;\n", p, in->out_n, p, in->tile,
             p, in->dx);
     fprintf(fp, "#declare %s_Depth_Count = %zu;\n#declare %s_Depths = array[%zu] {", p, in->depth_count, p,
             in->depth_count);

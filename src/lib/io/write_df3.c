@@ -58,7 +58,7 @@ ct_status ct_df3_check(const char *path, const ct_table_info *info, int *bits)
 {
     *bits = info->options.df3_bits ? info->options.df3_bits : 16;
     if (*bits != 8 && *bits != 16) CT_FAIL(CT_EINVAL, "df3_bits %d (--df3-bits): accepted 8 or 16", *bits);
-    if (info->n > 65535 || info->depth_count > 65535)
+    if (info->out_n > 65535 || info->depth_count > 65535)
         CT_FAIL(CT_ELIMIT, "%s: df3 dimensions are 16-bit: N and the depth count must be <= 65535", path);
     double dz;
     return ct_info_uniform_dz(path, "df3", info, &dz);
@@ -74,7 +74,7 @@ static ct_status df3_open(const char *path, const ct_table_info *info, ct_filese
     s->path = path;
     s->files = files;
     s->bits = bits;
-    size_t nn = info->n * info->n;
+    size_t nn = info->out_n * info->out_n;
     s->slice = malloc(nn * sizeof *s->slice);
     s->out = malloc(nn * 2);
     s->scratch = open_scratch(path);
@@ -90,7 +90,7 @@ static ct_status df3_slice(void *state, size_t frame, size_t depth, const void *
 {
     (void)frame, (void)depth;
     struct df3 *s = state;
-    size_t nn = s->info->n * s->info->n;
+    size_t nn = s->info->out_n * s->info->out_n;
     ct_slice_luminance(s->info, slice, s->slice);
     for (size_t i = 0; i < nn; i++)
         if (s->slice[i] > s->max) s->max = s->slice[i];
@@ -107,7 +107,7 @@ static ct_status write_all(FILE *fp, const void *data, size_t bytes, const char 
 
 void ct_df3_header(const ct_table_info *in, unsigned char head[CT_DF3_HEADER])
 {
-    uint16_t dims[3] = {(uint16_t)in->n, (uint16_t)in->n, (uint16_t)in->depth_count};
+    uint16_t dims[3] = {(uint16_t)in->out_n, (uint16_t)in->out_n, (uint16_t)in->depth_count};
     for (int i = 0; i < 3; i++) head[2 * i] = (unsigned char)(dims[i] >> 8), head[2 * i + 1] = (unsigned char)dims[i];
 }
 
@@ -127,7 +127,7 @@ void ct_df3_quantize(const float *lum, size_t count, double max, int bits, unsig
 static ct_status write_frame(struct df3 *s, FILE *fp, const char *path)
 {
     const ct_table_info *in = s->info;
-    size_t nn = in->n * in->n, width = (size_t)s->bits / 8;
+    size_t nn = in->out_n * in->out_n, width = (size_t)s->bits / 8;
     unsigned char head[CT_DF3_HEADER];
     ct_df3_header(in, head);
     CT_TRY(write_all(fp, head, sizeof head, path));
@@ -176,7 +176,7 @@ static void df3_extra(FILE *fp, const char *p, const char *stem, void *user)
     fprintf(fp, "// df3 voxel value v in 0..1 is intensity v * %s_Scale; df3 x, y = tile x, y; df3 z = depth (down)\n"
                 "#declare %s_Scale = %.9g;\n#declare %s_Dims = <%zu, %zu, %zu>;\n#declare %s_Dz = %.9g;\n"
                 "#declare %s_Min = <%.9g, %.9g, %.9g>;\n#declare %s_Max = <%.9g, %.9g, %.9g>;\n#declare %s_Bits = %d;\n",
-            p, p, s->max, p, in->n, in->n, in->depth_count, p, dz, p, -in->dx / 2, -in->dx / 2, z0 - dz / 2,
+            p, p, s->max, p, in->out_n, in->out_n, in->depth_count, p, dz, p, -in->dx / 2, -in->dx / 2, z0 - dz / 2,
             p, in->tile - in->dx / 2, in->tile - in->dx / 2, z1 + dz / 2, p, s->bits);
     if (in->animated)
         fprintf(fp, "#macro %s_File(Frame) concat(%s_Stem, \".\", str(Frame + 1, -4, 0), \".df3\") #end\n", p, p);

@@ -90,7 +90,7 @@ static ct_status add_part(struct exr *s, size_t depth, double time)
     int idx;
     EXR_TRY(s, exr_add_part(s->ctxt, name, EXR_STORAGE_SCANLINE, &idx), "add_part");
     exr_compression_t compression = compression_of(&in->options);
-    EXR_TRY(s, exr_initialize_required_attr_simple(s->ctxt, idx, (int32_t)in->n, (int32_t)in->n, compression),
+    EXR_TRY(s, exr_initialize_required_attr_simple(s->ctxt, idx, (int32_t)in->out_n, (int32_t)in->out_n, compression),
             "header");
     exr_pixel_type_t type = in->options.exr_half ? EXR_PIXEL_HALF : EXR_PIXEL_FLOAT;
     for (size_t c = 0; c < ct_info_channels(in); c++)
@@ -234,7 +234,7 @@ static ct_status write_part(struct exr *s, int part, const float *data)
     const ct_table_info *in = s->info;
     const char *names[CT_MAX_CHANNELS] = {"Y"};
     for (size_t c = 0; in->channels && c < ct_info_channels(in); c++) names[c] = in->channels[c].name;
-    int32_t n = (int32_t)in->n;
+    int32_t n = (int32_t)in->out_n;
     return encode_rows(s->ctxt, part, n, n, data, s->cur, names, ct_info_channels(in));
 }
 
@@ -275,7 +275,7 @@ static void exr_destroy(void *state)
 
 static ct_status exr_open(const char *path, const ct_table_info *info, ct_fileset *files, void **state)
 {
-    if (info->n > 0x7fffffff / 4) CT_FAIL(CT_ELIMIT, "%s: N = %zu is too large for EXR", path, info->n);
+    if (info->out_n > 0x7fffffff / 4) CT_FAIL(CT_ELIMIT, "%s: N = %zu is too large for EXR", path, info->out_n);
     struct exr *s = calloc(1, sizeof *s);
     if (!s) CT_FAIL(CT_ENOMEM, "%s: out of memory", path);
     s->info = info;

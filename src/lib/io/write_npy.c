@@ -43,9 +43,9 @@ size_t ct_npy_table_header(const ct_table_info *in, unsigned char *buf, size_t s
     char shape[128], channels[32] = "";
     if (ct_info_channels(in) > 1) snprintf(channels, sizeof channels, ", %zu", ct_info_channels(in));
     if (in->animated)
-        snprintf(shape, sizeof shape, "(%zu, %zu, %zu, %zu%s)", in->frame_count, in->depth_count, in->n, in->n, channels);
+        snprintf(shape, sizeof shape, "(%zu, %zu, %zu, %zu%s)", in->frame_count, in->depth_count, in->out_n, in->out_n, channels);
     else
-        snprintf(shape, sizeof shape, "(%zu, %zu, %zu%s)", in->depth_count, in->n, in->n, channels);
+        snprintf(shape, sizeof shape, "(%zu, %zu, %zu%s)", in->depth_count, in->out_n, in->out_n, channels);
     return ct_npy_header_bytes(buf, size, in->precision == CT_DOUBLE ? 8 : 4, shape);
 }
 

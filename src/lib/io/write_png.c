@@ -325,7 +325,7 @@ float ct_percentile(float *v, size_t n, double pct)
 
 double ct_png_white(const ct_table_info *info, const void *slice, float *sorted)
 {
-    size_t count = info->n * info->n * ct_info_channels(info);
+    size_t count = info->out_n * info->out_n * ct_info_channels(info);
     for (size_t i = 0; i < count; i++) sorted[i] = (float)ct_slice_value(info, slice, i);
     double q = ct_percentile(sorted, count, ct_png_percentile(&info->options));
     return q > 0 ? q : 1.0;
@@ -335,7 +335,7 @@ double ct_png_white(const ct_table_info *info, const void *slice, float *sorted)
  * to [0, 1]; returns white. sorted is count floats of scratch. */
 static double tone_map(const ct_table_info *info, size_t depth, const void *slice, float *sorted, uint16_t *image)
 {
-    size_t count = info->n * info->n * ct_info_channels(info);
+    size_t count = info->out_n * info->out_n * ct_info_channels(info);
     const double *given = info->options.png_white;
     double white = given ? given[depth] : ct_png_white(info, slice, sorted);
     double gain = exp2(info->options.png_exposure) / white * 65535.0;
@@ -438,7 +438,7 @@ static void png_destroy(void *state)
 
 static ct_status png_open(const char *path, const ct_table_info *info, ct_fileset *files, void **state)
 {
-    if (info->n > 0x7fffffff / 2) CT_FAIL(CT_ELIMIT, "%s: N = %zu is too large for PNG", path, info->n);
+    if (info->out_n > 0x7fffffff / 2) CT_FAIL(CT_ELIMIT, "%s: N = %zu is too large for PNG", path, info->out_n);
     int bits = info->options.png_bits;
     if (bits && bits != 8 && bits != 16) CT_FAIL(CT_EINVAL, "png_bits %d (--png-bits): accepted 8 or 16", bits);
     struct pngw *s = calloc(1, sizeof *s);
@@ -447,7 +447,7 @@ static ct_status png_open(const char *path, const ct_table_info *info, ct_filese
     s->path = path;
     s->files = files;
     size_t c = ct_info_channels(info);
-    sheet_layout(&s->sheet, info->n, info->depth_count, c);
+    sheet_layout(&s->sheet, info->out_n, info->depth_count, c);
     if (wants_sheet(info)) s->sheet.pixels = calloc(s->sheet.width * s->sheet.height * c, sizeof *s->sheet.pixels);
     if (wants_sheet(info) && !s->sheet.pixels) {
         png_destroy(s);
@@ -461,7 +461,7 @@ static ct_status png_open(const char *path, const ct_table_info *info, ct_filese
 static ct_status png_encode_slice(const void *state, size_t frame, size_t depth, const void *slice, ct_blob *blob)
 {
     const struct pngw *s = state;
-    size_t n = s->info->n, c = ct_info_channels(s->info), count = n * n * c;
+    size_t n = s->info->out_n, c = ct_info_channels(s->info), count = n * n * c;
     size_t thumb_bytes = s->sheet.thumb * s->sheet.thumb * c * sizeof(uint16_t);
     /* scratch: the floats to select from, the pixels, the encoder's rows */
     size_t scratch = count * (sizeof(float) + sizeof(uint16_t)) + png_scratch_bytes(n, n, c, 1);

@@ -31,10 +31,10 @@ static ct_status line_npy(const char *tmp, const char *path, const ct_table_info
     FILE *fp = fopen(tmp, "wb");
     if (!fp) CT_FAIL(CT_EIO, "%s: cannot open", path);
     char shape[64];
-    snprintf(shape, sizeof shape, "(%zu, %zu)", in->depth_count, in->n);
+    snprintf(shape, sizeof shape, "(%zu, %zu)", in->depth_count, in->out_n);
     unsigned char head[320];
     size_t len = ct_npy_header_bytes(head, sizeof head, in->precision == CT_DOUBLE ? 8 : 4, shape);
-    size_t bytes = in->depth_count * in->n * (in->precision == CT_DOUBLE ? 8 : 4);
+    size_t bytes = in->depth_count * in->out_n * (in->precision == CT_DOUBLE ? 8 : 4);
     int ok = fwrite(head, 1, len, fp) == len && fwrite(data, 1, bytes, fp) == bytes;  /* little-endian hosts */
     ok = (fclose(fp) == 0) && ok;
     if (!ok) CT_FAIL(CT_EIO, "%s: write failed", path);
@@ -43,7 +43,7 @@ static ct_status line_npy(const char *tmp, const char *path, const ct_table_info
 
 static ct_status line_exr(const char *tmp, const char *path, const ct_table_info *in, const void *data)
 {
-    size_t count = in->depth_count * in->n;
+    size_t count = in->depth_count * in->out_n;
     float *f = malloc(count * sizeof *f);
     if (!f) CT_FAIL(CT_ENOMEM, "%s: out of memory", path);
     for (size_t i = 0; i < count; i++) f[i] = (float)value(in, data, i);
@@ -51,7 +51,7 @@ static ct_status line_exr(const char *tmp, const char *path, const ct_table_info
     double values[] = {in->section_position, in->tile, in->dx, in->depths[0], in->depths[in->depth_count - 1],
                        in->wavelength, in->ior};
     const char *y[] = {"Y"};
-    ct_status st = ct_exr_write_channels(tmp, path, in->n, in->depth_count, f, y, 1, names, values, 7);
+    ct_status st = ct_exr_write_channels(tmp, path, in->out_n, in->depth_count, f, y, 1, names, values, 7);
     free(f);
     return st;
 }
@@ -59,7 +59,7 @@ static ct_status line_exr(const char *tmp, const char *path, const ct_table_info
 
 static ct_status line_png(const char *tmp, const char *path, const ct_table_info *in, const void *data)
 {
-    size_t count = in->depth_count * in->n;
+    size_t count = in->depth_count * in->out_n;
     float *sorted = malloc(count * sizeof *sorted);
     uint16_t *px = malloc(count * sizeof *px);
     if (!sorted || !px) {
@@ -70,7 +70,7 @@ static ct_status line_png(const char *tmp, const char *path, const ct_table_info
     double white = ct_percentile(sorted, count, ct_png_percentile(&in->options));
     double gain = exp2(in->options.png_exposure) / (white > 0 ? white : 1.0) * 65535.0;
     for (size_t i = 0; i < count; i++) px[i] = (uint16_t)ct_round_even(fmin(65535.0, fmax(0.0, value(in, data, i) * gain)));
-    ct_status st = ct_png_write_gray16(tmp, path, px, in->n, in->depth_count);
+    ct_status st = ct_png_write_gray16(tmp, path, px, in->out_n, in->depth_count);
     free(sorted), free(px);
     return st;
 }

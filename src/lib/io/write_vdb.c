@@ -71,7 +71,7 @@ static ct_status add_metadata(struct vdb *s, size_t frame)
         else if (f[i].integer) VDB_TRY(s, ct_vdb_meta_int(s->grid, name, (long)f[i].whole, s->err, sizeof s->err));
         else VDB_TRY(s, ct_vdb_meta_double(s->grid, name, f[i].number, s->err, sizeof s->err));
     }
-    int ringing = in->sim_n > in->n && in->out_filter == CT_OUT_BAND;  /* the only way a table dips below 0 */
+    int ringing = in->grid_n > in->out_n && in->out_filter == CT_OUT_BAND;  /* the only way a table dips below 0 */
     const struct { const char *name, *value; } strings[] = {
         {"depth_axis", in->options.vdb_up == CT_VDB_Z_UP ? "+z up: world z = -depth below the mean water level [m] (z-up worlds); "
                                                    "index k is the (K-1-k)-th depth, the deepest first"
@@ -102,7 +102,7 @@ static void vdb_destroy(void *state)
 
 static ct_status vdb_open(const char *path, const ct_table_info *info, ct_fileset *files, void **state)
 {
-    if (info->n > 0x7fffffff || info->depth_count > 0x7fffffff)
+    if (info->out_n > 0x7fffffff || info->depth_count > 0x7fffffff)
         CT_FAIL(CT_ELIMIT, "%s: too large for OpenVDB coordinates", path);
     char why[4608];
     if (ct_vdb_available(why, sizeof why) != 0) CT_FAIL(CT_ELIMIT, "%s: cannot write .vdb: %s", path, why);
@@ -112,7 +112,7 @@ static ct_status vdb_open(const char *path, const ct_table_info *info, ct_filese
     s->path = path;
     s->files = files;
     ct_status st = ct_info_uniform_dz(path, "vdb", info, &s->dz);
-    size_t nn = info->n * info->n, c = ct_info_channels(info);
+    size_t nn = info->out_n * info->out_n, c = ct_info_channels(info);
     if (st == CT_OK && !(s->buf = malloc(nn * sizeof *s->buf))) st = ct_fail(CT_ENOMEM, "%s: out of memory", path);
     if (st == CT_OK && c > 1 && !(s->rgb = malloc(nn * c * sizeof *s->rgb)))
         st = ct_fail(CT_ENOMEM, "%s: out of memory", path);
@@ -145,11 +145,11 @@ static ct_status vdb_slice(void *state, size_t frame, size_t depth, const void *
     struct vdb *s = state;
     const ct_table_info *in = s->info;
     if (depth == 0)
-        VDB_TRY(s, ct_vdb_create(&s->grid, in->n, in->n, in->depth_count, in->dx, s->dz, in->depths[0],
+        VDB_TRY(s, ct_vdb_create(&s->grid, in->out_n, in->out_n, in->depth_count, in->dx, s->dz, in->depths[0],
                                  s->rgb != NULL, in->options.vdb_tolerance, in->options.vdb_up == CT_VDB_Z_UP,
                                  (int)in->threads, s->err, sizeof s->err));
     ct_slice_luminance(in, slice, s->buf);
-    for (size_t i = 0; s->rgb && i < in->n * in->n * ct_info_channels(in); i++)
+    for (size_t i = 0; s->rgb && i < in->out_n * in->out_n * ct_info_channels(in); i++)
         s->rgb[i] = (float)ct_slice_value(in, slice, i);
     VDB_TRY(s, ct_vdb_add_slice(s->grid, depth, s->buf, s->rgb, s->err, sizeof s->err));
     /* an animation's frame is written (and committed) whole; a still's at

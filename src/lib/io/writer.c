@@ -41,7 +41,7 @@ struct ct_writer {
 void ct_slice_luminance(const ct_table_info *info, const void *slice, float *out)
 {
     static const double weights[3] = {CT_LUMINANCE_R, CT_LUMINANCE_G, CT_LUMINANCE_B};
-    size_t nn = info->n * info->n, c = ct_info_channels(info);
+    size_t nn = info->out_n * info->out_n, c = ct_info_channels(info);
     if (c == 1) {
         for (size_t i = 0; i < nn; i++) out[i] = (float)ct_slice_value(info, slice, i);
         return;
@@ -178,12 +178,12 @@ ct_status ct_check_output_options(const ct_output_options *op)
 static ct_status check_info(const ct_table_info *info)
 {
     CT_TRY(ct_check_output_options(&info->options));
-    if (info->n < 1 || info->depth_count < 1 || info->frame_count < 1)
+    if (info->out_n < 1 || info->depth_count < 1 || info->frame_count < 1)
         CT_FAIL(CT_EINVAL, "table %zu x %zu, %zu depths, %zu frames: all must be >= 1",
-                info->n, info->n, info->depth_count, info->frame_count);
-    if (info->n > CT_MAX_N || info->depth_count > CT_MAX_DEPTHS || info->frame_count > CT_MAX_FRAMES)
+                info->out_n, info->out_n, info->depth_count, info->frame_count);
+    if (info->out_n > CT_MAX_N || info->depth_count > CT_MAX_DEPTHS || info->frame_count > CT_MAX_FRAMES)
         CT_FAIL(CT_ELIMIT, "table %zu x %zu, %zu depths, %zu frames: accepted up to %d x %d, %d depths, %d frames",
-                info->n, info->n, info->depth_count, info->frame_count, CT_MAX_N, CT_MAX_N, CT_MAX_DEPTHS,
+                info->out_n, info->out_n, info->depth_count, info->frame_count, CT_MAX_N, CT_MAX_N, CT_MAX_DEPTHS,
                 CT_MAX_FRAMES);
     if (!info->depths || !info->times) CT_FAIL(CT_EINVAL, "table info without depths or times");
     return CT_OK;

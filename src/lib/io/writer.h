@@ -112,7 +112,7 @@ static inline size_t ct_info_channels(const ct_table_info *info)
 /* Bytes of one slice of the table's precision, every channel. */
 static inline size_t ct_info_slice_bytes(const ct_table_info *info)
 {
-    return ct_info_channels(info) * info->n * info->n * (info->precision == CT_DOUBLE ? sizeof(double) : sizeof(float));
+    return ct_info_channels(info) * info->out_n * info->out_n * (info->precision == CT_DOUBLE ? sizeof(double) : sizeof(float));
 }
 
 /* v rounded to the nearest integer, ties to even, for 0 <= v < 2^51:

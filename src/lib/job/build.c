@@ -170,7 +170,7 @@ static ct_status check_limits(const ct_job *j)
         {"N (samples per side)", j->surface.n, 4, CT_MAX_N},
         {"the depth count", j->depth_count, 1, CT_MAX_DEPTHS},
         {"the frame count", j->frame_count, 1, CT_MAX_FRAMES},
-        {"rays per pixel side", j->rays, 0, CT_MAX_RAYS},
+        {"rays per pixel side", j->supersample, 0, CT_MAX_RAYS},
         {"the thread count", (size_t)(j->threads > 0 ? j->threads : 0), 1, CT_MAX_THREADS},
     };
     for (size_t i = 0; i < sizeof limits / sizeof limits[0]; i++)
@@ -416,7 +416,7 @@ static ct_status prepare(struct run *r)
     for (size_t c = 0; c < r->channels; c++) {
         ct_optics o = {.n = n, .tile = j->surface.tile, .wavelength = r->res->wavelength,
                        .ior = channel_ior(j, c), .kind = j->propagator, .precision = j->precision,
-                       .effort = j->effort, .rays = j->rays, .sun = j->sun, .fresnel = j->fresnel};
+                       .effort = j->effort, .supersample = j->supersample, .sun = j->sun, .fresnel = j->fresnel};
         CT_TRY(ct_propagator_create(&o, &r->props[c]));
         CT_TRY(ct_propagator_set_heights(r->props[c], r->h));
     }
@@ -579,7 +579,7 @@ static ct_status sequence_exposure(struct run *r, const ct_table_info *info, dou
     if (!ct_job_png_exposure_pass(j)) return CT_OK;
     struct exposure x = {.r = r, .info = *info};
     x.white = malloc(j->depth_count * sizeof *x.white);
-    x.sorted = malloc(info->n * info->n * r->channels * sizeof *x.sorted);
+    x.sorted = malloc(info->out_n * info->out_n * r->channels * sizeof *x.sorted);
     ct_status st = x.white && x.sorted ? CT_OK : ct_fail(CT_ENOMEM, "PNG exposure: out of memory");
     /* the propagators hold frame 1's heights (prepare); its time is not
      * the slices' (the summary's ms/slice counts the slices written) */
@@ -739,10 +739,10 @@ static ct_status start_encoder(struct run *r, const ct_table_info *info)
 static ct_status prepare_delivery(struct run *r, const ct_table_info *info)
 {
     const ct_job *j = r->job;
-    if (info->n != j->surface.n) {
-        CT_TRY(ct_resampler_create(j->surface.n, info->n, j->out_filter, j->precision, &r->resampler));
+    if (info->out_n != j->surface.n) {
+        CT_TRY(ct_resampler_create(j->surface.n, info->out_n, j->out_filter, j->precision, &r->resampler));
         size_t nn = j->surface.n * j->surface.n;
-        if (!(r->small = malloc(r->channels * info->n * info->n * sizeof(double)))) CT_FAIL(CT_ENOMEM, "slice: out of memory");
+        if (!(r->small = malloc(r->channels * info->out_n * info->out_n * sizeof(double)))) CT_FAIL(CT_ENOMEM, "slice: out of memory");
         if (r->channels > 1 && (!(r->plane[0] = malloc(nn * sizeof(double))) || !(r->plane[1] = malloc(nn * sizeof(double)))))
             CT_FAIL(CT_ENOMEM, "slice: out of memory");
     }
@@ -850,12 +850,12 @@ ct_table_info ct_job_table_info(const ct_job *job, const ct_job_result *res)
 {
     size_t n = job->out_size ? job->out_size : job->surface.n;
     return (ct_table_info){
-        .n = n, .sim_n = job->surface.n, .out_filter = job->out_filter, .depth_count = job->depth_count, .depths = job->depths,
+        .out_n = n, .grid_n = job->surface.n, .out_filter = job->out_filter, .depth_count = job->depth_count, .depths = job->depths,
         .frame_count = job->frame_count, .animated = job->animated, .times = job->times,
         .tile = job->surface.tile, .dx = job->surface.tile / (double)n, .wavelength = res->wavelength,
         .ior = job->ior, .precision = job->precision, .propagator = job->propagator,
         .wavelength_rule = job->wavelength_rule, .surface = &job->surface, .heightmap = job->heightmap_path,
-        .options = job->options, .rays = ct_propagator_kind_geometric(job->propagator) ? (job->rays ? job->rays : 1) : 0,
+        .options = job->options, .supersample = ct_propagator_kind_geometric(job->propagator) ? (job->supersample ? job->supersample : 1) : 0,
         .sun = job->sun, .fresnel = job->fresnel, .irradiance = job->irradiance, .channel_count = channel_count(job), .channels = job->channel_count > 1 ? job->channels : NULL,
         .frame_begin = job->frame_begin, .frame_end = job->frame_end,
         .threads = job->threads > 0 ? (size_t)job->threads : 0,

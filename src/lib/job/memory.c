@@ -39,7 +39,7 @@ struct ct_method_size_out ct_job_method_size(const ct_job *j)
 {
     struct ct_method_size_in in = {
         .n = (double)j->surface.n, .value = j->precision == CT_DOUBLE ? 8 : 4,
-        .cells = j->rays ? (double)j->rays : 1, .oblique = ct_sun_zenith_deg(&j->sun) > 0,
+        .supersample = j->supersample ? (double)j->supersample : 1, .oblique = ct_sun_zenith_deg(&j->sun) > 0,
     };
     struct ct_method_size_out out = {0};
     const struct ct_method *m = ct_method_of(j->propagator);

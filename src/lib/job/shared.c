@@ -125,7 +125,7 @@ static char *df3_tmp(const char *path, const ct_table_info *info, size_t frame, 
 static size_t df3_slice_bytes(const ct_table_info *info)
 {
     int bits = info->options.df3_bits == 8 ? 8 : 16;
-    return info->n * info->n * (size_t)bits / 8;
+    return info->out_n * info->out_n * (size_t)bits / 8;
 }
 
 ct_status ct_df3_shared_create(const ct_job *job, const char *path, const char *token)
@@ -177,7 +177,7 @@ size_t ct_df3_voxel_bytes(const ct_job *job)
 ct_status ct_df3_peak(const ct_job *job, const void *slice, double *peak)
 {
     ct_table_info info = info_of(job);
-    size_t nn = info.n * info.n;
+    size_t nn = info.out_n * info.out_n;
     float *lum = malloc(nn * sizeof *lum);
     if (!lum) CT_FAIL(CT_ENOMEM, "df3: out of memory");
     ct_slice_luminance(&info, slice, lum);
@@ -192,7 +192,7 @@ ct_status ct_df3_peak(const ct_job *job, const void *slice, double *peak)
 ct_status ct_df3_voxels(const ct_job *job, const void *slice, double peak, void *out)
 {
     ct_table_info info = info_of(job);
-    size_t nn = info.n * info.n;
+    size_t nn = info.out_n * info.out_n;
     float *lum = malloc(nn * sizeof *lum);
     if (!lum) CT_FAIL(CT_ENOMEM, "df3: out of memory");
     ct_slice_luminance(&info, slice, lum);

@@ -927,7 +927,7 @@ static ct_status beams_method_create(const ct_optics *o, const ct_refraction *li
     m->light = *light;
     m->tile = o->tile;
     m->precision = o->precision;
-    ct_status st = ct_beams_create(o->n, o->rays ? o->rays : 1, &m->beams);
+    ct_status st = ct_beams_create(o->n, o->supersample ? o->supersample : 1, &m->beams);
     if (st != CT_OK) {
         beams_method_destroy(m);
         return st;
@@ -990,7 +990,7 @@ static ct_status beams_method_transposed(const void *state, void **out)
  * calibration transforms a slice (make bench). */
 static void beams_method_size(const struct ct_method_size_in *in, struct ct_method_size_out *out)
 {
-    double n = in->n, nn = n * n, s = in->cells;
+    double n = in->n, nn = n * n, s = in->supersample;
     double margin = n <= CT_MAX_N ? (double)ct_beam_margin((size_t)n) : CT_BEAM_MARGIN;
     *out = (struct ct_method_size_out){
         .scratch = 8 * n * (n + 2.0 * margin) + 76 * n * s + 30000,

@@ -21,7 +21,7 @@
 struct ct_method_size_in {
     double n;            /* N */
     double value;        /* bytes of a value: 4 (float) or 8 (double) */
-    double cells;        /* S: S x S rays or cells a pixel (1 for waves) */
+    double supersample;  /* S: S x S rays or cells a pixel (1 for waves) */
     int oblique;         /* the sun not overhead */
 };
 /* ... and what they answer (memory.c, plan.c). */
@@ -37,7 +37,7 @@ struct ct_method_size_out {
 /* Its name is the kind's in ct_name(CT_NAMES_PROPAGATOR) (names.c). */
 struct ct_method {
     /* Traces heights: no wavelength, no fields, S x S rays or cells a
-     * pixel (ct_optics.rays). */
+     * pixel (ct_optics.supersample). */
     int geometric;
     /* Its state for these optics (checked by propagate.c: n, tile,
      * wavelength, ior, sun, kind, precision, effort); light is the sun's

@@ -134,7 +134,7 @@ static ct_status rays_method_create(const ct_optics *o, const ct_refraction *lig
     if (!m) CT_FAIL(CT_ENOMEM, "rays: out of memory");
     m->light = *light;
     m->precision = o->precision;
-    ct_status st = ct_rays_create(o->n, o->rays ? o->rays : 1, o->tile, &m->rays);
+    ct_status st = ct_rays_create(o->n, o->supersample ? o->supersample : 1, o->tile, &m->rays);
     if (st != CT_OK) {
         rays_method_destroy(m);
         return st;
@@ -160,7 +160,7 @@ static void rays_method_intensity(const void *state, double z, void *scratch, vo
  * pixel (make bench). */
 static void rays_method_size(const struct ct_method_size_in *in, struct ct_method_size_out *out)
 {
-    double nn = in->n * in->n, s = in->cells;
+    double nn = in->n * in->n, s = in->supersample;
     *out = (struct ct_method_size_out){.traced = 40.0 * nn * s * s + 3 * 8 * nn * s * s, .slice_cost = 3.0 * s * s};
 }
 
