@@ -28,7 +28,8 @@ PYTHON  ?= /usr/bin/python3
 B        = build
 
 # The library: src/lib/<stage>/*.c, the pipeline's stages from the bottom
-# (core, read, surface, screen, propagate, filter, stack, io, vdb, tools, job);
+# (core, read, surface, screen, filter, propagate, stack, vdb, io, tools, job;
+# each includes only from those before it: scripts/check_layers.sh);
 # the program: src/cli/.
 LIB_SRC  = $(wildcard src/lib/*/*.c)
 LIB_OBJ  = $(LIB_SRC:src/%.c=$(B)/obj/%.o)

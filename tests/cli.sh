@@ -277,7 +277,7 @@ done
 expect 2 '--size.*4 \.\. 65536' "size past the limit" -- --size 65537 -o "$O"
 expect 2 '--depths.*1 \.\. 1000000' "depth count past the limit" -- --depths 0:1:1000001 -o "$O"
 expect 2 '--frames.*1 \.\. 100000' "frame count past the limit" -- --loop 1 --frames 100001 -o "$O"
-expect 2 'needs about .* GiB.*--max-memory' "a terabyte table is refused by the memory budget" -- --size 65536 \
+expect 2 '--max-memory: this build needs about .* GiB.*raise max_memory' "a terabyte table is refused by the memory budget" -- --size 65536 \
   --depths 0:1:1000000 -o "$T/out/t.vdb"
 expect 2 '--max-memory.*accepted: bytes' "max-memory garbage" -- --max-memory 12Q -o "$O"
 
@@ -328,3 +328,7 @@ if command -v man >/dev/null; then
 else
   skip "the man page covers every option" "needs man (apt-get install man-db)"
 fi
+
+# the library's stages include only from those below them (scripts/check_layers.sh)
+bash "$root/scripts/check_layers.sh" > "$T/layers" 2>&1 && pass "the library's stages include only downward ($(tail -1 "$T/layers"))" \
+  || fail "the library's stages include only downward" "$(head -3 "$T/layers")"

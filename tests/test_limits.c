@@ -76,7 +76,7 @@ static void test_job(void)
     j.surface.n = CT_MAX_N;
     j.depth_count = 1;
     j.out_size = SIZE_MAX;
-    CHECK(refused(ct_job_run(&j, NULL, NULL), "--out-size"), "out_size SIZE_MAX refused", "%s", ct_last_error());
+    CHECK(refused(ct_job_run(&j, NULL, NULL), "out_size") && ct_last_error_field() == CT_FIELD_OUT_SIZE, "out_size SIZE_MAX refused, the field named", "%s", ct_last_error());
 }
 
 static void test_objects(void)
@@ -176,9 +176,31 @@ static void test_version(void)
           CT_VERSION, ct_version_number(), CT_VERSION_NUMBER);
 }
 
+/* A failure about one field says which (ct_last_error_field), and its
+ * message names it as ct_field_name spells it; another failure after it
+ * names none. */
+static void test_error_field(void)
+{
+    ct_job j;
+    ct_job_default(&j);
+    double depth = 0.5, t = 0;
+    const char *out = "/tmp/caustab-limits-field.npy";
+    j.surface.n = 32, j.depths = &depth, j.depth_count = 1, j.times = &t, j.frame_count = 1;
+    j.outputs = &out, j.output_count = 1, j.out_size = 64;
+    ct_status st = ct_job_run(&j, NULL, NULL);
+    int ok = st == CT_EINVAL && ct_last_error_field() == CT_FIELD_OUT_SIZE &&
+             !strncmp(ct_last_error(), ct_field_name(CT_FIELD_OUT_SIZE), strlen("out_size"));
+    ct_fail(CT_EINVAL, "another");
+    ok = ok && ct_last_error_field() == CT_FIELD_NONE && !strcmp(ct_field_name(CT_FIELD_NONE), "") &&
+         !strcmp(ct_field_name((ct_field)999), "");
+    CHECK(ok, "errors name the field they are about (out_size 64 > N = 32: CT_FIELD_OUT_SIZE), others none", "%d %s",
+          (int)ct_last_error_field(), ct_last_error());
+}
+
 int main(void)
 {
     test_version();
+    test_error_field();
     test_shortest();
     test_output_options();
     test_mul_size();

@@ -116,7 +116,8 @@ def test_ranges(ref):
               "--resume over the ranges keeps all 8 and merges their lists into one", (r.stderr, lists))
         worst, _ = same_as(ref, d)
         check(worst <= 1e-6, "the farmed animation equals an uninterrupted build", worst)
-        for args, word in ((["--frame-range", "1:9"], "past the frame count 8 (--frames)"), (["--frame-range", "3:2"], "FIRST"),
+        for args, word in ((["--frame-range", "1:9"], "--frame-range: frame range 1:9: LAST is past the frame count 8"),
+                           (["--frame-range", "3:2"], "FIRST"),
                            (["--frame-range", "1:2", "-o", os.path.join(d, "t.npy")], "one file")):
             r = subprocess.run([CT, "build", *JOB, *args, "-o", os.path.join(d, "b.vdb")],
                                capture_output=True, text=True)

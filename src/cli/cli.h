@@ -81,6 +81,12 @@ struct cli_flag_set {
  * --options-reference md|man prints them. */
 void cli_print_reference(FILE *fp, int roff, const struct cli_flag_set *sets, size_t set_count);
 
+/* The flag that sets a library field (the option table's), or NULL. */
+const char *cli_flag_of(ct_field field);
+/* The library's last error as the program says it: its flag first when it
+ * is about one ("--out-size: out_size 3: accepted 4 .. N = 512"). */
+const char *cli_library_error(void);
+
 /* The exit status of a library status: 0 ok, 1 I/O or system, 2 bad input. */
 int cli_exit_code(ct_status st);
 

@@ -82,6 +82,7 @@ struct option {
     unsigned surfaces;        /* the surfaces it shapes (1 << ct_surface_kind); 0 = all */
     const char *refusal;      /* why a command that does not take it refuses it */
     const char *format;       /* the outputs it shapes (".exr"); NULL = all */
+    ct_field field;           /* the library's field it sets, which its errors name */
 };
 
 static int takes(const struct option *o, enum cli_mode mode) { return !o->commands || (o->commands & (1u << mode)); }
@@ -386,20 +387,20 @@ static int opt_frame_range(struct cli *c, const struct option *o, const char *ar
     {.name = n, .type = t, .offset = off, .metavar = meta, .help = text, __VA_ARGS__}
 static const struct option options[] = {
     OPT("-o", OPT_CUSTOM, 0, "PATH", "output file, repeatable; the extension picks the format", .custom = opt_output),
-    OPT("--size", OPT_CUSTOM, AT(job.surface.n), "N", "samples per tile side (default 512)", .lo = 4, .hi = CT_MAX_N, .custom = opt_size),
-    OPT("--out-size", OPT_SIZE, AT(job.out_size), "M", "outputs M x M: each slice downsampled (see --out-filter)", .lo = 4, .hi = CT_MAX_N, .commands = FOR_BUILD | FOR_PLAN, .refusal = "a slice keeps the simulation's N samples"),
-    OPT("--out-filter", OPT_NAME, AT(job.out_filter), "NAME", "--out-size by area (default: each pixel the mean over its square, never below 0) | band (the modes the M grid holds: rings below 0 beside foci)", .names = CT_NAMES_OUT_FILTER, .commands = FOR_BUILD | FOR_PLAN),
+    OPT("--size", OPT_CUSTOM, AT(job.surface.n), "N", "samples per tile side (default 512)", .lo = 4, .hi = CT_MAX_N, .custom = opt_size, .field = CT_FIELD_GRID_N),
+    OPT("--out-size", OPT_SIZE, AT(job.out_size), "M", "outputs M x M: each slice downsampled (see --out-filter)", .lo = 4, .hi = CT_MAX_N, .commands = FOR_BUILD | FOR_PLAN, .refusal = "a slice keeps the simulation's N samples", .field = CT_FIELD_OUT_SIZE),
+    OPT("--out-filter", OPT_NAME, AT(job.out_filter), "NAME", "--out-size by area (default: each pixel the mean over its square, never below 0) | band (the modes the M grid holds: rings below 0 beside foci)", .names = CT_NAMES_OUT_FILTER, .commands = FOR_BUILD | FOR_PLAN, .field = CT_FIELD_OUT_FILTER),
     OPT("--tile", OPT_POSITIVE, AT(job.surface.tile), "L", "tile side in meters (default 1)", .max = 1e5),
-    OPT("--depths", OPT_CUSTOM, 0, "SPEC", "Z0:Z1:COUNT, geom:Z0:Z1:COUNT or Z1,Z2,... [m] (default 0:2:41)", .custom = opt_depths),
+    OPT("--depths", OPT_CUSTOM, 0, "SPEC", "Z0:Z1:COUNT, geom:Z0:Z1:COUNT or Z1,Z2,... [m] (default 0:2:41)", .custom = opt_depths, .field = CT_FIELD_DEPTHS),
     OPT("--depth", OPT_CUSTOM, 0, "Z", "a single depth in meters", .custom = opt_depths),
     OPT("--surface", OPT_NAME, AT(job.surface.kind), "KIND", "ocean|sine|bump|step (default ocean)", .names = CT_NAMES_SURFACE),
     OPT("--heightmap", OPT_CUSTOM, 0, "PATH", "heights from .npy or .exr (meters) or gray PNG; sets N", .custom = opt_heightmap),
     OPT("--height-scale", OPT_POSITIVE, AT(height_scale), "M", "meters at full PNG white (PNG heightmaps)", .surfaces = HEIGHTMAP),
     OPT("--amplitude", OPT_REAL, AT(job.surface.amplitude), "A", "sine/bump/step amplitude in meters (default 0.002)", .min = -1, .max = 1, .surfaces = SINE | BUMP | STEP),
-    OPT("--sine-period", OPT_POSITIVE, AT(job.surface.sine_period), "P", "sine period in meters, dividing the tile (default 0.1)", .surfaces = SINE),
+    OPT("--sine-period", OPT_POSITIVE, AT(job.surface.sine_period), "P", "sine period in meters, dividing the tile (default 0.1)", .surfaces = SINE, .field = CT_FIELD_SINE_PERIOD),
     OPT("--sine-dims", OPT_INT, AT(job.surface.sine_dims), "1|2", "sine along x (1) or x and y (2)", .lo = 1, .hi = 2, .surfaces = SINE),
     OPT("--radius", OPT_POSITIVE, AT(job.surface.radius), "R", "bump radius in meters (default 0.05)", .surfaces = BUMP),
-    OPT("--wind", OPT_POSITIVE, AT(job.surface.wind), "V", "ocean wind speed in m/s (default 2)", .max = 100, .surfaces = OCEAN),
+    OPT("--wind", OPT_POSITIVE, AT(job.surface.wind), "V", "ocean wind speed in m/s (default 2)", .max = 100, .surfaces = OCEAN, .field = CT_FIELD_WIND),
     OPT("--direction", OPT_REAL, AT(job.surface.direction_deg), "DEG", "wind direction from +x (default 30)", .min = -360, .max = 360, .surfaces = OCEAN),
     OPT("--rms-height", OPT_CUSTOM, 0, "H", "normalize the ocean to this rms height in meters", .custom = opt_rms, .surfaces = OCEAN),
     OPT("--rms-slope", OPT_CUSTOM, 0, "S", "normalize the ocean to this rms slope (default 0.08)", .custom = opt_rms, .surfaces = OCEAN),
@@ -410,9 +411,9 @@ static const struct option options[] = {
     OPT("--time", OPT_REAL, AT(time0), "T", "time of the (first) frame in seconds (default 0)", .min = -1e9, .max = 1e9),
     OPT("--speed", OPT_POSITIVE, AT(job.surface.speed), "S", "ocean time scale: waves move at S x real speed (default 1)", .max = 1e3, .surfaces = OCEAN),
     OPT("--loop", OPT_POSITIVE, AT(job.surface.loop), "T", "loop period in seconds: h(t + T) = h(t)", .max = 1e6, .surfaces = OCEAN, .commands = FOR_BUILD | FOR_PLAN, .refusal = "a slice is one frame (use --time T)"),
-    OPT("--frames", OPT_SIZE, AT(frames), "F", "F frames over one loop (needs --loop)", .lo = 1, .hi = CLI_MAX_FRAMES, .commands = FOR_BUILD | FOR_PLAN, .refusal = "a slice is one frame (use --time T)"),
-    OPT("--resume", OPT_FLAG, AT(job.resume), NULL, "animations: keep the frames already complete (checked), build the rest", .commands = FOR_BUILD | FOR_PLAN, .refusal = "a slice is one frame (use --time T)"),
-    OPT("--frame-range", OPT_CUSTOM, 0, "A:B", "animations: build only frames A..B (from 1) of --frames; per-frame formats", .custom = opt_frame_range, .commands = FOR_BUILD | FOR_PLAN, .refusal = "a slice is one frame (use --time T)"),
+    OPT("--frames", OPT_SIZE, AT(frames), "F", "F frames over one loop (needs --loop)", .lo = 1, .hi = CLI_MAX_FRAMES, .commands = FOR_BUILD | FOR_PLAN, .refusal = "a slice is one frame (use --time T)", .field = CT_FIELD_FRAMES),
+    OPT("--resume", OPT_FLAG, AT(job.resume), NULL, "animations: keep the frames already complete (checked), build the rest", .commands = FOR_BUILD | FOR_PLAN, .refusal = "a slice is one frame (use --time T)", .field = CT_FIELD_RESUME),
+    OPT("--frame-range", OPT_CUSTOM, 0, "A:B", "animations: build only frames A..B (from 1) of --frames; per-frame formats", .custom = opt_frame_range, .commands = FOR_BUILD | FOR_PLAN, .refusal = "a slice is one frame (use --time T)", .field = CT_FIELD_FRAME_RANGE),
     OPT("--ior", OPT_CUSTOM, 0, "n", "refractive index of water (default 1.333)", .custom = opt_ior),
     OPT("--fresnel", OPT_FLAG, AT(job.fresnel), NULL, "ray, beam: weight each by its facet's Fresnel transmittance"),
     OPT("--irradiance", OPT_POSITIVE, AT(job.irradiance), "E", "absolute units: E (the sun's, facing it) x sin(elevation) x T(flat)", .max = 1e9),
@@ -420,7 +421,7 @@ static const struct option options[] = {
     OPT("--wavelength", OPT_CUSTOM, 0, "W", "moravec (2 dx), auto (default) or meters", .custom = opt_wavelength),
     OPT("--preset", OPT_CUSTOM, 0, "NAME", "stam96: asm, wavelength 2 dx, a point sun overhead; pool: 4 m tile, N 1024, 1 m/s breeze, speed 0.3; sea: 8 m tile, 3 m/s wind", .custom = opt_preset),
     OPT("--propagator", OPT_NAME, AT(job.propagator), "NAME", "beam (default: noise-free rays) | ray | asm (exact waves) | fresnel", .names = CT_NAMES_PROPAGATOR),
-    OPT("--rays", OPT_SIZE, AT(job.supersample), "S", "ray: S x S rays per pixel; beam: S x S cells per pixel (default 1)", .lo = 1, .hi = CT_MAX_RAYS),
+    OPT("--rays", OPT_SIZE, AT(job.supersample), "S", "ray: S x S rays per pixel; beam: S x S cells per pixel (default 1)", .lo = 1, .hi = CT_MAX_RAYS, .field = CT_FIELD_SUPERSAMPLE),
     OPT("--sun-elevation", OPT_CUSTOM, 0, "DEG", "sun above the horizon, (0, 90] (default 90: overhead)", .custom = opt_sun_elevation),
     OPT("--sun-azimuth", OPT_REAL, AT(job.sun.azimuth_deg), "DEG", "direction toward the sun, from +x toward +y (default 0)", .min = -360, .max = 360),
     OPT("--sun-radius", OPT_CUSTOM, 0, "DEG", "sun's angular radius in air (default 0.2665: the sun; 0 = a point, a plane wave)", .custom = opt_sun_radius),
@@ -433,10 +434,10 @@ static const struct option options[] = {
     OPT("--exr-half", OPT_FLAG, AT(job.options.exr_half), NULL, "EXR slices in HALF instead of FLOAT", .format = ".exr"),
     OPT("--exr-compression", OPT_NAME, AT(job.options.exr_compression), "NAME", "EXR: auto (default: none for FLOAT, which zlib shrinks by ~2%; zip for HALF) | none | zip | piz", .names = CT_NAMES_EXR_COMPRESSION, .format = ".exr"),
     OPT("--exr-multipart", OPT_FLAG, AT(job.options.exr_multipart), NULL, "one EXR per frame, one part per depth", .format = ".exr"),
-    OPT("--df3-bits", OPT_INT, AT(job.options.df3_bits), "8|16", "POV-Ray df3 voxel width (default 16)", .lo = 8, .hi = 16, .format = ".df3"),
+    OPT("--df3-bits", OPT_INT, AT(job.options.df3_bits), "8|16", "POV-Ray df3 voxel width (default 16)", .lo = 8, .hi = 16, .format = ".df3", .field = CT_FIELD_DF3_BITS),
     OPT("--vdb-tolerance", OPT_NONNEG, AT(job.options.vdb_tolerance), "T", "VDB: voxels below T stay inactive, read as 0 (default 0: every lit voxel)", .max = 1e3, .format = ".vdb"),
     OPT("--vdb-up", OPT_CUSTOM, 0, "down|z", "VDB: down (default: +z is depth) or z (a z-up world: z = -depth, as Blender and Houdini)", .custom = opt_vdb_up, .format = ".vdb"),
-    OPT("--png-bits", OPT_INT, AT(job.options.png_bits), "8|16", "PNG slices: bits a sample (default 16)", .lo = 8, .hi = 16, .format = ".png"),
+    OPT("--png-bits", OPT_INT, AT(job.options.png_bits), "8|16", "PNG slices: bits a sample (default 16)", .lo = 8, .hi = 16, .format = ".png", .field = CT_FIELD_PNG_BITS),
     OPT("--png-encoding", OPT_CUSTOM, 0, "linear|srgb", "PNG slices: linear samples, gAMA 1.0 (default: data for POV-Ray, compositors) or the sRGB curve (for viewers)", .custom = opt_png_encoding, .format = ".png"),
     OPT("--png-sheet", OPT_CUSTOM, 0, "auto|yes|no", "PNG of several depths: the contact sheet NAME.sheet.png of a still (auto), of every frame too (yes), or none", .custom = opt_png_sheet, .commands = FOR_BUILD | FOR_PLAN, .refusal = "a slice's PNG is one image", .format = ".png"),
     OPT("--png-exposure", OPT_REAL, AT(job.options.png_exposure), "STOPS", "PNG: brighten by 2^STOPS (default 0)", .min = -30, .max = 30, .format = ".png"),
@@ -444,7 +445,7 @@ static const struct option options[] = {
     OPT("--png-white", OPT_POSITIVE, AT(png_white), "V", "PNG: intensity V maps to white in every slice and frame (default: --png-percentile)", .max = 1e12, .commands = FOR_BUILD | FOR_PLAN, .refusal = "a slice's PNG is one image, scaled by --png-percentile", .format = ".png"),
     OPT("--y", OPT_CUSTOM, 0, "Y", "the line along x at y = Y meters (wraps with the tile)", .custom = opt_line, .commands = FOR_SLICE, .refusal = "it is for caustab slice: build makes whole tables"),
     OPT("--x", OPT_CUSTOM, 0, "X", "the line along y at x = X meters (wraps with the tile)", .custom = opt_line, .commands = FOR_SLICE, .refusal = "it is for caustab slice: build makes whole tables"),
-    OPT("--max-memory", OPT_CUSTOM, 0, "BYTES", "refuse builds predicted above this (K/M/G/T; default 80% of RAM)", .custom = opt_memory),
+    OPT("--max-memory", OPT_CUSTOM, 0, "BYTES", "refuse builds predicted above this (K/M/G/T; default 80% of RAM)", .custom = opt_memory, .field = CT_FIELD_MAX_MEMORY),
     OPT("--json", OPT_FLAG, AT(json), NULL, "print one JSON object", .commands = FOR_PLAN, .refusal = "it is for caustab plan"),
     OPT("--ranks", OPT_INT, AT(ranks), "R", "the run of build/caustab-mpi on R ranks (per-rank memory, time)", .lo = 1, .hi = 1 << 20, .commands = FOR_PLAN, .refusal = "it is for caustab plan (build/caustab-mpi takes its ranks from mpirun -n)"),
     OPT("--quiet", OPT_FLAG, AT(quiet), NULL, "no progress line or summary"),
@@ -582,6 +583,13 @@ void cli_print_reference(FILE *fp, int roff, const struct cli_flag_set *sets, si
                       options[i].commands ? who : (roff ? "" : "all three"), scope);
     }
     for (size_t k = 0; k < set_count; k++) reference_flags(fp, roff, sets[k].title, sets[k].flags, sets[k].count);
+}
+
+const char *cli_flag_of(ct_field field)
+{
+    for (size_t i = 0; field != CT_FIELD_NONE && i < OPTION_COUNT; i++)
+        if (options[i].field == field) return options[i].name;
+    return NULL;
 }
 
 static const struct option *find_option(const char *name)
@@ -805,4 +813,13 @@ int cli_exit_code(ct_status st)
         [CT_ETHREAD] = CLI_EXIT_IO, [CT_ECANCELED] = CLI_EXIT_IO,
     };
     return (size_t)st < sizeof codes / sizeof codes[0] ? codes[st] : CLI_EXIT_IO;
+}
+
+const char *cli_library_error(void)
+{
+    static _Thread_local char text[700];
+    const char *flag = cli_flag_of(ct_last_error_field());
+    if (!flag) return ct_last_error();
+    snprintf(text, sizeof text, "%s: %s", flag, ct_last_error());
+    return text;
 }

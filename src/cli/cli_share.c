@@ -161,7 +161,7 @@ static int open_df3(struct cli *c, struct cli_share *s)
     cli_ranks_share_text(s->token, sizeof s->token);
     for (size_t k = 0; k < s->df3_count && !rc; k++) {
         if (cli_rank() == 0 && ct_df3_shared_create(&c->job, s->df3[k].path, s->token) != CT_OK) {
-            fprintf(stderr, "caustab: %s\n", ct_last_error());
+            fprintf(stderr, "caustab: %s\n", cli_library_error());
             rc = CLI_EXIT_IO;
         }
         if (!rc && !(s->df3[k].scratch = scratch_beside(s->df3[k].path))) {
@@ -181,7 +181,7 @@ static int open_shared(struct cli *c, struct cli_share *s)
         struct shared_npy *n = &s->npy[k];
         memset(n->tmp, 0, sizeof n->tmp);
         if (cli_rank() == 0 && !rc && ct_npy_shared_create(&c->job, n->path, n->tmp, sizeof n->tmp) != CT_OK) {
-            fprintf(stderr, "caustab: %s\n", ct_last_error());
+            fprintf(stderr, "caustab: %s\n", cli_library_error());
             memset(n->tmp, 0, sizeof n->tmp);
             rc = CLI_EXIT_IO;
         }
@@ -313,7 +313,7 @@ static int merge_lists(const struct cli *c, const struct cli_share *s, const cha
         return 0;  /* a --frame-range of a farm stays a range list */
     for (size_t o = 0; o < c->output_count; o++)
         if (!is_whole(c->outputs[o]) && ct_frames_merge(c->outputs[o], id, c->job.frame_count) != CT_OK)
-            return fprintf(stderr, "caustab: %s\n", ct_last_error()), CLI_EXIT_IO;
+            return fprintf(stderr, "caustab: %s\n", cli_library_error()), CLI_EXIT_IO;
     return 0;
 }
 
@@ -359,7 +359,7 @@ static int commit_df3(struct cli *c, struct cli_share *s, int rc, double wavelen
         if (!rc) rc = write_df3(c, s, d);
         ct_job_result built = {.wavelength = wavelength};
         if (cli_rank() == 0 && !rc && ct_df3_shared_commit(&c->job, &built, d->path, s->token, d->peak) != CT_OK) {
-            fprintf(stderr, "caustab: %s\n", ct_last_error());
+            fprintf(stderr, "caustab: %s\n", cli_library_error());
             rc = CLI_EXIT_IO;
         }
         rc = cli_ranks_agree(rc, 0);
@@ -382,7 +382,7 @@ static int commit_shared(struct cli *c, struct cli_share *s, int rc, const ct_jo
     for (size_t k = 0; k < s->npy_count && cli_rank() == 0; k++) {
         ct_job_result built = {.wavelength = strtod(wavelength, NULL)};
         if (!rc && ct_npy_shared_commit(&c->job, &built, s->npy[k].tmp, s->npy[k].path) != CT_OK) {
-            fprintf(stderr, "caustab: %s\n", ct_last_error());
+            fprintf(stderr, "caustab: %s\n", cli_library_error());
             rc = CLI_EXIT_IO;
         }
         if (rc) unlink(s->npy[k].tmp);

@@ -72,7 +72,7 @@ int cli_tonemap(int argc, char **argv)
     size_t w = 0, h = 0;
     double share = 0;
     ct_status st = ct_tonemap(t.in, t.out, t.exposure, t.white, &w, &h, &share);
-    if (st != CT_OK) return fprintf(stderr, "caustab: %s\n", ct_last_error()), cli_exit_code(st);
+    if (st != CT_OK) return fprintf(stderr, "caustab: %s\n", cli_library_error()), cli_exit_code(st);
     if (!quiet)
         fprintf(stderr, "caustab: tonemap %s: %zu x %zu, exposure %+.2f stops, white %g: %.2f%% of pixels at full white\n",
                 t.out, w, h, t.exposure, t.white, 100 * share);

@@ -181,8 +181,8 @@ static int run_one(struct cli *c, int slice, struct report *rep, ct_job_result *
     if (st == CT_OK) return 0;
     if (rep->tty) fputs("\n", stderr);
     if (st == CT_ECANCELED && !stop_signal && cli_ranks_stopped()) return *stopped = 1, CLI_EXIT_IO;
-    if (cli_rank_count() > 1) fprintf(stderr, "caustab: rank %d of %d: %s\n", cli_rank(), cli_rank_count(), ct_last_error());
-    else fprintf(stderr, "caustab: %s\n", ct_last_error());
+    if (cli_rank_count() > 1) fprintf(stderr, "caustab: rank %d of %d: %s\n", cli_rank(), cli_rank_count(), cli_library_error());
+    else fprintf(stderr, "caustab: %s\n", cli_library_error());
     if (st == CT_EIO && c->job.animated)  /* a cancel's message says it already; bad input wrote nothing */
         fprintf(stderr, "caustab: the frames completed before the failure are kept (per-frame outputs: .vdb, .exr, "
                         ".png; listed in NAME.ext.frames): mend the cause and add --resume to continue\n");
@@ -351,7 +351,7 @@ static int run_plan(struct cli *c)
     struct ranks_plan rp;
     ct_status st = ct_job_plan(&c->job, &p);
     if (st == CT_OK && c->ranks) st = plan_ranks(c, &p, &rp);
-    if (st != CT_OK) return fprintf(stderr, "caustab: %s\n", ct_last_error()), cli_exit_code(st);
+    if (st != CT_OK) return fprintf(stderr, "caustab: %s\n", cli_library_error()), cli_exit_code(st);
     /* under --strict a build would refuse the first warning: so does its plan, after saying it */
     int rc = c->job.strict && p.warning_count ? CLI_EXIT_USAGE : 0;
     if (rc) fprintf(stderr, "caustab: %s (a build refuses it under --strict)\n", p.warnings[0]);
@@ -441,7 +441,7 @@ static int cmd_info(int argc, char **argv)
         ct_file_info in;
         ct_status st = ct_file_info_read(argv[i], &in);
         if (st != CT_OK) {
-            fprintf(stderr, "caustab: %s\n", ct_last_error());
+            fprintf(stderr, "caustab: %s\n", cli_library_error());
             rc = cli_exit_code(st);
             continue;
         }
@@ -517,7 +517,7 @@ static int cmd_focus(int argc, char **argv)
     if (bad || !path) return cli_usage_error("usage: caustab focus TABLE.npy|SLICE.npy [--json] (see caustab focus --help)");
     ct_focus f;
     ct_status st = ct_focus_read(path, &f);
-    if (st != CT_OK) return fprintf(stderr, "caustab: %s\n", ct_last_error()), cli_exit_code(st);
+    if (st != CT_OK) return fprintf(stderr, "caustab: %s\n", cli_library_error()), cli_exit_code(st);
     if (json) {
         focus_json(path, &f);
     } else {

@@ -64,6 +64,31 @@ CT_API const char *ct_status_name(ct_status status);
  * Valid until the next failing call on this thread. "" if none. */
 CT_API const char *ct_last_error(void);
 
+/* What the last failure on this thread is about, when it is one field of
+ * the job: so that a program can name it as its users know it (caustab
+ * names its flag: "--out-size: ..."). The message names the field as
+ * ct_field_name() spells it. CT_FIELD_NONE when it is no one field. */
+typedef enum ct_field {
+    CT_FIELD_NONE = 0,
+    CT_FIELD_GRID_N,       /* surface.n: the simulation's N */
+    CT_FIELD_OUT_SIZE,     /* out_size */
+    CT_FIELD_OUT_FILTER,   /* out_filter */
+    CT_FIELD_DEPTHS,       /* depths, depth_count */
+    CT_FIELD_FRAMES,       /* frame_count, times */
+    CT_FIELD_FRAME_RANGE,  /* frame_begin, frame_end */
+    CT_FIELD_RESUME,       /* resume */
+    CT_FIELD_MAX_MEMORY,   /* max_memory */
+    CT_FIELD_SUPERSAMPLE,  /* supersample */
+    CT_FIELD_DF3_BITS,     /* options.df3_bits */
+    CT_FIELD_PNG_BITS,     /* options.png_bits */
+    CT_FIELD_WIND,         /* surface.wind (with surface.cutoff, tile) */
+    CT_FIELD_SINE_PERIOD,  /* surface.sine_period */
+    CT_FIELD_COUNT
+} ct_field;
+CT_API ct_field ct_last_error_field(void);
+/* "out_size", "surface.n", ...; "" for CT_FIELD_NONE or an unknown one. */
+CT_API const char *ct_field_name(ct_field field);
+
 /* The library's version at run time: CT_VERSION_NUMBER and CT_VERSION of
  * the libcaustab that is loaded (which may be newer than the header a
  * program was built with). */

@@ -20,6 +20,12 @@ ct_status ct_fail(ct_status status, const char *fmt, ...)
     __attribute__((format(printf, 2, 3)));
 
 #define CT_FAIL(status, ...) return ct_fail((status), __VA_ARGS__)
+
+/* ct_fail that also records the field the failure is about
+ * (ct_last_error_field); ct_fail records none. */
+ct_status ct_fail_field(ct_status status, ct_field field, const char *fmt, ...)
+    __attribute__((format(printf, 3, 4)));
+#define CT_FAIL_FIELD(status, field, ...) return ct_fail_field((status), (field), __VA_ARGS__)
 #define CT_TRY(expr)                                                         \
     do {                                                                     \
         ct_status ct_try_status_ = (expr);                                   \

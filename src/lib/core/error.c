@@ -11,6 +11,15 @@
 #include <stdint.h>
 
 static _Thread_local char last_error[512];
+static _Thread_local ct_field last_field;
+
+static const char *const field_names[CT_FIELD_COUNT] = {
+    [CT_FIELD_NONE] = "", [CT_FIELD_GRID_N] = "surface.n", [CT_FIELD_OUT_SIZE] = "out_size",
+    [CT_FIELD_OUT_FILTER] = "out_filter", [CT_FIELD_DEPTHS] = "depths", [CT_FIELD_FRAMES] = "frame_count",
+    [CT_FIELD_FRAME_RANGE] = "frame range", [CT_FIELD_RESUME] = "resume", [CT_FIELD_MAX_MEMORY] = "max_memory",
+    [CT_FIELD_SUPERSAMPLE] = "supersample", [CT_FIELD_DF3_BITS] = "df3_bits", [CT_FIELD_PNG_BITS] = "png_bits",
+    [CT_FIELD_WIND] = "surface.wind", [CT_FIELD_SINE_PERIOD] = "surface.sine_period",
+};
 
 static const char *const status_names[] = {
     [CT_OK] = "ok",
@@ -34,13 +43,36 @@ const char *ct_status_name(ct_status status)
 
 const char *ct_last_error(void) { return last_error; }
 
+static ct_status record(ct_status status, ct_field field, const char *fmt, va_list ap)
+{
+    vsnprintf(last_error, sizeof last_error, fmt, ap);
+    last_field = field;
+    return status;
+}
+
 ct_status ct_fail(ct_status status, const char *fmt, ...)
 {
     va_list ap;
     va_start(ap, fmt);
-    vsnprintf(last_error, sizeof last_error, fmt, ap);
+    record(status, CT_FIELD_NONE, fmt, ap);
     va_end(ap);
     return status;
+}
+
+ct_status ct_fail_field(ct_status status, ct_field field, const char *fmt, ...)
+{
+    va_list ap;
+    va_start(ap, fmt);
+    record(status, field, fmt, ap);
+    va_end(ap);
+    return status;
+}
+
+ct_field ct_last_error_field(void) { return last_field; }
+
+const char *ct_field_name(ct_field field)
+{
+    return (unsigned)field < CT_FIELD_COUNT && field_names[field] ? field_names[field] : "";
 }
 
 size_t ct_mul_size(size_t a, size_t b)

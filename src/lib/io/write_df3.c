@@ -57,7 +57,7 @@ static void df3_destroy(void *state)
 ct_status ct_df3_check(const char *path, const ct_table_info *info, int *bits)
 {
     *bits = info->options.df3_bits ? info->options.df3_bits : 16;
-    if (*bits != 8 && *bits != 16) CT_FAIL(CT_EINVAL, "df3_bits %d (--df3-bits): accepted 8 or 16", *bits);
+    if (*bits != 8 && *bits != 16) CT_FAIL_FIELD(CT_EINVAL, CT_FIELD_DF3_BITS, "df3_bits %d: accepted 8 or 16", *bits);
     if (info->out_n > 65535 || info->depth_count > 65535)
         CT_FAIL(CT_ELIMIT, "%s: df3 dimensions are 16-bit: N and the depth count must be <= 65535", path);
     double dz;

@@ -440,7 +440,7 @@ static ct_status png_open(const char *path, const ct_table_info *info, ct_filese
 {
     if (info->out_n > 0x7fffffff / 2) CT_FAIL(CT_ELIMIT, "%s: N = %zu is too large for PNG", path, info->out_n);
     int bits = info->options.png_bits;
-    if (bits && bits != 8 && bits != 16) CT_FAIL(CT_EINVAL, "png_bits %d (--png-bits): accepted 8 or 16", bits);
+    if (bits && bits != 8 && bits != 16) CT_FAIL_FIELD(CT_EINVAL, CT_FIELD_PNG_BITS, "png_bits %d: accepted 8 or 16", bits);
     struct pngw *s = calloc(1, sizeof *s);
     if (!s) CT_FAIL(CT_ENOMEM, "%s: out of memory", path);
     s->info = info;

@@ -299,15 +299,17 @@ void ct_writer_destroy(ct_writer *w)
 ct_status ct_check_frame_range(const char *path, int animated, size_t range_begin, size_t range_end, size_t count)
 {
     if (!range_end) return CT_OK;
-    if (!animated) CT_FAIL(CT_EINVAL, "a frame range (--frame-range) needs an animation (--frames F and --loop T)");
+    if (!animated) CT_FAIL_FIELD(CT_EINVAL, CT_FIELD_FRAME_RANGE, "a frame range needs an animation (frame_count > 1)");
     if (range_begin >= range_end)
-        CT_FAIL(CT_EINVAL, "frame range %zu:%zu (--frame-range): FIRST must not exceed LAST", range_begin + 1, range_end);
+        CT_FAIL_FIELD(CT_EINVAL, CT_FIELD_FRAME_RANGE, "frame range %zu:%zu: FIRST must not exceed LAST", range_begin + 1,
+                      range_end);
     if (range_end > count)
-        CT_FAIL(CT_EINVAL, "frame range %zu:%zu (--frame-range): LAST is past the frame count %zu (--frames)", range_begin + 1, range_end, count);
+        CT_FAIL_FIELD(CT_EINVAL, CT_FIELD_FRAME_RANGE, "frame range %zu:%zu: LAST is past the frame count %zu",
+                      range_begin + 1, range_end, count);
     const struct ct_format *f = path ? ct_format_for(path) : NULL;
     if (f && !f->per_frame)
-        CT_FAIL(CT_EINVAL, "a frame range (--frame-range): %s holds every frame together (one file or one scale); use per-frame "
-                "outputs (.vdb, .exr, .png)", path);
+        CT_FAIL_FIELD(CT_EINVAL, CT_FIELD_FRAME_RANGE, "a frame range: %s holds every frame together (one file or one "
+                      "scale); use per-frame outputs (.vdb, .exr, .png)", path);
     return CT_OK;
 }
 
@@ -318,10 +320,10 @@ ct_status ct_info_uniform_dz(const char *path, const char *fmt, const ct_table_i
     double z0 = in->depths[0];
     *dz = (in->depths[in->depth_count - 1] - z0) / (double)(in->depth_count - 1);
     if (!(*dz > 0))
-        CT_FAIL(CT_EINVAL, "%s: %s needs increasing, uniformly spaced depths (use --depths Z0:Z1:COUNT)", path, fmt);
+        CT_FAIL_FIELD(CT_EINVAL, CT_FIELD_DEPTHS, "%s: %s needs increasing, uniformly spaced depths", path, fmt);
     for (size_t d = 0; d < in->depth_count; d++)
         if (fabs(in->depths[d] - (z0 + *dz * (double)d)) > 1e-9 * fmax(1.0, fabs(z0) + *dz * (double)d))
-            CT_FAIL(CT_EINVAL, "%s: %s needs uniformly spaced depths (use --depths Z0:Z1:COUNT)", path, fmt);
+            CT_FAIL_FIELD(CT_EINVAL, CT_FIELD_DEPTHS, "%s: %s needs uniformly spaced depths", path, fmt);
     return CT_OK;
 }
 

@@ -198,9 +198,11 @@ static ct_status check_inputs(const ct_job *j)
         CT_FAIL(CT_EINVAL, "slice range %zu .. %zu: accepted begin < end <= frames x depths = %zu (end 0: all)",
                 j->slice_begin, j->slice_end, slices);
     if (j->out_size && (j->out_size < 4 || j->out_size > j->surface.n))
-        CT_FAIL(CT_EINVAL, "out_size %zu (--out-size): accepted 4 .. N = %zu (the simulation grid)", j->out_size, j->surface.n);
+        CT_FAIL_FIELD(CT_EINVAL, CT_FIELD_OUT_SIZE, "out_size %zu: accepted 4 .. N = %zu (the simulation grid)", j->out_size,
+                      j->surface.n);
     if ((unsigned)j->out_filter > CT_OUT_BAND)
-        CT_FAIL(CT_EINVAL, "out_filter %d (--out-filter): accepted %s", (int)j->out_filter, ct_name_list(CT_NAMES_OUT_FILTER));
+        CT_FAIL_FIELD(CT_EINVAL, CT_FIELD_OUT_FILTER, "out_filter %d: accepted %s", (int)j->out_filter,
+                      ct_name_list(CT_NAMES_OUT_FILTER));
     for (size_t d = 0; d < j->depth_count; d++)
         if (!(j->depths[d] >= 0) || !isfinite(j->depths[d]))
             CT_FAIL(CT_EINVAL, "depth %g m: depths must be finite and >= 0", j->depths[d]);
@@ -234,7 +236,7 @@ static ct_status check_job(const ct_job *j, const ct_job_hooks *hooks)
     if (j->slice_end && j->output_count && !(hooks && hooks->fetch))
         CT_FAIL(CT_EINVAL, "a job with a slice range and outputs needs hooks->fetch for the slices it does not build");
     if (j->resume && !j->animated)
-        CT_FAIL(CT_EINVAL, "resume (--resume) continues an animation (frame_count > 1: --frames F); a still is built whole");
+        CT_FAIL_FIELD(CT_EINVAL, CT_FIELD_RESUME, "resume continues an animation (frame_count > 1); a still is built whole");
     return check_outputs(j);
 }
 
@@ -838,8 +840,8 @@ static ct_status check_memory(const ct_job *job)
     size_t need = ct_job_memory(job);
     int vdb = writes_vdb(job);
     if (job->max_memory && need > job->max_memory)
-        CT_FAIL(CT_ELIMIT, "this build needs about %.2f GiB (N = %zu, %zu depths, %d threads), over max_memory (--max-memory) "
-                "%.2f GiB: lower --size, --out-size or --threads%s, or raise --max-memory",
+        CT_FAIL_FIELD(CT_ELIMIT, CT_FIELD_MAX_MEMORY, "this build needs about %.2f GiB (N = %zu, %zu depths, %d threads), "
+                      "over max_memory %.2f GiB: lower N, out_size or the threads%s, or raise max_memory",
                 (double)need / 1073741824.0, job->surface.n, job->depth_count, job->threads,
                 (double)job->max_memory / 1073741824.0,
                 vdb ? " or the depth count (a .vdb output holds the whole volume)" : "");
@@ -1011,8 +1013,8 @@ ct_status ct_section_run(const ct_job *job, int axis, double position, const ct_
     memset(r.res, 0, sizeof *r.res);
     if (axis != 'x' && axis != 'y') CT_FAIL(CT_EINVAL, "section axis '%c': accepted 'x' or 'y'", axis);
     if (!isfinite(position)) CT_FAIL(CT_EINVAL, "section position %g m: must be finite", position);
-    if (job->frame_count != 1) CT_FAIL(CT_EINVAL, "a section is one frame (frame_count 1: --time T)");
-    if (job->out_size) CT_FAIL(CT_EINVAL, "out_size (--out-size) is for tables, not sections");
+    if (job->frame_count != 1) CT_FAIL_FIELD(CT_EINVAL, CT_FIELD_FRAMES, "a section is one frame (frame_count 1)");
+    if (job->out_size) CT_FAIL_FIELD(CT_EINVAL, CT_FIELD_OUT_SIZE, "out_size is for tables, not sections");
     if (channel_count(job) > 1) CT_FAIL(CT_EINVAL, "a section is mono: colour channels are for tables");
     for (size_t o = 0; o < job->output_count; o++)
         if (!ct_section_format_supported(job->outputs[o]))

@@ -33,7 +33,7 @@ struct ct_rays {
 ct_status ct_rays_create(size_t n, size_t s, double tile, ct_rays **out)
 {
     *out = NULL;
-    if (s < 1 || s > CT_MAX_RAYS) CT_FAIL(CT_EINVAL, "rays %zu (--rays): accepted 1 .. %d rays per pixel side", s, CT_MAX_RAYS);
+    if (s < 1 || s > CT_MAX_RAYS) CT_FAIL_FIELD(CT_EINVAL, CT_FIELD_SUPERSAMPLE, "supersample %zu: accepted 1 .. %d rays per pixel side", s, CT_MAX_RAYS);
     if (n < 2 || n > CT_MAX_N) CT_FAIL(n > CT_MAX_N ? CT_ELIMIT : CT_EINVAL, "rays: N = %zu: accepted 2 .. %d", n, CT_MAX_N);
     size_t m = n * s, count = ct_mul_size(m, m);
     if (!count || count > ((size_t)1 << 31)) CT_FAIL(CT_ELIMIT, "rays: %zu x %zu rays is too many", m, m);

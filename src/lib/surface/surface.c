@@ -335,8 +335,8 @@ static ct_status ocean_normalize(ct_surface *s)
         }
     }
     if (var_h <= 0)
-        CT_FAIL(CT_EINVAL, "ocean spectrum is empty on this tile (wind %g m/s, "
-                "cutoff %g m): raise --wind or --tile, or lower --cutoff",
+        CT_FAIL_FIELD(CT_EINVAL, CT_FIELD_WIND, "ocean spectrum is empty on this tile (wind %g m/s, "
+                "cutoff %g m): raise the wind or the tile, or lower the cutoff",
                 s->p.wind, s->p.cutoff);
     double scale = s->p.rms_height > 0 ? s->p.rms_height / sqrt(var_h)
                                        : s->p.rms_slope / sqrt(var_s);
@@ -433,12 +433,12 @@ static ct_status sine_fill(const ct_surface_params *p, size_t n, double *h)
         CT_FAIL(CT_EINVAL, "sine period %g m: must be > 0", p->sine_period);
     double periods = p->tile / p->sine_period, m = round(periods);
     if (m < 1 || fabs(periods - m) > 1e-9 * periods)
-        CT_FAIL(CT_EINVAL, "sine period %g m does not divide the %g m tile: "
+        CT_FAIL_FIELD(CT_EINVAL, CT_FIELD_SINE_PERIOD, "sine period %g m does not divide the %g m tile: "
                 "use tile/M for a whole number M (e.g. %g)", p->sine_period,
                 p->tile, p->tile / (m < 1 ? 1 : m));
     if (2 * m >= (double)n)
-        CT_FAIL(CT_EINVAL, "sine period %g m is below 2 samples at N = %zu: "
-                "use a period >= %g m or a larger --size", p->sine_period, n,
+        CT_FAIL_FIELD(CT_EINVAL, CT_FIELD_SINE_PERIOD, "sine period %g m is below 2 samples at N = %zu: "
+                "use a period >= %g m or a larger N", p->sine_period, n,
                 2.0 * p->tile / (double)n);
     if (p->sine_dims != 1 && p->sine_dims != 2)
         CT_FAIL(CT_EINVAL, "sine dimensions %d: accepted 1 or 2", p->sine_dims);
