@@ -16,7 +16,7 @@
  * and of a 2 MiB page ~0.1 ms, and a build touches hundreds of MiB it
  * mallocs (OpenVDB's leaves, the encoders' buffers, FFTW's): measured, a
  * 64-depth 512^2 build 7.5% faster with .npy, 13.5% with all five formats,
- * 15% with .vdb (farm-bench, docs/BENCHMARKS.md). glibc reads its tunables
+ * 15% with .vdb (whole processes, A/B pairs). glibc reads its tunables
  * only when a program starts, so the process starts itself once more with
  * GLIBC_TUNABLES=glibc.malloc.hugetlb=1 -- unless GLIBC_TUNABLES is set
  * (the user's choice, and what stops a second exec) or valgrind runs the

@@ -1,7 +1,7 @@
 /*
  * core/trig.h -- sin and cos of a phase given in cycles (not installed):
  * the ocean's modes (surface.c) and the screen's samples and propagators'
- * transfer functions (propagate_kernels.h) form phases in cycles in double
+ * transfer functions (waves_kernels.h) form phases in cycles in double
  * and reduce them before the polynomial, which keeps float tables exact to
  * rounding at any depth.
  */
