@@ -120,7 +120,7 @@ def main():
 
     bad = [("a missing input", [t + "/missing.exr", "-o", t + "/m.png"], t + "/m.png", "missing.exr"),
            ("a .tif output", [t + "/rgb.exr", "-o", t + "/m.tif"], t + "/m.tif", ".png"),
-           ("--white 0", [t + "/rgb.exr", "-o", t + "/m.png", "--white", "0"], t + "/m.png", "positive"),
+           ("--white 0", [t + "/rgb.exr", "-o", t + "/m.png", "--white", "0"], t + "/m.png", "--white: 0: must be > 0"),
            ("--exposure x", [t + "/rgb.exr", "-o", t + "/m.png", "--exposure", "x"], t + "/m.png", "number")]
     for label, args, path, word in bad:
         r = subprocess.run([CT, "tonemap"] + args, capture_output=True, text=True)

@@ -19,7 +19,10 @@
 #define CLI_MAX_DEPTHS CT_MAX_DEPTHS
 #define CLI_MAX_FRAMES CT_MAX_FRAMES
 
-enum cli_mode { CLI_BUILD, CLI_SLICE, CLI_PLAN };
+/* The commands; the first three make or plan tables (the job's options). */
+enum cli_mode { CLI_BUILD, CLI_SLICE, CLI_PLAN, CLI_INFO, CLI_FOCUS, CLI_TONEMAP };
+#define CLI_MODE_COUNT 6
+#define CLI_MAX_INPUTS 256
 
 struct cli {
     enum cli_mode mode;
@@ -44,42 +47,28 @@ struct cli {
     double section_position;
     double png_white;        /* --png-white V: every PNG slice's white (0: not given) */
     double *png_whites;      /* V for each depth: job.options.png_white */
+    const char *inputs[CLI_MAX_INPUTS]; /* info, focus, tonemap: the files named */
+    size_t input_count;
+    double exposure, white;  /* tonemap --exposure STOPS, --white W */
 };
 
-/* Parses the options of build, slice or plan (argv without the command)
- * into c: the defaults, then every option, then the checks between them;
- * loads a --heightmap. Returns 0, or CLI_EXIT_USAGE after printing the
- * error. c's arrays are freed by cli_free, whatever the result. */
+/* Parses the options of a command (argv without the command) into c, from
+ * the one option table: for build, slice and plan the job's defaults, then
+ * every option, then the checks between them (a --heightmap loaded); for
+ * info, focus and tonemap their files and options. Returns 0, or
+ * CLI_EXIT_USAGE after printing the error. c's arrays are freed by
+ * cli_free, whatever the result. */
 int cli_parse(struct cli *c, enum cli_mode mode, int argc, char **argv);
 void cli_free(struct cli *c);
 
-/* The --help text of build, slice or plan. */
+/* The --help text of a command: its usage, then the options it takes. */
 void cli_print_help(FILE *fp, enum cli_mode mode);
 
-/* An option of a command with a parser of its own (tonemap, focus): its
- * name, argument and help, in one table that both its --help and the
- * reference print. */
-struct cli_flag {
-    const char *name, *metavar, *help;
-};
-extern const struct cli_flag cli_tonemap_flags[];
-extern const size_t cli_tonemap_flag_count;
-extern const struct cli_flag cli_focus_flags[];
-extern const size_t cli_focus_flag_count;
-
-/* The options of one such command, titled as the reference shows it. */
-struct cli_flag_set {
-    const char *title;
-    const struct cli_flag *flags;
-    size_t count;
-};
-
-/* Every option of every command, from the option tables -- build's, slice's
- * and plan's, then the sets given -- as a Markdown reference
- * (docs/OPTIONS.md) or as the options of the man page (roff:
+/* Every option of every command, from the option table, as a Markdown
+ * reference (docs/OPTIONS.md) or as the options of the man page (roff:
  * docs/caustab.1). scripts/docs.sh writes both; caustab
  * --options-reference md|man prints them. */
-void cli_print_reference(FILE *fp, int roff, const struct cli_flag_set *sets, size_t set_count);
+void cli_print_reference(FILE *fp, int roff);
 
 /* The flag that sets a library field (the option table's), or NULL. */
 const char *cli_flag_of(ct_field field);

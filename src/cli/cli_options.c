@@ -1,7 +1,8 @@
 /*
- * cli_options.c -- the option parser of caustab build, slice and plan (see
- * cli.h). One table, options[], drives parsing and --help; each entry names
- * the field it sets and the range or names it accepts.
+ * cli_options.c -- the option parser of every caustab command (see cli.h).
+ * One table, options[], drives parsing, --help and the reference; each
+ * entry names the field it sets, the range or names it accepts, and which
+ * commands take it.
  */
 #define _POSIX_C_SOURCE 200809L
 #include "cli.h"
@@ -61,8 +62,18 @@ enum opt_type { OPT_FLAG, OPT_SIZE, OPT_INT, OPT_U64, OPT_REAL, OPT_POSITIVE, OP
 struct option;
 typedef int (*custom_fn)(struct cli *c, const struct option *o, const char *arg);
 
-/* The commands that take an option (0: build, slice and plan). */
-enum { FOR_BUILD = 1 << CLI_BUILD, FOR_SLICE = 1 << CLI_SLICE, FOR_PLAN = 1 << CLI_PLAN };
+/* The commands that take an option (0: build, slice and plan, the table
+ * commands). */
+enum {
+    FOR_BUILD = 1 << CLI_BUILD, FOR_SLICE = 1 << CLI_SLICE, FOR_PLAN = 1 << CLI_PLAN,
+    FOR_INFO = 1 << CLI_INFO, FOR_FOCUS = 1 << CLI_FOCUS, FOR_TONEMAP = 1 << CLI_TONEMAP,
+    FOR_TABLES = FOR_BUILD | FOR_SLICE | FOR_PLAN,
+};
+static const char *const command_names[CLI_MODE_COUNT] = {
+    [CLI_BUILD] = "build", [CLI_SLICE] = "slice", [CLI_PLAN] = "plan",
+    [CLI_INFO] = "info", [CLI_FOCUS] = "focus", [CLI_TONEMAP] = "tonemap",
+};
+static int is_table_command(enum cli_mode mode) { return mode <= CLI_PLAN; }
 enum {
     OCEAN = 1 << CT_SURFACE_OCEAN, SINE = 1 << CT_SURFACE_SINE, BUMP = 1 << CT_SURFACE_BUMP,
     STEP = 1 << CT_SURFACE_STEP, HEIGHTMAP = 1 << CT_SURFACE_HEIGHTMAP,
@@ -85,7 +96,10 @@ struct option {
     ct_field field;           /* the library's field it sets, which its errors name */
 };
 
-static int takes(const struct option *o, enum cli_mode mode) { return !o->commands || (o->commands & (1u << mode)); }
+static int takes(const struct option *o, enum cli_mode mode)
+{
+    return o->commands ? (o->commands & (1u << mode)) != 0 : is_table_command(mode);
+}
 
 static void *field(struct cli *c, const struct option *o) { return (char *)c + o->offset; }
 
@@ -201,6 +215,12 @@ static int opt_depths(struct cli *c, const struct option *o, const char *arg)
 
 static int opt_output(struct cli *c, const struct option *o, const char *arg)
 {
+    if (c->mode == CLI_TONEMAP) {
+        if (c->output_count) return cli_usage_error("tonemap %s %s: one output only", o->name, arg);
+        if (!ct_path_has_extension(arg, ".png")) return cli_usage_error("tonemap %s %s: accepted: a .png path", o->name, arg);
+        c->outputs[c->output_count++] = arg;
+        return 0;
+    }
     if (c->output_count >= CLI_MAX_OUTPUTS) return cli_usage_error("%s: at most %d outputs", o->name, CLI_MAX_OUTPUTS);
     if (c->mode == CLI_SLICE && !ct_section_format_supported(arg))
         return cli_usage_error("%s %s: unknown slice format (accepted: .npy, .exr, .png)", o->name, arg);
@@ -386,7 +406,7 @@ static int opt_frame_range(struct cli *c, const struct option *o, const char *ar
 #define OPT(n, t, off, meta, text, ...) \
     {.name = n, .type = t, .offset = off, .metavar = meta, .help = text, __VA_ARGS__}
 static const struct option options[] = {
-    OPT("-o", OPT_CUSTOM, 0, "PATH", "output file, repeatable; the extension picks the format", .custom = opt_output),
+    OPT("-o", OPT_CUSTOM, 0, "PATH", "output file, repeatable; the extension picks the format (tonemap: one .png)", .custom = opt_output, .commands = FOR_TABLES | FOR_TONEMAP),
     OPT("--size", OPT_CUSTOM, AT(job.surface.n), "N", "samples per tile side (default 512)", .lo = 4, .hi = CT_MAX_N, .custom = opt_size, .field = CT_FIELD_GRID_N),
     OPT("--out-size", OPT_SIZE, AT(job.out_size), "M", "outputs M x M: each slice downsampled (see --out-filter)", .lo = 4, .hi = CT_MAX_N, .commands = FOR_BUILD | FOR_PLAN, .refusal = "a slice keeps the simulation's N samples", .field = CT_FIELD_OUT_SIZE),
     OPT("--out-filter", OPT_NAME, AT(job.out_filter), "NAME", "--out-size by area (default: each pixel the mean over its square, never below 0) | band (the modes the M grid holds: rings below 0 beside foci)", .names = CT_NAMES_OUT_FILTER, .commands = FOR_BUILD | FOR_PLAN, .field = CT_FIELD_OUT_FILTER),
@@ -446,9 +466,11 @@ static const struct option options[] = {
     OPT("--y", OPT_CUSTOM, 0, "Y", "the line along x at y = Y meters (wraps with the tile)", .custom = opt_line, .commands = FOR_SLICE, .refusal = "it is for caustab slice: build makes whole tables"),
     OPT("--x", OPT_CUSTOM, 0, "X", "the line along y at x = X meters (wraps with the tile)", .custom = opt_line, .commands = FOR_SLICE, .refusal = "it is for caustab slice: build makes whole tables"),
     OPT("--max-memory", OPT_CUSTOM, 0, "BYTES", "refuse builds predicted above this (K/M/G/T; default 80% of RAM)", .custom = opt_memory, .field = CT_FIELD_MAX_MEMORY),
-    OPT("--json", OPT_FLAG, AT(json), NULL, "print one JSON object", .commands = FOR_PLAN, .refusal = "it is for caustab plan"),
+    OPT("--json", OPT_FLAG, AT(json), NULL, "print one JSON object (focus: first_focus_m, brightest_m and the rows)", .commands = FOR_PLAN | FOR_FOCUS, .refusal = "it is for caustab plan and focus"),
     OPT("--ranks", OPT_INT, AT(ranks), "R", "the run of build/caustab-mpi on R ranks (per-rank memory, time)", .lo = 1, .hi = 1 << 20, .commands = FOR_PLAN, .refusal = "it is for caustab plan (build/caustab-mpi takes its ranks from mpirun -n)"),
-    OPT("--quiet", OPT_FLAG, AT(quiet), NULL, "no progress line or summary"),
+    OPT("--quiet", OPT_FLAG, AT(quiet), NULL, "no progress line or summary", .commands = FOR_TABLES | FOR_TONEMAP),
+    OPT("--exposure", OPT_REAL, AT(exposure), "STOPS", "tonemap: scale the render by 2^STOPS first (default 0)", .min = -60, .max = 60, .commands = FOR_TONEMAP, .refusal = "it is for caustab tonemap (a PNG output's is --png-exposure)"),
+    OPT("--white", OPT_POSITIVE, AT(white), "W", "tonemap: the luminance that maps to white, > 0 (default 8)", .max = 1e12, .commands = FOR_TONEMAP, .refusal = "it is for caustab tonemap (a PNG output's is --png-white)"),
     OPT("--strict", OPT_FLAG, AT(job.strict), NULL, "warnings become errors (exit 2)"),
 };
 #define OPTION_COUNT (sizeof options / sizeof options[0])
@@ -466,24 +488,38 @@ static int apply(struct cli *c, const struct option *o, const char *arg)
     return CLI_EXIT_USAGE;
 }
 
+/* What each command does, above its options in --help. */
+static const char *const command_usage[CLI_MODE_COUNT] = {
+    [CLI_BUILD] = "usage: caustab build [options] -o OUT.npy [-o ...]\n\n"
+                  "Builds a caustic table I[depth][y][x] (mean 1: relative to a flat surface) under a water\n"
+                  "surface: sunlight by noise-free geometric optics (beam) by default; waves with\n"
+                  "--propagator asm|fresnel; Stam's setting of the paper with --preset stam96.\n\n",
+    [CLI_SLICE] = "usage: caustab slice [options] --y Y | --x X -o OUT.npy|.exr|.png [-o ...]\n\n"
+                  "A vertical slice I[depth][x] at y = Y (or I[depth][y] at x = X) without the table: for\n"
+                  "the default beams, of each depth only the rows (columns) the line and the sun's disk\n"
+                  "need; for waves under a point sun overhead, per depth N^2 multiply-adds and one 1D FFT\n"
+                  "instead of a 2D FFT; otherwise each depth's full slice, as a build makes it, and its line.\n"
+                  "Beams and full slices on --threads threads. One frame, mono.\n\n",
+    [CLI_PLAN] = "usage: caustab plan [build options] [-o OUT ...] [--json]\n\n"
+                 "What the build would choose and cost, without building: wavelength and sampling margin,\n"
+                 "evanescent share, Fresnel validity, transforms, peak memory, time, output sizes.\n\n",
+    [CLI_INFO] = "usage: caustab info FILE...\n\n"
+                 "What a .npy, .vdb, .exr, .df3 or .png file holds: shape, spacing, value range, metadata.\n",
+    [CLI_FOCUS] = "usage: caustab focus TABLE.npy|SLICE.npy [--json]\n\n"
+                  "Focusing curves: per depth the mean, the maximum and the scintillation index\n"
+                  "S^2 = <I^2>/<I>^2 - 1 of the intensity (an animation's frames pooled per depth), as CSV\n"
+                  "on stdout; then the first focus (the first maximum of S^2, interpolated) and the\n"
+                  "brightest depth on stderr. Depths in meters come from the table's .json sidecar;\n"
+                  "without one, the index.\n\n",
+    [CLI_TONEMAP] = "usage: caustab tonemap IN.exr -o OUT.png [--exposure STOPS] [--white W]\n\n"
+                    "A linear HDR render (OpenEXR R, G, B or one gray channel) to an 8-bit sRGB PNG:\n"
+                    "luminance L = 2^STOPS x the render's is mapped by L (1 + L/W^2) / (1 + L), which is\n"
+                    "~L in the shadows and reaches white only at L = W; hues are kept.\n\n",
+};
+
 void cli_print_help(FILE *fp, enum cli_mode mode)
 {
-    if (mode == CLI_PLAN)
-        fprintf(fp, "usage: caustab plan [build options] [-o OUT ...] [--json]\n\n"
-                    "What the build would choose and cost, without building: wavelength and sampling margin,\n"
-                    "evanescent share, Fresnel validity, transforms, peak memory, time, output sizes.\n\n");
-    else if (mode == CLI_SLICE)
-        fprintf(fp, "usage: caustab slice [options] --y Y | --x X -o OUT.npy|.exr|.png [-o ...]\n\n"
-                    "A vertical slice I[depth][x] at y = Y (or I[depth][y] at x = X) without the table: for\n"
-                    "the default beams, of each depth only the rows (columns) the line and the sun's disk\n"
-                    "need; for waves under a point sun overhead, per depth N^2 multiply-adds and one 1D FFT\n"
-                    "instead of a 2D FFT; otherwise each depth's full slice, as a build makes it, and its line.\n"
-                    "Beams and full slices on --threads threads. One frame, mono.\n\n");
-    else
-        fprintf(fp, "usage: caustab build [options] -o OUT.npy [-o ...]\n\n"
-                    "Builds a caustic table I[depth][y][x] (mean 1: relative to a flat surface) under a water\n"
-                    "surface: sunlight by noise-free geometric optics (beam) by default; waves with\n"
-                    "--propagator asm|fresnel; Stam's setting of the paper with --preset stam96.\n\n");
+    fputs(command_usage[mode], fp);
     for (size_t i = 0; i < OPTION_COUNT; i++) {
         if (!takes(&options[i], mode)) continue;
         char left[40];
@@ -491,6 +527,7 @@ void cli_print_help(FILE *fp, enum cli_mode mode)
                  options[i].metavar ? options[i].metavar : "");
         fprintf(fp, "  %-22s %s\n", left, options[i].help);
     }
+    if (!is_table_command(mode)) return;
     fprintf(fp, "\nOutput formats: %s. A .npy gets a .json sidecar with every parameter.\n"
                 "Exit status: 0 ok, 1 I/O failure, 2 bad input, 130/143 interrupted (nothing written).\n"
                 "FFTW wisdom is cached in $CAUSTAB_WISDOM-N.f/.d per grid size N (default prefix\n"
@@ -499,15 +536,14 @@ void cli_print_help(FILE *fp, enum cli_mode mode)
 
 /* ------------------------------------------------------------ reference */
 
-/* Who takes an option, in words: "build, slice, plan" unless it says. */
+/* Who takes an option, in words: "build, slice, plan", "tonemap". */
 static void commands_text(const struct option *o, char *buf, size_t size)
 {
-    static const char *const names[] = {[CLI_BUILD] = "build", [CLI_SLICE] = "slice", [CLI_PLAN] = "plan"};
     size_t len = 0;
     buf[0] = 0;
-    for (int m = CLI_BUILD; m <= CLI_PLAN; m++)
+    for (int m = 0; m < CLI_MODE_COUNT; m++)
         if (takes(o, (enum cli_mode)m) && len < size)
-            len += (size_t)snprintf(buf + len, size - len, "%s%s", len ? ", " : "", names[m]);
+            len += (size_t)snprintf(buf + len, size - len, "%s%s", len ? ", " : "", command_names[m]);
 }
 
 /* What else limits it: the surfaces it shapes, the format of its outputs. */
@@ -534,55 +570,37 @@ static void put_roff(FILE *fp, const char *s)
 }
 
 /* One option: "-o PATH" and its help, with who takes it and where it applies. */
-static void reference_row(FILE *fp, int roff, const char *name, const char *metavar, const char *help,
-                          const char *who, const char *scope)
+static void reference_row(FILE *fp, int roff, const struct option *o)
 {
+    char who[96], scope[96];
+    commands_text(o, who, sizeof who);
+    scope_text(o, scope, sizeof scope);
     if (roff) {
         fputs(".TP\n.B ", fp);
-        put_roff(fp, name);
-        if (metavar) fputs(" \\fI", fp), put_roff(fp, metavar), fputs("\\fR", fp);
+        put_roff(fp, o->name);
+        if (o->metavar) fputs(" \\fI", fp), put_roff(fp, o->metavar), fputs("\\fR", fp);
         fputs("\n", fp);
-        put_roff(fp, help);
-        if ((who && *who) || (scope && *scope)) {
-            fputs(" [", fp);
-            put_roff(fp, who && *who ? who : "");
-            if (scope && *scope) fputs(who && *who ? "; " : "", fp), put_roff(fp, scope);
-            fputs("]", fp);
-        }
-        fputs("\n", fp);
+        put_roff(fp, o->help);
+        fputs(" [", fp);
+        put_roff(fp, who);
+        if (*scope) fputs("; ", fp), put_roff(fp, scope);
+        fputs("]\n", fp);
         return;
     }
-    fprintf(fp, "| `%s%s%s` | %s | %s | ", name, metavar ? " " : "", metavar ? metavar : "", who ? who : "",
-            scope ? scope : "");
-    for (const char *c = help; *c; c++) fputs(*c == '|' ? "\\|" : (char[2]){*c, 0}, fp);
+    fprintf(fp, "| `%s%s%s` | %s | %s | ", o->name, o->metavar ? " " : "", o->metavar ? o->metavar : "", who, scope);
+    for (const char *c = o->help; *c; c++) fputs(*c == '|' ? "\\|" : (char[2]){*c, 0}, fp);
     fputs(" |\n", fp);
 }
 
-static void reference_flags(FILE *fp, int roff, const char *title, const struct cli_flag *flags, size_t count)
+void cli_print_reference(FILE *fp, int roff)
 {
-    if (roff) fprintf(fp, ".SS %s\n", title);
-    else fprintf(fp, "\n## %s\n\n| option | commands | applies to | meaning |\n|---|---|---|---|\n", title);
-    for (size_t i = 0; i < count; i++)
-        reference_row(fp, roff, flags[i].name, flags[i].metavar, flags[i].help, NULL, NULL);
-}
-
-void cli_print_reference(FILE *fp, int roff, const struct cli_flag_set *sets, size_t set_count)
-{
-    if (roff) fputs(".SS caustab build, slice and plan\n", fp);
-    else fprintf(fp, "# caustab options\n\nEvery option of every command, generated from the option tables "
-                     "(src/cli/cli_options.c, cli_tonemap.c, main.c) by `bash scripts/docs.sh`, which writes "
-                     "the man page's OPTIONS too; `caustab build --help` prints the same for one command. "
-                     "An option is refused, with the reason, by a command or for a surface or output it does "
-                     "not shape.\n\n## caustab build, slice and plan\n\n"
-                     "| option | commands | applies to | meaning |\n|---|---|---|---|\n");
-    for (size_t i = 0; i < OPTION_COUNT; i++) {
-        char who[48], scope[96];
-        commands_text(&options[i], who, sizeof who);
-        scope_text(&options[i], scope, sizeof scope);
-        reference_row(fp, roff, options[i].name, options[i].metavar, options[i].help,
-                      options[i].commands ? who : (roff ? "" : "all three"), scope);
-    }
-    for (size_t k = 0; k < set_count; k++) reference_flags(fp, roff, sets[k].title, sets[k].flags, sets[k].count);
+    if (!roff)
+        fprintf(fp, "# caustab options\n\nEvery option of every command, generated from the option table "
+                    "(src/cli/cli_options.c) by `bash scripts/docs.sh`, which writes the man page's OPTIONS too; "
+                    "`caustab COMMAND --help` prints the same for one command. An option is refused, with the "
+                    "reason, by a command or for a surface or output it does not shape.\n\n"
+                    "| option | commands | applies to | meaning |\n|---|---|---|---|\n");
+    for (size_t i = 0; i < OPTION_COUNT; i++) reference_row(fp, roff, &options[i]);
 }
 
 const char *cli_flag_of(ct_field field)
@@ -632,19 +650,28 @@ static unsigned char given[128];
 static int parse_args(struct cli *c, int argc, char **argv)
 {
     memset(given, 0, sizeof given);
-    int rc = apply_presets(c, argc, argv);
+    int rc = is_table_command(c->mode) ? apply_presets(c, argc, argv) : 0;
     if (rc) return rc;
+    const char *const *commands = command_names;
     for (int i = 0; i < argc; i++) {
-        if (strcmp(argv[i], "--preset") == 0) {  /* applied first */
+        if (strcmp(argv[i], "--preset") == 0 && is_table_command(c->mode)) {  /* applied first */
             i++;
             continue;
         }
+        if (!is_table_command(c->mode) && argv[i][0] != '-') {  /* the files info, focus and tonemap read */
+            if (c->input_count == CLI_MAX_INPUTS) return cli_usage_error("at most %d files", CLI_MAX_INPUTS);
+            c->inputs[c->input_count++] = argv[i];
+            continue;
+        }
         const struct option *o = find_option(argv[i]);
-        static const char *const commands[] = {[CLI_BUILD] = "build", [CLI_SLICE] = "slice", [CLI_PLAN] = "plan"};
         if (!o) return cli_usage_error("unknown option '%s' (see caustab %s --help)", argv[i], commands[c->mode]);
-        if (!takes(o, c->mode))
-            return cli_usage_error("caustab %s does not take %s: %s (see caustab %s --help)", commands[c->mode],
-                                   o->name, o->refusal ? o->refusal : "not here", commands[c->mode]);
+        if (!takes(o, c->mode)) {
+            char who[96];
+            commands_text(o, who, sizeof who);
+            return cli_usage_error("caustab %s does not take %s: %s%s (see caustab %s --help)", commands[c->mode],
+                                   o->name, o->refusal ? o->refusal : "it is for caustab ", o->refusal ? "" : who,
+                                   commands[c->mode]);
+        }
         given[o - options] = 1;
         const char *arg = NULL;
         if (o->type != OPT_FLAG) {
@@ -782,10 +809,29 @@ static int check_combinations(const struct cli *c)
     return 0;
 }
 
+/* What info, focus and tonemap need of their files. */
+static int check_files(const struct cli *c)
+{
+    const char *name = command_names[c->mode];
+    if (c->mode == CLI_INFO && c->input_count < 1)
+        return cli_usage_error("usage: caustab info FILE... (.npy, .vdb, .exr, .df3, .png)");
+    if (c->mode == CLI_FOCUS && c->input_count != 1)
+        return cli_usage_error("usage: caustab focus TABLE.npy|SLICE.npy [--json]: one file (see caustab focus --help)");
+    if (c->mode == CLI_TONEMAP && (c->input_count != 1 || c->output_count != 1))
+        return cli_usage_error("usage: caustab %s IN.exr -o OUT.png [--exposure STOPS] [--white W]: one input, one "
+                               "output (see caustab %s --help)", name, name);
+    return 0;
+}
+
 int cli_parse(struct cli *c, enum cli_mode mode, int argc, char **argv)
 {
     memset(c, 0, sizeof *c);
     c->mode = mode;
+    c->white = 8;  /* tonemap: the luminance that maps to white */
+    if (!is_table_command(mode)) {
+        int rc = parse_args(c, argc, argv);
+        return rc ? rc : check_files(c);
+    }
     ct_job_default(&c->job);
     long cores = sysconf(_SC_NPROCESSORS_ONLN);
     c->job.threads = cores > 0 ? (int)(cores < 64 ? cores : 64) : 1;

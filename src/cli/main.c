@@ -432,10 +432,11 @@ static int cmd_build(int argc, char **argv, enum cli_mode mode)
 
 static int cmd_info(int argc, char **argv)
 {
-    if (argc < 1 || !strcmp(argv[0], "--help") || !strcmp(argv[0], "-h")) {
-        fprintf(argc < 1 ? stderr : stdout, "usage: caustab info FILE...   (.npy, .vdb, .exr, .df3)\n");
-        return argc < 1 ? CLI_EXIT_USAGE : 0;
-    }
+    for (int i = 0; i < argc; i++)
+        if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) return cli_print_help(stdout, CLI_INFO), 0;
+    struct cli c;
+    if (cli_parse(&c, CLI_INFO, argc, argv)) return cli_free(&c), CLI_EXIT_USAGE;
+    argc = (int)c.input_count, argv = (char **)c.inputs;
     int rc = 0;
     for (int i = 0; i < argc; i++) {
         ct_file_info in;
@@ -462,6 +463,7 @@ static int cmd_info(int argc, char **argv)
         }
         ct_file_info_free(&in);
     }
+    cli_free(&c);
     return rc;
 }
 
@@ -491,30 +493,16 @@ static const char *why_no_focus(const ct_focus *f)
     return "S^2 has no maximum between the first and the last";
 }
 
-const struct cli_flag cli_focus_flags[] = {
-    {"--json", NULL, "one JSON object: first_focus_m, brightest_m and the rows"},
-};
-const size_t cli_focus_flag_count = sizeof cli_focus_flags / sizeof cli_focus_flags[0];
-
 static int cmd_focus(int argc, char **argv)
 {
-    const char *path = NULL;
-    int json = 0, bad = 0;
-    for (int i = 0; i < argc; i++) {
-        if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) {
-            printf("usage: caustab focus TABLE.npy|SLICE.npy [--json]\n\n"
-                   "Focusing curves: per depth the mean, the maximum and the scintillation index\n"
-                   "S^2 = <I^2>/<I>^2 - 1 of the intensity (an animation's frames pooled per depth), as CSV\n"
-                   "on stdout; then the first focus (the first maximum of S^2, interpolated) and the\n"
-                   "brightest depth on stderr. --json: one object with first_focus_m and the rows.\n"
-                   "Depths in meters come from the table's .json sidecar; without one, the index.\n");
-            return 0;
-        }
-        if (!strcmp(argv[i], cli_focus_flags[0].name)) json = 1;
-        else if (argv[i][0] == '-' || path) bad = 1;
-        else path = argv[i];
-    }
-    if (bad || !path) return cli_usage_error("usage: caustab focus TABLE.npy|SLICE.npy [--json] (see caustab focus --help)");
+    for (int i = 0; i < argc; i++)
+        if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) return cli_print_help(stdout, CLI_FOCUS), 0;
+    struct cli c;
+    int rc = cli_parse(&c, CLI_FOCUS, argc, argv);
+    const char *path = c.inputs[0];
+    int json = c.json;
+    cli_free(&c);
+    if (rc) return rc;
     ct_focus f;
     ct_status st = ct_focus_read(path, &f);
     if (st != CT_OK) return fprintf(stderr, "caustab: %s\n", cli_library_error()), cli_exit_code(st);
@@ -570,11 +558,7 @@ static int dispatch(int argc, char **argv)
         int roff = argc > 2 && !strcmp(argv[2], "man");
         if (argc != 3 || (!roff && strcmp(argv[2], "md")))
             return cli_usage_error("--options-reference md|man: the options as Markdown or as roff");
-        const struct cli_flag_set sets[] = {
-            {"caustab tonemap IN.exr", cli_tonemap_flags, cli_tonemap_flag_count},
-            {"caustab focus FILE.npy", cli_focus_flags, cli_focus_flag_count},
-        };
-        return cli_print_reference(stdout, roff, sets, sizeof sets / sizeof sets[0]), 0;
+        return cli_print_reference(stdout, roff), 0;
     }
     if (!strcmp(argv[1], "build")) return cmd_build(argc - 2, argv + 2, CLI_BUILD);
     if (!strcmp(argv[1], "slice")) return cmd_build(argc - 2, argv + 2, CLI_SLICE);

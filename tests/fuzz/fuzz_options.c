@@ -1,6 +1,6 @@
 /*
- * fuzz_options.c -- fuzz target for the option parser of caustab build,
- * slice and plan (src/cli/cli_options.c). The input is a command line, one
+ * fuzz_options.c -- fuzz target for the option parser of every caustab
+ * command (src/cli/cli_options.c). The input is a command line, one
  * argument per line (or NUL-separated); the first line picks the command.
  * The parser must answer 0 or 2, never crash, and free what it made; when
  * it accepts, the job it made must be one the library can take: at least
@@ -30,6 +30,14 @@ static void check_job(const struct cli *c)
     if (ct_job_memory(j) == 0) abort();  /* saturates, never wraps to 0 */
 }
 
+/* What info, focus and tonemap accept: their files, and tonemap one .png. */
+static void check_files(const struct cli *c)
+{
+    if (c->input_count < 1 || (c->mode != CLI_INFO && c->input_count != 1)) abort();
+    if (c->mode == CLI_TONEMAP && (c->output_count != 1 || !ct_path_has_extension(c->outputs[0], ".png"))) abort();
+    if (c->mode == CLI_TONEMAP && !(c->white > 0)) abort();
+}
+
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 {
     static int quiet;
@@ -48,6 +56,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     }
     static const struct { const char *name; enum cli_mode mode; } commands[] = {
         {"build", CLI_BUILD}, {"slice", CLI_SLICE}, {"plan", CLI_PLAN},
+        {"info", CLI_INFO}, {"focus", CLI_FOCUS}, {"tonemap", CLI_TONEMAP},
     };
     enum cli_mode mode = CLI_BUILD;
     for (size_t i = 0; i < sizeof commands / sizeof commands[0]; i++)
@@ -55,7 +64,8 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     struct cli c;
     int rc = cli_parse(&c, mode, argc - 1, argv + 1);
     if (rc != 0 && rc != CLI_EXIT_USAGE) abort();
-    if (rc == 0) check_job(&c);
+    if (rc == 0 && mode <= CLI_PLAN) check_job(&c);
+    if (rc == 0 && mode > CLI_PLAN) check_files(&c);
     cli_free(&c);
     free(text);
     return 0;
