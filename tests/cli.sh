@@ -101,7 +101,7 @@ expect 2 'missing.npy.*No such file' "heightmap missing" -- --heightmap "$T/miss
 expect 2 '--size 64 contradicts' "size contradicts heightmap" -- --size 64 --heightmap "$T/good.npy" -o "$O"
 
 # strict: a steep grating at a fixed long wavelength aliases
-expect 2 'aliases.*--strict' "strict refuses an aliased screen" -- --surface sine --sine-period 0.125 \
+expect 2 '^caustab: --strict: the screen aliases' "strict refuses an aliased screen" -- --surface sine --sine-period 0.125 \
   --amplitude 0.05 --propagator asm --wavelength 0.0001 --strict -o "$O"
 expect 2 '--wavelength is for the wave propagators.*beam' "a wavelength for beams is refused" -- --wavelength 0.001 -o "$O"
 expect 2 'depth 1e\+300 m.*beams follow it up to' "a depth past the beams' reach is refused (any thread)" -- --depths 1,1e300 -o "$O"
@@ -216,9 +216,9 @@ done
 grep -q 'warning: Fresnel is outside its validity.*--propagator asm' "$T/err" && pass "warns when Fresnel is invalid" \
   || fail "warns when Fresnel is invalid" "$(cat "$T/err")"
 "$CT" build --size 64 --depth 0.5 --loop 0.05 --frames 2 -o "$T/fz.npy" 2>"$T/err"
-grep -q 'warning: --loop 0.05 s freezes [0-9]* modes' "$T/err" && pass "warns of frozen loop modes" \
+grep -q 'warning: a loop of 0.05 s freezes [0-9]* modes.*(--loop)' "$T/err" && pass "warns of frozen loop modes" \
   || fail "warns of frozen loop modes" "$(cat "$T/err")"
-expect 2 'freezes.*--strict' "strict refuses frozen loop modes" -- --depth 0.5 --loop 0.05 --frames 2 --strict -o "$O"
+expect 2 '^caustab: --strict: a loop of 0.05 s freezes' "strict refuses frozen loop modes, naming --strict" -- --depth 0.5 --loop 0.05 --frames 2 --strict -o "$O"
 
 # progress: a line on a terminal, none when stderr is a file
 if command -v script >/dev/null; then

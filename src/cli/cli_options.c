@@ -471,7 +471,7 @@ static const struct option options[] = {
     OPT("--quiet", OPT_FLAG, AT(quiet), NULL, "no progress line or summary", .commands = FOR_TABLES | FOR_TONEMAP),
     OPT("--exposure", OPT_REAL, AT(exposure), "STOPS", "tonemap: scale the render by 2^STOPS first (default 0)", .min = -60, .max = 60, .commands = FOR_TONEMAP, .refusal = "it is for caustab tonemap (a PNG output's is --png-exposure)"),
     OPT("--white", OPT_POSITIVE, AT(white), "W", "tonemap: the luminance that maps to white, > 0 (default 8)", .max = 1e12, .commands = FOR_TONEMAP, .refusal = "it is for caustab tonemap (a PNG output's is --png-white)"),
-    OPT("--strict", OPT_FLAG, AT(job.strict), NULL, "warnings become errors (exit 2)"),
+    OPT("--strict", OPT_FLAG, AT(job.strict), NULL, "warnings become errors (exit 2)", .field = CT_FIELD_STRICT),
 };
 #define OPTION_COUNT (sizeof options / sizeof options[0])
 _Static_assert(OPTION_COUNT <= 128, "given[] holds one flag per option");

@@ -56,10 +56,23 @@ struct report {
     const ct_job *job;
 };
 
+/* The flags that mend each kind of warning, as the library's message says
+ * it in the job's terms. */
+static const char *const warning_flags[] = {
+    [CT_WARN_ALIASING] = "--wavelength auto, or --size", [CT_WARN_EVANESCENT] = "--wavelength",
+    [CT_WARN_FRESNEL] = "--propagator asm", [CT_WARN_FROZEN] = "--loop", [CT_WARN_MEMORY] = "--max-memory",
+};
+
+static const char *warning_flag(ct_warning kind)
+{
+    return (size_t)kind < sizeof warning_flags / sizeof warning_flags[0] && warning_flags[kind] ? warning_flags[kind] : "";
+}
+
 static void on_warning(void *user, ct_warning kind, const char *msg)
 {
-    (void)user, (void)kind;
-    fprintf(stderr, "caustab: warning: %s\n", msg);
+    (void)user;
+    const char *flags = warning_flag(kind);
+    fprintf(stderr, "caustab: warning: %s%s%s%s\n", msg, *flags ? " (" : "", flags, *flags ? ")" : "");
 }
 
 static void on_note(void *user, const char *msg)
@@ -372,7 +385,9 @@ static int run_plan(struct cli *c)
                ct_name(CT_NAMES_PROPAGATOR, j->propagator), p.max_slope);
     }
     for (size_t w = 0; w < p.warning_count; w++)
-        printf("warning     %s: %s\n", ct_name(CT_NAMES_WARNING, p.warning_kinds[w]), p.warnings[w]);
+        printf("warning     %s: %s%s%s%s\n", ct_name(CT_NAMES_WARNING, p.warning_kinds[w]), p.warnings[w],
+               *warning_flag(p.warning_kinds[w]) ? " (" : "", warning_flag(p.warning_kinds[w]),
+               *warning_flag(p.warning_kinds[w]) ? ")" : "");
     size_t frames = p.slices / j->depth_count;
     printf("work        %zu %s (%zu %s x %zu %s), %zu transforms, %s %s, %d %s\n", p.slices, plural(p.slices, "slice"),
            j->depth_count, plural(j->depth_count, "depth"), frames, plural(frames, "frame"), p.transforms,

@@ -83,6 +83,7 @@ typedef enum ct_field {
     CT_FIELD_PNG_BITS,     /* options.png_bits */
     CT_FIELD_WIND,         /* surface.wind (with surface.cutoff, tile) */
     CT_FIELD_SINE_PERIOD,  /* surface.sine_period */
+    CT_FIELD_STRICT,       /* strict: a warning refused */
     CT_FIELD_COUNT
 } ct_field;
 CT_API ct_field ct_last_error_field(void);

@@ -249,7 +249,7 @@ static void warn(struct run *r, ct_warning kind, const char *fmt, ...)
     vsnprintf(msg, sizeof msg, fmt, ap);
     va_end(ap);
     if (r->job->strict) {  /* the first warning becomes the error */
-        if (r->res->warnings++ == 0) ct_fail(CT_EINVAL, "%s (refused under --strict)", msg);
+        if (r->res->warnings++ == 0) ct_fail_field(CT_EINVAL, CT_FIELD_STRICT, "%s (refused: strict)", msg);
         return;
     }
     r->res->warnings++;
@@ -376,16 +376,16 @@ static void check_warnings(struct run *r)
     int wave = !ct_propagator_kind_geometric(j->propagator);  /* rays and beams have no wavelength */
     if (wave && r->res->wavelength < lambda_min)
         warn(r, CT_WARN_ALIASING, "the screen aliases: max slope %.3g needs a wavelength >= %.4g m "
-             "(have %.4g m); use --wavelength auto, or --size %zu at this wavelength",
+             "(have %.4g m); use the auto wavelength rule, or N = %zu at this wavelength",
              r->res->max_slope, lambda_min, r->res->wavelength, rep->n_needed);
     if (wave && rep->evanescent_share > CT_EVANESCENT_WARN)
         warn(r, CT_WARN_EVANESCENT, "%.3g%% of the light is in evanescent bins and is lost with depth; "
              "a wavelength below %.4g m (sqrt(2) dx) keeps it", 100 * rep->evanescent_share, sqrt(2.0) * dx);
     if (j->propagator == CT_PROP_FRESNEL && rep->fresnel_error > CT_FRESNEL_WARN)
         warn(r, CT_WARN_FRESNEL, "Fresnel is outside its validity: phase error %.3g rad at %g m "
-             "(limit %g); use --propagator asm", rep->fresnel_error, zmax, CT_FRESNEL_WARN);
+             "(limit %g); use the asm propagator", rep->fresnel_error, zmax, CT_FRESNEL_WARN);
     if (r->res->stats.frozen_share > CT_FROZEN_WARN)
-        warn(r, CT_WARN_FROZEN, "--loop %g s freezes %zu modes (%.3g%% of the height variance) "
+        warn(r, CT_WARN_FROZEN, "a loop of %g s freezes %zu modes (%.3g%% of the height variance) "
              "slower than one cycle per loop; use a longer loop", j->surface.loop,
              r->res->stats.frozen_modes, 100 * r->res->stats.frozen_share);
 }
@@ -597,7 +597,7 @@ static ct_status sequence_exposure(struct run *r, const ct_table_info *info, dou
         return st;
     }
     note(r, "PNG: one exposure for all %zu frames: white at each depth is frame 1's percentile %g there "
-         "(--png-white V fixes it)", j->frame_count, ct_png_percentile(&j->options));
+         "(options.png_white fixes it)", j->frame_count, ct_png_percentile(&j->options));
     *white = x.white;
     return CT_OK;
 }

@@ -76,8 +76,8 @@ static void memory_warning(const ct_job *j, ct_plan *plan)
     double ram = pages > 0 && page > 0 ? (double)pages * (double)page / gib : 0;
     char msg[400] = "";
     if (j->max_memory && plan->peak_memory_bytes > j->max_memory)
-        snprintf(msg, sizeof msg, "the build needs %.3g GiB, more than --max-memory %.3g GiB: it would be refused; "
-                 "lower --size, --out-size or the depths, or raise --max-memory", need, (double)j->max_memory / gib);
+        snprintf(msg, sizeof msg, "the build needs %.3g GiB, more than max_memory %.3g GiB: it would be refused; "
+                 "lower N, out_size or the depths, or raise max_memory", need, (double)j->max_memory / gib);
     else if (ram > 0 && need > 0.5 * ram)
         snprintf(msg, sizeof msg, "the build needs %.3g GiB, more than half of this machine's %.3g GiB", need, ram);
     if (msg[0]) keep_warning(plan, CT_WARN_MEMORY, msg);
