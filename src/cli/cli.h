@@ -61,6 +61,9 @@ struct cli {
 int cli_parse(struct cli *c, enum cli_mode mode, int argc, char **argv);
 void cli_free(struct cli *c);
 
+/* Whether --help or -h is among a command's arguments. */
+int cli_wants_help(int argc, char **argv);
+
 /* The --help text of a command: its usage, then the options it takes. */
 void cli_print_help(FILE *fp, enum cli_mode mode);
 

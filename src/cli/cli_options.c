@@ -488,6 +488,13 @@ static int apply(struct cli *c, const struct option *o, const char *arg)
     return CLI_EXIT_USAGE;
 }
 
+int cli_wants_help(int argc, char **argv)
+{
+    for (int i = 0; i < argc; i++)
+        if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) return 1;
+    return 0;
+}
+
 /* What each command does, above its options in --help. */
 static const char *const command_usage[CLI_MODE_COUNT] = {
     [CLI_BUILD] = "usage: caustab build [options] -o OUT.npy [-o ...]\n\n"
@@ -652,7 +659,6 @@ static int parse_args(struct cli *c, int argc, char **argv)
     memset(given, 0, sizeof given);
     int rc = is_table_command(c->mode) ? apply_presets(c, argc, argv) : 0;
     if (rc) return rc;
-    const char *const *commands = command_names;
     for (int i = 0; i < argc; i++) {
         if (strcmp(argv[i], "--preset") == 0 && is_table_command(c->mode)) {  /* applied first */
             i++;
@@ -664,13 +670,13 @@ static int parse_args(struct cli *c, int argc, char **argv)
             continue;
         }
         const struct option *o = find_option(argv[i]);
-        if (!o) return cli_usage_error("unknown option '%s' (see caustab %s --help)", argv[i], commands[c->mode]);
+        if (!o) return cli_usage_error("unknown option '%s' (see caustab %s --help)", argv[i], command_names[c->mode]);
         if (!takes(o, c->mode)) {
             char who[96];
             commands_text(o, who, sizeof who);
-            return cli_usage_error("caustab %s does not take %s: %s%s (see caustab %s --help)", commands[c->mode],
+            return cli_usage_error("caustab %s does not take %s: %s%s (see caustab %s --help)", command_names[c->mode],
                                    o->name, o->refusal ? o->refusal : "it is for caustab ", o->refusal ? "" : who,
-                                   commands[c->mode]);
+                                   command_names[c->mode]);
         }
         given[o - options] = 1;
         const char *arg = NULL;

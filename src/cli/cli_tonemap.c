@@ -11,8 +11,7 @@
 
 int cli_tonemap(int argc, char **argv)
 {
-    for (int i = 0; i < argc; i++)
-        if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) return cli_print_help(stdout, CLI_TONEMAP), 0;
+    if (cli_wants_help(argc, argv)) return cli_print_help(stdout, CLI_TONEMAP), 0;
     struct cli c;
     int rc = cli_parse(&c, CLI_TONEMAP, argc, argv);
     if (rc) return cli_free(&c), rc;

@@ -63,16 +63,20 @@ static const char *const warning_flags[] = {
     [CT_WARN_FRESNEL] = "--propagator asm", [CT_WARN_FROZEN] = "--loop", [CT_WARN_MEMORY] = "--max-memory",
 };
 
-static const char *warning_flag(ct_warning kind)
+/* A warning's message and, after it, the flags that mend it. */
+static const char *warning_text(ct_warning kind, const char *msg, char *buf, size_t size)
 {
-    return (size_t)kind < sizeof warning_flags / sizeof warning_flags[0] && warning_flags[kind] ? warning_flags[kind] : "";
+    int known = (size_t)kind < sizeof warning_flags / sizeof warning_flags[0] && warning_flags[kind];
+    if (!known) return msg;
+    snprintf(buf, size, "%s (%s)", msg, warning_flags[kind]);
+    return buf;
 }
 
 static void on_warning(void *user, ct_warning kind, const char *msg)
 {
     (void)user;
-    const char *flags = warning_flag(kind);
-    fprintf(stderr, "caustab: warning: %s%s%s%s\n", msg, *flags ? " (" : "", flags, *flags ? ")" : "");
+    char text[600];
+    fprintf(stderr, "caustab: warning: %s\n", warning_text(kind, msg, text, sizeof text));
 }
 
 static void on_note(void *user, const char *msg)
@@ -384,10 +388,11 @@ static int run_plan(struct cli *c)
         printf("optics      %s: geometric optics, no wavelength (max slope %.3g)\n",
                ct_name(CT_NAMES_PROPAGATOR, j->propagator), p.max_slope);
     }
-    for (size_t w = 0; w < p.warning_count; w++)
-        printf("warning     %s: %s%s%s%s\n", ct_name(CT_NAMES_WARNING, p.warning_kinds[w]), p.warnings[w],
-               *warning_flag(p.warning_kinds[w]) ? " (" : "", warning_flag(p.warning_kinds[w]),
-               *warning_flag(p.warning_kinds[w]) ? ")" : "");
+    for (size_t w = 0; w < p.warning_count; w++) {
+        char text[600];
+        printf("warning     %s: %s\n", ct_name(CT_NAMES_WARNING, p.warning_kinds[w]),
+               warning_text(p.warning_kinds[w], p.warnings[w], text, sizeof text));
+    }
     size_t frames = p.slices / j->depth_count;
     printf("work        %zu %s (%zu %s x %zu %s), %zu transforms, %s %s, %d %s\n", p.slices, plural(p.slices, "slice"),
            j->depth_count, plural(j->depth_count, "depth"), frames, plural(frames, "frame"), p.transforms,
@@ -420,8 +425,7 @@ static int run_plan(struct cli *c)
 
 static int cmd_build(int argc, char **argv, enum cli_mode mode)
 {
-    for (int i = 0; i < argc; i++)
-        if (strcmp(argv[i], "--help") == 0 || strcmp(argv[i], "-h") == 0) return cli_print_help(stdout, mode), 0;
+    if (cli_wants_help(argc, argv)) return cli_print_help(stdout, mode), 0;
     struct cli c;
     /* every rank parses the same, so rank 0 says what is wrong; another
      * rank's message is kept and said only if rank 0 had none */
@@ -447,8 +451,7 @@ static int cmd_build(int argc, char **argv, enum cli_mode mode)
 
 static int cmd_info(int argc, char **argv)
 {
-    for (int i = 0; i < argc; i++)
-        if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) return cli_print_help(stdout, CLI_INFO), 0;
+    if (cli_wants_help(argc, argv)) return cli_print_help(stdout, CLI_INFO), 0;
     struct cli c;
     if (cli_parse(&c, CLI_INFO, argc, argv)) return cli_free(&c), CLI_EXIT_USAGE;
     argc = (int)c.input_count, argv = (char **)c.inputs;
@@ -510,8 +513,7 @@ static const char *why_no_focus(const ct_focus *f)
 
 static int cmd_focus(int argc, char **argv)
 {
-    for (int i = 0; i < argc; i++)
-        if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) return cli_print_help(stdout, CLI_FOCUS), 0;
+    if (cli_wants_help(argc, argv)) return cli_print_help(stdout, CLI_FOCUS), 0;
     struct cli c;
     int rc = cli_parse(&c, CLI_FOCUS, argc, argv);
     const char *path = c.inputs[0];

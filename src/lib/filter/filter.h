@@ -66,9 +66,7 @@ ct_status ct_filters_create(size_t n, ct_precision precision, ct_fft_effort effo
 /* Adds a filter; the stage owns self from now on (destroyed at once if
  * adding fails). */
 ct_status ct_filters_add(ct_filters *st, const struct ct_filter *filter, void *self);
-/* How many filters it holds (0: the stage is the identity everywhere);
- * the slices' side N and precision. */
-size_t ct_filters_count(const ct_filters *st);
+/* The slices' side N and precision. */
 size_t ct_filters_size(const ct_filters *st);
 ct_precision ct_filters_precision(const ct_filters *st);
 void ct_filters_destroy(ct_filters *st);
@@ -91,14 +89,14 @@ int ct_filters_row(const ct_filters *st, ct_filters_scratch *s, double z, const 
                    double *out);
 
 /* The stage's size and cost model (memory.c, plan.c): for slices of side
- * n [values] and value bytes, with the sun's disk or not, one thread's
+ * n [values], with the sun's disk or not, one thread's
  * scratch [bytes], full-grid transforms a slice, and a slice's time in
  * calibration transforms (make bench: the pair ~1.5). All 0 without a
  * filter. */
 struct ct_filters_size {
     double scratch, transforms, slice_cost;
 };
-struct ct_filters_size ct_filters_model(double n, double value, int sun_disk);
+struct ct_filters_size ct_filters_model(double n, int sun_disk);
 
 /* The filters (one file each). The sun's disk of angular radius
  * radius_deg (sun_disk.c): the slice averaged over the disk's directions,

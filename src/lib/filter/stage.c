@@ -92,7 +92,6 @@ ct_status ct_filters_add(ct_filters *st, const struct ct_filter *filter, void *s
     return CT_OK;
 }
 
-size_t ct_filters_count(const ct_filters *st) { return st ? st->count : 0; }
 size_t ct_filters_size(const ct_filters *st) { return st->n; }
 ct_precision ct_filters_precision(const ct_filters *st) { return st->precision; }
 
@@ -186,9 +185,9 @@ void ct_filters_apply(const ct_filters *st, ct_filters_scratch *s, double z, voi
     apply_cloned(st, s, z, slice);
 }
 
-struct ct_filters_size ct_filters_model(double n, double value, int sun_disk)
+struct ct_filters_size ct_filters_model(double n, int sun_disk)
 {
-    (void)value;  /* the estimate holds double precision's, the larger */
+    /* the estimate holds double precision's buffers, the larger */
     double half = n * (floor(n / 2) + 1) * 16;
     if (!sun_disk) return (struct ct_filters_size){0};
     return (struct ct_filters_size){.scratch = 12 * (n * n) + half, .transforms = 1, .slice_cost = 1.5};

@@ -26,7 +26,8 @@ enum ct_param_kind {
 
 /* A parameter's value, as a file takes it. */
 struct ct_param_value {
-    enum ct_param_kind kind; /* REAL, COUNT, TEXT (names and flags resolved) */
+    enum ct_param_kind kind; /* REAL, COUNT, BOOL (0 or 1 in count) or TEXT
+                                (a name resolved to its text) */
     double real;
     size_t count;
     const char *text;
