@@ -279,7 +279,10 @@ def test_input_on_one_rank(t):
 def test_sigterm_resume(t):
     one, d = os.path.join(t, "sig_one"), os.path.join(t, "sig")
     os.makedirs(one), os.makedirs(d)
-    args = ["build", "--size", "512", "--depths", "0.1:1:16", "--loop", "2", "--frames", "12", "--threads", "1",
+    # the signal goes once 2 of 48 frames are written: a run that finishes
+    # first would have to write 46 more in the time mpirun takes to pass it
+    # on, so no machine is fast enough to make this pass or fail by speed
+    args = ["build", "--size", "512", "--depths", "0.1:1:16", "--loop", "2", "--frames", "48", "--threads", "1",
             "--quiet"]
     subprocess.run([CT, *args, *outs(one, ["k.exr", "k.vdb"])], check=True)
     p = subprocess.Popen(MPIRUN + ["-n", "2", CTM] + args + outs(d, ["k.exr", "k.vdb"]),
@@ -292,8 +295,8 @@ def test_sigterm_resume(t):
     time.sleep(0.5)
     left = [f for f in os.listdir(d) if ".tmp" in f]
     frames = len(glob.glob(os.path.join(d, "k.0*.vdb")))
-    check(p.returncode != 0 and not left and frames < 12,
-          "SIGTERM to mpirun stops every rank: non-zero exit, no temporaries, %d of 12 frames kept" % frames,
+    check(p.returncode != 0 and not left and frames < 48,
+          "SIGTERM to mpirun stops every rank: non-zero exit, no temporaries, %d of 48 frames kept" % frames,
           (p.returncode, err[-300:], left))
     r = mpi(3, args + ["--resume"] + outs(d, ["k.exr", "k.vdb"]))
     bad = compare_dirs(one, d)
