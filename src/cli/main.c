@@ -200,9 +200,11 @@ static int run_one(struct cli *c, int slice, struct report *rep, ct_job_result *
     if (st == CT_ECANCELED && !stop_signal && cli_ranks_stopped()) return *stopped = 1, CLI_EXIT_IO;
     if (cli_rank_count() > 1) fprintf(stderr, "caustab: rank %d of %d: %s\n", cli_rank(), cli_rank_count(), cli_library_error());
     else fprintf(stderr, "caustab: %s\n", cli_library_error());
-    if (st == CT_EIO && c->job.animated)  /* a cancel's message says it already; bad input wrote nothing */
+    if (st == CT_EIO && c->job.animated)  /* bad input wrote nothing */
         fprintf(stderr, "caustab: the frames completed before the failure are kept (per-frame outputs: .vdb, .exr, "
                         ".png; listed in NAME.ext.frames): mend the cause and add --resume to continue\n");
+    else if (st == CT_ECANCELED && c->job.animated)
+        fprintf(stderr, "caustab: run the same command with --resume to continue\n");
     cli_ranks_stop_others();
     return st == CT_ECANCELED && stop_signal ? 128 + stop_signal : cli_exit_code(st);
 }

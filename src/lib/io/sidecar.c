@@ -10,6 +10,7 @@
 #include "io/params.h"
 #include "core/base.h"
 
+#include <stddef.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -35,6 +36,63 @@ static uint64_t fnv1a(uint64_t h, const void *data, size_t bytes)
     return h;
 }
 
+/* The format options a table id covers, a line of the id's text each
+ * group: a group marked always is written whole; the others only when a
+ * member is set (not 0 and not its other default), so that adding an
+ * option keeps the ids of the tables made before it. Adding a format's
+ * option that changes its files' values is its row here. */
+struct id_option {
+    const char *group;   /* the line it is written on */
+    size_t offset;       /* in ct_output_options: an int (or enum), or a double */
+    int real;            /* a double */
+    int always;          /* its line is written whatever the values */
+    int also_default;    /* a second value meaning "unset" (png_bits 16) */
+};
+#define INT_OPTION(group, field, ...) {group, offsetof(ct_output_options, field), .real = 0, __VA_ARGS__}
+#define REAL_OPTION(group, field, ...) {group, offsetof(ct_output_options, field), .real = 1, __VA_ARGS__}
+static const struct id_option id_options[] = {
+    INT_OPTION("options", exr_half, .always = 1), INT_OPTION("options", exr_multipart, .always = 1),
+    INT_OPTION("options", df3_bits, .always = 1), REAL_OPTION("options", png_exposure, .always = 1),
+    REAL_OPTION("options", png_percentile, .always = 1), INT_OPTION("options", exr_compression, .always = 1),
+    REAL_OPTION("vdb", vdb_tolerance, .always = 0), INT_OPTION("vdb", vdb_up, .always = 0),
+    INT_OPTION("png", png_bits, .always = 0, .also_default = 16), INT_OPTION("png", png_srgb, .always = 0),
+};
+#undef INT_OPTION
+#undef REAL_OPTION
+#define ID_OPTION_COUNT (sizeof id_options / sizeof *id_options)
+
+static double option_value(const ct_output_options *op, const struct id_option *o)
+{
+    const char *at = (const char *)op + o->offset;
+    return o->real ? *(const double *)at : (double)*(const int *)at;
+}
+
+static int option_set(const ct_output_options *op, const struct id_option *o)
+{
+    double v = option_value(op, o);
+    return v != 0 && !(o->also_default && v == o->also_default);
+}
+
+/* Each group's line, members in the table's order ("options 0 0 0 0 0 0"). */
+static void put_options(struct ct_text *o, const ct_output_options *op)
+{
+    for (size_t i = 0; i < ID_OPTION_COUNT; i++) {
+        const struct id_option *first = &id_options[i];
+        size_t end = i;
+        int wanted = first->always;
+        while (end < ID_OPTION_COUNT && !strcmp(id_options[end].group, first->group))
+            wanted |= option_set(op, &id_options[end++]);
+        if (wanted) {
+            ct_text_put(o, "%s", first->group);
+            for (size_t k = i; k < end; k++)
+                if (id_options[k].real) ct_text_put(o, " %.17g", option_value(op, &id_options[k]));
+                else ct_text_put(o, " %d", (int)option_value(op, &id_options[k]));
+            ct_text_put(o, "\n");
+        }
+        i = end - 1;
+    }
+}
+
 void ct_table_id(const ct_table_info *in, char id[CT_JOB_ID_LEN + 1])
 {
     char *text = NULL;
@@ -44,12 +102,7 @@ void ct_table_id(const ct_table_info *in, char id[CT_JOB_ID_LEN + 1])
     if (o.fp) {
         ct_params_json(&o, in);
         const ct_output_options *op = &in->options;
-        ct_text_put(&o, "options %d %d %d %.17g %.17g %d\n", op->exr_half, op->exr_multipart, op->df3_bits, op->png_exposure,
-            op->png_percentile, (int)op->exr_compression);
-        if (op->vdb_tolerance > 0 || op->vdb_up)  /* only when set: the ids of earlier tables stay */
-            ct_text_put(&o, "vdb %.17g %d\n", op->vdb_tolerance, op->vdb_up);
-        if ((op->png_bits && op->png_bits != 16) || op->png_srgb)
-            ct_text_put(&o, "png %d %d\n", op->png_bits, op->png_srgb);
+        put_options(&o, op);
         for (size_t d = 0; op->png_white && d < in->depth_count; d++) ct_text_put(&o, "png_white %.17g\n", op->png_white[d]);
         fclose(o.fp);
         h = fnv1a(h, text, len);

@@ -142,6 +142,66 @@ struct run {
 static size_t channel_count(const ct_job *j) { return j->channel_count > 1 ? j->channel_count : 1; }
 static double channel_ior(const ct_job *j, size_t c) { return j->channel_count > 1 ? j->channels[c].ior : j->ior; }
 
+/* The job's fields a table's record and a propagator's optics take as
+ * they are, one line each (a group of knobs -- ct_sun, ct_output_options --
+ * is one line, copied whole); what is derived is set after the copy. CARRY
+ * refuses to compile when the two fields differ in size. */
+struct carried {
+    size_t to, from, bytes;
+};
+#define JOB_FIELD(f) (((const ct_job *)0)->f)
+#define CARRY_AS(T, to_field, from_field)                                                            \
+    {offsetof(T, to_field), offsetof(ct_job, from_field),                                             \
+     sizeof(char[sizeof(((T *)0)->to_field) == sizeof JOB_FIELD(from_field) ? 1 : -1]) * 0 +            \
+         sizeof JOB_FIELD(from_field)}
+#define CARRY(T, field) CARRY_AS(T, field, field)
+
+static const struct carried to_table_info[] = {
+    CARRY(ct_table_info, out_filter), CARRY(ct_table_info, depth_count), CARRY(ct_table_info, depths),
+    CARRY(ct_table_info, frame_count), CARRY(ct_table_info, animated), CARRY(ct_table_info, times),
+    CARRY(ct_table_info, ior), CARRY(ct_table_info, precision), CARRY(ct_table_info, propagator),
+    CARRY(ct_table_info, wavelength_rule), CARRY(ct_table_info, options), CARRY(ct_table_info, sun),
+    CARRY(ct_table_info, fresnel), CARRY(ct_table_info, irradiance), CARRY(ct_table_info, frame_begin),
+    CARRY(ct_table_info, frame_end), CARRY_AS(ct_table_info, heightmap, heightmap_path),
+    CARRY_AS(ct_table_info, tile, surface.tile),
+};
+static const struct carried to_optics[] = {
+    CARRY(ct_optics, ior), CARRY_AS(ct_optics, kind, propagator), CARRY(ct_optics, precision), CARRY(ct_optics, effort),
+    CARRY(ct_optics, supersample), CARRY(ct_optics, sun), CARRY(ct_optics, fresnel),
+    CARRY_AS(ct_optics, tile, surface.tile),
+};
+#undef CARRY
+#undef CARRY_AS
+#undef JOB_FIELD
+
+static void carry(void *to, const ct_job *job, const struct carried *rows, size_t count)
+{
+    for (size_t i = 0; i < count; i++) memcpy((char *)to + rows[i].to, (const char *)job + rows[i].from, rows[i].bytes);
+}
+
+ct_table_info ct_job_table_info(const ct_job *job, const ct_job_result *res)
+{
+    size_t n = job->out_size ? job->out_size : job->surface.n;
+    ct_table_info info = {0};
+    carry(&info, job, to_table_info, sizeof to_table_info / sizeof *to_table_info);
+    info.out_n = n, info.grid_n = job->surface.n, info.dx = job->surface.tile / (double)n;
+    info.wavelength = res->wavelength, info.surface = &job->surface;
+    info.supersample = ct_propagator_kind_geometric(job->propagator) ? (job->supersample ? job->supersample : 1) : 0;
+    info.channel_count = channel_count(job), info.channels = job->channel_count > 1 ? job->channels : NULL;
+    info.threads = job->threads > 0 ? (size_t)job->threads : 0;
+    return info;
+}
+
+/* Channel c's optics: the job's, at the resolved wavelength and c's index. */
+static ct_optics channel_optics(const ct_job *job, size_t c, double wavelength)
+{
+    ct_optics o = {0};
+    carry(&o, job, to_optics, sizeof to_optics / sizeof *to_optics);
+    o.n = job->surface.n, o.wavelength = wavelength, o.ior = channel_ior(job, c);
+    return o;
+}
+
+
 /* What prepare() made: the wisdom saved if a failed set-up left it open,
  * the heights, the propagators, the surface. */
 static void end_setup(struct run *r)
@@ -416,9 +476,7 @@ static ct_status prepare(struct run *r)
     if (slope_time(j, 0) != j->times[0])  /* else r->h holds frame 0 already (a still: computed once) */
         CT_TRY(ct_surface_heights(r->surface, j->times[0], r->h));
     for (size_t c = 0; c < r->channels; c++) {
-        ct_optics o = {.n = n, .tile = j->surface.tile, .wavelength = r->res->wavelength,
-                       .ior = channel_ior(j, c), .kind = j->propagator, .precision = j->precision,
-                       .effort = j->effort, .supersample = j->supersample, .sun = j->sun, .fresnel = j->fresnel};
+        ct_optics o = channel_optics(j, c, r->res->wavelength);
         CT_TRY(ct_propagator_create(&o, &r->props[c]));
         CT_TRY(ct_propagator_set_heights(r->props[c], r->h));
     }
@@ -486,7 +544,7 @@ static int deliver(struct run *r, size_t depth, const void *slice, int built)
     if (r->hooks && r->hooks->cancel && r->hooks->cancel(r->hooks->user)) {
         if (r->job->animated)
             r->sink_status = ct_fail(CT_ECANCELED, "interrupted in frame %zu of %zu; the frames completed before "
-                                     "it are kept (.vdb, .exr, .png): add --resume to continue",
+                                     "it are kept (.vdb, .exr, .png; a resumed build continues from them)",
                                      r->frame + 1, r->job->frame_count);
         else
             r->sink_status = ct_fail(CT_ECANCELED, "interrupted after %zu of %zu slices; nothing written",
@@ -846,22 +904,6 @@ static ct_status check_memory(const ct_job *job)
                 (double)job->max_memory / 1073741824.0,
                 vdb ? " or the depth count (a .vdb output holds the whole volume)" : "");
     return CT_OK;
-}
-
-ct_table_info ct_job_table_info(const ct_job *job, const ct_job_result *res)
-{
-    size_t n = job->out_size ? job->out_size : job->surface.n;
-    return (ct_table_info){
-        .out_n = n, .grid_n = job->surface.n, .out_filter = job->out_filter, .depth_count = job->depth_count, .depths = job->depths,
-        .frame_count = job->frame_count, .animated = job->animated, .times = job->times,
-        .tile = job->surface.tile, .dx = job->surface.tile / (double)n, .wavelength = res->wavelength,
-        .ior = job->ior, .precision = job->precision, .propagator = job->propagator,
-        .wavelength_rule = job->wavelength_rule, .surface = &job->surface, .heightmap = job->heightmap_path,
-        .options = job->options, .supersample = ct_propagator_kind_geometric(job->propagator) ? (job->supersample ? job->supersample : 1) : 0,
-        .sun = job->sun, .fresnel = job->fresnel, .irradiance = job->irradiance, .channel_count = channel_count(job), .channels = job->channel_count > 1 ? job->channels : NULL,
-        .frame_begin = job->frame_begin, .frame_end = job->frame_end,
-        .threads = job->threads > 0 ? (size_t)job->threads : 0,
-    };
 }
 
 /* A section read from full slices: each depth's slice from the depth
