@@ -241,6 +241,28 @@ expect 2 '--sun-elevation.*not a finite' "sun elevation NaN" -- --sun-elevation 
 expect 2 '--sun-azimuth.*not a finite' "sun azimuth NaN" -- --sun-azimuth nan -o "$O"
 expect 2 'sun elevation 5 degrees with radius 6: part of the disk is below the horizon' "sun disk below the horizon" -- --sun-elevation 5 --sun-radius 6 -o "$O"
 expect 2 'sun elevation 3 degrees.*waves shadow each other.*raise the sun above' "sun too low for the waves" -- --sun-elevation 3 -o "$O"
+# the water
+expect 2 "--water: unknown 'lake' \(accepted: none clear coastal turbid\)" "an unknown water names the waters" -- --water lake -o "$O"
+expect 2 '--water-scattering.*>= 0' "negative water scattering" -- --water-scattering -0.1 -o "$O"
+expect 2 '--water-absorption.*>= 0' "negative water absorption" -- --water clear --water-absorption -1 -o "$O"
+expect 2 '--backscatter-fraction: 0.6: accepted \(0, 0.5\)' "a backscatter fraction past 0.5" -- --backscatter-fraction 0.6 -o "$O"
+expect 2 '--backscatter-fraction: 0: accepted \(0, 0.5\)' "a backscatter fraction of 0" -- --backscatter-fraction 0 -o "$O"
+"$CT" build --quiet --size 32 --depths 0.5,1 --water-scattering 0.5 -o "$T/wo.npy" &&
+  /usr/bin/python3 -c "
+import json, sys
+w = json.load(open(sys.argv[1]))['water']
+assert w == {'scattering': 0.5, 'absorption': 0.1225, 'backscatter': 0.0183}, w" "$T/wo.json" &&
+  pass "an override without --water starts from coastal (its absorption and B kept in the sidecar)" ||
+  fail "an override without --water starts from coastal" "$(cat "$T/wo.json")"
+"$CT" build --quiet --size 32 --depths 0.5,1 --water-scattering 0.5 --water clear -o "$T/wc.npy" &&
+  /usr/bin/python3 -c "
+import json, sys
+w = json.load(open(sys.argv[1]))['water']
+assert w['scattering'] == 0.5 and w['absorption'] == 0.114 - 0.0565, w" "$T/wc.json" &&
+  pass "--water NAME is the base wherever it stands; the override wins" || fail "--water NAME is the base" "$(cat "$T/wc.json")"
+"$CT" build --quiet --size 32 --depths 0.5,1 --water none -o "$T/wn.npy" && "$CT" build --quiet --size 32 --depths 0.5,1 -o "$T/wd.npy" &&
+  cmp -s "$T/wn.npy" "$T/wd.npy" && cmp -s "$T/wn.json" "$T/wd.json" &&
+  pass "--water none is bit for bit the table without it (and its sidecar)" || fail "--water none is bit for bit" "differ"
 "$CT" build --quiet --size 64 --depths 0:1:3 --propagator ray --rays 2 --sun 0.2665 -o "$T/ray.npy" &&
   [ -s "$T/ray.npy" ] && pass "ray propagator with the sun's disk builds" || fail "ray propagator with the sun's disk builds" "no table"
 

@@ -54,6 +54,7 @@ run "$PY" tests/test_plan.py
 run "$PY" tests/test_resume.py
 run "$PY" tests/test_sunlight.py
 run "$PY" tests/test_colour.py
+run "$PY" tests/test_sea.py
 run "$PY" tests/test_tonemap.py
 run "$PY" tests/test_blender.py
 run "$PY" tests/test_mpi.py

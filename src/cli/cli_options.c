@@ -350,6 +350,28 @@ static int opt_sun_radius(struct cli *c, const struct option *o, const char *arg
     return 0;
 }
 
+/* --water NAME was applied before the other options (apply_water): here
+ * it is only checked. */
+static int opt_water(struct cli *c, const struct option *o, const char *arg)
+{
+    (void)c;
+    ct_water w;
+    if (ct_water_preset(arg, &w) != CT_OK)
+        return cli_usage_error("%s: unknown '%s' (accepted: %s)", o->name, arg, ct_water_names());
+    return 0;
+}
+
+static int opt_backscatter(struct cli *c, const struct option *o, const char *arg)
+{
+    double v = 0;
+    if (parse_double(o->name, arg, &v)) return CLI_EXIT_USAGE;
+    if (!(v > 0 && v < 0.5))
+        return cli_usage_error("%s: %s: accepted (0, 0.5), the share of scattering that goes backward (Petzold's "
+                               "average particle: %g)", o->name, arg, CT_WATER_BACKSCATTER);
+    c->job.water.backscatter = v;
+    return 0;
+}
+
 static int opt_channels(struct cli *c, const struct option *o, const char *arg)
 {
     if (!strcmp(arg, "mono")) {
@@ -425,7 +447,8 @@ static const struct option options[] = {
     OPT("--rms-height", OPT_CUSTOM, 0, "H", "normalize the ocean to this rms height in meters", .custom = opt_rms, .surfaces = OCEAN),
     OPT("--rms-slope", OPT_CUSTOM, 0, "S", "normalize the ocean to this rms slope (default 0.08)", .custom = opt_rms, .surfaces = OCEAN),
     OPT("--cutoff", OPT_NONNEG, AT(job.surface.cutoff), "L", "ocean small-wave damping length in meters (default 0.004)", .max = 1, .surfaces = OCEAN),
-    OPT("--water-depth", OPT_NONNEG, AT(job.surface.water_depth), "D", "water depth for the dispersion, 0 = deep (default)", .max = 1e4, .surfaces = OCEAN),
+    OPT("--seabed-depth", OPT_NONNEG, AT(job.surface.water_depth), "D", "the sea bed's depth in meters, for the waves' dispersion; 0 = deep (default)", .max = 1e4, .surfaces = OCEAN),
+    OPT("--water-depth", OPT_NONNEG, AT(job.surface.water_depth), "D", "alias of --seabed-depth", .max = 1e4, .surfaces = OCEAN),
     OPT("--spectrum", OPT_NAME, AT(job.surface.spectrum), "NAME", "phillips|jonswap (default phillips)", .names = CT_NAMES_SPECTRUM, .surfaces = OCEAN),
     OPT("--seed", OPT_U64, AT(job.surface.seed), "S", "ocean random seed (default 1)", .lo = 0, .hi = UINT64_MAX, .surfaces = OCEAN),
     OPT("--time", OPT_REAL, AT(time0), "T", "time of the (first) frame in seconds (default 0)", .min = -1e9, .max = 1e9),
@@ -436,10 +459,14 @@ static const struct option options[] = {
     OPT("--frame-range", OPT_CUSTOM, 0, "A:B", "animations: build only frames A..B (from 1) of --frames; per-frame formats", .custom = opt_frame_range, .commands = FOR_BUILD | FOR_PLAN, .refusal = "a slice is one frame (use --time T)", .field = CT_FIELD_FRAME_RANGE),
     OPT("--ior", OPT_CUSTOM, 0, "n", "refractive index of water (default 1.333)", .custom = opt_ior),
     OPT("--fresnel", OPT_FLAG, AT(job.fresnel), NULL, "ray, beam: weight each by its facet's Fresnel transmittance"),
+    OPT("--water", OPT_CUSTOM, 0, "NAME", "the water's scattering: none (default: clear water, no blur) | clear | coastal | turbid (Petzold's clear ocean, coastal ocean, turbid harbour)", .custom = opt_water, .field = CT_FIELD_WATER),
+    OPT("--water-scattering", OPT_NONNEG, AT(job.water.scattering), "B", "particles' scattering at 550 nm in 1/m, ~ (550 / lambda)^1 (without --water: starting from coastal, b 0.219)", .max = 100, .field = CT_FIELD_WATER_SCATTERING),
+    OPT("--water-absorption", OPT_NONNEG, AT(job.water.absorption), "A", "absorption at 550 nm in 1/m over pure water's (without --water: starting from coastal)", .max = 100, .field = CT_FIELD_WATER_ABSORPTION),
+    OPT("--backscatter-fraction", OPT_CUSTOM, 0, "F", "share scattered backward, (0, 0.5) (default 0.0183: Fournier-Forand, particles' index 1.10, Junge slope from F)", .custom = opt_backscatter, .field = CT_FIELD_BACKSCATTER),
     OPT("--irradiance", OPT_POSITIVE, AT(job.irradiance), "E", "absolute units: E (the sun's, facing it) x sin(elevation) x T(flat)", .max = 1e9),
     OPT("--channels", OPT_CUSTOM, 0, "mono|rgb", "rgb: R, G, B at 611.4, 549.1, 464.2 nm, water's index of each (default mono)", .custom = opt_channels, .commands = FOR_BUILD | FOR_PLAN, .refusal = "a slice is mono: colour channels are for tables"),
     OPT("--wavelength", OPT_CUSTOM, 0, "W", "moravec (2 dx), auto (default) or meters", .custom = opt_wavelength),
-    OPT("--preset", OPT_CUSTOM, 0, "NAME", "stam96: asm, wavelength 2 dx, a point sun overhead; pool: 4 m tile, N 1024, 1 m/s breeze, speed 0.3; sea: 8 m tile, 3 m/s wind", .custom = opt_preset),
+    OPT("--preset", OPT_CUSTOM, 0, "NAME", "stam96: asm, wavelength 2 dx, a point sun overhead; pool: 4 m tile, N 1024, 1 m/s breeze, speed 0.3; sea: 8 m tile, 3 m/s wind, coastal water", .custom = opt_preset),
     OPT("--propagator", OPT_NAME, AT(job.propagator), "NAME", "beam (default: noise-free rays) | ray | asm (exact waves) | fresnel", .names = CT_NAMES_PROPAGATOR),
     OPT("--rays", OPT_SIZE, AT(job.supersample), "S", "ray: S x S rays per pixel; beam: S x S cells per pixel (default 1)", .lo = 1, .hi = CT_MAX_RAYS, .field = CT_FIELD_SUPERSAMPLE),
     OPT("--sun-elevation", OPT_CUSTOM, 0, "DEG", "sun above the horizon, (0, 90] (default 90: overhead)", .custom = opt_sun_elevation),
@@ -631,7 +658,7 @@ static const struct {
 } presets[] = {
     {"stam96", "Stam's 1996 setting", ct_job_preset_stam96},
     {"pool", "a sunny pool: 4 m tile, N 1024, a 1 m/s breeze, 0.3 x real speed", ct_job_preset_pool},
-    {"sea", "open water: 8 m tile, N 1024, a 3 m/s wind, real speed", ct_job_preset_sea},
+    {"sea", "open water: 8 m tile, N 1024, a 3 m/s wind, real speed, coastal water", ct_job_preset_sea},
 };
 
 /* A preset sets defaults, so it is applied before every other option,
@@ -651,6 +678,23 @@ static int apply_presets(struct cli *c, int argc, char **argv)
     return 0;
 }
 
+/* The water the overrides start from: --water NAME wherever it stands,
+ * else coastal when an override is given (the flags after a preset). */
+static int apply_water(struct cli *c, int argc, char **argv)
+{
+    const char *name = NULL;
+    int overrides = 0;
+    for (int i = 0; i + 1 < argc; i++) {
+        if (!strcmp(argv[i], "--water")) name = argv[i + 1];
+        overrides |= !strcmp(argv[i], "--water-scattering") || !strcmp(argv[i], "--water-absorption") ||
+                     !strcmp(argv[i], "--backscatter-fraction");
+    }
+    if (!name && !overrides) return 0;
+    if (ct_water_preset(name ? name : "coastal", &c->job.water) != CT_OK)
+        return cli_usage_error("--water: unknown '%s' (accepted: %s)", name, ct_water_names());
+    return 0;
+}
+
 /* Which options the command line gave (for the checks between them). */
 static unsigned char given[128];
 
@@ -658,6 +702,7 @@ static int parse_args(struct cli *c, int argc, char **argv)
 {
     memset(given, 0, sizeof given);
     int rc = is_table_command(c->mode) ? apply_presets(c, argc, argv) : 0;
+    if (!rc && is_table_command(c->mode)) rc = apply_water(c, argc, argv);
     if (rc) return rc;
     for (int i = 0; i < argc; i++) {
         if (strcmp(argv[i], "--preset") == 0 && is_table_command(c->mode)) {  /* applied first */

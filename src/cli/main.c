@@ -390,6 +390,13 @@ static int run_plan(struct cli *c)
         printf("optics      %s: geometric optics, no wavelength (max slope %.3g)\n",
                ct_name(CT_NAMES_PROPAGATOR, j->propagator), p.max_slope);
     }
+    if (j->water.scattering > 0) {
+        double zmax = 0, b = j->water.backscatter > 0 ? j->water.backscatter : CT_WATER_BACKSCATTER;
+        for (size_t d = 0; d < j->depth_count; d++) zmax = fmax(zmax, j->depths[d]);
+        printf("water       scattering %.4g /m (backscatter fraction %.4g): %.3g forward events a path at the "
+               "deepest depth (straight down; more for an oblique sun)\n",
+               j->water.scattering, b, j->water.scattering * (1 - b) * zmax);
+    }
     for (size_t w = 0; w < p.warning_count; w++) {
         char text[600];
         printf("warning     %s: %s\n", ct_name(CT_NAMES_WARNING, p.warning_kinds[w]),

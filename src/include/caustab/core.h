@@ -84,6 +84,10 @@ typedef enum ct_field {
     CT_FIELD_WIND,         /* surface.wind (with surface.cutoff, tile) */
     CT_FIELD_SINE_PERIOD,  /* surface.sine_period */
     CT_FIELD_STRICT,       /* strict: a warning refused */
+    CT_FIELD_WATER,        /* water (a named water) */
+    CT_FIELD_WATER_SCATTERING, /* water.scattering */
+    CT_FIELD_WATER_ABSORPTION, /* water.absorption */
+    CT_FIELD_BACKSCATTER,  /* water.backscatter */
     CT_FIELD_COUNT
 } ct_field;
 CT_API ct_field ct_last_error_field(void);

@@ -47,6 +47,9 @@ typedef struct ct_job {
     size_t supersample;          /* ray, beam: S x S rays (ray) or cells (beam) a
                                     pixel (0 = 1); the CLI's --rays S */
     ct_sun sun;                  /* direction and disk */
+    ct_water water;              /* the water's scattering at 550 nm (zero:
+                                    none); each channel takes it at its own
+                                    wavelength, a mono table at 550 nm */
     int fresnel;                 /* rays, beams: each carries its facet's Fresnel
                                     transmittance, relative to a flat surface's
                                     (the mean is then near 1, not exactly 1) */
@@ -114,8 +117,9 @@ CT_API void ct_job_preset_stam96(ct_job *job);
  * speed: ~0.25, a pattern that boils at 24 fps). */
 CT_API void ct_job_preset_pool(ct_job *job);
 /* Open water on top of whatever job holds: an 8 m tile at N = 1024, the
- * waves of a 3 m/s wind (rms slope 0.06, damped below 3 cm), real speed:
- * the light focuses at ~3 m and stays in shafts past 10 m. */
+ * waves of a 3 m/s wind (rms slope 0.06, damped below 3 cm), real speed,
+ * in coastal water (ct_water_preset "coastal": its scattering fades the
+ * pattern past a few meters): the light focuses at ~3 m. */
 CT_API void ct_job_preset_sea(ct_job *job);
 
 typedef enum ct_warning {

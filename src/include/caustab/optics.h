@@ -54,6 +54,47 @@ typedef struct ct_sun {
 
 #define CT_SUN_RADIUS 0.2665     /* the sun's mean angular radius [deg] */
 
+/* The water between the surface and a depth, by its inherent optical
+ * properties at 550 nm (a zeroed ct_water: no scattering, today's clear
+ * water and bit for bit its tables). Particles scatter mostly forward by
+ * small angles; each slice is blurred by the small-angle multiple
+ * scattering of the light on its way down (Wells' compound-Poisson law,
+ * docs/physics.md "Water"): the slice's spectrum times M(q, z) =
+ * exp(lambda (K(q) - 1)), lambda = b (1 - B) z / cos(theta_w) the forward
+ * scattering events on the path, K the transform of one event's
+ * displacement law on the grid (its pixel-area weights: never below 0, the
+ * mean kept exactly). The phase function is Fournier-Forand with the
+ * particles' index at 1.10 and the Junge slope that gives B; scattering
+ * varies with wavelength as (550 / lambda)^CT_WATER_SCATTERING_SLOPE.
+ * Absorption and back-scattering take light out of the beam: they do not
+ * change a table relative to a flat surface (mean 1), only the level of
+ * an absolute one (ct_job.irradiance) and the sky's share of the light. */
+typedef struct ct_water {
+    double scattering;    /* b, particles' scattering coefficient at 550 nm
+                             [1/m], >= 0; 0 = none */
+    double absorption;    /* a over pure water's own at 550 nm [1/m], >= 0 */
+    double backscatter;   /* B, the share scattered backward, (0, 0.5); 0 =
+                             CT_WATER_BACKSCATTER (Petzold's average
+                             particle phase function) */
+} ct_water;
+
+#define CT_WATER_BACKSCATTER 0.0183      /* FF with n 1.10, Junge slope 3.5835 */
+#define CT_WATER_SCATTERING_SLOPE 1.0    /* gamma of b ~ lambda^-gamma */
+#define CT_WATER_PARTICLE_INDEX 1.10     /* relative to water, of FF's particles */
+
+/* A named water: "none" (zero), "clear", "coastal", "turbid" (Petzold's
+ * clear ocean, coastal ocean and turbid harbour: docs/physics.md gives the
+ * values and their source). CT_EINVAL (the names accepted in the message)
+ * for any other. */
+CT_API ct_status ct_water_preset(const char *name, ct_water *out);
+/* The names, space separated ("none clear coastal turbid"). */
+CT_API const char *ct_water_names(void);
+/* Whether the values are in range (CT_EINVAL naming the one that is not). */
+CT_API ct_status ct_check_water(const ct_water *water);
+/* The particles' scattering at a wavelength in vacuum [nm] (> 0):
+ * b (550 / wavelength_nm)^CT_WATER_SCATTERING_SLOPE [1/m]. */
+CT_API double ct_water_scattering_at(const ct_water *water, double wavelength_nm);
+
 /* Colour. A channel is monochromatic light of one wavelength, refracted by
  * water's index there; a table in colour holds one intensity per channel
  * (each equal to a mono table built with that channel's ior), interleaved
@@ -149,6 +190,10 @@ typedef struct ct_optics {
     ct_sun sun;               /* direction and disk (zero: a point overhead) */
     int fresnel;              /* rays, beams: weight each by its facet's Fresnel
                                  transmittance over a flat surface's */
+    ct_water water;           /* the water's scattering blurs every slice
+                                 (zero: none); its scattering is taken as it
+                                 is at this light's wavelength (a job scales
+                                 it per channel: ct_water_scattering_at) */
 } ct_optics;
 
 typedef struct ct_propagator ct_propagator;

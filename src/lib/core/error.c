@@ -19,6 +19,8 @@ static const char *const field_names[CT_FIELD_COUNT] = {
     [CT_FIELD_FRAME_RANGE] = "frame range", [CT_FIELD_RESUME] = "resume", [CT_FIELD_MAX_MEMORY] = "max_memory",
     [CT_FIELD_SUPERSAMPLE] = "supersample", [CT_FIELD_DF3_BITS] = "df3_bits", [CT_FIELD_PNG_BITS] = "png_bits",
     [CT_FIELD_WIND] = "surface.wind", [CT_FIELD_SINE_PERIOD] = "surface.sine_period", [CT_FIELD_STRICT] = "strict",
+    [CT_FIELD_WATER] = "water", [CT_FIELD_WATER_SCATTERING] = "water.scattering",
+    [CT_FIELD_WATER_ABSORPTION] = "water.absorption", [CT_FIELD_BACKSCATTER] = "water.backscatter",
 };
 
 static const char *const status_names[] = {

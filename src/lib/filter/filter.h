@@ -3,8 +3,8 @@
  * (not installed).
  *
  * What blurs or dims a slice as a linear, shift-invariant function of depth
- * alone is a filter: the sun's disk today (sun_disk.c), the water's
- * scattering and the sky's light next. Each is one file defining a const
+ * alone is a filter: the sun's disk (sun_disk.c) and the water's
+ * scattering (water.c). Each is one file defining a const
  * struct ct_filter and an adder, ct_filters_add_NAME(); the stage
  * (stage.c) owns the one real transform pair every filter shares and, per
  * slice, multiplies the slice's spectrum once by the product of the gains
@@ -89,19 +89,33 @@ int ct_filters_row(const ct_filters *st, ct_filters_scratch *s, double z, const 
                    double *out);
 
 /* The stage's size and cost model (memory.c, plan.c): for slices of side
- * n [values], with the sun's disk or not, one thread's
+ * n [values], with the sun's disk or not and the water's scattering or
+ * not, one thread's
  * scratch [bytes], full-grid transforms a slice, and a slice's time in
  * calibration transforms (make bench: the pair ~1.5). All 0 without a
  * filter. */
 struct ct_filters_size {
     double scratch, transforms, slice_cost;
 };
-struct ct_filters_size ct_filters_model(double n, int sun_disk);
+struct ct_filters_size ct_filters_model(double n, int sun_disk, int water);
 
 /* The filters (one file each). The sun's disk of angular radius
  * radius_deg (sun_disk.c): the slice averaged over the disk's directions,
  * a convolution with the disk's image on the plane at depth z, weighted
  * by the image's area in each pixel. tile [m] is the grid's side. */
 ct_status ct_filters_add_sun_disk(ct_filters *st, double tile, const ct_refraction *light, double radius_deg);
+/* The water's small-angle scattering (water.c): the slice convolved with
+ * the compound-Poisson law of the forward-scattered light's displacement
+ * on its way down along the refracted sun's direction; water->scattering
+ * as it is at the light's wavelength. */
+ct_status ct_filters_add_water(ct_filters *st, double tile, const ct_refraction *light, const ct_water *water);
+
+/* Fournier-Forand's phase function (water.c) for particles of relative
+ * index n and Junge slope mu: the share of scattering within psi
+ * [radians] of the forward direction, the backscatter fraction, and the
+ * slope that gives a backscatter fraction (CT_EINVAL past what n reaches). */
+double ct_ff_share(double n, double mu, double psi);
+double ct_ff_backscatter(double n, double mu);
+ct_status ct_ff_slope(double n, double backscatter, double *mu);
 
 #endif

@@ -185,12 +185,21 @@ void ct_filters_apply(const ct_filters *st, ct_filters_scratch *s, double z, voi
     apply_cloned(st, s, z, slice);
 }
 
-struct ct_filters_size ct_filters_model(double n, int sun_disk)
+struct ct_filters_size ct_filters_model(double n, int sun_disk, int water)
 {
     /* the estimate holds double precision's buffers, the larger */
     double half = n * (floor(n / 2) + 1) * 16;
-    if (!sun_disk) return (struct ct_filters_size){0};
-    return (struct ct_filters_size){.scratch = 12 * (n * n) + half, .transforms = 1, .slice_cost = 1.5};
+    if (!sun_disk && !water) return (struct ct_filters_size){0};
+    struct ct_filters_size m = {.scratch = 12 * (n * n) + half, .transforms = 1, .slice_cost = 1.5};
+    if (water) {
+        /* its kernel's r2c (half a pair), the kernel laid over up to a
+         * tile each way (~2 N^2 pixels) and an exponential a bin */
+        m.scratch += sun_disk ? half : 0;  /* the second gain */
+        m.scratch += 9 * n * 8;            /* the far table */
+        m.transforms += 0.5;
+        m.slice_cost += 1.5;
+    }
+    return m;
 }
 
 int ct_filters_compact(const ct_filters *st)

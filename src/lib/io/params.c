@@ -134,6 +134,11 @@ static double elevation(const ct_table_info *in) { return ct_sun_elevation_deg(&
 static int is_section(const ct_table_info *in) { return in->section_axis != 0; }
 static int downsampled(const ct_table_info *in) { return in->grid_n > in->out_n; }
 static int has_surface(const ct_table_info *in) { return in->surface != NULL; }
+static int has_water(const ct_table_info *in) { return in->water.scattering > 0; }
+static double backscatter(const ct_table_info *in)
+{
+    return in->water.backscatter > 0 ? in->water.backscatter : CT_WATER_BACKSCATTER;
+}
 
 /* One parameter. Where it lives: a field at offset (get and text NULL),
  * or a value the functions derive. The sidecar writes the members of a
@@ -184,6 +189,12 @@ static const struct ct_param params[] = {
     {"irradiance", "", CT_PARAM_REAL, AT(irradiance), .ends_line = 1, .vdb = "irradiance"},
     {"channels", "nm", CT_PARAM_MEMBERS, .members = put_channels, .applies = colour, .ends_line = 1},
     {"surface", "m", CT_PARAM_MEMBERS, .members = put_surface, .applies = has_surface, .ends_line = 1},
+    /* later lines: only where they apply, so earlier tables keep their ids */
+    {"scattering", "1/m", CT_PARAM_REAL, AT(water.scattering), .opens = "water", .applies = has_water,
+     .vdb = "water_scattering", .exr = "water_scattering"},
+    {"absorption", "1/m", CT_PARAM_REAL, AT(water.absorption), .applies = has_water, .vdb = "water_absorption"},
+    {"backscatter", "", CT_PARAM_REAL, .get = backscatter, .applies = has_water, .closes = 1, .ends_line = 1,
+     .vdb = "water_backscatter"},
 };
 #undef AT
 #define PARAM_COUNT (sizeof params / sizeof params[0])

@@ -79,17 +79,22 @@ static ct_status check_optics(const ct_optics *o)
     if ((unsigned)o->precision > CT_DOUBLE)
         CT_FAIL(CT_EINVAL, "unknown precision %d", (int)o->precision);
     CT_TRY(ct_check_sun(&o->sun));
+    CT_TRY(ct_check_water(&o->water));
     if ((unsigned)o->effort > CT_FFT_PATIENT)
         CT_FAIL(CT_EINVAL, "unknown planning effort %d", (int)o->effort);
     return CT_OK;
 }
 
-/* The filters of each slice after propagation: none for a point sun. */
+/* The filters of each slice after propagation: the sun's disk, the
+ * water's scattering; none for a point sun in clear water. */
 static ct_status create_filters(ct_propagator *p)
 {
-    if (!(p->o.sun.radius_deg > 0)) return CT_OK;
+    int disk = p->o.sun.radius_deg > 0, water = p->o.water.scattering > 0;
+    if (!disk && !water) return CT_OK;
     CT_TRY(ct_filters_create(p->n, p->o.precision, p->o.effort, &p->filters));
-    return ct_filters_add_sun_disk(p->filters, p->o.tile, &p->light, p->o.sun.radius_deg);
+    if (disk) CT_TRY(ct_filters_add_sun_disk(p->filters, p->o.tile, &p->light, p->o.sun.radius_deg));
+    if (water) CT_TRY(ct_filters_add_water(p->filters, p->o.tile, &p->light, &p->o.water));
+    return CT_OK;
 }
 
 ct_status ct_propagator_create(const ct_optics *optics, ct_propagator **out)
