@@ -66,9 +66,11 @@ typedef struct ct_sun {
  * mean kept exactly). The phase function is Fournier-Forand with the
  * particles' index at 1.10 and the Junge slope that gives B; scattering
  * varies with wavelength as (550 / lambda)^CT_WATER_SCATTERING_SLOPE.
- * Absorption and back-scattering take light out of the beam: they do not
- * change a table relative to a flat surface (mean 1), only the level of
- * an absolute one (ct_job.irradiance) and the sky's share of the light. */
+ * Absorption and back-scattering take light out of the beam at rates that
+ * do not depend on position: they do not change a table relative to a
+ * flat surface (mean 1). absorption is recorded with the table (sidecar,
+ * .vdb) for the scenes; an absolute table (ct_job.irradiance) does not
+ * yet include the attenuation. */
 typedef struct ct_water {
     double scattering;    /* b, particles' scattering coefficient at 550 nm
                              [1/m], >= 0; 0 = none */
