@@ -70,6 +70,9 @@ $(B)/obj/lib/propagate/beams.o: override CFLAGS += -fno-trapping-math
 # The ocean's per-mode loops likewise, and sqrt vectorizes only when it
 # need not set errno (its arguments are never negative there).
 $(B)/obj/lib/surface/surface.o: override CFLAGS += -fno-trapping-math -fno-math-errno
+# The water's far kernel (a select and a sqrt of a positive argument a
+# pixel) likewise.
+$(B)/obj/lib/filter/water.o: override CFLAGS += -fno-trapping-math -fno-math-errno
 # The PNG writer's tone mapping (a clamp to [0, 65535]) likewise.
 $(B)/obj/lib/io/write_png.o: override CFLAGS += -fno-trapping-math
 

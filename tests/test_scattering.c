@@ -166,6 +166,8 @@ static int photon(double b, double z, double cos_w, double ux, double uy, double
 struct setting {
     const char *name;
     double elevation, azimuth, b, z;
+    size_t n;     /* 0: 64 on a 0.5 m tile */
+    double tile;
 };
 
 /* The filter's stage for one water and sun, on an n^2 grid of side tile. */
@@ -203,18 +205,21 @@ static double filter_m(ct_filters *st, ct_filters_scratch *s, size_t n, int m1, 
 static void test_photons(void)
 {
     integrate(3.5835);
-    const size_t n = 64;
-    const double tile = 0.5;
+    /* N 256 and up lays a wide kernel's far part on a coarser grid */
     const struct setting set[] = {
-        {"overhead, b z 0.3", 90, 0, 1.0, 0.3},
-        {"overhead, b z 1", 90, 0, 1.0, 1.0},
-        {"overhead, b z 3", 90, 0, 1.0, 3.0},
-        {"elevation 35 azimuth 30, b z 1", 35, 30, 1.0, 1.0},
-        {"elevation 35 azimuth 30, b z 3", 35, 30, 1.5, 2.0},
+        {"overhead, b z 0.3", 90, 0, 1.0, 0.3, 0, 0},
+        {"overhead, b z 1", 90, 0, 1.0, 1.0, 0, 0},
+        {"overhead, b z 3", 90, 0, 1.0, 3.0, 0, 0},
+        {"elevation 35 azimuth 30, b z 1", 35, 30, 1.0, 1.0, 0, 0},
+        {"elevation 35 azimuth 30, b z 3", 35, 30, 1.5, 2.0, 0, 0},
+        {"N 256 on 2 m, overhead, b z 1", 90, 0, 0.5, 2.0, 256, 2.0},
+        {"N 256 on 2 m, elevation 40 azimuth -60, b z 2.4", 40, -60, 0.8, 3.0, 256, 2.0},
     };
     const int bins[][2] = {{1, 0}, {2, 0}, {0, 3}, {4, 4}, {8, 0}, {3, -5}, {16, 0}};
     const size_t photons = 400000;
     for (size_t k = 0; k < sizeof set / sizeof *set; k++) {
+        size_t n = set[k].n ? set[k].n : 64;
+        double tile = set[k].n ? set[k].tile : 0.5;
         ct_sun sun = {.elevation_deg = set[k].elevation, .azimuth_deg = set[k].azimuth};
         ct_refraction light;
         ct_filters *st = make_stage(n, tile, &sun, set[k].b, &light);

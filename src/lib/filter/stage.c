@@ -192,12 +192,14 @@ struct ct_filters_size ct_filters_model(double n, int sun_disk, int water)
     if (!sun_disk && !water) return (struct ct_filters_size){0};
     struct ct_filters_size m = {.scratch = 12 * (n * n) + half, .transforms = 1, .slice_cost = 1.5};
     if (water) {
-        /* its kernel's r2c (half a pair), the kernel laid over up to a
-         * tile each way (~2 N^2 pixels) and an exponential a bin */
-        m.scratch += sun_disk ? half : 0;  /* the second gain */
-        m.scratch += 9 * n * 8;            /* the far table */
+        /* its kernel (the far part on a grid 4 x coarser), its r2c and an
+         * exponential a bin: ~1.2 ms a slice at N = 512 here, two bare
+         * transforms (docs/BENCHMARKS.md) */
+        m.scratch += sun_disk ? half : 0;   /* the second gain */
+        m.scratch += 9 * n * 8 + n * 8;     /* the far table, a row's run */
+        m.scratch += 2.5 * n * n;           /* the coarse grid and its rows spread: (N/4)^2 + N^2/4 doubles */
         m.transforms += 0.5;
-        m.slice_cost += 1.5;
+        m.slice_cost += 2.0;
     }
     return m;
 }

@@ -32,9 +32,11 @@
  * by rings of rho (RING_STEP pixels wide, points RING_STEP apart along
  * them, each ring's exact mass G(outer) - G(inner) shared among them);
  * beyond, each pixel gets the density at its centre (the law is smooth
- * there). Pixels wrap around the periodic tile; the mass beyond a tile's
- * width from the centre (deep under a small tile) is laid uniformly, which
- * is what the wrapped ring of a radius larger than the tile nearly is.
+ * there), a wide kernel's far part on a grid COARSE times coarser spread
+ * back by linear interpolation. Pixels wrap around the periodic tile; the
+ * mass beyond a tile's width from the centre (deep under a small tile) is
+ * laid uniformly, which is what the wrapped ring of a radius larger than
+ * the tile nearly is.
  *
  * Phase function: Fournier and Forand 1994 (SPIE 2258, 194), in the form
  * and with the backscatter fraction of Mobley, Sundman and Boss 2002
@@ -191,7 +193,7 @@ static long wrap(long i, long n) { return ((i % n) + n) % n; }
 
 #define ADD_AT(REAL, real, n, x, y, m) ((REAL *)(real))[(size_t)wrap(y, n) * (size_t)(n) + (size_t)wrap(x, n)] += (REAL)(m)
 
-/* The centre, by rings of rho out to rho0; returns the mass laid. */
+/* The centre, by rings of rho out to rho0. */
 #define LAY_RINGS(REAL)                                                                              \
     do {                                                                                             \
         double step = RING_STEP / l->along; /* rho a ring, along the longer axis */                \
@@ -200,66 +202,156 @@ static long wrap(long i, long n) { return ((i % n) + n) % n; }
         for (long k = 0; k < rings; k++) {                                                          \
             double outer = fmin(rho0, (double)(k + 1) * step), g_out = lookup(w, w->g, outer);      \
             double m = g_out - g_in;                                                                 \
-            laid += m;                                                                               \
             if (k == 0) {                                                                            \
                 ADD_AT(REAL, real, n, 0, 0, m);                                                      \
             } else {                                                                                 \
                 double mid = 0.5 * (inner + outer);                                                  \
                 long points = 2 * (long)ceil(CT_PI * mid * l->along / RING_STEP);                   \
-                double each = m / (double)points;                                                    \
-                for (long j = 0; j < points; j++) {                                                  \
-                    double phi = CT_TWO_PI * ((double)j + 0.5) / (double)points;                    \
-                    double pa = mid * l->along * cos(phi), pc = mid * l->across * sin(phi);         \
-                    double x = pa * ux - pc * uy, y = pa * uy + pc * ux;                             \
+                double each = m / (double)points, dphi = CT_TWO_PI / (double)points;                 \
+                double cd = cos(dphi), sd = sin(dphi), cp = cos(dphi / 2), sp = sin(dphi / 2);       \
+                for (long j = 0; j < points; j++) { /* phi = (j + 1/2) dphi, by rotation */          \
+                    double pa = mid * l->along * cp, pc = mid * l->across * sp;                      \
+                    double x = pa * ux - pc * uy, y = pa * uy + pc * ux, c2 = cp * cd - sp * sd;      \
                     ADD_AT(REAL, real, n, (long)floor(x + 0.5), (long)floor(y + 0.5), each);         \
+                    sp = sp * cd + cp * sd, cp = c2;                                                 \
                 }                                                                                    \
             }                                                                                        \
             inner = outer, g_in = g_out;                                                             \
         }                                                                                            \
     } while (0)
 
-/* Beyond rho0: each pixel the density at its centre (per pixel: the law's
- * density in rho over the ellipse's area along x across), out to the box
- * of half-width reach, only the x of each row that the ellipse reaches;
- * the centre's mirror gets the same (the law is centrally symmetric). The
- * wrapped columns are counted along, not divided for. */
-#define LAY_FAR(REAL)                                                                                \
+/* Beyond rho0 each pixel gets the density at its centre: per pixel, the
+ * law's density in rho, G'(rho) / (2 pi rho), over the ellipse's area
+ * along x across. far[] is G' at steps of FAR_STEP / along in rho.
+ *
+ * A wide kernel's far part is smooth, so it is laid on a grid COARSE times
+ * coarser and interpolated back: the density is split by a smooth step in
+ * r = rho x along (pixels) into a part near the centre, laid on the
+ * pixels (below TAPER_END), and the rest, laid on the coarse grid and
+ * spread by linear interpolation, which keeps its sum and its sign. */
+#define COARSE 4
+#define TAPER_START 8.0   /* [pixels along the azimuth] */
+#define TAPER_END 32.0
+
+enum far_part { FAR_ALL, FAR_NEAR, FAR_REST };
+
+struct far_law {
+    const double *far;
+    double scale;          /* table steps per unit rho */
+    double along;          /* pixels per unit rho along the azimuth (the taper's unit) */
+    double inner2, edge2;  /* rho0^2 and (pi/2)^2: the far part lies between */
+    double jac;            /* a cell's mass per unit density in rho: 1 / (2 pi along across), x COARSE^2 */
+    enum far_part part;
+};
+
+/* The masses of cells x0 .. x0 + count - 1 of a row into out, from the
+ * quadratic form's row terms (r2 = a x^2 + cy x + ey): a loop without
+ * branches, reductions or stores but to out (the kernel's sum is its
+ * transform's first bin). */
+CT_HOT static void far_run(const struct far_law *f, double a, double cy, double ey, long x0, size_t count,
+                           double *restrict out)
+{
+    const double *restrict far = f->far;
+    const double scale = f->scale, inner2 = f->inner2, edge2 = f->edge2, jac = f->jac, first = (double)x0;
+    const double low = inner2 > 0 ? inner2 : edge2 * 1e-30, high = edge2 * (1 - 1e-12);
+    const double t0 = TAPER_START / f->along, width = (TAPER_END - TAPER_START) / f->along;
+    const double near = f->part == FAR_NEAR, rest = f->part == FAR_REST, all = f->part == FAR_ALL;
+    for (size_t i = 0; i < count; i++) {
+        double fx = first + (double)i, r2 = (a * fx + cy) * fx + ey;
+        double keep = (double)((r2 > inner2) & (r2 < edge2));
+        double rho = sqrt(fmin(fmax(r2, low), high)), at = rho * scale;
+        int k = (int)at;
+        double t = at - (double)k, m = (far[k] + t * (far[k + 1] - far[k])) * jac / rho;
+        double u = fmin(1, fmax(0, (rho - t0) / width)), step = u * u * (3 - 2 * u);  /* 0 near, 1 past */
+        out[i] = keep * m * (all + near * (1 - step) + rest * step);
+    }
+}
+
+/* Adds a run of masses to a row from column c on (no wrap within the
+ * run), and to its mirror row from column mc down. */
+#define ADD_RUN(REAL)                                                                                \
     do {                                                                                             \
-        double jac = 1 / (2 * CT_PI * l->along * l->across), edge = HALF_PI * HALF_PI;               \
-        REAL *k_ = real;                                                                             \
-        for (long y = 0; y <= reach; y++) {                                                          \
-            double fy = (double)y, disc = l->c * l->c * fy * fy - l->a * (l->e * fy * fy - edge);    \
-            if (disc <= 0) continue;                                                                 \
-            double mid = -l->c * fy / l->a, half = sqrt(disc) / l->a;                                \
-            long x0 = (long)fmax((double)-reach, ceil(mid - half)), x1 = (long)fmin((double)reach, floor(mid + half)); \
-            if (y == 0) x0 = x0 < 1 ? 1 : x0;                                                        \
-            REAL *row = k_ + (size_t)wrap(y, n) * (size_t)n, *mirror = k_ + (size_t)wrap(-y, n) * (size_t)n; \
-            long wx = wrap(x0, n), mx = wrap(-x0, n);                                                \
-            double ey2 = l->e * fy * fy, cy2 = 2 * l->c * fy;                                        \
-            for (long x = x0; x <= x1; x++) {                                                        \
-                double fx = (double)x, r2 = l->a * fx * fx + cy2 * fx + ey2;                         \
-                if (r2 > rho0 * rho0 && r2 < edge) {                                                 \
-                    double rho = sqrt(r2), at = rho * scale;                                         \
-                    size_t k = (size_t)at;                                                           \
-                    double t = at - (double)k, m = (far[k] + t * (far[k + 1] - far[k])) * jac / rho; \
-                    laid += 2 * m;                                                                   \
-                    row[wx] += (REAL)m, mirror[mx] += (REAL)m;                                       \
-                }                                                                                    \
-                if (++wx == n) wx = 0;                                                               \
-                if (--mx < 0) mx = n - 1;                                                            \
-            }                                                                                        \
-        }                                                                                            \
+        REAL *restrict dst = (REAL *)real + row_at + (size_t)c, *restrict mir = (REAL *)real + mirror_at; \
+        for (size_t i = 0; i < run; i++) dst[i] += (REAL)vals[i];                                     \
+        for (size_t i = 0; i < run; i++) mir[(size_t)mc - i] += (REAL)vals[i];                        \
     } while (0)
 
-/* One thread's buffers: the far density's table at FAR_STEP pixels. */
+/* The far part on a periodic grid of n x n cells (the pixels, or the
+ * coarse grid), rows 0 .. reach (the centre's mirror gets the same: the
+ * law is centrally symmetric), only the x of each row that the ellipse l
+ * (in the grid's cells) reaches, in runs that wrap neither in the row nor
+ * in its mirror. */
+static void lay_far(long n, ct_precision precision, const ellipse *l, const struct far_law *f, long reach,
+                    double *vals, void *real)
+{
+    for (long y = 0; y <= reach; y++) {
+        double fy = (double)y, disc = l->c * l->c * fy * fy - l->a * (l->e * fy * fy - f->edge2);
+        if (disc <= 0) continue;
+        double mid = -l->c * fy / l->a, half = sqrt(disc) / l->a;
+        long x0 = (long)fmax((double)-reach, ceil(mid - half)), x1 = (long)fmin((double)reach, floor(mid + half));
+        if (y == 0 && x0 < 1) x0 = 1;
+        size_t row_at = (size_t)wrap(y, n) * (size_t)n, mirror_at = (size_t)wrap(-y, n) * (size_t)n;
+        for (long x = x0; x <= x1;) {
+            long c = wrap(x, n), mc = wrap(-x, n);
+            /* to the row's end, and to the mirror's start */
+            size_t run = (size_t)(x1 - x + 1);
+            if ((size_t)(n - c) < run) run = (size_t)(n - c);
+            if ((size_t)mc + 1 < run) run = (size_t)mc + 1;
+            far_run(f, l->a, 2 * l->c * fy, l->e * fy * fy, x, run, vals);
+            if (precision == CT_DOUBLE) ADD_RUN(double);
+            else ADD_RUN(float);
+            x += (long)run;
+        }
+    }
+}
+
+/* One thread's buffers: the far density's table at FAR_STEP pixels, a
+ * run of a row's masses, and the coarse grid with its rows spread along
+ * x ((N / COARSE)^2 and N / COARSE x N; NULL where N is not a multiple of
+ * COARSE or small: every pixel is then laid). */
 typedef struct water_scratch {
     double *far;
     size_t far_count;
+    double *vals;
+    double *coarse, *spread;
 } water_scratch;
 
-/* The kernel at depth z into the transform's real array; returns the mass
- * laid (the rest, beyond the box, is uniform). */
-static double fill_kernel(const water *w, water_scratch *s, const struct ct_filter_transform *t, double z)
+/* Adds the coarse grid (cells at every COARSE-th pixel, holding masses of
+ * COARSE^2 pixels) to the kernel by linear interpolation, x then y: pixel
+ * C i + j takes (1 - j/C) of cell i and j/C of cell i + 1. */
+#define SPREAD_ROWS(REAL)                                                                             \
+    do {                                                                                              \
+        REAL *k_ = real;                                                                              \
+        for (size_t i = 0; i < m; i++) {                                                              \
+            const double *lo = s->spread + i * n, *hi = s->spread + ((i + 1) % m) * n;                \
+            for (size_t j = 0; j < COARSE; j++) {                                                     \
+                double u = (double)j / COARSE, v = 1 - u;                                             \
+                REAL *dst = k_ + (i * COARSE + j) * n;                                                \
+                for (size_t x = 0; x < n; x++) dst[x] += (REAL)((v * lo[x] + u * hi[x]) * area);       \
+            }                                                                                         \
+        }                                                                                             \
+    } while (0)
+
+static void spread_coarse(const water *w, water_scratch *s, void *real)
+{
+    size_t n = w->n, m = n / COARSE;
+    const double area = 1.0 / (COARSE * COARSE);
+    for (size_t i = 0; i < m; i++) {
+        const double *row = s->coarse + i * m;
+        double *out = s->spread + i * n;
+        for (size_t c = 0; c < m; c++)
+            for (size_t j = 0; j < COARSE; j++) {
+                double u = (double)j / COARSE;
+                out[c * COARSE + j] = (1 - u) * row[c] + u * row[(c + 1) % m];
+            }
+    }
+    if (w->precision == CT_DOUBLE) SPREAD_ROWS(double);
+    else SPREAD_ROWS(float);
+}
+
+/* The kernel at depth z into the transform's real array (what lies
+ * beyond the box is left out: its share is laid uniformly by the gain). */
+static void fill_kernel(const water *w, water_scratch *s, const struct ct_filter_transform *t, double z)
 {
     long n = (long)w->n;
     size_t bytes = w->n * w->n * (w->precision == CT_DOUBLE ? sizeof(double) : sizeof(float));
@@ -267,45 +359,64 @@ static double fill_kernel(const water *w, water_scratch *s, const struct ct_filt
     memset(real, 0, bytes);
     ellipse el = ellipse_at(w, z);
     const ellipse *l = &el;
-    double ux = w->toward[0], uy = w->toward[1], laid = 0;
+    double ux = w->toward[0], uy = w->toward[1];
     double rho0 = fmin(HALF_PI, NEAR_PIXELS / l->along);
     if (w->precision == CT_DOUBLE) LAY_RINGS(double);
     else LAY_RINGS(float);
-    if (rho0 >= HALF_PI) return laid;
+    if (rho0 >= HALF_PI) return;
     long reach = (long)fmin((double)n, ceil(HALF_PI * l->along));
     size_t count = (size_t)(HALF_PI * l->along / FAR_STEP) + 2;
     if (count > s->far_count) count = s->far_count;  /* rho beyond the table's end is outside the box */
-    double *far = s->far, scale = l->along / FAR_STEP;
-    for (size_t k = 0; k < count; k++) far[k] = lookup(w, w->dg, (double)k * FAR_STEP / l->along);
-    far[count - 1] = 0;
-    if (w->precision == CT_DOUBLE) LAY_FAR(double);
-    else LAY_FAR(float);
-    return laid;
+    for (size_t k = 0; k < count; k++) s->far[k] = lookup(w, w->dg, (double)k * FAR_STEP / l->along);
+    s->far[count - 1] = 0;
+    struct far_law f = {.far = s->far, .scale = l->along / FAR_STEP, .along = l->along, .inner2 = rho0 * rho0,
+                        .edge2 = HALF_PI * HALF_PI, .jac = 1 / (2 * CT_PI * l->along * l->across), .part = FAR_ALL};
+    if (!s->coarse || reach <= 2 * (long)TAPER_END) {
+        lay_far(n, w->precision, l, &f, reach, s->vals, real);
+        return;
+    }
+    f.part = FAR_NEAR;  /* the near part reaches TAPER_END along; across is shorter */
+    lay_far(n, w->precision, l, &f, (long)TAPER_END + 1, s->vals, real);
+    /* the rest on the coarse grid: the same law in cells of COARSE pixels */
+    long m = n / COARSE;
+    ellipse coarse = *l;
+    coarse.a *= COARSE * COARSE, coarse.c *= COARSE * COARSE, coarse.e *= COARSE * COARSE;
+    f.part = FAR_REST, f.jac *= COARSE * COARSE;
+    memset(s->coarse, 0, (size_t)(m * m) * sizeof *s->coarse);
+    lay_far(m, CT_DOUBLE, &coarse, &f, (reach + COARSE - 1) / COARSE, s->vals, s->coarse);
+    spread_coarse(w, s, real);
 }
 
-/* M = exp(lambda (K - 1)) over the r2c half spectrum, times 1 / N^2; K's
- * mean is 1 exactly (what lies beyond the box is uniform: the mean only),
- * or the laid mass scaled to 1 should the far part's midpoint sums exceed
- * it. */
-#define WATER_GAIN(FFTW, REAL)                                                                      \
+/* M = exp(lambda (K - 1)) over the r2c half spectrum, times 1 / N^2. K's
+ * first bin is the mass laid: the rest of 1, beyond the box, is uniform
+ * (it adds to the mean only), and should the far part's midpoint sums
+ * exceed 1 the kernel is scaled to 1. */
+#define WATER_GAIN(REAL, EXP)                                                                       \
     do {                                                                                            \
-        FFTW##execute_dft_r2c((void *)t->fwd, t->real, t->spec);                                    \
-        const REAL *restrict spec = t->spec;                                                        \
-        REAL *restrict gain = gain_out;                                                             \
-        for (size_t b = 1; b < nb; b++)                                                             \
-            gain[b] = (REAL)(exp(lambda * ((double)spec[2 * b] * norm - 1)) / (double)nn);          \
-        gain[0] = (REAL)(1.0 / (double)nn);                                                         \
+        const REAL *restrict in = spec;                                                             \
+        REAL *restrict out = gain;                                                                  \
+        double laid = (double)in[0], norm = laid > 1 ? 1 / laid : 1, inv = 1.0 / (double)nn;         \
+        for (size_t b = 1; b < nb; b++) out[b] = (REAL)(EXP((REAL)(lambda * ((double)in[2 * b] * norm - 1))) * inv); \
+        out[0] = (REAL)inv;                                                                         \
     } while (0)
+
+/* Float slices take expf (libm's, a call a bin: the time of it is most of
+ * what the gain costs after the kernel). */
+static void gain_of_kernel(const void *spec, ct_precision precision, size_t nn, size_t nb, double lambda, void *gain)
+{
+    if (precision == CT_DOUBLE) WATER_GAIN(double, exp);
+    else WATER_GAIN(float, expf);
+}
 
 static void water_gain(const void *self, void *scratch, const struct ct_filter_transform *t, double z,
                        void *gain_out)
 {
     const water *w = self;
     size_t nn = w->n * w->n, nb = w->n * (w->n / 2 + 1);
-    double laid = fill_kernel(w, scratch, t, z), norm = laid > 1 ? 1 / laid : 1;
-    double lambda = w->forward * z / w->cos_w;
-    if (w->precision == CT_DOUBLE) WATER_GAIN(fftw_, double);
-    else WATER_GAIN(fftwf_, float);
+    fill_kernel(w, scratch, t, z);
+    if (w->precision == CT_DOUBLE) fftw_execute_dft_r2c((void *)t->fwd, t->real, t->spec);
+    else fftwf_execute_dft_r2c((void *)t->fwd, t->real, t->spec);
+    gain_of_kernel(t->spec, w->precision, nn, nb, w->forward * z / w->cos_w, gain_out);
 }
 
 static int water_identity(const void *self, double z)
@@ -314,26 +425,35 @@ static int water_identity(const void *self, double z)
     return !(z > 0) || !(w->forward > 0);
 }
 
+static void water_scratch_destroy(void *scratch)
+{
+    water_scratch *s = scratch;
+    if (s) free(s->far), free(s->vals), free(s->coarse), free(s->spread);
+    free(s);
+}
+
 static ct_status water_scratch_create(const void *self, void **out)
 {
     const water *w = self;
     *out = NULL;
     water_scratch *s = calloc(1, sizeof *s);
-    /* the far table reaches the box's corner, sqrt(2) N pixels, stretched
+    if (!s) CT_FAIL(CT_ENOMEM, "water: out of memory");
+    /* the far table reaches the box's corner, sqrt(2) (N + COARSE) pixels, stretched
      * by up to 1 / cos(theta_w) across */
-    if (s) s->far_count = (size_t)(M_SQRT2 * (double)w->n / (w->cos_w * FAR_STEP)) + 3;
-    if (!s || !(s->far = malloc(s->far_count * sizeof *s->far))) {
-        free(s);
+    s->far_count = (size_t)(M_SQRT2 * (double)(w->n + COARSE) / (w->cos_w * FAR_STEP)) + 3;
+    s->far = malloc(s->far_count * sizeof *s->far);
+    s->vals = malloc(w->n * sizeof *s->vals);
+    int coarse = w->n % COARSE == 0 && w->n >= 8 * (size_t)TAPER_END;
+    if (coarse) {
+        size_t m = w->n / COARSE;
+        s->coarse = malloc(m * m * sizeof *s->coarse);
+        s->spread = malloc(m * w->n * sizeof *s->spread);
+    }
+    if (!s->far || !s->vals || (coarse && (!s->coarse || !s->spread))) {
+        water_scratch_destroy(s);
         CT_FAIL(CT_ENOMEM, "water: out of memory");
     }
     return *out = s, CT_OK;
-}
-
-static void water_scratch_destroy(void *scratch)
-{
-    water_scratch *s = scratch;
-    if (s) free(s->far);
-    free(s);
 }
 
 static void water_destroy(void *self)
