@@ -247,6 +247,17 @@ expect 2 '--water-scattering.*>= 0' "negative water scattering" -- --water-scatt
 expect 2 '--water-absorption.*>= 0' "negative water absorption" -- --water clear --water-absorption -1 -o "$O"
 expect 2 '--backscatter-fraction: 0.6: accepted \(0, 0.5\)' "a backscatter fraction past 0.5" -- --backscatter-fraction 0.6 -o "$O"
 expect 2 '--backscatter-fraction: 0: accepted \(0, 0.5\)' "a backscatter fraction of 0" -- --backscatter-fraction 0 -o "$O"
+expect 2 '--sky: foggy: accepted none, clear, hazy, overcast or a fraction 0 .. 1' "an unknown sky names the skies" -- --sky foggy -o "$O"
+expect 2 '--sky: 1.5: accepted none, clear, hazy, overcast or a fraction 0 .. 1' "a sky fraction past 1" -- --sky 1.5 -o "$O"
+"$CT" build --quiet --size 32 --depths 0.5,1 --sky clear -o "$T/sk.npy" && /usr/bin/python3 -c "
+import json, sys
+d = json.load(open(sys.argv[1]))
+assert d['sky'] == 'clear' and 'water' not in d, d" "$T/sk.json" &&
+  pass "--sky without --water: a clear sky over water that does not scatter" || fail "--sky without --water" "$(cat "$T/sk.json")"
+"$CT" build --quiet --size 32 --depths 0.5,1 --water coastal -o "$T/wsk.npy" && /usr/bin/python3 -c "
+import json, sys
+assert json.load(open(sys.argv[1]))['sky'] == 'clear'" "$T/wsk.json" &&
+  pass "with --water and no --sky the sky is clear" || fail "with --water the sky is clear" "$(cat "$T/wsk.json")"
 "$CT" build --quiet --size 32 --depths 0.5,1 --water-scattering 0.5 -o "$T/wo.npy" &&
   /usr/bin/python3 -c "
 import json, sys

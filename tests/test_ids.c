@@ -52,6 +52,8 @@ static void fresnel(ct_table_info *i) { i->fresnel = 1; }
 static void irradiance(ct_table_info *i) { i->irradiance = 1000; }
 static void propagator(ct_table_info *i) { i->propagator = CT_PROP_RAY; }
 static void wavelength(ct_table_info *i) { i->wavelength = 6e-7; }
+static void water(ct_table_info *i) { i->water.scattering = 0.2; }
+static void sky(ct_table_info *i) { i->sky.kind = CT_SKY_CLEAR; }
 
 static const struct change changes[] = {
     {"exr_half", exr_half}, {"exr_multipart", exr_multipart}, {"exr_compression", exr_compression},
@@ -59,6 +61,7 @@ static const struct change changes[] = {
     {"png_bits", png_bits}, {"png_srgb", png_srgb}, {"vdb_tolerance", vdb_tolerance}, {"vdb_up", vdb_up},
     {"sun elevation", sun_elevation}, {"sun azimuth", sun_azimuth}, {"sun radius", sun_radius}, {"ior", ior},
     {"fresnel", fresnel}, {"irradiance", irradiance}, {"propagator", propagator}, {"wavelength", wavelength},
+    {"water", water}, {"sky", sky},
 };
 
 static void test_changes(void)
@@ -101,6 +104,8 @@ static void distinct_job(ct_job *j, ct_surface_params *sp)
     j->sun.elevation_deg = 55, j->sun.azimuth_deg = 12, j->sun.radius_deg = 0.3;
     j->fresnel = 1, j->irradiance = 900, j->frame_begin = 1, j->frame_end = 3;
     j->heightmap_path = "h.npy", j->supersample = 3, j->threads = 2;
+    j->water = (ct_water){.scattering = 0.3, .absorption = 0.1, .backscatter = 0.02};
+    j->sky = (ct_sky){.kind = CT_SKY_FRACTION, .fraction = 0.25};
 }
 
 static void test_carry(void)
@@ -117,7 +122,9 @@ static void test_carry(void)
              !strcmp(in.heightmap, "h.npy") && in.options.df3_bits == 8 && in.options.png_exposure == 0.5 &&
              in.supersample == 3 && in.sun.elevation_deg == 55 && in.sun.azimuth_deg == 12 &&
              in.sun.radius_deg == 0.3 && in.fresnel == 1 && in.irradiance == 900 && in.channel_count == 1 &&
-             !in.channels && in.frame_begin == 1 && in.frame_end == 3 && in.threads == 2 && !in.job_id[0];
+             !in.channels && in.frame_begin == 1 && in.frame_end == 3 && in.threads == 2 && !in.job_id[0] &&
+             in.water.scattering == 0.3 && in.water.absorption == 0.1 && in.water.backscatter == 0.02 &&
+             in.sky.kind == CT_SKY_FRACTION && in.sky.fraction == 0.25;
     CHECK(ok, "ct_job_table_info carries every recorded field of the job", "a field was not carried");
 }
 

@@ -40,6 +40,7 @@ struct cli {
     int wavelength_given; /* --wavelength: only the wave propagators have one */
     int ior_given;        /* --ior: mono only (colour channels have their own) */
     const char *rms_given;/* --rms-height or --rms-slope, whichever was given: not both */
+    int sky_given;        /* --sky: else the sky follows the water (clear with it) */
     double *heights;
     int json;             /* caustab plan --json */
     int ranks;            /* caustab plan --ranks R: the run of build/caustab-mpi on R ranks */

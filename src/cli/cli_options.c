@@ -361,6 +361,19 @@ static int opt_water(struct cli *c, const struct option *o, const char *arg)
     return 0;
 }
 
+static int opt_sky(struct cli *c, const struct option *o, const char *arg)
+{
+    int kind = ct_name_lookup(CT_NAMES_SKY, arg);
+    char *end = NULL;
+    double v = kind < 0 ? strtod(arg, &end) : 0;
+    if (kind == CT_SKY_FRACTION || (kind < 0 && (end == arg || *end || !(v >= 0 && v <= 1))))
+        return cli_usage_error("%s: %s: accepted none, clear, hazy, overcast or a fraction 0 .. 1 of the light "
+                               "just below the surface", o->name, arg);
+    c->job.sky = kind < 0 ? (ct_sky){.kind = CT_SKY_FRACTION, .fraction = v} : (ct_sky){.kind = (ct_sky_kind)kind};
+    c->sky_given = 1;
+    return 0;
+}
+
 static int opt_backscatter(struct cli *c, const struct option *o, const char *arg)
 {
     double v = 0;
@@ -462,11 +475,12 @@ static const struct option options[] = {
     OPT("--water", OPT_CUSTOM, 0, "NAME", "the water's scattering: none (default: clear water, no blur) | clear | coastal | turbid (Petzold's clear ocean, coastal ocean, turbid harbour)", .custom = opt_water, .field = CT_FIELD_WATER),
     OPT("--water-scattering", OPT_NONNEG, AT(job.water.scattering), "B", "particles' scattering at 550 nm in 1/m, ~ (550 / lambda)^1 (without --water: starting from coastal, b 0.219)", .max = 100, .field = CT_FIELD_WATER_SCATTERING),
     OPT("--water-absorption", OPT_NONNEG, AT(job.water.absorption), "A", "absorption at 550 nm in 1/m over pure water's (without --water: starting from coastal)", .max = 100, .field = CT_FIELD_WATER_ABSORPTION),
+    OPT("--sky", OPT_CUSTOM, 0, "NAME|F", "the sky's share of the light: none | clear | hazy (Bird and Riordan's clear-sky model, aerosol 0.1 / 0.4 at 500 nm) | overcast (all diffuse: a uniform table) | a fraction F of the light just below the surface, every channel alike (default: clear with --water, none without)", .custom = opt_sky, .field = CT_FIELD_SKY),
     OPT("--backscatter-fraction", OPT_CUSTOM, 0, "F", "share scattered backward, (0, 0.5) (default 0.0183: Fournier-Forand, particles' index 1.10, Junge slope from F)", .custom = opt_backscatter, .field = CT_FIELD_BACKSCATTER),
     OPT("--irradiance", OPT_POSITIVE, AT(job.irradiance), "E", "absolute units: E (the sun's, facing it) x sin(elevation) x T(flat)", .max = 1e9),
     OPT("--channels", OPT_CUSTOM, 0, "mono|rgb", "rgb: R, G, B at 611.4, 549.1, 464.2 nm, water's index of each (default mono)", .custom = opt_channels, .commands = FOR_BUILD | FOR_PLAN, .refusal = "a slice is mono: colour channels are for tables"),
     OPT("--wavelength", OPT_CUSTOM, 0, "W", "moravec (2 dx), auto (default) or meters", .custom = opt_wavelength),
-    OPT("--preset", OPT_CUSTOM, 0, "NAME", "stam96: asm, wavelength 2 dx, a point sun overhead; pool: 4 m tile, N 1024, 1 m/s breeze, speed 0.3; sea: 8 m tile, 3 m/s wind, coastal water", .custom = opt_preset),
+    OPT("--preset", OPT_CUSTOM, 0, "NAME", "stam96: asm, wavelength 2 dx, a point sun overhead; pool: 4 m tile, N 1024, 1 m/s breeze, speed 0.3; sea: 8 m tile, 3 m/s wind, coastal water, a clear sky", .custom = opt_preset),
     OPT("--propagator", OPT_NAME, AT(job.propagator), "NAME", "beam (default: noise-free rays) | ray | asm (exact waves) | fresnel", .names = CT_NAMES_PROPAGATOR),
     OPT("--rays", OPT_SIZE, AT(job.supersample), "S", "ray: S x S rays per pixel; beam: S x S cells per pixel (default 1)", .lo = 1, .hi = CT_MAX_RAYS, .field = CT_FIELD_SUPERSAMPLE),
     OPT("--sun-elevation", OPT_CUSTOM, 0, "DEG", "sun above the horizon, (0, 90] (default 90: overhead)", .custom = opt_sun_elevation),
@@ -658,7 +672,7 @@ static const struct {
 } presets[] = {
     {"stam96", "Stam's 1996 setting", ct_job_preset_stam96},
     {"pool", "a sunny pool: 4 m tile, N 1024, a 1 m/s breeze, 0.3 x real speed", ct_job_preset_pool},
-    {"sea", "open water: 8 m tile, N 1024, a 3 m/s wind, real speed, coastal water", ct_job_preset_sea},
+    {"sea", "open water: 8 m tile, N 1024, a 3 m/s wind, real speed, coastal water, a clear sky", ct_job_preset_sea},
 };
 
 /* A preset sets defaults, so it is applied before every other option,
@@ -763,6 +777,8 @@ static int load_heightmap(struct cli *c)
 
 static int finish_job(struct cli *c, int slice, int plan)
 {
+    if (!c->sky_given)  /* the sky follows the water: a clear sky over water that scatters */
+        c->job.sky = (ct_sky){.kind = c->job.water.scattering > 0 ? CT_SKY_CLEAR : CT_SKY_NONE};
     if (c->output_count == 0 && !plan)
         return cli_usage_error("no output: give -o OUT.npy (formats: %s)", slice ? ".npy, .exr, .png" : ct_writer_formats());
     if (c->heightmap && ct_path_has_extension(c->heightmap, ".png") && !(c->height_scale > 0))

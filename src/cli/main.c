@@ -397,6 +397,11 @@ static int run_plan(struct cli *c)
                "deepest depth (straight down; more for an oblique sun)\n",
                j->water.scattering, b, j->water.scattering * (1 - b) * zmax);
     }
+    if (j->sky.kind != CT_SKY_NONE) {
+        double ior = j->channel_count > 1 ? j->channels[0].ior : j->ior;
+        printf("sky         %s: %.3g of the light just below the surface at 550 nm\n", ct_name(CT_NAMES_SKY, j->sky.kind),
+               ct_sky_share_below(&j->sky, j->sun.elevation_deg > 0 ? j->sun.elevation_deg : 90, 550, ior));
+    }
     for (size_t w = 0; w < p.warning_count; w++) {
         char text[600];
         printf("warning     %s: %s\n", ct_name(CT_NAMES_WARNING, p.warning_kinds[w]),

@@ -88,6 +88,7 @@ typedef enum ct_field {
     CT_FIELD_WATER_SCATTERING, /* water.scattering */
     CT_FIELD_WATER_ABSORPTION, /* water.absorption */
     CT_FIELD_BACKSCATTER,  /* water.backscatter */
+    CT_FIELD_SKY,          /* sky */
     CT_FIELD_COUNT
 } ct_field;
 CT_API ct_field ct_last_error_field(void);
@@ -112,7 +113,8 @@ typedef enum ct_name_set {
     CT_NAMES_FFT_EFFORT,         /* ct_fft_effort: estimate measure patient */
     CT_NAMES_EXR_COMPRESSION, /* ct_exr_compression: auto none zip piz */
     CT_NAMES_WARNING,      /* ct_warning: aliasing evanescent fresnel frozen memory */
-    CT_NAMES_OUT_FILTER    /* ct_out_filter: area band */
+    CT_NAMES_OUT_FILTER,   /* ct_out_filter: area band */
+    CT_NAMES_SKY           /* ct_sky_kind: none clear hazy overcast fraction */
 } ct_name_set;
 
 /* Name of an enum value, or "?" if out of range. */

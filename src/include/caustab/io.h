@@ -113,6 +113,7 @@ typedef struct ct_table_info {
                                   (beam) of a pixel; 0 for the waves */
     ct_sun sun;
     ct_water water;            /* the job's, at 550 nm */
+    ct_sky sky;                /* the job's */
     int fresnel;               /* the job's fresnel and irradiance */
     double irradiance;
     size_t channel_count;      /* 1 for mono (no channel axis), or 3 */

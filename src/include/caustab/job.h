@@ -50,6 +50,9 @@ typedef struct ct_job {
     ct_water water;              /* the water's scattering at 550 nm (zero:
                                     none); each channel takes it at its own
                                     wavelength, a mono table at 550 nm */
+    ct_sky sky;                  /* the sky's share of the light (zero: none),
+                                    at each channel's wavelength, a mono
+                                    table's at 550 nm */
     int fresnel;                 /* rays, beams: each carries its facet's Fresnel
                                     transmittance, relative to a flat surface's
                                     (the mean is then near 1, not exactly 1) */
@@ -119,7 +122,7 @@ CT_API void ct_job_preset_pool(ct_job *job);
 /* Open water on top of whatever job holds: an 8 m tile at N = 1024, the
  * waves of a 3 m/s wind (rms slope 0.06, damped below 3 cm), real speed,
  * in coastal water (ct_water_preset "coastal": its scattering fades the
- * pattern past a few meters): the light focuses at ~3 m. */
+ * pattern past a few meters) under a clear sky: the light focuses at ~3 m. */
 CT_API void ct_job_preset_sea(ct_job *job);
 
 typedef enum ct_warning {

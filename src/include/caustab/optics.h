@@ -96,6 +96,53 @@ CT_API ct_status ct_check_water(const ct_water *water);
 /* The particles' scattering at a wavelength in vacuum [nm] (> 0):
  * b (550 / wavelength_nm)^CT_WATER_SCATTERING_SLOPE [1/m]. */
 CT_API double ct_water_scattering_at(const ct_water *water, double wavelength_nm);
+/* At a wavelength in vacuum [nm], 400 .. 700: pure water's absorption
+ * (Pope and Fry 1997, interpolated in their 10 nm table) [1/m]; the water's
+ * whole absorption, pure water's plus water->absorption (held the same at
+ * every wavelength) [1/m]; and its backscattering, B times the particles'
+ * scattering plus half of pure sea water's own, 0.0019 (550 / nm)^4.32
+ * (Morel 1974) [1/m]. */
+CT_API double ct_pure_water_absorption(double wavelength_nm);
+CT_API double ct_water_absorption_at(const ct_water *water, double wavelength_nm);
+CT_API double ct_water_backscattering_at(const ct_water *water, double wavelength_nm);
+
+/* The sky's light. Part of the daylight comes from the sky, not the sun;
+ * under a wavy surface it is nearly uniform, so a table with the sky is
+ * I = (1 - f) I_sun + f, f(z) the sky's share of the downwelling light at
+ * depth z: just below the surface
+ *   f0 = Td E_sky / (Td E_sky + T(theta) E_sun),
+ * E_sky and E_sun the diffuse and direct irradiance on the horizontal
+ * plane above the water (Bird and Riordan 1986's clear-sky model), T the
+ * flat surface's Fresnel transmittance for the sun and Td for a uniform
+ * sky; deeper, each attenuates with its own diffuse attenuation,
+ * (a + bb) / cos(theta_w) for the sun's light and (a + bb) / mu_d for the
+ * sky's (mu_d the mean cosine of the refracted uniform sky):
+ *   f(z) = f0 e^(-K_sky z) / (f0 e^(-K_sky z) + (1 - f0) e^(-K_sun z)).
+ * The mean stays 1. docs/physics.md, "The sky", has the model's constants. */
+typedef enum ct_sky_kind {
+    CT_SKY_NONE = 0,   /* the sun alone (a zeroed ct_sky: tables as without) */
+    CT_SKY_CLEAR,      /* a clear sky: aerosol optical thickness 0.1 at 500 nm */
+    CT_SKY_HAZY,       /* a hazy one: 0.4 */
+    CT_SKY_OVERCAST,   /* all the light diffuse: f = 1, the table uniform */
+    CT_SKY_FRACTION    /* f0 = fraction, the same at every wavelength */
+} ct_sky_kind;
+
+typedef struct ct_sky {
+    ct_sky_kind kind;
+    double fraction;   /* CT_SKY_FRACTION: f0, [0, 1] */
+} ct_sky;
+
+/* Whether the sky is one of the kinds and its fraction in range (CT_EINVAL
+ * naming what is not). */
+CT_API ct_status ct_check_sky(const ct_sky *sky);
+/* Bird and Riordan's share of the diffuse light in the irradiance on the
+ * horizontal plane above the water, for a clear or hazy sky, the sun at
+ * elevation_deg (0, 90], at wavelength_nm (300 .. 4000); 0 for none, 1
+ * for overcast. */
+CT_API double ct_sky_diffuse_share(ct_sky_kind kind, double elevation_deg, double wavelength_nm);
+/* f0, the sky's share just below a flat surface of index ior (a
+ * fraction: as given). */
+CT_API double ct_sky_share_below(const ct_sky *sky, double elevation_deg, double wavelength_nm, double ior);
 
 /* Colour. A channel is monochromatic light of one wavelength, refracted by
  * water's index there; a table in colour holds one intensity per channel
@@ -192,10 +239,12 @@ typedef struct ct_optics {
     ct_sun sun;               /* direction and disk (zero: a point overhead) */
     int fresnel;              /* rays, beams: weight each by its facet's Fresnel
                                  transmittance over a flat surface's */
-    ct_water water;           /* the water's scattering blurs every slice
-                                 (zero: none); its scattering is taken as it
-                                 is at this light's wavelength (a job scales
-                                 it per channel: ct_water_scattering_at) */
+    ct_water water;           /* at 550 nm: its scattering blurs every slice
+                                 (zero: none), taken at light_nm */
+    ct_sky sky;               /* the sky's share of the light (zero: none) */
+    double light_nm;          /* the light's wavelength in vacuum for the
+                                 water's and the sky's spectra [nm], 400 ..
+                                 700; 0 = 550 */
 } ct_optics;
 
 typedef struct ct_propagator ct_propagator;

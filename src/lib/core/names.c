@@ -20,6 +20,7 @@ static const char *const names[][MAX_NAMES] = {
     [CT_NAMES_EXR_COMPRESSION] = {"auto", "none", "zip", "piz"},
     [CT_NAMES_WARNING] = {"aliasing", "evanescent", "fresnel", "frozen", "memory"},
     [CT_NAMES_OUT_FILTER] = {"area", "band"},
+    [CT_NAMES_SKY] = {"none", "clear", "hazy", "overcast", "fraction"},
 };
 #define SET_COUNT (sizeof names / sizeof names[0])
 

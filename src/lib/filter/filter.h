@@ -3,8 +3,8 @@
  * (not installed).
  *
  * What blurs or dims a slice as a linear, shift-invariant function of depth
- * alone is a filter: the sun's disk (sun_disk.c) and the water's
- * scattering (water.c). Each is one file defining a const
+ * alone is a filter: the sun's disk (sun_disk.c), the water's scattering
+ * (water.c) and the sky's light (sky.c). Each is one file defining a const
  * struct ct_filter and an adder, ct_filters_add_NAME(); the stage
  * (stage.c) owns the one real transform pair every filter shares and, per
  * slice, multiplies the slice's spectrum once by the product of the gains
@@ -12,8 +12,9 @@
  * kernel is compact (a few rows) also gives any single row of its result
  * directly in real space, so a section need not make the whole slice.
  *
- * Every filter's kernel is non-negative, so a non-negative slice stays
- * non-negative: what the transforms' rounding leaves below 0 is set to 0.
+ * Every filter's kernel is non-negative and its offset too, so a
+ * non-negative slice stays non-negative: what the transforms' rounding
+ * leaves below 0 is set to 0.
  *
  * Threads: the stage and its filters are read only once made (any number
  * of threads at once); each thread has its own scratch.
@@ -55,6 +56,10 @@ struct ct_filter {
      * out (N doubles); transposed: slice is a slice's transpose and out its
      * column y. */
     void (*row)(const void *self, void *scratch, double z, const void *slice, size_t y, int transposed, double *out);
+    /* A constant it adds after its gain at depth z (the sky's uniform
+     * light), or NULL for none. The kernels of the others keep a constant
+     * as it is, so where it is added among them does not matter. */
+    double (*offset)(const void *self, double z);
     void (*destroy)(void *self);
 };
 
@@ -89,15 +94,15 @@ int ct_filters_row(const ct_filters *st, ct_filters_scratch *s, double z, const 
                    double *out);
 
 /* The stage's size and cost model (memory.c, plan.c): for slices of side
- * n [values], with the sun's disk or not and the water's scattering or
- * not, one thread's
+ * n [values], with the sun's disk, the water's scattering and the sky's
+ * light or not, one thread's
  * scratch [bytes], full-grid transforms a slice, and a slice's time in
  * calibration transforms (make bench: the pair ~1.5). All 0 without a
  * filter. */
 struct ct_filters_size {
     double scratch, transforms, slice_cost;
 };
-struct ct_filters_size ct_filters_model(double n, int sun_disk, int water);
+struct ct_filters_size ct_filters_model(double n, int sun_disk, int water, int sky);
 
 /* The filters (one file each). The sun's disk of angular radius
  * radius_deg (sun_disk.c): the slice averaged over the disk's directions,
@@ -109,6 +114,13 @@ ct_status ct_filters_add_sun_disk(ct_filters *st, double tile, const ct_refracti
  * on its way down along the refracted sun's direction; water->scattering
  * as it is at the light's wavelength. */
 ct_status ct_filters_add_water(ct_filters *st, double tile, const ct_refraction *light, const ct_water *water);
+
+/* The sky's light (sky.c): a slice becomes (1 - f) I + f, f the sky's
+ * share at depth z from f0 just below the surface and the diffuse
+ * attenuations of the sun's and the sky's light [1/m]
+ * (ct_sky_share_at). */
+ct_status ct_filters_add_sky(ct_filters *st, double f0, double k_sun, double k_sky);
+double ct_sky_share_at(double f0, double k_sun, double k_sky, double z);
 
 /* Fournier-Forand's phase function (water.c) for particles of relative
  * index n and Junge slope mu: the share of scattering within psi

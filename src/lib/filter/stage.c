@@ -157,6 +157,7 @@ void ct_filters_scratch_destroy(ct_filters_scratch *s)
         REAL *restrict spec = s->spec;                                              \
         const REAL *restrict gain = s->gain;                                        \
         for (size_t b = 0; b < count; b++) spec[2 * b] *= gain[b], spec[2 * b + 1] *= gain[b]; \
+        spec[0] += (REAL)offset; /* the mean bin: c2r adds it to every value */     \
         FFTW##execute_dft_c2r(st->inv, s->spec, in);                                \
         for (size_t i = 0; i < nn; i++) in[i] = in[i] < 0 ? 0 : in[i];              \
         if (!direct) memcpy(slice, s->real, nn * sizeof(REAL));                     \
@@ -165,9 +166,11 @@ void ct_filters_scratch_destroy(ct_filters_scratch *s)
 CT_HOT static void apply_cloned(const ct_filters *st, ct_filters_scratch *s, double z, void *slice)
 {
     size_t n = st->n, nn = n * n, count = n * st->nh, acting = 0;
+    double offset = 0;
     struct ct_filter_transform t = {st->fwd, s->real, s->spec};
     for (size_t f = 0; f < st->count; f++) {
         if (st->filter[f]->identity(st->self[f], z)) continue;
+        if (st->filter[f]->offset) offset += st->filter[f]->offset(st->self[f], z);
         st->filter[f]->gain(st->self[f], s->own[f], &t, z, acting ? s->factor : s->gain);
         if (acting++ == 0) continue;
         if (st->precision == CT_DOUBLE) MULTIPLY_GAIN(double);
@@ -185,17 +188,18 @@ void ct_filters_apply(const ct_filters *st, ct_filters_scratch *s, double z, voi
     apply_cloned(st, s, z, slice);
 }
 
-struct ct_filters_size ct_filters_model(double n, int sun_disk, int water)
+struct ct_filters_size ct_filters_model(double n, int sun_disk, int water, int sky)
 {
-    /* the estimate holds double precision's buffers, the larger */
+    /* the estimate holds double precision's buffers, the larger; the sky
+     * costs only the pair (a constant gain) */
     double half = n * (floor(n / 2) + 1) * 16;
-    if (!sun_disk && !water) return (struct ct_filters_size){0};
+    if (!sun_disk && !water && !sky) return (struct ct_filters_size){0};
     struct ct_filters_size m = {.scratch = 12 * (n * n) + half, .transforms = 1, .slice_cost = 1.5};
     if (water) {
         /* its kernel (the far part on a grid 4 x coarser), its r2c and an
          * exponential a bin: ~1.2 ms a slice at N = 512 here, two bare
          * transforms (docs/BENCHMARKS.md) */
-        m.scratch += sun_disk ? half : 0;   /* the second gain */
+        m.scratch += sun_disk || sky ? half : 0;   /* the second gain */
         m.scratch += 9 * n * 8 + n * 8;     /* the far table, a row's run */
         m.scratch += 2.5 * n * n;           /* the coarse grid and its rows spread: (N/4)^2 + N^2/4 doubles */
         m.transforms += 0.5;

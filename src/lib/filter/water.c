@@ -550,3 +550,20 @@ double ct_water_scattering_at(const ct_water *w, double wavelength_nm)
 {
     return w->scattering * pow(550.0 / wavelength_nm, CT_WATER_SCATTERING_SLOPE);
 }
+
+/* Pure sea water's own scattering at 550 nm [1/m] and its spectral slope
+ * (Morel 1974), half of it backward. */
+#define SEA_WATER_SCATTERING_550 0.0019
+#define SEA_WATER_SCATTERING_SLOPE 4.32
+
+double ct_water_absorption_at(const ct_water *w, double wavelength_nm)
+{
+    return ct_pure_water_absorption(wavelength_nm) + w->absorption;
+}
+
+double ct_water_backscattering_at(const ct_water *w, double wavelength_nm)
+{
+    double b = w->backscatter > 0 ? w->backscatter : CT_WATER_BACKSCATTER;
+    double own = SEA_WATER_SCATTERING_550 * pow(550.0 / wavelength_nm, SEA_WATER_SCATTERING_SLOPE);
+    return b * ct_water_scattering_at(w, wavelength_nm) + 0.5 * own;
+}

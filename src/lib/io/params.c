@@ -135,6 +135,8 @@ static int is_section(const ct_table_info *in) { return in->section_axis != 0; }
 static int downsampled(const ct_table_info *in) { return in->grid_n > in->out_n; }
 static int has_surface(const ct_table_info *in) { return in->surface != NULL; }
 static int has_water(const ct_table_info *in) { return in->water.scattering > 0; }
+static int has_sky(const ct_table_info *in) { return in->sky.kind != CT_SKY_NONE; }
+
 static double backscatter(const ct_table_info *in)
 {
     return in->water.backscatter > 0 ? in->water.backscatter : CT_WATER_BACKSCATTER;
@@ -195,6 +197,8 @@ static const struct ct_param params[] = {
     {"absorption", "1/m", CT_PARAM_REAL, AT(water.absorption), .applies = has_water, .vdb = "water_absorption"},
     {"backscatter", "", CT_PARAM_REAL, .get = backscatter, .applies = has_water, .closes = 1, .ends_line = 1,
      .vdb = "water_backscatter"},
+    {"sky", "", CT_PARAM_NAME, AT(sky.kind), .names = CT_NAMES_SKY, .applies = has_sky, .vdb = "sky", .exr = "sky"},
+    {"sky_fraction", "", CT_PARAM_REAL, AT(sky.fraction), .applies = has_sky, .ends_line = 1, .vdb = "sky_fraction"},
 };
 #undef AT
 #define PARAM_COUNT (sizeof params / sizeof params[0])

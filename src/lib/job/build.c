@@ -81,6 +81,7 @@ void ct_job_preset_sea(ct_job *job)
     set_ocean(job, &(struct ocean_scene){.tile = 8, .n = 1024, .wind = 3, .rms_slope = 0.06, .cutoff = 0.03,
                                          .speed = 1});
     ct_water_preset("coastal", &job->water);  /* the sea scatters: Petzold's coastal ocean */
+    job->sky = (ct_sky){.kind = CT_SKY_CLEAR};
 }
 
 /* The job's FFTW wisdom: one file pair per grid size (prefix-N.f, .d), so
@@ -162,7 +163,7 @@ static const struct carried to_table_info[] = {
     CARRY(ct_table_info, frame_count), CARRY(ct_table_info, animated), CARRY(ct_table_info, times),
     CARRY(ct_table_info, ior), CARRY(ct_table_info, precision), CARRY(ct_table_info, propagator),
     CARRY(ct_table_info, wavelength_rule), CARRY(ct_table_info, options), CARRY(ct_table_info, sun),
-    CARRY(ct_table_info, water),
+    CARRY(ct_table_info, water), CARRY(ct_table_info, sky),
     CARRY(ct_table_info, fresnel), CARRY(ct_table_info, irradiance), CARRY(ct_table_info, frame_begin),
     CARRY(ct_table_info, frame_end), CARRY_AS(ct_table_info, heightmap, heightmap_path),
     CARRY_AS(ct_table_info, tile, surface.tile),
@@ -170,6 +171,7 @@ static const struct carried to_table_info[] = {
 static const struct carried to_optics[] = {
     CARRY(ct_optics, ior), CARRY_AS(ct_optics, kind, propagator), CARRY(ct_optics, precision), CARRY(ct_optics, effort),
     CARRY(ct_optics, supersample), CARRY(ct_optics, sun), CARRY(ct_optics, fresnel), CARRY(ct_optics, water),
+    CARRY(ct_optics, sky),
     CARRY_AS(ct_optics, tile, surface.tile),
 };
 #undef CARRY
@@ -195,14 +197,13 @@ ct_table_info ct_job_table_info(const ct_job *job, const ct_job_result *res)
 }
 
 /* Channel c's optics: the job's, at the resolved wavelength, c's index
- * and the water's scattering at c's wavelength (a mono table's at 550 nm,
- * where the job gives it). */
+ * and c's wavelength for the water and the sky (a mono table's: 550 nm). */
 static ct_optics channel_optics(const ct_job *job, size_t c, double wavelength)
 {
     ct_optics o = {0};
     carry(&o, job, to_optics, sizeof to_optics / sizeof *to_optics);
     o.n = job->surface.n, o.wavelength = wavelength, o.ior = channel_ior(job, c);
-    if (job->channel_count > 1) o.water.scattering = ct_water_scattering_at(&job->water, job->channels[c].wavelength_nm);
+    o.light_nm = job->channel_count > 1 ? job->channels[c].wavelength_nm : 550;
     return o;
 }
 

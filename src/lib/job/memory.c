@@ -67,7 +67,9 @@ size_t ct_job_memory(const ct_job *j)
     struct ct_method_size_out method = ct_job_method_size(j);  /* the propagator's own model */
     double propagator = method.state, rays = method.traced;
     double workspace = method.scratch;
-    workspace += ct_filters_model(n, j->sun.radius_deg > 0, j->water.scattering > 0).scratch;  /* the filters' scratch */
+    struct ct_filters_size filters = ct_filters_model(n, j->sun.radius_deg > 0, j->water.scattering > 0,
+                                                      j->sky.kind != CT_SKY_NONE);
+    workspace += filters.scratch;  /* the filters' scratch */
     if (ch > 1) workspace += e * nn;  /* each channel's slice before interleaving */
     double slots = (depths > 1 ? 2.0 * threads : 1.0) * e * nn * ch;
     double resample = m < n ? 8 * nn + half + half_m + 8.0 * m * m * ch + (ch > 1 ? 16 * nn : 0) : 0;

@@ -113,7 +113,8 @@ ct_status ct_job_plan(const ct_job *j, ct_plan *plan)
     plan->evanescent_share = res.report.evanescent_share;
     plan->fresnel_error = res.report.fresnel_error;
     struct ct_method_size_out method = ct_job_method_size(j);
-    struct ct_filters_size filters = ct_filters_model((double)j->surface.n, j->sun.radius_deg > 0, j->water.scattering > 0);
+    struct ct_filters_size filters = ct_filters_model((double)j->surface.n, j->sun.radius_deg > 0,
+                                                      j->water.scattering > 0, j->sky.kind != CT_SKY_NONE);
     size_t per_slice = (size_t)(method.transforms + filters.transforms);  /* the method's, + the filters' pair */
     plan->transforms = frames_built(j) + plan->slices * per_slice;
     plan->calibration_seconds = calibrate(n, j->effort, fits);

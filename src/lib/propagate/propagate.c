@@ -80,20 +80,44 @@ static ct_status check_optics(const ct_optics *o)
         CT_FAIL(CT_EINVAL, "unknown precision %d", (int)o->precision);
     CT_TRY(ct_check_sun(&o->sun));
     CT_TRY(ct_check_water(&o->water));
+    CT_TRY(ct_check_sky(&o->sky));
+    int spectral = o->water.scattering > 0 || o->sky.kind != CT_SKY_NONE;  /* the spectra run 400 .. 700 nm */
+    if (spectral && o->light_nm != 0 && !(o->light_nm >= 400 && o->light_nm <= 700))
+        CT_FAIL(CT_EINVAL, "light's wavelength %g nm: accepted 400 .. 700 (0: 550)", o->light_nm);
     if ((unsigned)o->effort > CT_FFT_PATIENT)
         CT_FAIL(CT_EINVAL, "unknown planning effort %d", (int)o->effort);
     return CT_OK;
 }
 
+/* The light's wavelength for the water's and the sky's spectra. */
+static double light_nm(const ct_optics *o) { return o->light_nm > 0 ? o->light_nm : 550; }
+
+/* The sky's share just below the surface and the diffuse attenuations of
+ * the sun's and the sky's light in this water at this light's wavelength. */
+static ct_status add_sky(ct_propagator *p)
+{
+    double nm = light_nm(&p->o), ior = p->o.ior;
+    double f0 = ct_sky_share_below(&p->o.sky, p->light.elevation_deg, nm, ior);
+    double k = ct_water_absorption_at(&p->o.water, nm) + ct_water_backscattering_at(&p->o.water, nm);
+    double sin_w = p->light.sin_i / ior, cos_w = sqrt(1 - sin_w * sin_w);
+    return ct_filters_add_sky(p->filters, f0, k / cos_w, k / ct_sky_mean_cosine(ior));
+}
+
 /* The filters of each slice after propagation: the sun's disk, the
- * water's scattering; none for a point sun in clear water. */
+ * water's scattering at this light's wavelength, the sky's light; none
+ * for a point sun in clear water under no sky. */
 static ct_status create_filters(ct_propagator *p)
 {
-    int disk = p->o.sun.radius_deg > 0, water = p->o.water.scattering > 0;
-    if (!disk && !water) return CT_OK;
+    int disk = p->o.sun.radius_deg > 0, water = p->o.water.scattering > 0, sky = p->o.sky.kind != CT_SKY_NONE;
+    if (!disk && !water && !sky) return CT_OK;
     CT_TRY(ct_filters_create(p->n, p->o.precision, p->o.effort, &p->filters));
     if (disk) CT_TRY(ct_filters_add_sun_disk(p->filters, p->o.tile, &p->light, p->o.sun.radius_deg));
-    if (water) CT_TRY(ct_filters_add_water(p->filters, p->o.tile, &p->light, &p->o.water));
+    if (water) {
+        ct_water here = p->o.water;
+        here.scattering = ct_water_scattering_at(&p->o.water, light_nm(&p->o));
+        CT_TRY(ct_filters_add_water(p->filters, p->o.tile, &p->light, &here));
+    }
+    if (sky) CT_TRY(add_sky(p));
     return CT_OK;
 }
 

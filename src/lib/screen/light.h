@@ -46,4 +46,10 @@ void ct_refract(const ct_refraction *r, double gx, double gy, double *tx, double
 double ct_slope_toward(const ct_refraction *r, double gx, double gy);
 double ct_shadow_elevation(const ct_refraction *r, const double *gx, const double *gy, size_t count);
 
+/* The sky below a flat surface of index ior (sky.c): a uniform sky's
+ * Fresnel transmittance Td, and the mean cosine mu_d of its refracted
+ * light. */
+double ct_sky_transmittance(double ior);
+double ct_sky_mean_cosine(double ior);
+
 #endif

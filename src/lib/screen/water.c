@@ -8,6 +8,10 @@
  * 1e-4 of the measurements (1.3311 at 656.3 nm, 1.3330 at 589.3 nm,
  * 1.3371 at 486.1 nm, 1.3430 at 404.7 nm for fresh water at 20 C).
  *
+ * Absorption of pure water: R. M. Pope and E. S. Fry, "Absorption spectrum
+ * (380-700 nm) of pure water. II. Integrating cavity measurements", Appl.
+ * Opt. 36, 8710 (1997), every 10 nm from 400 to 700 nm, linear between.
+ *
  * RGB: each channel is monochromatic light at the dominant wavelength of
  * an ITU-R BT.709 (sRGB) primary relative to the D65 white, R 611.4 nm,
  * G 549.1 nm, B 464.2 nm (the intersections of the lines from D65 through
@@ -38,4 +42,23 @@ void ct_channels_rgb(ct_channel out[3])
         out[c].wavelength_nm = rgb[c].nm;
         out[c].ior = ct_water_ior(rgb[c].nm, 20.0, 0.0);
     }
+}
+
+/* [1/m] at 400, 410, ..., 700 nm. */
+static const double pope_fry[] = {
+    0.00663, 0.00473, 0.00454, 0.00495, 0.00635, 0.00922, 0.00979, 0.01060, 0.01270, 0.01500, /* 400 .. 490 */
+    0.02040, 0.03250, 0.04090, 0.04340, 0.04740, 0.05650, 0.06190, 0.06950, 0.08960, 0.13510, /* 500 .. 590 */
+    0.22240, 0.26440, 0.27550, 0.29160, 0.31080, 0.34000, 0.41000, 0.43900, 0.46500, 0.51600, /* 600 .. 690 */
+    0.62400,                                                                                   /* 700 */
+};
+#define POPE_FRY_COUNT (sizeof pope_fry / sizeof pope_fry[0])
+
+double ct_pure_water_absorption(double wavelength_nm)
+{
+    double at = (wavelength_nm - 400) / 10;
+    if (!(at > 0)) return pope_fry[0];
+    if (at >= (double)(POPE_FRY_COUNT - 1)) return pope_fry[POPE_FRY_COUNT - 1];
+    size_t k = (size_t)at;
+    double t = at - (double)k;
+    return pope_fry[k] + t * (pope_fry[k + 1] - pope_fry[k]);
 }
