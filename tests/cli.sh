@@ -241,6 +241,23 @@ expect 2 '--sun-elevation.*not a finite' "sun elevation NaN" -- --sun-elevation 
 expect 2 '--sun-azimuth.*not a finite' "sun azimuth NaN" -- --sun-azimuth nan -o "$O"
 expect 2 'sun elevation 5 degrees with radius 6: part of the disk is below the horizon' "sun disk below the horizon" -- --sun-elevation 5 --sun-radius 6 -o "$O"
 expect 2 'sun elevation 3 degrees.*waves shadow each other.*raise the sun above' "sun too low for the waves" -- --sun-elevation 3 -o "$O"
+# the sea state from the wind
+expect 2 '--inverse-wave-age.*0.84' "an inverse wave age past 5 is refused" -- --spectrum elfouhaily --inverse-wave-age 6 -o "$O"
+expect 2 '--fetch is for --spectrum elfouhaily' "--fetch with another spectrum is refused" -- --fetch 1000 -o "$O"
+expect 2 '--inverse-wave-age and --fetch both set the wave age' "both wave ages are refused" -- --spectrum elfouhaily --inverse-wave-age 1 --fetch 1000 -o "$O"
+expect 2 'fetch 10 m under a 10 m/s wind is a sea younger' "a fetch too short for the spectrum is refused" -- --spectrum elfouhaily --wind 10 --fetch 10 -o "$O"
+for u in 3 10; do "$CT" build --quiet --size 64 --tile 1 --depths 0.5 --spectrum elfouhaily --wind $u -o "$T/elf$u.npy"; done
+/usr/bin/python3 -c "
+import json, sys
+a, b = (json.load(open(p)) for p in sys.argv[1:3])
+assert a['surface']['rms_slope'] == 0 and a['surface']['cutoff'] == 0, a['surface']
+assert 0 < a['built']['rms_slope'] < b['built']['rms_slope'], (a['built'], b['built'])
+assert a['built']['slope_variance_total'] >= a['built']['slope_variance'] * 0.9" "$T/elf3.json" "$T/elf10.json" &&
+  pass "--spectrum elfouhaily: no rms and no cutoff unless given, the sea steeper under a stronger wind (the sidecar's built rms)" ||
+  fail "--spectrum elfouhaily sea states" "$(cat "$T/elf3.json")"
+"$CT" plan --spectrum elfouhaily --wind 10 --size 128 --tile 4 > "$T/plan_unres" 2>&1
+grep -q 'warning     unresolved: the grid holds 4[0-9]% of the sea.s slope variance' "$T/plan_unres" &&
+  pass "plan warns when the grid misses over a third of the sea's slope variance" || fail "plan's unresolved warning" "$(cat "$T/plan_unres")"
 # the water
 expect 2 "--water: unknown 'lake' \(accepted: none clear coastal turbid\)" "an unknown water names the waters" -- --water lake -o "$O"
 expect 2 '--water-scattering.*>= 0' "negative water scattering" -- --water-scattering -0.1 -o "$O"

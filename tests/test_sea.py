@@ -13,6 +13,12 @@ against photons in test_scattering.c):
   lambda): blue fades more than red under turbid water at 3 m, where the
   refraction's own colour difference is small next to it;
 - the sidecar and the .vdb record the water and the sky;
+- caustab focus's CV, shares above 1.5 and 2 x the mean and S^2 are
+  NumPy's, and through --aperture those of NumPy's disk average;
+- shallow, overhead, no scattering: CV = that of the first-order field
+  1 - (n-1)/n ((z + h) lap h + |grad h|^2) (the pixel's box applied)
+  within 2% where z (n-1)/n rms(lap h) <= 0.1 (beam 4 x 4; the default's
+  deficit printed);
 - the sky: a table with it is (1 - f) I + f of the table without, f(z)
   computed here from the published constants (f0 given, the diffuse
   attenuations (a + bb) / cos(theta_w) and (a + bb) / mu_d, a and bb from
@@ -87,6 +93,91 @@ def sky_checks(t):
           cvs)
 
 
+def shallow_check(t):
+    """Far above the first focus, overhead, small slopes: a ray from x meets
+    depth z at X = x + (z + h) c grad h, c = (n-1)/n (the surface stands h
+    above the depth's origin; crests focus), so I ~ 1 - c ((z + h) lap h +
+    |grad h|^2), and its z term alone gives CV ~ z c rms(lap h); made here
+    from the heights, filtered by the pixel's box (a beam's sample is its
+    pixel's mean; the sun a point here). The beam refined 4 x 4 (its cells'
+    straight edges at the pixel's scale, where lap h of this ocean lives,
+    are the default's error: printed)."""
+    heights = os.path.join(t, "h.npy")
+    depths = [0.01, 0.02, 0.03, 0.05]
+    tables = {}
+    for rays in ("4", "1"):
+        out = os.path.join(t, "shallow%s.npy" % rays)
+        r = subprocess.run([CT, "build", "--quiet", "--size", "256", "--sun", "0", "--rays", rays, "--depths",
+                            ",".join(map(str, depths)), "--surface-out", heights, "-o", out],
+                           capture_output=True, text=True)
+        if r.returncode != 0:
+            check(False, "the shallow table builds", r.stderr)
+            return
+        tables[rays] = np.load(out).astype(float)
+    h = np.load(heights)
+    n, dx = h.shape[0], 1.0 / h.shape[0]
+    k = 2 * np.pi * np.fft.fftfreq(n, d=dx)
+    kx, ky = np.meshgrid(k, k)
+    box = np.sinc(kx * dx / 2 / np.pi) * np.sinc(ky * dx / 2 / np.pi)
+    hk = np.fft.fft2(h)
+    real = lambda f: np.fft.ifft2(f).real
+    gx, gy, lap = real(1j * kx * hk), real(1j * ky * hk), real(-(kx ** 2 + ky ** 2) * hk)
+    c = (1.333 - 1) / 1.333
+    worst, rows = 0.0, []
+    for d, z in enumerate(depths):
+        first = 1 - c * real(box * np.fft.fft2((z + h) * lap + gx ** 2 + gy ** 2))
+        s = z * c * real(box * np.fft.fft2(lap)).std()
+        want = first.std() / first.mean()
+        got, default = (tables[r][d].std() / tables[r][d].mean() for r in ("4", "1"))
+        rows.append("z %g: %.4f vs %.4f (z c rms lap %.4f; the default beam %.4f)" % (z, got, want, s, default))
+        if s <= 0.1:
+            worst = max(worst, abs(got / want - 1))
+    print("# shallow CV, beam 4 x 4 against the first order: " + "; ".join(rows))
+    check(worst <= 0.02, "shallow, overhead: CV = that of 1 - c ((z + h) lap h + |grad h|^2) within 2% where "
+          "z c rms(lap h) <= 0.1 (beam 4 x 4)", worst)
+
+
+def focus_checks(t):
+    """caustab focus: the statistics per depth against NumPy's of the same
+    table, and through a collector against NumPy's disk average (pixels
+    weighed by the part of them inside, 16 x 16 points here)."""
+    out = os.path.join(t, "focus.npy")
+    subprocess.run([CT, "build", "--quiet", "--size", "128", "--tile", "0.5", "--depths", "0.25,0.5,1", "-o", out],
+                   check=True)
+    a = np.load(out).astype(float)
+    plain = json.loads(subprocess.run([CT, "focus", out, "--json"], capture_output=True, text=True).stdout)
+    worst = 0.0
+    for d, row in enumerate(plain["rows"]):
+        v = a[d]
+        want = [v.std() / v.mean(), (v > 1.5 * v.mean()).mean(), (v > 2 * v.mean()).mean(), v.var() / v.mean() ** 2]
+        got = [row["cv"], row["above_1_5"], row["above_2"], row["scintillation"]]
+        worst = max(worst, max(abs(g - w) for g, w in zip(got, want)))
+    check(worst < 1e-6, "focus: CV, the shares above 1.5 and 2 x the mean and S^2 are NumPy's of the table", worst)
+    n, dx, aperture = a.shape[1], 0.5 / a.shape[1], 0.02
+    r = aperture / 2 / dx
+    sub = (np.arange(16) + 0.5) / 16 - 0.5
+    reach = int(np.ceil(r + 0.5))
+    kernel = np.zeros((n, n))
+    for j in range(-reach, reach + 1):
+        for i in range(-reach, reach + 1):
+            x, y = np.meshgrid(i + sub, j + sub)
+            kernel[j % n, i % n] = ((x ** 2 + y ** 2) <= r * r).mean()
+    kernel /= kernel.sum()
+    got = json.loads(subprocess.run([CT, "focus", out, "--json", "--aperture", str(aperture)], capture_output=True,
+                                    text=True).stdout)
+    worst = 0.0
+    for d, row in enumerate(got["rows"]):
+        v = np.fft.ifft2(np.fft.fft2(a[d]) * np.fft.fft2(kernel)).real
+        worst = max(worst, abs(row["cv"] / (v.std() / v.mean()) - 1))
+    print("# focus --aperture 0.02 on dx %.4f m: CV %s (without: %s)" % (
+        dx, " ".join("%.3f" % r_["cv"] for r_ in got["rows"]), " ".join("%.3f" % r_["cv"] for r_ in plain["rows"])))
+    check(worst < 0.01 and got["aperture_m"] == aperture,
+          "focus --aperture: the CV of the disk-averaged table, NumPy's within 1%", worst)
+    small = subprocess.run([CT, "focus", out, "--aperture", "0.001"], capture_output=True, text=True)
+    check(small.returncode == 2 and "smaller than a pixel" in small.stderr, "an aperture below a pixel is refused",
+          small.stderr)
+
+
 def main():
     with tempfile.TemporaryDirectory() as t:
         tables = {w: build(t, w + ".npy", "--water", w)[0] for w in ("none", "clear", "coastal", "turbid")}
@@ -133,6 +224,8 @@ def main():
         check(side["water"] == {"scattering": 1.824, "absorption": 0.366 - 0.0565, "backscatter": 0.0183},
               "the sidecar records the water at 550 nm", side.get("water"))
         sky_checks(t)
+        shallow_check(t)
+        focus_checks(t)
         if needs("the water in a .vdb's metadata", "pyopenvdb"):
             import pyopenvdb as vdb
             path = os.path.join(t, "w.vdb")

@@ -76,7 +76,7 @@ def main():
         check(ok, "gnuplot slice map and focusing curves are produced", r.stderr)
     r = subprocess.run([CT, "focus", t + "/tab.npy"], capture_output=True, text=True)
     lines = r.stdout.strip().split("\n")
-    check(r.returncode == 0 and len(lines) == 13 and lines[0] == "depth_m,mean,max,scintillation"
+    check(r.returncode == 0 and len(lines) == 13 and lines[0] == "depth_m,mean,max,scintillation,cv,above_1_5,above_2"
           and abs(float(lines[1].split(",")[3])) < 1e-5 and float(lines[-1].split(",")[3]) > 0.01,
           "focus: CSV per depth; S^2 = 0 at the surface, > 0 below", r.stdout[:200])
     test_first_focus(t)

@@ -51,6 +51,7 @@ struct cli {
     const char *inputs[CLI_MAX_INPUTS]; /* info, focus, tonemap: the files named */
     size_t input_count;
     double exposure, white;  /* tonemap --exposure STOPS, --white W */
+    double aperture;         /* focus --aperture D [m]: 0, none */
 };
 
 /* Parses the options of a command (argv without the command) into c, from

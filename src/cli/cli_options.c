@@ -462,7 +462,9 @@ static const struct option options[] = {
     OPT("--cutoff", OPT_NONNEG, AT(job.surface.cutoff), "L", "ocean small-wave damping length in meters (default 0.004)", .max = 1, .surfaces = OCEAN),
     OPT("--seabed-depth", OPT_NONNEG, AT(job.surface.water_depth), "D", "the sea bed's depth in meters, for the waves' dispersion; 0 = deep (default)", .max = 1e4, .surfaces = OCEAN),
     OPT("--water-depth", OPT_NONNEG, AT(job.surface.water_depth), "D", "alias of --seabed-depth", .max = 1e4, .surfaces = OCEAN),
-    OPT("--spectrum", OPT_NAME, AT(job.surface.spectrum), "NAME", "phillips|jonswap (default phillips)", .names = CT_NAMES_SPECTRUM, .surfaces = OCEAN),
+    OPT("--spectrum", OPT_NAME, AT(job.surface.spectrum), "NAME", "phillips | jonswap | elfouhaily (a sea state from the wind: absolute amplitudes, no cutoff and no normalization unless given) (default phillips)", .names = CT_NAMES_SPECTRUM, .surfaces = OCEAN),
+    OPT("--inverse-wave-age", OPT_REAL, AT(job.surface.inverse_wave_age), "W", "elfouhaily: U10 / c_p, 0.84 (a fully developed sea, the default) .. 5 (a young one)", .min = 0.84, .max = 5, .surfaces = OCEAN, .field = CT_FIELD_WAVE_AGE),
+    OPT("--fetch", OPT_POSITIVE, AT(job.surface.fetch), "X", "elfouhaily: the fetch in meters, the wave age from the paper's fetch law (instead of --inverse-wave-age)", .max = 1e8, .surfaces = OCEAN, .field = CT_FIELD_WAVE_AGE),
     OPT("--seed", OPT_U64, AT(job.surface.seed), "S", "ocean random seed (default 1)", .lo = 0, .hi = UINT64_MAX, .surfaces = OCEAN),
     OPT("--time", OPT_REAL, AT(time0), "T", "time of the (first) frame in seconds (default 0)", .min = -1e9, .max = 1e9),
     OPT("--speed", OPT_POSITIVE, AT(job.surface.speed), "S", "ocean time scale: waves move at S x real speed (default 1)", .max = 1e3, .surfaces = OCEAN),
@@ -480,7 +482,7 @@ static const struct option options[] = {
     OPT("--irradiance", OPT_POSITIVE, AT(job.irradiance), "E", "absolute units: E (the sun's, facing it) x sin(elevation) x T(flat)", .max = 1e9),
     OPT("--channels", OPT_CUSTOM, 0, "mono|rgb", "rgb: R, G, B at 611.4, 549.1, 464.2 nm, water's index of each (default mono)", .custom = opt_channels, .commands = FOR_BUILD | FOR_PLAN, .refusal = "a slice is mono: colour channels are for tables"),
     OPT("--wavelength", OPT_CUSTOM, 0, "W", "moravec (2 dx), auto (default) or meters", .custom = opt_wavelength),
-    OPT("--preset", OPT_CUSTOM, 0, "NAME", "stam96: asm, wavelength 2 dx, a point sun overhead; pool: 4 m tile, N 1024, 1 m/s breeze, speed 0.3; sea: 8 m tile, 3 m/s wind, coastal water, a clear sky", .custom = opt_preset),
+    OPT("--preset", OPT_CUSTOM, 0, "NAME", "stam96: asm, wavelength 2 dx, a point sun overhead; pool: 4 m tile, N 1024, 1 m/s breeze, speed 0.3; sea: Elfouhaily's sea under a 3 m/s wind, 8 m tile, N 1024, sea water (n 1.339), coastal water, a clear sky", .custom = opt_preset),
     OPT("--propagator", OPT_NAME, AT(job.propagator), "NAME", "beam (default: noise-free rays) | ray | asm (exact waves) | fresnel", .names = CT_NAMES_PROPAGATOR),
     OPT("--rays", OPT_SIZE, AT(job.supersample), "S", "ray: S x S rays per pixel; beam: S x S cells per pixel (default 1)", .lo = 1, .hi = CT_MAX_RAYS, .field = CT_FIELD_SUPERSAMPLE),
     OPT("--sun-elevation", OPT_CUSTOM, 0, "DEG", "sun above the horizon, (0, 90] (default 90: overhead)", .custom = opt_sun_elevation),
@@ -507,6 +509,7 @@ static const struct option options[] = {
     OPT("--y", OPT_CUSTOM, 0, "Y", "the line along x at y = Y meters (wraps with the tile)", .custom = opt_line, .commands = FOR_SLICE, .refusal = "it is for caustab slice: build makes whole tables"),
     OPT("--x", OPT_CUSTOM, 0, "X", "the line along y at x = X meters (wraps with the tile)", .custom = opt_line, .commands = FOR_SLICE, .refusal = "it is for caustab slice: build makes whole tables"),
     OPT("--max-memory", OPT_CUSTOM, 0, "BYTES", "refuse builds predicted above this (K/M/G/T; default 80% of RAM)", .custom = opt_memory, .field = CT_FIELD_MAX_MEMORY),
+    OPT("--aperture", OPT_POSITIVE, AT(aperture), "D", "focus: average over a disk collector of diameter D meters first (a radiometer's; at least a pixel; tables, not slices)", .max = 1e4, .commands = FOR_FOCUS, .refusal = "it is for caustab focus"),
     OPT("--json", OPT_FLAG, AT(json), NULL, "print one JSON object (focus: first_focus_m, brightest_m and the rows)", .commands = FOR_PLAN | FOR_FOCUS, .refusal = "it is for caustab plan and focus"),
     OPT("--ranks", OPT_INT, AT(ranks), "R", "the run of build/caustab-mpi on R ranks (per-rank memory, time)", .lo = 1, .hi = 1 << 20, .commands = FOR_PLAN, .refusal = "it is for caustab plan (build/caustab-mpi takes its ranks from mpirun -n)"),
     OPT("--quiet", OPT_FLAG, AT(quiet), NULL, "no progress line or summary", .commands = FOR_TABLES | FOR_TONEMAP),
@@ -672,7 +675,7 @@ static const struct {
 } presets[] = {
     {"stam96", "Stam's 1996 setting", ct_job_preset_stam96},
     {"pool", "a sunny pool: 4 m tile, N 1024, a 1 m/s breeze, 0.3 x real speed", ct_job_preset_pool},
-    {"sea", "open water: 8 m tile, N 1024, a 3 m/s wind, real speed, coastal water, a clear sky", ct_job_preset_sea},
+    {"sea", "a physical sea: Elfouhaily's under a 3 m/s wind, 8 m tile, N 1024, sea water, coastal water, a clear sky", ct_job_preset_sea},
 };
 
 /* A preset sets defaults, so it is applied before every other option,
@@ -775,8 +778,27 @@ static int load_heightmap(struct cli *c)
     return 0;
 }
 
+/* elfouhaily: its own amplitudes and its small waves, unless the line
+ * normalizes or damps them; its wave age from one source. */
+static int finish_sea_state(struct cli *c)
+{
+    ct_surface_params *s = &c->job.surface;
+    int elf = s->spectrum == CT_SPECTRUM_ELFOUHAILY;
+    const char *age = given[find_option("--inverse-wave-age") - options] ? "--inverse-wave-age"
+                    : given[find_option("--fetch") - options] ? "--fetch" : NULL;
+    if (age && !elf) return cli_usage_error("%s is for --spectrum elfouhaily (the spectrum is %s)", age,
+                                            ct_name(CT_NAMES_SPECTRUM, s->spectrum));
+    if (given[find_option("--inverse-wave-age") - options] && given[find_option("--fetch") - options])
+        return cli_usage_error("--inverse-wave-age and --fetch both set the wave age: give one of them");
+    if (!elf) return 0;
+    if (!c->rms_given) s->rms_height = s->rms_slope = 0;
+    if (!given[find_option("--cutoff") - options]) s->cutoff = 0;
+    return 0;
+}
+
 static int finish_job(struct cli *c, int slice, int plan)
 {
+    if (finish_sea_state(c)) return CLI_EXIT_USAGE;
     if (!c->sky_given)  /* the sky follows the water: a clear sky over water that scatters */
         c->job.sky = (ct_sky){.kind = c->job.water.scattering > 0 ? CT_SKY_CLEAR : CT_SKY_NONE};
     if (c->output_count == 0 && !plan)

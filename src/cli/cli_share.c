@@ -375,12 +375,18 @@ static int commit_df3(struct cli *c, struct cli_share *s, int rc, double wavelen
  * any rank that built, all choose the same), or removes them. */
 static int commit_shared(struct cli *c, struct cli_share *s, int rc, const ct_job_result *res, int ran)
 {
-    char wavelength[64] = {0};
-    if (ran && !rc) snprintf(wavelength, sizeof wavelength, "%a", res->wavelength);
+    char wavelength[64] = {0}, stats[160] = {0};
+    if (ran && !rc) {
+        snprintf(wavelength, sizeof wavelength, "%a", res->wavelength);
+        snprintf(stats, sizeof stats, "%a %a %zu", res->stats.rms_height, res->stats.rms_slope, res->stats.modes);
+    }
     cli_ranks_share_text(wavelength, sizeof wavelength);
-    rc = commit_df3(c, s, rc, strtod(wavelength, NULL));
+    cli_ranks_share_text(stats, sizeof stats);  /* the sea as built, for the sidecar (every rank builds the same) */
+    ct_job_result built = {.wavelength = strtod(wavelength, NULL)};
+    if (sscanf(stats, "%la %la %zu", &built.stats.rms_height, &built.stats.rms_slope, &built.stats.modes) != 3)
+        memset(&built.stats, 0, sizeof built.stats);
+    rc = commit_df3(c, s, rc, built.wavelength);
     for (size_t k = 0; k < s->npy_count && cli_rank() == 0; k++) {
-        ct_job_result built = {.wavelength = strtod(wavelength, NULL)};
         if (!rc && ct_npy_shared_commit(&c->job, &built, s->npy[k].tmp, s->npy[k].path) != CT_OK) {
             fprintf(stderr, "caustab: %s\n", cli_library_error());
             rc = CLI_EXIT_IO;

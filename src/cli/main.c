@@ -61,6 +61,7 @@ struct report {
 static const char *const warning_flags[] = {
     [CT_WARN_ALIASING] = "--wavelength auto, or --size", [CT_WARN_EVANESCENT] = "--wavelength",
     [CT_WARN_FRESNEL] = "--propagator asm", [CT_WARN_FROZEN] = "--loop", [CT_WARN_MEMORY] = "--max-memory",
+    [CT_WARN_UNRESOLVED] = "--size, or --tile",
 };
 
 /* A warning's message and, after it, the flags that mend it. */
@@ -510,9 +511,10 @@ static void focus_json(const char *path, const ct_focus *f)
         printf(", \"first_focus_m\": null, \"first_focus_scintillation\": null");
     printf(", \"brightest_m\": %.9g, \"rows\": [", f->brightest);
     for (size_t d = 0; d < f->count; d++)
-        printf("%s{\"depth_m\": %.9g, \"mean\": %.9g, \"max\": %.9g, \"scintillation\": %.9g}", d ? ", " : "",
-               f->depth[d], f->mean[d], f->max[d], f->scintillation[d]);
-    printf("]}\n");
+        printf("%s{\"depth_m\": %.9g, \"mean\": %.9g, \"max\": %.9g, \"scintillation\": %.9g, \"cv\": %.9g, "
+               "\"above_1_5\": %.9g, \"above_2\": %.9g}", d ? ", " : "", f->depth[d], f->mean[d], f->max[d],
+               f->scintillation[d], f->cv[d], f->above_1_5[d], f->above_2[d]);
+    printf("], \"aperture_m\": %.9g}\n", f->aperture);
 }
 
 /* Why S^2 has no interior maximum over the table's depths: it rises to
@@ -532,17 +534,19 @@ static int cmd_focus(int argc, char **argv)
     int rc = cli_parse(&c, CLI_FOCUS, argc, argv);
     const char *path = c.inputs[0];
     int json = c.json;
+    double aperture = c.aperture;
     cli_free(&c);
     if (rc) return rc;
     ct_focus f;
-    ct_status st = ct_focus_read(path, &f);
+    ct_status st = ct_focus_read_aperture(path, aperture, &f);
     if (st != CT_OK) return fprintf(stderr, "caustab: %s\n", cli_library_error()), cli_exit_code(st);
     if (json) {
         focus_json(path, &f);
     } else {
-        printf("%s,mean,max,scintillation\n", f.depths_known ? "depth_m" : "depth_index");
+        printf("%s,mean,max,scintillation,cv,above_1_5,above_2\n", f.depths_known ? "depth_m" : "depth_index");
         for (size_t d = 0; d < f.count; d++)
-            printf("%.9g,%.9g,%.9g,%.9g\n", f.depth[d], f.mean[d], f.max[d], f.scintillation[d]);
+            printf("%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g\n", f.depth[d], f.mean[d], f.max[d], f.scintillation[d],
+                   f.cv[d], f.above_1_5[d], f.above_2[d]);
         const char *unit = f.depths_known ? " m" : " (depth index: no sidecar)";
         if (isfinite(f.first_focus))
             fprintf(stderr, "caustab: first focus at %.4g%s (S^2 %.3g); brightest at %.4g%s", f.first_focus, unit,

@@ -89,6 +89,7 @@ typedef enum ct_field {
     CT_FIELD_WATER_ABSORPTION, /* water.absorption */
     CT_FIELD_BACKSCATTER,  /* water.backscatter */
     CT_FIELD_SKY,          /* sky */
+    CT_FIELD_WAVE_AGE,     /* surface.inverse_wave_age, surface.fetch */
     CT_FIELD_COUNT
 } ct_field;
 CT_API ct_field ct_last_error_field(void);
@@ -106,13 +107,13 @@ CT_API const char *ct_version_string(void);
 /* The names the CLI accepts and the files record, one set per enum. */
 typedef enum ct_name_set {
     CT_NAMES_SURFACE = 0,  /* ct_surface_kind: ocean sine bump step heightmap */
-    CT_NAMES_SPECTRUM,     /* ct_spectrum: phillips jonswap */
+    CT_NAMES_SPECTRUM,     /* ct_spectrum: phillips jonswap elfouhaily */
     CT_NAMES_PROPAGATOR,   /* ct_propagator_kind: asm fresnel ray beam */
     CT_NAMES_PRECISION,    /* ct_precision: float double */
     CT_NAMES_WAVELENGTH,   /* ct_wavelength_rule: moravec auto given */
     CT_NAMES_FFT_EFFORT,         /* ct_fft_effort: estimate measure patient */
     CT_NAMES_EXR_COMPRESSION, /* ct_exr_compression: auto none zip piz */
-    CT_NAMES_WARNING,      /* ct_warning: aliasing evanescent fresnel frozen memory */
+    CT_NAMES_WARNING,      /* ct_warning: aliasing evanescent fresnel frozen memory unresolved */
     CT_NAMES_OUT_FILTER,   /* ct_out_filter: area band */
     CT_NAMES_SKY           /* ct_sky_kind: none clear hazy overcast fraction */
 } ct_name_set;

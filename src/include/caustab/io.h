@@ -112,6 +112,9 @@ typedef struct ct_table_info {
     size_t supersample;        /* ray, beam: S, the S x S rays (ray) or cells
                                   (beam) of a pixel; 0 for the waves */
     ct_sun sun;
+    const ct_surface_stats *built; /* the ocean as built (its rms height and
+                                  slope), or NULL: recorded in the sidecar,
+                                  not part of the table id */
     ct_water water;            /* the job's, at 550 nm */
     ct_sky sky;                /* the job's */
     int fresnel;               /* the job's fresnel and irradiance */
@@ -194,11 +197,17 @@ CT_API void ct_file_info_free(ct_file_info *info);
 
 /* Focusing curves of a table or slice .npy ([depth][y][x] or [depth][x],
  * depths from its .json sidecar, else the index): per depth the mean,
- * maximum and scintillation index S^2 = <I^2>/<I>^2 - 1 of the intensity.
- * The arrays are malloc'd for the caller (one free() each). */
+ * maximum and scintillation index S^2 = <I^2>/<I>^2 - 1 of the intensity,
+ * its coefficient of variation CV = std / mean, and the shares of samples
+ * above 1.5 and 2 times their slice's mean -- with an aperture, of the
+ * intensity first averaged over a disk collector of that diameter (what a
+ * radiometer of that size reads). The arrays are malloc'd for the caller
+ * (one free() each). */
 typedef struct ct_focus {
     size_t count;
     double *depth, *mean, *max, *scintillation;
+    double *cv, *above_1_5, *above_2;
+    double aperture;          /* the collector's diameter [m]; 0: the samples */
     size_t frames;            /* an animation's [frame][depth][y][x]: its frames,
                                  pooled per depth (what field data report);
                                  1 for a table or slice */
@@ -210,6 +219,11 @@ typedef struct ct_focus {
     double brightest;         /* depth of the largest maximum intensity */
 } ct_focus;
 CT_API ct_status ct_focus_read(const char *path, ct_focus *focus);
+/* The same through a disk collector of diameter aperture [m] (tables and
+ * animations, not sections; the sidecar's dx needed; at least a pixel:
+ * CT_EINVAL below). Each pixel of the collector weighs by the part of it
+ * inside the disk (8 x 8 points a pixel). */
+CT_API ct_status ct_focus_read_aperture(const char *path, double aperture, ct_focus *focus);
 CT_API void ct_focus_free(ct_focus *focus);
 
 /* ----------------------------------------------------------------- tonemap */

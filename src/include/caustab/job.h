@@ -119,10 +119,11 @@ CT_API void ct_job_preset_stam96(ct_job *job);
  * real time so that frames 1/24 s apart correlate ~0.75 at 1.4 m (real
  * speed: ~0.25, a pattern that boils at 24 fps). */
 CT_API void ct_job_preset_pool(ct_job *job);
-/* Open water on top of whatever job holds: an 8 m tile at N = 1024, the
- * waves of a 3 m/s wind (rms slope 0.06, damped below 3 cm), real speed,
- * in coastal water (ct_water_preset "coastal": its scattering fades the
- * pattern past a few meters) under a clear sky: the light focuses at ~3 m. */
+/* Open water on top of whatever job holds: a physical sea -- Elfouhaily's
+ * spectrum in its own amplitudes under a 3 m/s wind (fully developed), on
+ * an 8 m tile at N = 1024 (7.8 mm, 98% of its slope variance), real
+ * speed, sea water's index (1.3394: salinity 35), coastal water
+ * (ct_water_preset "coastal") under a clear sky. */
 CT_API void ct_job_preset_sea(ct_job *job);
 
 typedef enum ct_warning {
@@ -130,7 +131,8 @@ typedef enum ct_warning {
     CT_WARN_EVANESCENT,    /* energy lost to evanescent bins */
     CT_WARN_FRESNEL,       /* Fresnel phase error too large */
     CT_WARN_FROZEN,        /* loop quantization froze modes */
-    CT_WARN_MEMORY         /* plan: the build's peak memory is near or past the limit */
+    CT_WARN_MEMORY,        /* plan: the build's peak memory is near or past the limit */
+    CT_WARN_UNRESOLVED     /* the grid misses over a third of the sea's slope variance */
 } ct_warning;
 
 /* Thresholds of the warnings. */

@@ -23,7 +23,10 @@ typedef enum ct_surface_kind {
 
 typedef enum ct_spectrum {
     CT_SPECTRUM_PHILLIPS = 0, /* Tessendorf's Phillips spectrum */
-    CT_SPECTRUM_JONSWAP       /* JONSWAP (gamma 3.3), Pierson-Moskowitz peak */
+    CT_SPECTRUM_JONSWAP,      /* JONSWAP (gamma 3.3), Pierson-Moskowitz peak */
+    CT_SPECTRUM_ELFOUHAILY    /* Elfouhaily et al. 1997, long and short waves
+                                 in absolute amplitudes from the wind and the
+                                 wave age, its own spreading (below) */
 } ct_spectrum;
 
 typedef struct ct_surface_params {
@@ -42,7 +45,12 @@ typedef struct ct_surface_params {
     double wind;           /* wind speed [m/s], > 0 */
     double direction_deg;  /* wind direction, degrees from +x towards +y */
     double rms_height;     /* normalize to this rms height [m]; or 0 and */
-    double rms_slope;      /* normalize to this rms slope [1]; one of the two */
+    double rms_slope;      /* normalize to this rms slope [1]; one of the two
+                              (elfouhaily: or neither, its own amplitudes) */
+    double inverse_wave_age; /* elfouhaily: Omega = U10 / c_p, 0.84 (a fully
+                              developed sea; 0 = this) .. 5 (a young one) */
+    double fetch;          /* elfouhaily: > 0: Omega from the fetch [m] by the
+                              paper's law, instead of inverse_wave_age */
     double cutoff;         /* small-wave damping length l [m] (exp(-k^2 l^2)) */
     double water_depth;    /* for the dispersion tanh(k d) [m]; 0 = deep */
     uint64_t seed;         /* same seed, same surface */
@@ -61,6 +69,24 @@ typedef struct ct_surface_params {
      * (0 or 1: the calling thread only); no value depends on it */
     int threads;
 } ct_surface_params;
+
+/* The wind sea of T. Elfouhaily, B. Chapron, K. Katsaros and D.
+ * Vandemark, "A unified directional spectrum for long and short
+ * wind-driven waves", J. Geophys. Res. 102 (C7), 15781 (1997), for the
+ * wind U10 [m/s] at 10 m and the inverse wave age Omega (0.84 .. 5):
+ * the curvature spectrum B(k) = k^3 S(k) (S the omnidirectional elevation
+ * spectrum, int S dk the height variance) at wavenumber k [rad/m], its
+ * spreading Delta(k) (the directional spectrum is S(k) / k (1 + Delta
+ * cos 2 phi) / (2 pi)), the friction velocity u* [m/s] (from the paper's
+ * wave-age roughness length, z0 = 3.7e-5 U10^2 / g (U10 / c_p)^0.9,
+ * u* = 0.4 U10 / ln(10 / z0)), Omega from a fetch [m] (Omega = 0.84
+ * tanh((X / 2.2e4)^0.4)^-0.75, X = g fetch / U10^2), and the mean square
+ * slope int B(k) / k dk from the spectral peak's hundredth up to k_max. */
+CT_API double ct_elfouhaily_curvature(double wind, double inverse_wave_age, double k);
+CT_API double ct_elfouhaily_spreading(double wind, double inverse_wave_age, double k);
+CT_API double ct_elfouhaily_friction_velocity(double wind, double inverse_wave_age);
+CT_API double ct_elfouhaily_inverse_wave_age(double wind, double fetch);
+CT_API double ct_elfouhaily_slope_variance(double wind, double inverse_wave_age, double k_max);
 
 /* Defaults: the pool-like ripple surface on a 1 m tile, N = 512. */
 CT_API void ct_surface_params_default(ct_surface_params *params);

@@ -12,13 +12,13 @@
 
 static const char *const names[][MAX_NAMES] = {
     [CT_NAMES_SURFACE] = {"ocean", "sine", "bump", "step", "heightmap"},
-    [CT_NAMES_SPECTRUM] = {"phillips", "jonswap"},
+    [CT_NAMES_SPECTRUM] = {"phillips", "jonswap", "elfouhaily"},
     [CT_NAMES_PROPAGATOR] = {"asm", "fresnel", "ray", "beam"},
     [CT_NAMES_PRECISION] = {"float", "double"},
     [CT_NAMES_WAVELENGTH] = {"moravec", "auto", "given"},
     [CT_NAMES_FFT_EFFORT] = {"estimate", "measure", "patient"},
     [CT_NAMES_EXR_COMPRESSION] = {"auto", "none", "zip", "piz"},
-    [CT_NAMES_WARNING] = {"aliasing", "evanescent", "fresnel", "frozen", "memory"},
+    [CT_NAMES_WARNING] = {"aliasing", "evanescent", "fresnel", "frozen", "memory", "unresolved"},
     [CT_NAMES_OUT_FILTER] = {"area", "band"},
     [CT_NAMES_SKY] = {"none", "clear", "hazy", "overcast", "fraction"},
 };

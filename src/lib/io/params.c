@@ -69,6 +69,10 @@ size_t ct_surface_fields(const ct_table_info *in, struct ct_surface_field out[CT
         NUMBER("rms_height", s->rms_height), NUMBER("rms_slope", s->rms_slope);
         NUMBER("cutoff", s->cutoff), NUMBER("water_depth", s->water_depth);
         INTEGER("seed", s->seed), NUMBER("loop", s->loop), NUMBER("speed", s->speed);
+        if (s->spectrum == CT_SPECTRUM_ELFOUHAILY)  /* only for it: the ids of the others stay */
+            NUMBER("inverse_wave_age", s->fetch > 0 ? ct_elfouhaily_inverse_wave_age(s->wind, s->fetch)
+                                                      : s->inverse_wave_age > 0 ? s->inverse_wave_age : 0.84),
+            NUMBER("fetch", s->fetch);
     }
     if (g & HEIGHTMAP) {
         TEXT("heightmap", in->heightmap ? in->heightmap : "");

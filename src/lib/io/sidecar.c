@@ -14,12 +14,30 @@
 #include <stdlib.h>
 #include <string.h>
 
+/* The ocean as built: its rms height and slope (expected over time), its
+ * slope variance on the tile's modes and, for a spectrum of absolute
+ * amplitudes, the whole spectrum's to 10^4 rad/m (what the grid misses is
+ * the difference). Derived from the parameters: not in the id. */
+static void put_built(struct ct_text *o, const ct_table_info *in)
+{
+    const ct_surface_params *s = in->surface;
+    if (!in->built || !s) return;
+    ct_text_put(o, "  \"built\": {\"rms_height\": %.17g, \"rms_slope\": %.17g, \"slope_variance\": %.17g",
+                in->built->rms_height, in->built->rms_slope, in->built->rms_slope * in->built->rms_slope);
+    if (s->spectrum == CT_SPECTRUM_ELFOUHAILY && !(s->rms_height > 0) && !(s->rms_slope > 0)) {
+        double omega = s->fetch > 0 ? ct_elfouhaily_inverse_wave_age(s->wind, s->fetch) : s->inverse_wave_age;
+        ct_text_put(o, ", \"slope_variance_total\": %.17g", ct_elfouhaily_slope_variance(s->wind, omega, 1e4));
+    }
+    ct_text_put(o, "},\n");
+}
+
 ct_status ct_sidecar_write(const char *tmp, const char *path, const ct_table_info *in)
 {
     struct ct_text o = {.fp = fopen(tmp, "w")};
     if (!o.fp) CT_FAIL(CT_EIO, "%s: cannot open", path);
     ct_text_put(&o, "{\n");
     ct_params_json(&o, in);
+    put_built(&o, in);
     if (in->job_id[0]) ct_text_put(&o, "  \"job\": \"%s\",\n", in->job_id);
     ct_text_put(&o, "  \"units\": {\"length\": \"m\", \"time\": \"s\", \"intensity\": \"%s\"}\n}\n",
         in->irradiance > 0 ? "irradiance on the horizontal plane, in the unit of the irradiance given"

@@ -76,10 +76,16 @@ void ct_job_preset_pool(ct_job *job)
                                          .speed = 0.3});
 }
 
+/* A physical sea: Elfouhaily's spectrum in its own amplitudes (no rms,
+ * no cutoff), fully developed under a 3 m/s wind, on an 8 m tile at N =
+ * 1024 (7.8 mm: 98% of its slope variance), sea water's index (salinity
+ * 35, 20 C, 589.3 nm: Quan and Fry), Petzold's coastal water, a clear sky. */
 void ct_job_preset_sea(ct_job *job)
 {
-    set_ocean(job, &(struct ocean_scene){.tile = 8, .n = 1024, .wind = 3, .rms_slope = 0.06, .cutoff = 0.03,
-                                         .speed = 1});
+    set_ocean(job, &(struct ocean_scene){.tile = 8, .n = 1024, .wind = 3, .rms_slope = 0, .cutoff = 0, .speed = 1});
+    job->surface.spectrum = CT_SPECTRUM_ELFOUHAILY;
+    job->surface.inverse_wave_age = 0, job->surface.fetch = 0;
+    job->ior = ct_water_ior(589.3, 20, 35);
     ct_water_preset("coastal", &job->water);  /* the sea scatters: Petzold's coastal ocean */
     job->sky = (ct_sky){.kind = CT_SKY_CLEAR};
 }
@@ -190,6 +196,7 @@ ct_table_info ct_job_table_info(const ct_job *job, const ct_job_result *res)
     carry(&info, job, to_table_info, sizeof to_table_info / sizeof *to_table_info);
     info.out_n = n, info.grid_n = job->surface.n, info.dx = job->surface.tile / (double)n;
     info.wavelength = res->wavelength, info.surface = &job->surface;
+    info.built = job->surface.kind == CT_SURFACE_OCEAN && res->stats.modes ? &res->stats : NULL;
     info.supersample = ct_propagator_kind_geometric(job->propagator) ? (job->supersample ? job->supersample : 1) : 0;
     info.channel_count = channel_count(job), info.channels = job->channel_count > 1 ? job->channels : NULL;
     info.threads = job->threads > 0 ? (size_t)job->threads : 0;
@@ -450,6 +457,16 @@ static void check_warnings(struct run *r)
     if (j->propagator == CT_PROP_FRESNEL && rep->fresnel_error > CT_FRESNEL_WARN)
         warn(r, CT_WARN_FRESNEL, "Fresnel is outside its validity: phase error %.3g rad at %g m "
              "(limit %g); use the asm propagator", rep->fresnel_error, zmax, CT_FRESNEL_WARN);
+    const ct_surface_params *s = &j->surface;
+    if (s->kind == CT_SURFACE_OCEAN && s->spectrum == CT_SPECTRUM_ELFOUHAILY && !(s->rms_height > 0) &&
+        !(s->rms_slope > 0)) {
+        double omega = s->fetch > 0 ? ct_elfouhaily_inverse_wave_age(s->wind, s->fetch) : s->inverse_wave_age;
+        double total = ct_elfouhaily_slope_variance(s->wind, omega, 1e4), built = r->res->stats.rms_slope;
+        if (built * built < total * 2 / 3)
+            warn(r, CT_WARN_UNRESOLVED, "the grid holds %.0f%% of the sea's slope variance (%.3g of %.3g): the "
+                 "waves shorter than 2 dx = %.3g m are missing from the table; a finer grid holds them",
+                 100 * built * built / total, built * built, total, 2 * dx);
+    }
     if (r->res->stats.frozen_share > CT_FROZEN_WARN)
         warn(r, CT_WARN_FROZEN, "a loop of %g s freezes %zu modes (%.3g%% of the height variance) "
              "slower than one cycle per loop; use a longer loop", j->surface.loop,

@@ -183,8 +183,11 @@ static struct wind_dir wind_dir_of(const ct_surface_params *p)
 }
 
 /* Spectrum values of count wavenumbers k > 0 [rad/m] into out, before
- * normalization (the directional factor and the cutoff come after). */
-typedef void (*spectrum_row_fn)(const double *k, size_t count, const ct_surface_params *p, double *out);
+ * normalization (the directional factor and the cutoff come after); a
+ * spectrum with its own spreading also gives Delta(k) into spread (the
+ * directional factor is then 1 + Delta cos 2 phi, else cos^2 phi). */
+typedef void (*spectrum_row_fn)(const double *k, size_t count, const ct_surface_params *p, double *out,
+                                double *spread);
 
 CT_INLINE double phillips(double k, double lw)
 {
@@ -192,8 +195,10 @@ CT_INLINE double phillips(double k, double lw)
     return exp_nonpositive(-1.0 / (kl * kl)) / (k * k * k * k);
 }
 
-CT_HOT static void phillips_row(const double *k, size_t count, const ct_surface_params *p, double *out)
+CT_HOT static void phillips_row(const double *k, size_t count, const ct_surface_params *p, double *out,
+                                double *spread)
 {
+    (void)spread;
     double lw = p->wind * p->wind / GRAVITY;
     for (size_t c = 0; c < count; c++) out[c] = phillips(k[c], lw);
 }
@@ -209,14 +214,122 @@ static double jonswap(double k, const ct_surface_params *p)
     return sw * domega_dk(k, p->water_depth) / k;  /* S(w) dw/dk / k */
 }
 
-static void jonswap_row(const double *k, size_t count, const ct_surface_params *p, double *out)
+static void jonswap_row(const double *k, size_t count, const ct_surface_params *p, double *out, double *spread)
 {
+    (void)spread;
     for (size_t c = 0; c < count; c++) out[c] = jonswap(k[c], p);
 }
 
-static const spectrum_row_fn spectra[] = {
-    [CT_SPECTRUM_PHILLIPS] = phillips_row,
-    [CT_SPECTRUM_JONSWAP] = jonswap_row,
+/* Elfouhaily et al. 1997 (surface.h): the long waves' curvature B_l =
+ * alpha_p / 2 (c_p / c) F_p (eqs. 32-39: the Pierson-Moskowitz shape
+ * L_PM, the JONSWAP overshoot J_p, alpha_p = 0.006 Omega^0.55) and the
+ * short waves' B_h = alpha_m / 2 (c_m / c) F_m (eqs. 40-44: alpha_m from
+ * u* / c_m, F_m = L_PM J_p exp(-(k / k_m - 1)^2 / 4)), c(k) = sqrt(g / k
+ * (1 + (k / k_m)^2)); the spreading Delta(k) = tanh(ln 2 / 4 + 4 (c /
+ * c_p)^2.5 + 0.13 u* / c_m (c_m / c)^2.5) (eq. 57). */
+#define ELF_KM 370.0      /* [rad/m], the gravity-capillary minimum of the phase speed */
+#define ELF_CM 0.23       /* [m/s], c there */
+#define KARMAN 0.4
+
+struct elfouhaily {
+    double omega, kp, cp, ustar, alpha_p, alpha_m, gamma, sigma, am;
+};
+
+static double elf_phase_speed(double k) { return sqrt(GRAVITY / k * (1 + (k / ELF_KM) * (k / ELF_KM))); }
+
+static struct elfouhaily elf_make(double wind, double omega)
+{
+    struct elfouhaily e = {.omega = omega > 0 ? omega : 0.84};
+    e.kp = GRAVITY / (wind * wind) * e.omega * e.omega;
+    e.cp = elf_phase_speed(e.kp);
+    double z0 = 3.7e-5 * wind * wind / GRAVITY * pow(wind / e.cp, 0.9);
+    e.ustar = KARMAN * wind / log(10 / z0);
+    e.alpha_p = 0.006 * pow(e.omega, 0.55);
+    e.alpha_m = 0.01 * (e.ustar < ELF_CM ? 1 + log(e.ustar / ELF_CM) : 1 + 3 * log(e.ustar / ELF_CM));
+    e.alpha_m = fmax(0, e.alpha_m);  /* eq. 44 turns negative below u* = c_m / e (U10 ~2.8 m/s): no short waves */
+    e.gamma = e.omega <= 1 ? 1.7 : 1.7 + 6 * log10(e.omega);
+    e.sigma = 0.08 * (1 + 4 / (e.omega * e.omega * e.omega));
+    e.am = 0.13 * e.ustar / ELF_CM;
+    return e;
+}
+
+static double elf_curvature(const struct elfouhaily *e, double k)
+{
+    double c = elf_phase_speed(k), r = sqrt(k / e->kp);
+    double lpm = exp(-1.25 * (e->kp / k) * (e->kp / k));
+    double jp = pow(e->gamma, exp(-(r - 1) * (r - 1) / (2 * e->sigma * e->sigma)));
+    double fp = lpm * jp * exp(-e->omega / sqrt(10.0) * (r - 1));
+    double fm = lpm * jp * exp(-0.25 * (k / ELF_KM - 1) * (k / ELF_KM - 1));
+    return 0.5 * e->alpha_p * (e->cp / c) * fp + 0.5 * e->alpha_m * (ELF_CM / c) * fm;
+}
+
+static double elf_spreading(const struct elfouhaily *e, double k)
+{
+    double c = elf_phase_speed(k);
+    return tanh(log(2.0) / 4 + 4 * pow(c / e->cp, 2.5) + e->am * pow(ELF_CM / c, 2.5));
+}
+
+static double elf_omega(const ct_surface_params *p)
+{
+    return p->fetch > 0 ? ct_elfouhaily_inverse_wave_age(p->wind, p->fetch) : p->inverse_wave_age;
+}
+
+/* Absolute: a mode's power P = F(k) dk^2 / 2 (the field's variance is the
+ * sum of 2 P over the modes), F = B(k) / k^4 / (2 pi) before the spread. */
+static void elfouhaily_row(const double *k, size_t count, const ct_surface_params *p, double *out, double *spread)
+{
+    struct elfouhaily e = elf_make(p->wind, elf_omega(p));
+    double dk = CT_TWO_PI / p->tile, cell = dk * dk / 2 / CT_TWO_PI;
+    for (size_t c = 0; c < count; c++) {
+        double k2 = k[c] * k[c];
+        out[c] = elf_curvature(&e, k[c]) / (k2 * k2) * cell;
+        spread[c] = elf_spreading(&e, k[c]);
+    }
+}
+
+double ct_elfouhaily_curvature(double wind, double inverse_wave_age, double k)
+{
+    struct elfouhaily e = elf_make(wind, inverse_wave_age);
+    return elf_curvature(&e, k);
+}
+
+double ct_elfouhaily_spreading(double wind, double inverse_wave_age, double k)
+{
+    struct elfouhaily e = elf_make(wind, inverse_wave_age);
+    return elf_spreading(&e, k);
+}
+
+double ct_elfouhaily_friction_velocity(double wind, double inverse_wave_age)
+{
+    return elf_make(wind, inverse_wave_age).ustar;
+}
+
+double ct_elfouhaily_inverse_wave_age(double wind, double fetch)
+{
+    double x = GRAVITY * fetch / (wind * wind);
+    return 0.84 * pow(tanh(pow(x / 2.2e4, 0.4)), -0.75);
+}
+
+double ct_elfouhaily_slope_variance(double wind, double inverse_wave_age, double k_max)
+{
+    struct elfouhaily e = elf_make(wind, inverse_wave_age);
+    double lo = log(e.kp / 100), hi = log(k_max), sum = 0;
+    const int steps = 20000;
+    double h = (hi - lo) / steps;
+    for (int i = 0; i < steps; i++) sum += elf_curvature(&e, exp(lo + (i + 0.5) * h)) * h;  /* B / k dk = B dln k */
+    return sum;
+}
+
+struct spectrum {
+    spectrum_row_fn row;
+    int spreads;    /* gives Delta(k): its own spreading */
+    int absolute;   /* its amplitudes are physical: normalizing is optional */
+};
+
+static const struct spectrum spectra[] = {
+    [CT_SPECTRUM_PHILLIPS] = {phillips_row, 0, 0},
+    [CT_SPECTRUM_JONSWAP] = {jonswap_row, 0, 0},
+    [CT_SPECTRUM_ELFOUHAILY] = {elfouhaily_row, 1, 1},
 };
 
 static long signed_index(size_t i, size_t n) { return i <= n / 2 ? (long)i : (long)i - (long)n; }
@@ -248,7 +361,8 @@ CT_INLINE void fill_modes(const struct fill *f, size_t j, long l, size_t i0, siz
     ct_surface *s = f->s;
     const ct_surface_params *p = &s->p;
     size_t b0 = j * (s->n / 2 + 1) + i0;
-    double dk = CT_TWO_PI / p->tile, c2 = p->cutoff * p->cutoff, k[FILL_CHUNK], power[FILL_CHUNK];
+    double dk = CT_TWO_PI / p->tile, c2 = p->cutoff * p->cutoff, k[FILL_CHUNK], power[FILL_CHUNK], spread[FILL_CHUNK];
+    const struct spectrum *sp = &spectra[p->spectrum];
     /* int indices: vectors convert int32 to double, int64 only with AVX-512 */
     int first = (int)i0, last = (int)(i0 + count), li = (int)l;
     double lf = (double)li, wc = f->wind.c, ws = f->wind.s;
@@ -256,12 +370,13 @@ CT_INLINE void fill_modes(const struct fill *f, size_t j, long l, size_t i0, siz
         double mf = (double)m;
         k[m - first] = dk * sqrt(mf * mf + lf * lf);  /* m^2 + l^2 exact */
     }
-    spectra[p->spectrum](k, count, p, power);
+    sp->row(k, count, p, power, spread);
     rates_row(k, count, p, s->rate + b0);
     for (int m = first; m < last; m++) {
         size_t c = (size_t)(m - first);
         double dir = (dk * (double)m * wc + dk * lf * ws) / k[c];
-        double a = sqrt(power[c] * (dir * dir) * exp_nonpositive(-k[c] * k[c] * c2) / 2.0), g1, g2, g3, g4;
+        double angular = sp->spreads ? 1 + spread[c] * (2 * dir * dir - 1) : dir * dir;  /* cos 2 phi = 2 cos^2 - 1 */
+        double a = sqrt(power[c] * angular * exp_nonpositive(-k[c] * k[c] * c2) / 2.0), g1, g2, g3, g4;
         mode_gaussians(f->key0, m, li, &g1, &g2);
         mode_gaussians(f->key0, -m, -li, &g3, &g4);
         double *pos = s->h0_pos[b0 + c], *neg = s->h0_neg[b0 + c];
@@ -339,7 +454,7 @@ static ct_status ocean_normalize(ct_surface *s)
                 "cutoff %g m): raise the wind or the tile, or lower the cutoff",
                 s->p.wind, s->p.cutoff);
     double scale = s->p.rms_height > 0 ? s->p.rms_height / sqrt(var_h)
-                                       : s->p.rms_slope / sqrt(var_s);
+                 : s->p.rms_slope > 0 ? s->p.rms_slope / sqrt(var_s) : 1;  /* neither: absolute */
     size_t bins = n * nh;
     for (size_t b = 0; b < bins; b++)
         for (int c = 0; c < 2; c++) {
@@ -365,8 +480,25 @@ static ct_status ocean_create(ct_surface *s)
     const ct_surface_params *p = &s->p;
     if (!(p->wind > 0) || !isfinite(p->wind))
         CT_FAIL(CT_EINVAL, "wind speed %g m/s: must be > 0", p->wind);
-    if ((p->rms_height > 0) == (p->rms_slope > 0))
-        CT_FAIL(CT_EINVAL, "ocean: give exactly one of rms height and rms slope (> 0)");
+    if ((unsigned)p->spectrum >= sizeof spectra / sizeof spectra[0])
+        CT_FAIL(CT_EINVAL, "unknown spectrum %d", (int)p->spectrum);
+    int absolute = spectra[p->spectrum].absolute;
+    if (p->rms_height > 0 && p->rms_slope > 0)
+        CT_FAIL(CT_EINVAL, "ocean: give one of rms height and rms slope, not both");
+    if (!absolute && !(p->rms_height > 0) && !(p->rms_slope > 0))
+        CT_FAIL(CT_EINVAL, "ocean: give one of rms height and rms slope (> 0): the %s spectrum has no amplitude of "
+                "its own", ct_name(CT_NAMES_SPECTRUM, p->spectrum));
+    if (absolute && !(p->inverse_wave_age == 0 || (p->inverse_wave_age >= 0.84 && p->inverse_wave_age <= 5)))
+        CT_FAIL_FIELD(CT_EINVAL, CT_FIELD_WAVE_AGE, "inverse wave age %g: accepted 0.84 (fully developed) .. 5",
+                      p->inverse_wave_age);
+    if (absolute && (!(p->fetch >= 0) || !isfinite(p->fetch)))
+        CT_FAIL_FIELD(CT_EINVAL, CT_FIELD_WAVE_AGE, "fetch %g m: accepted > 0 (0: none)", p->fetch);
+    if (absolute && p->fetch > 0 && p->inverse_wave_age > 0)
+        CT_FAIL_FIELD(CT_EINVAL, CT_FIELD_WAVE_AGE, "give the inverse wave age or the fetch, not both");
+    if (absolute && p->fetch > 0 && p->wind > 0 && ct_elfouhaily_inverse_wave_age(p->wind, p->fetch) > 5)
+        CT_FAIL_FIELD(CT_EINVAL, CT_FIELD_WAVE_AGE, "fetch %g m under a %g m/s wind is a sea younger than the "
+                      "spectrum holds (inverse wave age %.3g): accepted fetches give 0.84 .. 5", p->fetch, p->wind,
+                      ct_elfouhaily_inverse_wave_age(p->wind, p->fetch));
     if (!(p->cutoff >= 0) || !isfinite(p->cutoff))
         CT_FAIL(CT_EINVAL, "cutoff %g m: must be >= 0", p->cutoff);
     if (!(p->water_depth >= 0))
@@ -375,8 +507,6 @@ static ct_status ocean_create(ct_surface *s)
         CT_FAIL(CT_EINVAL, "loop period %g s: must be >= 0 (0 = no loop)", p->loop);
     if (!(p->speed > 0) || !isfinite(p->speed))
         CT_FAIL(CT_EINVAL, "speed %g: must be > 0 (1 = real time)", p->speed);
-    if ((unsigned)p->spectrum >= sizeof spectra / sizeof spectra[0])
-        CT_FAIL(CT_EINVAL, "unknown spectrum %d", (int)p->spectrum);
     size_t n = s->n, bins = n * (n / 2 + 1);
     /* one block: its arrays' tails share huge pages (buffers.c: small
      * pages are dear here; the 1 MiB of rates alone were 256 faults) */
