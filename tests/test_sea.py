@@ -25,7 +25,9 @@ against photons in test_scattering.c):
   Pope and Fry's 0.0565 /m and Morel's 0.0019 /m at 550 nm, mu_d
   integrated here); under --preset sea with the sun 60 degrees high (a
   clear sky, coastal water) red flickers more than green, green more than
-  blue at every depth 1 .. 10 m; an overcast sky leaves a uniform table.
+  blue at every depth 1 .. 10 m; an overcast sky leaves a uniform table;
+  with --irradiance the mean falls with depth as the sun's and the sky's
+  light do (the level computed here);
 Prints PASS/FAIL lines.
 """
 import json, os, subprocess, tempfile
@@ -74,6 +76,15 @@ def sky_checks(t):
     print("# --sky 0.3 in clear water: f at 0.25 .. 4 m %s" % " ".join("%.4f" % v for v in f))
     check(side.get("sky") == "fraction" and side.get("sky_fraction") == 0.3, "the sidecar records the sky",
           {k2: side.get(k2) for k2 in ("sky", "sky_fraction")})
+    absolute, _ = build(t, "abs.npy", "--water", "clear", "--sky", "0.3", "--irradiance", "1000")
+    plain_abs, _ = build(t, "abs0.npy", "--irradiance", "1000")
+    n = 1.333
+    t_flat = 1 - ((1 - n) / (1 + n)) ** 2  # overhead: both polarizations alike
+    level = 1000 * t_flat * (np.exp(-k * depths) + 0.3 / 0.7 * np.exp(-k / mean_cosine(n) * depths))
+    ratio = absolute.mean(axis=(1, 2)) / level
+    check(np.abs(ratio - 1).max() < 1e-5 and np.abs(plain_abs.mean(axis=(1, 2)) / (1000 * t_flat) - 1).max() < 1e-5,
+          "--irradiance with water and a sky: the mean at z is E T (e^(-K_sun z) + f0/(1-f0) e^(-K_sky z)), "
+          "computed here; without them E T at every depth", ratio)
     over, _ = build(t, "over.npy", "--sky", "overcast")
     check(float(np.abs(over - 1).max()) < 1e-6, "--sky overcast (over clear water, no --water): a uniform table")
 

@@ -60,8 +60,12 @@ typedef struct ct_job {
                                     horizontal plane, for this irradiance of the
                                     sun on a plane facing it (any unit: W/m^2,
                                     lux), i.e. the relative table times
-                                    irradiance * sin(elevation) * T(flat); 0:
-                                    relative to a flat surface (mean 1) */
+                                    irradiance * sin(elevation) * T(flat) --
+                                    with water or a sky, also times the
+                                    light's fall with depth, e^(-K_sun z) +
+                                    f0 / (1 - f0) e^(-K_sky z) (ct_sky: the
+                                    sun's and the sky's); 0: relative to a
+                                    flat surface (mean 1) */
     size_t channel_count;        /* 0 or 1: mono, with ior; 3: the channels
                                     below (ct_channels_rgb), each its own ior */
     ct_channel channels[CT_MAX_CHANNELS];

@@ -68,9 +68,8 @@ typedef struct ct_sun {
  * varies with wavelength as (550 / lambda)^CT_WATER_SCATTERING_SLOPE.
  * Absorption and back-scattering take light out of the beam at rates that
  * do not depend on position: they do not change a table relative to a
- * flat surface (mean 1). absorption is recorded with the table (sidecar,
- * .vdb) for the scenes; an absolute table (ct_job.irradiance) does not
- * yet include the attenuation. */
+ * flat surface (mean 1), only the sky's share of the light (ct_sky) and
+ * the level of an absolute table (ct_job.irradiance). */
 typedef struct ct_water {
     double scattering;    /* b, particles' scattering coefficient at 550 nm
                              [1/m], >= 0; 0 = none */

@@ -122,6 +122,18 @@ ct_status ct_filters_add_water(ct_filters *st, double tile, const ct_refraction 
 ct_status ct_filters_add_sky(ct_filters *st, double f0, double k_sun, double k_sky);
 double ct_sky_share_at(double f0, double k_sun, double k_sky, double z);
 
+/* The light below the surface for optics o (sky.c): the sky's share f0 just
+ * below it, the diffuse attenuations of the sun's light along the refracted
+ * direction and of the sky's [1/m], in o's water at o's light_nm (0: 550). */
+struct ct_light_below {
+    double f0, k_sun, k_sky;
+};
+struct ct_light_below ct_light_below_of(const ct_optics *o, const ct_refraction *light);
+/* The downwelling irradiance at depth z relative to the sun's just below
+ * a flat surface: e^(-k_sun z) + f0 / (1 - f0) e^(-k_sky z) (overcast, f0 =
+ * 1: e^(-k_sky z), the diffuse light taken as the given one). */
+double ct_light_level(const struct ct_light_below *l, double z);
+
 /* Fournier-Forand's phase function (water.c) for particles of relative
  * index n and Junge slope mu: the share of scattering within psi
  * [radians] of the forward direction, the backscatter fraction, and the

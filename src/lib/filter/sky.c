@@ -10,6 +10,7 @@
  * stays. A row is had directly: (1 - f) times the slice's row, plus f.
  */
 #include "filter/filter.h"
+#include "screen/light.h"
 #include "core/base.h"
 
 #include <math.h>
@@ -26,6 +27,21 @@ double ct_sky_share_at(double f0, double k_sun, double k_sky, double z)
     if (f0 <= 0 || f0 >= 1) return f0 <= 0 ? 0 : 1;
     double diffuse = f0 * exp(-k_sky * z), sun = (1 - f0) * exp(-k_sun * z);
     return diffuse / (diffuse + sun);
+}
+
+struct ct_light_below ct_light_below_of(const ct_optics *o, const ct_refraction *light)
+{
+    double nm = o->light_nm > 0 ? o->light_nm : 550, ior = o->ior;
+    double k = ct_water_absorption_at(&o->water, nm) + ct_water_backscattering_at(&o->water, nm);
+    double sin_w = light->sin_i / ior, cos_w = sqrt(1 - sin_w * sin_w);
+    return (struct ct_light_below){.f0 = ct_sky_share_below(&o->sky, light->elevation_deg, nm, ior),
+                                   .k_sun = k / cos_w, .k_sky = k / ct_sky_mean_cosine(ior)};
+}
+
+double ct_light_level(const struct ct_light_below *l, double z)
+{
+    if (l->f0 >= 1) return exp(-l->k_sky * z);
+    return exp(-l->k_sun * z) + l->f0 / (1 - l->f0) * exp(-l->k_sky * z);
 }
 
 static double share(const sky *s, double z) { return ct_sky_share_at(s->f0, s->k_sun, s->k_sky, z); }

@@ -11,6 +11,7 @@
 #include "propagate/section.h"
 #include "stack/timed.h"
 #include "job/prepare.h"
+#include "filter/filter.h"  /* the light below the surface */
 #include "io/writer.h"
 #include "io/encoder.h"
 #include "stack/resample.h"
@@ -132,6 +133,9 @@ struct run {
     void *small;              /* the resampled slice */
     void *plane[2];           /* colour + resampling: one channel, before and after */
     double scale[CT_MAX_CHANNELS]; /* --irradiance: absolute units per channel */
+    struct ct_light_below below[CT_MAX_CHANNELS]; /* with water or sky: how each
+                                  channel's light fades with depth */
+    int fades;                /* the absolute level falls with depth (water or sky given) */
     void *scaled;             /* the slice in them */
     double *h;
     size_t frame, done, total;
@@ -533,15 +537,20 @@ static void resample(struct run *r, const void *slice)
 }
 
 /* --irradiance: the relative slice times each channel's flat-surface
- * irradiance under water. */
-static void to_irradiance(struct run *r, const void *slice, size_t count)
+ * irradiance under water -- at depth z, where water or a sky is given,
+ * times the downwelling light's fall with depth (the sun's and the sky's,
+ * ct_light_level: the table's mean is then the irradiance a flat surface
+ * would let reach z). */
+static void to_irradiance(struct run *r, double z, const void *slice, size_t count)
 {
     size_t c = r->channels;
+    double scale[CT_MAX_CHANNELS];
+    for (size_t k = 0; k < c; k++) scale[k] = r->scale[k] * (r->fades ? ct_light_level(&r->below[k], z) : 1);
     if (r->job->precision == CT_DOUBLE)
-        for (size_t i = 0; i < count; i++) ((double *)r->scaled)[i] = ((const double *)slice)[i] * r->scale[i % c];
+        for (size_t i = 0; i < count; i++) ((double *)r->scaled)[i] = ((const double *)slice)[i] * scale[i % c];
     else
         for (size_t i = 0; i < count; i++)
-            ((float *)r->scaled)[i] = (float)(((const float *)slice)[i] * r->scale[i % c]);
+            ((float *)r->scaled)[i] = (float)(((const float *)slice)[i] * scale[i % c]);
 }
 
 /* A slice of the outputs to every writer that takes its frame and, if it
@@ -597,7 +606,7 @@ static int catch_up(struct run *r, size_t depth)
 
 /* A slice from the depth stack as the outputs take it (resampled, in
  * absolute units): in the run's buffers, or the slice itself. */
-static const void *as_written(struct run *r, const void *slice)
+static const void *as_written(struct run *r, double z, const void *slice)
 {
     if (r->resampler) {
         resample(r, slice);
@@ -605,7 +614,7 @@ static const void *as_written(struct run *r, const void *slice)
     }
     if (r->scaled) {
         size_t m = r->job->out_size ? r->job->out_size : r->job->surface.n;
-        to_irradiance(r, slice, m * m * r->channels);
+        to_irradiance(r, z, slice, m * m * r->channels);
         slice = r->scaled;
     }
     return slice;
@@ -614,9 +623,8 @@ static const void *as_written(struct run *r, const void *slice)
 /* The depth stack's callback: the slice as the outputs take it. */
 static int sink(void *user, size_t index, double z, const void *slice)
 {
-    (void)z;
     struct run *r = user;
-    slice = as_written(r, slice);
+    slice = as_written(r, z, slice);
     size_t depth = r->first + index * r->step;
     return catch_up(r, depth) || deliver(r, depth, slice, 1);
 }
@@ -638,9 +646,8 @@ struct exposure {
 
 static int exposure_sink(void *user, size_t index, double z, const void *slice)
 {
-    (void)z;
     struct exposure *x = user;
-    x->white[index] = ct_png_white(&x->info, as_written(x->r, slice), x->sorted);
+    x->white[index] = ct_png_white(&x->info, as_written(x->r, z, slice), x->sorted);
     const ct_job_hooks *h = x->r->hooks;
     return h && h->cancel && h->cancel(h->user);
 }
@@ -831,8 +838,14 @@ static ct_status prepare_delivery(struct run *r, const ct_table_info *info)
     }
     if (j->irradiance > 0) {
         double sin_e = cos(ct_sun_zenith_deg(&j->sun) * (CT_PI / 180.0));
-        for (size_t c = 0; c < r->channels; c++)
+        r->fades = j->water.scattering > 0 || j->water.absorption > 0 || j->sky.kind != CT_SKY_NONE;
+        for (size_t c = 0; c < r->channels; c++) {
             r->scale[c] = j->irradiance * sin_e * ct_fresnel_transmittance(sin_e, channel_ior(j, c));
+            ct_optics o = channel_optics(j, c, 1);
+            ct_refraction light;
+            ct_refraction_init(&light, &j->sun, o.ior, 0);
+            r->below[c] = ct_light_below_of(&o, &light);
+        }
         if (!(r->scaled = malloc(ct_info_slice_bytes(info)))) CT_FAIL(CT_ENOMEM, "slice: out of memory");
     }
     if (j->slice_end && j->output_count && !(r->fetched = malloc(ct_info_slice_bytes(info))))

@@ -96,11 +96,8 @@ static double light_nm(const ct_optics *o) { return o->light_nm > 0 ? o->light_n
  * the sun's and the sky's light in this water at this light's wavelength. */
 static ct_status add_sky(ct_propagator *p)
 {
-    double nm = light_nm(&p->o), ior = p->o.ior;
-    double f0 = ct_sky_share_below(&p->o.sky, p->light.elevation_deg, nm, ior);
-    double k = ct_water_absorption_at(&p->o.water, nm) + ct_water_backscattering_at(&p->o.water, nm);
-    double sin_w = p->light.sin_i / ior, cos_w = sqrt(1 - sin_w * sin_w);
-    return ct_filters_add_sky(p->filters, f0, k / cos_w, k / ct_sky_mean_cosine(ior));
+    struct ct_light_below l = ct_light_below_of(&p->o, &p->light);
+    return ct_filters_add_sky(p->filters, l.f0, l.k_sun, l.k_sky);
 }
 
 /* The filters of each slice after propagation: the sun's disk, the
