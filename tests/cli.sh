@@ -258,6 +258,9 @@ assert a['built']['slope_variance_total'] >= a['built']['slope_variance'] * 0.9"
 "$CT" plan --spectrum elfouhaily --wind 10 --size 128 --tile 4 > "$T/plan_unres" 2>&1
 grep -q 'warning     unresolved: the grid holds 4[0-9]% of the sea.s slope variance' "$T/plan_unres" &&
   pass "plan warns when the grid misses over a third of the sea's slope variance" || fail "plan's unresolved warning" "$(cat "$T/plan_unres")"
+"$CT" slice --quiet --size 32 --depths 0,1 --y 0.3 --irradiance 1000 -o "$T/sl_irr.npy" 2>"$T/err"; rc=$?
+[ $rc -eq 2 ] && grep -q 'caustab slice does not take --irradiance' "$T/err" && [ ! -e "$T/sl_irr.npy" ] &&
+  pass "caustab slice refuses --irradiance (its lines are relative), nothing written" || fail "slice --irradiance refused" "rc $rc: $(cat "$T/err")"
 # the water
 expect 2 "--water: unknown 'lake' \(accepted: none clear coastal turbid\)" "an unknown water names the waters" -- --water lake -o "$O"
 expect 2 '--water-scattering.*>= 0' "negative water scattering" -- --water-scattering -0.1 -o "$O"

@@ -1094,6 +1094,8 @@ ct_status ct_section_run(const ct_job *job, int axis, double position, const ct_
     if (job->frame_count != 1) CT_FAIL_FIELD(CT_EINVAL, CT_FIELD_FRAMES, "a section is one frame (frame_count 1)");
     if (job->out_size) CT_FAIL_FIELD(CT_EINVAL, CT_FIELD_OUT_SIZE, "out_size is for tables, not sections");
     if (channel_count(job) > 1) CT_FAIL(CT_EINVAL, "a section is mono: colour channels are for tables");
+    if (job->irradiance > 0)  /* its lines are written as built, relative to a flat surface */
+        CT_FAIL(CT_EINVAL, "irradiance is for tables: a section is relative to a flat surface (mean 1)");
     for (size_t o = 0; o < job->output_count; o++)
         if (!ct_section_format_supported(job->outputs[o]))
             CT_FAIL(CT_EINVAL, "%s: unknown slice format (accepted: .npy, .exr, .png)", job->outputs[o]);
