@@ -65,30 +65,24 @@ static void integrate(double mu)
     }
 }
 
-static double quad_share(double psi)
+/* y at x of the table (xs rising), linear between its points: the share
+ * at an angle (xs = psi) and, inverted, the angle at a share (xs = cdf). */
+static double interpolate(const double *xs, const double *ys, double x)
 {
     int lo = 0, hi = QUAD;
     while (hi - lo > 1) {
         int mid = (lo + hi) / 2;
-        if (quad_psi[mid] <= psi) lo = mid;
+        if (xs[mid] <= x) lo = mid;
         else hi = mid;
     }
-    double t = (psi - quad_psi[lo]) / (quad_psi[hi] - quad_psi[lo]);
-    return quad_cdf[lo] + t * (quad_cdf[hi] - quad_cdf[lo]);
+    double span = xs[hi] - xs[lo], t = span > 0 ? (x - xs[lo]) / span : 0;
+    return ys[lo] + t * (ys[hi] - ys[lo]);
 }
 
+static double quad_share(double psi) { return interpolate(quad_psi, quad_cdf, psi); }
+
 /* psi with share u (inverting the table). */
-static double quad_angle(double u)
-{
-    int lo = 0, hi = QUAD;
-    while (hi - lo > 1) {
-        int mid = (lo + hi) / 2;
-        if (quad_cdf[mid] <= u) lo = mid;
-        else hi = mid;
-    }
-    double span = quad_cdf[hi] - quad_cdf[lo], t = span > 0 ? (u - quad_cdf[lo]) / span : 0;
-    return quad_psi[lo] + t * (quad_psi[hi] - quad_psi[lo]);
-}
+static double quad_angle(double u) { return interpolate(quad_cdf, quad_psi, u); }
 
 static void test_phase_function(void)
 {

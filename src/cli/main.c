@@ -392,7 +392,7 @@ static int run_plan(struct cli *c)
                ct_name(CT_NAMES_PROPAGATOR, j->propagator), p.max_slope);
     }
     if (j->water.scattering > 0) {
-        double zmax = 0, b = j->water.backscatter > 0 ? j->water.backscatter : CT_WATER_BACKSCATTER;
+        double zmax = 0, b = ct_water_backscatter_fraction(&j->water);
         for (size_t d = 0; d < j->depth_count; d++) zmax = fmax(zmax, j->depths[d]);
         printf("water       scattering %.4g /m (backscatter fraction %.4g): %.3g forward events a path at the "
                "deepest depth (straight down; more for an oblique sun)\n",

@@ -92,6 +92,8 @@ CT_API ct_status ct_water_preset(const char *name, ct_water *out);
 CT_API const char *ct_water_names(void);
 /* Whether the values are in range (CT_EINVAL naming the one that is not). */
 CT_API ct_status ct_check_water(const ct_water *water);
+/* B as used: water->backscatter, or CT_WATER_BACKSCATTER where it is 0. */
+CT_API double ct_water_backscatter_fraction(const ct_water *water);
 /* The particles' scattering at a wavelength in vacuum [nm] (> 0):
  * b (550 / wavelength_nm)^CT_WATER_SCATTERING_SLOPE [1/m]. */
 CT_API double ct_water_scattering_at(const ct_water *water, double wavelength_nm);

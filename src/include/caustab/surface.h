@@ -87,6 +87,9 @@ CT_API double ct_elfouhaily_spreading(double wind, double inverse_wave_age, doub
 CT_API double ct_elfouhaily_friction_velocity(double wind, double inverse_wave_age);
 CT_API double ct_elfouhaily_inverse_wave_age(double wind, double fetch);
 CT_API double ct_elfouhaily_slope_variance(double wind, double inverse_wave_age, double k_max);
+/* The inverse wave age an ocean's parameters give: from its fetch when
+ * fetch > 0, else inverse_wave_age, 0.84 where that is 0. */
+CT_API double ct_surface_inverse_wave_age(const ct_surface_params *params);
 
 /* Defaults: the pool-like ripple surface on a 1 m tile, N = 512. */
 CT_API void ct_surface_params_default(ct_surface_params *params);

@@ -157,10 +157,13 @@ static void tabulate(water *w)
     w->g[TABLE_POINTS - 1] = 1;
 }
 
-static double lookup(const water *w, const double *table, double rho)
+/* A table of the law at rho, linear in log rho between its points; below
+ * RHO_MIN and past pi / 2 the values it has there (G: 0 and 1; G': its
+ * first point and 0). */
+static double lookup(const water *w, const double *table, double rho, double below, double past)
 {
-    if (rho <= RHO_MIN) return table == w->g ? 0 : table[0];
-    if (rho >= HALF_PI) return table == w->g ? 1 : 0;
+    if (rho <= RHO_MIN) return below;
+    if (rho >= HALF_PI) return past;
     double at = (log(rho) - w->log_min) / w->log_step;
     size_t k = (size_t)at;
     if (k >= TABLE_POINTS - 1) return table[TABLE_POINTS - 1];
@@ -200,7 +203,7 @@ static long wrap(long i, long n) { return ((i % n) + n) % n; }
         long rings = (long)ceil(rho0 / step);                                                        \
         double inner = 0, g_in = 0;                                                                  \
         for (long k = 0; k < rings; k++) {                                                          \
-            double outer = fmin(rho0, (double)(k + 1) * step), g_out = lookup(w, w->g, outer);      \
+            double outer = fmin(rho0, (double)(k + 1) * step), g_out = lookup(w, w->g, outer, 0, 1);      \
             double m = g_out - g_in;                                                                 \
             if (k == 0) {                                                                            \
                 ADD_AT(REAL, real, n, 0, 0, m);                                                      \
@@ -367,7 +370,7 @@ static void fill_kernel(const water *w, water_scratch *s, const struct ct_filter
     long reach = (long)fmin((double)n, ceil(HALF_PI * l->along));
     size_t count = (size_t)(HALF_PI * l->along / FAR_STEP) + 2;
     if (count > s->far_count) count = s->far_count;  /* rho beyond the table's end is outside the box */
-    for (size_t k = 0; k < count; k++) s->far[k] = lookup(w, w->dg, (double)k * FAR_STEP / l->along);
+    for (size_t k = 0; k < count; k++) s->far[k] = lookup(w, w->dg, (double)k * FAR_STEP / l->along, w->dg[0], 0);
     s->far[count - 1] = 0;
     struct far_law f = {.far = s->far, .scale = l->along / FAR_STEP, .along = l->along, .inner2 = rho0 * rho0,
                         .edge2 = HALF_PI * HALF_PI, .jac = 1 / (2 * CT_PI * l->along * l->across), .part = FAR_ALL};
@@ -475,7 +478,7 @@ static const struct ct_filter water_filter = {
 ct_status ct_filters_add_water(ct_filters *st, double tile, const ct_refraction *light, const ct_water *wat)
 {
     CT_TRY(ct_check_water(wat));
-    double backscatter = wat->backscatter > 0 ? wat->backscatter : CT_WATER_BACKSCATTER, mu;
+    double backscatter = ct_water_backscatter_fraction(wat), mu;
     CT_TRY(ct_ff_slope(CT_WATER_PARTICLE_INDEX, backscatter, &mu));
     water *w = calloc(1, sizeof *w);
     if (!w || !(w->g = malloc(2 * TABLE_POINTS * sizeof *w->g))) {
@@ -546,6 +549,11 @@ ct_status ct_check_water(const ct_water *w)
     return CT_OK;
 }
 
+double ct_water_backscatter_fraction(const ct_water *w)
+{
+    return w->backscatter > 0 ? w->backscatter : CT_WATER_BACKSCATTER;
+}
+
 double ct_water_scattering_at(const ct_water *w, double wavelength_nm)
 {
     return w->scattering * pow(550.0 / wavelength_nm, CT_WATER_SCATTERING_SLOPE);
@@ -563,7 +571,7 @@ double ct_water_absorption_at(const ct_water *w, double wavelength_nm)
 
 double ct_water_backscattering_at(const ct_water *w, double wavelength_nm)
 {
-    double b = w->backscatter > 0 ? w->backscatter : CT_WATER_BACKSCATTER;
+    double b = ct_water_backscatter_fraction(w);
     double own = SEA_WATER_SCATTERING_550 * pow(550.0 / wavelength_nm, SEA_WATER_SCATTERING_SLOPE);
     return b * ct_water_scattering_at(w, wavelength_nm) + 0.5 * own;
 }

@@ -70,8 +70,7 @@ size_t ct_surface_fields(const ct_table_info *in, struct ct_surface_field out[CT
         NUMBER("cutoff", s->cutoff), NUMBER("water_depth", s->water_depth);
         INTEGER("seed", s->seed), NUMBER("loop", s->loop), NUMBER("speed", s->speed);
         if (s->spectrum == CT_SPECTRUM_ELFOUHAILY)  /* only for it: the ids of the others stay */
-            NUMBER("inverse_wave_age", s->fetch > 0 ? ct_elfouhaily_inverse_wave_age(s->wind, s->fetch)
-                                                      : s->inverse_wave_age > 0 ? s->inverse_wave_age : 0.84),
+            NUMBER("inverse_wave_age", ct_surface_inverse_wave_age(s)),
             NUMBER("fetch", s->fetch);
     }
     if (g & HEIGHTMAP) {
@@ -143,7 +142,7 @@ static int has_sky(const ct_table_info *in) { return in->sky.kind != CT_SKY_NONE
 
 static double backscatter(const ct_table_info *in)
 {
-    return in->water.backscatter > 0 ? in->water.backscatter : CT_WATER_BACKSCATTER;
+    return ct_water_backscatter_fraction(&in->water);
 }
 
 /* One parameter. Where it lives: a field at offset (get and text NULL),

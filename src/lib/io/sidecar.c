@@ -25,8 +25,8 @@ static void put_built(struct ct_text *o, const ct_table_info *in)
     ct_text_put(o, "  \"built\": {\"rms_height\": %.17g, \"rms_slope\": %.17g, \"slope_variance\": %.17g",
                 in->built->rms_height, in->built->rms_slope, in->built->rms_slope * in->built->rms_slope);
     if (s->spectrum == CT_SPECTRUM_ELFOUHAILY && !(s->rms_height > 0) && !(s->rms_slope > 0)) {
-        double omega = s->fetch > 0 ? ct_elfouhaily_inverse_wave_age(s->wind, s->fetch) : s->inverse_wave_age;
-        ct_text_put(o, ", \"slope_variance_total\": %.17g", ct_elfouhaily_slope_variance(s->wind, omega, 1e4));
+        ct_text_put(o, ", \"slope_variance_total\": %.17g",
+                    ct_elfouhaily_slope_variance(s->wind, ct_surface_inverse_wave_age(s), 1e4));
     }
     ct_text_put(o, "},\n");
 }

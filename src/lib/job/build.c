@@ -464,8 +464,8 @@ static void check_warnings(struct run *r)
     const ct_surface_params *s = &j->surface;
     if (s->kind == CT_SURFACE_OCEAN && s->spectrum == CT_SPECTRUM_ELFOUHAILY && !(s->rms_height > 0) &&
         !(s->rms_slope > 0)) {
-        double omega = s->fetch > 0 ? ct_elfouhaily_inverse_wave_age(s->wind, s->fetch) : s->inverse_wave_age;
-        double total = ct_elfouhaily_slope_variance(s->wind, omega, 1e4), built = r->res->stats.rms_slope;
+        double total = ct_elfouhaily_slope_variance(s->wind, ct_surface_inverse_wave_age(s), 1e4);
+        double built = r->res->stats.rms_slope;
         if (built * built < total * 2 / 3)
             warn(r, CT_WARN_UNRESOLVED, "the grid holds %.0f%% of the sea's slope variance (%.3g of %.3g): the "
                  "waves shorter than 2 dx = %.3g m are missing from the table; a finer grid holds them",

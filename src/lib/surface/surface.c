@@ -269,16 +269,17 @@ static double elf_spreading(const struct elfouhaily *e, double k)
     return tanh(log(2.0) / 4 + 4 * pow(c / e->cp, 2.5) + e->am * pow(ELF_CM / c, 2.5));
 }
 
-static double elf_omega(const ct_surface_params *p)
+double ct_surface_inverse_wave_age(const ct_surface_params *p)
 {
-    return p->fetch > 0 ? ct_elfouhaily_inverse_wave_age(p->wind, p->fetch) : p->inverse_wave_age;
+    if (p->fetch > 0) return ct_elfouhaily_inverse_wave_age(p->wind, p->fetch);
+    return p->inverse_wave_age > 0 ? p->inverse_wave_age : 0.84;
 }
 
 /* Absolute: a mode's power P = F(k) dk^2 / 2 (the field's variance is the
  * sum of 2 P over the modes), F = B(k) / k^4 / (2 pi) before the spread. */
 static void elfouhaily_row(const double *k, size_t count, const ct_surface_params *p, double *out, double *spread)
 {
-    struct elfouhaily e = elf_make(p->wind, elf_omega(p));
+    struct elfouhaily e = elf_make(p->wind, ct_surface_inverse_wave_age(p));
     double dk = CT_TWO_PI / p->tile, cell = dk * dk / 2 / CT_TWO_PI;
     for (size_t c = 0; c < count; c++) {
         double k2 = k[c] * k[c];
