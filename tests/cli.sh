@@ -291,6 +291,15 @@ import json, sys
 w = json.load(open(sys.argv[1]))['water']
 assert w['scattering'] == 0.5 and w['absorption'] == 0.114 - 0.0565, w" "$T/wc.json" &&
   pass "--water NAME is the base wherever it stands; the override wins" || fail "--water NAME is the base" "$(cat "$T/wc.json")"
+expect 2 '--chlorophyll: 30: accepted 0.02 .. 25 mg/m\^3' "a chlorophyll past Case 1's fit" -- --chlorophyll 30 -o "$O"
+expect 2 '--water and --chlorophyll: give one' "--water and --chlorophyll together" -- --chlorophyll 1 --water clear -o "$O"
+"$CT" build --quiet --size 32 --depths 0.5,1 --chlorophyll 1 --water-absorption 0.01 -o "$T/chl.npy" &&
+  /usr/bin/python3 -c "
+import json, sys
+w = json.load(open(sys.argv[1]))['water']
+assert w == {'scattering': 0.3, 'absorption': 0.01, 'chlorophyll': 1, 'backscatter': 0.012}, w" "$T/chl.json" &&
+  pass "--chlorophyll 1: Case 1 water (b 0.3, B 0.012), the override on top, both in the sidecar" ||
+  fail "--chlorophyll in the sidecar" "$(cat "$T/chl.json")"
 "$CT" build --quiet --size 32 --depths 0.5,1 --water none -o "$T/wn.npy" && "$CT" build --quiet --size 32 --depths 0.5,1 -o "$T/wd.npy" &&
   cmp -s "$T/wn.npy" "$T/wd.npy" && cmp -s "$T/wn.json" "$T/wd.json" &&
   pass "--water none is bit for bit the table without it (and its sidecar)" || fail "--water none is bit for bit" "differ"

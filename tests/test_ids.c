@@ -80,6 +80,13 @@ static void test_changes(void)
     }
     CHECK(same == 0, "each format option and parameter that changes a table changes its id", "unchanged by: %s", names);
     ct_table_info t = base_info(&sp);
+    char plain[CT_JOB_ID_LEN + 1];
+    water(&t);
+    id_of(&t, plain);
+    t.water.chlorophyll = 1;
+    id_of(&t, id);
+    CHECK(strcmp(id, plain) != 0, "the water's chlorophyll changes the id (its absorption spectrum)", "%s", id);
+    t = base_info(&sp);
     t.options.png_bits = 16;
     id_of(&t, id);
     CHECK(!strcmp(id, base), "png_bits 16 (its default spelled out) keeps the id", "%s vs %s", id, base);
@@ -104,7 +111,7 @@ static void distinct_job(ct_job *j, ct_surface_params *sp)
     j->sun.elevation_deg = 55, j->sun.azimuth_deg = 12, j->sun.radius_deg = 0.3;
     j->fresnel = 1, j->irradiance = 900, j->frame_begin = 1, j->frame_end = 3;
     j->heightmap_path = "h.npy", j->supersample = 3, j->threads = 2;
-    j->water = (ct_water){.scattering = 0.3, .absorption = 0.1, .backscatter = 0.02};
+    j->water = (ct_water){.scattering = 0.3, .absorption = 0.1, .backscatter = 0.02, .chlorophyll = 2};
     j->sky = (ct_sky){.kind = CT_SKY_FRACTION, .fraction = 0.25};
 }
 
@@ -124,6 +131,7 @@ static void test_carry(void)
              in.sun.radius_deg == 0.3 && in.fresnel == 1 && in.irradiance == 900 && in.channel_count == 1 &&
              !in.channels && in.frame_begin == 1 && in.frame_end == 3 && in.threads == 2 && !in.job_id[0] &&
              in.water.scattering == 0.3 && in.water.absorption == 0.1 && in.water.backscatter == 0.02 &&
+             in.water.chlorophyll == 2 &&
              in.sky.kind == CT_SKY_FRACTION && in.sky.fraction == 0.25;
     CHECK(ok, "ct_job_table_info carries every recorded field of the job", "a field was not carried");
 }

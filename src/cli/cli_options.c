@@ -361,6 +361,13 @@ static int opt_water(struct cli *c, const struct option *o, const char *arg)
     return 0;
 }
 
+/* Read before the other options (apply_water). */
+static int opt_checked_elsewhere(struct cli *c, const struct option *o, const char *arg)
+{
+    (void)c, (void)o, (void)arg;
+    return 0;
+}
+
 static int opt_sky(struct cli *c, const struct option *o, const char *arg)
 {
     int kind = ct_name_lookup(CT_NAMES_SKY, arg);
@@ -475,6 +482,7 @@ static const struct option options[] = {
     OPT("--ior", OPT_CUSTOM, 0, "n", "refractive index of water (default 1.333)", .custom = opt_ior),
     OPT("--fresnel", OPT_FLAG, AT(job.fresnel), NULL, "ray, beam: weight each by its facet's Fresnel transmittance"),
     OPT("--water", OPT_CUSTOM, 0, "NAME", "the water's scattering: none (default: clear water, no blur) | clear | coastal | turbid (Petzold's clear ocean, coastal ocean, turbid harbour)", .custom = opt_water, .field = CT_FIELD_WATER),
+    OPT("--chlorophyll", OPT_CUSTOM, 0, "C", "Case 1 water of chlorophyll C mg/m^3, 0.02 .. 25 (Gordon and Morel's scattering, Bricaud et al.'s absorption): the oceanographer's alternative to --water", .custom = opt_checked_elsewhere, .field = CT_FIELD_CHLOROPHYLL),
     OPT("--water-scattering", OPT_NONNEG, AT(job.water.scattering), "B", "particles' scattering at 550 nm in 1/m, ~ (550 / lambda)^1 (without --water: starting from coastal, b 0.219)", .max = 100, .field = CT_FIELD_WATER_SCATTERING),
     OPT("--water-absorption", OPT_NONNEG, AT(job.water.absorption), "A", "absorption at 550 nm in 1/m over pure water's (without --water: starting from coastal)", .max = 100, .field = CT_FIELD_WATER_ABSORPTION),
     OPT("--sky", OPT_CUSTOM, 0, "NAME|F", "the sky's share of the light: none | clear | hazy (Bird and Riordan's clear-sky model, aerosol 0.1 / 0.4 at 500 nm) | overcast (all diffuse: a uniform table) | a fraction F of the light just below the surface, every channel alike (default: clear with --water, none without)", .custom = opt_sky, .field = CT_FIELD_SKY),
@@ -695,16 +703,28 @@ static int apply_presets(struct cli *c, int argc, char **argv)
     return 0;
 }
 
-/* The water the overrides start from: --water NAME wherever it stands,
- * else coastal when an override is given (the flags after a preset). */
+/* The water the overrides start from: --water NAME or --chlorophyll C
+ * wherever it stands, else coastal when an override is given (the flags
+ * after a preset). */
 static int apply_water(struct cli *c, int argc, char **argv)
 {
-    const char *name = NULL;
+    const char *name = NULL, *chlorophyll = NULL;
     int overrides = 0;
     for (int i = 0; i + 1 < argc; i++) {
         if (!strcmp(argv[i], "--water")) name = argv[i + 1];
+        if (!strcmp(argv[i], "--chlorophyll")) chlorophyll = argv[i + 1];
         overrides |= !strcmp(argv[i], "--water-scattering") || !strcmp(argv[i], "--water-absorption") ||
                      !strcmp(argv[i], "--backscatter-fraction");
+    }
+    if (name && chlorophyll)
+        return cli_usage_error("--water and --chlorophyll: give one (a named water, or Case 1 water of chlorophyll C)");
+    if (chlorophyll) {
+        double v = 0;
+        if (parse_double("--chlorophyll", chlorophyll, &v)) return CLI_EXIT_USAGE;
+        if (ct_water_case1(v, &c->job.water) != CT_OK)
+            return cli_usage_error("--chlorophyll: %s: accepted %g .. %g mg/m^3 (Case 1 water; the range of its "
+                                   "absorption fit)", chlorophyll, CT_CHLOROPHYLL_MIN, CT_CHLOROPHYLL_MAX);
+        return 0;
     }
     if (!name && !overrides) return 0;
     if (ct_water_preset(name ? name : "coastal", &c->job.water) != CT_OK)

@@ -394,9 +394,10 @@ static int run_plan(struct cli *c)
     if (j->water.scattering > 0) {
         double zmax = 0, b = ct_water_backscatter_fraction(&j->water);
         for (size_t d = 0; d < j->depth_count; d++) zmax = fmax(zmax, j->depths[d]);
-        printf("water       scattering %.4g /m (backscatter fraction %.4g): %.3g forward events a path at the "
-               "deepest depth (straight down; more for an oblique sun)\n",
-               j->water.scattering, b, j->water.scattering * (1 - b) * zmax);
+        if (j->water.chlorophyll > 0) printf("water       Case 1, chlorophyll %.4g mg/m^3\n", j->water.chlorophyll);
+        printf("water       scattering %.4g /m (backscatter fraction %.4g), absorption %.4g /m at 550 nm: %.3g forward "
+               "events a path at the deepest depth (straight down; more for an oblique sun)\n",
+               j->water.scattering, b, ct_water_absorption_at(&j->water, 550), j->water.scattering * (1 - b) * zmax);
     }
     if (j->sky.kind != CT_SKY_NONE) {
         double ior = j->channel_count > 1 ? j->channels[0].ior : j->ior;

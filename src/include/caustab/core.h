@@ -90,6 +90,7 @@ typedef enum ct_field {
     CT_FIELD_BACKSCATTER,  /* water.backscatter */
     CT_FIELD_SKY,          /* sky */
     CT_FIELD_WAVE_AGE,     /* surface.inverse_wave_age, surface.fetch */
+    CT_FIELD_CHLOROPHYLL,  /* water.chlorophyll */
     CT_FIELD_COUNT
 } ct_field;
 CT_API ct_field ct_last_error_field(void);

@@ -77,6 +77,10 @@ typedef struct ct_water {
     double backscatter;   /* B, the share scattered backward, (0, 0.5); 0 =
                              CT_WATER_BACKSCATTER (Petzold's average
                              particle phase function) */
+    double chlorophyll;   /* C [mg/m^3] of Case 1 water (ct_water_case1),
+                             CT_CHLOROPHYLL_MIN .. MAX; 0 = none. Adds the
+                             algae's and their dissolved matter's absorption
+                             spectrum (ct_case1_absorption) to the above */
 } ct_water;
 
 #define CT_WATER_BACKSCATTER 0.0183      /* FF with n 1.10, Junge slope 3.5835 */
@@ -90,6 +94,15 @@ typedef struct ct_water {
 CT_API ct_status ct_water_preset(const char *name, ct_water *out);
 /* The names, space separated ("none clear coastal turbid"). */
 CT_API const char *ct_water_names(void);
+/* Case 1 water (its optics set by its algae) of chlorophyll C [mg/m^3],
+ * CT_CHLOROPHYLL_MIN .. MAX (CT_EINVAL outside): scattering b(550) =
+ * 0.30 C^0.62 (Gordon and Morel 1983), backscatter fraction B = 0.002 +
+ * 0.02 (0.5 - 0.25 log10 C) (Morel 1988; Fournier-Forand's slope from it
+ * as for any B), no excess absorption (the algae's spectrum goes with
+ * chlorophyll = C). */
+CT_API ct_status ct_water_case1(double chlorophyll, ct_water *out);
+#define CT_CHLOROPHYLL_MIN 0.02  /* [mg/m^3]: the range of Bricaud et al.'s */
+#define CT_CHLOROPHYLL_MAX 25.0  /* absorption fit */
 /* Whether the values are in range (CT_EINVAL naming the one that is not). */
 CT_API ct_status ct_check_water(const ct_water *water);
 /* B as used: water->backscatter, or CT_WATER_BACKSCATTER where it is 0. */
@@ -100,10 +113,17 @@ CT_API double ct_water_scattering_at(const ct_water *water, double wavelength_nm
 /* At a wavelength in vacuum [nm], 400 .. 700: pure water's absorption
  * (Pope and Fry 1997, interpolated in their 10 nm table) [1/m]; the water's
  * whole absorption, pure water's plus water->absorption (held the same at
- * every wavelength) [1/m]; and its backscattering, B times the particles'
+ * every wavelength) plus Case 1's at water->chlorophyll [1/m]; and its
+ * backscattering, B times the particles'
  * scattering plus half of pure sea water's own, 0.0019 (550 / nm)^4.32
  * (Morel 1974) [1/m]. */
 CT_API double ct_pure_water_absorption(double wavelength_nm);
+/* Case 1 water's own absorbers at chlorophyll C [mg/m^3] (0: none) and a
+ * wavelength [nm], 400 .. 700 [1/m]: the particles' A_p C^E_p (Bricaud et
+ * al. 1998, every 10 nm, linear between) plus the dissolved organic matter
+ * that goes with them, 0.2 a_p(440) e^(-0.014 (lambda - 440)) (Morel 1991's
+ * share, Bricaud, Morel and Prieur 1981's slope). */
+CT_API double ct_case1_absorption(double chlorophyll, double wavelength_nm);
 CT_API double ct_water_absorption_at(const ct_water *water, double wavelength_nm);
 CT_API double ct_water_backscattering_at(const ct_water *water, double wavelength_nm);
 

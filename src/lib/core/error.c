@@ -21,6 +21,7 @@ static const char *const field_names[CT_FIELD_COUNT] = {
     [CT_FIELD_WIND] = "surface.wind", [CT_FIELD_SINE_PERIOD] = "surface.sine_period", [CT_FIELD_STRICT] = "strict",
     [CT_FIELD_WATER] = "water", [CT_FIELD_WATER_SCATTERING] = "water.scattering",
     [CT_FIELD_WATER_ABSORPTION] = "water.absorption", [CT_FIELD_BACKSCATTER] = "water.backscatter",
+    [CT_FIELD_CHLOROPHYLL] = "water.chlorophyll",
     [CT_FIELD_SKY] = "sky", [CT_FIELD_WAVE_AGE] = "surface.inverse_wave_age",
 };
 

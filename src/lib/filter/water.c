@@ -533,6 +533,17 @@ ct_status ct_water_preset(const char *name, ct_water *out)
 
 const char *ct_water_names(void) { return "none clear coastal turbid"; }
 
+ct_status ct_water_case1(double chlorophyll, ct_water *out)
+{
+    if (!(chlorophyll >= CT_CHLOROPHYLL_MIN && chlorophyll <= CT_CHLOROPHYLL_MAX))
+        CT_FAIL_FIELD(CT_EINVAL, CT_FIELD_CHLOROPHYLL, "chlorophyll %g mg/m^3: accepted %g .. %g", chlorophyll,
+                      CT_CHLOROPHYLL_MIN, CT_CHLOROPHYLL_MAX);
+    *out = (ct_water){.scattering = 0.30 * pow(chlorophyll, 0.62),
+                      .backscatter = 0.002 + 0.02 * (0.5 - 0.25 * log10(chlorophyll)),
+                      .chlorophyll = chlorophyll};
+    return CT_OK;
+}
+
 ct_status ct_check_water(const ct_water *w)
 {
     if (!(w->scattering >= 0) || !isfinite(w->scattering))
@@ -541,6 +552,9 @@ ct_status ct_check_water(const ct_water *w)
         CT_FAIL_FIELD(CT_EINVAL, CT_FIELD_WATER_ABSORPTION, "water absorption %g /m: accepted >= 0", w->absorption);
     if (!(w->backscatter >= 0 && w->backscatter < 0.5))
         CT_FAIL_FIELD(CT_EINVAL, CT_FIELD_BACKSCATTER, "backscatter fraction %g: accepted (0, 0.5)", w->backscatter);
+    if (w->chlorophyll != 0 && !(w->chlorophyll >= CT_CHLOROPHYLL_MIN && w->chlorophyll <= CT_CHLOROPHYLL_MAX))
+        CT_FAIL_FIELD(CT_EINVAL, CT_FIELD_CHLOROPHYLL, "chlorophyll %g mg/m^3: accepted 0 (none) or %g .. %g",
+                      w->chlorophyll, CT_CHLOROPHYLL_MIN, CT_CHLOROPHYLL_MAX);
     if (w->backscatter > 0) {
         double mu;
         if (ct_ff_slope(CT_WATER_PARTICLE_INDEX, w->backscatter, &mu) != CT_OK)
@@ -566,7 +580,7 @@ double ct_water_scattering_at(const ct_water *w, double wavelength_nm)
 
 double ct_water_absorption_at(const ct_water *w, double wavelength_nm)
 {
-    return ct_pure_water_absorption(wavelength_nm) + w->absorption;
+    return ct_pure_water_absorption(wavelength_nm) + w->absorption + ct_case1_absorption(w->chlorophyll, wavelength_nm);
 }
 
 double ct_water_backscattering_at(const ct_water *w, double wavelength_nm)

@@ -138,6 +138,7 @@ static int is_section(const ct_table_info *in) { return in->section_axis != 0; }
 static int downsampled(const ct_table_info *in) { return in->grid_n > in->out_n; }
 static int has_surface(const ct_table_info *in) { return in->surface != NULL; }
 static int has_water(const ct_table_info *in) { return in->water.scattering > 0; }
+static int has_chlorophyll(const ct_table_info *in) { return in->water.chlorophyll > 0; }
 static int has_sky(const ct_table_info *in) { return in->sky.kind != CT_SKY_NONE; }
 
 static double backscatter(const ct_table_info *in)
@@ -198,6 +199,8 @@ static const struct ct_param params[] = {
     {"scattering", "1/m", CT_PARAM_REAL, AT(water.scattering), .opens = "water", .applies = has_water,
      .vdb = "water_scattering", .exr = "water_scattering"},
     {"absorption", "1/m", CT_PARAM_REAL, AT(water.absorption), .applies = has_water, .vdb = "water_absorption"},
+    {"chlorophyll", "mg/m^3", CT_PARAM_REAL, AT(water.chlorophyll), .applies = has_chlorophyll,
+     .vdb = "water_chlorophyll", .exr = "water_chlorophyll"},
     {"backscatter", "", CT_PARAM_REAL, .get = backscatter, .applies = has_water, .closes = 1, .ends_line = 1,
      .vdb = "water_backscatter"},
     {"sky", "", CT_PARAM_NAME, AT(sky.kind), .names = CT_NAMES_SKY, .applies = has_sky, .vdb = "sky", .exr = "sky"},

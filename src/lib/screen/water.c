@@ -12,6 +12,18 @@
  * (380-700 nm) of pure water. II. Integrating cavity measurements", Appl.
  * Opt. 36, 8710 (1997), every 10 nm from 400 to 700 nm, linear between.
  *
+ * Case 1 water's own absorbers, by chlorophyll C [mg/m^3]: the particles'
+ * (algae and the detritus that goes with them) a_p = A_p C^E_p, A. Bricaud,
+ * A. Morel, M. Babin, K. Allali and H. Claustre, "Variations of light
+ * absorption by suspended particles with chlorophyll a concentration in
+ * oceanic (case 1) waters", J. Geophys. Res. 103(C13), 31033 (1998), their
+ * fit over 0.02 .. 25 mg/m^3 taken every 10 nm (a_p(440) = 0.0520 C^0.635);
+ * and the dissolved organic matter that covaries with them, 0.2 a_p(440)
+ * exp(-0.014 (lambda - 440)): Morel's (1991) yellow substance at a fifth of
+ * the other absorbers at 440 nm with Bricaud, Morel and Prieur's (1981)
+ * slope, the fifth taken of the particles alone (pure water's 0.006 /m at
+ * 440 nm is not a constituent that covaries).
+ *
  * RGB: each channel is monochromatic light at the dominant wavelength of
  * an ITU-R BT.709 (sRGB) primary relative to the D65 white, R 611.4 nm,
  * G 549.1 nm, B 464.2 nm (the intersections of the lines from D65 through
@@ -24,6 +36,7 @@
 #include "core/base.h"
 #include "caustab/optics.h"
 
+#include <math.h>
 #include <string.h>
 
 double ct_water_ior(double wavelength_nm, double temperature_c, double salinity_ppt)
@@ -51,14 +64,44 @@ static const double pope_fry[] = {
     0.22240, 0.26440, 0.27550, 0.29160, 0.31080, 0.34000, 0.41000, 0.43900, 0.46500, 0.51600, /* 600 .. 690 */
     0.62400,                                                                                   /* 700 */
 };
-#define POPE_FRY_COUNT (sizeof pope_fry / sizeof pope_fry[0])
 
-double ct_pure_water_absorption(double wavelength_nm)
+/* Bricaud et al. 1998: A_p [m^2/mg] and E_p at 400, 410, ..., 700 nm. */
+static const double particles_a[] = {
+    0.043321, 0.046699, 0.049477, 0.051299, 0.052019, 0.047932, 0.044552, 0.041530, 0.037742, 0.034124, /* 400 .. */
+    0.028819, 0.023181, 0.018943, 0.015987, 0.013722, 0.011825, 0.010031, 0.009040, 0.008809, 0.008944, /* 500 .. */
+    0.008543, 0.008528, 0.008957, 0.009325, 0.009730, 0.010298, 0.013335, 0.019890, 0.018300, 0.008683, /* 600 .. */
+    0.003934,
+};
+static const double particles_e[] = {
+    0.7026, 0.6882, 0.6712, 0.6543, 0.6350, 0.6151, 0.6124, 0.6129, 0.6065, 0.6200, /* 400 .. 490 */
+    0.6557, 0.7060, 0.7551, 0.7920, 0.8218, 0.8385, 0.8413, 0.8364, 0.8276, 0.8117, /* 500 .. 590 */
+    0.8049, 0.8248, 0.8438, 0.8455, 0.8374, 0.8142, 0.8230, 0.8177, 0.8352, 0.9314, /* 600 .. 690 */
+    1.0132,
+};
+#define TABLE_COUNT (sizeof pope_fry / sizeof pope_fry[0])
+_Static_assert(sizeof particles_a == sizeof pope_fry && sizeof particles_e == sizeof pope_fry,
+               "one wavelength grid for the three tables");
+
+/* Linear in a table at 400, 410, ..., 700 nm, its end values outside. */
+static double at_wavelength(const double *table, double wavelength_nm)
 {
     double at = (wavelength_nm - 400) / 10;
-    if (!(at > 0)) return pope_fry[0];
-    if (at >= (double)(POPE_FRY_COUNT - 1)) return pope_fry[POPE_FRY_COUNT - 1];
+    if (!(at > 0)) return table[0];
+    if (at >= (double)(TABLE_COUNT - 1)) return table[TABLE_COUNT - 1];
     size_t k = (size_t)at;
     double t = at - (double)k;
-    return pope_fry[k] + t * (pope_fry[k + 1] - pope_fry[k]);
+    return table[k] + t * (table[k + 1] - table[k]);
+}
+
+double ct_pure_water_absorption(double wavelength_nm) { return at_wavelength(pope_fry, wavelength_nm); }
+
+#define YELLOW_SHARE 0.2    /* of the particles' absorption at 440 nm */
+#define YELLOW_SLOPE 0.014  /* [1/nm] */
+
+double ct_case1_absorption(double chlorophyll, double wavelength_nm)
+{
+    if (!(chlorophyll > 0)) return 0;
+    double particles = at_wavelength(particles_a, wavelength_nm) * pow(chlorophyll, at_wavelength(particles_e, wavelength_nm));
+    double at_440 = at_wavelength(particles_a, 440) * pow(chlorophyll, at_wavelength(particles_e, 440));
+    return particles + YELLOW_SHARE * at_440 * exp(-YELLOW_SLOPE * (wavelength_nm - 440));
 }
