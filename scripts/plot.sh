@@ -8,8 +8,62 @@
 # OUT defaults to FILE.plot (FILE.plot.png, FILE.plot_focus.png: never a
 # name the program writes, so no plot overwrites an output). Reads FILE.json
 # (the sidecar).
+# scripts/plot.sh --cv OUT.png [--aperture D] TABLE.npy...: the coefficient
+#   of variation (std / mean) against depth, log-log, several tables (and
+#   each channel of a table of channels) on one plot, as caustab focus
+#   computes it (through a disk collector of diameter D m with --aperture).
 set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
+
+cv_plot() {
+  local png=$1 aperture=() plots=""
+  shift
+  if [ "${1:-}" = "--aperture" ]; then aperture=(--aperture "$2"); shift 2; fi
+  [ $# -ge 1 ] || { echo "plot: --cv OUT.png [--aperture D] TABLE.npy...: no tables" >&2; exit 2; }
+  command -v gnuplot >/dev/null || { echo "plot: gnuplot is not installed (apt-get install gnuplot-nox)" >&2; exit 1; }
+  cv_tmp=$(mktemp -d)
+  trap 'rm -rf "$cv_tmp"' EXIT
+  local tmp=$cv_tmp
+  local i=0 csv names channels c
+  for npy in "$@"; do
+    i=$((i + 1)); csv="$tmp/$i.csv"
+    "$here/build/caustab" focus "${aperture[@]}" "$npy" >"$csv" 2>/dev/null ||
+      { echo "plot: caustab focus $npy failed: $("$here/build/caustab" focus "${aperture[@]}" "$npy" 2>&1 >/dev/null | head -1)" >&2; exit 2; }
+    names=$(sed -n 's/.*"channels": \[\(.*\)\],*$/\1/p' "${npy%.npy}.json" 2>/dev/null | grep -o '"name": "[^"]*"' |
+            sed 's/"name": "\(.*\)"/\1/' || true)
+    if head -1 "$csv" | grep -q ',channel$'; then
+      channels=$(echo "$names" | wc -l); c=0
+      for name in $names; do
+        awk -F, -v c="$c" 'NR > 1 && $NF == c' "$csv" >"$tmp/$i.$c.csv"
+        plots="$plots${plots:+, }\"$tmp/$i.$c.csv\" using 1:5 with linespoints lw 2 title \"$(basename "$npy") $name\""
+        c=$((c + 1))
+      done
+      [ "$c" -eq "$channels" ] || { echo "plot: $npy: its channels are not in its sidecar" >&2; exit 2; }
+    else
+      plots="$plots${plots:+, }\"$csv\" using 1:5 skip 1 with linespoints lw 2 title \"$(basename "$npy")\""
+    fi
+  done
+  gnuplot <<EOT
+set terminal pngcairo size 900,560 font ",11"
+set output "$png"
+set datafile separator ","
+set logscale xy
+set format xy "%g"
+set key bottom left noenhanced
+set grid xtics ytics mxtics mytics
+set xlabel "depth below the water surface [m]"
+set ylabel "coefficient of variation of the irradiance (std / mean)"
+set title "The flicker with depth${aperture[1]:+, through a ${aperture[1]} m collector}" noenhanced
+plot $plots
+EOT
+  echo "plot: $png"
+}
+if [ "${1:-}" = "--cv" ]; then
+  [ $# -ge 3 ] || { echo "plot: --cv OUT.png [--aperture D] TABLE.npy..." >&2; exit 2; }
+  shift
+  cv_plot "$@"
+  exit 0
+fi
 npy=$1
 out=${2:-${npy%.npy}.plot}
 json=${npy%.npy}.json

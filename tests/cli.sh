@@ -258,6 +258,18 @@ assert a['built']['slope_variance_total'] >= a['built']['slope_variance'] * 0.9"
 "$CT" plan --spectrum elfouhaily --wind 10 --size 128 --tile 4 > "$T/plan_unres" 2>&1
 grep -q 'warning     unresolved: the grid holds 4[0-9]% of the sea.s slope variance' "$T/plan_unres" &&
   pass "plan warns when the grid misses over a third of the sea's slope variance" || fail "plan's unresolved warning" "$(cat "$T/plan_unres")"
+"$CT" plan --wind 5 --sun-elevation 60 --depths 0:10:21 > "$T/plan_tile" 2>&1
+"$CT" plan --wind 5 --sun-elevation 60 --depths 0:4:9 > "$T/plan_tile4" 2>&1
+grep -q "warning     tile: the tile's own waves (wavelengths 1 .. 0.5 m) focus from about [0-9.]* m down" "$T/plan_tile" &&
+  ! grep -q "warning     tile" "$T/plan_tile4" &&
+  pass "plan warns when the tile's own waves focus above the deepest depth (10 m on a 1 m tile), not above it (4 m)" ||
+  fail "plan's tile warning" "$(cat "$T/plan_tile" "$T/plan_tile4")"
+"$CT" plan --tile 20 --wind 5 --loop 2 --frames 4 --depths 1 > "$T/plan_loop" 2>&1
+loop=$(sed -n 's/.*a loop of \([0-9.]*\) s or longer freezes nothing visible.*/\1/p' "$T/plan_loop")
+[ -n "$loop" ] && "$CT" plan --tile 20 --wind 5 --loop "$loop" --frames 4 --depths 1 > "$T/plan_loop2" 2>&1 &&
+  ! grep -q "warning     frozen" "$T/plan_loop2" &&
+  pass "the frozen-loop warning names the shortest loop that freezes nothing ($loop s), and that loop is unwarned" ||
+  fail "the frozen-loop warning's shortest loop" "$(cat "$T/plan_loop" "$T/plan_loop2" 2>/dev/null)"
 "$CT" slice --quiet --size 32 --depths 0,1 --y 0.3 --irradiance 1000 -o "$T/sl_irr.npy" 2>"$T/err"; rc=$?
 [ $rc -eq 2 ] && grep -q 'caustab slice does not take --irradiance' "$T/err" && [ ! -e "$T/sl_irr.npy" ] &&
   pass "caustab slice refuses --irradiance (its lines are relative), nothing written" || fail "slice --irradiance refused" "rc $rc: $(cat "$T/err")"

@@ -10,7 +10,14 @@ by independent readers.
   VDB: a FloatGrid "density" equal to the BT.709 luminance and a Vec3SGrid
   "Cd" equal to the channels (pyopenvdb); df3: the luminance, within one
   16-bit step (decoded here from the format's definition);
-- bad combinations are refused with a message naming the flag.
+- bad combinations are refused with a message naming the flag;
+- a list of wavelengths (--channels 443,532,670): each channel equals a mono
+  build with water's index there (Quan and Fry, typed here) and the
+  particles' scattering scaled as (550 / nm)^1, within float rounding; the
+  sidecar, .npy (depths, N, N, C; one wavelength keeps its axis), EXR
+  channels named "670nm" (OpenImageIO), VDB one FloatGrid a channel plus
+  "density", their mean (pyopenvdb); PNG and df3 refuse 2 channels and
+  take 3; out of range, fractional, repeated and too many refused.
 Prints PASS/FAIL lines.
 """
 import json, os, subprocess, sys, tempfile
@@ -109,7 +116,7 @@ def test_info(t):
 
 def test_refusals(t):
     for args, pattern, name in ((["--channels", "rgb", "--ior", "1.34"], "--ior is for mono", "--ior with rgb"),
-                                (["--channels", "blue"], "accepted: mono, rgb", "unknown channel set")):
+                                (["--channels", "blue"], "accepted mono, rgb", "unknown channel set")):
         r = subprocess.run([CT, "build", "--size", "32", *args, "-o", os.path.join(t, "x.npy")],
                            capture_output=True, text=True)
         check(r.returncode == 2 and pattern in r.stderr and not os.path.exists(os.path.join(t, "x.npy")),
@@ -117,6 +124,79 @@ def test_refusals(t):
     r = subprocess.run([CT, "slice", "--size", "32", "--channels", "rgb", "--y", "0.1", "-o", os.path.join(t, "s.npy")],
                        capture_output=True, text=True)
     check(r.returncode == 2 and "slice is mono" in r.stderr, "refused: a colour slice", r.stderr)
+
+
+def quan_fry(nm, t=20.0, s=0.0):
+    """Water's index (Quan and Fry 1995), typed here from the paper."""
+    return (1.31405 + (1.779e-4 - 1.05e-6 * t + 1.6e-8 * t * t) * s - 2.02e-6 * t * t
+            + (15.868 + 0.01155 * s - 0.00423 * t) / nm - 4382.0 / nm ** 2 + 1.1455e6 / nm ** 3)
+
+
+def test_wavelengths(t):
+    common = ["--size", "48", "--depths", "0.5:4:3", "--sun-elevation", "65", "--water", "coastal", "--sky", "none"]
+    table = np.load(build(t, "w.npy", *common, "--channels", "443,532,670"))
+    side = json.load(open(os.path.join(t, "w.json")))
+    nm = [c["wavelength_nm"] for c in side["channels"]]
+    names = [c["name"] for c in side["channels"]]
+    iors = [c["ior"] for c in side["channels"]]
+    check(table.shape == (3, 48, 48, 3) and nm == [670, 532, 443] and names == ["670nm", "532nm", "443nm"]
+          and all(abs(i - quan_fry(w)) < 1e-12 for i, w in zip(iors, nm)),
+          "wavelengths: (depths, N, N, 3), longest first, named by nm, water's index at each", (table.shape, names))
+    worst = 0
+    for c, w in enumerate(nm):
+        mono = np.load(build(t, "wm%d.npy" % c, *common, "--ior", repr(iors[c]),
+                             "--water-scattering", repr(0.219 * 550.0 / w)))
+        worst = max(worst, np.abs(table[..., c] - mono).max())
+    check(worst < 1e-5, "wavelengths: each channel is a mono build with its index and scattering (550/nm)", worst)
+    spread = np.abs(table[..., 0] - table[..., 2]).max()
+    check(spread > 1e-2, "wavelengths: the channels differ (index and scattering)", spread)
+    one = np.load(build(t, "w1.npy", *common, "--channels", "532"))
+    check(one.shape == (3, 48, 48, 1) and np.abs(one[..., 0] - table[..., 1]).max() < 1e-6,
+          "one wavelength keeps its channel axis and equals that channel of the list", one.shape)
+
+
+def test_wavelength_readers(t):
+    common = ["--size", "32", "--depths", "0.5:2:3", "--water", "coastal", "--channels", "443,532,670"]
+    table = np.load(build(t, "wr.npy", *common))
+    build(t, "wr.exr", *common)
+    spec, px = read_oiio(os.path.join(t, "wr.d0001.exr"))
+    order = [["670nm", "532nm", "443nm"].index(n) for n in spec.channelnames]
+    check(sorted(spec.channelnames) == ["443nm", "532nm", "670nm"] and np.array_equal(px, table[1][..., order]),
+          "EXR: a channel a wavelength, named 443nm .. 670nm, equal to the npy (OpenImageIO)", spec.channelnames)
+    build(t, "wr.vdb", *common)
+    import pyopenvdb as vdb
+    grids, _ = vdb.readAll(os.path.join(t, "wr.vdb"))
+    by = {g.name: g for g in grids}
+    ok = set(by) == {"density", "670nm", "532nm", "443nm"} and all(g.valueTypeName == "float" for g in grids)
+    worst = 0
+    for name, ref in [("density", table.mean(axis=3))] + [(n, table[..., c]) for c, n in
+                                                           enumerate(["670nm", "532nm", "443nm"])]:
+        a = np.zeros((32, 32, 3), np.float32)
+        by[name].copyToArray(a)
+        worst = max(worst, np.abs(np.transpose(a, (2, 1, 0)) - ref).max())
+    check(ok and worst < 1e-6, "VDB: a FloatGrid a wavelength and density their mean (pyopenvdb)", (sorted(by), worst))
+    for ext in ("png", "df3"):
+        r = subprocess.run([CT, "build", "--quiet", "--size", "32", "--channels", "443,532", "-o",
+                            os.path.join(t, "two." + ext)], capture_output=True, text=True)
+        check(r.returncode == 2 and "1 or 3 channels" in r.stderr and "has 2 channels" in r.stderr
+              and not os.path.exists(os.path.join(t, "two." + ext)),
+              "%s refuses 2 channels, saying why" % ext, r.stderr)
+    build(t, "three.png", *common)
+    spec, _ = read_oiio(os.path.join(t, "three.d0000.png"))
+    check(spec.nchannels == 3, "PNG takes 3 wavelengths as RGB, longest first", spec.nchannels)
+
+
+def test_wavelength_refusals(t):
+    for arg, pattern in (("300", "whole nanometres 400 .. 700"), ("532.5", "whole nanometres"),
+                         ("532,532", "given twice"), (",".join(str(400 + 10 * i) for i in range(9)), "more than 8"),
+                         ("532,", "comma separated")):
+        r = subprocess.run([CT, "build", "--size", "32", "--channels", arg, "-o", os.path.join(t, "x.npy")],
+                           capture_output=True, text=True)
+        check(r.returncode == 2 and pattern in r.stderr and "--channels" in r.stderr
+              and not os.path.exists(os.path.join(t, "x.npy")), "refused: --channels %s" % arg, r.stderr)
+    r = subprocess.run([CT, "build", "--size", "32", "--channels", "443,532", "--ior", "1.34", "-o",
+                        os.path.join(t, "x.npy")], capture_output=True, text=True)
+    check(r.returncode == 2 and "--ior is for mono" in r.stderr, "refused: --ior with wavelengths", r.stderr)
 
 
 def main():
@@ -127,6 +207,10 @@ def main():
         test_readers(t)
     test_info(t)
     test_refusals(t)
+    test_wavelengths(t)
+    if needs("wavelengths: the readers' checks", "OpenImageIO", "pyopenvdb"):
+        test_wavelength_readers(t)
+    test_wavelength_refusals(t)
     return status()
 
 

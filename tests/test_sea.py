@@ -14,7 +14,11 @@ against photons in test_scattering.c):
   refraction's own colour difference is small next to it;
 - the sidecar and the .vdb record the water and the sky;
 - caustab focus's CV, shares above 1.5 and 2 x the mean and S^2 are
-  NumPy's, and through --aperture those of NumPy's disk average;
+  NumPy's, and through --aperture those of NumPy's disk average; for an
+  animation the time statistics at each sample (pooled), the shares above
+  1.5 and 2 x the sample's own time mean and the flashes per second
+  (upward crossings of 1.5 x it around the loop) are NumPy's too; a table
+  of channels gives one of each a channel, each that channel's;
 - shallow, overhead, no scattering: CV = that of the first-order field
   1 - (n-1)/n ((z + h) lap h + |grad h|^2) (the pixel's box applied)
   within 2% where z (n-1)/n rms(lap h) <= 0.1 (beam 4 x 4; the default's
@@ -148,6 +152,47 @@ def shallow_check(t):
           "z c rms(lap h) <= 0.1 (beam 4 x 4)", worst)
 
 
+def time_stats(a, seconds):
+    """The time statistics of an animation's depth, a[frame][y][x]: the
+    scintillation of each sample's series averaged over the samples, the
+    shares above 1.5 and 2 x each sample's time mean, and the upward
+    crossings of 1.5 x it a sample makes per second, around the loop."""
+    m = a.mean(axis=0)
+    si = (a.var(axis=0) / m ** 2).mean()
+    over = a > 1.5 * m
+    ups = (~np.roll(over, 1, axis=0) & over).sum()
+    return [si, np.sqrt(si), over.mean(), (a > 2 * m).mean(), ups / (m.size * seconds)]
+
+
+def table_and_focus(t, name, *args):
+    """A 64^2 table on a 0.5 m tile, and what caustab focus --json says of it."""
+    out = os.path.join(t, name)
+    subprocess.run([CT, "build", "--quiet", "--size", "64", "--tile", "0.5", *args, "-o", out], check=True)
+    got = json.loads(subprocess.run([CT, "focus", out, "--json"], capture_output=True, text=True).stdout)
+    return np.load(out).astype(float), got
+
+
+def focus_time_checks(t):
+    a, got = table_and_focus(t, "anim.npy", "--depths", "0.25,0.5,1", "--loop", "2", "--frames", "12")
+    worst = 0.0
+    for d, row in enumerate(got["rows"]):
+        want = time_stats(a[:, d], 2.0)
+        have = [row[k] for k in ("time_scintillation", "time_cv", "time_above_1_5", "time_above_2", "flashes_per_s")]
+        worst = max(worst, max(abs(h - w) / max(abs(w), 1e-3) for h, w in zip(have, want)))
+    print("# focus, a 12-frame 2 s loop: flashes per second %s" % " ".join(
+        "%.3f" % r["flashes_per_s"] for r in got["rows"]))
+    check(worst < 1e-6 and got["cyclic"] and abs(got["frame_interval_s"] - 2 / 12) < 1e-12,
+          "focus: an animation's time statistics and flashes per second are NumPy's (around the loop)", worst)
+    a, got = table_and_focus(t, "chan.npy", "--depths", "0.25,1", "--water", "coastal", "--channels", "443,532,670")
+    worst = 0.0
+    for d, row in enumerate(got["rows"]):
+        for c in range(3):
+            v = a[d, ..., c]
+            worst = max(worst, abs(row["cv"][c] - v.std() / v.mean()), abs(row["above_2"][c] - (v > 2 * v.mean()).mean()))
+    check(got["channels"] == 3 and worst < 1e-6, "focus: a table of channels gives a CV and shares a channel, "
+          "each that channel's (NumPy)", worst)
+
+
 def focus_checks(t):
     """caustab focus: the statistics per depth against NumPy's of the same
     table, and through a collector against NumPy's disk average (pixels
@@ -184,6 +229,7 @@ def focus_checks(t):
         dx, " ".join("%.3f" % r_["cv"] for r_ in got["rows"]), " ".join("%.3f" % r_["cv"] for r_ in plain["rows"])))
     check(worst < 0.01 and got["aperture_m"] == aperture,
           "focus --aperture: the CV of the disk-averaged table, NumPy's within 1%", worst)
+    focus_time_checks(t)
     small = subprocess.run([CT, "focus", out, "--aperture", "0.001"], capture_output=True, text=True)
     check(small.returncode == 2 and "smaller than a pixel" in small.stderr, "an aperture below a pixel is refused",
           small.stderr)

@@ -11,7 +11,14 @@
  *     absolute amplitudes, the spreading and the band;
  *   - the wind sets the sea: a stronger wind, a steeper sea;
  *   - the fetch law: Omega = 0.84 tanh((X / 2.2e4)^0.4)^-0.75, 0.84 for an
- *     endless fetch; the refusals (wave age out of 0.84 .. 5, both rms).
+ *     endless fetch; the refusals (wave age out of 0.84 .. 5, both rms);
+ *   - the tile's own waves: the stats' rms curvature of the wavelengths L
+ *     .. L/2 equals the one taken here from the heights themselves (their
+ *     twelve lowest modes by a DFT typed here, averaged over 64 times of a
+ *     loop, where the cross terms of each mode cancel), within 1e-6; the
+ *     shortest loop that freezes nothing is the period of the tile's
+ *     lowest wave, 2 pi / sqrt(g K + sigma K^3), K = 2 pi / L: a loop 1%
+ *     shorter freezes it, that loop freezes nothing.
  */
 #include "caustab.h"
 #include "check.h"
@@ -120,8 +127,69 @@ static void test_wind_and_fetch(void)
     CHECK(ct_surface_create(&p, &s) == CT_EINVAL, "rms slope and rms height together are refused", "accepted");
 }
 
+/* |H(m, l)|^2 of heights h (n x n, [y][x]) by a DFT, normalized by n^2. */
+static double mode_power(const double *h, size_t n, long m, long l)
+{
+    double re = 0, im = 0;
+    for (size_t y = 0; y < n; y++)
+        for (size_t x = 0; x < n; x++) {
+            double a = -2 * PI * ((double)m * (double)x + (double)l * (double)y) / (double)n;
+            re += h[y * n + x] * cos(a), im += h[y * n + x] * sin(a);
+        }
+    return (re * re + im * im) / ((double)n * n * (double)n * n);
+}
+
+static void test_tile_waves(void)
+{
+    const size_t n = 64;
+    const double tile = 1, loop = 8;
+    ct_surface_params p;
+    ct_surface_params_default(&p);
+    p.n = n, p.tile = tile, p.wind = 5, p.loop = loop;
+    ct_surface *s;
+    double *h = malloc(n * n * sizeof *h);
+    if (!h || ct_surface_create(&p, &s) != CT_OK) {
+        CHECK(0, "surface for the tile's waves", "%s", ct_last_error());
+        free(h);
+        return;
+    }
+    double dk = 2 * PI / tile, lap2 = 0;
+    const int times = 64;
+    for (int t = 0; t < times; t++) {
+        ct_surface_heights(s, loop * t / times, h);
+        for (long l = -2; l <= 2; l++)
+            for (long m = -2; m <= 2; m++) {
+                long r2 = m * m + l * l;
+                if (r2 == 0 || r2 > 4) continue;
+                double k2 = dk * dk * (double)r2;
+                lap2 += mode_power(h, n, m, l) * k2 * k2 / times;
+            }
+    }
+    ct_surface_stats st;
+    ct_surface_get_stats(s, &st);
+    ct_surface_destroy(s);
+    free(h);
+    printf("# 1 m tile, 5 m/s: rms curvature of the waves 1 .. 0.5 m %.6g /m (from the heights %.6g)\n",
+           st.tile_curvature, sqrt(lap2));
+    CHECK(fabs(st.tile_curvature / sqrt(lap2) - 1) < 1e-6, "the tile's own waves' rms curvature = the heights' own",
+          "%.9g vs %.9g", st.tile_curvature, sqrt(lap2));
+    double k = dk, period = 2 * PI / sqrt(9.81 * k + 7.28e-5 * k * k * k);
+    CHECK(fabs(st.shortest_loop / period - 1) < 1e-12, "the shortest loop is the period of the tile's lowest wave",
+          "%.9g vs %.9g s", st.shortest_loop, period);
+    double shares[2];
+    for (int i = 0; i < 2; i++) {
+        p.loop = period * (i ? 1 : 0.99);
+        ct_surface_stats q = {0};
+        if (ct_surface_create(&p, &s) == CT_OK) ct_surface_get_stats(s, &q), ct_surface_destroy(s);
+        shares[i] = q.frozen_share;
+    }
+    CHECK(shares[0] > CT_FROZEN_WARN && shares[1] <= CT_FROZEN_WARN,
+          "a loop 1% shorter freezes the lowest wave; the shortest loop freezes nothing", "%.3g %.3g", shares[0], shares[1]);
+}
+
 int main(void)
 {
+    test_tile_waves();
     test_cox_munk();
     test_synthesis();
     test_wind_and_fetch();

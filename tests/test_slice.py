@@ -74,6 +74,22 @@ def main():
                            capture_output=True, text=True)
         ok = r.returncode == 0 and all(os.path.getsize(t + f) > 5000 for f in ("/plot.png", "/plot_focus.png"))
         check(ok, "gnuplot slice map and focusing curves are produced", r.stderr)
+        rgb = t + "/cv_rgb.npy"
+        subprocess.run([CT, "build", "--quiet", "--size", "32", "--depths", "0.2:2:5", "--channels", "rgb", "-o", rgb],
+                       check=True)
+        r = subprocess.run(["bash", os.path.join(ROOT, "scripts", "plot.sh"), "--cv", t + "/cv.png", "--aperture",
+                            "0.05", t + "/tab.npy", rgb], capture_output=True, text=True)
+        size = None
+        if r.returncode == 0 and os.path.exists(t + "/cv.png"):
+            with open(t + "/cv.png", "rb") as f:
+                head = f.read(24)
+            size = (int.from_bytes(head[16:20], "big"), int.from_bytes(head[20:24], "big"))
+        check(size == (900, 560) and os.path.getsize(t + "/cv.png") > 5000,
+              "plot.sh --cv: CV against depth, a table and a colour table's channels on one plot", (size, r.stderr))
+        r = subprocess.run(["bash", os.path.join(ROOT, "scripts", "plot.sh"), "--cv", t + "/none.png"],
+                           capture_output=True, text=True)
+        check(r.returncode == 2 and not os.path.exists(t + "/none.png"), "plot.sh --cv without tables is refused",
+              r.stderr)
     r = subprocess.run([CT, "focus", t + "/tab.npy"], capture_output=True, text=True)
     lines = r.stdout.strip().split("\n")
     check(r.returncode == 0 and len(lines) == 13 and lines[0] == "depth_m,mean,max,scintillation,cv,above_1_5,above_2"

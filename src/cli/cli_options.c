@@ -392,13 +392,35 @@ static int opt_backscatter(struct cli *c, const struct option *o, const char *ar
     return 0;
 }
 
+/* mono, rgb, or a list of wavelengths in nm: "443,532,670". */
+static int opt_wavelength_list(struct cli *c, const struct option *o, const char *arg)
+{
+    double nm[CT_MAX_CHANNELS + 1];
+    size_t count = 0;
+    for (const char *p = arg; *p && count <= CT_MAX_CHANNELS; count++) {
+        char *end = NULL;
+        nm[count] = strtod(p, &end);
+        if (end == p || (*end && *end != ',') || (*end == ',' && !end[1]))
+            return cli_usage_error("%s: %s: accepted mono, rgb, or 1 to %d wavelengths in nm, 400 .. 700, comma "
+                                   "separated (443,532,670)", o->name, arg, CT_MAX_CHANNELS);
+        p = *end ? end + 1 : end;
+    }
+    if (count > CT_MAX_CHANNELS)
+        return cli_usage_error("%s: %s: more than %d wavelengths", o->name, arg, CT_MAX_CHANNELS);
+    if (ct_channels_wavelengths(nm, count, c->job.channels) != CT_OK)
+        return cli_usage_error("%s: %s", o->name, ct_last_error());
+    c->job.channel_count = count;
+    return 0;
+}
+
 static int opt_channels(struct cli *c, const struct option *o, const char *arg)
 {
     if (!strcmp(arg, "mono")) {
         c->job.channel_count = 0;
+        memset(c->job.channels, 0, sizeof c->job.channels);
         return 0;
     }
-    if (strcmp(arg, "rgb") != 0) return cli_usage_error("%s: unknown '%s' (accepted: mono, rgb)", o->name, arg);
+    if (strcmp(arg, "rgb") != 0) return opt_wavelength_list(c, o, arg);
     c->job.channel_count = 3;
     ct_channels_rgb(c->job.channels);
     return 0;
@@ -488,7 +510,7 @@ static const struct option options[] = {
     OPT("--sky", OPT_CUSTOM, 0, "NAME|F", "the sky's share of the light: none | clear | hazy (Bird and Riordan's clear-sky model, aerosol 0.1 / 0.4 at 500 nm) | overcast (all diffuse: a uniform table) | a fraction F of the light just below the surface, every channel alike (default: clear with --water, none without)", .custom = opt_sky, .field = CT_FIELD_SKY),
     OPT("--backscatter-fraction", OPT_CUSTOM, 0, "F", "share scattered backward, (0, 0.5) (default 0.0183: Fournier-Forand, particles' index 1.10, Junge slope from F)", .custom = opt_backscatter, .field = CT_FIELD_BACKSCATTER),
     OPT("--irradiance", OPT_POSITIVE, AT(job.irradiance), "E", "absolute units: E (the sun's, facing it) x sin(elevation) x T(flat), with water or a sky x the light's fall with depth", .max = 1e9, .commands = FOR_BUILD | FOR_PLAN, .refusal = "a vertical slice is written relative to a flat surface (mean 1): build a table for absolute units"),
-    OPT("--channels", OPT_CUSTOM, 0, "mono|rgb", "rgb: R, G, B at 611.4, 549.1, 464.2 nm, water's index of each (default mono)", .custom = opt_channels, .commands = FOR_BUILD | FOR_PLAN, .refusal = "a slice is mono: colour channels are for tables"),
+    OPT("--channels", OPT_CUSTOM, 0, "mono|rgb|NM,...", "rgb: R, G, B at 611.4, 549.1, 464.2 nm; or 1 to 8 wavelengths in nm, 400 .. 700 (443,532,670: channels 670nm, 532nm, 443nm, longest first); each with water's index, scattering, absorption and sky there (default mono: 550 nm)", .custom = opt_channels, .commands = FOR_BUILD | FOR_PLAN, .refusal = "a slice is mono: colour channels are for tables"),
     OPT("--wavelength", OPT_CUSTOM, 0, "W", "moravec (2 dx), auto (default) or meters", .custom = opt_wavelength),
     OPT("--preset", OPT_CUSTOM, 0, "NAME", "stam96: asm, wavelength 2 dx, a point sun overhead; pool: 4 m tile, N 1024, 1 m/s breeze, speed 0.3; sea: Elfouhaily's sea under a 3 m/s wind, 8 m tile, N 1024, sea water (n 1.339), coastal water, a clear sky", .custom = opt_preset),
     OPT("--propagator", OPT_NAME, AT(job.propagator), "NAME", "beam (default: noise-free rays) | ray | asm (exact waves) | fresnel", .names = CT_NAMES_PROPAGATOR),
@@ -565,11 +587,14 @@ static const char *const command_usage[CLI_MODE_COUNT] = {
     [CLI_INFO] = "usage: caustab info FILE...\n\n"
                  "What a .npy, .vdb, .exr, .df3 or .png file holds: shape, spacing, value range, metadata.\n",
     [CLI_FOCUS] = "usage: caustab focus TABLE.npy|SLICE.npy [--json]\n\n"
-                  "Focusing curves: per depth the mean, the maximum and the scintillation index\n"
-                  "S^2 = <I^2>/<I>^2 - 1 of the intensity (an animation's frames pooled per depth), as CSV\n"
-                  "on stdout; then the first focus (the first maximum of S^2, interpolated) and the\n"
-                  "brightest depth on stderr. Depths in meters come from the table's .json sidecar;\n"
-                  "without one, the index.\n\n",
+                  "Focusing curves: per depth (and channel) the mean, the maximum, the scintillation index\n"
+                  "S^2 = <I^2>/<I>^2 - 1, CV = sqrt(S^2) and the shares above 1.5 and 2 x the mean (an\n"
+                  "animation's frames pooled per depth); for an animation also over time at each sample\n"
+                  "(time_scintillation, time_cv, time_above_1_5, time_above_2 against the sample's own time\n"
+                  "mean) and flashes_per_s, upward crossings of 1.5 x it a second of scene time. CSV on\n"
+                  "stdout; then the first focus (the first maximum of S^2, interpolated) and the brightest\n"
+                  "depth on stderr. Depths in meters come from the table's .json sidecar; without one,\n"
+                  "the index.\n\n",
     [CLI_TONEMAP] = "usage: caustab tonemap IN.exr -o OUT.png [--exposure STOPS] [--white W]\n\n"
                     "A linear HDR render (OpenEXR R, G, B or one gray channel) to an 8-bit sRGB PNG:\n"
                     "luminance L = 2^STOPS x the render's is mapped by L (1 + L/W^2) / (1 + L), which is\n"
@@ -906,11 +931,11 @@ static int check_combinations(const struct cli *c)
                                "geometric optics, without a wavelength", ct_name(CT_NAMES_PROPAGATOR, kind));
     if (c->job.fresnel && !geometric)
         return cli_usage_error("--fresnel is for --propagator ray and beam (a wave's screen is pure phase)");
-    if (c->ior_given && c->job.channel_count > 1)
-        return cli_usage_error("--ior is for mono tables: --channels rgb gives each channel water's index at its "
+    if (c->ior_given && c->job.channels[0].name[0])
+        return cli_usage_error("--ior is for mono tables: --channels gives each channel water's index at its "
                                "wavelength");
-    if (c->job.channel_count > 1 && slice)
-        return cli_usage_error("--channels rgb is for tables: a slice is mono");
+    if (c->job.channels[0].name[0] && slice)
+        return cli_usage_error("--channels is for tables: a slice is mono");
     if (c->job.supersample && !geometric)
         return cli_usage_error("--rays is for --propagator ray and beam (%s is a wave)", ct_name(CT_NAMES_PROPAGATOR, kind));
     if (c->job.resume && !c->frames)  /* slices and plans too, which ct_job_run's check does not see */

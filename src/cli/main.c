@@ -400,9 +400,13 @@ static int run_plan(struct cli *c)
                j->water.scattering, b, ct_water_absorption_at(&j->water, 550), j->water.scattering * (1 - b) * zmax);
     }
     if (j->sky.kind != CT_SKY_NONE) {
-        double ior = j->channel_count > 1 ? j->channels[0].ior : j->ior;
-        printf("sky         %s: %.3g of the light just below the surface at 550 nm\n", ct_name(CT_NAMES_SKY, j->sky.kind),
-               ct_sky_share_below(&j->sky, j->sun.elevation_deg > 0 ? j->sun.elevation_deg : 90, 550, ior));
+        double elevation = j->sun.elevation_deg > 0 ? j->sun.elevation_deg : 90;
+        printf("sky         %s: of the light just below the surface", ct_name(CT_NAMES_SKY, j->sky.kind));
+        if (!j->channels[0].name[0]) printf(" %.3g at 550 nm", ct_sky_share_below(&j->sky, elevation, 550, j->ior));
+        for (size_t c = 0; j->channels[0].name[0] && c < ct_job_channel_count(j); c++)
+            printf("%s %.3g (%s)", c ? "," : "", ct_sky_share_below(&j->sky, elevation, j->channels[c].wavelength_nm,
+                                                                  j->channels[c].ior), j->channels[c].name);
+        printf("\n");
     }
     for (size_t w = 0; w < p.warning_count; w++) {
         char text[600];
@@ -501,30 +505,90 @@ static int cmd_info(int argc, char **argv)
     return rc;
 }
 
+/* A per-depth statistic of depth d: a number, or an array a channel. */
+static void json_stat(const ct_focus *f, const char *key, const double *v, size_t d)
+{
+    printf(", \"%s\": %s", key, f->channels > 1 ? "[" : "");
+    for (size_t c = 0; c < f->channels; c++) {
+        double x = v[d * f->channels + c];
+        printf(isfinite(x) ? "%s%.9g" : "%snull", c ? ", " : "", x);
+    }
+    printf("%s", f->channels > 1 ? "]" : "");
+}
+
+/* The statistics focus reports, in the CSV's column order. */
+struct focus_column {
+    const char *key;
+    size_t offset;  /* of the array in ct_focus */
+    int timed;      /* animations only */
+};
+#define FOCUS_AT(field) offsetof(ct_focus, field)
+static const struct focus_column focus_columns[] = {
+    {"mean", FOCUS_AT(mean), 0}, {"max", FOCUS_AT(max), 0}, {"scintillation", FOCUS_AT(scintillation), 0},
+    {"cv", FOCUS_AT(cv), 0}, {"above_1_5", FOCUS_AT(above_1_5), 0}, {"above_2", FOCUS_AT(above_2), 0},
+    {"time_scintillation", FOCUS_AT(time_scintillation), 1}, {"time_cv", FOCUS_AT(time_cv), 1},
+    {"time_above_1_5", FOCUS_AT(time_above_1_5), 1}, {"time_above_2", FOCUS_AT(time_above_2), 1},
+    {"flashes_per_s", FOCUS_AT(flashes), 1},
+};
+#undef FOCUS_AT
+#define FOCUS_COLUMNS (sizeof focus_columns / sizeof *focus_columns)
+
+static const double *focus_array(const ct_focus *f, const struct focus_column *col)
+{
+    return *(double *const *)((const char *)f + col->offset);
+}
+
+static int focus_shows(const ct_focus *f, const struct focus_column *col) { return !col->timed || f->frames > 1; }
+
 static void focus_json(const char *path, const ct_focus *f)
 {
     printf("{\"file\": \"");
     for (const char *p = path; *p; p++) printf(*p == '"' || *p == '\\' ? "\\%c" : "%c", *p);
-    printf("\", \"frames\": %zu, \"depths_known\": %s", f->frames, f->depths_known ? "true" : "false");
+    printf("\", \"frames\": %zu, \"channels\": %zu, \"depths_known\": %s", f->frames, f->channels,
+           f->depths_known ? "true" : "false");
     if (isfinite(f->first_focus))
         printf(", \"first_focus_m\": %.9g, \"first_focus_scintillation\": %.9g", f->first_focus, f->first_focus_s2);
     else
         printf(", \"first_focus_m\": null, \"first_focus_scintillation\": null");
+    if (f->frames > 1)
+        printf(f->frame_interval > 0 ? ", \"frame_interval_s\": %.17g, \"cyclic\": %s" : ", \"frame_interval_s\": null",
+               f->frame_interval, f->cyclic ? "true" : "false");
     printf(", \"brightest_m\": %.9g, \"rows\": [", f->brightest);
-    for (size_t d = 0; d < f->count; d++)
-        printf("%s{\"depth_m\": %.9g, \"mean\": %.9g, \"max\": %.9g, \"scintillation\": %.9g, \"cv\": %.9g, "
-               "\"above_1_5\": %.9g, \"above_2\": %.9g}", d ? ", " : "", f->depth[d], f->mean[d], f->max[d],
-               f->scintillation[d], f->cv[d], f->above_1_5[d], f->above_2[d]);
+    for (size_t d = 0; d < f->count; d++) {
+        printf("%s{\"depth_m\": %.9g", d ? ", " : "", f->depth[d]);
+        for (size_t k = 0; k < FOCUS_COLUMNS; k++)
+            if (focus_shows(f, &focus_columns[k])) json_stat(f, focus_columns[k].key, focus_array(f, &focus_columns[k]), d);
+        printf("}");
+    }
     printf("], \"aperture_m\": %.9g}\n", f->aperture);
+}
+
+/* One row a depth and channel; the channel last (its index), where there
+ * are several. */
+static void focus_csv(const ct_focus *f)
+{
+    printf("%s", f->depths_known ? "depth_m" : "depth_index");
+    for (size_t k = 0; k < FOCUS_COLUMNS; k++)
+        if (focus_shows(f, &focus_columns[k])) printf(",%s", focus_columns[k].key);
+    printf(f->channels > 1 ? ",channel\n" : "\n");
+    for (size_t d = 0; d < f->count; d++)
+        for (size_t c = 0; c < f->channels; c++) {
+            printf("%.9g", f->depth[d]);
+            for (size_t k = 0; k < FOCUS_COLUMNS; k++)
+                if (focus_shows(f, &focus_columns[k])) printf(",%.9g", focus_array(f, &focus_columns[k])[d * f->channels + c]);
+            if (f->channels > 1) printf(",%zu", c);
+            printf("\n");
+        }
 }
 
 /* Why S^2 has no interior maximum over the table's depths: it rises to
  * the last, falls from the first (the focus lies above it), or neither. */
 static const char *why_no_focus(const ct_focus *f)
 {
-    size_t n = f->count;
-    if (n >= 2 && f->scintillation[n - 1] > f->scintillation[n - 2]) return "S^2 still rises at the last";
-    if (n >= 2 && f->scintillation[1] < f->scintillation[0]) return "S^2 falls from the first: the focus lies above it";
+    size_t n = f->count, c = f->channels;
+    const double *s = f->scintillation;
+    if (n >= 2 && s[(n - 1) * c] > s[(n - 2) * c]) return "S^2 still rises at the last";
+    if (n >= 2 && s[c] < s[0]) return "S^2 falls from the first: the focus lies above it";
     return "S^2 has no maximum between the first and the last";
 }
 
@@ -544,10 +608,7 @@ static int cmd_focus(int argc, char **argv)
     if (json) {
         focus_json(path, &f);
     } else {
-        printf("%s,mean,max,scintillation,cv,above_1_5,above_2\n", f.depths_known ? "depth_m" : "depth_index");
-        for (size_t d = 0; d < f.count; d++)
-            printf("%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g\n", f.depth[d], f.mean[d], f.max[d], f.scintillation[d],
-                   f.cv[d], f.above_1_5[d], f.above_2[d]);
+        focus_csv(&f);
         const char *unit = f.depths_known ? " m" : " (depth index: no sidecar)";
         if (isfinite(f.first_focus))
             fprintf(stderr, "caustab: first focus at %.4g%s (S^2 %.3g); brightest at %.4g%s", f.first_focus, unit,

@@ -119,7 +119,8 @@ typedef struct ct_table_info {
     ct_sky sky;                /* the job's */
     int fresnel;               /* the job's fresnel and irradiance */
     double irradiance;
-    size_t channel_count;      /* 1 for mono (no channel axis), or 3 */
+    size_t channel_count;      /* 1 for mono (no channel axis), or the
+                                  channels' count (1 .. CT_MAX_CHANNELS) */
     const ct_channel *channels;/* channel_count of them, or NULL for mono */
     size_t frame_begin, frame_end; /* the frames written, [begin, end) of
                                   frame_count; end 0 = all (animations of
@@ -196,25 +197,42 @@ CT_API ct_status ct_file_info_read(const char *path, ct_file_info *info);
 CT_API void ct_file_info_free(ct_file_info *info);
 
 /* Focusing curves of a table or slice .npy ([depth][y][x] or [depth][x],
- * depths from its .json sidecar, else the index): per depth the mean,
- * maximum and scintillation index S^2 = <I^2>/<I>^2 - 1 of the intensity,
- * its coefficient of variation CV = std / mean, and the shares of samples
- * above 1.5 and 2 times their slice's mean -- with an aperture, of the
- * intensity first averaged over a disk collector of that diameter (what a
- * radiometer of that size reads). The arrays are malloc'd for the caller
- * (one free() each). */
+ * a table of channels [depth][y][x][channel], an animation with [frame]
+ * before; depths, times and the loop from its .json sidecar, else the
+ * index): per depth and channel the mean, maximum and scintillation index
+ * S^2 = <I^2>/<I>^2 - 1 of the intensity, its coefficient of variation
+ * CV = std / mean, and the shares of samples above 1.5 and 2 times their
+ * slice's mean (an animation's frames pooled per depth) -- with an
+ * aperture, of the intensity first averaged over a disk collector of that
+ * diameter (what a radiometer of that size reads). For an animation also
+ * the same over time at each sample: a sample's time series has its own
+ * mean m(x) and variance v(x); time_scintillation is v / m^2 averaged over
+ * the samples (m > 0), time_cv its square root, time_above_* the share of
+ * (frame, sample) values above 1.5 and 2 m(x), and flashes the upward
+ * crossings of 1.5 m(x) a sample makes per second of scene time (cyclic
+ * over the loop when the frames span it; the frame rate 1 / frame_interval
+ * resolves at most 1 / (2 frame_interval) a second, and a flash shorter
+ * than a frame is missed). Every per-depth array holds count x channels
+ * values, [depth][channel]; depth[] holds count. The arrays are malloc'd
+ * for the caller (ct_focus_free). */
 typedef struct ct_focus {
-    size_t count;
+    size_t count;             /* depths */
+    size_t channels;          /* 1, or the table's channels */
     double *depth, *mean, *max, *scintillation;
     double *cv, *above_1_5, *above_2;
+    double *time_scintillation, *time_cv;      /* animations (frames > 1); */
+    double *time_above_1_5, *time_above_2;     /* else NULL */
+    double *flashes;          /* [1/s] of scene time; NaN without the times */
+    double frame_interval;    /* [s] between frames (the sidecar's times); 0
+                                 if unknown */
+    int cyclic;               /* the frames span the loop: counted around it */
     double aperture;          /* the collector's diameter [m]; 0: the samples */
-    size_t frames;            /* an animation's [frame][depth][y][x]: its frames,
-                                 pooled per depth (what field data report);
-                                 1 for a table or slice */
+    size_t frames;            /* an animation's frames, pooled per depth (what
+                                 field data report); 1 for a table or slice */
     int depths_known;         /* depth[] in meters from the sidecar; else the index */
-    double first_focus;       /* depth of the first maximum of S^2, a parabola
-                                 through it and its neighbours; NaN if S^2 still
-                                 rises at the last depth */
+    double first_focus;       /* depth of the first maximum of S^2 (channel 0),
+                                 a parabola through it and its neighbours; NaN
+                                 if S^2 still rises at the last depth */
     double first_focus_s2;    /* S^2 there */
     double brightest;         /* depth of the largest maximum intensity */
 } ct_focus;

@@ -66,8 +66,11 @@ typedef struct ct_job {
                                     f0 / (1 - f0) e^(-K_sky z) (ct_sky: the
                                     sun's and the sky's); 0: relative to a
                                     flat surface (mean 1) */
-    size_t channel_count;        /* 0 or 1: mono, with ior; 3: the channels
-                                    below (ct_channels_rgb), each its own ior */
+    size_t channel_count;        /* 0, or 1 with channels[0] unnamed: mono,
+                                    with ior (water and sky at 550 nm); else
+                                    the channels below, 1 .. CT_MAX_CHANNELS
+                                    (ct_channels_rgb, ct_channels_wavelengths),
+                                    each its own ior and wavelength */
     ct_channel channels[CT_MAX_CHANNELS];
     size_t max_memory;           /* refuse a build whose predicted peak memory
                                     (ct_job_memory) is larger [bytes]; 0 = none */
@@ -113,6 +116,9 @@ typedef struct ct_job {
  * FFTW_MEASURE, one thread; no depths, times or outputs. Stam's setting
  * (a plane wave overhead, lambda = 2 dx, ASM) is ct_job_preset_stam96. */
 CT_API void ct_job_default(ct_job *job);
+/* The channels a table of job holds: channel_count where channels[0] is
+ * named (a channel axis, even for one), else 1 (mono: no channel axis). */
+CT_API size_t ct_job_channel_count(const ct_job *job);
 /* Stam's "Random Caustics" setting on top of whatever job holds: the
  * angular spectrum with lambda = 2 dx (Moravec), a point sun overhead. */
 CT_API void ct_job_preset_stam96(ct_job *job);
@@ -136,13 +142,13 @@ typedef enum ct_warning {
     CT_WARN_FRESNEL,       /* Fresnel phase error too large */
     CT_WARN_FROZEN,        /* loop quantization froze modes */
     CT_WARN_MEMORY,        /* plan: the build's peak memory is near or past the limit */
-    CT_WARN_UNRESOLVED     /* the grid misses over a third of the sea's slope variance */
+    CT_WARN_UNRESOLVED,    /* the grid misses over a third of the sea's slope variance */
+    CT_WARN_TILE           /* the tile's own waves focus above the deepest depth */
 } ct_warning;
 
 /* Thresholds of the warnings. */
 #define CT_EVANESCENT_WARN 1e-3   /* share of energy */
 #define CT_FRESNEL_WARN 0.1       /* phase error [rad] at the deepest depth */
-#define CT_FROZEN_WARN 1e-6       /* share of height variance */
 
 typedef struct ct_job_hooks {
     /* Each warning as one line (no newline). May be NULL. */

@@ -166,16 +166,23 @@ CT_API double ct_sky_diffuse_share(ct_sky_kind kind, double elevation_deg, doubl
 CT_API double ct_sky_share_below(const ct_sky *sky, double elevation_deg, double wavelength_nm, double ior);
 
 /* Colour. A channel is monochromatic light of one wavelength, refracted by
- * water's index there; a table in colour holds one intensity per channel
- * (each equal to a mono table built with that channel's ior), interleaved
- * [y][x][channel]. For the wave propagators every channel uses the same
- * (artificial) wavelength, chosen for the most refracting channel: the
- * channels differ by refraction, as real colours do, not by diffraction. */
-#define CT_MAX_CHANNELS 3
+ * water's index there and scattered, absorbed and lit by the sky as water
+ * is at that wavelength; a table of channels holds one intensity per
+ * channel (each equal to a mono table built with that channel's ior and
+ * wavelength), interleaved [y][x][channel]. For the wave propagators
+ * every channel uses the same (artificial) wavelength, chosen for the most
+ * refracting channel: the channels differ by refraction, as real colours
+ * do, not by diffraction. */
+#define CT_MAX_CHANNELS 8
 typedef struct ct_channel {
-    char name[4];           /* "R", "G", "B": the EXR channel names too */
-    double wavelength_nm;   /* in vacuum [nm] */
+    char name[12];          /* "R", "G", "B" or "532nm": the EXR channel and
+                               VDB grid names too */
+    double wavelength_nm;   /* in vacuum [nm], 400 .. 700 */
     double ior;             /* water's refractive index at that wavelength */
+    double weight;          /* its share of the table's one-value form (a
+                               .vdb's density, a .df3, the exposure): BT.709
+                               luminance for R, G, B; 1 / count for a list
+                               of wavelengths (their mean) */
 } ct_channel;
 
 /* Water's refractive index at a vacuum wavelength [nm] (400 .. 700), a
@@ -186,6 +193,13 @@ CT_API double ct_water_ior(double wavelength_nm, double temperature_c, double sa
  * 549.1, 464.2 nm), fresh water at 20 C. Their luminance is
  * CT_LUMINANCE_R R + CT_LUMINANCE_G G + CT_LUMINANCE_B B (BT.709). */
 CT_API void ct_channels_rgb(ct_channel out[3]);
+/* Channels at count (1 .. CT_MAX_CHANNELS) wavelengths [nm], each a whole
+ * number 400 .. 700, none twice: out in order of decreasing wavelength
+ * (as R, G, B are), named "532nm", fresh water's index at 20 C, weight
+ * 1 / count. CT_EINVAL (what is accepted) otherwise; out untouched. */
+CT_API ct_status ct_channels_wavelengths(const double *wavelengths_nm, size_t count, ct_channel *out);
+/* Whether channels are ct_channels_rgb's (R, G, B: a renderer's colour). */
+CT_API int ct_channels_are_rgb(const ct_channel *channels, size_t count);
 
 /* Fresnel transmittance of unpolarized light from air into water of index
  * ior at incidence cos_incidence (1 - the mean of the s and p
@@ -289,7 +303,8 @@ CT_API ct_status ct_propagator_set_field(ct_propagator *prop, const double *psi0
 
 /* Screen diagnostics for the current screen, whose heights have the given
  * max slope (ct_max_slope): sampling, evanescent energy, Fresnel validity
- * up to depth z_max. */
+ * up to depth z_max. CT_EINVAL if the propagator cannot reach z_max at
+ * all (beams: light that travels past 2^40 pixels sideways). */
 CT_API ct_status ct_propagator_report(const ct_propagator *prop, double max_slope,
                                double z_max, ct_screen_report *report);
 

@@ -107,6 +107,8 @@ CT_API double ct_surface_tile(const ct_surface *surface);   /* L [m] */
  * with a loop T, h(t + T) == h(t) bit for bit. */
 CT_API ct_status ct_surface_heights(ct_surface *surface, double t, double *h);
 
+#define CT_FROZEN_WARN 1e-6       /* share of height variance a loop may freeze
+                                     unwarned (ct_surface_stats, ct_job) */
 typedef struct ct_surface_stats {
     double rms_height;         /* [m] expected over time (ocean) or exact */
     double rms_slope;          /* [1] */
@@ -114,6 +116,12 @@ typedef struct ct_surface_stats {
     size_t modes;              /* nonzero spectral modes (ocean) */
     size_t frozen_modes;       /* modes quantized to zero frequency by the loop */
     double frozen_share;       /* share of height variance in frozen modes */
+    double tile_curvature;     /* [1/m] rms Laplacian of the tile's own waves,
+                                  wavelengths L .. L/2 (the modes with
+                                  |k| <= 4 pi / L), expected over time (ocean) */
+    double shortest_loop;      /* [s] the shortest loop that freezes at most
+                                  CT_FROZEN_WARN of the height variance (ocean;
+                                  an upper bound past the 90 lowest rings) */
 } ct_surface_stats;
 
 CT_API void ct_surface_get_stats(const ct_surface *surface, ct_surface_stats *stats);

@@ -39,4 +39,8 @@ ct_status ct_fsync_path(const char *tmp, const char *path);
  * (malloc'd; NULL when out of memory). */
 char *ct_path_with_suffix(const char *path, const char *suffix);
 
+/* The whole of a (small, text) file, NUL-terminated, malloc'd; NULL if it
+ * cannot be read or memory runs out. */
+char *ct_file_slurp(const char *path);
+
 #endif

@@ -8,7 +8,7 @@
 #include <pthread.h>
 #include <string.h>
 
-#define MAX_NAMES 6
+#define MAX_NAMES 8
 
 static const char *const names[][MAX_NAMES] = {
     [CT_NAMES_SURFACE] = {"ocean", "sine", "bump", "step", "heightmap"},
@@ -18,7 +18,7 @@ static const char *const names[][MAX_NAMES] = {
     [CT_NAMES_WAVELENGTH] = {"moravec", "auto", "given"},
     [CT_NAMES_FFT_EFFORT] = {"estimate", "measure", "patient"},
     [CT_NAMES_EXR_COMPRESSION] = {"auto", "none", "zip", "piz"},
-    [CT_NAMES_WARNING] = {"aliasing", "evanescent", "fresnel", "frozen", "memory", "unresolved"},
+    [CT_NAMES_WARNING] = {"aliasing", "evanescent", "fresnel", "frozen", "memory", "unresolved", "tile"},
     [CT_NAMES_OUT_FILTER] = {"area", "band"},
     [CT_NAMES_SKY] = {"none", "clear", "hazy", "overcast", "fraction"},
 };

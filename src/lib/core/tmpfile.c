@@ -151,3 +151,29 @@ char *ct_path_with_suffix(const char *path, const char *suffix)
     strcpy(out + stem, suffix);
     return out;
 }
+
+char *ct_file_slurp(const char *path)
+{
+    FILE *fp = fopen(path, "rb");
+    if (!fp) return NULL;
+    char *buf = NULL;
+    size_t len = 0, cap = 0, got;
+    char chunk[4096];
+    while ((got = fread(chunk, 1, sizeof chunk, fp)) > 0) {
+        if (len + got + 1 > cap) {
+            cap = 2 * (len + got + 1);
+            char *b = realloc(buf, cap);
+            if (!b) {
+                free(buf);
+                fclose(fp);
+                return NULL;
+            }
+            buf = b;
+        }
+        memcpy(buf + len, chunk, got);
+        len += got;
+    }
+    fclose(fp);
+    if (buf) buf[len] = 0;
+    return buf;
+}

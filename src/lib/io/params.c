@@ -120,7 +120,7 @@ static void put_channels(struct ct_text *o, const ct_table_info *in)
 }
 
 /* Derived values. */
-static int colour(const ct_table_info *in) { return in->channels && in->channel_count > 1; }
+static int colour(const ct_table_info *in) { return in->channels != NULL; }
 static const char *layout(const ct_table_info *in)
 {
     return in->section_axis == 'x' ? "[depth][x]" : in->section_axis == 'y' ? "[depth][y]"

@@ -218,4 +218,6 @@ const struct ct_format ct_format_df3 = {
     .finish = df3_finish,
     .destroy = df3_destroy,
     .size = df3_size,
+    .channel_counts = 1u << 1 | 1u << 3,
+    .channels_why = "holds one value a voxel, for the scenes' gray or RGB colour maps (1 or 3 channels)",
 };

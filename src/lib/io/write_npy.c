@@ -41,7 +41,7 @@ static ct_status put(struct npy *s, const void *data, size_t bytes)
 size_t ct_npy_table_header(const ct_table_info *in, unsigned char *buf, size_t size)
 {
     char shape[128], channels[32] = "";
-    if (ct_info_channels(in) > 1) snprintf(channels, sizeof channels, ", %zu", ct_info_channels(in));
+    if (in->channels) snprintf(channels, sizeof channels, ", %zu", ct_info_channels(in));
     if (in->animated)
         snprintf(shape, sizeof shape, "(%zu, %zu, %zu, %zu%s)", in->frame_count, in->depth_count, in->out_n, in->out_n, channels);
     else

@@ -578,4 +578,6 @@ const struct ct_format ct_format_png = {
     .finish = png_finish,
     .destroy = png_destroy,
     .size = png_size,
+    .channel_counts = 1u << 1 | 1u << 3,
+    .channels_why = "is gray or RGB (1 or 3 channels)",
 };

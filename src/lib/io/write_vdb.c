@@ -1,8 +1,9 @@
 /*
  * write_vdb.c -- OpenVDB volumes through the C shim (vdb_shim.h).
  * One FloatGrid "density" (for a colour table its BT.709 luminance, with
- * the colour itself in a Vec3SGrid "Cd"), grid class fog volume,
- * background 0, Blosc;
+ * the colour itself in a Vec3SGrid "Cd"; for a table of wavelengths their
+ * mean, with one FloatGrid a channel named by it, "532nm"), grid class
+ * fog volume, background 0, Blosc;
  * index (i, j, k) = (x, y, depth index), voxel size (dx, dx, dz), world
  * (x, y, z) = (i dx, j dx, depth): world +z points down from the water
  * surface (rotate by 180 degrees about x for a z-up scene). Slices go into
@@ -29,7 +30,8 @@ struct vdb {
     double dz;
     ct_vdb *grid;
     float *buf;         /* the density (luminance) of a slice */
-    float *rgb;         /* colour tables: the slice's channels as floats */
+    float *rgb;         /* tables of channels: the slice's channels as floats */
+    int bands;          /* a grid a channel (wavelengths), not "Cd" (R, G, B) */
     ct_fileset *files;
     char err[256];
 };
@@ -114,8 +116,9 @@ static ct_status vdb_open(const char *path, const ct_table_info *info, ct_filese
     ct_status st = ct_info_uniform_dz(path, "vdb", info, &s->dz);
     size_t nn = info->out_n * info->out_n, c = ct_info_channels(info);
     if (st == CT_OK && !(s->buf = malloc(nn * sizeof *s->buf))) st = ct_fail(CT_ENOMEM, "%s: out of memory", path);
-    if (st == CT_OK && c > 1 && !(s->rgb = malloc(nn * c * sizeof *s->rgb)))
+    if (st == CT_OK && info->channels && !(s->rgb = malloc(nn * c * sizeof *s->rgb)))
         st = ct_fail(CT_ENOMEM, "%s: out of memory", path);
+    s->bands = info->channels && !ct_channels_are_rgb(info->channels, c);
     if (st != CT_OK) {
         vdb_destroy(s);
         return st;
@@ -144,14 +147,18 @@ static ct_status vdb_slice(void *state, size_t frame, size_t depth, const void *
 {
     struct vdb *s = state;
     const ct_table_info *in = s->info;
-    if (depth == 0)
+    if (depth == 0) {
         VDB_TRY(s, ct_vdb_create(&s->grid, in->out_n, in->out_n, in->depth_count, in->dx, s->dz, in->depths[0],
-                                 s->rgb != NULL, in->options.vdb_tolerance, in->options.vdb_up == CT_VDB_Z_UP,
+                                 s->rgb && !s->bands, in->options.vdb_tolerance, in->options.vdb_up == CT_VDB_Z_UP,
                                  (int)in->threads, s->err, sizeof s->err));
+        for (size_t c = 0; s->bands && c < in->channel_count; c++)
+            VDB_TRY(s, ct_vdb_add_band(s->grid, in->channels[c].name, s->err, sizeof s->err));
+    }
     ct_slice_luminance(in, slice, s->buf);
     for (size_t i = 0; s->rgb && i < in->out_n * in->out_n * ct_info_channels(in); i++)
         s->rgb[i] = (float)ct_slice_value(in, slice, i);
-    VDB_TRY(s, ct_vdb_add_slice(s->grid, depth, s->buf, s->rgb, s->err, sizeof s->err));
+    VDB_TRY(s, ct_vdb_add_slice(s->grid, depth, s->buf, s->bands ? NULL : s->rgb, s->bands ? s->rgb : NULL, s->err,
+                                sizeof s->err));
     /* an animation's frame is written (and committed) whole; a still's at
      * the finish, beside the other outputs' finishes (build.c) */
     return depth + 1 == in->depth_count && in->animated ? finish_frame(s, frame) : CT_OK;
@@ -169,7 +176,7 @@ static void vdb_size(const struct ct_size_in *z, struct ct_size_out *o)
 {
     double grids = z->channels > 1 ? 1 + z->channels : 1;
     o->held = 1.08 * 4.0 * z->slice * z->depths * grids + 4 * z->slice * (1 + z->channels);
-    o->disk = z->slice * z->depths * z->frames * 4.0 * 0.9 * (z->channels > 1 ? 4.0 : 1.0);
+    o->disk = z->slice * z->depths * z->frames * 4.0 * 0.9 * (z->channels > 1 ? 1 + z->channels : 1.0);
     /* the planes into the tree beside the compute, then the tree through
      * Blosc to disk at the end: measured 11 ns a byte of the file (make
      * bench, plan.csv: 384^2 x 48 depths, every propagator) */

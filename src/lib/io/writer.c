@@ -40,12 +40,13 @@ struct ct_writer {
 
 void ct_slice_luminance(const ct_table_info *info, const void *slice, float *out)
 {
-    static const double weights[3] = {CT_LUMINANCE_R, CT_LUMINANCE_G, CT_LUMINANCE_B};
     size_t nn = info->out_n * info->out_n, c = ct_info_channels(info);
     if (c == 1) {
         for (size_t i = 0; i < nn; i++) out[i] = (float)ct_slice_value(info, slice, i);
         return;
     }
+    double weights[CT_MAX_CHANNELS];
+    for (size_t k = 0; k < c; k++) weights[k] = info->channels[k].weight;
     for (size_t i = 0; i < nn; i++) {
         double y = 0;
         for (size_t k = 0; k < c; k++) y += weights[k] * ct_slice_value(info, slice, i * c + k);
@@ -61,6 +62,14 @@ const struct ct_format *ct_format_for(const char *path)
 }
 
 int ct_writer_supports(const char *path) { return ct_format_for(path) != NULL; }
+
+ct_status ct_format_check_channels(const char *path, size_t channels)
+{
+    const struct ct_format *f = ct_format_for(path);
+    if (!f || !f->channel_counts || (channels < 32 && (f->channel_counts >> channels & 1u))) return CT_OK;
+    CT_FAIL(CT_EINVAL, "%s: a %s file %s; this table has %zu channels: write .npy, .exr or .vdb, or give 1 or 3 "
+            "wavelengths", path, f->extension + 1, f->channels_why, channels);
+}
 
 ct_status ct_frames_merge(const char *path, const char *job_id, size_t frame_count)
 {

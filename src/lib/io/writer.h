@@ -18,7 +18,7 @@
 struct ct_size_in {
     double slice;            /* values of one slice of one channel: M x M */
     double value;            /* bytes of a value: 4 (float) or 8 (double) */
-    double channels;         /* 1 or 3 (interleaved) */
+    double channels;         /* 1 .. CT_MAX_CHANNELS (interleaved) */
     double depths, frames;   /* the frames written */
     double threads;          /* >= 1 */
     const ct_output_options *options;
@@ -61,7 +61,15 @@ struct ct_format {
     void (*destroy)(void *state);
     /* The size model (above). */
     void (*size)(const struct ct_size_in *in, struct ct_size_out *out);
+    /* The channel counts it holds, bit c for c channels (0: any), and why
+     * not the others (for the refusal). */
+    unsigned channel_counts;
+    const char *channels_why;
 };
+
+/* CT_EINVAL naming the format and why, if path's format does not hold
+ * channels channels; CT_OK otherwise (and for an unknown format). */
+ct_status ct_format_check_channels(const char *path, size_t channels);
 
 /* Writers that encode off the writing thread (writer.c): whether w's
  * format can, encode itself (thread-safe, w is only read), and the ordered
@@ -103,10 +111,11 @@ extern const struct ct_format ct_format_df3;
 extern const struct ct_format ct_format_png;
 extern const struct ct_format ct_format_vdb;
 
-/* Channels of a slice: 1 (mono) or 3, interleaved [y][x][channel]. */
+/* Channels of a slice: 1 (mono) or the channels', interleaved
+ * [y][x][channel]. */
 static inline size_t ct_info_channels(const ct_table_info *info)
 {
-    return info->channel_count > 1 ? info->channel_count : 1;
+    return info->channels ? info->channel_count : 1;
 }
 
 /* Bytes of one slice of the table's precision, every channel. */
@@ -127,8 +136,9 @@ static inline double ct_slice_value(const ct_table_info *info, const void *slice
     return info->precision == CT_DOUBLE ? ((const double *)slice)[k] : ((const float *)slice)[k];
 }
 
-/* The slice as N*N floats: the intensity, or for colour its BT.709
- * luminance (the scalar that volume formats hold). */
+/* The slice as N*N floats: the intensity, or for channels their weighted
+ * sum (ct_channel.weight: BT.709 luminance for R, G, B, the mean of a
+ * list of wavelengths), the scalar that volume formats hold. */
 void ct_slice_luminance(const ct_table_info *info, const void *slice, float *out);
 
 

@@ -150,9 +150,11 @@ struct run {
     int line;                 /* ct_section_run */
 };
 
-/* Mono jobs have one channel, with the job's ior. */
-static size_t channel_count(const ct_job *j) { return j->channel_count > 1 ? j->channel_count : 1; }
-static double channel_ior(const ct_job *j, size_t c) { return j->channel_count > 1 ? j->channels[c].ior : j->ior; }
+/* Mono jobs have one channel, with the job's ior, at 550 nm. */
+static int has_channels(const ct_job *j) { return j->channel_count >= 1 && j->channels[0].name[0]; }
+size_t ct_job_channel_count(const ct_job *j) { return has_channels(j) ? j->channel_count : 1; }
+static size_t channel_count(const ct_job *j) { return ct_job_channel_count(j); }
+static double channel_ior(const ct_job *j, size_t c) { return has_channels(j) ? j->channels[c].ior : j->ior; }
 
 /* The job's fields a table's record and a propagator's optics take as
  * they are, one line each (a group of knobs -- ct_sun, ct_output_options --
@@ -202,7 +204,7 @@ ct_table_info ct_job_table_info(const ct_job *job, const ct_job_result *res)
     info.wavelength = res->wavelength, info.surface = &job->surface;
     info.built = job->surface.kind == CT_SURFACE_OCEAN && res->stats.modes ? &res->stats : NULL;
     info.supersample = ct_propagator_kind_geometric(job->propagator) ? (job->supersample ? job->supersample : 1) : 0;
-    info.channel_count = channel_count(job), info.channels = job->channel_count > 1 ? job->channels : NULL;
+    info.channel_count = channel_count(job), info.channels = has_channels(job) ? job->channels : NULL;
     info.threads = job->threads > 0 ? (size_t)job->threads : 0;
     return info;
 }
@@ -214,7 +216,7 @@ static ct_optics channel_optics(const ct_job *job, size_t c, double wavelength)
     ct_optics o = {0};
     carry(&o, job, to_optics, sizeof to_optics / sizeof *to_optics);
     o.n = job->surface.n, o.wavelength = wavelength, o.ior = channel_ior(job, c);
-    o.light_nm = job->channel_count > 1 ? job->channels[c].wavelength_nm : 550;
+    o.light_nm = has_channels(job) ? job->channels[c].wavelength_nm : 550;
     return o;
 }
 
@@ -231,11 +233,22 @@ static void end_setup(struct run *r)
 
 static ct_status check_channels(const ct_job *j)
 {
-    if (j->channel_count > CT_MAX_CHANNELS || j->channel_count == 2)
-        CT_FAIL(CT_EINVAL, "%zu colour channels: accepted 1 (mono) or 3 (R, G, B)", j->channel_count);
-    for (size_t c = 0; j->channel_count > 1 && c < j->channel_count; c++)
-        if (!(j->channels[c].ior > 1) || !isfinite(j->channels[c].ior) || !j->channels[c].name[0])
-            CT_FAIL(CT_EINVAL, "channel %zu: a name and an ior > 1 are needed (ct_channels_rgb gives R, G, B)", c);
+    if (j->channel_count > CT_MAX_CHANNELS)
+        CT_FAIL(CT_EINVAL, "%zu channels: accepted 1 .. %d", j->channel_count, CT_MAX_CHANNELS);
+    if (j->channel_count > 1 && !has_channels(j))
+        CT_FAIL(CT_EINVAL, "%zu channels without names: ct_channels_rgb or ct_channels_wavelengths fill them",
+                j->channel_count);
+    for (size_t c = 0; has_channels(j) && c < j->channel_count; c++) {
+        const ct_channel *ch = &j->channels[c];
+        if (!(ch->ior > 1) || !isfinite(ch->ior) || !ch->name[0] || !memchr(ch->name, 0, sizeof ch->name) ||
+            !(ch->wavelength_nm >= 400 && ch->wavelength_nm <= 700) || !(ch->weight >= 0 && ch->weight <= 1))
+            CT_FAIL(CT_EINVAL, "channel %zu: a name, an ior > 1, a wavelength 400 .. 700 nm and a weight 0 .. 1 are "
+                    "needed (ct_channels_rgb, ct_channels_wavelengths)", c);
+        for (size_t d = 0; d < c; d++)
+            if (!strcmp(ch->name, j->channels[d].name))
+                CT_FAIL(CT_EINVAL, "channel %zu: the name '%s' twice (the EXR channels and VDB grids take them)", c,
+                        ch->name);
+    }
     return CT_OK;
 }
 
@@ -296,6 +309,7 @@ static ct_status check_outputs(const ct_job *j)
         if (!ct_writer_supports(j->outputs[o]))
             CT_FAIL(CT_EINVAL, "%s: unknown output format (accepted: %s)", j->outputs[o], ct_writer_formats());
         CT_TRY(ct_check_frame_range(j->outputs[o], j->animated, j->frame_begin, j->frame_end, j->frame_count));
+        CT_TRY(ct_format_check_channels(j->outputs[o], channel_count(j)));
         for (size_t p = 0; p < o; p++)
             if (ct_writer_conflict(j->outputs[p], j->outputs[o]))
                 CT_FAIL(CT_EINVAL, "-o %s and -o %s would write the same file (NAME.inc): give them different names",
@@ -443,6 +457,27 @@ static ct_status check_shadowing(const ct_job *j, double toward_sun)
     return CT_OK;
 }
 
+/* The depth below which the tile's own waves focus [m]: a sine of
+ * amplitude A and wavenumber K focuses at a path n / ((n - 1) A K^2)
+ * (physics.md), A K^2 = sqrt(2) times its rms curvature, reached at depth
+ * cos(theta_w) times that under an oblique sun; infinite without such
+ * waves. */
+static double tile_focal_depth(const ct_job *j, const ct_surface_stats *stats)
+{
+    if (j->surface.kind != CT_SURFACE_OCEAN || !(stats->tile_curvature > 0)) return INFINITY;
+    double st = sin(ct_sun_zenith_deg(&j->sun) * (CT_PI / 180)) / j->ior;
+    return sqrt(1 - st * st) * j->ior / ((j->ior - 1) * sqrt(2.0) * stats->tile_curvature);
+}
+
+/* x > 0 rounded up to 3 significant digits: a bound, as printed, that
+ * still holds. */
+static double up_to_3_digits(double x)
+{
+    if (!(x > 0) || !isfinite(x)) return x;
+    double unit = pow(10, floor(log10(x)) - 2);
+    return ceil(x / unit * (1 - 1e-12)) * unit;
+}
+
 static void check_warnings(struct run *r)
 {
     const ct_job *j = r->job;
@@ -473,8 +508,14 @@ static void check_warnings(struct run *r)
     }
     if (r->res->stats.frozen_share > CT_FROZEN_WARN)
         warn(r, CT_WARN_FROZEN, "a loop of %g s freezes %zu modes (%.3g%% of the height variance) "
-             "slower than one cycle per loop; use a longer loop", j->surface.loop,
-             r->res->stats.frozen_modes, 100 * r->res->stats.frozen_share);
+             "slower than one cycle per loop; a loop of %.3g s or longer freezes nothing visible", j->surface.loop,
+             r->res->stats.frozen_modes, 100 * r->res->stats.frozen_share, up_to_3_digits(r->res->stats.shortest_loop));
+    double tile_focus = tile_focal_depth(j, &r->res->stats);
+    if (zmax > tile_focus)
+        warn(r, CT_WARN_TILE, "the tile's own waves (wavelengths %g .. %g m) focus from about %.3g m down (their "
+             "rms curvature), above the deepest depth, %g m: there the table shows the tile's period as bands; "
+             "a larger tile (--tile, N to keep dx) moves them deeper", j->surface.tile, j->surface.tile / 2,
+             tile_focus, zmax);
 }
 
 static ct_status prepare(struct run *r)

@@ -30,7 +30,7 @@ struct ct_size_in ct_job_size_in(const ct_job *j)
     ct_frame_span(j->frame_begin, j->frame_end, j->frame_count, &begin, &end);
     return (struct ct_size_in){
         .slice = m * m, .value = j->precision == CT_DOUBLE ? 8 : 4,
-        .channels = j->channel_count > 1 ? (double)j->channel_count : 1, .depths = (double)j->depth_count,
+        .channels = (double)ct_job_channel_count(j), .depths = (double)j->depth_count,
         .frames = (double)(end - begin), .threads = j->threads > 1 ? (double)j->threads : 1, .options = &j->options,
     };
 }
@@ -53,7 +53,7 @@ size_t ct_job_memory(const ct_job *j)
     double n = (double)j->surface.n, m = j->out_size ? (double)j->out_size : n;
     double e = j->precision == CT_DOUBLE ? 8 : 4, nq = floor(n / 2) + 1;
     double depths = (double)j->depth_count, threads = j->threads > 0 ? j->threads : 1;
-    double ch = j->channel_count > 1 ? (double)j->channel_count : 1;  /* a propagator per channel */
+    double ch = (double)ct_job_channel_count(j);  /* a propagator per channel */
     if (threads > depths) threads = depths > 0 ? depths : 1;
     double nn = n * n, half = n * nq * 16, half_m = m * (floor(m / 2) + 1) * 16;
     double surface = j->surface.kind == CT_SURFACE_OCEAN ? 3.5 * half + 8 * nn : 16 * nn;

@@ -121,7 +121,7 @@ ct_status ct_job_plan(const ct_job *j, ct_plan *plan)
     /* per-slice cost in calibration transforms: the method's and the
      * filters' (make bench) */
     double factor = method.slice_cost + filters.slice_cost;
-    factor *= j->channel_count > 1 ? (double)j->channel_count : 1;
+    factor *= (double)ct_job_channel_count(j);
     size_t threads = (size_t)(j->threads > 0 ? j->threads : 1);
     double compute = (double)plan->slices * factor * plan->calibration_seconds / (0.85 * (double)(threads > 1 ? threads : 1) + (threads > 1 ? 0 : 0.15));
     double write = 0, after = 0;  /* beside the compute; after it */

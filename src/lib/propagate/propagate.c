@@ -225,6 +225,7 @@ ct_status ct_propagator_report(const ct_propagator *p, double max_slope,
 {
     memset(r, 0, sizeof *r);
     if (!p->has_screen) CT_FAIL(CT_EINVAL, "propagator has no screen to report on");
+    if (p->m->check_depth) CT_TRY(p->m->check_depth(p->state, z_max));  /* refused before any warning */
     r->max_slope = max_slope;
     r->margin = INFINITY;
     if (!p->m->report) return CT_OK;  /* no wavelength: nothing to alias, no evanescence */

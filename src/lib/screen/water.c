@@ -37,6 +37,8 @@
 #include "caustab/optics.h"
 
 #include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 double ct_water_ior(double wavelength_nm, double temperature_c, double salinity_ppt)
@@ -46,15 +48,59 @@ double ct_water_ior(double wavelength_nm, double temperature_c, double salinity_
            (15.868 + 0.01155 * s - 0.00423 * t) / l - 4382.0 / (l * l) + 1.1455e6 / (l * l * l);
 }
 
+static const struct {
+    const char *name;
+    double nm, weight;
+} rgb[] = {{"R", 611.4, CT_LUMINANCE_R}, {"G", 549.1, CT_LUMINANCE_G}, {"B", 464.2, CT_LUMINANCE_B}};
+
+static void set_channel(ct_channel *out, const char *name, double nm, double weight)
+{
+    memset(out, 0, sizeof *out);
+    snprintf(out->name, sizeof out->name, "%s", name);
+    out->wavelength_nm = nm;
+    out->ior = ct_water_ior(nm, 20.0, 0.0);
+    out->weight = weight;
+}
+
 void ct_channels_rgb(ct_channel out[3])
 {
-    static const struct { const char *name; double nm; } rgb[] = {{"R", 611.4}, {"G", 549.1}, {"B", 464.2}};
-    for (size_t c = 0; c < 3; c++) {
-        memset(&out[c], 0, sizeof out[c]);
-        strcpy(out[c].name, rgb[c].name);
-        out[c].wavelength_nm = rgb[c].nm;
-        out[c].ior = ct_water_ior(rgb[c].nm, 20.0, 0.0);
+    for (size_t c = 0; c < 3; c++) set_channel(&out[c], rgb[c].name, rgb[c].nm, rgb[c].weight);
+}
+
+int ct_channels_are_rgb(const ct_channel *channels, size_t count)
+{
+    int same = channels && count == 3;
+    for (size_t c = 0; same && c < 3; c++)
+        same = !strcmp(channels[c].name, rgb[c].name) && channels[c].wavelength_nm == rgb[c].nm;
+    return same;
+}
+
+static int longer_first(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return (x < y) - (x > y);
+}
+
+ct_status ct_channels_wavelengths(const double *nm, size_t count, ct_channel *out)
+{
+    if (count < 1 || count > CT_MAX_CHANNELS)
+        CT_FAIL(CT_EINVAL, "%zu wavelengths: accepted 1 .. %d", count, CT_MAX_CHANNELS);
+    double sorted[CT_MAX_CHANNELS];
+    for (size_t c = 0; c < count; c++) {
+        if (!(nm[c] >= 400 && nm[c] <= 700) || nm[c] != floor(nm[c]))
+            CT_FAIL(CT_EINVAL, "wavelength %g nm: accepted whole nanometres 400 .. 700 (the range of water's "
+                    "index and absorption here)", nm[c]);
+        sorted[c] = nm[c];
     }
+    qsort(sorted, count, sizeof *sorted, longer_first);
+    for (size_t c = 1; c < count; c++)
+        if (sorted[c] == sorted[c - 1]) CT_FAIL(CT_EINVAL, "wavelength %g nm given twice", sorted[c]);
+    for (size_t c = 0; c < count; c++) {
+        char name[sizeof out->name];
+        snprintf(name, sizeof name, "%.0fnm", sorted[c]);
+        set_channel(&out[c], name, sorted[c], 1.0 / (double)count);
+    }
+    return CT_OK;
 }
 
 /* [1/m] at 400, 410, ..., 700 nm. */

@@ -420,20 +420,41 @@ static void ocean_fill(ct_surface *s)
     ct_parallel_for(s->p.threads, s->n, fill_rows, &f);
 }
 
+/* The rings of the lowest modes, by m^2 + l^2, whose variance is kept for
+ * the shortest loop (modes slower than a loop freeze: the lowest first). */
+#define LOW_RINGS 8192  /* m^2 + l^2 below: |index| up to 90 */
+
+/* The shortest loop that freezes at most CT_FROZEN_WARN of var_h: every
+ * mode of a ring at or past the first ring where the variance of the
+ * rings below passes it must turn at least once a loop. */
+static double shortest_loop(const ct_surface *s, const double *ring, double var_h)
+{
+    double below = 0, dk = CT_TWO_PI / s->p.tile, rate[1];
+    size_t r = 1;
+    for (; r < LOW_RINGS && below + ring[r] <= CT_FROZEN_WARN * var_h; r++) below += ring[r];
+    ct_surface_params p = s->p;
+    p.loop = 0;  /* the mode's own rate, unquantized */
+    double k = dk * sqrt((double)r);
+    rates_row(&k, 1, &p, rate);
+    return rate[0] > 0 ? CT_TWO_PI / rate[0] : 0;
+}
+
 /* Time-averaged variance of heights and slopes (a frozen mode keeps its
  * cross term); scales h0 so the requested rms holds. */
 static ct_status ocean_normalize(ct_surface *s)
 {
     size_t n = s->n, nh = n / 2 + 1;
     double dk = CT_TWO_PI / s->p.tile;
-    double var_h = 0, var_s = 0, frozen = 0;
+    double var_h = 0, var_s = 0, frozen = 0, var_tile = 0;
+    double *ring = calloc(LOW_RINGS, sizeof *ring);
+    if (!ring) CT_FAIL(CT_ENOMEM, "surface: out of memory");
     size_t modes = 0, frozen_modes = 0;
     for (size_t j = 0; j < n; j++) {
         long l = signed_index(j, n);
         for (size_t i = 0; i < nh; i++) {
             size_t b = j * nh + i;
             const double *a = s->h0_pos[b], *c = s->h0_neg[b];
-            double e = a[0] * a[0] + a[1] * a[1] + c[0] * c[0] + c[1] * c[1];
+            double e = a[0] * a[0] + a[1] * a[1] + c[0] * c[0] + c[1] * c[1], moving = e;
             if (e == 0) continue;
             int is_frozen = s->rate[b] == 0;
             if (is_frozen) {
@@ -445,11 +466,15 @@ static ct_status ocean_normalize(ct_surface *s)
             double k2 = dk * dk * ((double)i * i + (double)l * l);
             var_h += weight * e;
             var_s += weight * e * k2;
+            size_t index2 = (size_t)i * i + (size_t)(l * l);
+            if (index2 <= 4) var_tile += weight * e * k2 * k2;  /* wavelengths down to L / 2 */
+            if (index2 < LOW_RINGS) ring[index2] += weight * moving;  /* as if no loop froze it */
             frozen += is_frozen ? weight * e : 0;
             modes += (size_t)weight;
             frozen_modes += is_frozen ? (size_t)weight : 0;
         }
     }
+    if (var_h <= 0) free(ring);
     if (var_h <= 0)
         CT_FAIL_FIELD(CT_EINVAL, CT_FIELD_WIND, "ocean spectrum is empty on this tile (wind %g m/s, "
                 "cutoff %g m): raise the wind or the tile, or lower the cutoff",
@@ -467,6 +492,9 @@ static ct_status ocean_normalize(ct_surface *s)
     s->stats.modes = modes;
     s->stats.frozen_modes = frozen_modes;
     s->stats.frozen_share = frozen / var_h;
+    s->stats.tile_curvature = sqrt(var_tile) * scale;
+    s->stats.shortest_loop = shortest_loop(s, ring, var_h);
+    free(ring);
     return CT_OK;
 }
 

@@ -17,7 +17,6 @@
 #include "caustab/unstable.h"
 
 #include <errno.h>
-#include <fftw3.h>
 #include <stdarg.h>
 #include <math.h>
 #include <stdlib.h>
@@ -40,27 +39,6 @@ static void stats_store(const struct stats *s, ct_file_info *in)
 }
 
 /* The whole text file at path, or NULL. */
-static char *slurp(const char *path)
-{
-    FILE *fp = fopen(path, "rb");
-    if (!fp) return NULL;
-    char *buf = NULL;
-    size_t len = 0, cap = 0, got;
-    char chunk[4096];
-    while ((got = fread(chunk, 1, sizeof chunk, fp)) > 0) {
-        if (len + got + 1 > cap) {
-            cap = 2 * (len + got + 1);
-            char *b = realloc(buf, cap);
-            if (!b) break;
-            buf = b;
-        }
-        memcpy(buf + len, chunk, got);
-        len += got;
-    }
-    fclose(fp);
-    if (buf) buf[len] = 0;
-    return buf;
-}
 
 /* ------------------------------------------------------------------ npy */
 
@@ -95,7 +73,7 @@ static ct_status info_npy(const char *path, FILE *fp, ct_file_info *in)
     }
     stats_store(&s, in);
     char *side = ct_path_with_suffix(path, ".json");
-    in->metadata = side ? slurp(side) : NULL;
+    in->metadata = side ? ct_file_slurp(side) : NULL;
     free(side);
     sidecar_layout(in);
     return CT_OK;
@@ -130,11 +108,11 @@ static ct_status info_df3(const char *path, FILE *fp, ct_file_info *in)
     stats_store(&s, in);
     /* NAME.inc beside NAME.df3, or beside NAME.FFFF.df3 */
     char *stem = ct_path_with_suffix(path, ""), *inc = stem ? ct_path_with_suffix(path, ".inc") : NULL;
-    in->metadata = inc ? slurp(inc) : NULL;
+    in->metadata = inc ? ct_file_slurp(inc) : NULL;
     if (!in->metadata && stem) {
         free(inc);
         inc = ct_path_with_suffix(stem, ".inc");
-        in->metadata = inc ? slurp(inc) : NULL;
+        in->metadata = inc ? ct_file_slurp(inc) : NULL;
     }
     free(stem), free(inc);
     return CT_OK;
@@ -310,229 +288,3 @@ void ct_file_info_free(ct_file_info *in)
     free(in->metadata);
     in->metadata = NULL;
 }
-
-/* ------------------------------------------------------------ focusing */
-
-/* "depths": [a, b, ...] from a sidecar, into depth[0..count-1]; 0 if absent. */
-static size_t sidecar_depths(const char *text, double *depth, size_t count)
-{
-    const char *p = text ? strstr(text, "\"depths\"") : NULL;
-    if (!p || !(p = strchr(p, '['))) return 0;
-    size_t got = 0;
-    for (p++; got < count;) {
-        char *end;
-        double v = strtod(p, &end);
-        if (end == p) break;
-        depth[got++] = v;
-        p = end;
-        while (*p == ' ' || *p == ',') p++;
-    }
-    return got;
-}
-
-void ct_focus_free(ct_focus *f)
-{
-    free(f->depth), free(f->mean), free(f->max), free(f->scintillation);
-    free(f->cv), free(f->above_1_5), free(f->above_2);
-    memset(f, 0, sizeof *f);
-}
-
-/* The vertex of the parabola through (x0, y0), (x1, y1), (x2, y2), x0 < x1 < x2;
- * x1 if the three are collinear. */
-static double vertex(double x0, double y0, double x1, double y1, double x2, double y2, double *top)
-{
-    double d0 = (y1 - y0) / (x1 - x0), d1 = (y2 - y1) / (x2 - x1), c = (d1 - d0) / (x2 - x0);
-    if (!(c < 0)) return *top = y1, x1;
-    double b = d0 - c * (x0 + x1), x = -b / (2 * c);  /* y = c x^2 + b x + a */
-    *top = y1 + (x - x1) * (b + c * (x + x1));
-    return x;
-}
-
-/* The first maximum of S^2 and the brightest depth. */
-static void find_focus(ct_focus *f)
-{
-    f->first_focus = f->first_focus_s2 = NAN;
-    size_t bright = 0;
-    for (size_t d = 1; d < f->count; d++)
-        if (f->max[d] > f->max[bright]) bright = d;
-    f->brightest = f->count ? f->depth[bright] : NAN;
-    for (size_t d = 1; d + 1 < f->count; d++) {
-        const double *z = f->depth, *s = f->scintillation;
-        if (!(s[d] > s[d - 1] && s[d] >= s[d + 1])) continue;
-        f->first_focus = vertex(z[d - 1], s[d - 1], z[d], s[d], z[d + 1], s[d + 1], &f->first_focus_s2);
-        return;
-    }
-}
-
-/* "dx": V from a sidecar; 0 if absent. */
-static double sidecar_dx(const char *text)
-{
-    const char *p = text ? strstr(text, "\"dx\":") : NULL;
-    return p ? strtod(p + 5, NULL) : 0;
-}
-
-/* A disk collector on an n x n periodic grid: its kernel's transform, and
- * the buffers one slice is collected in. */
-struct collector {
-    size_t n, nh;
-    double *real, *gain;
-    fftw_complex *spec;
-    fftw_plan fwd, inv;
-};
-
-static void collector_free(struct collector *c)
-{
-    if (c->fwd) fftw_destroy_plan(c->fwd);
-    if (c->inv) fftw_destroy_plan(c->inv);
-    fftw_free(c->real), fftw_free(c->spec), free(c->gain);
-    memset(c, 0, sizeof *c);
-}
-
-/* The part of pixel (i, j) (offset from the centre) inside a disk of
- * radius r [pixels], by 8 x 8 points. */
-static double pixel_in_disk(long i, long j, double r)
-{
-    int inside = 0;
-    for (int a = 0; a < 8; a++)
-        for (int b = 0; b < 8; b++) {
-            double x = (double)i + (a + 0.5) / 8 - 0.5, y = (double)j + (b + 0.5) / 8 - 0.5;
-            inside += x * x + y * y <= r * r;
-        }
-    return inside / 64.0;
-}
-
-static ct_status collector_make(struct collector *c, size_t n, double radius)
-{
-    memset(c, 0, sizeof *c);
-    c->n = n, c->nh = n / 2 + 1;
-    c->real = fftw_malloc(n * n * sizeof *c->real);
-    c->spec = fftw_malloc(n * c->nh * sizeof *c->spec);
-    c->gain = malloc(n * c->nh * sizeof *c->gain);
-    if (!c->real || !c->spec || !c->gain) return collector_free(c), ct_fail(CT_ENOMEM, "focus: out of memory");
-    c->fwd = fftw_plan_dft_r2c_2d((int)n, (int)n, c->real, c->spec, FFTW_ESTIMATE);
-    c->inv = fftw_plan_dft_c2r_2d((int)n, (int)n, c->spec, c->real, FFTW_ESTIMATE);
-    if (!c->fwd || !c->inv) return collector_free(c), ct_fail(CT_EFFTW, "focus: FFTW could not plan %zu x %zu", n, n);
-    memset(c->real, 0, n * n * sizeof *c->real);
-    long reach = (long)ceil(radius + 0.5), ln = (long)n;
-    double total = 0;
-    for (long j = -reach; j <= reach; j++)
-        for (long i = -reach; i <= reach; i++) {
-            double w = pixel_in_disk(i, j, radius);
-            c->real[(size_t)(((j % ln) + ln) % ln) * n + (size_t)(((i % ln) + ln) % ln)] += w;
-            total += w;
-        }
-    fftw_execute(c->fwd);
-    for (size_t b = 0; b < n * c->nh; b++) c->gain[b] = c->spec[b][0] / (total * (double)(n * n));
-    return CT_OK;
-}
-
-/* slice (n x n) averaged over the collector, in place. */
-static void collect(struct collector *c, double *slice)
-{
-    memcpy(c->real, slice, c->n * c->n * sizeof *slice);
-    fftw_execute(c->fwd);
-    for (size_t b = 0; b < c->n * c->nh; b++) c->spec[b][0] *= c->gain[b], c->spec[b][1] *= c->gain[b];
-    fftw_execute(c->inv);
-    memcpy(slice, c->real, c->n * c->n * sizeof *slice);
-}
-
-/* One slice's sums into depth d's. */
-struct sums {
-    double *s1, *sq, *over15, *over2;
-};
-
-static void add_slice(const double *v, size_t per, size_t d, struct sums *t, ct_focus *f, int first)
-{
-    double s1 = 0, sq = 0, mx = first ? -INFINITY : f->max[d];
-    for (size_t i = 0; i < per; i++) s1 += v[i], sq += v[i] * v[i], mx = v[i] > mx ? v[i] : mx;
-    double mean = s1 / (double)per, a = 0, b = 0;
-    for (size_t i = 0; i < per; i++) a += v[i] > 1.5 * mean, b += v[i] > 2 * mean;
-    t->s1[d] += s1, t->sq[d] += sq, t->over15[d] += a, t->over2[d] += b, f->max[d] = mx;
-}
-
-static ct_status focus_alloc(ct_focus *f, size_t count, struct sums *t)
-{
-    double **arrays[] = {&f->depth, &f->mean, &f->max, &f->scintillation, &f->cv, &f->above_1_5, &f->above_2,
-                         &t->s1, &t->sq, &t->over15, &t->over2};
-    int ok = 1;
-    for (size_t i = 0; i < sizeof arrays / sizeof *arrays; i++) ok &= (*arrays[i] = calloc(count + 1, sizeof(double))) != NULL;
-    return ok ? CT_OK : ct_fail(CT_ENOMEM, "focus: out of memory");
-}
-
-static void sums_free(struct sums *t) { free(t->s1), free(t->sq), free(t->over15), free(t->over2); }
-
-ct_status ct_focus_read_aperture(const char *path, double aperture, ct_focus *f)
-{
-    memset(f, 0, sizeof *f);
-    if (!ct_path_has_extension(path, ".npy"))
-        CT_FAIL(CT_EINVAL, "%s: focusing curves are read from a .npy table or slice (accepted: .npy; a build "
-                "writes one beside its other outputs with -o NAME.npy)", path);
-    if (!(aperture >= 0) || !isfinite(aperture)) CT_FAIL(CT_EINVAL, "aperture %g m: accepted > 0 (0: none)", aperture);
-    char *side = ct_path_with_suffix(path, ".json"), *text = side ? slurp(side) : NULL;
-    free(side);
-    FILE *fp = fopen(path, "rb");
-    if (!fp) {
-        free(text);
-        CT_FAIL(CT_ENOENT, "%s: cannot open: %s", path, strerror(errno));
-    }
-    ct_npy_header h;
-    struct sums t = {0};
-    struct collector col = {0};
-    double *slice = NULL;
-    ct_status st = ct_npy_read_header(path, fp, &h);
-    int animated = st == CT_OK && h.ndim == 4 && h.dims[2] == h.dims[3];  /* [frame][depth][y][x] */
-    if (st == CT_OK && (h.ndim < 2 || (h.ndim > 3 && !animated) || h.fortran))
-        st = ct_fail(CT_EFORMAT, "%s: focusing curves need a mono C-order table [depth][y][x], animation "
-                     "[frame][depth][y][x] or section [depth][x]", path);
-    int first = animated ? 1 : 0;  /* the depth axis */
-    size_t count = st == CT_OK ? h.dims[first] : 0, per = 1, frames = animated ? h.dims[0] : 1;
-    for (int i = first + 1; st == CT_OK && i < h.ndim; i++) per *= h.dims[i];
-    if (st == CT_OK && aperture > 0) {
-        double dx = sidecar_dx(text);
-        if (h.ndim - first != 3)
-            st = ct_fail(CT_EINVAL, "%s: an aperture is for tables, not a vertical slice (its lines have no width)", path);
-        else if (!(dx > 0))
-            st = ct_fail(CT_EINVAL, "%s: an aperture needs the table's sidecar (its dx)", path);
-        else if (aperture < dx)
-            st = ct_fail(CT_EINVAL, "aperture %g m is smaller than a pixel (dx %g m): accepted >= dx", aperture, dx);
-        else
-            st = collector_make(&col, h.dims[first + 1], aperture / 2 / dx);
-    }
-    f->count = count, f->frames = frames, f->aperture = aperture;
-    if (st == CT_OK) st = focus_alloc(f, count, &t);
-    if (st == CT_OK && !(slice = malloc(per * sizeof *slice))) st = ct_fail(CT_ENOMEM, "%s: out of memory", path);
-    int swap = st == CT_OK ? ct_npy_needs_swap(&h) : 0;
-    unsigned char b[8];
-    for (size_t k = 0; k < frames * count && st == CT_OK; k++) {
-        for (size_t i = 0; i < per && st == CT_OK; i++) {
-            if (fread(b, 1, (size_t)h.width, fp) != (size_t)h.width) st = ct_fail(CT_EFORMAT, "%s: truncated", path);
-            else slice[i] = ct_npy_decode(b, h.width, swap);
-        }
-        if (st != CT_OK) break;
-        if (col.n) collect(&col, slice);
-        add_slice(slice, per, k % count, &t, f, k < count);
-    }
-    for (size_t d = 0; d < count && st == CT_OK; d++) {
-        double values = (double)per * (double)frames, mean = t.s1[d] / values;
-        f->mean[d] = mean;
-        f->scintillation[d] = mean != 0 ? (t.sq[d] / values) / (mean * mean) - 1 : 0;
-        f->cv[d] = sqrt(fmax(0, f->scintillation[d]));
-        f->above_1_5[d] = t.over15[d] / values, f->above_2[d] = t.over2[d] / values;
-        f->depth[d] = (double)d;
-    }
-    free(slice);
-    sums_free(&t);
-    collector_free(&col);
-    fclose(fp);
-    if (st == CT_OK) {
-        f->depths_known = count > 0 && sidecar_depths(text, f->depth, count) == count;
-        find_focus(f);
-    } else {
-        ct_focus_free(f);
-    }
-    free(text);
-    return st;
-}
-
-ct_status ct_focus_read(const char *path, ct_focus *f) { return ct_focus_read_aperture(path, 0, f); }
-

@@ -116,10 +116,17 @@ int ct_vdb_create(ct_vdb **out, size_t nx, size_t ny, size_t nz, double dx, doub
     return module->create(out, nx, ny, nz, dx, dz, z0, color, tolerance, z_up, threads, err, errlen);
 }
 
-int ct_vdb_add_slice(ct_vdb *v, size_t k, const float *slice, const float *rgb, char *err, size_t errlen)
+int ct_vdb_add_band(ct_vdb *v, const char *name, char *err, size_t errlen)
 {
     NEED_MODULE(err, errlen);
-    return module->add_slice(v, k, slice, rgb, err, errlen);
+    return module->add_band(v, name, err, errlen);
+}
+
+int ct_vdb_add_slice(ct_vdb *v, size_t k, const float *slice, const float *rgb, const float *bands, char *err,
+                     size_t errlen)
+{
+    NEED_MODULE(err, errlen);
+    return module->add_slice(v, k, slice, rgb, bands, err, errlen);
 }
 
 int ct_vdb_meta_double(ct_vdb *v, const char *name, double value, char *err, size_t errlen)

@@ -36,11 +36,18 @@
 // (measured: 60% of a 512^2 x 64 .vdb build was in that copy).
 constexpr size_t kLeafDepth = 8;
 
-struct ct_vdb {
+// A float grid and its planes [z][y][x] not yet in the tree.
+struct Layer {
     openvdb::FloatGrid::Ptr grid;
+    std::vector<float> pending;
+};
+
+struct ct_vdb {
+    openvdb::FloatGrid::Ptr grid;   // the density: layers[0].grid
     openvdb::Vec3SGrid::Ptr color;  // or null
+    std::vector<Layer> layers;      // the density, then the bands
     size_t nx = 0, ny = 0, nz = 0;
-    std::vector<float> pending, pending_rgb;  // planes [z][y][x] (rgb: [z][y][x][3]) not yet in the tree
+    std::vector<float> pending_rgb;  // rgb planes [z][y][x][3] not yet in the tree
     size_t pending_first = 0, pending_count = 0;
     float tolerance = 0;  // voxels within it of the background stay inactive
     bool z_up = false;    // index k holds depth nz - 1 - k (a z-up world without a reflection)
@@ -92,6 +99,7 @@ static int shim_create(ct_vdb **out, size_t nx, size_t ny, size_t nz, double dx,
         v->grid->setTransform(xform);
         v->grid->setName("density");
         v->grid->setGridClass(openvdb::GRID_FOG_VOLUME);
+        v->layers.push_back(Layer{v->grid, {}});
         if (color) {
             v->color = openvdb::Vec3SGrid::create(openvdb::Vec3s(0.0f));
             v->color->setTransform(xform->copy());
@@ -111,8 +119,9 @@ static void flush_pending(ct_vdb *v)
     if (v->z_up) {  // depths first .. last are indices nz - 1 - last .. nz - 1 - first, planes reversed
         size_t plane = v->nx * v->ny;
         for (size_t a = 0, b = v->pending_count - 1; a < b; a++, b--) {
-            std::swap_ranges(v->pending.begin() + a * plane, v->pending.begin() + (a + 1) * plane,
-                             v->pending.begin() + b * plane);
+            for (auto &layer : v->layers)
+                std::swap_ranges(layer.pending.begin() + a * plane, layer.pending.begin() + (a + 1) * plane,
+                                 layer.pending.begin() + b * plane);
             if (v->color)
                 std::swap_ranges(v->pending_rgb.begin() + 3 * a * plane, v->pending_rgb.begin() + 3 * (a + 1) * plane,
                                  v->pending_rgb.begin() + 3 * b * plane);
@@ -122,8 +131,10 @@ static void flush_pending(ct_vdb *v)
     }
     openvdb::CoordBBox box(openvdb::Coord(0, 0, (int)first), openvdb::Coord((int)v->nx - 1, (int)v->ny - 1, (int)last));
     // LayoutXYZ: x varies fastest, then y, then z, as the planes are stored
-    openvdb::tools::Dense<const float, openvdb::tools::LayoutXYZ> dense(box, v->pending.data());
-    v->arena->execute([&] { openvdb::tools::copyFromDense(dense, *v->grid, v->tolerance); });
+    for (auto &layer : v->layers) {
+        openvdb::tools::Dense<const float, openvdb::tools::LayoutXYZ> dense(box, layer.pending.data());
+        v->arena->execute([&] { openvdb::tools::copyFromDense(dense, *layer.grid, v->tolerance); });
+    }
     if (v->color) {  // three floats per voxel are one Vec3s
         openvdb::tools::Dense<const openvdb::Vec3s, openvdb::tools::LayoutXYZ> cd(
             box, reinterpret_cast<const openvdb::Vec3s *>(v->pending_rgb.data()));
@@ -132,16 +143,35 @@ static void flush_pending(ct_vdb *v)
     v->pending_count = 0;
 }
 
-static int shim_add_slice(ct_vdb *v, size_t k, const float *slice, const float *rgb, char *err,
+static int shim_add_band(ct_vdb *v, const char *name, char *err, size_t errlen)
+{
+    return guarded(err, errlen, [&] {
+        for (const auto &layer : v->layers)
+            if (layer.grid->getName() == name || !std::strcmp(name, "Cd")) throw std::runtime_error(std::string("a second grid named ") + name);
+        if (v->pending_count || !v->grid->tree().empty()) throw std::runtime_error("a band added after a slice");
+        auto band = openvdb::FloatGrid::create(0.0f);
+        band->setTransform(v->grid->transform().copy());
+        band->setName(name);
+        band->setGridClass(openvdb::GRID_FOG_VOLUME);
+        v->layers.push_back(Layer{band, {}});
+    });
+}
+
+static int shim_add_slice(ct_vdb *v, size_t k, const float *slice, const float *rgb, const float *bands, char *err,
                                 size_t errlen)
 {
     return guarded(err, errlen, [&] {
-        size_t plane = v->nx * v->ny;
+        size_t plane = v->nx * v->ny, band_count = v->layers.size() - 1;
         if (v->pending_count && k != v->pending_first + v->pending_count) flush_pending(v);  // out of order: no gap
         if (!v->pending_count) v->pending_first = k;
         size_t z = v->pending_count++;
-        if (v->pending.size() < kLeafDepth * plane) v->pending.resize(kLeafDepth * plane);
-        std::copy(slice, slice + plane, v->pending.begin() + z * plane);
+        for (auto &layer : v->layers)
+            if (layer.pending.size() < kLeafDepth * plane) layer.pending.resize(kLeafDepth * plane);
+        std::copy(slice, slice + plane, v->layers[0].pending.begin() + z * plane);
+        for (size_t b = 0; bands && b < band_count; b++) {  // [y][x][band] to a plane a band
+            float *to = v->layers[b + 1].pending.data() + z * plane;
+            for (size_t i = 0; i < plane; i++) to[i] = bands[i * band_count + b];
+        }
         if (v->color && rgb) {
             if (v->pending_rgb.size() < kLeafDepth * plane * 3) v->pending_rgb.resize(kLeafDepth * plane * 3);
             std::copy(rgb, rgb + 3 * plane, v->pending_rgb.begin() + z * plane * 3);
@@ -154,7 +184,7 @@ static int shim_add_slice(ct_vdb *v, size_t k, const float *slice, const float *
 // Metadata goes on every grid of the file, so each says what it is.
 template <class M, class T> void meta(ct_vdb *v, const char *name, T value)
 {
-    v->grid->insertMeta(name, M(value));
+    for (auto &layer : v->layers) layer.grid->insertMeta(name, M(value));
     if (v->color) v->color->insertMeta(name, M(value));
 }
 
@@ -180,8 +210,8 @@ static int shim_meta_string(ct_vdb *v, const char *name, const char *value, char
 // compresses every leaf once more only to learn its size (measured: a
 // 512^2 x 64 .vdb build 7% faster without). Readers treat that metadata
 // as optional (io::File, pyopenvdb, vdb_print and Blender read the result).
-// The grids' names are unique here ("density", "Cd"), so none is renamed
-// as Archive would.
+// The grids' names are unique here ("density", "Cd", the bands': add_band
+// checks), so none is renamed as Archive would.
 class Writer : public openvdb::io::Archive
 {
 public:
@@ -275,7 +305,8 @@ static int shim_write(ct_vdb *v, const char *path, char *err, size_t errlen)
             os.open(path, std::ios::out | std::ios::binary | std::ios::trunc);
             Writer writer;
             writer.setCompression(openvdb::io::COMPRESS_BLOSC | openvdb::io::COMPRESS_ACTIVE_MASK);
-            openvdb::GridCPtrVec grids{v->grid};
+            openvdb::GridCPtrVec grids;
+            for (const auto &layer : v->layers) grids.push_back(layer.grid);
             if (v->color) grids.push_back(v->color);
             v->arena->execute([&] { writer.write(os, grids); });  // its leaves compressed in the arena
             os.close();
@@ -332,6 +363,7 @@ static void shim_destroy(ct_vdb *v)
         if (v->arena)
             v->arena->execute([&] {
                 v->grid.reset();
+                v->layers.clear();
                 v->color.reset();
             });
     } catch (...) {
@@ -340,6 +372,6 @@ static void shim_destroy(ct_vdb *v)
 }
 
 extern "C" const struct ct_vdb_module ct_vdb_module_v1 = {
-    CT_VDB_MODULE_ABI, shim_create, shim_add_slice, shim_meta_double, shim_meta_int, shim_meta_string,
+    CT_VDB_MODULE_ABI, shim_create, shim_add_band, shim_add_slice, shim_meta_double, shim_meta_int, shim_meta_string,
     shim_write, shim_read_info, shim_destroy,
 };

@@ -9,7 +9,8 @@
  * A ct_vdb is one FloatGrid "density" (fog volume, background 0) being
  * filled slice by slice: index (i, j, k) = (x, y, depth index); for a
  * colour table also a Vec3SGrid "Cd" (Houdini's name for colour; Blender
- * reads any grid by name through an Attribute node) of the same layout.
+ * reads any grid by name through an Attribute node) of the same layout,
+ * and for a table of wavelengths one FloatGrid a channel, named by it.
  */
 #ifndef CT_VDB_SHIM_H
 #define CT_VDB_SHIM_H
@@ -31,9 +32,15 @@ typedef struct ct_vdb ct_vdb;
 int ct_vdb_create(ct_vdb **out, size_t nx, size_t ny, size_t nz, double dx, double dz, double z0, int color,
                   double tolerance, int z_up, int threads,
                   char *err, size_t errlen);
-/* Copies slice k (nx*ny floats, [y][x]) into the density tree, and (with
- * color) rgb (nx*ny*3 floats, [y][x][channel]) into the colour tree. */
-int ct_vdb_add_slice(ct_vdb *v, size_t k, const float *slice, const float *rgb, char *err, size_t errlen);
+/* Adds a FloatGrid of that name (unique, not "density" or "Cd") beside
+ * the density, before the first slice: the grids added are the bands that
+ * ct_vdb_add_slice fills, in the order added. */
+int ct_vdb_add_band(ct_vdb *v, const char *name, char *err, size_t errlen);
+/* Copies slice k (nx*ny floats, [y][x]) into the density tree, (with
+ * color) rgb (nx*ny*3 floats, [y][x][channel]) into the colour tree, and
+ * (with bands) bands (nx*ny*B floats, [y][x][band]) into the bands'. */
+int ct_vdb_add_slice(ct_vdb *v, size_t k, const float *slice, const float *rgb, const float *bands, char *err,
+                     size_t errlen);
 int ct_vdb_meta_double(ct_vdb *v, const char *name, double value, char *err, size_t errlen);
 int ct_vdb_meta_int(ct_vdb *v, const char *name, long value, char *err, size_t errlen);
 int ct_vdb_meta_string(ct_vdb *v, const char *name, const char *value, char *err, size_t errlen);
@@ -56,11 +63,12 @@ void ct_vdb_preload(void);
 
 /* The module's one exported symbol, "ct_vdb_module_v1": the functions above
  * (but ct_vdb_available) in this order. abi must equal CT_VDB_MODULE_ABI. */
-#define CT_VDB_MODULE_ABI 4
+#define CT_VDB_MODULE_ABI 5
 struct ct_vdb_module {
     int abi;
     int (*create)(ct_vdb **, size_t, size_t, size_t, double, double, double, int, double, int, int, char *, size_t);
-    int (*add_slice)(ct_vdb *, size_t, const float *, const float *, char *, size_t);
+    int (*add_band)(ct_vdb *, const char *, char *, size_t);
+    int (*add_slice)(ct_vdb *, size_t, const float *, const float *, const float *, char *, size_t);
     int (*meta_double)(ct_vdb *, const char *, double, char *, size_t);
     int (*meta_int)(ct_vdb *, const char *, long, char *, size_t);
     int (*meta_string)(ct_vdb *, const char *, const char *, char *, size_t);
