@@ -8,6 +8,8 @@
 #   plan.csv   caustab plan's predicted time vs the build's wall time
 #   error.csv  speed against error of every method, sun overhead and at 50 degrees
 #   methods.csv whole builds of every method (default beam + sun), mono and rgb
+#   water.csv  --water coastal --sky clear against none, per slice, by depth
+#              and N (512, 1024, 4096: bench_water.sh)
 #   outputs.csv, startup.csv, e2e.csv  whole processes: each output against
 #              .npy, start-up, slice against build, threads (bench_e2e.py)
 # QUICK=1 runs a reduced sweep.
@@ -87,6 +89,9 @@ print('%.3g' % (np.abs(s - t) / t.max(axis=1, keepdims=True)).max())")
   echo "default beam: table build (whole process),512,256,$bb_ms,1,0"
   echo "default beam: caustab slice (whole process; error: max over the depths' peaks),512,256,$bs_ms,$(ratio "$bb_ms" "$bs_ms"),$eb"
 } | tee out/bench/line.csv
+
+echo "bench: the water's and the sky's cost a slice (scripts/bench_water.sh) -> out/bench/water.csv"
+bash scripts/bench_water.sh out/bench/water.csv
 
 echo "bench: whole processes end to end -> out/bench/outputs.csv, startup.csv, e2e.csv"
 /usr/bin/python3 scripts/bench_e2e.py ./build/caustab out/bench $([ "${QUICK:-0}" = 1 ] && echo "3 --quick" || echo 5)

@@ -303,6 +303,10 @@ import json, sys
 w = json.load(open(sys.argv[1]))['water']
 assert w['scattering'] == 0.5 and w['absorption'] == 0.114 - 0.0565, w" "$T/wc.json" &&
   pass "--water NAME is the base wherever it stands; the override wins" || fail "--water NAME is the base" "$(cat "$T/wc.json")"
+expect 2 '--stats .*s.txt: accepted a .json path' "--stats takes a .json path" -- --stats "$T/out/s.txt"
+expect 2 'would both write NAME.json' "a .npy's sidecar and statistics of the same name" -- -o "$T/out/x.npy" --stats "$T/out/x.json"
+expect 2 '--aperture shapes .json outputs' "--aperture without statistics to shape" -- --aperture 0.05 -o "$O"
+expect 2 'aperture 0.001 m is smaller than a pixel' "a statistics aperture below a pixel" -- --aperture 0.001 --stats "$T/out/s.json"
 expect 2 '--chlorophyll: 30: accepted 0.02 .. 25 mg/m\^3' "a chlorophyll past Case 1's fit" -- --chlorophyll 30 -o "$O"
 expect 2 '--water and --chlorophyll: give one' "--water and --chlorophyll together" -- --chlorophyll 1 --water clear -o "$O"
 "$CT" build --quiet --size 32 --depths 0.5,1 --chlorophyll 1 --water-absorption 0.01 -o "$T/chl.npy" &&

@@ -44,6 +44,7 @@ static void png_bits(ct_table_info *i) { i->options.png_bits = 8; }
 static void png_srgb(ct_table_info *i) { i->options.png_srgb = 1; }
 static void vdb_tolerance(ct_table_info *i) { i->options.vdb_tolerance = 1e-3; }
 static void vdb_up(ct_table_info *i) { i->options.vdb_up = CT_VDB_Z_UP; }
+static void stats_aperture(ct_table_info *i) { i->options.stats_aperture = 0.01; }
 static void sun_elevation(ct_table_info *i) { i->sun.elevation_deg = 60; }
 static void sun_azimuth(ct_table_info *i) { i->sun.azimuth_deg = 30; }
 static void sun_radius(ct_table_info *i) { i->sun.radius_deg = 0.2665; }
@@ -59,6 +60,7 @@ static const struct change changes[] = {
     {"exr_half", exr_half}, {"exr_multipart", exr_multipart}, {"exr_compression", exr_compression},
     {"df3_bits", df3_bits}, {"png_exposure", png_exposure}, {"png_percentile", png_percentile},
     {"png_bits", png_bits}, {"png_srgb", png_srgb}, {"vdb_tolerance", vdb_tolerance}, {"vdb_up", vdb_up},
+    {"stats_aperture", stats_aperture},
     {"sun elevation", sun_elevation}, {"sun azimuth", sun_azimuth}, {"sun radius", sun_radius}, {"ior", ior},
     {"fresnel", fresnel}, {"irradiance", irradiance}, {"propagator", propagator}, {"wavelength", wavelength},
     {"water", water}, {"sky", sky},

@@ -17,7 +17,12 @@
  *     to 3; applied to a bump it matches the photons' histogram laid over
  *     the bump;
  *   - what the stage promises: a non-negative slice stays non-negative,
- *     the mean is kept to rounding.
+ *     the mean is kept to rounding;
+ *   - one product whatever the order: the disk, the water and the sky
+ *     added in either order filter a slice alike (1e-12: each gain's
+ *     multiplying form); a float stage (the default, its own vectorized
+ *     exponential) equals a double one to float's rounding, 2e-6 of the
+ *     slice's peak, with turbid water to 10 m (lambda 18 forward events).
  */
 #include "filter/filter.h"
 #include "screen/light.h"
@@ -332,8 +337,87 @@ static void test_wide(void)
     ct_filters_destroy(st);
 }
 
+/* A stage of the disk (0.2665 degrees), the water (b) and a sky (f0 0.2),
+ * in that order or the other, in a precision. */
+static ct_filters *stage_of(ct_precision precision, int reversed, size_t n, double tile, double b)
+{
+    ct_filters *st = NULL;
+    ct_sun sun = {.elevation_deg = 50, .azimuth_deg = 30, .radius_deg = 0.2665};
+    ct_refraction light;
+    ct_water w = {.scattering = b};
+    ct_refraction_init(&light, &sun, 1.333, 0);
+    if (ct_filters_create(n, precision, CT_FFT_ESTIMATE, &st) != CT_OK) return NULL;
+    ct_status ok = CT_OK;
+    for (int k = 0; k < 3 && ok == CT_OK; k++) {
+        int which = reversed ? 2 - k : k;
+        ok = which == 0 ? ct_filters_add_sun_disk(st, tile, &light, sun.radius_deg)
+           : which == 1 ? ct_filters_add_water(st, tile, &light, &w)
+                        : ct_filters_add_sky(st, 0.2, 0.1, 0.12);
+    }
+    if (ok != CT_OK) ct_filters_destroy(st), st = NULL;
+    return st;
+}
+
+/* slice (n x n, [y][x] doubles, or floats for float) through st at z. */
+static void filter_through(ct_filters *st, ct_precision precision, size_t n, double z, const double *in, double *out)
+{
+    ct_filters_scratch *s = NULL;
+    float *f = malloc(n * n * sizeof *f);
+    memcpy(out, in, n * n * sizeof *out);
+    if (!f || ct_filters_scratch_create(st, &s) != CT_OK) {
+        free(f);
+        return;
+    }
+    if (precision == CT_DOUBLE) {
+        ct_filters_apply(st, s, z, out);
+    } else {
+        for (size_t k = 0; k < n * n; k++) f[k] = (float)in[k];
+        ct_filters_apply(st, s, z, f);
+        for (size_t k = 0; k < n * n; k++) out[k] = f[k];
+    }
+    free(f);
+    ct_filters_scratch_destroy(s);
+}
+
+static void test_orders_and_precisions(void)
+{
+    const size_t n = 256;
+    const double tile = 0.5, b = 1.824, depths[] = {0.5, 3, 10};
+    double *in = malloc(n * n * sizeof *in), *a = malloc(n * n * sizeof *a), *c = malloc(n * n * sizeof *c);
+    ct_filters *st[3] = {stage_of(CT_DOUBLE, 0, n, tile, b), stage_of(CT_DOUBLE, 1, n, tile, b),
+                         stage_of(CT_FLOAT, 0, n, tile, b)};
+    if (!in || !a || !c || !st[0] || !st[1] || !st[2]) {
+        CHECK(0, "stages of the disk, the water and the sky", "%s", ct_last_error());
+        return;
+    }
+    uint64_t r = 7;
+    for (size_t k = 0; k < n * n; k++) {  /* sparse bright spots on a floor: a caustic's texture */
+        r = r * 6364136223846793005ull + 1442695040888963407ull;
+        in[k] = (r >> 60) == 0 ? 20.0 * (double)(r >> 40 & 0xff) / 255 : 0.2;
+    }
+    double order = 0, precision = 0;
+    for (size_t d = 0; d < sizeof depths / sizeof *depths; d++) {
+        double peak = 0;
+        filter_through(st[0], CT_DOUBLE, n, depths[d], in, a);
+        filter_through(st[1], CT_DOUBLE, n, depths[d], in, c);
+        for (size_t k = 0; k < n * n; k++) order = fmax(order, fabs(a[k] - c[k])), peak = fmax(peak, a[k]);
+        filter_through(st[2], CT_FLOAT, n, depths[d], in, c);
+        double worst = 0;
+        for (size_t k = 0; k < n * n; k++) worst = fmax(worst, fabs(a[k] - c[k]));
+        precision = fmax(precision, worst / peak);
+    }
+    printf("# disk, water, sky against sky, water, disk: %.3g; float against double: %.3g of the peak\n", order,
+           precision);
+    CHECK(order < 1e-12, "the filters in either order filter alike (each gain's multiplying form)", "%.3g", order);
+    CHECK(precision < 2e-6, "a float stage equals a double one to float's rounding (turbid water to 10 m)", "%.3g",
+          precision);
+    for (int k = 0; k < 3; k++) ct_filters_destroy(st[k]);
+    free(in), free(a), free(c);
+}
+
 int main(void)
 {
+    test_orders_and_precisions();
     test_phase_function();
     test_photons();
     test_bump();

@@ -18,7 +18,12 @@ against photons in test_scattering.c):
   animation the time statistics at each sample (pooled), the shares above
   1.5 and 2 x the sample's own time mean and the flashes per second
   (upward crossings of 1.5 x it around the loop) are NumPy's too; a table
-  of channels gives one of each a channel, each that channel's;
+  of channels gives one of each a channel, each that channel's; a build's
+  --stats FILE.json (the slices' statistics as they are made, no table
+  kept) says what caustab focus --json says of the table written beside
+  it, with and without --aperture, mono and colour, still and animated
+  (the time moments; the time shares, which need each sample's time mean
+  first, null);
 - shallow, overhead, no scattering: CV = that of the first-order field
   1 - (n-1)/n ((z + h) lap h + |grad h|^2) (the pixel's box applied)
   within 2% where z (n-1)/n rms(lap h) <= 0.1 (beam 4 x 4; the default's
@@ -193,6 +198,32 @@ def focus_time_checks(t):
           "each that channel's (NumPy)", worst)
 
 
+def stats_checks(t):
+    worst, nulls, keys = 0.0, True, 0
+    cases = (("still", "--depths", "0.25,0.5,1"), ("colour", "--depths", "0.25,1", "--channels", "rgb"),
+             ("animation", "--depths", "0.25,1", "--loop", "2", "--frames", "6"))
+    for aperture in ([], ["--aperture", "0.02"]):
+        for name, *args in cases:
+            table, stats = os.path.join(t, "st_%s.npy" % name), os.path.join(t, "st_%s_stats.json" % name)
+            subprocess.run([CT, "build", "--quiet", "--size", "64", "--tile", "0.5", *args, *aperture, "-o", table,
+                            "--stats", stats], check=True)
+            got = json.load(open(stats))
+            want = json.loads(subprocess.run([CT, "focus", table, "--json", *aperture], capture_output=True,
+                                             text=True).stdout)
+            for rg, rw in zip(got["rows"], want["rows"]):
+                for k, v in rw.items():
+                    g = rg.get(k)
+                    if k in ("time_above_1_5", "time_above_2", "flashes_per_s"):
+                        nulls = nulls and g is None
+                        continue
+                    for a, b in zip(np.atleast_1d(g), np.atleast_1d(v)):
+                        worst, keys = max(worst, abs(a - b) / max(abs(b), 1e-12)), keys + 1
+            nulls = nulls and got["frames"] == want["frames"] and got["channels"] == want["channels"] and \
+                got.get("cyclic") == want.get("cyclic") and got["aperture_m"] == want["aperture_m"]
+    check(worst < 1e-8 and nulls and keys > 100, "build --stats FILE.json = caustab focus --json of the table "
+          "(still, colour, animation; with and without --aperture)", (worst, nulls, keys))
+
+
 def focus_checks(t):
     """caustab focus: the statistics per depth against NumPy's of the same
     table, and through a collector against NumPy's disk average (pixels
@@ -230,6 +261,7 @@ def focus_checks(t):
     check(worst < 0.01 and got["aperture_m"] == aperture,
           "focus --aperture: the CV of the disk-averaged table, NumPy's within 1%", worst)
     focus_time_checks(t)
+    stats_checks(t)
     small = subprocess.run([CT, "focus", out, "--aperture", "0.001"], capture_output=True, text=True)
     check(small.returncode == 2 and "smaller than a pixel" in small.stderr, "an aperture below a pixel is refused",
           small.stderr)

@@ -229,11 +229,21 @@ static int opt_output(struct cli *c, const struct option *o, const char *arg)
     for (size_t i = 0; i < c->output_count; i++) {
         if (strcmp(c->outputs[i], arg) == 0) return cli_usage_error("%s %s: given twice", o->name, arg);
         if (ct_writer_conflict(c->outputs[i], arg))
-            return cli_usage_error("-o %s and -o %s would both write the POV-Ray include (NAME.inc): "
-                               "give them different names", c->outputs[i], arg);
+            return cli_usage_error("-o %s and -o %s would both write %s: give them different names", c->outputs[i],
+                                   arg, ct_path_has_extension(arg, ".json") || ct_path_has_extension(c->outputs[i], ".json")
+                                            ? "NAME.json (the .npy's sidecar, the statistics)"
+                                            : "the POV-Ray include (NAME.inc)");
     }
     c->outputs[c->output_count++] = arg;
     return 0;
+}
+
+/* --stats FILE.json: the statistics output (-o FILE.json is the same). */
+static int opt_stats(struct cli *c, const struct option *o, const char *arg)
+{
+    if (!ct_path_has_extension(arg, ".json"))
+        return cli_usage_error("%s %s: accepted a .json path (the statistics caustab focus gives as JSON)", o->name, arg);
+    return opt_output(c, o, arg);
 }
 
 static int opt_surface_out(struct cli *c, const struct option *o, const char *arg)
@@ -539,7 +549,8 @@ static const struct option options[] = {
     OPT("--y", OPT_CUSTOM, 0, "Y", "the line along x at y = Y meters (wraps with the tile)", .custom = opt_line, .commands = FOR_SLICE, .refusal = "it is for caustab slice: build makes whole tables"),
     OPT("--x", OPT_CUSTOM, 0, "X", "the line along y at x = X meters (wraps with the tile)", .custom = opt_line, .commands = FOR_SLICE, .refusal = "it is for caustab slice: build makes whole tables"),
     OPT("--max-memory", OPT_CUSTOM, 0, "BYTES", "refuse builds predicted above this (K/M/G/T; default 80% of RAM)", .custom = opt_memory, .field = CT_FIELD_MAX_MEMORY),
-    OPT("--aperture", OPT_POSITIVE, AT(aperture), "D", "focus: average over a disk collector of diameter D meters first (a radiometer's; at least a pixel; tables, not slices)", .max = 1e4, .commands = FOR_FOCUS, .refusal = "it is for caustab focus"),
+    OPT("--aperture", OPT_POSITIVE, AT(aperture), "D", "focus, --stats: average over a disk collector of diameter D meters first (a radiometer's; at least a pixel; tables, not slices)", .max = 1e4, .commands = FOR_FOCUS | FOR_BUILD | FOR_PLAN, .format = ".json", .refusal = "it is for caustab focus and build --stats"),
+    OPT("--stats", OPT_CUSTOM, 0, "FILE.json", "the table's statistics by depth (what caustab focus gives as JSON: CV, S^2, shares above 1.5 and 2 x the mean; an animation's time moments) computed as the slices are made, without keeping the table (-o FILE.json is the same)", .custom = opt_stats, .commands = FOR_BUILD | FOR_PLAN, .refusal = "caustab focus reads a slice's statistics"),
     OPT("--json", OPT_FLAG, AT(json), NULL, "print one JSON object (focus: first_focus_m, brightest_m and the rows)", .commands = FOR_PLAN | FOR_FOCUS, .refusal = "it is for caustab plan and focus"),
     OPT("--ranks", OPT_INT, AT(ranks), "R", "the run of build/caustab-mpi on R ranks (per-rank memory, time)", .lo = 1, .hi = 1 << 20, .commands = FOR_PLAN, .refusal = "it is for caustab plan (build/caustab-mpi takes its ranks from mpirun -n)"),
     OPT("--quiet", OPT_FLAG, AT(quiet), NULL, "no progress line or summary", .commands = FOR_TABLES | FOR_TONEMAP),
@@ -870,6 +881,7 @@ static int finish_job(struct cli *c, int slice, int plan)
     }
     c->job.outputs = c->outputs;
     c->job.output_count = c->output_count;
+    c->job.options.stats_aperture = c->aperture;
     return 0;
 }
 

@@ -505,82 +505,6 @@ static int cmd_info(int argc, char **argv)
     return rc;
 }
 
-/* A per-depth statistic of depth d: a number, or an array a channel. */
-static void json_stat(const ct_focus *f, const char *key, const double *v, size_t d)
-{
-    printf(", \"%s\": %s", key, f->channels > 1 ? "[" : "");
-    for (size_t c = 0; c < f->channels; c++) {
-        double x = v[d * f->channels + c];
-        printf(isfinite(x) ? "%s%.9g" : "%snull", c ? ", " : "", x);
-    }
-    printf("%s", f->channels > 1 ? "]" : "");
-}
-
-/* The statistics focus reports, in the CSV's column order. */
-struct focus_column {
-    const char *key;
-    size_t offset;  /* of the array in ct_focus */
-    int timed;      /* animations only */
-};
-#define FOCUS_AT(field) offsetof(ct_focus, field)
-static const struct focus_column focus_columns[] = {
-    {"mean", FOCUS_AT(mean), 0}, {"max", FOCUS_AT(max), 0}, {"scintillation", FOCUS_AT(scintillation), 0},
-    {"cv", FOCUS_AT(cv), 0}, {"above_1_5", FOCUS_AT(above_1_5), 0}, {"above_2", FOCUS_AT(above_2), 0},
-    {"time_scintillation", FOCUS_AT(time_scintillation), 1}, {"time_cv", FOCUS_AT(time_cv), 1},
-    {"time_above_1_5", FOCUS_AT(time_above_1_5), 1}, {"time_above_2", FOCUS_AT(time_above_2), 1},
-    {"flashes_per_s", FOCUS_AT(flashes), 1},
-};
-#undef FOCUS_AT
-#define FOCUS_COLUMNS (sizeof focus_columns / sizeof *focus_columns)
-
-static const double *focus_array(const ct_focus *f, const struct focus_column *col)
-{
-    return *(double *const *)((const char *)f + col->offset);
-}
-
-static int focus_shows(const ct_focus *f, const struct focus_column *col) { return !col->timed || f->frames > 1; }
-
-static void focus_json(const char *path, const ct_focus *f)
-{
-    printf("{\"file\": \"");
-    for (const char *p = path; *p; p++) printf(*p == '"' || *p == '\\' ? "\\%c" : "%c", *p);
-    printf("\", \"frames\": %zu, \"channels\": %zu, \"depths_known\": %s", f->frames, f->channels,
-           f->depths_known ? "true" : "false");
-    if (isfinite(f->first_focus))
-        printf(", \"first_focus_m\": %.9g, \"first_focus_scintillation\": %.9g", f->first_focus, f->first_focus_s2);
-    else
-        printf(", \"first_focus_m\": null, \"first_focus_scintillation\": null");
-    if (f->frames > 1)
-        printf(f->frame_interval > 0 ? ", \"frame_interval_s\": %.17g, \"cyclic\": %s" : ", \"frame_interval_s\": null",
-               f->frame_interval, f->cyclic ? "true" : "false");
-    printf(", \"brightest_m\": %.9g, \"rows\": [", f->brightest);
-    for (size_t d = 0; d < f->count; d++) {
-        printf("%s{\"depth_m\": %.9g", d ? ", " : "", f->depth[d]);
-        for (size_t k = 0; k < FOCUS_COLUMNS; k++)
-            if (focus_shows(f, &focus_columns[k])) json_stat(f, focus_columns[k].key, focus_array(f, &focus_columns[k]), d);
-        printf("}");
-    }
-    printf("], \"aperture_m\": %.9g}\n", f->aperture);
-}
-
-/* One row a depth and channel; the channel last (its index), where there
- * are several. */
-static void focus_csv(const ct_focus *f)
-{
-    printf("%s", f->depths_known ? "depth_m" : "depth_index");
-    for (size_t k = 0; k < FOCUS_COLUMNS; k++)
-        if (focus_shows(f, &focus_columns[k])) printf(",%s", focus_columns[k].key);
-    printf(f->channels > 1 ? ",channel\n" : "\n");
-    for (size_t d = 0; d < f->count; d++)
-        for (size_t c = 0; c < f->channels; c++) {
-            printf("%.9g", f->depth[d]);
-            for (size_t k = 0; k < FOCUS_COLUMNS; k++)
-                if (focus_shows(f, &focus_columns[k])) printf(",%.9g", focus_array(f, &focus_columns[k])[d * f->channels + c]);
-            if (f->channels > 1) printf(",%zu", c);
-            printf("\n");
-        }
-}
-
 /* Why S^2 has no interior maximum over the table's depths: it rises to
  * the last, falls from the first (the focus lies above it), or neither. */
 static const char *why_no_focus(const ct_focus *f)
@@ -606,9 +530,9 @@ static int cmd_focus(int argc, char **argv)
     ct_status st = ct_focus_read_aperture(path, aperture, &f);
     if (st != CT_OK) return fprintf(stderr, "caustab: %s\n", cli_library_error()), cli_exit_code(st);
     if (json) {
-        focus_json(path, &f);
+        st = ct_focus_write_json(&f, path, stdout);
     } else {
-        focus_csv(&f);
+        st = ct_focus_write_csv(&f, stdout);
         const char *unit = f.depths_known ? " m" : " (depth index: no sidecar)";
         if (isfinite(f.first_focus))
             fprintf(stderr, "caustab: first focus at %.4g%s (S^2 %.3g); brightest at %.4g%s", f.first_focus, unit,
@@ -619,6 +543,7 @@ static int cmd_focus(int argc, char **argv)
         fprintf(stderr, f.frames > 1 ? "; %zu frames pooled\n" : "\n", f.frames);
     }
     ct_focus_free(&f);
+    if (st != CT_OK) return fprintf(stderr, "caustab: %s\n", cli_library_error()), cli_exit_code(st);
     return 0;
 }
 

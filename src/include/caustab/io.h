@@ -7,6 +7,8 @@
 #ifndef CAUSTAB_IO_H
 #define CAUSTAB_IO_H
 
+#include <stdio.h>
+
 #include "optics.h"
 #include "surface.h"
 
@@ -66,6 +68,10 @@ typedef struct ct_output_options {
                               (read as 0: the error is at most this);
                               0 = every nonzero voxel active */
     ct_vdb_axis vdb_up;    /* VDB: which way +z points (below) */
+    double stats_aperture; /* statistics (.json): the disk collector's
+                              diameter [m] the slices are averaged over
+                              first (ct_focus_read_aperture); 0 = none, else
+                              at least the output's dx */
 } ct_output_options;
 
 /* Checks the values of options that take one of a few: the booleans 0 or
@@ -242,6 +248,13 @@ CT_API ct_status ct_focus_read(const char *path, ct_focus *focus);
  * CT_EINVAL below). Each pixel of the collector weighs by the part of it
  * inside the disk (8 x 8 points a pixel). */
 CT_API ct_status ct_focus_read_aperture(const char *path, double aperture, ct_focus *focus);
+/* The statistics as JSON (one object; file names the table: what caustab
+ * focus --json prints, and a build's --stats file) and as CSV (a header,
+ * then a row a depth and channel, the channel's index last where there are
+ * several) to out. A statistic not computed is null (JSON) or nan (CSV).
+ * CT_EIO if out reports a write error. */
+CT_API ct_status ct_focus_write_json(const ct_focus *focus, const char *file, FILE *out);
+CT_API ct_status ct_focus_write_csv(const ct_focus *focus, FILE *out);
 CT_API void ct_focus_free(ct_focus *focus);
 
 /* ----------------------------------------------------------------- tonemap */

@@ -8,7 +8,10 @@
  * struct ct_filter and an adder, ct_filters_add_NAME(); the stage
  * (stage.c) owns the one real transform pair every filter shares and, per
  * slice, multiplies the slice's spectrum once by the product of the gains
- * of the filters that are not the identity at its depth. A filter whose
+ * of the filters that are not the identity at its depth (each gain made
+ * into the one buffer: the first writes it, the others multiply); a
+ * filter that is a constant (the sky's 1 - f) only scales, and where no
+ * kernel acts the slice is scaled and offset without a transform. A filter whose
  * kernel is compact (a few rows) also gives any single row of its result
  * directly in real space, so a section need not make the whole slice.
  *
@@ -45,8 +48,16 @@ struct ct_filter {
     /* Its gain at depth z (not the identity there), in the slices'
      * precision, into gain: the transfer function on the r2c half spectrum
      * ([l][m], N x (N/2+1) real: every kernel here is centrally
-     * symmetric), times the 1/N^2 of the transform pair. */
-    void (*gain)(const void *self, void *scratch, const struct ct_filter_transform *t, double z, void *gain);
+     * symmetric), times the 1/N^2 of the transform pair; with multiply,
+     * gain holds another filter's already (its 1/N^2 too) and is
+     * multiplied by this one's transfer function (without a second 1/N^2).
+     * The stage passes the transform's buffers free to use. NULL for a
+     * filter with a scale. */
+    void (*gain)(const void *self, void *scratch, const struct ct_filter_transform *t, double z, int multiply,
+                 void *gain);
+    /* Or a constant gain at depth z: the slice times it (the sky's 1 - f),
+     * applied without a transform where no gain filter acts. */
+    double (*scale)(const void *self, double z);
     /* Rows above and below a row of its result that the row reads at
      * depth z (transposed: columns either side); NULL for a kernel that is
      * not compact. */

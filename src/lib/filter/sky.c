@@ -48,21 +48,7 @@ static double share(const sky *s, double z) { return ct_sky_share_at(s->f0, s->k
 
 static int sky_identity(const void *self, double z) { return share(self, z) == 0; }
 
-#define SKY_GAIN(REAL)                                                                  \
-    do {                                                                                \
-        REAL *g = gain, keep = (REAL)((1 - f) / (double)nn);                           \
-        for (size_t b = 0; b < count; b++) g[b] = keep;                                 \
-    } while (0)
-
-static void sky_gain(const void *self, void *scratch, const struct ct_filter_transform *t, double z, void *gain)
-{
-    (void)scratch, (void)t;
-    const sky *s = self;
-    size_t nn = s->n * s->n, count = s->n * s->nh;
-    double f = share(s, z);
-    if (s->precision == CT_DOUBLE) SKY_GAIN(double);
-    else SKY_GAIN(float);
-}
+static double sky_scale(const void *self, double z) { return 1 - share(self, z); }
 
 static double sky_offset(const void *self, double z) { return share(self, z); }
 
@@ -101,7 +87,7 @@ static const struct ct_filter sky_filter = {
     .scratch_create = sky_scratch_create,
     .scratch_destroy = sky_scratch_destroy,
     .identity = sky_identity,
-    .gain = sky_gain,
+    .scale = sky_scale,
     .reach = sky_reach,
     .row = sky_row,
     .offset = sky_offset,

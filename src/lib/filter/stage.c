@@ -35,7 +35,7 @@ struct ct_filters {
  * the gains, one filter's gain while the product is formed. */
 struct ct_filters_scratch {
     const ct_filters *owner;
-    void *real, *spec, *gain, *factor;
+    void *real, *spec, *gain;
     void *own[MAX_FILTERS];
 };
 
@@ -118,9 +118,7 @@ ct_status ct_filters_scratch_create(const ct_filters *st, ct_filters_scratch **o
     s->real = ct_alloc_big(st->n * st->n * e);
     s->spec = ct_alloc_big(2 * half);
     s->gain = ct_alloc_big(half);
-    s->factor = st->count > 1 ? ct_alloc_big(half) : NULL;
-    ct_status status = s->real && s->spec && s->gain && (st->count < 2 || s->factor)
-                           ? CT_OK : ct_fail(CT_ENOMEM, "filters: out of memory");
+    ct_status status = s->real && s->spec && s->gain ? CT_OK : ct_fail(CT_ENOMEM, "filters: out of memory");
     for (size_t f = 0; status == CT_OK && f < st->count; f++)
         status = st->filter[f]->scratch_create(st->self[f], &s->own[f]);
     if (status != CT_OK) {
@@ -135,19 +133,20 @@ void ct_filters_scratch_destroy(ct_filters_scratch *s)
     if (!s) return;
     for (size_t f = 0; f < s->owner->count; f++)
         if (s->own[f]) s->owner->filter[f]->scratch_destroy(s->own[f]);
-    ct_free_big(s->real), ct_free_big(s->spec), ct_free_big(s->gain), ct_free_big(s->factor);
+    ct_free_big(s->real), ct_free_big(s->spec), ct_free_big(s->gain);
     free(s);
 }
 
-/* gain *= factor N^2: the product of two gains that each carry the 1/N^2. */
-#define MULTIPLY_GAIN(REAL)                                                          \
-    do {                                                                             \
-        REAL *restrict g = s->gain;                                                  \
-        const REAL *restrict f = s->factor;                                          \
-        for (size_t b = 0; b < count; b++) g[b] = (REAL)((double)g[b] * (double)f[b] * nn); \
+/* Only constants act (the sky): the slice times the scale, plus the
+ * offset, in place, without a transform. */
+#define SCALE(REAL)                                                                 \
+    do {                                                                            \
+        REAL *restrict v = slice, a = (REAL)scale, b = (REAL)offset;                \
+        for (size_t i = 0; i < nn; i++) v[i] = v[i] * a + b;                        \
     } while (0)
 
-/* r2c, multiply by the gain, c2r, clamp at 0 (the file's comment). */
+/* r2c, multiply by the gain (and the scale), c2r, clamp at 0 (the file's
+ * comment). */
 #define FILTER(FFTW, REAL)                                                          \
     do {                                                                            \
         REAL *in = slice;                                                           \
@@ -156,7 +155,12 @@ void ct_filters_scratch_destroy(ct_filters_scratch *s)
         FFTW##execute_dft_r2c(st->fwd, in, s->spec);                                \
         REAL *restrict spec = s->spec;                                              \
         const REAL *restrict gain = s->gain;                                        \
-        for (size_t b = 0; b < count; b++) spec[2 * b] *= gain[b], spec[2 * b + 1] *= gain[b]; \
+        if (scale != 1) {                                                           \
+            REAL sc = (REAL)scale;                                                  \
+            for (size_t b = 0; b < count; b++) spec[2 * b] *= gain[b] * sc, spec[2 * b + 1] *= gain[b] * sc; \
+        } else {                                                                    \
+            for (size_t b = 0; b < count; b++) spec[2 * b] *= gain[b], spec[2 * b + 1] *= gain[b]; \
+        }                                                                           \
         spec[0] += (REAL)offset; /* the mean bin: c2r adds it to every value */     \
         FFTW##execute_dft_c2r(st->inv, s->spec, in);                                \
         for (size_t i = 0; i < nn; i++) in[i] = in[i] < 0 ? 0 : in[i];              \
@@ -165,18 +169,19 @@ void ct_filters_scratch_destroy(ct_filters_scratch *s)
 
 CT_HOT static void apply_cloned(const ct_filters *st, ct_filters_scratch *s, double z, void *slice)
 {
-    size_t n = st->n, nn = n * n, count = n * st->nh, acting = 0;
-    double offset = 0;
+    size_t n = st->n, nn = n * n, count = n * st->nh, gains = 0, constants = 0;
+    double offset = 0, scale = 1;
     struct ct_filter_transform t = {st->fwd, s->real, s->spec};
     for (size_t f = 0; f < st->count; f++) {
-        if (st->filter[f]->identity(st->self[f], z)) continue;
-        if (st->filter[f]->offset) offset += st->filter[f]->offset(st->self[f], z);
-        st->filter[f]->gain(st->self[f], s->own[f], &t, z, acting ? s->factor : s->gain);
-        if (acting++ == 0) continue;
-        if (st->precision == CT_DOUBLE) MULTIPLY_GAIN(double);
-        else MULTIPLY_GAIN(float);
+        const struct ct_filter *fl = st->filter[f];
+        if (fl->identity(st->self[f], z)) continue;
+        if (fl->offset) offset += fl->offset(st->self[f], z), constants++;
+        if (fl->scale) scale *= fl->scale(st->self[f], z), constants++;
+        else fl->gain(st->self[f], s->own[f], &t, z, gains++ > 0, s->gain);
     }
-    if (!acting) return;
+    if (!gains && constants && st->precision == CT_DOUBLE) SCALE(double);
+    else if (!gains && constants) SCALE(float);
+    if (!gains) return;
     if (st->precision == CT_DOUBLE) FILTER(fftw_, double);
     else FILTER(fftwf_, float);
 }
@@ -191,15 +196,16 @@ void ct_filters_apply(const ct_filters *st, ct_filters_scratch *s, double z, voi
 struct ct_filters_size ct_filters_model(double n, int sun_disk, int water, int sky)
 {
     /* the estimate holds double precision's buffers, the larger; the sky
-     * costs only the pair (a constant gain) */
+     * alone is a pass over the slice (a scale and an offset), with a
+     * kernel one more factor in the gain's multiplication */
     double half = n * (floor(n / 2) + 1) * 16;
     if (!sun_disk && !water && !sky) return (struct ct_filters_size){0};
     struct ct_filters_size m = {.scratch = 12 * (n * n) + half, .transforms = 1, .slice_cost = 1.5};
+    if (!sun_disk && !water) m.transforms = 0, m.slice_cost = 0.1;
     if (water) {
         /* its kernel (the far part on a grid 4 x coarser), its r2c and an
          * exponential a bin: ~1.2 ms a slice at N = 512 here, two bare
          * transforms (docs/BENCHMARKS.md) */
-        m.scratch += sun_disk || sky ? half : 0;   /* the second gain */
         m.scratch += 9 * n * 8 + n * 8;     /* the far table, a row's run */
         m.scratch += 2.5 * n * n;           /* the coarse grid and its rows spread: (N/4)^2 + N^2/4 doubles */
         m.transforms += 0.5;

@@ -167,8 +167,11 @@ static double fill_kernel(const sun_disk *d, sun_scratch *s, const struct ct_fil
         FFTW##execute_dft_r2c((void *)t->fwd, t->real, t->spec);                    \
         const REAL *restrict spec = t->spec;                                        \
         REAL *restrict gain = gain_out, g = (REAL)(1.0 / (total * (double)nn));     \
-        for (size_t b = 0; b < n * nh; b++) gain[b] = spec[2 * b] * g;              \
-        gain[0] = (REAL)(1.0 / (double)nn);                                         \
+        if (multiply)                                                               \
+            for (size_t b = 1; b < n * nh; b++) gain[b] *= spec[2 * b] * g * (REAL)nn; \
+        else                                                                        \
+            for (size_t b = 0; b < n * nh; b++) gain[b] = spec[2 * b] * g;          \
+        gain[0] = (REAL)(1.0 / (double)nn); /* every gain's mean is 1 */            \
     } while (0)
 
 /* A small kernel's transform by sums, row by row: with w(a, b) its
@@ -210,9 +213,12 @@ static double row_sums(const sun_disk *d, sun_scratch *s, const ellipse *e, long
                 double cb = 2 * d->cosine[k], sb = 2 * d->sine[k];                  \
                 for (size_t i = 0; i < nh; i++) g[i] += c[i] * cb - sn[i] * sb;     \
             }                                                                       \
-            for (size_t i = 0; i < nh; i++) gain[j * nh + i] = (REAL)(g[i] * scale); \
+            if (multiply)                                                           \
+                for (size_t i = 0; i < nh; i++) gain[j * nh + i] *= (REAL)(g[i] * scale * (double)nn); \
+            else                                                                    \
+                for (size_t i = 0; i < nh; i++) gain[j * nh + i] = (REAL)(g[i] * scale); \
         }                                                                           \
-        gain[0] = (REAL)(1.0 / (double)nn);                                         \
+        gain[0] = (REAL)(1.0 / (double)nn); /* every gain's mean is 1 */            \
     } while (0)
 
 /* At the surface, and while the disk's image lies inside its own pixel,
@@ -226,7 +232,7 @@ static int disk_is_identity(const sun_disk *d, double z, ellipse *e)
 
 /* The gain at a depth where the disk is not the identity. */
 CT_HOT static void disk_gain_cloned(const sun_disk *d, sun_scratch *s, const struct ct_filter_transform *t, double z,
-                                    void *gain_out)
+                                    int multiply, void *gain_out)
 {
     size_t n = d->n, nh = d->nh, nn = n * n;
     ellipse e;
@@ -298,9 +304,10 @@ static int disk_identity(const void *self, double z)
     return disk_is_identity(self, z, &e);
 }
 
-static void disk_gain(const void *self, void *scratch, const struct ct_filter_transform *t, double z, void *gain)
+static void disk_gain(const void *self, void *scratch, const struct ct_filter_transform *t, double z, int multiply,
+                      void *gain)
 {
-    disk_gain_cloned(self, scratch, t, z, gain);
+    disk_gain_cloned(self, scratch, t, z, multiply, gain);
 }
 
 static void disk_row(const void *self, void *scratch, double z, const void *slice, size_t y, int transposed,

@@ -335,7 +335,7 @@ typedef struct water_scratch {
         }                                                                                             \
     } while (0)
 
-static void spread_coarse(const water *w, water_scratch *s, void *real)
+CT_HOT static void spread_coarse(const water *w, water_scratch *s, void *real)
 {
     size_t n = w->n, m = n / COARSE;
     const double area = 1.0 / (COARSE * COARSE);
@@ -390,28 +390,86 @@ static void fill_kernel(const water *w, water_scratch *s, const struct ct_filter
     spread_coarse(w, s, real);
 }
 
-/* M = exp(lambda (K - 1)) over the r2c half spectrum, times 1 / N^2. K's
- * first bin is the mass laid: the rest of 1, beyond the box, is uniform
- * (it adds to the mean only), and should the far part's midpoint sums
- * exceed 1 the kernel is scaled to 1. */
-#define WATER_GAIN(REAL, EXP)                                                                       \
-    do {                                                                                            \
-        const REAL *restrict in = spec;                                                             \
-        REAL *restrict out = gain;                                                                  \
-        double laid = (double)in[0], norm = laid > 1 ? 1 / laid : 1, inv = 1.0 / (double)nn;         \
-        for (size_t b = 1; b < nb; b++) out[b] = (REAL)(EXP((REAL)(lambda * ((double)in[2 * b] * norm - 1))) * inv); \
-        out[0] = (REAL)inv;                                                                         \
-    } while (0)
-
-/* Float slices take expf (libm's, a call a bin: the time of it is most of
- * what the gain costs after the kernel). */
-static void gain_of_kernel(const void *spec, ct_precision precision, size_t nn, size_t nb, double lambda, void *gain)
+/* M = exp(lambda (K - 1)) over the r2c half spectrum, times 1 / N^2 (or,
+ * multiplying, into another gain). K's first bin is the mass laid: the
+ * rest of 1, beyond the box, is uniform (it adds to the mean only), and
+ * should the far part's midpoint sums exceed 1 the kernel is scaled to 1. */
+static void double_gain(const double *restrict in, size_t nn, size_t nb, double lambda, int multiply,
+                        double *restrict out)
 {
-    if (precision == CT_DOUBLE) WATER_GAIN(double, exp);
-    else WATER_GAIN(float, expf);
+    double laid = in[0], norm = laid > 1 ? 1 / laid : 1, inv = 1.0 / (double)nn;
+    if (multiply)
+        for (size_t b = 1; b < nb; b++) out[b] *= exp(lambda * (in[2 * b] * norm - 1));
+    else
+        for (size_t b = 1; b < nb; b++) out[b] = exp(lambda * (in[2 * b] * norm - 1)) * inv;
+    out[0] = inv;
 }
 
-static void water_gain(const void *self, void *scratch, const struct ct_filter_transform *t, double z,
+/* e^x for x <= 0, eight floats at a time (GCC's vector extensions: the
+ * loop over bins is SIMD whatever the compiler's vectorizer makes of a
+ * call): x = n ln 2 + r with n the nearest integer to x / ln 2 (by the
+ * 1.5 x 2^23 rounding trick) and |r| <= ln 2 / 2 (ln 2 in two parts, Cody
+ * and Waite), e^r by its Taylor polynomial to r^7 (the first term left
+ * out, r^8 / 8!, is below 5e-9 of it), times 2^n built in the exponent's
+ * bits. x is clamped to -87 (e^-87 = 1.6e-38, float's smallest normal
+ * magnitude is 1.2e-38): M there is 0 to float's precision anyway.
+ * Within 2 ulp of expf (tests/test_scattering.c). */
+typedef float v8f __attribute__((vector_size(32)));
+typedef int32_t v8i __attribute__((vector_size(32)));
+
+CT_INLINE void exp_nonpositive8(v8f *arg)
+{
+    const v8f lowest = {-87, -87, -87, -87, -87, -87, -87, -87};
+    v8i low = *arg < lowest;  /* all ones where below */
+    v8f x = (v8f)(((v8i)lowest & low) | ((v8i)*arg & ~low));
+    v8f round = x * 1.44269504088896341f + 12582912.0f;
+    v8f n = round - 12582912.0f;
+    v8f r = (x - n * 0.693145751953125f) - n * 1.42860682030941723e-6f;
+    v8f p = 1.0f / 5040 + r * (1.0f / 40320);
+    p = 1.0f / 720 + r * p;
+    p = 1.0f / 120 + r * p;
+    p = 1.0f / 24 + r * p;
+    p = 1.0f / 6 + r * p;
+    p = 0.5f + r * p;
+    p = 1.0f + r * p;
+    p = 1.0f + r * p;
+    v8i bits = (__builtin_convertvector(n, v8i) + 127) << 23;
+    *arg = p * (v8f)bits;
+}
+
+/* The float gain: K's real parts gathered eight at a time, M = e^(lambda
+ * (K - 1)) by exp_nonpositive8, the tail of fewer than eight by expf. */
+CT_HOT static void float_gain(const float *restrict in, size_t nn, size_t nb, double lambda, int multiply,
+                              float *restrict out)
+{
+    double laid = (double)in[0], norm = laid > 1 ? 1 / laid : 1;
+    float l = (float)lambda, k_scale = (float)norm, inv = (float)(1.0 / (double)nn);
+    size_t b = 1;
+    for (; b + 8 <= nb; b += 8) {
+        v8f k, m, prior;
+        for (int i = 0; i < 8; i++) k[i] = in[2 * (b + (size_t)i)];
+        m = l * (k * k_scale - 1.0f);
+        exp_nonpositive8(&m);
+        if (multiply) memcpy(&prior, out + b, sizeof prior), m *= prior;
+        else m *= inv;
+        memcpy(out + b, &m, sizeof m);
+    }
+    for (; b < nb; b++) {
+        float m = expf(l * (in[2 * b] * k_scale - 1.0f));
+        out[b] = multiply ? out[b] * m : m * inv;
+    }
+    out[0] = inv;
+}
+
+/* Double slices take libm's exp a bin. */
+static void gain_of_kernel(const void *spec, ct_precision precision, size_t nn, size_t nb, double lambda, int multiply,
+                           void *gain)
+{
+    if (precision == CT_DOUBLE) double_gain(spec, nn, nb, lambda, multiply, gain);
+    else float_gain(spec, nn, nb, lambda, multiply, gain);
+}
+
+static void water_gain(const void *self, void *scratch, const struct ct_filter_transform *t, double z, int multiply,
                        void *gain_out)
 {
     const water *w = self;
@@ -419,7 +477,7 @@ static void water_gain(const void *self, void *scratch, const struct ct_filter_t
     fill_kernel(w, scratch, t, z);
     if (w->precision == CT_DOUBLE) fftw_execute_dft_r2c((void *)t->fwd, t->real, t->spec);
     else fftwf_execute_dft_r2c((void *)t->fwd, t->real, t->spec);
-    gain_of_kernel(t->spec, w->precision, nn, nb, w->forward * z / w->cos_w, gain_out);
+    gain_of_kernel(t->spec, w->precision, nn, nb, w->forward * z / w->cos_w, multiply, gain_out);
 }
 
 static int water_identity(const void *self, double z)

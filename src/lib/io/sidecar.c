@@ -74,6 +74,7 @@ static const struct id_option id_options[] = {
     REAL_OPTION("options", png_percentile, .always = 1), INT_OPTION("options", exr_compression, .always = 1),
     REAL_OPTION("vdb", vdb_tolerance, .always = 0), INT_OPTION("vdb", vdb_up, .always = 0),
     INT_OPTION("png", png_bits, .always = 0, .also_default = 16), INT_OPTION("png", png_srgb, .always = 0),
+    REAL_OPTION("stats", stats_aperture, .always = 0),
 };
 #undef INT_OPTION
 #undef REAL_OPTION

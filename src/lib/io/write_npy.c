@@ -129,6 +129,7 @@ static void npy_size(const struct ct_size_in *z, struct ct_size_out *o)
 }
 
 const struct ct_format ct_format_npy = {
+    .writes_sidecar = 1,
     .extension = ".npy",
     .files_still = "NAME.npy + NAME.json",
     .files_animated = "NAME.npy + NAME.json",

@@ -25,6 +25,7 @@ static const struct ct_format *const formats[] = {
     &ct_format_df3,
     &ct_format_png,
     &ct_format_vdb,
+    &ct_format_stats,
 };
 #define FORMAT_COUNT (sizeof formats / sizeof formats[0])
 
@@ -113,7 +114,9 @@ int ct_writer_conflict(const char *a, const char *b)
     const struct ct_format *fa = ct_format_for(a), *fb = ct_format_for(b);
     if (!fa || !fb) return 0;
     if (strcmp(a, b) == 0) return 1;
-    return same_stem(a, b) && fa->writes_include && fb->writes_include;
+    /* NAME.inc of two formats; a .npy's NAME.json sidecar and a statistics NAME.json */
+    return same_stem(a, b) && ((fa->writes_include && fb->writes_include) || (fa->writes_sidecar && fb == &ct_format_stats) ||
+                               (fb->writes_sidecar && fa == &ct_format_stats));
 }
 
 void ct_writer_files(const char *path, int animated, size_t depth_count, int exr_multipart, char *buf, size_t size)

@@ -39,6 +39,7 @@ struct ct_format {
     const char *files_still, *files_animated;
     const char *files_still_one, *files_animated_one;
     int writes_include;      /* also writes NAME.inc (POV-Ray) */
+    int writes_sidecar;      /* also writes NAME.json (the .npy's sidecar) */
     /* An animation's frames are separate files, each complete once its
      * last depth is written: writer.c commits (and --resume keeps) them
      * frame by frame. Otherwise every frame is committed at finish. */
@@ -110,6 +111,7 @@ extern const struct ct_format ct_format_exr;
 extern const struct ct_format ct_format_df3;
 extern const struct ct_format ct_format_png;
 extern const struct ct_format ct_format_vdb;
+extern const struct ct_format ct_format_stats;
 
 /* Channels of a slice: 1 (mono) or the channels', interleaved
  * [y][x][channel]. */

@@ -9,12 +9,12 @@
 #define CT_UNSTABLE_API  /* caustab/unstable.h: ct_path_has_extension */
 #include "core/files.h"
 #include "read/npy.h"
+#include "io/stats.h"
 #include "core/base.h"
 #include "caustab/io.h"
 #include "caustab/unstable.h"
 
 #include <errno.h>
-#include <fftw3.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -45,73 +45,6 @@ static double sidecar_number(const char *text, const char *key)
 {
     const char *p = text ? strstr(text, key) : NULL;
     return p ? strtod(p + strlen(key), NULL) : 0;
-}
-
-/* ------------------------------------------------------------ the collector */
-
-/* A disk collector on an n x n periodic grid: its kernel's transform, and
- * the buffers one slice is collected in. */
-struct collector {
-    size_t n, nh;
-    double *real, *gain;
-    fftw_complex *spec;
-    fftw_plan fwd, inv;
-};
-
-static void collector_free(struct collector *c)
-{
-    if (c->fwd) fftw_destroy_plan(c->fwd);
-    if (c->inv) fftw_destroy_plan(c->inv);
-    fftw_free(c->real), fftw_free(c->spec), free(c->gain);
-    memset(c, 0, sizeof *c);
-}
-
-/* The part of pixel (i, j) (offset from the centre) inside a disk of
- * radius r [pixels], by 8 x 8 points. */
-static double pixel_in_disk(long i, long j, double r)
-{
-    int inside = 0;
-    for (int a = 0; a < 8; a++)
-        for (int b = 0; b < 8; b++) {
-            double x = (double)i + (a + 0.5) / 8 - 0.5, y = (double)j + (b + 0.5) / 8 - 0.5;
-            inside += x * x + y * y <= r * r;
-        }
-    return inside / 64.0;
-}
-
-static ct_status collector_make(struct collector *c, size_t n, double radius)
-{
-    memset(c, 0, sizeof *c);
-    c->n = n, c->nh = n / 2 + 1;
-    c->real = fftw_malloc(n * n * sizeof *c->real);
-    c->spec = fftw_malloc(n * c->nh * sizeof *c->spec);
-    c->gain = malloc(n * c->nh * sizeof *c->gain);
-    if (!c->real || !c->spec || !c->gain) return collector_free(c), ct_fail(CT_ENOMEM, "focus: out of memory");
-    c->fwd = fftw_plan_dft_r2c_2d((int)n, (int)n, c->real, c->spec, FFTW_ESTIMATE);
-    c->inv = fftw_plan_dft_c2r_2d((int)n, (int)n, c->spec, c->real, FFTW_ESTIMATE);
-    if (!c->fwd || !c->inv) return collector_free(c), ct_fail(CT_EFFTW, "focus: FFTW could not plan %zu x %zu", n, n);
-    memset(c->real, 0, n * n * sizeof *c->real);
-    long reach = (long)ceil(radius + 0.5), ln = (long)n;
-    double total = 0;
-    for (long j = -reach; j <= reach; j++)
-        for (long i = -reach; i <= reach; i++) {
-            double w = pixel_in_disk(i, j, radius);
-            c->real[(size_t)(((j % ln) + ln) % ln) * n + (size_t)(((i % ln) + ln) % ln)] += w;
-            total += w;
-        }
-    fftw_execute(c->fwd);
-    for (size_t b = 0; b < n * c->nh; b++) c->gain[b] = c->spec[b][0] / (total * (double)(n * n));
-    return CT_OK;
-}
-
-/* plane (n x n) averaged over the collector, in place. */
-static void collect(struct collector *c, double *plane)
-{
-    memcpy(c->real, plane, c->n * c->n * sizeof *plane);
-    fftw_execute(c->fwd);
-    for (size_t b = 0; b < c->n * c->nh; b++) c->spec[b][0] *= c->gain[b], c->spec[b][1] *= c->gain[b];
-    fftw_execute(c->inv);
-    memcpy(plane, c->real, c->n * c->n * sizeof *plane);
 }
 
 /* ------------------------------------------------------------ the table */
@@ -194,20 +127,6 @@ static ct_status work_alloc(struct depth_work *w, size_t per)
     return CT_OK;
 }
 
-/* The slice statistics of one plane, into the sums of its (depth, channel). */
-struct spatial {
-    double s1, sq, over15, over2, max;
-};
-
-static void add_spatial(const double *v, size_t per, struct spatial *s)
-{
-    double s1 = 0, sq = 0, mx = s->max;
-    for (size_t i = 0; i < per; i++) s1 += v[i], sq += v[i] * v[i], mx = v[i] > mx ? v[i] : mx;
-    double mean = s1 / (double)per, a = 0, b = 0;
-    for (size_t i = 0; i < per; i++) a += v[i] > 1.5 * mean, b += v[i] > 2 * mean;
-    s->s1 += s1, s->sq += sq, s->over15 += a, s->over2 += b, s->max = mx;
-}
-
 /* Over time at each sample: the second pass, each sample's series against
  * its own mean m (the sums of the first pass): the shares above, and the
  * upward crossings of 1.5 m (from frame f - 1 to f; around the loop, from
@@ -229,93 +148,39 @@ static void add_temporal(const struct depth_work *w, size_t per, size_t frames, 
     t->over15 += a, t->over2 += b, t->crossings += up;
 }
 
-static ct_status focus_alloc(ct_focus *f, int animated)
-{
-    size_t n = f->count * f->channels + 1;
-    double **arrays[] = {&f->mean, &f->max, &f->scintillation, &f->cv, &f->above_1_5, &f->above_2,
-                         &f->time_scintillation, &f->time_cv, &f->time_above_1_5, &f->time_above_2, &f->flashes};
-    size_t used = animated ? sizeof arrays / sizeof *arrays : 6;
-    int ok = (f->depth = calloc(f->count + 1, sizeof(double))) != NULL;
-    for (size_t i = 0; i < used; i++) ok &= (*arrays[i] = calloc(n, sizeof(double))) != NULL;
-    return ok ? CT_OK : ct_fail(CT_ENOMEM, "focus: out of memory");
-}
-
 /* Depth d, channel c: every frame's plane (collected), the slice
  * statistics pooled over the frames, and for an animation the time
  * series' statistics (two passes over the frames). */
-static ct_status focus_depth(struct table *t, struct collector *col, struct depth_work *w, size_t d, size_t c,
+static ct_status focus_depth(struct table *t, struct ct_collector *col, struct depth_work *w, size_t d, size_t c,
                              ct_focus *f)
 {
     size_t per = t->per, frames = t->frames, at = d * t->channels + c;
-    struct spatial s = {.max = -INFINITY};
+    struct ct_spatial s;
+    ct_spatial_init(&s);
     memset(w->sum, 0, per * sizeof *w->sum), memset(w->sq, 0, per * sizeof *w->sq);
     for (size_t k = 0; k < frames; k++) {
         CT_TRY(read_plane(t, k, d, c, w->plane));
-        if (col->n) collect(col, w->plane);
-        add_spatial(w->plane, per, &s);
+        ct_collector_apply(col, w->plane);
+        ct_spatial_add(&s, w->plane, per);
         for (size_t i = 0; i < per; i++) w->sum[i] += w->plane[i], w->sq[i] += w->plane[i] * w->plane[i];
     }
-    double values = (double)per * (double)frames, mean = s.s1 / values;
-    f->mean[at] = mean, f->max[at] = s.max;
-    f->scintillation[at] = mean != 0 ? (s.sq / values) / (mean * mean) - 1 : 0;
-    f->cv[at] = sqrt(fmax(0, f->scintillation[at]));
-    f->above_1_5[at] = s.over15 / values, f->above_2[at] = s.over2 / values;
+    ct_spatial_store(&s, f, at);
     if (frames < 2) return CT_OK;
-    double si = 0, lit = 0;
-    for (size_t i = 0; i < per; i++) {
-        double m = w->sum[i] / (double)frames, v = w->sq[i] / (double)frames - m * m;
-        if (m > 0) si += fmax(0, v) / (m * m), lit++;
-    }
+    double values = (double)per * (double)frames;
     struct temporal tt = {0};
     for (size_t k = 0; k < frames; k++) {
         CT_TRY(read_plane(t, k, d, c, w->plane));
-        if (col->n) collect(col, w->plane);
+        ct_collector_apply(col, w->plane);
         if (k == 0) memcpy(w->first, w->plane, per * sizeof *w->plane);
         add_temporal(w, per, frames, k, f->cyclic, &tt);
         memcpy(w->prev, w->plane, per * sizeof *w->plane);
     }
-    f->time_scintillation[at] = lit > 0 ? si / lit : 0;
+    f->time_scintillation[at] = ct_time_scintillation(w->sum, w->sq, per, frames);
     f->time_cv[at] = sqrt(f->time_scintillation[at]);
     f->time_above_1_5[at] = tt.over15 / values, f->time_above_2[at] = tt.over2 / values;
     double seconds = f->frame_interval * (double)(f->cyclic ? frames : frames - 1);
     f->flashes[at] = seconds > 0 ? tt.crossings / ((double)per * seconds) : NAN;
     return CT_OK;
-}
-
-void ct_focus_free(ct_focus *f)
-{
-    double *arrays[] = {f->depth, f->mean, f->max, f->scintillation, f->cv, f->above_1_5, f->above_2,
-                        f->time_scintillation, f->time_cv, f->time_above_1_5, f->time_above_2, f->flashes};
-    for (size_t i = 0; i < sizeof arrays / sizeof *arrays; i++) free(arrays[i]);
-    memset(f, 0, sizeof *f);
-}
-
-/* The vertex of the parabola through (x0, y0), (x1, y1), (x2, y2), x0 < x1 < x2;
- * x1 if the three are collinear. */
-static double vertex(double x0, double y0, double x1, double y1, double x2, double y2, double *top)
-{
-    double d0 = (y1 - y0) / (x1 - x0), d1 = (y2 - y1) / (x2 - x1), c = (d1 - d0) / (x2 - x0);
-    if (!(c < 0)) return *top = y1, x1;
-    double b = d0 - c * (x0 + x1), x = -b / (2 * c);  /* y = c x^2 + b x + a */
-    *top = y1 + (x - x1) * (b + c * (x + x1));
-    return x;
-}
-
-/* The first maximum of S^2 and the brightest depth (channel 0). */
-static void find_focus(ct_focus *f)
-{
-    size_t ch = f->channels;
-    f->first_focus = f->first_focus_s2 = NAN;
-    size_t bright = 0;
-    for (size_t d = 1; d < f->count; d++)
-        if (f->max[d * ch] > f->max[bright * ch]) bright = d;
-    f->brightest = f->count ? f->depth[bright] : NAN;
-    for (size_t d = 1; d + 1 < f->count; d++) {
-        const double *z = f->depth, *s = f->scintillation;
-        if (!(s[d * ch] > s[(d - 1) * ch] && s[d * ch] >= s[(d + 1) * ch])) continue;
-        f->first_focus = vertex(z[d - 1], s[(d - 1) * ch], z[d], s[d * ch], z[d + 1], s[(d + 1) * ch], &f->first_focus_s2);
-        return;
-    }
 }
 
 /* The frames' spacing and whether they span the loop, from the sidecar. */
@@ -347,13 +212,13 @@ static void table_close(struct table *t)
     free(t->raw);
 }
 
-static ct_status aperture_collector(const struct table *t, const char *side, double aperture, struct collector *col)
+static ct_status aperture_collector(const struct table *t, const char *side, double aperture, struct ct_collector *col)
 {
     double dx = sidecar_number(side, "\"dx\":");
     if (t->section) CT_FAIL(CT_EINVAL, "%s: an aperture is for tables, not a vertical slice (its lines have no width)", t->path);
     if (!(dx > 0)) CT_FAIL(CT_EINVAL, "%s: an aperture needs the table's sidecar (its dx)", t->path);
     if (aperture < dx) CT_FAIL(CT_EINVAL, "aperture %g m is smaller than a pixel (dx %g m): accepted >= dx", aperture, dx);
-    return collector_make(col, t->h.dims[t->frames > 1 ? 2 : 1], aperture / 2 / dx);
+    return ct_collector_make(col, t->h.dims[t->frames > 1 ? 2 : 1], aperture / 2 / dx);
 }
 
 ct_status ct_focus_read_aperture(const char *path, double aperture, ct_focus *f)
@@ -366,25 +231,25 @@ ct_status ct_focus_read_aperture(const char *path, double aperture, ct_focus *f)
     char *sidepath = ct_path_with_suffix(path, ".json"), *side = sidepath ? ct_file_slurp(sidepath) : NULL;
     free(sidepath);
     struct table t;
-    struct collector col = {0};
+    struct ct_collector col = {0};
     struct depth_work w = {0};
     ct_status st = table_open(&t, path, side);
     if (st == CT_OK && aperture > 0) st = aperture_collector(&t, side, aperture, &col);
     if (st == CT_OK) {
         f->count = t.count, f->channels = t.channels, f->frames = t.frames, f->aperture = aperture;
         frame_timing(side, t.frames, f);
-        st = focus_alloc(f, t.frames > 1);
+        st = ct_focus_alloc(f, t.frames > 1);
     }
     if (st == CT_OK) st = work_alloc(&w, t.per);
     for (size_t d = 0; st == CT_OK && d < t.count; d++)
         for (size_t c = 0; st == CT_OK && c < t.channels; c++) st = focus_depth(&t, &col, &w, d, c, f);
     work_free(&w);
-    collector_free(&col);
+    ct_collector_free(&col);
     table_close(&t);
     if (st == CT_OK) {
         for (size_t d = 0; d < f->count; d++) f->depth[d] = (double)d;
         f->depths_known = f->count > 0 && sidecar_list(side, "\"depths\"", f->depth, f->count) == f->count;
-        find_focus(f);
+        ct_focus_find(f);
     } else {
         ct_focus_free(f);
     }
