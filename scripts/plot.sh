@@ -35,12 +35,12 @@ cv_plot() {
       channels=$(echo "$names" | wc -l); c=0
       for name in $names; do
         awk -F, -v c="$c" 'NR > 1 && $NF == c' "$csv" >"$tmp/$i.$c.csv"
-        plots="$plots${plots:+, }\"$tmp/$i.$c.csv\" using 1:5 with linespoints lw 2 title \"$(basename "$npy") $name\""
+        plots="$plots${plots:+, }\"$tmp/$i.$c.csv\" using 1:5 with linespoints lw 2 title \"$(basename "$npy" .npy) $name\""
         c=$((c + 1))
       done
       [ "$c" -eq "$channels" ] || { echo "plot: $npy: its channels are not in its sidecar" >&2; exit 2; }
     else
-      plots="$plots${plots:+, }\"$csv\" using 1:5 skip 1 with linespoints lw 2 title \"$(basename "$npy")\""
+      plots="$plots${plots:+, }\"$csv\" using 1:5 skip 1 with linespoints lw 2 title \"$(basename "$npy" .npy)\""
     fi
   done
   gnuplot <<EOT
