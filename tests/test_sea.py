@@ -24,6 +24,14 @@ against photons in test_scattering.c):
   it, with and without --aperture, mono and colour, still and animated
   (the time moments; the time shares, which need each sample's time mean
   first, null);
+- a table with coastal water is the table without it filtered by M =
+  exp(lambda (K - 1)), K the transform of the one-event displacement law's
+  pixel masses, all made here: Fournier-Forand typed here, its slope
+  solved here for B = 0.0183, the mixture over the path G(rho) =
+  int_0^1 F(rho / v) dv, each pixel's mass from rings whose arcs are cut
+  exactly at the pixels' edges, the law wrapped around the tile: within
+  1e-4 of the mean in rms and 3e-4 at the worst sample (a caustic's peak
+  is 10-20 x the mean), at 0.5, 1 and 2 m (the law 0.8 to 3 tiles wide);
 - shallow, overhead, no scattering: CV = that of the first-order field
   1 - (n-1)/n ((z + h) lap h + |grad h|^2) (the pixel's box applied)
   within 2% where z (n-1)/n rms(lap h) <= 0.1 (beam 4 x 4; the default's
@@ -198,6 +206,91 @@ def focus_time_checks(t):
           "each that channel's (NumPy)", worst)
 
 
+def ff_density(mu, psi, n=1.10):
+    """Fournier-Forand's beta(psi) [1/sr] (Mobley, Sundman and Boss 2002)."""
+    nu = (3 - mu) / 2
+    d, d180 = 4 / (3 * (n - 1) ** 2) * np.sin(psi / 2) ** 2, 4 / (3 * (n - 1) ** 2)
+    dn, d180n = d ** nu, d180 ** nu
+    main = (nu * (1 - d) - (1 - dn) + (d * (1 - dn) - nu * (1 - d)) / np.sin(psi / 2) ** 2) / (
+        4 * np.pi * (1 - d) ** 2 * dn)
+    return main + (1 - d180n) / (16 * np.pi * (d180 - 1) * d180n) * (3 * np.cos(psi) ** 2 - 1)
+
+
+def mixture_cdf(backscatter):
+    """G(rho): the law of rho = v theta, v uniform on (0, 1) (where on the
+    path the event was), theta the forward-scattered angle, FF's slope
+    solved for the backscatter fraction by bisection on its integral."""
+    lt = np.linspace(np.log(1e-15), np.log(np.pi / 2), 300001)
+    th = np.exp(lt)
+
+    def cdf(mu):
+        f = ff_density(mu, th) * 2 * np.pi * np.sin(th) * th
+        return np.concatenate([[0], np.cumsum((f[1:] + f[:-1]) / 2 * np.diff(lt))])
+    lo, hi = 3.2, 4.0
+    for _ in range(50):
+        mid = (lo + hi) / 2
+        lo, hi = (mid, hi) if 1 - cdf(mid)[-1] < backscatter else (lo, mid)
+    c = cdf((lo + hi) / 2)
+    forward = c / c[-1]
+    v = (np.arange(20000) + 0.5) / 20000
+
+    def G(rho):
+        return np.array([np.interp(np.log(np.maximum(np.minimum(r / v, np.pi / 2), 1e-15)), lt, forward).mean()
+                         for r in np.atleast_1d(rho)])
+    return G
+
+
+def circle_in_pixels(r):
+    """The pixels a circle of radius r [pixels] about a pixel's centre
+    passes through and the share of its length in each: the arcs between
+    its crossings of the pixels' edges (x or y = k + 1/2)."""
+    ks = np.arange(-np.floor(r + 0.5) - 1, np.floor(r + 0.5) + 2) + 0.5
+    ks = ks[np.abs(ks) < r]
+    ang = np.sort(np.mod(np.concatenate([np.arccos(ks / r), -np.arccos(ks / r), np.arcsin(ks / r),
+                                         np.pi - np.arcsin(ks / r), [0.0]]), 2 * np.pi))
+    ang = np.concatenate([ang, [ang[0] + 2 * np.pi]])
+    mid = (ang[1:] + ang[:-1]) / 2
+    return (np.floor(r * np.cos(mid) + 0.5).astype(int), np.floor(r * np.sin(mid) + 0.5).astype(int),
+            np.diff(ang) / (2 * np.pi))
+
+
+def pixel_masses(G, n, pixel, z):
+    """The displacement law's mass in each pixel of the periodic n x n grid
+    (overhead: radial, r = rho z): rings, finer near the centre."""
+    out = np.zeros((n, n))
+    reach = np.pi / 2 * z / pixel
+    out[0, 0] = G(0.5 * pixel / z)[0]
+    near = 0.5 * 1.01 ** np.arange(0, 139)  # to 2 pixels, 1% wide
+    edges = np.unique(np.concatenate([near[near < reach], np.arange(near[-1], reach, 0.02), [reach]]))
+    g = G(edges * pixel / z)
+    for k in range(len(edges) - 1):
+        if g[k + 1] > g[k]:
+            x, y, share = circle_in_pixels((edges[k] + edges[k + 1]) / 2)
+            np.add.at(out, (y % n, x % n), (g[k + 1] - g[k]) * share)
+    return out
+
+
+def independent_water_check(t):
+    n, tile, b, backscatter = 128, 1.0, 0.219, 0.0183
+    G = mixture_cdf(backscatter)
+    worst_max, worst_rms = 0.0, 0.0
+    for z in (0.5, 1.0, 2.0):
+        common = ["--quiet", "--size", str(n), "--tile", str(tile), "--depths", str(z), "--sun", "0", "--sky", "none"]
+        subprocess.run([CT, "build", *common, "-o", os.path.join(t, "dry.npy")], check=True)
+        subprocess.run([CT, "build", *common, "--water", "coastal", "-o", os.path.join(t, "wet.npy")], check=True)
+        dry = np.load(os.path.join(t, "dry.npy"))[0].astype(float)
+        wet = np.load(os.path.join(t, "wet.npy"))[0].astype(float)
+        K = np.fft.fft2(pixel_masses(G, n, tile / n, z)).real
+        want = np.fft.ifft2(np.fft.fft2(dry) * np.exp(b * (1 - backscatter) * z * (K - 1))).real
+        err = (wet - want) / dry.mean()
+        print("# coastal water at %g m, overhead: the library's against M made here: worst %.2g, rms %.2g of the mean "
+              "(the water's own effect: worst %.2f)" % (z, np.abs(err).max(), np.sqrt((err ** 2).mean()),
+                                                        np.abs(wet - dry).max() / dry.mean()))
+        worst_max, worst_rms = max(worst_max, np.abs(err).max()), max(worst_rms, np.sqrt((err ** 2).mean()))
+    check(worst_rms < 1e-4 and worst_max < 3e-4, "a table with water = the table without it filtered by M made "
+          "independently here (1e-4 of the mean rms, 3e-4 worst; 0.5 .. 2 m)", (worst_max, worst_rms))
+
+
 def stats_checks(t):
     worst, nulls, keys = 0.0, True, 0
     cases = (("still", "--depths", "0.25,0.5,1"), ("colour", "--depths", "0.25,1", "--channels", "rgb"),
@@ -313,6 +406,7 @@ def main():
         check(side["water"] == {"scattering": 1.824, "absorption": 0.366 - 0.0565, "backscatter": 0.0183},
               "the sidecar records the water at 550 nm", side.get("water"))
         sky_checks(t)
+        independent_water_check(t)
         shallow_check(t)
         focus_checks(t)
         if needs("the water in a .vdb's metadata", "pyopenvdb"):

@@ -61,7 +61,11 @@
 #define TABLE_POINTS 4096   /* of I(rho), log-spaced */
 #define RHO_MIN 1e-12       /* below it G is 0 (the table's first point) */
 #define NEAR_PIXELS 6.0     /* the ring-laid centre's radius [pixels] */
-#define RING_STEP 0.1       /* rings' width and their points' spacing [pixels] */
+#define RING_STEP 0.1       /* rings' widest [pixels] */
+#define RING_GROWTH 0.03    /* a ring's width over its radius, below that:
+                               the law is steepest at the centre */
+#define HANDOVER 3.0        /* [pixels] inside NEAR_PIXELS over which the
+                               rings hand the law over to the density */
 #define FAR_STEP 0.25       /* the far density's table step [pixels] */
 #define HALF_PI (CT_PI / 2)
 
@@ -196,29 +200,76 @@ static long wrap(long i, long n) { return ((i % n) + n) % n; }
 
 #define ADD_AT(REAL, real, n, x, y, m) ((REAL *)(real))[(size_t)wrap(y, n) * (size_t)(n) + (size_t)wrap(x, n)] += (REAL)(m)
 
-/* The centre, by rings of rho out to rho0. */
+/* The rings' share of the law at r = rho x along [pixels]: 1 to
+ * NEAR_PIXELS - HANDOVER, then a smooth step down to 0 at NEAR_PIXELS,
+ * where the density (far_run) takes the rest: no edge between the two that
+ * a pixel straddles (a hard edge at 6 pixels left K 1e-3 off at the
+ * Nyquist against the law's own pixel masses). all: the whole law is
+ * within the rings (no density part). */
+CT_INLINE double ring_share(double r, int all)
+{
+    double u = fmin(1, fmax(0, (r - (NEAR_PIXELS - HANDOVER)) / HANDOVER));
+    return all ? 1 : 1 - u * u * (3 - 2 * u);
+}
+
+/* A ring's ellipse (its points mid x (along cos phi, across sin phi),
+ * turned to the sun's azimuth u, phi uniform: the displacement's direction
+ * in the path's frame) cut where it crosses the pixels' edges: the arcs
+ * between the crossings, each lying in one pixel, as that pixel's share
+ * of the ring's mass, dphi / 2 pi -- exact, where points along the ring
+ * gave each pixel a whole number of them (1e-3 of the mean off at a
+ * caustic's peaks). x(phi) = A cos phi + B sin phi crosses x = k + 1/2 at
+ * phi = atan2(B, A) +- acos((k + 1/2) / hypot(A, B)). Returns the arcs
+ * (at most RING_ARCS), their pixels and shares. */
+#define RING_ARCS (8 * ((long)NEAR_PIXELS + 2) + 8)
+
+static int by_angle(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+static size_t ring_arcs(double mid, const ellipse *l, double ux, double uy, long *px, long *py, double *share)
+{
+    double ax = mid * l->along * ux, bx = -mid * l->across * uy, ay = mid * l->along * uy, by = mid * l->across * ux;
+    double cuts[RING_ARCS + 1];
+    size_t count = 0;
+    const double axis[2][2] = {{ax, bx}, {ay, by}};
+    for (int d = 0; d < 2; d++) {
+        double r = hypot(axis[d][0], axis[d][1]), alpha = atan2(axis[d][1], axis[d][0]);
+        for (long k = (long)floor(-r - 0.5); k <= (long)ceil(r - 0.5) && count + 2 <= RING_ARCS; k++) {
+            double c = ((double)k + 0.5) / r;
+            if (!(c > -1 && c < 1)) continue;
+            double w = acos(c);
+            cuts[count++] = fmod(alpha + w + 2 * CT_TWO_PI, CT_TWO_PI);
+            cuts[count++] = fmod(alpha - w + 2 * CT_TWO_PI, CT_TWO_PI);
+        }
+    }
+    if (count == 0) cuts[count++] = 0;
+    qsort(cuts, count, sizeof *cuts, by_angle);
+    cuts[count] = cuts[0] + CT_TWO_PI;
+    for (size_t i = 0; i < count; i++) {
+        double phi = 0.5 * (cuts[i] + cuts[i + 1]), c = cos(phi), s = sin(phi);
+        px[i] = (long)floor(ax * c + bx * s + 0.5), py[i] = (long)floor(ay * c + by * s + 0.5);
+        share[i] = (cuts[i + 1] - cuts[i]) / CT_TWO_PI;
+    }
+    return count;
+}
+
+/* The centre, by rings of rho out to rho0, each its share of the law. */
 #define LAY_RINGS(REAL)                                                                              \
     do {                                                                                             \
-        double step = RING_STEP / l->along; /* rho a ring, along the longer axis */                \
-        long rings = (long)ceil(rho0 / step);                                                        \
-        double inner = 0, g_in = 0;                                                                  \
-        for (long k = 0; k < rings; k++) {                                                          \
-            double outer = fmin(rho0, (double)(k + 1) * step), g_out = lookup(w, w->g, outer, 0, 1);      \
-            double m = g_out - g_in;                                                                 \
-            if (k == 0) {                                                                            \
-                ADD_AT(REAL, real, n, 0, 0, m);                                                      \
-            } else {                                                                                 \
-                double mid = 0.5 * (inner + outer);                                                  \
-                long points = 2 * (long)ceil(CT_PI * mid * l->along / RING_STEP);                   \
-                double each = m / (double)points, dphi = CT_TWO_PI / (double)points;                 \
-                double cd = cos(dphi), sd = sin(dphi), cp = cos(dphi / 2), sp = sin(dphi / 2);       \
-                for (long j = 0; j < points; j++) { /* phi = (j + 1/2) dphi, by rotation */          \
-                    double pa = mid * l->along * cp, pc = mid * l->across * sp;                      \
-                    double x = pa * ux - pc * uy, y = pa * uy + pc * ux, c2 = cp * cd - sp * sd;      \
-                    ADD_AT(REAL, real, n, (long)floor(x + 0.5), (long)floor(y + 0.5), each);         \
-                    sp = sp * cd + cp * sd, cp = c2;                                                 \
-                }                                                                                    \
-            }                                                                                        \
+        int all = rho0 >= HALF_PI;                                                                   \
+        double inner = fmin(rho0, 0.5 / l->along), g_in = lookup(w, w->g, inner, 0, 1);            \
+        ADD_AT(REAL, real, n, 0, 0, g_in); /* within half a pixel: the centre's */                 \
+        while (inner < rho0) {                                                                       \
+            double px_in = inner * l->along, width = fmin(RING_STEP, RING_GROWTH * px_in) / l->along;   \
+            double outer = fmin(rho0, inner + width), g_out = lookup(w, w->g, outer, 0, 1);          \
+            double m = (g_out - g_in) * ring_share(0.5 * (inner + outer) * l->along, all);          \
+            long px[RING_ARCS], py[RING_ARCS];                                                       \
+            double share[RING_ARCS];                                                                 \
+            size_t arcs = ring_arcs(0.5 * (inner + outer), l, ux, uy, px, py, share);                \
+            for (size_t j = 0; j < arcs; j++) ADD_AT(REAL, real, n, px[j], py[j], m * share[j]);     \
             inner = outer, g_in = g_out;                                                             \
         }                                                                                            \
     } while (0)
@@ -240,34 +291,71 @@ enum far_part { FAR_ALL, FAR_NEAR, FAR_REST };
 
 struct far_law {
     const double *far;
+    const double *p0, *p1, *p2; /* the part's density and its first and second
+                              derivatives in rho, at far's steps (part_tables) */
     double scale;          /* table steps per unit rho */
     double along;          /* pixels per unit rho along the azimuth (the taper's unit) */
-    double inner2, edge2;  /* rho0^2 and (pi/2)^2: the far part lies between */
+    double inner2, edge2;  /* where the rings begin to hand over, and (pi/2),
+                              squared: the far part lies between */
     double jac;            /* a cell's mass per unit density in rho: 1 / (2 pi along across), x COARSE^2 */
     enum far_part part;
 };
 
-/* The masses of cells x0 .. x0 + count - 1 of a row into out, from the
- * quadratic form's row terms (r2 = a x^2 + cy x + ey): a loop without
- * branches, reductions or stores but to out (the kernel's sum is its
- * transform's first bin). */
-CT_HOT static void far_run(const struct far_law *f, double a, double cy, double ey, long x0, size_t count,
+/* The part's density at rho, in cells: the law's G' / rho (jac to a
+ * cell's mass) times the part's share of it there (the smooth step). */
+CT_INLINE double part_density(const struct far_law *f, double rho, double t0, double width)
+{
+    double at = rho * f->scale;
+    int k = (int)at;
+    double t = at - (double)k, d = (f->far[k] + t * (f->far[k + 1] - f->far[k])) * f->jac / rho;
+    d *= 1 - ring_share(rho * f->along, 0);  /* what the rings leave */
+    double u = fmin(1, fmax(0, (rho - t0) / width)), step = u * u * (3 - 2 * u);  /* 0 near, 1 past */
+    double near = f->part == FAR_NEAR, rest = f->part == FAR_REST, all = f->part == FAR_ALL;
+    return d * (all + near * (1 - step) + rest * step);
+}
+
+/* The masses of cells x0 .. x0 + count - 1 of row fy into out, from the
+ * ellipse's quadratic form r2 = a x^2 + 2 c x y + e y^2: each the
+ * density's mean over its cell to second order, P + (P_xx + P_yy) / 24
+ * (the midpoint alone is 2e-3 off a cell's mass at 6 pixels from the
+ * centre, where the density falls as rho^-1.6), the Laplacian from P's
+ * first and second derivatives in rho (differences over one table step)
+ * and rho's own: |grad rho|^2 P'' + (a + e - |grad rho|^2) / rho P'. A
+ * loop without branches, reductions or stores but to out (the kernel's
+ * sum is its transform's first bin). */
+CT_HOT static void far_run(const struct far_law *f, const ellipse *l, double fy, long x0, size_t count,
                            double *restrict out)
 {
-    const double *restrict far = f->far;
-    const double scale = f->scale, inner2 = f->inner2, edge2 = f->edge2, jac = f->jac, first = (double)x0;
+    const double *restrict p0 = f->p0, *restrict p1 = f->p1, *restrict p2 = f->p2;
+    const double inner2 = f->inner2, edge2 = f->edge2, first = (double)x0, scale = f->scale;
     const double low = inner2 > 0 ? inner2 : edge2 * 1e-30, high = edge2 * (1 - 1e-12);
-    const double t0 = TAPER_START / f->along, width = (TAPER_END - TAPER_START) / f->along;
-    const double near = f->part == FAR_NEAR, rest = f->part == FAR_REST, all = f->part == FAR_ALL;
+    const double a = l->a, c = l->c, e = l->e, cy = 2 * c * fy, ey = e * fy * fy;
     for (size_t i = 0; i < count; i++) {
         double fx = first + (double)i, r2 = (a * fx + cy) * fx + ey;
         double keep = (double)((r2 > inner2) & (r2 < edge2));
         double rho = sqrt(fmin(fmax(r2, low), high)), at = rho * scale;
         int k = (int)at;
-        double t = at - (double)k, m = (far[k] + t * (far[k + 1] - far[k])) * jac / rho;
-        double u = fmin(1, fmax(0, (rho - t0) / width)), step = u * u * (3 - 2 * u);  /* 0 near, 1 past */
-        out[i] = keep * m * (all + near * (1 - step) + rest * step);
+        double t = at - (double)k;
+        double d0 = p0[k] + t * (p0[k + 1] - p0[k]), d1 = p1[k] + t * (p1[k + 1] - p1[k]),
+               d2 = p2[k] + t * (p2[k + 1] - p2[k]);
+        double gx = (a * fx + c * fy) / rho, gy = (c * fx + e * fy) / rho, g2 = gx * gx + gy * gy;
+        out[i] = keep * fmax(0, d0 + (d2 * g2 + d1 * (a + e - g2) / rho) / 24);
     }
+}
+
+/* The part's density and its derivatives at the table's steps, for
+ * far_run (differences over one step; the first and last steps one-sided
+ * from their neighbours'). */
+static void part_tables(struct far_law *f, double *p0, double *p1, double *p2, size_t count)
+{
+    const double h = 1 / f->scale, t0 = TAPER_START / f->along, width = (TAPER_END - TAPER_START) / f->along;
+    for (size_t k = 0; k < count; k++) p0[k] = k ? part_density(f, (double)k * h, t0, width) : 0;
+    for (size_t k = 1; k + 1 < count; k++) {
+        p1[k] = (p0[k + 1] - p0[k - 1]) / (2 * h);
+        p2[k] = (p0[k + 1] - 2 * p0[k] + p0[k - 1]) / (h * h);
+    }
+    p1[0] = p1[1], p2[0] = p2[1], p1[count - 1] = p1[count - 2], p2[count - 1] = p2[count - 2];
+    f->p0 = p0, f->p1 = p1, f->p2 = p2;
 }
 
 /* Adds a run of masses to a row from column c on (no wrap within the
@@ -300,7 +388,7 @@ static void lay_far(long n, ct_precision precision, const ellipse *l, const stru
             size_t run = (size_t)(x1 - x + 1);
             if ((size_t)(n - c) < run) run = (size_t)(n - c);
             if ((size_t)mc + 1 < run) run = (size_t)mc + 1;
-            far_run(f, l->a, 2 * l->c * fy, l->e * fy * fy, x, run, vals);
+            far_run(f, l, fy, x, run, vals);
             if (precision == CT_DOUBLE) ADD_RUN(double);
             else ADD_RUN(float);
             x += (long)run;
@@ -315,6 +403,7 @@ static void lay_far(long n, ct_precision precision, const ellipse *l, const stru
 typedef struct water_scratch {
     double *far;
     size_t far_count;
+    double *tables;  /* the part's density and derivatives: 3 x far_count */
     double *vals;
     double *coarse, *spread;
 } water_scratch;
@@ -372,19 +461,24 @@ static void fill_kernel(const water *w, water_scratch *s, const struct ct_filter
     if (count > s->far_count) count = s->far_count;  /* rho beyond the table's end is outside the box */
     for (size_t k = 0; k < count; k++) s->far[k] = lookup(w, w->dg, (double)k * FAR_STEP / l->along, w->dg[0], 0);
     s->far[count - 1] = 0;
-    struct far_law f = {.far = s->far, .scale = l->along / FAR_STEP, .along = l->along, .inner2 = rho0 * rho0,
+    double handover = (NEAR_PIXELS - HANDOVER) / l->along;
+    struct far_law f = {.far = s->far, .scale = l->along / FAR_STEP, .along = l->along, .inner2 = handover * handover,
                         .edge2 = HALF_PI * HALF_PI, .jac = 1 / (2 * CT_PI * l->along * l->across), .part = FAR_ALL};
+    double *p0 = s->tables, *p1 = p0 + count, *p2 = p1 + count;
     if (!s->coarse || reach <= 2 * (long)TAPER_END) {
+        part_tables(&f, p0, p1, p2, count);
         lay_far(n, w->precision, l, &f, reach, s->vals, real);
         return;
     }
     f.part = FAR_NEAR;  /* the near part reaches TAPER_END along; across is shorter */
+    part_tables(&f, p0, p1, p2, count);
     lay_far(n, w->precision, l, &f, (long)TAPER_END + 1, s->vals, real);
     /* the rest on the coarse grid: the same law in cells of COARSE pixels */
     long m = n / COARSE;
     ellipse coarse = *l;
     coarse.a *= COARSE * COARSE, coarse.c *= COARSE * COARSE, coarse.e *= COARSE * COARSE;
     f.part = FAR_REST, f.jac *= COARSE * COARSE;
+    part_tables(&f, p0, p1, p2, count);
     memset(s->coarse, 0, (size_t)(m * m) * sizeof *s->coarse);
     lay_far(m, CT_DOUBLE, &coarse, &f, (reach + COARSE - 1) / COARSE, s->vals, s->coarse);
     spread_coarse(w, s, real);
@@ -489,7 +583,7 @@ static int water_identity(const void *self, double z)
 static void water_scratch_destroy(void *scratch)
 {
     water_scratch *s = scratch;
-    if (s) free(s->far), free(s->vals), free(s->coarse), free(s->spread);
+    if (s) free(s->far), free(s->tables), free(s->vals), free(s->coarse), free(s->spread);
     free(s);
 }
 
@@ -503,6 +597,7 @@ static ct_status water_scratch_create(const void *self, void **out)
      * by up to 1 / cos(theta_w) across */
     s->far_count = (size_t)(M_SQRT2 * (double)(w->n + COARSE) / (w->cos_w * FAR_STEP)) + 3;
     s->far = malloc(s->far_count * sizeof *s->far);
+    s->tables = malloc(3 * s->far_count * sizeof *s->tables);
     s->vals = malloc(w->n * sizeof *s->vals);
     int coarse = w->n % COARSE == 0 && w->n >= 8 * (size_t)TAPER_END;
     if (coarse) {
@@ -510,7 +605,7 @@ static ct_status water_scratch_create(const void *self, void **out)
         s->coarse = malloc(m * m * sizeof *s->coarse);
         s->spread = malloc(m * w->n * sizeof *s->spread);
     }
-    if (!s->far || !s->vals || (coarse && (!s->coarse || !s->spread))) {
+    if (!s->far || !s->tables || !s->vals || (coarse && (!s->coarse || !s->spread))) {
         water_scratch_destroy(s);
         CT_FAIL(CT_ENOMEM, "water: out of memory");
     }
