@@ -22,8 +22,8 @@ against photons in test_scattering.c):
   --stats FILE.json (the slices' statistics as they are made, no table
   kept) says what caustab focus --json says of the table written beside
   it, with and without --aperture, mono and colour, still and animated
-  (the time moments; the time shares, which need each sample's time mean
-  first, null);
+  (the time statistics and flashes too: the build's first pass takes each
+  sample's time mean);
 - a table with coastal water is the table without it filtered by M =
   exp(lambda (K - 1)), K the transform of the one-event displacement law's
   pixel masses, all made here: Fournier-Forand typed here, its slope
@@ -292,7 +292,7 @@ def independent_water_check(t):
 
 
 def stats_checks(t):
-    worst, nulls, keys = 0.0, True, 0
+    worst, same, keys = 0.0, True, 0
     cases = (("still", "--depths", "0.25,0.5,1"), ("colour", "--depths", "0.25,1", "--channels", "rgb"),
              ("animation", "--depths", "0.25,1", "--loop", "2", "--frames", "6"))
     for aperture in ([], ["--aperture", "0.02"]):
@@ -304,17 +304,15 @@ def stats_checks(t):
             want = json.loads(subprocess.run([CT, "focus", table, "--json", *aperture], capture_output=True,
                                              text=True).stdout)
             for rg, rw in zip(got["rows"], want["rows"]):
+                same = same and set(rg) == set(rw)
                 for k, v in rw.items():
-                    g = rg.get(k)
-                    if k in ("time_above_1_5", "time_above_2", "flashes_per_s"):
-                        nulls = nulls and g is None
-                        continue
-                    for a, b in zip(np.atleast_1d(g), np.atleast_1d(v)):
+                    for a, b in zip(np.atleast_1d(rg.get(k)), np.atleast_1d(v)):
                         worst, keys = max(worst, abs(a - b) / max(abs(b), 1e-12)), keys + 1
-            nulls = nulls and got["frames"] == want["frames"] and got["channels"] == want["channels"] and \
+            same = same and got["frames"] == want["frames"] and got["channels"] == want["channels"] and \
                 got.get("cyclic") == want.get("cyclic") and got["aperture_m"] == want["aperture_m"]
-    check(worst < 1e-8 and nulls and keys > 100, "build --stats FILE.json = caustab focus --json of the table "
-          "(still, colour, animation; with and without --aperture)", (worst, nulls, keys))
+    check(worst < 1e-8 and same and keys > 100, "build --stats FILE.json = caustab focus --json of the table "
+          "(still, colour, animation with its time statistics and flashes; with and without --aperture)",
+          (worst, same, keys))
 
 
 def focus_checks(t):

@@ -4,12 +4,13 @@
  * the table (ct_focus_write_json), made from the slices as they come, so
  * that a table too large to keep (4096^2 runs to gigabytes) is measured
  * all the same. Per depth and channel the slice statistics, an
- * animation's frames pooled; for an animation also each sample's time
- * moments (time_scintillation, time_cv: a sum and a sum of squares a
- * sample, depth and channel, held until the last frame). The shares above
- * each sample's own time mean and the flashes need that mean before the
- * series: they are null here (caustab focus on a written table gives
- * them). Through a disk collector first with options.stats_aperture.
+ * animation's frames pooled; for an animation also the statistics over
+ * time at each sample: the shares above each sample's own time mean and
+ * the flashes need that mean before the series, so the build takes every
+ * frame's slices once first (prepass: the means), then counts against
+ * them (a sum, a sum of squares, the first and the last plane a sample,
+ * depth and channel, 32 bytes, held to the end). Through a disk collector
+ * first with options.stats_aperture.
  */
 #define _POSIX_C_SOURCE 200809L
 #include "core/files.h"
@@ -29,7 +30,12 @@ struct stats {
     size_t per, channels, frames_seen;
     struct ct_collector collector;
     struct ct_spatial *spatial;  /* [depth][channel] */
-    double *sum, *sq;            /* [depth][channel][sample]: animations */
+    double *sum, *sq;            /* [depth][channel][sample]: animations; sum
+                                    from the first pass */
+    double *first, *prev;        /* the first and the latest plane of each */
+    double *over15, *over2, *ups; /* [depth][channel]: against the time mean */
+    size_t frames;               /* of the first pass */
+    int cyclic;                  /* the frames span the loop */
     double *plane;
 };
 
@@ -39,6 +45,7 @@ static void stats_destroy(void *state)
     if (!s) return;
     ct_collector_free(&s->collector);
     free(s->spatial), free(s->sum), free(s->sq), free(s->plane);
+    free(s->first), free(s->prev), free(s->over15), free(s->over2), free(s->ups);
     free(s);
 }
 
@@ -60,10 +67,18 @@ static ct_status stats_open(const char *path, const ct_table_info *info, ct_file
     if (st == CT_OK && aperture > 0) st = ct_collector_make(&s->collector, info->out_n, aperture / 2 / info->dx);
     if (st == CT_OK && (!(s->spatial = malloc(cells * sizeof *s->spatial)) || !(s->plane = malloc(s->per * sizeof *s->plane))))
         st = ct_fail(CT_ENOMEM, "%s: out of memory", path);
+    size_t many = cells * s->per;
     if (st == CT_OK && timed(info) &&
-        (!(s->sum = calloc(cells * s->per, sizeof *s->sum)) || !(s->sq = calloc(cells * s->per, sizeof *s->sq))))
-        st = ct_fail(CT_ENOMEM, "%s: out of memory for the time moments (%zu depths x %zu channels x %zu^2 samples, "
-                     "16 bytes each)", path, info->depth_count, s->channels, info->out_n);
+        (!(s->sum = calloc(many, sizeof *s->sum)) || !(s->sq = calloc(many, sizeof *s->sq)) ||
+         !(s->first = calloc(many, sizeof *s->first)) || !(s->prev = calloc(many, sizeof *s->prev)) ||
+         !(s->over15 = calloc(cells, sizeof *s->over15)) || !(s->over2 = calloc(cells, sizeof *s->over2)) ||
+         !(s->ups = calloc(cells, sizeof *s->ups))))
+        st = ct_fail(CT_ENOMEM, "%s: out of memory for the time statistics (%zu depths x %zu channels x %zu^2 samples, "
+                     "32 bytes each)", path, info->depth_count, s->channels, info->out_n);
+    if (st == CT_OK && timed(info)) {
+        double loop = info->surface ? info->surface->loop : 0, interval = info->times[1] - info->times[0];
+        s->cyclic = loop > 0 && fabs(loop - interval * (double)info->frame_count) <= 1e-9 * loop;
+    }
     for (size_t k = 0; st == CT_OK && k < cells; k++) ct_spatial_init(&s->spatial[k]);
     if (st != CT_OK) {
         stats_destroy(s);
@@ -72,18 +87,57 @@ static ct_status stats_open(const char *path, const ct_table_info *info, ct_file
     return *state = s, CT_OK;
 }
 
+static int stats_prepasses(const void *state) { return ((const struct stats *)state)->sum != NULL; }
+
+/* Channel c of a slice, collected, into s->plane. */
+static void plane_of(struct stats *s, const void *slice, size_t c)
+{
+    for (size_t i = 0; i < s->per; i++) s->plane[i] = ct_slice_value(s->info, slice, i * s->channels + c);
+    ct_collector_apply(&s->collector, s->plane);
+}
+
+/* The first pass: each sample's sum over the frames. */
+static ct_status stats_prepass(void *state, size_t frame, size_t depth, const void *slice)
+{
+    struct stats *s = state;
+    for (size_t c = 0; c < s->channels; c++) {
+        plane_of(s, slice, c);
+        double *sum = s->sum + (depth * s->channels + c) * s->per;
+        for (size_t i = 0; i < s->per; i++) sum[i] += s->plane[i];
+    }
+    if (depth == 0 && frame + 1 > s->frames) s->frames = frame + 1;
+    return CT_OK;
+}
+
+/* Over time at sample i of cell k, frame f: against the time mean m, the
+ * shares above 1.5 and 2 m and the upward crossings of 1.5 m (from the
+ * frame before; around the loop at the last frame, when cyclic). */
+static void add_in_time(struct stats *s, size_t k, size_t f)
+{
+    const double *sum = s->sum + k * s->per, *v = s->plane;
+    double *sq = s->sq + k * s->per, *first = s->first + k * s->per, *prev = s->prev + k * s->per;
+    double a = 0, b = 0, up = 0, frames = (double)s->frames;
+    int last = f + 1 == s->frames && s->cyclic;
+    for (size_t i = 0; i < s->per; i++) {
+        double m = sum[i] / frames, hi = 1.5 * m;
+        sq[i] += v[i] * v[i];
+        a += v[i] > hi, b += v[i] > 2 * m;
+        up += f > 0 && prev[i] <= hi && v[i] > hi;
+        up += last && v[i] <= hi && first[i] > hi;
+        if (f == 0) first[i] = v[i];
+        prev[i] = v[i];
+    }
+    s->over15[k] += a, s->over2[k] += b, s->ups[k] += up;
+}
+
 static ct_status stats_slice(void *state, size_t frame, size_t depth, const void *slice)
 {
-    (void)frame;
     struct stats *s = state;
-    size_t ch = s->channels;
-    for (size_t c = 0; c < ch; c++) {
-        for (size_t i = 0; i < s->per; i++) s->plane[i] = ct_slice_value(s->info, slice, i * ch + c);
-        ct_collector_apply(&s->collector, s->plane);
-        ct_spatial_add(&s->spatial[depth * ch + c], s->plane, s->per);
-        if (!s->sum) continue;
-        double *sum = s->sum + (depth * ch + c) * s->per, *sq = s->sq + (depth * ch + c) * s->per;
-        for (size_t i = 0; i < s->per; i++) sum[i] += s->plane[i], sq[i] += s->plane[i] * s->plane[i];
+    for (size_t c = 0; c < s->channels; c++) {
+        size_t k = depth * s->channels + c;
+        plane_of(s, slice, c);
+        ct_spatial_add(&s->spatial[k], s->plane, s->per);
+        if (s->sum) add_in_time(s, k, frame);
     }
     if (depth == 0) s->frames_seen++;
     return CT_OK;
@@ -102,14 +156,12 @@ static ct_status gather(const struct stats *s, ct_focus *f)
         if (f->frames < 2) continue;
         f->time_scintillation[k] = ct_time_scintillation(s->sum + k * s->per, s->sq + k * s->per, s->per, f->frames);
         f->time_cv[k] = sqrt(f->time_scintillation[k]);
-        f->time_above_1_5[k] = f->time_above_2[k] = f->flashes[k] = NAN;  /* need each sample's time mean first */
+        double values = (double)s->per * (double)f->frames, interval = in->times[1] - in->times[0];
+        double seconds = interval * (double)(s->cyclic ? f->frames : f->frames - 1);
+        f->time_above_1_5[k] = s->over15[k] / values, f->time_above_2[k] = s->over2[k] / values;
+        f->flashes[k] = seconds > 0 ? s->ups[k] / ((double)s->per * seconds) : NAN;
     }
-    if (f->frames > 1) {
-        f->frame_interval = in->times[1] - in->times[0];
-        double loop = in->surface ? in->surface->loop : 0;
-        f->cyclic = f->frames == in->frame_count && loop > 0 &&
-                    fabs(loop - f->frame_interval * (double)f->frames) <= 1e-9 * loop;
-    }
+    if (f->frames > 1) f->frame_interval = in->times[1] - in->times[0], f->cyclic = s->cyclic;
     ct_focus_find(f);
     return CT_OK;
 }
@@ -129,11 +181,11 @@ static ct_status stats_finish(void *state)
     return st;
 }
 
-/* The sums a sample of an animation's time moments, the collector's
+/* The sums a sample of an animation's time statistics, the collector's
  * buffers and a plane; a few kilobytes on disk. */
 static void stats_size(const struct ct_size_in *z, struct ct_size_out *o)
 {
-    double moments = z->frames > 1 ? 16 * z->slice * z->channels * z->depths : 0;
+    double moments = z->frames > 1 ? 32 * z->slice * z->channels * z->depths : 0;
     o->held = moments + 8 * z->slice * (z->options && z->options->stats_aperture > 0 ? 4 : 1);
     o->disk = 400 * z->depths * z->channels + 512;
     o->ns_per_byte = 1.0;
@@ -148,4 +200,6 @@ const struct ct_format ct_format_stats = {
     .finish = stats_finish,
     .destroy = stats_destroy,
     .size = stats_size,
+    .prepasses = stats_prepasses,
+    .prepass = stats_prepass,
 };

@@ -64,6 +64,24 @@ const struct ct_format *ct_format_for(const char *path)
 
 int ct_writer_supports(const char *path) { return ct_format_for(path) != NULL; }
 
+int ct_writer_wants_prepass(const ct_writer *w)
+{
+    return w->state && w->format->prepasses && w->format->prepasses(w->state);
+}
+
+ct_status ct_writer_prepass(ct_writer *w, size_t frame, size_t depth, const void *slice)
+{
+    return w->format->prepass(w->state, frame, depth, slice);
+}
+
+int ct_job_stats_prepass(const ct_job *j)
+{
+    if (!j->animated || j->frame_count < 2) return 0;
+    for (size_t o = 0; o < j->output_count; o++)
+        if (ct_format_for(j->outputs[o]) == &ct_format_stats) return 1;
+    return 0;
+}
+
 ct_status ct_format_check_channels(const char *path, size_t channels)
 {
     const struct ct_format *f = ct_format_for(path);

@@ -62,11 +62,25 @@ struct ct_format {
     void (*destroy)(void *state);
     /* The size model (above). */
     void (*size)(const struct ct_size_in *in, struct ct_size_out *out);
+    /* Optional: a format that needs every slice once before the slices
+     * proper (the statistics: each sample's time mean before its series)
+     * says so (prepasses, after open) and takes them, every frame's in
+     * order, through prepass. */
+    int (*prepasses)(const void *state);
+    ct_status (*prepass)(void *state, size_t frame, size_t depth, const void *slice);
     /* The channel counts it holds, bit c for c channels (0: any), and why
      * not the others (for the refusal). */
     unsigned channel_counts;
     const char *channels_why;
 };
+
+/* Whether w's format wants the slices once before (ct_format.prepass),
+ * and the slice for it. */
+int ct_writer_wants_prepass(const ct_writer *w);
+ct_status ct_writer_prepass(ct_writer *w, size_t frame, size_t depth, const void *slice);
+/* Whether a job's outputs make it build its frames twice (an animation's
+ * statistics: plan counts it). */
+int ct_job_stats_prepass(const ct_job *job);
 
 /* CT_EINVAL naming the format and why, if path's format does not hold
  * channels channels; CT_OK otherwise (and for an unknown format). */

@@ -731,6 +731,57 @@ static ct_status sequence_exposure(struct run *r, const ct_table_info *info, dou
     return CT_OK;
 }
 
+/* ------------------------------------------- a statistics output's first pass */
+
+/* Every frame's slices once, to the writers that ask for them before the
+ * slices proper (an animation's statistics: each sample's time mean
+ * before its series), at the price of building the frames twice. */
+struct prepass {
+    struct run *r;
+    size_t frame;
+};
+
+static int prepass_sink(void *user, size_t index, double z, const void *slice)
+{
+    struct prepass *p = user;
+    struct run *r = p->r;
+    slice = as_written(r, z, slice);
+    for (size_t o = 0; o < r->job->output_count && r->sink_status == CT_OK; o++)
+        if (ct_writer_wants_prepass(r->writers[o])) r->sink_status = ct_writer_prepass(r->writers[o], p->frame, index, slice);
+    if (r->sink_status != CT_OK) {
+        snprintf(r->sink_message, sizeof r->sink_message, "%s", ct_last_error());
+        return 1;
+    }
+    const ct_job_hooks *h = r->hooks;
+    return h && h->cancel && h->cancel(h->user);
+}
+
+static ct_status stats_prepass(struct run *r, size_t *heights_frame)
+{
+    const ct_job *j = r->job;
+    int wanted = 0;
+    for (size_t o = 0; o < j->output_count; o++) wanted |= ct_writer_wants_prepass(r->writers[o]);
+    if (!wanted) return CT_OK;
+    note(r, "statistics: each frame built twice (each sample's time mean first, for the shares above it and the "
+         "flashes)");
+    struct prepass p = {.r = r};
+    for (p.frame = 0; p.frame < j->frame_count; p.frame++) {
+        if (*heights_frame != p.frame) {
+            CT_TRY(ct_surface_heights(r->surface, j->times[p.frame], r->h));
+            for (size_t c = 0; c < r->channels; c++) CT_TRY(ct_propagator_set_heights(r->props[c], r->h));
+            *heights_frame = p.frame;
+        }
+        double seconds = 0;
+        ct_status st = ct_stack_run_timed((const ct_propagator *const *)r->props, r->channels, j->depths,
+                                          j->depth_count, j->threads, prepass_sink, &p, &seconds);
+        if (st != CT_OK && r->sink_status != CT_OK) CT_FAIL(r->sink_status, "%s", r->sink_message);
+        if (st == CT_ECANCELED) CT_FAIL(CT_ECANCELED, "interrupted in the statistics' first pass; nothing written");
+        CT_TRY(st);
+        r->res->compute_seconds += seconds;
+    }
+    return CT_OK;
+}
+
 static void note(struct run *r, const char *fmt, ...)
 {
     char msg[600];
@@ -941,6 +992,7 @@ static ct_status run_frames(struct run *r, const ct_table_info *info)
     CT_TRY(open_writers(r, info));
     CT_TRY(start_encoder(r, info));
     size_t heights_frame = 0;  /* prepare() set frame 0's heights */
+    CT_TRY(stats_prepass(r, &heights_frame));
     for (r->frame = 0; r->frame < j->frame_count; r->frame++) {
         struct depths_here here;
         if (plan_frame(r, r->frame, &here)) {
