@@ -312,7 +312,8 @@ static ct_status check_outputs(const ct_job *j)
         CT_TRY(ct_format_check_channels(j->outputs[o], channel_count(j)));
         for (size_t p = 0; p < o; p++)
             if (ct_writer_conflict(j->outputs[p], j->outputs[o]))
-                CT_FAIL(CT_EINVAL, "-o %s and -o %s would write the same file (NAME.inc): give them different names",
+                CT_FAIL(CT_EINVAL, "-o %s and -o %s would write the same file (NAME.inc, or NAME.json: a .npy's sidecar "
+                        "and statistics): give them different names",
                         j->outputs[p], j->outputs[o]);
     }
     return CT_OK;
