@@ -349,7 +349,8 @@ CT_HOT static void far_run(const struct far_law *f, const ellipse *l, double fy,
 static void part_tables(struct far_law *f, double *p0, double *p1, double *p2, size_t count)
 {
     const double h = 1 / f->scale, t0 = TAPER_START / f->along, width = (TAPER_END - TAPER_START) / f->along;
-    for (size_t k = 0; k < count; k++) p0[k] = k ? part_density(f, (double)k * h, t0, width) : 0;
+    for (size_t k = 0; k < count; k++)  /* the table's last step is 0 (the law's end), as far[]'s */
+        p0[k] = k && k + 1 < count ? part_density(f, (double)k * h, t0, width) : 0;
     for (size_t k = 1; k + 1 < count; k++) {
         p1[k] = (p0[k + 1] - p0[k - 1]) / (2 * h);
         p2[k] = (p0[k + 1] - 2 * p0[k] + p0[k - 1]) / (h * h);
