@@ -17,7 +17,11 @@ by independent readers.
   sidecar, .npy (depths, N, N, C; one wavelength keeps its axis), EXR
   channels named "670nm" (OpenImageIO), VDB one FloatGrid a channel plus
   "density", their mean (pyopenvdb); PNG and df3 refuse 2 channels and
-  take 3; out of range, fractional, repeated and too many refused.
+  take 3; out of range, fractional, repeated and too many refused;
+- salinity: --salinity 35 (and --preset sea) gives every channel sea
+  water's index at its wavelength (Quan and Fry's salinity term, typed
+  here) and the mono table the index at 589.3 nm (1.3394, the preset's);
+  --ior still wins for mono; 40 per mille refused.
 Prints PASS/FAIL lines.
 """
 import json, os, subprocess, sys, tempfile
@@ -199,6 +203,26 @@ def test_wavelength_refusals(t):
     check(r.returncode == 2 and "--ior is for mono" in r.stderr, "refused: --ior with wavelengths", r.stderr)
 
 
+def test_salinity(t):
+    ok = True
+    for args in (["--salinity", "35", "--channels", "rgb"], ["--preset", "sea", "--size", "64", "--channels",
+                                                             "443,532,670"]):
+        build(t, "sal.npy", "--size", "32", "--depths", "0.5", *args)
+        side = json.load(open(os.path.join(t, "sal.json")))
+        ok = ok and all(abs(c["ior"] - quan_fry(c["wavelength_nm"], 20, 35)) < 1e-12 for c in side["channels"])
+    build(t, "salm.npy", "--size", "32", "--depths", "0.5", "--salinity", "35")
+    mono = json.load(open(os.path.join(t, "salm.json")))["ior"]
+    build(t, "sali.npy", "--size", "32", "--depths", "0.5", "--salinity", "35", "--ior", "1.34")
+    given = json.load(open(os.path.join(t, "sali.json")))["ior"]
+    check(ok and abs(mono - quan_fry(589.3, 20, 35)) < 1e-12 and abs(mono - 1.3394) < 1e-4 and given == 1.34,
+          "--salinity 35 (and --preset sea): sea water's index a channel, 1.3394 mono at 589.3 nm; --ior wins",
+          (mono, given))
+    r = subprocess.run([CT, "build", "--size", "32", "--salinity", "40", "-o", os.path.join(t, "x.npy")],
+                       capture_output=True, text=True)
+    check(r.returncode == 2 and "--salinity: 40: accepted 0 (fresh) .. 35" in r.stderr, "refused: --salinity 40",
+          r.stderr)
+
+
 def main():
     t = tempfile.mkdtemp()
     test_channels_equal_mono(t)
@@ -211,6 +235,7 @@ def main():
     if needs("wavelengths: the readers' checks", "OpenImageIO", "pyopenvdb"):
         test_wavelength_readers(t)
     test_wavelength_refusals(t)
+    test_salinity(t)
     return status()
 
 

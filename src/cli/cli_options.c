@@ -391,6 +391,17 @@ static int opt_sky(struct cli *c, const struct option *o, const char *arg)
     return 0;
 }
 
+static int opt_salinity(struct cli *c, const struct option *o, const char *arg)
+{
+    double v = 0;
+    if (parse_double(o->name, arg, &v)) return CLI_EXIT_USAGE;
+    if (!(v >= 0 && v <= 35))
+        return cli_usage_error("%s: %s: accepted 0 (fresh) .. 35 per mille (sea water; the range of Quan and Fry's "
+                               "fit)", o->name, arg);
+    c->salinity = v, c->salinity_given = 1;
+    return 0;
+}
+
 static int opt_backscatter(struct cli *c, const struct option *o, const char *arg)
 {
     double v = 0;
@@ -512,6 +523,7 @@ static const struct option options[] = {
     OPT("--resume", OPT_FLAG, AT(job.resume), NULL, "animations: keep the frames already complete (checked), build the rest", .commands = FOR_BUILD | FOR_PLAN, .refusal = "a slice is one frame (use --time T)", .field = CT_FIELD_RESUME),
     OPT("--frame-range", OPT_CUSTOM, 0, "A:B", "animations: build only frames A..B (from 1) of --frames; per-frame formats", .custom = opt_frame_range, .commands = FOR_BUILD | FOR_PLAN, .refusal = "a slice is one frame (use --time T)", .field = CT_FIELD_FRAME_RANGE),
     OPT("--ior", OPT_CUSTOM, 0, "n", "refractive index of water (default 1.333)", .custom = opt_ior),
+    OPT("--salinity", OPT_CUSTOM, 0, "S", "the water's salinity, 0 .. 35 per mille: its index (Quan and Fry, 20 C) for every channel and, without --ior, the mono table's at 589.3 nm (default 0, fresh; --preset sea 35)", .custom = opt_salinity),
     OPT("--fresnel", OPT_FLAG, AT(job.fresnel), NULL, "ray, beam: weight each by its facet's Fresnel transmittance"),
     OPT("--water", OPT_CUSTOM, 0, "NAME", "the water's scattering: none (default: clear water, no blur) | clear | coastal | turbid (Petzold's clear ocean, coastal ocean, turbid harbour)", .custom = opt_water, .field = CT_FIELD_WATER),
     OPT("--chlorophyll", OPT_CUSTOM, 0, "C", "Case 1 water of chlorophyll C mg/m^3, 0.02 .. 25 (Gordon and Morel's scattering, Bricaud et al.'s absorption): the oceanographer's alternative to --water", .custom = opt_checked_elsewhere, .field = CT_FIELD_CHLOROPHYLL),
@@ -713,13 +725,16 @@ static const struct option *find_option(const char *name)
     return NULL;
 }
 
+#define SEA_SALINITY 35.0  /* per mille: ct_job_preset_sea's water (its ior 1.3394) */
+
 static const struct {
     const char *name, *what;
     void (*apply)(ct_job *job);
+    double salinity;  /* the channels' water [per mille] (the mono ior is the preset's) */
 } presets[] = {
-    {"stam96", "Stam's 1996 setting", ct_job_preset_stam96},
-    {"pool", "a sunny pool: 4 m tile, N 1024, a 1 m/s breeze, 0.3 x real speed", ct_job_preset_pool},
-    {"sea", "a physical sea: Elfouhaily's under a 3 m/s wind, 8 m tile, N 1024, sea water, coastal water, a clear sky", ct_job_preset_sea},
+    {"stam96", "Stam's 1996 setting", ct_job_preset_stam96, 0},
+    {"pool", "a sunny pool: 4 m tile, N 1024, a 1 m/s breeze, 0.3 x real speed", ct_job_preset_pool, 0},
+    {"sea", "a physical sea: Elfouhaily's under a 3 m/s wind, 8 m tile, N 1024, sea water, coastal water, a clear sky", ct_job_preset_sea, SEA_SALINITY},
 };
 
 /* A preset sets defaults, so it is applied before every other option,
@@ -735,8 +750,19 @@ static int apply_presets(struct cli *c, int argc, char **argv)
             return cli_usage_error("--preset: unknown '%s' (accepted: stam96, Stam's 1996 setting; pool, a sunny pool; "
                                    "sea, open water)", argv[i + 1]);
         presets[k].apply(&c->job);
+        c->salinity = presets[k].salinity;
     }
     return 0;
+}
+
+/* Water's index from its salinity (Quan and Fry, 20 C): each channel's at
+ * its wavelength, and, given --salinity without --ior, the mono table's at
+ * 589.3 nm (the sodium line, where fresh water's is the default 1.333). */
+static void apply_salinity(struct cli *c)
+{
+    for (size_t k = 0; c->job.channels[0].name[0] && k < c->job.channel_count; k++)
+        c->job.channels[k].ior = ct_water_ior(c->job.channels[k].wavelength_nm, 20, c->salinity);
+    if (c->salinity_given && !c->ior_given) c->job.ior = ct_water_ior(589.3, 20, c->salinity);
 }
 
 /* The water the overrides start from: --water NAME or --chlorophyll C
@@ -882,6 +908,7 @@ static int finish_job(struct cli *c, int slice, int plan)
     c->job.outputs = c->outputs;
     c->job.output_count = c->output_count;
     c->job.options.stats_aperture = c->aperture;
+    apply_salinity(c);
     return 0;
 }
 
