@@ -319,7 +319,7 @@ CT_INLINE double part_density(const struct far_law *f, double rho, double t0, do
  * density's mean over its cell to second order, P + (P_xx + P_yy) / 24
  * (the midpoint alone is 2e-3 off a cell's mass at 6 pixels from the
  * centre, where the density falls as rho^-1.6), the Laplacian from P's
- * first and second derivatives in rho (differences over one table step)
+ * first and second derivatives in rho (tabulated by part_tables: differences over one step)
  * and rho's own: |grad rho|^2 P'' + (a + e - |grad rho|^2) / rho P'. A
  * loop without branches, reductions or stores but to out (the kernel's
  * sum is its transform's first bin). */

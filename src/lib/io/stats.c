@@ -92,7 +92,9 @@ void ct_spatial_store(const struct ct_spatial *s, ct_focus *f, size_t at)
     f->above_2[at] = s->values > 0 ? s->over2 / s->values : 0;
 }
 
-double ct_time_scintillation(const double *sum, const double *sq, size_t per, size_t frames)
+/* The mean of v / m^2 over the samples with m > 0, from each sample's sum
+ * and sum of squares over the frames. */
+static double time_scintillation(const double *sum, const double *sq, size_t per, size_t frames)
 {
     double si = 0, lit = 0;
     for (size_t i = 0; i < per; i++) {
@@ -100,6 +102,38 @@ double ct_time_scintillation(const double *sum, const double *sq, size_t per, si
         if (m > 0) si += fmax(0, v) / (m * m), lit++;
     }
     return lit > 0 ? si / lit : 0;
+}
+
+void ct_time_add(struct ct_temporal *t, const double *sum, const double *v, double *prev, double *first, size_t per,
+                 size_t f, size_t frames, int cyclic)
+{
+    double a = 0, b = 0, up = 0;
+    int last = f + 1 == frames && cyclic;
+    for (size_t i = 0; i < per; i++) {
+        double m = sum[i] / (double)frames, hi = 1.5 * m;
+        a += v[i] > hi, b += v[i] > 2 * m;
+        up += f > 0 && prev[i] <= hi && v[i] > hi;
+        up += last && v[i] <= hi && first[i] > hi;
+        if (f == 0) first[i] = v[i];
+        prev[i] = v[i];
+    }
+    t->over15 += a, t->over2 += b, t->ups += up;
+}
+
+void ct_time_store(const struct ct_temporal *t, const double *sum, const double *sq, size_t per, ct_focus *f,
+                   size_t at)
+{
+    double values = (double)per * (double)f->frames;
+    double seconds = f->frame_interval * (double)(f->cyclic ? f->frames : f->frames - 1);
+    f->time_scintillation[at] = time_scintillation(sum, sq, per, f->frames);
+    f->time_cv[at] = sqrt(f->time_scintillation[at]);
+    f->time_above_1_5[at] = t->over15 / values, f->time_above_2[at] = t->over2 / values;
+    f->flashes[at] = seconds > 0 ? t->ups / ((double)per * seconds) : NAN;
+}
+
+int ct_frames_span_loop(double loop, double frame_interval, size_t frames)
+{
+    return loop > 0 && fabs(loop - frame_interval * (double)frames) <= 1e-9 * loop;
 }
 
 /* ------------------------------------------------------------ ct_focus */

@@ -41,10 +41,25 @@ void ct_spatial_add(struct ct_spatial *s, const double *v, size_t per);
 /* Its mean, max, S^2, CV and shares into f's arrays at index at. */
 void ct_spatial_store(const struct ct_spatial *s, ct_focus *f, size_t at);
 
-/* A sample's time series' moments, summed over the samples: the mean of
- * v / m^2 over the samples with m > 0, from each sample's sum and sum of
- * squares over frames. */
-double ct_time_scintillation(const double *sum, const double *sq, size_t per, size_t frames);
+
+/* Over time at each sample, against each sample's time mean (its sum
+ * over the frames known first): the shares of (frame, sample) values
+ * above 1.5 and 2 m and the upward crossings of 1.5 m. ct_time_add takes
+ * frame f's plane v; prev and first (per values each) are the sample's
+ * latest and first planes, kept by it; the crossing from the last frame
+ * to the first counts when cyclic (the frames span the loop). */
+struct ct_temporal {
+    double over15, over2, ups;
+};
+void ct_time_add(struct ct_temporal *t, const double *sum, const double *v, double *prev, double *first, size_t per,
+                 size_t f, size_t frames, int cyclic);
+/* The time statistics of one (depth, channel) into f's arrays at index
+ * at: its shares, its flashes a second (frames frame_interval apart) and
+ * the scintillation from the sums and sums of squares. */
+void ct_time_store(const struct ct_temporal *t, const double *sum, const double *sq, size_t per, ct_focus *f,
+                   size_t at);
+/* Whether frames frame_interval apart span a loop of that period. */
+int ct_frames_span_loop(double loop, double frame_interval, size_t frames);
 
 /* f's arrays for count x channels (the time ones too where timed). */
 ct_status ct_focus_alloc(ct_focus *f, int timed);

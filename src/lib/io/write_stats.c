@@ -33,7 +33,7 @@ struct stats {
     double *sum, *sq;            /* [depth][channel][sample]: animations; sum
                                     from the first pass */
     double *first, *prev;        /* the first and the latest plane of each */
-    double *over15, *over2, *ups; /* [depth][channel]: against the time mean */
+    struct ct_temporal *in_time; /* [depth][channel]: against the time mean */
     size_t frames;               /* of the first pass */
     int cyclic;                  /* the frames span the loop */
     double *plane;
@@ -45,7 +45,7 @@ static void stats_destroy(void *state)
     if (!s) return;
     ct_collector_free(&s->collector);
     free(s->spatial), free(s->sum), free(s->sq), free(s->plane);
-    free(s->first), free(s->prev), free(s->over15), free(s->over2), free(s->ups);
+    free(s->first), free(s->prev), free(s->in_time);
     free(s);
 }
 
@@ -71,13 +71,12 @@ static ct_status stats_open(const char *path, const ct_table_info *info, ct_file
     if (st == CT_OK && timed(info) &&
         (!(s->sum = calloc(many, sizeof *s->sum)) || !(s->sq = calloc(many, sizeof *s->sq)) ||
          !(s->first = calloc(many, sizeof *s->first)) || !(s->prev = calloc(many, sizeof *s->prev)) ||
-         !(s->over15 = calloc(cells, sizeof *s->over15)) || !(s->over2 = calloc(cells, sizeof *s->over2)) ||
-         !(s->ups = calloc(cells, sizeof *s->ups))))
+         !(s->in_time = calloc(cells, sizeof *s->in_time))))
         st = ct_fail(CT_ENOMEM, "%s: out of memory for the time statistics (%zu depths x %zu channels x %zu^2 samples, "
                      "32 bytes each)", path, info->depth_count, s->channels, info->out_n);
     if (st == CT_OK && timed(info)) {
         double loop = info->surface ? info->surface->loop : 0, interval = info->times[1] - info->times[0];
-        s->cyclic = loop > 0 && fabs(loop - interval * (double)info->frame_count) <= 1e-9 * loop;
+        s->cyclic = ct_frames_span_loop(loop, interval, info->frame_count);
     }
     for (size_t k = 0; st == CT_OK && k < cells; k++) ct_spatial_init(&s->spatial[k]);
     if (st != CT_OK) {
@@ -109,27 +108,6 @@ static ct_status stats_prepass(void *state, size_t frame, size_t depth, const vo
     return CT_OK;
 }
 
-/* Over time at sample i of cell k, frame f: against the time mean m, the
- * shares above 1.5 and 2 m and the upward crossings of 1.5 m (from the
- * frame before; around the loop at the last frame, when cyclic). */
-static void add_in_time(struct stats *s, size_t k, size_t f)
-{
-    const double *sum = s->sum + k * s->per, *v = s->plane;
-    double *sq = s->sq + k * s->per, *first = s->first + k * s->per, *prev = s->prev + k * s->per;
-    double a = 0, b = 0, up = 0, frames = (double)s->frames;
-    int last = f + 1 == s->frames && s->cyclic;
-    for (size_t i = 0; i < s->per; i++) {
-        double m = sum[i] / frames, hi = 1.5 * m;
-        sq[i] += v[i] * v[i];
-        a += v[i] > hi, b += v[i] > 2 * m;
-        up += f > 0 && prev[i] <= hi && v[i] > hi;
-        up += last && v[i] <= hi && first[i] > hi;
-        if (f == 0) first[i] = v[i];
-        prev[i] = v[i];
-    }
-    s->over15[k] += a, s->over2[k] += b, s->ups[k] += up;
-}
-
 static ct_status stats_slice(void *state, size_t frame, size_t depth, const void *slice)
 {
     struct stats *s = state;
@@ -137,7 +115,12 @@ static ct_status stats_slice(void *state, size_t frame, size_t depth, const void
         size_t k = depth * s->channels + c;
         plane_of(s, slice, c);
         ct_spatial_add(&s->spatial[k], s->plane, s->per);
-        if (s->sum) add_in_time(s, k, frame);
+        if (!s->sum) continue;
+        size_t at = k * s->per;
+        double *sq = s->sq + at;
+        for (size_t i = 0; i < s->per; i++) sq[i] += s->plane[i] * s->plane[i];
+        ct_time_add(&s->in_time[k], s->sum + at, s->plane, s->prev + at, s->first + at, s->per, frame, s->frames,
+                    s->cyclic);
     }
     if (depth == 0) s->frames_seen++;
     return CT_OK;
@@ -150,18 +133,13 @@ static ct_status gather(const struct stats *s, ct_focus *f)
     *f = (ct_focus){.count = in->depth_count, .channels = s->channels, .frames = s->frames_seen,
                     .aperture = in->options.stats_aperture, .depths_known = 1};
     CT_TRY(ct_focus_alloc(f, f->frames > 1));
+    if (f->frames > 1) f->frame_interval = in->times[1] - in->times[0], f->cyclic = s->cyclic;
     for (size_t d = 0; d < f->count; d++) f->depth[d] = in->depths[d];
     for (size_t k = 0; k < f->count * f->channels; k++) {
         ct_spatial_store(&s->spatial[k], f, k);
         if (f->frames < 2) continue;
-        f->time_scintillation[k] = ct_time_scintillation(s->sum + k * s->per, s->sq + k * s->per, s->per, f->frames);
-        f->time_cv[k] = sqrt(f->time_scintillation[k]);
-        double values = (double)s->per * (double)f->frames, interval = in->times[1] - in->times[0];
-        double seconds = interval * (double)(s->cyclic ? f->frames : f->frames - 1);
-        f->time_above_1_5[k] = s->over15[k] / values, f->time_above_2[k] = s->over2[k] / values;
-        f->flashes[k] = seconds > 0 ? s->ups[k] / ((double)s->per * seconds) : NAN;
+        ct_time_store(&s->in_time[k], s->sum + k * s->per, s->sq + k * s->per, s->per, f, k);
     }
-    if (f->frames > 1) f->frame_interval = in->times[1] - in->times[0], f->cyclic = s->cyclic;
     ct_focus_find(f);
     return CT_OK;
 }

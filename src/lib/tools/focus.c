@@ -127,27 +127,6 @@ static ct_status work_alloc(struct depth_work *w, size_t per)
     return CT_OK;
 }
 
-/* Over time at each sample: the second pass, each sample's series against
- * its own mean m (the sums of the first pass): the shares above, and the
- * upward crossings of 1.5 m (from frame f - 1 to f; around the loop, from
- * the last frame to the first, when cyclic). */
-struct temporal {
-    double over15, over2, crossings;
-};
-
-static void add_temporal(const struct depth_work *w, size_t per, size_t frames, size_t f, int cyclic,
-                         struct temporal *t)
-{
-    double a = 0, b = 0, up = 0;
-    for (size_t i = 0; i < per; i++) {
-        double m = w->sum[i] / (double)frames, v = w->plane[i];
-        a += v > 1.5 * m, b += v > 2 * m;
-        if (f > 0) up += w->prev[i] <= 1.5 * m && v > 1.5 * m;
-        if (f + 1 == frames && cyclic) up += v <= 1.5 * m && w->first[i] > 1.5 * m;
-    }
-    t->over15 += a, t->over2 += b, t->crossings += up;
-}
-
 /* Depth d, channel c: every frame's plane (collected), the slice
  * statistics pooled over the frames, and for an animation the time
  * series' statistics (two passes over the frames). */
@@ -166,20 +145,13 @@ static ct_status focus_depth(struct table *t, struct ct_collector *col, struct d
     }
     ct_spatial_store(&s, f, at);
     if (frames < 2) return CT_OK;
-    double values = (double)per * (double)frames;
-    struct temporal tt = {0};
+    struct ct_temporal tt = {0};
     for (size_t k = 0; k < frames; k++) {
         CT_TRY(read_plane(t, k, d, c, w->plane));
         ct_collector_apply(col, w->plane);
-        if (k == 0) memcpy(w->first, w->plane, per * sizeof *w->plane);
-        add_temporal(w, per, frames, k, f->cyclic, &tt);
-        memcpy(w->prev, w->plane, per * sizeof *w->plane);
+        ct_time_add(&tt, w->sum, w->plane, w->prev, w->first, per, k, frames, f->cyclic);
     }
-    f->time_scintillation[at] = ct_time_scintillation(w->sum, w->sq, per, frames);
-    f->time_cv[at] = sqrt(f->time_scintillation[at]);
-    f->time_above_1_5[at] = tt.over15 / values, f->time_above_2[at] = tt.over2 / values;
-    double seconds = f->frame_interval * (double)(f->cyclic ? frames : frames - 1);
-    f->flashes[at] = seconds > 0 ? tt.crossings / ((double)per * seconds) : NAN;
+    ct_time_store(&tt, w->sum, w->sq, per, f, at);
     return CT_OK;
 }
 
@@ -190,7 +162,7 @@ static void frame_timing(const char *side, size_t frames, ct_focus *f)
     if (frames < 2 || sidecar_list(side, "\"times\"", two, 2) != 2 || !(two[1] > two[0])) return;
     f->frame_interval = two[1] - two[0];
     double loop = sidecar_number(side, "\"loop\": ");
-    f->cyclic = loop > 0 && fabs(loop - f->frame_interval * (double)frames) <= 1e-9 * loop;
+    f->cyclic = ct_frames_span_loop(loop, f->frame_interval, frames);
 }
 
 static ct_status table_open(struct table *t, const char *path, const char *side)
