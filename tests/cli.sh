@@ -240,7 +240,17 @@ expect 2 '--sun-elevation: 95: accepted' "sun past the zenith" -- --sun-elevatio
 expect 2 '--sun-elevation.*not a finite' "sun elevation NaN" -- --sun-elevation nan -o "$O"
 expect 2 '--sun-azimuth.*not a finite' "sun azimuth NaN" -- --sun-azimuth nan -o "$O"
 expect 2 'sun elevation 5 degrees with radius 6: part of the disk is below the horizon' "sun disk below the horizon" -- --sun-elevation 5 --sun-radius 6 -o "$O"
-expect 2 'sun elevation 3 degrees.*waves shadow each other.*raise the sun above' "sun too low for the waves" -- --sun-elevation 3 -o "$O"
+expect 2 'sun elevation 3 degrees.*these waves shadow each other.*asm propagator.*beam or ray propagator models them.*raise the sun above' "a sun low enough for shadows is refused for the waves, naming what models them" -- --propagator asm --sun-elevation 3 -o "$O"
+# beams and rays model the shadows: one note (not a warning: --strict builds), the share in the sidecar
+for p in beam ray; do
+  rm -f "$T/low.npy" "$T/low.json"
+  if "$CT" build --size 32 --strict --propagator $p --sun-elevation 3 --depths 0.5 -o "$T/low.npy" >"$T/low.out" 2>"$T/low.err" &&
+     [ "$(grep -c 'below .* degrees, where these waves begin to shadow each other: up to .*% of the surface is in shadow' "$T/low.err")" = 1 ] &&
+     ! grep -q warning "$T/low.err" &&
+     /usr/bin/python3 -c "import json,sys; s=json.load(open('$T/low.json'))['shadows']; sys.exit(not (s['onset_elevation_deg'] > 3 and 0 < s['share'][0] < 1))"; then
+    pass "$p under a sun at 3 degrees builds under --strict, one note, the shadowed share in the sidecar"
+  else fail "$p under a sun at 3 degrees builds under --strict, one note, the shadowed share in the sidecar" "$(head -c 400 "$T/low.err")"; fi
+done
 # the sea state from the wind
 expect 2 '--inverse-wave-age.*0.84' "an inverse wave age past 5 is refused" -- --spectrum elfouhaily --inverse-wave-age 6 -o "$O"
 expect 2 '--fetch is for --spectrum elfouhaily' "--fetch with another spectrum is refused" -- --fetch 1000 -o "$O"

@@ -182,7 +182,9 @@ def test_shared_npy(t):
     for label, args, names, how in (
             ("a still's depths", still, ["s.npy"], "slices"),
             ("an animation's slices", ANIM, ["n.npy"], "slices"),
-            ("an animation's frames beside .exr and .vdb", ANIM, ["m.npy", "m.exr", "m.vdb"], "frames")):
+            ("an animation's frames beside .exr and .vdb", ANIM, ["m.npy", "m.exr", "m.vdb"], "frames"),
+            ("an animation under a low sun (shadows; their shares in the sidecar)", ANIM + ["--sun-elevation", "7"],
+             ["w.npy"], "slices")):
         one = os.path.join(t, "sh_one_" + names[0])
         os.makedirs(one)
         subprocess.run([CT, *args, *outs(one, names)], check=True, capture_output=True)

@@ -534,7 +534,7 @@ static const struct option options[] = {
     OPT("--irradiance", OPT_POSITIVE, AT(job.irradiance), "E", "absolute units: E (the sun's, facing it) x sin(elevation) x T(flat), with water or a sky x the light's fall with depth", .max = 1e9, .commands = FOR_BUILD | FOR_PLAN, .refusal = "a vertical slice is written relative to a flat surface (mean 1): build a table for absolute units"),
     OPT("--channels", OPT_CUSTOM, 0, "mono|rgb|NM,...", "rgb: R, G, B at 611.4, 549.1, 464.2 nm; or 1 to 8 wavelengths in nm, 400 .. 700 (443,532,670: channels 670nm, 532nm, 443nm, longest first); each with water's index, scattering, absorption and sky there (default mono: 550 nm)", .custom = opt_channels, .commands = FOR_BUILD | FOR_PLAN, .refusal = "a slice is mono: colour channels are for tables"),
     OPT("--wavelength", OPT_CUSTOM, 0, "W", "moravec (2 dx), auto (default) or meters", .custom = opt_wavelength),
-    OPT("--preset", OPT_CUSTOM, 0, "NAME", "stam96: asm, wavelength 2 dx, a point sun overhead; pool: 4 m tile, N 1024, 1 m/s breeze, speed 0.3; sea: Elfouhaily's sea under a 3 m/s wind, 8 m tile, N 1024, sea water (n 1.339), coastal water, a clear sky", .custom = opt_preset),
+    OPT("--preset", OPT_CUSTOM, 0, "NAME", "stam96: asm, wavelength 2 dx, a point sun overhead; pool: 4 m tile, N 1024, 1 m/s breeze, speed 0.3; sea: Elfouhaily's sea under a 3 m/s wind, 8 m tile, N 1024, sea water (n 1.339), coastal water, a clear sky, Fresnel transmittance (ray, beam)", .custom = opt_preset),
     OPT("--propagator", OPT_NAME, AT(job.propagator), "NAME", "beam (default: noise-free rays) | ray | asm (exact waves) | fresnel", .names = CT_NAMES_PROPAGATOR),
     OPT("--rays", OPT_SIZE, AT(job.supersample), "S", "ray: S x S rays per pixel; beam: S x S cells per pixel (default 1)", .lo = 1, .hi = CT_MAX_RAYS, .field = CT_FIELD_SUPERSAMPLE),
     OPT("--sun-elevation", OPT_CUSTOM, 0, "DEG", "sun above the horizon, (0, 90] (default 90: overhead)", .custom = opt_sun_elevation),
@@ -734,7 +734,7 @@ static const struct {
 } presets[] = {
     {"stam96", "Stam's 1996 setting", ct_job_preset_stam96, 0},
     {"pool", "a sunny pool: 4 m tile, N 1024, a 1 m/s breeze, 0.3 x real speed", ct_job_preset_pool, 0},
-    {"sea", "a physical sea: Elfouhaily's under a 3 m/s wind, 8 m tile, N 1024, sea water, coastal water, a clear sky", ct_job_preset_sea, SEA_SALINITY},
+    {"sea", "a physical sea: Elfouhaily's under a 3 m/s wind, 8 m tile, N 1024, sea water, coastal water, a clear sky, Fresnel's transmittance", ct_job_preset_sea, SEA_SALINITY},
 };
 
 /* A preset sets defaults, so it is applied before every other option,
@@ -1010,6 +1010,8 @@ int cli_parse(struct cli *c, enum cli_mode mode, int argc, char **argv)
     c->job.threads = cores > 0 ? (int)(cores < 64 ? cores : 64) : 1;
     c->job.max_memory = default_max_memory();
     int rc = parse_args(c, argc, argv);
+    if (!ct_propagator_kind_geometric(c->job.propagator) && !given[find_option("--fresnel") - options])
+        c->job.fresnel = 0;  /* a preset's (sea) is for the rays and beams: a wave's screen has none */
     if (!rc) rc = check_combinations(c);
     if (!rc) rc = finish_job(c, mode == CLI_SLICE, mode == CLI_PLAN);
     return rc;

@@ -40,6 +40,7 @@
  */
 #include "cli.h"
 
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -378,13 +379,16 @@ static int commit_shared(struct cli *c, struct cli_share *s, int rc, const ct_jo
     char wavelength[64] = {0}, stats[160] = {0};
     if (ran && !rc) {
         snprintf(wavelength, sizeof wavelength, "%a", res->wavelength);
-        snprintf(stats, sizeof stats, "%a %a %zu", res->stats.rms_height, res->stats.rms_slope, res->stats.modes);
+        snprintf(stats, sizeof stats, "%a %a %zu %a", res->stats.rms_height, res->stats.rms_slope, res->stats.modes,
+                 res->shadow_onset_deg);
     }
     cli_ranks_share_text(wavelength, sizeof wavelength);
-    cli_ranks_share_text(stats, sizeof stats);  /* the sea as built, for the sidecar (every rank builds the same) */
+    /* the sea as built and where its shadows begin, for the sidecar (every rank builds the same) */
+    cli_ranks_share_text(stats, sizeof stats);
     ct_job_result built = {.wavelength = strtod(wavelength, NULL)};
-    if (sscanf(stats, "%la %la %zu", &built.stats.rms_height, &built.stats.rms_slope, &built.stats.modes) != 3)
-        memset(&built.stats, 0, sizeof built.stats);
+    if (sscanf(stats, "%la %la %zu %la", &built.stats.rms_height, &built.stats.rms_slope, &built.stats.modes,
+               &built.shadow_onset_deg) != 4)
+        memset(&built.stats, 0, sizeof built.stats), built.shadow_onset_deg = NAN;
     rc = commit_df3(c, s, rc, built.wavelength);
     for (size_t k = 0; k < s->npy_count && cli_rank() == 0; k++) {
         if (!rc && ct_npy_shared_commit(&c->job, &built, s->npy[k].tmp, s->npy[k].path) != CT_OK) {

@@ -272,6 +272,9 @@ static void plan_json(const struct cli *c, const ct_plan *p, const struct ranks_
     json_number("sampling_margin", p->margin, wave);
     json_number("evanescent_share", p->evanescent_share, wave);
     json_number("fresnel_error_rad", p->fresnel_error, j->propagator == CT_PROP_FRESNEL);
+    json_number("shadow_onset_deg", p->shadow_onset_deg, !wave);
+    json_number("shadowed_share", p->shadowed_share, !wave);
+    json_number("shadowed_mean", p->shadowed_mean, !wave);
     printf(", \"transforms\": %zu, \"peak_memory_bytes\": %zu, \"max_memory_bytes\": %zu, "
            "\"calibration_seconds\": %.6g, \"predicted_seconds\": %.6g, \"output_bytes\": %zu, \"warnings\": [",
            p->transforms, p->peak_memory_bytes, j->max_memory, p->calibration_seconds, p->predicted_seconds,
@@ -363,6 +366,24 @@ static ct_status plan_ranks(struct cli *c, const ct_plan *whole, struct ranks_pl
     return CT_OK;
 }
 
+/* Ray and beam under a low sun: how much of the surface is in shadow. */
+static void plan_shadows(const ct_job *j, const ct_plan *p)
+{
+    double e = j->sun.elevation_deg > 0 ? j->sun.elevation_deg : 90;
+    if (isnan(p->shadow_onset_deg) || !(e < p->shadow_onset_deg)) {
+        printf("shadows     none: the sun at %g degrees is above ", e);
+        if (isnan(p->shadow_onset_deg)) printf("the steepest slope's %.3g degrees\n", atan(p->max_slope) * 180 / M_PI);
+        else printf("%.3g degrees, where these waves begin to shadow each other\n", p->shadow_onset_deg);
+        return;
+    }
+    printf("shadows     %.3g%% of the surface in shadow", 100 * p->shadowed_share);
+    if (j->frame_count > 1)
+        printf(" at most (frame %zu; mean %.3g%% over %zu frames)", p->shadowed_frame, 100 * p->shadowed_mean,
+               j->frame_count);
+    printf(": the sun at %g degrees is below %.3g degrees, where these waves begin to shadow each other\n", e,
+           p->shadow_onset_deg);
+}
+
 static int run_plan(struct cli *c)
 {
     char buf[4200];
@@ -391,6 +412,7 @@ static int run_plan(struct cli *c)
         printf("optics      %s: geometric optics, no wavelength (max slope %.3g)\n",
                ct_name(CT_NAMES_PROPAGATOR, j->propagator), p.max_slope);
     }
+    if (!is_wave(j) && isfinite(p.max_slope)) plan_shadows(j, &p);
     if (j->water.scattering > 0) {
         double zmax = 0, b = ct_water_backscatter_fraction(&j->water);
         for (size_t d = 0; d < j->depth_count; d++) zmax = fmax(zmax, j->depths[d]);

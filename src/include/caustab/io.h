@@ -134,6 +134,14 @@ typedef struct ct_table_info {
     size_t threads;            /* at most this many threads for a writer's own
                                   parallel work (the .vdb's copy and leaf
                                   compression: the job's threads); 0 = no limit */
+    const double *shadowed;    /* frame_count shares of each frame's N x N
+                                  samples in a low sun's shadow, or NULL
+                                  (none can be: the sun above their onset,
+                                  or waves): recorded in the sidecar, not
+                                  part of the table id */
+    double shadow_onset_deg;   /* the elevation [deg] below which the
+                                  waves shadow each other; NaN: not
+                                  measured (nothing is in shadow) */
     char job_id[17];           /* 16 hex digits naming the job's parameters
                                   (recorded in the files; --resume compares
                                   it); "" until the job sets it */

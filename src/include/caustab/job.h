@@ -133,7 +133,9 @@ CT_API void ct_job_preset_pool(ct_job *job);
  * spectrum in its own amplitudes under a 3 m/s wind (fully developed), on
  * an 8 m tile at N = 1024 (7.8 mm, 98% of its slope variance), real
  * speed, sea water's index (1.3394: salinity 35), coastal water
- * (ct_water_preset "coastal") under a clear sky. */
+ * (ct_water_preset "coastal") under a clear sky, each facet weighted by its
+ * Fresnel transmittance (fresnel = 1: rays and beams; clear it for a wave
+ * propagator, whose screen has none). */
 CT_API void ct_job_preset_sea(ct_job *job);
 
 typedef enum ct_warning {
@@ -199,6 +201,15 @@ typedef struct ct_job_result {
     size_t frames_kept;      /* resume: frames found complete, not rebuilt */
     size_t frames_built;     /* frames computed (of the range, if one) */
     size_t slices_built;     /* slices computed (of the ranges, if any) */
+    /* A low sun (ray, beam): the elevation [deg] below which the surface's
+     * waves shadow each other (atan of the steepest slope toward the sun:
+     * 0 for a flat one; NaN: not measured, a static surface's steepest
+     * slope faces the sun), and the share of a frame's N x N samples in
+     * shadow, the largest (in frame shadowed_frame) and the mean over the
+     * table's frames; 0 under a sun above the onset. */
+    double shadow_onset_deg;
+    double shadowed_share, shadowed_mean;
+    size_t shadowed_frame;
 } ct_job_result;
 
 /* One vertical section instead of the table (caustab slice): the line along
@@ -244,6 +255,11 @@ typedef struct ct_plan {
     double predicted_seconds;     /* the whole build */
     size_t output_bytes[CT_PLAN_MAX_OUTPUTS]; /* per output, all its files */
     size_t output_bytes_total;
+    double shadow_onset_deg;      /* ray, beam: the elevation [deg] below which the waves
+                                     shadow each other (NaN: not measured, none) */
+    double shadowed_share, shadowed_mean; /* the largest and the mean share of a frame's
+                                     N x N samples in shadow (ct_job_result's) */
+    size_t shadowed_frame;        /* the frame of the largest */
     size_t warning_count;         /* the warnings a build would give, strict or not */
     ct_warning warning_kinds[CT_PLAN_MAX_WARNINGS];
     char warnings[CT_PLAN_MAX_WARNINGS][400]; /* one line each, as a build says them */

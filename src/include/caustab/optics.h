@@ -298,6 +298,14 @@ CT_API size_t ct_propagator_slice_bytes(const ct_propagator *prop);
  * double and reduced mod 2 pi) and transforms it once. */
 CT_API ct_status ct_propagator_set_heights(ct_propagator *prop, const double *h);
 
+/* The share of the surface the current screen leaves in shadow: ray and
+ * beam, of their S N x S N traced points (rays' starts, cells' corners),
+ * those where a low sun's light meets a crest first or the facet faces
+ * away from it; they carry no light (docs/physics.md, "Low sun"). -1 for
+ * the wave propagators, which do not model shadows (ct_job_run refuses
+ * them under a sun low enough for any), and before a screen is set. */
+CT_API double ct_propagator_shadowed_share(const ct_propagator *prop);
+
 /* Sets an arbitrary field psi0[N*N] (interleaved re, im; doubles). */
 CT_API ct_status ct_propagator_set_field(ct_propagator *prop, const double *psi0);
 

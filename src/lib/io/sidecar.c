@@ -10,6 +10,7 @@
 #include "io/params.h"
 #include "core/base.h"
 
+#include <math.h>
 #include <stddef.h>
 #include <stdlib.h>
 #include <string.h>
@@ -31,6 +32,19 @@ static void put_built(struct ct_text *o, const ct_table_info *in)
     ct_text_put(o, "},\n");
 }
 
+/* Ray and beam: the elevation below which the waves shadow each other and
+ * each frame's share of the surface in shadow. Not in the id. */
+static void put_shadows(struct ct_text *o, const ct_table_info *in)
+{
+    if (!in->shadowed) return;
+    ct_text_put(o, "  \"shadows\": {\"onset_elevation_deg\": ");
+    if (isnan(in->shadow_onset_deg)) ct_text_put(o, "null");
+    else ct_text_put(o, "%.6g", in->shadow_onset_deg);
+    ct_text_put(o, ", \"share\": [");
+    for (size_t f = 0; f < in->frame_count; f++) ct_text_put(o, "%s%.6g", f ? ", " : "", in->shadowed[f]);
+    ct_text_put(o, "]},\n");
+}
+
 ct_status ct_sidecar_write(const char *tmp, const char *path, const ct_table_info *in)
 {
     struct ct_text o = {.fp = fopen(tmp, "w")};
@@ -38,6 +52,7 @@ ct_status ct_sidecar_write(const char *tmp, const char *path, const ct_table_inf
     ct_text_put(&o, "{\n");
     ct_params_json(&o, in);
     put_built(&o, in);
+    put_shadows(&o, in);
     if (in->job_id[0]) ct_text_put(&o, "  \"job\": \"%s\",\n", in->job_id);
     ct_text_put(&o, "  \"units\": {\"length\": \"m\", \"time\": \"s\", \"intensity\": \"%s\"}\n}\n",
         in->irradiance > 0 ? "irradiance on the horizontal plane, in the unit of the irradiance given"

@@ -16,6 +16,7 @@
 #include "io/encoder.h"
 #include "stack/resample.h"
 #include "screen/light.h"
+#include "screen/shadow.h"
 #include "screen/screen.h"  /* ct_wavelength_zenith */
 #include "surface/slopes.h"
 #include "surface/ocean.h"
@@ -89,6 +90,7 @@ void ct_job_preset_sea(ct_job *job)
     job->ior = ct_water_ior(589.3, 20, 35);
     ct_water_preset("coastal", &job->water);  /* the sea scatters: Petzold's coastal ocean */
     job->sky = (ct_sky){.kind = CT_SKY_CLEAR};
+    job->fresnel = 1;  /* a low sun's sun-facing facets take in far more than a flat sea (docs/physics.md) */
 }
 
 /* The job's FFTW wisdom: one file pair per grid size (prefix-N.f, .d), so
@@ -148,6 +150,7 @@ struct run {
     ct_status sink_status;
     char sink_message[512];  /* the writer's error, kept across the stack's */
     int line;                 /* ct_section_run */
+    double *shadowed;         /* per frame of the table: the share of its N x N samples in shadow */
 };
 
 /* Mono jobs have one channel, with the job's ior, at 550 nm. */
@@ -206,6 +209,7 @@ ct_table_info ct_job_table_info(const ct_job *job, const ct_job_result *res)
     info.supersample = ct_propagator_kind_geometric(job->propagator) ? (job->supersample ? job->supersample : 1) : 0;
     info.channel_count = channel_count(job), info.channels = has_channels(job) ? job->channels : NULL;
     info.threads = job->threads > 0 ? (size_t)job->threads : 0;
+    info.shadow_onset_deg = res->shadow_onset_deg;
     return info;
 }
 
@@ -227,6 +231,7 @@ static void end_setup(struct run *r)
 {
     wisdom_close(&r->wisdom);
     ct_free_big(r->h);
+    free(r->shadowed);
     for (size_t c = 0; c < CT_MAX_CHANNELS; c++) ct_propagator_destroy(r->props[c]);
     ct_surface_destroy(r->surface);
 }
@@ -408,7 +413,8 @@ static int static_slopes(struct run *r, double *slope, double *toward_sun)
     ct_surface_stats stats;
     ct_surface_get_stats(r->surface, &stats);
     if (atan(stats.max_slope) * (180.0 / CT_PI) >= ct_sun_elevation_deg(&j->sun) - j->sun.radius_deg - 1e-6) return 0;
-    *slope = *toward_sun = stats.max_slope;
+    *slope = stats.max_slope;
+    *toward_sun = NAN;  /* below the steepest slope, not measured: nothing is in shadow */
     return 1;
 }
 
@@ -445,16 +451,104 @@ static ct_status slopes_over_frames(struct run *r, double *slope, double *toward
     return st;
 }
 
-/* The model holds while every facet faces the sun: refuse a sun lower
- * than the steepest slope toward it (waves would shadow each other). */
-static ct_status check_shadowing(const ct_job *j, double toward_sun)
+/* The wave propagators' phase screen is exact while every facet faces the
+ * sun; a sun whose disk reaches below the elevation at which the waves
+ * begin to shadow each other is refused for them, with what does model
+ * it. */
+static ct_status check_wave_shadowing(const ct_job *j, double toward_sun)
 {
-    double limit = atan(toward_sun) * (180.0 / CT_PI);
-    if (ct_sun_elevation_deg(&j->sun) - j->sun.radius_deg <= limit)
-        CT_FAIL(CT_EINVAL, "sun elevation %g degrees%s: the steepest wave slope toward the sun (%.3g) faces away from "
-                "it below %.3g degrees, where waves shadow each other (not modelled); raise the sun above %.3g degrees",
-                ct_sun_elevation_deg(&j->sun), j->sun.radius_deg > 0 ? " less its radius" : "", toward_sun, limit,
-                limit + j->sun.radius_deg);
+    double onset = ct_shadow_onset_deg(toward_sun);
+    if (!isnan(toward_sun) && !ct_propagator_kind_geometric(j->propagator) && ct_sun_elevation_deg(&j->sun) - j->sun.radius_deg <= onset)
+        CT_FAIL(CT_EINVAL, "sun elevation %g degrees%s: below %.3g degrees these waves shadow each other (the steepest "
+                "slope toward the sun is %.3g), which the %s propagator's phase screen does not model; the beam or "
+                "ray propagator models them, or raise the sun above %.3g degrees", ct_sun_elevation_deg(&j->sun),
+                j->sun.radius_deg > 0 ? " less its radius" : "", onset, toward_sun,
+                ct_name(CT_NAMES_PROPAGATOR, j->propagator), onset + j->sun.radius_deg);
+    return CT_OK;
+}
+
+/* One set-up thread's share of the shadow pass: frames [f0, f1). */
+struct shadow_pass {
+    const ct_job *job;
+    const ct_surface *surface;
+    ct_refraction light;
+    double *share;
+    int failed;
+};
+
+static void shadow_frames(void *ctx, size_t f0, size_t f1)
+{
+    struct shadow_pass *p = ctx;
+    size_t n = p->job->surface.n;
+    void *surf = ct_alloc_big(ct_surface_work_bytes(p->surface));
+    double *h = ct_alloc_big(n * n * sizeof *h);
+    unsigned char *lit = malloc(n * n);
+    for (size_t f = f0; f < f1 && surf && h && lit; f++) {
+        size_t dark = 0;
+        if (ct_surface_heights_with(p->surface, p->job->times[f], surf, h) != CT_OK ||
+            ct_shadow_mask(h, n, p->job->surface.tile / (double)n, &p->light, lit, &dark) != CT_OK)
+            break;
+        p->share[f] = (double)dark / ((double)n * (double)n);
+    }
+    if (!surf || !h || !lit) p->failed = 1;
+    ct_free_big(surf), ct_free_big(h), free(lit);
+}
+
+/* share[f] for every frame of the table: the share of its N x N samples in
+ * the sun's shadow (screen/shadow.c), on the job's threads. */
+static ct_status frame_shadows(const ct_job *j, const ct_surface *surface, double *share)
+{
+    struct shadow_pass p = {.job = j, .surface = surface, .share = share};
+    ct_refraction_init(&p.light, &j->sun, j->ior, 0);
+    ct_parallel_for(j->frame_count > 1 ? j->threads : 1, j->frame_count, shadow_frames, &p);
+    if (p.failed) CT_FAIL(CT_ENOMEM, "shadows of %zu x %zu heights: out of memory", j->surface.n, j->surface.n);
+    return CT_OK;
+}
+
+/* Whether a run of this result has frames in shadow to measure. */
+static int shadows_measured(const ct_job *j, const ct_job_result *res)
+{
+    return ct_propagator_kind_geometric(j->propagator) && ct_sun_elevation_deg(&j->sun) < res->shadow_onset_deg;
+}
+
+ct_status ct_job_frame_shadows(const ct_job *j, const ct_job_result *res, double *share)
+{
+    memset(share, 0, j->frame_count * sizeof *share);
+    if (!shadows_measured(j, res)) return CT_OK;
+    ct_surface_params sp = j->surface;
+    sp.threads = j->threads;
+    ct_surface *surface = NULL;
+    char *wisdom = ct_wisdom_set_aside();  /* the same heights as the run's */
+    ct_status st = ct_surface_create(&sp, &surface);
+    if (st == CT_OK) st = frame_shadows(j, surface, share);
+    ct_wisdom_restore(wisdom);
+    ct_surface_destroy(surface);
+    return st;
+}
+
+/* The shadowed share of every frame of the table (what the sidecar and the
+ * plan report), and the one note that says so; all 0, and nothing
+ * computed, under a sun above the onset of shadows. */
+static ct_status measure_shadows(struct run *r, double toward_sun)
+{
+    const ct_job *j = r->job;
+    ct_job_result *res = r->res;
+    res->shadow_onset_deg = isnan(toward_sun) ? NAN : ct_shadow_onset_deg(toward_sun);
+    if (!(r->shadowed = calloc(j->frame_count, sizeof *r->shadowed))) CT_FAIL(CT_ENOMEM, "shadows: out of memory");
+    if (!shadows_measured(j, res)) return CT_OK;
+    CT_TRY(frame_shadows(j, r->surface, r->shadowed));
+    for (size_t f = 0; f < j->frame_count; f++) {
+        if (r->shadowed[f] > res->shadowed_share) res->shadowed_share = r->shadowed[f], res->shadowed_frame = f;
+        res->shadowed_mean += r->shadowed[f] / (double)j->frame_count;
+    }
+    if (res->shadowed_share > 0 && r->hooks && r->hooks->note) {
+        char msg[400], frame[40] = "";
+        if (j->frame_count > 1) snprintf(frame, sizeof frame, " (frame %zu)", res->shadowed_frame);
+        snprintf(msg, sizeof msg, "the sun at %g degrees is below %.3g degrees, where these waves begin to shadow each "
+                 "other: up to %.3g%% of the surface is in shadow%s, and carries no light", ct_sun_elevation_deg(&j->sun),
+                 res->shadow_onset_deg, 100 * res->shadowed_share, frame);
+        r->hooks->note(r->hooks->user, msg);
+    }
     return CT_OK;
 }
 
@@ -533,7 +627,8 @@ static ct_status prepare(struct run *r)
     ct_wisdom_restore(wisdom);
     CT_TRY(st);
     ct_surface_get_stats(r->surface, &r->res->stats);
-    CT_TRY(check_shadowing(j, toward_sun));
+    CT_TRY(check_wave_shadowing(j, toward_sun));
+    CT_TRY(measure_shadows(r, toward_sun));
     /* one wavelength for every channel, resolved for the most refracting */
     r->channels = channel_count(j);
     size_t most = 0;
@@ -1201,6 +1296,7 @@ ct_status ct_section_run(const ct_job *job, int axis, double position, const ct_
         ct_table_info info = ct_job_table_info(job, r.res);
         info.section_axis = axis;
         info.section_position = position;
+        if (ct_propagator_kind_geometric(job->propagator)) info.shadowed = r.shadowed;
         st = run_line(&r, axis, position, &info);
     }
     end_setup(&r);
@@ -1241,6 +1337,7 @@ ct_status ct_job_run(const ct_job *job, const ct_job_hooks *hooks, ct_job_result
     double *white = NULL;
     if (st == CT_OK) {
         info = ct_job_table_info(job, r.res);
+        if (ct_propagator_kind_geometric(job->propagator)) info.shadowed = r.shadowed;
         st = prepare_delivery(&r, &info);
     }
     if (st == CT_OK) st = sequence_exposure(&r, &info, &white);

@@ -103,7 +103,7 @@ ct_status ct_job_plan(const ct_job *j, ct_plan *plan)
         CT_TRY(ct_job_prepare_only(&relaxed, &hooks, &res));
     } else {
         memset(&res, 0, sizeof res);
-        res.wavelength = res.max_slope = NAN;
+        res.wavelength = res.max_slope = res.shadow_onset_deg = NAN;
         res.report.lambda_min = res.report.margin = res.report.evanescent_share = res.report.fresnel_error = NAN;
     }
     plan->wavelength = res.wavelength;
@@ -112,6 +112,9 @@ ct_status ct_job_plan(const ct_job *j, ct_plan *plan)
     plan->margin = res.report.margin;
     plan->evanescent_share = res.report.evanescent_share;
     plan->fresnel_error = res.report.fresnel_error;
+    plan->shadow_onset_deg = res.shadow_onset_deg;
+    plan->shadowed_share = res.shadowed_share, plan->shadowed_mean = res.shadowed_mean;
+    plan->shadowed_frame = res.shadowed_frame;
     struct ct_method_size_out method = ct_job_method_size(j);
     struct ct_filters_size filters = ct_filters_model((double)j->surface.n, j->sun.radius_deg > 0,
                                                       j->water.scattering > 0, j->sky.kind != CT_SKY_NONE);

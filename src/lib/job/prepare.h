@@ -19,6 +19,11 @@ ct_status ct_job_prepare_only(const ct_job *job, const ct_job_hooks *hooks, ct_j
  * gives the chosen wavelength (job_id is left for ct_table_id). */
 ct_table_info ct_job_table_info(const ct_job *job, const ct_job_result *result);
 
+/* Each frame's share of its N x N samples in shadow into share[frame_count],
+ * as ct_job_run measured it for result (0 where the sun is above their
+ * onset, or for the waves): what a table's sidecar records (build.c). */
+ct_status ct_job_frame_shadows(const ct_job *job, const ct_job_result *result, double *share);
+
 /* The checks of ct_job_prepare_only without the set-up (build.c): for a
  * plan of a job too large to set up. */
 ct_status ct_job_check_only(const ct_job *job);

@@ -96,15 +96,18 @@ ct_status ct_npy_shared_commit(const ct_job *job, const ct_job_result *result, c
     ct_table_info info = ct_job_table_info(job, result);
     ct_table_id(&info, info.job_id);
     char *side = ct_path_with_suffix(path, ".json"), *side_tmp;
-    if (!side) CT_FAIL(CT_ENOMEM, "%s: out of memory", path);
+    double *shadowed = calloc(job->frame_count, sizeof *shadowed);  /* the sidecar's, as ct_job_run's */
+    if (!side || !shadowed) return free(side), free(shadowed), ct_fail(CT_ENOMEM, "%s: out of memory", path);
     ct_fileset files = {0};
     ct_status st = ct_fileset_adopt(&files, path, tmp);
+    if (st == CT_OK) st = ct_job_frame_shadows(job, result, shadowed);
+    if (ct_propagator_kind_geometric(job->propagator)) info.shadowed = shadowed;
     if (st == CT_OK) st = ct_fileset_add(&files, side, &side_tmp);
     if (st == CT_OK) st = ct_sidecar_write(side_tmp, side, &info);
     if (st == CT_OK) st = ct_fileset_commit(&files);  /* both or neither */
     if (st == CT_OK) st = record(job, path, info.job_id, &files);
     ct_fileset_discard(&files);
-    free(side);
+    free(side), free(shadowed);
     return st;
 }
 

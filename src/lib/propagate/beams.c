@@ -6,8 +6,10 @@
  * lateral travel per meter of depth, screen/light.c) is evaluated at the N x N
  * samples (S N x S N with S cells per pixel side) and each grid cell's
  * image at depth z is taken as the quadrilateral of its corners' images.
- * Each cell carries the power its source area intercepts and lays it
- * uniformly over its image: the intensity is the exact area coverage of the pixel grid by those images ("illumination
+ * Each cell carries the power its source area intercepts (the mean of its
+ * corners'; under a low sun a corner in shadow, screen/shadow.c, has none,
+ * so a cell the shadow's edge crosses carries the share of its lit
+ * corners) and lays it uniformly over its image: the intensity is the exact area coverage of the pixel grid by those images ("illumination
  * volumes", Nishita and Nakamae, SIGGRAPH 94), so one sample per pixel is
  * free of the point-splat noise of rays, energy is conserved exactly (the
  * mean is 1 to rounding), a flat surface gives 1 everywhere, and images
@@ -60,6 +62,7 @@
 #include "propagate/method.h"
 #include "core/buffers.h"
 #include "screen/light.h"
+#include "screen/shadow.h"
 #include "surface/slopes.h"
 #include "core/base.h"
 
@@ -89,6 +92,7 @@ struct ct_beams {
     double drift[2];   /* the mean lateral travel per meter of depth [pixels / m] (x, y) */
     double spread_y;   /* the largest |ty - drift[1]| [pixels / m] */
     double h_max;      /* the largest |h| [m] */
+    double shadowed;   /* the share of the vertices in shadow (no power) */
     double *h;         /* M x M: the surface's height at vertex (i, j) [m]; at depth 0 the vertex
                           lies at (i / S + 1/2 + h t_x, j / S + 1/2 + h t_y) [pixels] (map_row()) */
     double *tx, *ty;   /* lateral travel per meter of depth [pixels / m] */
@@ -185,21 +189,19 @@ static void measure_spread(ct_beams *b)
 
 ct_status ct_beams_set_heights(ct_beams *b, const double *h, double tile, const ct_refraction *light)
 {
-    size_t m = b->m, mm = m * m;
+    size_t m = b->m, mm = m * m, dark = 0;
     b->reach = 0;
     double sum[2] = {0, 0};
     double *f[3] = {ct_alloc_big(mm * sizeof(double)), ct_alloc_big(mm * sizeof(double)), ct_alloc_big(mm * sizeof(double))};
+    unsigned char *lit = NULL;
     ct_status st = f[0] && f[1] && f[2] ? ct_surface_interpolant(h, b->n, tile, b->s, f)
                                         : ct_fail(CT_ENOMEM, "beams: out of memory");
+    if (st == CT_OK) st = ct_shadow_vertices(f, m, tile / (double)m, light, &lit);
     double per_meter = (double)b->n / tile, step = 1.0 / (double)b->s, area = step * step;
     for (size_t v = 0; st == CT_OK && v < mm; v++) {
         double tx, ty, power;
         ct_refract(light, f[1][v], f[2][v], &tx, &ty, &power);
-        if (!(power > 0)) {
-            st = ct_fail(CT_EINVAL, "sun elevation %g degrees: a wave facet faces away from the sun; raise the "
-                         "elevation above %.3g degrees", light->elevation_deg, ct_shadow_elevation(light, f[1], f[2], mm));
-            break;
-        }
+        if ((lit && !lit[v]) || !(power > 0)) power = 0, dark++;  /* in shadow: no light */
         size_t i = v % m, j = v / m;
         b->tx[v] = tx * per_meter;
         b->ty[v] = ty * per_meter;
@@ -210,10 +212,14 @@ ct_status ct_beams_set_heights(ct_beams *b, const double *h, double tile, const 
         if (i == 0) b->power[j * (m + 1) + m] = power * area;
     }
     ct_free_big(f[0]), ct_free_big(f[1]), ct_free_big(f[2]);
+    free(lit);
     b->drift[0] = sum[0] / (double)mm, b->drift[1] = sum[1] / (double)mm;
+    b->shadowed = (double)dark / (double)mm;
     if (st == CT_OK) measure_spread(b);
     return st;
 }
+
+double ct_beams_shadowed(const ct_beams *b) { return b->shadowed; }
 
 ct_status ct_beams_transposed(const ct_beams *b, ct_beams **out)
 {
@@ -228,7 +234,7 @@ ct_status ct_beams_transposed(const ct_beams *b, ct_beams **out)
             t->power[i * (m + 1) + j] = b->power[j * (m + 1) + i];
         }
     for (size_t j = 0; j < m; j++) t->power[j * (m + 1) + m] = t->power[j * (m + 1)];
-    t->reach = b->reach;
+    t->reach = b->reach, t->shadowed = b->shadowed;
     t->drift[0] = b->drift[1], t->drift[1] = b->drift[0];
     measure_spread(t);
     return CT_OK;
@@ -941,6 +947,8 @@ static ct_status beams_method_set_heights(void *state, const double *h)
     return ct_beams_set_heights(m->beams, h, m->tile, &m->light);
 }
 
+static double beams_method_shadowed(const void *state) { return ct_beams_shadowed(((const beam_method *)state)->beams); }
+
 static ct_status beams_method_scratch_create(const void *state, void **out)
 {
     const beam_method *m = state;
@@ -985,7 +993,7 @@ static ct_status beams_method_transposed(const void *state, void **out)
 }
 
 /* Per cell: its corners' images and powers (32 bytes) and the
- * interpolant's three S N x S N arrays while set; a thread's accumulator
+ * interpolant's three S N x S N arrays and the lit mask (a byte) while set; a thread's accumulator
  * of N rows of N + 2 margins doubles and its row parts; ~12 + 8 S^2
  * calibration transforms a slice (make bench). */
 static void beams_method_size(const struct ct_method_size_in *in, struct ct_method_size_out *out)
@@ -994,7 +1002,7 @@ static void beams_method_size(const struct ct_method_size_in *in, struct ct_meth
     double margin = n <= CT_MAX_N ? (double)ct_beam_margin((size_t)n) : CT_BEAM_MARGIN;
     *out = (struct ct_method_size_out){
         .scratch = 8 * n * (n + 2.0 * margin) + 76 * n * s + 30000,
-        .traced = 32.0 * nn * s * s + 3 * 8 * nn * s * s,
+        .traced = 32.0 * nn * s * s + (3 * 8 + 1) * nn * s * s,
         .slice_cost = 12.0 + 8.0 * s * s,
     };
 }
@@ -1004,6 +1012,7 @@ const struct ct_method ct_method_beam = {
     .create = beams_method_create,
     .destroy = beams_method_destroy,
     .set_heights = beams_method_set_heights,
+    .shadowed = beams_method_shadowed,
     .scratch_create = beams_method_scratch_create,
     .scratch_destroy = beams_method_scratch_destroy,
     .check_depth = beams_method_check_depth,

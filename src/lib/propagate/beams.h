@@ -12,7 +12,11 @@
 typedef struct ct_beams ct_beams;
 typedef struct ct_beam_scratch ct_beam_scratch;
 ct_status ct_beams_create(size_t n, size_t cells_per_pixel, ct_beams **out);
+/* Traces heights h [N x N, m]: the vertices in shadow (screen/shadow.c)
+ * and those whose facet faces away from the sun carry no power. */
 ct_status ct_beams_set_heights(ct_beams *b, const double *h, double tile, const ct_refraction *light);
+/* The share of the vertices in shadow. */
+double ct_beams_shadowed(const ct_beams *b);
 ct_status ct_beam_scratch_create(const ct_beams *b, ct_beam_scratch **out);
 void ct_beam_scratch_destroy(ct_beam_scratch *s);
 /* CT_EINVAL if depth z is too far for the rasterizer's coordinates. */

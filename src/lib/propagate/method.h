@@ -45,6 +45,10 @@ struct ct_method {
     ct_status (*create)(const ct_optics *o, const ct_refraction *light, void **state);
     void (*destroy)(void *state);
     ct_status (*set_heights)(void *state, const double *h);
+    /* The share of the traced points the last heights left in shadow (no
+     * light: a low sun's waves hide them); NULL: shadows not modelled (the
+     * waves). */
+    double (*shadowed)(const void *state);
     /* NULL: heights only (the geometric methods). */
     ct_status (*set_field)(void *state, const double *psi0);
     /* One thread's scratch (NULL: none needed). */

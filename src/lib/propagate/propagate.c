@@ -162,6 +162,11 @@ ct_status ct_propagator_set_heights(ct_propagator *p, const double *h)
     return CT_OK;
 }
 
+double ct_propagator_shadowed_share(const ct_propagator *p)
+{
+    return p->m->shadowed && p->has_screen ? p->m->shadowed(p->state) : -1;
+}
+
 ct_status ct_propagator_set_field(ct_propagator *p, const double *psi0)
 {
     if (!p->m->set_field)

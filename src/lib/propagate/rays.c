@@ -7,14 +7,16 @@
  * pixel, on the surface's trigonometric interpolant (the spectrum
  * zero-padded to S N, so heights and slopes between samples are exact for
  * a band-limited surface). Each ray carries 1/S^2 of a pixel's flux times
- * the power its facet intercepts (1 overhead; mean 1 for any sun), split
- * bilinearly over the four nearest samples: energy is conserved exactly,
- * so the mean intensity is 1. Reflection losses at the surface are not
- * modelled.
+ * the power its facet intercepts (1 overhead; mean 1 for any sun; none
+ * where its start is in shadow, screen/shadow.c), split bilinearly over
+ * the four nearest samples: energy is conserved exactly, so the mean
+ * intensity is 1 (with shadows, to the shadows' edges placed within a
+ * sample). Reflection losses at the surface are not modelled.
  */
 #include "propagate/rays.h"
 #include "propagate/method.h"
 #include "screen/light.h"
+#include "screen/shadow.h"
 #include "surface/slopes.h"
 #include "core/base.h"
 
@@ -28,6 +30,7 @@ struct ct_rays {
     double *x, *y;     /* positions at depth 0 [pixels of the N grid] */
     double *h;         /* heights [m], then the power each ray carries */
     double *sx, *sy;   /* lateral shift per meter of depth [pixels / m] */
+    double shadowed;   /* the share of the rays in shadow (no power) */
 };
 
 ct_status ct_rays_create(size_t n, size_t s, double tile, ct_rays **out)
@@ -59,26 +62,29 @@ void ct_rays_destroy(ct_rays *r)
 ct_status ct_rays_set_heights(ct_rays *r, const double *h, const ct_refraction *light)
 {
     double *fields[3] = {r->h, r->sx, r->sy};
+    unsigned char *lit = NULL;
+    size_t dark = 0;
     CT_TRY(ct_surface_interpolant(h, r->n, r->tile, r->s, fields));
+    CT_TRY(ct_shadow_vertices(fields, r->m, r->tile / (double)r->m, light, &lit));
     double per_pixel = (double)r->n / r->tile;  /* pixels per meter */
     for (size_t j = 0; j < r->m; j++)
         for (size_t i = 0; i < r->m; i++) {
             size_t b = j * r->m + i;
             double tx, ty, power;
             ct_refract(light, r->sx[b], r->sy[b], &tx, &ty, &power);
-            if (!(power > 0))
-                CT_FAIL(CT_EINVAL, "sun elevation %g degrees: a wave facet faces away from the sun (slope %.3g "
-                        "toward it); raise the elevation above %.3g degrees", light->elevation_deg,
-                        ct_slope_toward(light, r->sx[b], r->sy[b]),
-                        atan(ct_slope_toward(light, r->sx[b], r->sy[b])) * 180 / CT_PI);
+            if ((lit && !lit[b]) || !(power > 0)) power = 0, dark++;  /* in shadow: no light */
             r->sx[b] = tx * per_pixel;
             r->sy[b] = ty * per_pixel;
             r->x[b] = (double)i / (double)r->s + r->h[b] * r->sx[b];
             r->y[b] = (double)j / (double)r->s + r->h[b] * r->sy[b];
             r->h[b] = power;
         }
+    free(lit);
+    r->shadowed = (double)dark / ((double)r->m * (double)r->m);
     return CT_OK;
 }
+
+double ct_rays_shadowed(const ct_rays *r) { return r->shadowed; }
 
 /* Bilinear splat of every ray at depth z into out[N*N] (zeroed here). */
 CT_HOT static void rays_intensity_cloned(const ct_rays *r, double z, ct_precision prec, void *out)
@@ -148,6 +154,8 @@ static ct_status rays_method_set_heights(void *state, const double *h)
     return ct_rays_set_heights(m->rays, h, &m->light);
 }
 
+static double rays_method_shadowed(const void *state) { return ct_rays_shadowed(((const ray_method *)state)->rays); }
+
 static void rays_method_intensity(const void *state, double z, void *scratch, void *out)
 {
     const ray_method *m = state;
@@ -156,12 +164,12 @@ static void rays_method_intensity(const void *state, double z, void *scratch, vo
 }
 
 /* Per ray: positions, heights, shifts (40 bytes) and the interpolant's
- * three S N x S N arrays while set; ~3 calibration transforms a ray a
+ * three S N x S N arrays and the lit mask (a byte) while set; ~3 calibration transforms a ray a
  * pixel (make bench). */
 static void rays_method_size(const struct ct_method_size_in *in, struct ct_method_size_out *out)
 {
     double nn = in->n * in->n, s = in->supersample;
-    *out = (struct ct_method_size_out){.traced = 40.0 * nn * s * s + 3 * 8 * nn * s * s, .slice_cost = 3.0 * s * s};
+    *out = (struct ct_method_size_out){.traced = 40.0 * nn * s * s + (3 * 8 + 1) * nn * s * s, .slice_cost = 3.0 * s * s};
 }
 
 const struct ct_method ct_method_ray = {
@@ -169,6 +177,7 @@ const struct ct_method ct_method_ray = {
     .create = rays_method_create,
     .destroy = rays_method_destroy,
     .set_heights = rays_method_set_heights,
+    .shadowed = rays_method_shadowed,
     .intensity = rays_method_intensity,
     .size = rays_method_size,
 };

@@ -10,8 +10,10 @@
  * intercepts sin e - cos e (cos a, sin a) . g of the power per unit
  * horizontal area (sin e for a flat surface): relative to flat that is
  * 1 - cot e (cos a, sin a) . g, exactly 1 overhead, mean 1 on a periodic
- * tile, <= 0 where a facet faces away from the sun (the model then fails:
- * waves shadow each other).
+ * tile, <= 0 where a facet faces away from the sun: that facet is in
+ * shadow (screen/shadow.c finds the rest of the shadows), and its
+ * direction is taken at grazing incidence, the limit from the lit side, so
+ * that a cell the shadow's edge crosses keeps a continuous image.
  *
  * Its disk is a filter of each slice: filter/sun_disk.c.
  */
@@ -72,7 +74,7 @@ void ct_refract(const ct_refraction *r, double gx, double gy, double *tx, double
 {
     double norm = sqrt(1 + gx * gx + gy * gy), inv = 1.0 / norm;
     double nx = -gx * inv, ny = -gy * inv, nz = -inv;                      /* toward the air */
-    double c1 = -(nx * r->d[0] + ny * r->d[1] + nz * r->d[2]);             /* cos of incidence */
+    double c1 = fmax(0, -(nx * r->d[0] + ny * r->d[1] + nz * r->d[2]));    /* cos of incidence (0: from behind) */
     double c2 = sqrt(fmax(0, 1 - r->eta * r->eta * (1 - c1 * c1)));        /* cos of refraction */
     double f = r->eta * c1 - c2;
     double t0 = r->eta * r->d[0] + f * nx, t1 = r->eta * r->d[1] + f * ny, t2 = r->eta * r->d[2] + f * nz;
@@ -87,9 +89,3 @@ double ct_slope_toward(const ct_refraction *r, double gx, double gy)
     return r->toward[0] * gx + r->toward[1] * gy;
 }
 
-double ct_shadow_elevation(const ct_refraction *r, const double *gx, const double *gy, size_t count)
-{
-    double steepest = 0;
-    for (size_t i = 0; i < count; i++) steepest = fmax(steepest, ct_slope_toward(r, gx[i], gy[i]));
-    return atan(steepest) * (180.0 / CT_PI);
-}

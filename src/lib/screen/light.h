@@ -38,13 +38,12 @@ void ct_refraction_init(ct_refraction *r, const ct_sun *sun, double ior, int fre
 /* At a facet of slope (gx, gy): lateral travel per meter of depth of the
  * refracted light (tx, ty) [m/m], and the power the facet intercepts per
  * unit horizontal area relative to a flat surface (1 overhead; <= 0 where
- * the facet faces away from the sun), with fresnel also times the facet's
- * transmittance over the flat surface's. */
+ * the facet faces away from the sun, whose direction is then grazing
+ * incidence's), with fresnel also times the facet's transmittance over the
+ * flat surface's. */
 void ct_refract(const ct_refraction *r, double gx, double gy, double *tx, double *ty, double *power);
-/* The slope of a facet toward the sun; the elevation [deg] below which the
- * steepest of count facets faces away. */
+/* The slope of a facet toward the sun. */
 double ct_slope_toward(const ct_refraction *r, double gx, double gy);
-double ct_shadow_elevation(const ct_refraction *r, const double *gx, const double *gy, size_t count);
 
 /* The sky below a flat surface of index ior (sky.c): a uniform sky's
  * Fresnel transmittance Td, and the mean cosine mu_d of its refracted
