@@ -241,6 +241,13 @@ expect 2 '--sun-elevation.*not a finite' "sun elevation NaN" -- --sun-elevation 
 expect 2 '--sun-azimuth.*not a finite' "sun azimuth NaN" -- --sun-azimuth nan -o "$O"
 expect 2 'sun elevation 5 degrees with radius 6: part of the disk is below the horizon' "sun disk below the horizon" -- --sun-elevation 5 --sun-radius 6 -o "$O"
 expect 2 'sun elevation 3 degrees.*these waves shadow each other.*asm propagator.*beam or ray propagator models them.*raise the sun above' "a sun low enough for shadows is refused for the waves, naming what models them" -- --propagator asm --sun-elevation 3 -o "$O"
+expect 2 '--fresnel and --no-fresnel: give one' "--fresnel with --no-fresnel is refused" -- --fresnel --no-fresnel -o "$O"
+# --preset sea weighs by Fresnel (rays, beams): off with --no-fresnel, left out for a wave propagator
+"$CT" build --quiet --size 32 --preset sea --depths 0.5 -o "$T/ps.npy" && "$CT" build --quiet --size 32 --preset sea --no-fresnel --depths 0.5 -o "$T/pn.npy" &&
+  "$CT" build --quiet --size 32 --preset sea --propagator asm --depths 0.5 -o "$T/pa.npy" &&
+  grep -q '"fresnel": true' "$T/ps.json" && grep -q '"fresnel": false' "$T/pn.json" && grep -q '"fresnel": false' "$T/pa.json" &&
+  pass "--preset sea: Fresnel on for beams, off with --no-fresnel, left out for asm" ||
+  fail "--preset sea: Fresnel on for beams, off with --no-fresnel, left out for asm" "$(grep -o '"fresnel": [a-z]*' "$T"/p?.json)"
 # beams and rays model the shadows: one note (not a warning: --strict builds), the share in the sidecar
 for p in beam ray; do
   rm -f "$T/low.npy" "$T/low.json"

@@ -39,6 +39,7 @@ struct cli {
     int size_given, quiet;
     int wavelength_given; /* --wavelength: only the wave propagators have one */
     int ior_given;        /* --ior: mono only (colour channels have their own) */
+    int no_fresnel;       /* --no-fresnel: a preset's Fresnel weights off */
     double salinity;      /* --salinity, or the preset's (sea: 35) [per mille] */
     int salinity_given;
     const char *rms_given;/* --rms-height or --rms-slope, whichever was given: not both */

@@ -524,7 +524,8 @@ static const struct option options[] = {
     OPT("--frame-range", OPT_CUSTOM, 0, "A:B", "animations: build only frames A..B (from 1) of --frames; per-frame formats", .custom = opt_frame_range, .commands = FOR_BUILD | FOR_PLAN, .refusal = "a slice is one frame (use --time T)", .field = CT_FIELD_FRAME_RANGE),
     OPT("--ior", OPT_CUSTOM, 0, "n", "refractive index of water (default 1.333)", .custom = opt_ior),
     OPT("--salinity", OPT_CUSTOM, 0, "S", "the water's salinity, 0 .. 35 per mille: its index (Quan and Fry, 20 C) for every channel and, without --ior, the mono table's at 589.3 nm (default 0, fresh; --preset sea 35)", .custom = opt_salinity),
-    OPT("--fresnel", OPT_FLAG, AT(job.fresnel), NULL, "ray, beam: weight each by its facet's Fresnel transmittance"),
+    OPT("--fresnel", OPT_FLAG, AT(job.fresnel), NULL, "ray, beam: weight each by its facet's Fresnel transmittance (--preset sea: on)"),
+    OPT("--no-fresnel", OPT_FLAG, AT(no_fresnel), NULL, "ray, beam: no Fresnel weights (the default but for --preset sea)"),
     OPT("--water", OPT_CUSTOM, 0, "NAME", "the water's scattering: none (default: clear water, no blur) | clear | coastal | turbid (Petzold's clear ocean, coastal ocean, turbid harbour)", .custom = opt_water, .field = CT_FIELD_WATER),
     OPT("--chlorophyll", OPT_CUSTOM, 0, "C", "Case 1 water of chlorophyll C mg/m^3, 0.02 .. 25 (Gordon and Morel's scattering, Bricaud et al.'s absorption): the oceanographer's alternative to --water", .custom = opt_checked_elsewhere, .field = CT_FIELD_CHLOROPHYLL),
     OPT("--water-scattering", OPT_NONNEG, AT(job.water.scattering), "B", "particles' scattering at 550 nm in 1/m, ~ (550 / lambda)^1 (without --water: starting from coastal, b 0.219)", .max = 100, .field = CT_FIELD_WATER_SCATTERING),
@@ -1010,7 +1011,9 @@ int cli_parse(struct cli *c, enum cli_mode mode, int argc, char **argv)
     c->job.threads = cores > 0 ? (int)(cores < 64 ? cores : 64) : 1;
     c->job.max_memory = default_max_memory();
     int rc = parse_args(c, argc, argv);
-    if (!ct_propagator_kind_geometric(c->job.propagator) && !given[find_option("--fresnel") - options])
+    int fresnel_given = given[find_option("--fresnel") - options];
+    if (!rc && fresnel_given && c->no_fresnel) rc = cli_usage_error("--fresnel and --no-fresnel: give one");
+    if (c->no_fresnel || (!ct_propagator_kind_geometric(c->job.propagator) && !fresnel_given))
         c->job.fresnel = 0;  /* a preset's (sea) is for the rays and beams: a wave's screen has none */
     if (!rc) rc = check_combinations(c);
     if (!rc) rc = finish_job(c, mode == CLI_SLICE, mode == CLI_PLAN);

@@ -16,9 +16,14 @@
  * columns beyond the tile toward the sun (the periodic field wraps), K =
  * (max h - min h) / fall, fall = tan e dx / |s_a| the rays' fall per
  * column: no crest further than that can reach above anything on the tile
- * (capped at MAX_TILES tiles: below ~0.04 degrees on any surface caustab
- * makes). The gap G = u - max u(beyond) > 0 on the lit part of a line (the
- * light clears the surface ahead by G there), < 0 in shadow; it is
+ * (capped at MAX_TILES tiles, reached only where tan e < (max h - min h) /
+ * (MAX_TILES L): below 0.1 degrees for heights 10 cm apart on a 1 m
+ * tile). The gap G = u - max u(beyond) > 0 on the lit part of a line (the
+ * light clears the surface ahead by G there), < 0 in shadow; a maximum of
+ * u along a line (where a ray grazes a crest) counts at the top of the
+ * parabola through it and its two neighbours, else the samples would cut
+ * every shadow short by up to a quarter column (the mean of a steep sea's
+ * table under a 5-degree sun was 1.0053 with the samples, 1.0028 so). G is
  * continuous across lines, so each vertex takes it linear between the two
  * lines either side of it in its column, and is lit where that is > 0 and
  * its own facet faces the sun (its slope toward the sun, by central
@@ -28,7 +33,8 @@
  * a fraction of a vertex spacing; the heights between vertices are linear
  * (a facet is the triangle pair of a cell).
  * Cost (M + K) M samples, done column by column (the running maxima of the
- * M lines, and one column of gaps: two rows of scratch).
+ * M lines, their last two samples and one column of gaps: four rows of
+ * scratch).
  */
 #include "screen/shadow.h"
 #include "core/base.h"
@@ -88,11 +94,8 @@ ct_status ct_shadow_mask(const double *h, size_t m, double spacing, const ct_ref
     struct march w = march_of(m, spacing, light);
     double reach = ceil((hi - lo) / w.fall) + 1;
     long beyond = (long)fmin(reach, (double)MAX_TILES * (double)m);
-    double *best = malloc(m * sizeof *best), *gap = malloc(m * sizeof *gap);
-    if (!best || !gap) {
-        free(best), free(gap);
-        return ct_fail(CT_ENOMEM, "shadows of %zu x %zu heights: out of memory", m, m);
-    }
+    double *best = malloc(4 * m * sizeof *best), *gap = best + m, *u1 = gap + m, *u2 = u1 + m;
+    if (!best) return ct_fail(CT_ENOMEM, "shadows of %zu x %zu heights: out of memory", m, m);
     for (size_t b = 0; b < m; b++) best[b] = -HUGE_VAL;
     long columns = (long)m + beyond;
     for (long k = 0; k < columns; k++) {
@@ -105,8 +108,14 @@ ct_status ct_shadow_mask(const double *h, size_t m, double spacing, const ct_ref
         for (size_t b0 = 0; b0 < m; b0++) {
             size_t b = b0 + off < m ? b0 + off : b0 + off - m, b1 = b + 1 < m ? b + 1 : 0;
             double u = (1 - f) * col[b * w.across] + f * col[b1 * w.across] - fall;
-            gap[b0] = u - best[b0];
-            best[b0] = fmax(best[b0], u);
+            if (k == 0) u1[b0] = u2[b0] = u;
+            /* the sample before, a maximum of u along the line: its parabola's top, within half a column of it */
+            double curve = u - 2 * u1[b0] + u2[b0], top = u1[b0];
+            if (u1[b0] >= u && u1[b0] >= u2[b0] && curve < 0) top -= (u2[b0] - u) * (u2[b0] - u) / (8 * curve);
+            double far = fmax(best[b0], top);
+            gap[b0] = u - far;
+            best[b0] = fmax(far, u);
+            u2[b0] = u1[b0], u1[b0] = u;
         }
         if (!on_tile) continue;
         /* vertex b lies between the lines b - off - 1 (weight f) and b - off */
@@ -123,7 +132,7 @@ ct_status ct_shadow_mask(const double *h, size_t m, double spacing, const ct_ref
             dark += !on;
         }
     }
-    free(best), free(gap);
+    free(best);
     if (shadowed) *shadowed = dark;
     return CT_OK;
 }

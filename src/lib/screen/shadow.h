@@ -22,7 +22,7 @@ double ct_shadow_onset_deg(double toward_sun);
  * caller's (ct_refract's power); this is the horizon. *shadowed (may be
  * NULL): how many are 0. Deterministic (one thread; no order dependence).
  * Cost O(M (M + K)) with K = (max h - min h) / (tan(elevation) spacing):
- * two M-value rows of scratch. CT_ENOMEM, or CT_OK. */
+ * four M-value rows of scratch. CT_ENOMEM, or CT_OK. */
 ct_status ct_shadow_mask(const double *h, size_t m, double spacing, const ct_refraction *light, unsigned char *lit,
                          size_t *shadowed);
 
