@@ -10,8 +10,9 @@
  *     in [psi_s, psi_t) is in shadow. Every vertex further than one
  *     spacing from those two edges is lit or not as that says, and the
  *     shadowed share is (psi_t - psi_s) / 2 pi within half a percent, at
- *     elevations 10, 20, 30 degrees and azimuths on and between the grid's
- *     axes (the lines then run between grid points);
+ *     elevations 10, 20, 30 degrees, azimuths on and between the grid's
+ *     axes (the lines then run between grid points) and slopes toward the
+ *     sun 1.3, 2 and 4 times tan e;
  *   - nothing is in shadow where the steepest slope toward the sun is
  *     below tan e (a sine just shallower), nor overhead;
  *   - the beam and the ray propagators carry no light from the shadowed
@@ -72,11 +73,11 @@ static double sine_ks(const struct sine *s)
     return 2 * PI / s->tile * (s->mx * cos(a) + s->my * sin(a));
 }
 
-static void test_sine(double elevation, double azimuth, int mx, int my)
+static void test_sine(double elevation, double azimuth, int mx, int my, double steep)
 {
     struct sine s = {.n = 256, .tile = 1, .mx = mx, .my = my, .elevation = elevation, .azimuth = azimuth};
     double ks = sine_ks(&s), tan_e = tan(elevation * PI / 180);
-    s.a = 2 * tan_e / fabs(ks);  /* the steepest slope toward the sun twice tan e */
+    s.a = steep * tan_e / fabs(ks);  /* the steepest slope toward the sun steep times tan e */
     double *h = malloc(s.n * s.n * sizeof *h);
     unsigned char *lit = malloc(s.n * s.n);
     sine_heights(&s, h);
@@ -99,14 +100,17 @@ static void test_sine(double elevation, double azimuth, int mx, int my)
             else wrong += shadow == lit[j * s.n + i];
         }
     double share = (double)dark / (double)(s.n * s.n), want = (psi_t - psi_s) / (2 * PI);
-    char name[120];
-    snprintf(name, sizeof name, "shadow: sine (%d, %d) under the sun at %g degrees, azimuth %g: analytic lit intervals",
-             mx, my, elevation, azimuth);
+    printf("# sine (%d, %d), slope toward the sun %g tan e, sun %g degrees, azimuth %g: shadowed %.5f, analytic %.5f; "
+           "%zu of %zu vertices within a spacing of an edge\n", mx, my, steep, elevation, azimuth, share, want, near,
+           s.n * s.n);
+    char name[160];
+    snprintf(name, sizeof name, "shadow: sine (%d, %d), slope %g tan e, under the sun at %g degrees, azimuth %g: "
+             "analytic lit intervals", mx, my, steep, elevation, azimuth);
     CHECK(st == CT_OK && wrong == 0 && fabs(share - want) < 5e-3, name,
           "%zu vertices wrong of %zu off the edges (%zu within a spacing of one); shadowed share %.5f, analytic %.5f",
           wrong, s.n * s.n - near, near, share, want);
     /* just shallower than the rays: no shadow */
-    for (size_t v = 0; v < s.n * s.n; v++) h[v] *= 0.49;
+    for (size_t v = 0; v < s.n * s.n; v++) h[v] *= 0.98 / steep;
     st = ct_shadow_mask(h, s.n, s.tile / (double)s.n, &light, lit, &dark);
     snprintf(name, sizeof name, "shadow: a sine whose slope toward the sun stays below tan e (%g degrees) has none",
              elevation);
@@ -184,11 +188,12 @@ static void test_propagators(ct_propagator_kind kind, int fresnel)
 int main(void)
 {
     const double elevations[] = {10, 20, 30};
+    const double steeps[] = {1.3, 2, 4};  /* the slope toward the sun over tan e: little to much shadow */
     for (size_t e = 0; e < 3; e++) {
-        test_sine(elevations[e], 0, 3, 0);
-        test_sine(elevations[e], 25, 3, 1);
-        test_sine(elevations[e], 200, 2, 3);
-        test_sine(elevations[e], 290, -1, -4);
+        test_sine(elevations[e], 0, 3, 0, steeps[e]);
+        test_sine(elevations[e], 25, 3, 1, steeps[(e + 1) % 3]);
+        test_sine(elevations[e], 200, 2, 3, steeps[(e + 2) % 3]);
+        test_sine(elevations[e], 290, -1, -4, steeps[e]);
     }
     double h[16] = {0};
     unsigned char lit[16];
