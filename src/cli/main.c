@@ -378,8 +378,8 @@ static void plan_shadows(const ct_job *j, const ct_plan *p)
     }
     printf("shadows     %.3g%% of the surface in shadow", 100 * p->shadowed_share);
     if (j->frame_count > 1)
-        printf(" at most (frame %zu; mean %.3g%% over %zu frames)", p->shadowed_frame, 100 * p->shadowed_mean,
-               j->frame_count);
+        printf(" at most (frame %zu, from 1; mean %.3g%% over %zu frames)", p->shadowed_frame + 1,
+               100 * p->shadowed_mean, j->frame_count);
     printf(": the sun at %g degrees is below %.3g degrees, where these waves begin to shadow each other\n", e,
            p->shadow_onset_deg);
 }

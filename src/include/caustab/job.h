@@ -205,8 +205,8 @@ typedef struct ct_job_result {
      * waves shadow each other (atan of the steepest slope toward the sun:
      * 0 for a flat one; NaN: not measured, a static surface's steepest
      * slope faces the sun), and the share of a frame's N x N samples in
-     * shadow, the largest (in frame shadowed_frame) and the mean over the
-     * table's frames; 0 under a sun above the onset. */
+     * shadow, the largest (in frame shadowed_frame, from 0) and the mean
+     * over the table's frames; 0 under a sun above the onset. */
     double shadow_onset_deg;
     double shadowed_share, shadowed_mean;
     size_t shadowed_frame;
@@ -259,7 +259,7 @@ typedef struct ct_plan {
                                      shadow each other (NaN: not measured, none) */
     double shadowed_share, shadowed_mean; /* the largest and the mean share of a frame's
                                      N x N samples in shadow (ct_job_result's) */
-    size_t shadowed_frame;        /* the frame of the largest */
+    size_t shadowed_frame;        /* the frame of the largest (from 0) */
     size_t warning_count;         /* the warnings a build would give, strict or not */
     ct_warning warning_kinds[CT_PLAN_MAX_WARNINGS];
     char warnings[CT_PLAN_MAX_WARNINGS][400]; /* one line each, as a build says them */

@@ -458,7 +458,8 @@ static ct_status slopes_over_frames(struct run *r, double *slope, double *toward
 static ct_status check_wave_shadowing(const ct_job *j, double toward_sun)
 {
     double onset = ct_shadow_onset_deg(toward_sun);
-    if (!isnan(toward_sun) && !ct_propagator_kind_geometric(j->propagator) && ct_sun_elevation_deg(&j->sun) - j->sun.radius_deg <= onset)
+    if (isnan(toward_sun) || ct_propagator_kind_geometric(j->propagator)) return CT_OK;
+    if (ct_sun_elevation_deg(&j->sun) - j->sun.radius_deg <= onset)
         CT_FAIL(CT_EINVAL, "sun elevation %g degrees%s: below %.3g degrees these waves shadow each other (the steepest "
                 "slope toward the sun is %.3g), which the %s propagator's phase screen does not model; the beam or "
                 "ray propagator models them, or raise the sun above %.3g degrees", ct_sun_elevation_deg(&j->sun),
@@ -486,8 +487,10 @@ static void shadow_frames(void *ctx, size_t f0, size_t f1)
     for (size_t f = f0; f < f1 && surf && h && lit; f++) {
         size_t dark = 0;
         if (ct_surface_heights_with(p->surface, p->job->times[f], surf, h) != CT_OK ||
-            ct_shadow_mask(h, n, p->job->surface.tile / (double)n, &p->light, lit, &dark) != CT_OK)
+            ct_shadow_mask(h, n, p->job->surface.tile / (double)n, &p->light, lit, &dark) != CT_OK) {
+            p->failed = 1;  /* either fails only for memory */
             break;
+        }
         p->share[f] = (double)dark / ((double)n * (double)n);
     }
     if (!surf || !h || !lit) p->failed = 1;
@@ -543,7 +546,7 @@ static ct_status measure_shadows(struct run *r, double toward_sun)
     }
     if (res->shadowed_share > 0 && r->hooks && r->hooks->note) {
         char msg[400], frame[40] = "";
-        if (j->frame_count > 1) snprintf(frame, sizeof frame, " (frame %zu)", res->shadowed_frame);
+        if (j->frame_count > 1) snprintf(frame, sizeof frame, " (frame %zu, from 1)", res->shadowed_frame + 1);
         snprintf(msg, sizeof msg, "the sun at %g degrees is below %.3g degrees, where these waves begin to shadow each "
                  "other: up to %.3g%% of the surface is in shadow%s, and carries no light", ct_sun_elevation_deg(&j->sun),
                  res->shadow_onset_deg, 100 * res->shadowed_share, frame);

@@ -141,6 +141,8 @@ ct_status ct_job_plan(const ct_job *j, ct_plan *plan)
     }
     if (vdb) after += 0.05;  /* the OpenVDB module, loaded once: dlopen, openvdb::initialize (~50 ms) */
     double setup = 0.15 + (double)(j->surface.loop > 0 ? 16 : j->frame_count) * 4 * plan->calibration_seconds;
+    if (res.shadowed_share > 0)  /* each frame's heights and horizon for the shares (~5 transforms, measured) */
+        setup += (double)j->frame_count * 5 * plan->calibration_seconds / (double)threads;
     if (ct_job_png_exposure_pass(j)) compute *= 1 + 1.0 / (double)frames_built(j);  /* frame 1 once more (build.c) */
     if (ct_job_stats_prepass(j)) compute *= 2;  /* every frame twice: the statistics' first pass */
     plan->predicted_seconds = setup + fmax(compute, write) + 0.2 * fmin(compute, write) + after;

@@ -947,7 +947,10 @@ static ct_status beams_method_set_heights(void *state, const double *h)
     return ct_beams_set_heights(m->beams, h, m->tile, &m->light);
 }
 
-static double beams_method_shadowed(const void *state) { return ct_beams_shadowed(((const beam_method *)state)->beams); }
+static double beams_method_shadowed(const void *state)
+{
+    return ct_beams_shadowed(((const beam_method *)state)->beams);
+}
 
 static ct_status beams_method_scratch_create(const void *state, void **out)
 {

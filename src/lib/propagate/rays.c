@@ -154,7 +154,10 @@ static ct_status rays_method_set_heights(void *state, const double *h)
     return ct_rays_set_heights(m->rays, h, &m->light);
 }
 
-static double rays_method_shadowed(const void *state) { return ct_rays_shadowed(((const ray_method *)state)->rays); }
+static double rays_method_shadowed(const void *state)
+{
+    return ct_rays_shadowed(((const ray_method *)state)->rays);
+}
 
 static void rays_method_intensity(const void *state, double z, void *scratch, void *out)
 {
