@@ -996,9 +996,9 @@ static ct_status beams_method_transposed(const void *state, void **out)
 }
 
 /* Per cell: its corners' images and powers (32 bytes) and the
- * interpolant's three S N x S N arrays and the lit mask (a byte) while set; a thread's accumulator
- * of N rows of N + 2 margins doubles and its row parts; ~12 + 8 S^2
- * calibration transforms a slice (make bench). */
+ * interpolant's three S N x S N arrays and the lit mask (a byte) while
+ * set; a thread's accumulator of N rows of N + 2 margins doubles and its
+ * row parts; ~12 + 8 S^2 calibration transforms a slice (make bench). */
 static void beams_method_size(const struct ct_method_size_in *in, struct ct_method_size_out *out)
 {
     double n = in->n, nn = n * n, s = in->supersample;

@@ -167,12 +167,13 @@ static void rays_method_intensity(const void *state, double z, void *scratch, vo
 }
 
 /* Per ray: positions, heights, shifts (40 bytes) and the interpolant's
- * three S N x S N arrays and the lit mask (a byte) while set; ~3 calibration transforms a ray a
- * pixel (make bench). */
+ * three S N x S N arrays and the lit mask (a byte) while set; ~3
+ * calibration transforms a ray a pixel (make bench). */
 static void rays_method_size(const struct ct_method_size_in *in, struct ct_method_size_out *out)
 {
     double nn = in->n * in->n, s = in->supersample;
-    *out = (struct ct_method_size_out){.traced = 40.0 * nn * s * s + (3 * 8 + 1) * nn * s * s, .slice_cost = 3.0 * s * s};
+    *out = (struct ct_method_size_out){.traced = 40.0 * nn * s * s + (3 * 8 + 1) * nn * s * s,
+                                       .slice_cost = 3.0 * s * s};
 }
 
 const struct ct_method ct_method_ray = {
