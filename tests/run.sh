@@ -56,6 +56,7 @@ run "$PY" tests/test_sunlight.py
 run "$PY" tests/test_colour.py
 run "$PY" tests/test_sea.py
 run "$PY" tests/test_low_sun.py
+run "$PY" tests/test_fidelity.py
 run "$PY" tests/test_tonemap.py
 run "$PY" tests/test_blender.py
 run "$PY" tests/test_mpi.py

@@ -17,8 +17,11 @@ extern "C" {
 typedef enum ct_propagator_kind {
     CT_PROP_ASM = 0,   /* angular spectrum: exact scalar propagation */
     CT_PROP_FRESNEL,   /* paraxial: exp(-i z q^2 / (2k)) */
-    CT_PROP_RAY,       /* geometric optics: Snell-exact rays splatted into the
-                          grid (no wavelength: no diffraction) */
+    CT_PROP_RAY,       /* geometric optics: Snell-exact rays, each binned by
+                          its footprint (a tent of half width 1/S pixel) into
+                          the pixels (no wavelength: no diffraction); a
+                          sample of ray and beam is the mean irradiance over
+                          its pixel's square, of the waves |psi|^2 at it */
     CT_PROP_BEAM       /* geometric optics without noise: each grid cell's
                           two triangles of light laid on their images at
                           depth z by exact area coverage (no wavelength) */

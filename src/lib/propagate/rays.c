@@ -8,8 +8,14 @@
  * zero-padded to S N, so heights and slopes between samples are exact for
  * a band-limited surface). Each ray carries 1/S^2 of a pixel's flux times
  * the power its facet intercepts (1 overhead; mean 1 for any sun; none
- * where its start is in shadow, screen/shadow.c), split bilinearly over
- * the four nearest samples: energy is conserved exactly, so the mean
+ * where its start is in shadow, screen/shadow.c), binned by the share of
+ * its footprint (a tent of half width 1/S of a pixel) in each pixel, the
+ * squares of side dx centred on the samples: a sample is then the mean
+ * irradiance over its pixel, as a beam's, as S grows (a bilinear splat of
+ * points would make it a tent two pixels wide at any S; binning points to
+ * the pixel they land in, or as boxes, the lattice of rays sliding over
+ * the pixels would add a count noise of a ray a row): energy is conserved
+ * exactly, so the mean
  * intensity is 1 (with shadows, to the shadows' edges placed within a
  * sample). Reflection losses at the surface are not modelled.
  */
@@ -86,21 +92,52 @@ ct_status ct_rays_set_heights(ct_rays *r, const double *h, const ct_refraction *
 
 double ct_rays_shadowed(const ct_rays *r) { return r->shadowed; }
 
-/* Bilinear splat of every ray at depth z into out[N*N] (zeroed here). */
+/* The shares of pixel k = floor(lo) and the next in a ray's footprint
+ * along one axis, lo its start [pixels, a pixel k being [k, k + 1)]: at
+ * S = 1 the box of a pixel's width (the bilinear weights, to the bit: 1 -
+ * t and t); past it a tent of half width 1/S about lo + 1/S, which two
+ * pixels hold (2/S <= 1): as box-like lattices of rays go, a tent's
+ * shares are smooth in the rays' spacing (the box's step each time the
+ * lattice slides past a pixel's edge: a count noise of a ray a row). */
+static inline void footprint(double lo, double half, size_t n, size_t *k, double *first, double *second)
+{
+    double fk = floor(lo), t = lo - fk;
+    *k = (size_t)fk % n;  /* lo < n, but for rounding at the top */
+    if (half == 1) {  /* S = 1 */
+        *first = 1 - t, *second = t;
+        return;
+    }
+    double d = 1 - t - half;  /* from the tent's centre to the pixels' edge */
+    double in = d <= -half ? 0 : d <= 0 ? (d + half) * (d + half) / (2 * half * half)
+              : d < half ? 1 - (half - d) * (half - d) / (2 * half * half) : 1;
+    *first = in, *second = 1 - in;
+}
+
+/* Every ray at depth z binned into out[N*N] (zeroed here) by the share of
+ * its footprint (its square, 1/S of a pixel a side: at S > 1 a tent of
+ * that half width, which makes no count noise as the lattice of rays
+ * slides) in each pixel -- the squares of side dx centred on the samples
+ * ([i - 1/2, i + 1/2) in sample coordinates) -- so that a sample is the
+ * mean irradiance over its pixel, as a beam's is, as S grows (S = 1 is
+ * the bilinear splat). */
 CT_HOT static void rays_intensity_cloned(const ct_rays *r, double z, ct_precision prec, void *out)
 {
     size_t n = r->n, count = r->m * r->m;
-    double w0 = 1.0 / ((double)r->s * (double)r->s), wrap = (double)n;
+    double width = 1.0 / (double)r->s, w0 = width * width, wrap = (double)n;
+    double half = r->s == 1 ? 1 : width, start = r->s == 1 ? 0 : 0.5 - width;  /* where a footprint starts */
     double *acc = prec == CT_DOUBLE ? (double *)out : NULL;
     float *accf = prec == CT_FLOAT ? (float *)out : NULL;
     memset(out, 0, n * n * (prec == CT_DOUBLE ? sizeof(double) : sizeof(float)));
     for (size_t b = 0; b < count; b++) {
-        double X = r->x[b] + z * r->sx[b], Y = r->y[b] + z * r->sy[b], w = w0 * r->h[b];
+        double X = r->x[b] + z * r->sx[b] + start, Y = r->y[b] + z * r->sy[b] + start, w = w0 * r->h[b];
         X -= wrap * floor(X / wrap);
         Y -= wrap * floor(Y / wrap);
-        double fx = floor(X), fy = floor(Y), ax = X - fx, ay = Y - fy;
-        size_t i0 = (size_t)fx % n, j0 = (size_t)fy % n, i1 = (i0 + 1) % n, j1 = (j0 + 1) % n;
-        double w00 = w * (1 - ax) * (1 - ay), w10 = w * ax * (1 - ay), w01 = w * (1 - ax) * ay, w11 = w * ax * ay;
+        size_t i0, j0;
+        double ax0, ax1, ay0, ay1;
+        footprint(X, half, n, &i0, &ax0, &ax1);
+        footprint(Y, half, n, &j0, &ay0, &ay1);
+        size_t i1 = (i0 + 1) % n, j1 = (j0 + 1) % n;
+        double w00 = w * ax0 * ay0, w10 = w * ax1 * ay0, w01 = w * ax0 * ay1, w11 = w * ax1 * ay1;
         if (acc) {
             acc[j0 * n + i0] += w00, acc[j0 * n + i1] += w10, acc[j1 * n + i0] += w01, acc[j1 * n + i1] += w11;
         } else {
