@@ -14,7 +14,8 @@ def rough_map(seed, n=256, tile=1.0, rms_height=2.5e-3):
     kx, ky = np.meshgrid(k, k)
     kk = np.hypot(kx, ky)
     nyquist = np.pi * n / tile
-    amp = np.where((kk > 0) & (kk <= nyquist), np.where(kk > 0, kk, 1.0) ** -2.5, 0.0)
+    band = (kk > 0) & (kk <= nyquist) & (np.abs(kx) < nyquist) & (np.abs(ky) < nyquist)  # no Nyquist bin
+    amp = np.where(band, np.where(kk > 0, kk, 1.0) ** -2.5, 0.0)
     spec = amp * (rng.standard_normal((n, n)) + 1j * rng.standard_normal((n, n)))
     h = np.real(np.fft.ifft2(spec))
     return h * rms_height / np.std(h)

@@ -10,6 +10,13 @@ Nyquist, three quarters of the curvature variance above a quarter of it).
   under a sun 50 degrees high at azimuth 30, and is within 0.02 at S = 16
   (a bilinear splat of points, a tent two pixels wide, stayed 0.03 - 0.04
   off at any S). The table is printed.
+- The sunlight truth (tests/data/, made by tests/fidelity_truth.py: rays
+  12 x 12 a pixel from the map's interpolant, each binned by its tent's
+  shares, the pixel means; a point sun, and 91 directions over the sun's
+  disk): under a point sun beam 8 x 8 is within 0.005 of it at every depth
+  0.15 .. 2.5 m, overhead and at 50 / 30; with the disk the beams' errors
+  are printed (the accuracy table) and 2 x 2 is nearer than 1 x 1 at every
+  depth. The default within 0.03 (the refinement) is still to come.
 - A flat map gives 1 in every pixel at S = 1 (the bilinear splat), 3
   and 4 (the rays' tents, 1/S apart, add up to 1 everywhere).
 """
@@ -49,6 +56,37 @@ def test_rays_converge_to_beams(t, hm):
               {s: np.round(e, 4).tolist() for s, e in errors.items()})
 
 
+TRUTHS = (("overhead", [], "truth_rough1_overhead.npy", "truth_rough1_point.npy"),
+          ("sun 50 / 30", ["--sun-elevation", "50", "--sun-azimuth", "30"], "truth_rough1_sun50.npy",
+           "truth_rough1_point50.npy"))
+
+
+def test_against_truth(t, hm):
+    """The beams against the shipped sunlight truth (tests/fidelity_truth.py).
+    A point sun: beam 8 x 8 within 0.005 of the rays' truth at every depth
+    (the geometry). The disk: the table printed (the README's accuracy
+    table), refinement helping at every depth (2 x 2 below 1 x 1); what is
+    left past 4 x 4 is the disk's blur of the pixel means."""
+    here = os.path.join(os.path.dirname(os.path.abspath(__file__)), "data")
+    for label, sun, disk_name, point_name in TRUTHS:
+        point = np.load(os.path.join(here, point_name)).astype(float)
+        a = table(t, "beam", "--heightmap", hm, "--tile", "1", "--rays", "8", "--sun-radius", "0", *sun)
+        e = rough.error(a, point) if a is not None else np.full(len(DEPTHS), np.inf)
+        print("# rough map, %s, a point sun: beam 8 x 8 against the truth at %s m: %s" % (
+            label, " ".join(map(str, DEPTHS)), " ".join("%.4f" % v for v in e)))
+        check(np.all(e < 0.005), "fidelity: on a rough map (%s, a point sun) beam 8 x 8 is within 0.005 of the "
+              "Snell-exact rays' truth at 0.15 .. 2.5 m" % label, np.round(e, 4).tolist())
+        disk = np.load(os.path.join(here, disk_name)).astype(float)
+        errors = {}
+        for s in (1, 2, 4, 8):
+            a = table(t, "beam", "--heightmap", hm, "--tile", "1", "--rays", str(s), *sun)
+            errors[s] = rough.error(a, disk) if a is not None else np.full(len(DEPTHS), np.inf)
+            print("# rough map, %s, the sun's disk: beam %d x %d against the truth at %s m: %s" % (
+                label, s, s, " ".join(map(str, DEPTHS)), " ".join("%.3f" % v for v in errors[s])))
+        check(np.all(errors[2] < errors[1]), "fidelity: on a rough map (%s, the sun's disk) beam 2 x 2 is nearer the "
+              "truth than beam 1 x 1 at every depth" % label, {s: np.round(v, 4).tolist() for s, v in errors.items()})
+
+
 def test_flat_rays(t):
     flat = os.path.join(t, "flat.npy")
     np.save(flat, np.zeros((64, 64)))
@@ -67,6 +105,7 @@ def main():
         print("# rough map: 256^2 on 1 m, rms height %.2g mm, rms slope %.3g, %.0f%% of the curvature variance above a "
               "quarter of Nyquist" % (1e3 * np.std(h), rough.rms_slope(h, 1.0), 100 * rough.curvature_share_above(h, 1.0)))
         test_rays_converge_to_beams(t, hm)
+        test_against_truth(t, hm)
         test_flat_rays(t)
     return status()
 
