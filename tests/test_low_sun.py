@@ -155,8 +155,9 @@ def test_mean(t):
 
 def test_threads_sections_frames(t):
     common = ["--size", "128", "--depths", "0.1:1.5:6", "--sun-elevation", "8", "--sun-azimuth", "35"]
-    one = open(table(t, "t1", *common, "--threads", "1") and os.path.join(t, "t1.npy"), "rb").read()
-    two = open(table(t, "t2", *common, "--threads", "2") and os.path.join(t, "t2.npy"), "rb").read()
+    table(t, "t1", *common, "--threads", "1")
+    table(t, "t2", *common, "--threads", "2")
+    one, two = (open(os.path.join(t, n + ".npy"), "rb").read() for n in ("t1", "t2"))
     s1, s2 = (json.load(open(os.path.join(t, n + ".json")))["shadows"] for n in ("t1", "t2"))
     check(one == two and s1 == s2 and s1["share"][0] > 0, "low sun: the table and its shadows the same for 1 and 2 threads",
           (s1, s2))
