@@ -1,7 +1,9 @@
 #!/usr/bin/python3
-"""tests/fidelity_truth.py SEED ELEVATION AZIMUTH OUT.npy [RAYS [RINGS]]: the
-sunlight truth of a rough map (tests/rough.py's, 256^2 on a 1 m tile) at
-0.15, 0.4, 0.8, 1.5 and 2.5 m, made apart from caustab: Snell-exact rays
+"""tests/fidelity_truth.py SOURCE ELEVATION AZIMUTH OUT.npy [RAYS [RINGS [TILE
+[DEPTHS]]]]: the sunlight truth of a height map -- SOURCE a seed of
+tests/rough.py's rough maps (256^2 on a 1 m tile), or a map.npy [m] on a
+tile of TILE m (default 1) -- at DEPTHS (comma-separated, default 0.15,
+0.4, 0.8, 1.5 and 2.5 m), made apart from caustab: Snell-exact rays
 from the map's trigonometric interpolant (RAYS x RAYS a pixel, default 12),
 for sun directions spread over the disk of radius 0.2665 degrees (RINGS
 rings of 6 k points around the centre, default 5: 91 directions, each the
@@ -121,10 +123,14 @@ def truth(h, elevation, azimuth, rays=12, rings=5):
 
 
 def main():
-    seed, elevation, azimuth, path = int(sys.argv[1]), float(sys.argv[2]), float(sys.argv[3]), sys.argv[4]
+    global N, TILE, DEPTHS
+    source, elevation, azimuth, path = sys.argv[1], float(sys.argv[2]), float(sys.argv[3]), sys.argv[4]
     rays = int(sys.argv[5]) if len(sys.argv) > 5 else 12
     rings = int(sys.argv[6]) if len(sys.argv) > 6 else 5
-    h = rough.rough_map(seed, N, TILE)
+    TILE = float(sys.argv[7]) if len(sys.argv) > 7 else TILE
+    DEPTHS = tuple(map(float, sys.argv[8].split(","))) if len(sys.argv) > 8 else DEPTHS
+    h = np.load(source).astype(float) if source.endswith(".npy") else rough.rough_map(int(source), N, TILE)
+    N = h.shape[0]
     np.save(path, truth(h, elevation, azimuth, rays, rings).astype(np.float32))
 
 

@@ -10,16 +10,23 @@ Nyquist, three quarters of the curvature variance above a quarter of it).
   under a sun 50 degrees high at azimuth 30, and is within 0.02 at S = 16
   (a bilinear splat of points, a tent two pixels wide, stayed 0.03 - 0.04
   off at any S). The table is printed.
-- The sunlight truth (tests/data/, made by tests/fidelity_truth.py: rays
-  12 x 12 a pixel from the map's interpolant, each binned by its tent's
-  shares, the pixel means; a point sun, and 91 directions over the sun's
-  disk): under a point sun beam 8 x 8 is within 0.005 of it at every depth
-  0.15 .. 2.5 m, overhead and at 50 / 30; with the disk the beams' errors
-  are printed (the accuracy table) and 2 x 2 is nearer than 1 x 1 at every
-  depth. The default within 0.03 (the refinement) is still to come.
+- The sunlight truth (tests/data/, made by tests/fidelity_truth.py apart
+  from caustab: Snell-exact rays from the map's interpolant, each binned by
+  its tent's shares, the pixel means; a point sun, or directions over the
+  sun's disk), three maps (seeds 1, 2, 3), overhead and at 50 / 30, depths
+  0.15 .. 2.5 m:
+  - a point sun: beam 8 x 8 within 0.005 of it (the cells' geometry);
+  - the sun's disk: the default build (the beam refined to
+    --beam-tolerance, job/refine.c) within 0.03 of it at every depth; the
+    plan's estimated error within a factor 2 of the measured one at every
+    depth, for the default and for a given --rays 1; 2 x 2 nearer than
+    1 x 1. The accuracy table (beam 1, 2, 4 and the default) is printed.
+- The refined default is the same for 1 and 2 threads (bit for bit), and
+  its sidecar records what the plan said it would choose.
 - A flat map gives 1 in every pixel at S = 1 (the bilinear splat), 3
   and 4 (the rays' tents, 1/S apart, add up to 1 everywhere).
 """
+import json
 import os
 import subprocess
 import sys
@@ -31,14 +38,27 @@ import rough
 from pycheck import CT, check, status
 
 DEPTHS = (0.15, 0.4, 0.8, 1.5, 2.5)
-SUNS = (("overhead", []), ("sun 50 / 30", ["--sun-elevation", "50", "--sun-azimuth", "30"]))
+SUN50 = ["--sun-elevation", "50", "--sun-azimuth", "30"]
+SUNS = (("overhead", []), ("sun 50 / 30", SUN50))
+HERE = os.path.join(os.path.dirname(os.path.abspath(__file__)), "data")
 
 
-def table(t, name, *args):
+def table(t, name, *args, threads=None):
     path = os.path.join(t, name + ".npy")
+    extra = ["--threads", str(threads)] if threads else []
     r = subprocess.run([CT, "build", "--quiet", "--precision", "double", "--depths", ",".join(map(str, DEPTHS)),
-                        *args, "-o", path], capture_output=True, text=True)
+                        *extra, *args, "-o", path], capture_output=True, text=True)
     return np.load(path) if r.returncode == 0 else None
+
+
+def plan(*args):
+    r = subprocess.run([CT, "plan", "--json", "--precision", "double", "--depths", ",".join(map(str, DEPTHS)), *args,
+                        "-o", "x.npy"], capture_output=True, text=True)
+    return json.loads(r.stdout) if r.returncode == 0 else None
+
+
+def row(values, digits=4):
+    return " ".join("%.*f" % (digits, v) for v in values)
 
 
 def test_rays_converge_to_beams(t, hm):
@@ -49,42 +69,81 @@ def test_rays_converge_to_beams(t, hm):
             beam, ray = table(t, "beam", *common), table(t, "ray", "--propagator", "ray", *common)
             errors[s] = rough.error(ray, beam) if beam is not None and ray is not None else np.full(len(DEPTHS), np.inf)
             print("# %s, ray %2d x %-2d against beam %2d x %-2d at %s m: %s" % (
-                label, s, s, s, s, " ".join(map(str, DEPTHS)), " ".join("%.4f" % e for e in errors[s])))
+                label, s, s, s, s, " ".join(map(str, DEPTHS)), row(errors[s])))
         falling = all(np.all(errors[b] < errors[a]) for a, b in ((2, 4), (4, 8), (8, 16)))
         check(falling and np.all(errors[16] < 0.02),
               "fidelity: ray S x S converges to beam S x S on a rough map (%s): falls with S, within 0.02 at 16" % label,
               {s: np.round(e, 4).tolist() for s, e in errors.items()})
 
 
-TRUTHS = (("overhead", [], "truth_rough1_overhead.npy", "truth_rough1_point.npy"),
-          ("sun 50 / 30", ["--sun-elevation", "50", "--sun-azimuth", "30"], "truth_rough1_sun50.npy",
-           "truth_rough1_point50.npy"))
-
-
-def test_against_truth(t, hm):
-    """The beams against the shipped sunlight truth (tests/fidelity_truth.py).
-    A point sun: beam 8 x 8 within 0.005 of the rays' truth at every depth
-    (the geometry). The disk: the table printed (the README's accuracy
-    table), refinement helping at every depth (2 x 2 below 1 x 1); what is
-    left past 4 x 4 is the disk's blur of the pixel means."""
-    here = os.path.join(os.path.dirname(os.path.abspath(__file__)), "data")
-    for label, sun, disk_name, point_name in TRUTHS:
-        point = np.load(os.path.join(here, point_name)).astype(float)
+def test_point_sun(t, hm):
+    """A point sun: beam 8 x 8 within 0.005 of the rays' truth (the geometry)."""
+    for label, sun, name in (("overhead", [], "truth_rough1_point.npy"), ("sun 50 / 30", SUN50, "truth_rough1_point50.npy")):
+        point = np.load(os.path.join(HERE, name)).astype(float)
         a = table(t, "beam", "--heightmap", hm, "--tile", "1", "--rays", "8", "--sun-radius", "0", *sun)
         e = rough.error(a, point) if a is not None else np.full(len(DEPTHS), np.inf)
-        print("# rough map, %s, a point sun: beam 8 x 8 against the truth at %s m: %s" % (
-            label, " ".join(map(str, DEPTHS)), " ".join("%.4f" % v for v in e)))
+        print("# rough map 1, %s, a point sun: beam 8 x 8 against the truth at %s m: %s" % (
+            label, " ".join(map(str, DEPTHS)), row(e)))
         check(np.all(e < 0.005), "fidelity: on a rough map (%s, a point sun) beam 8 x 8 is within 0.005 of the "
               "Snell-exact rays' truth at 0.15 .. 2.5 m" % label, np.round(e, 4).tolist())
-        disk = np.load(os.path.join(here, disk_name)).astype(float)
+
+
+# (seed, sun, truth): 12 x 12 rays and 91 directions for seed 1, 8 x 8 and 37 for the others
+# (tests/data/README: the two agree to 0.0006 - 0.0050)
+TRUTHS = ((1, "overhead", [], "truth_rough1_overhead.npy"), (1, "sun 50 / 30", SUN50, "truth_rough1_sun50.npy"),
+          (2, "overhead", [], "truth_rough2_overhead.npy"), (2, "sun 50 / 30", SUN50, "truth_rough2_sun50.npy"),
+          (3, "overhead", [], "truth_rough3_overhead.npy"))
+
+
+def within_factor(estimate, measured, factor=2.0):
+    estimate, measured = np.asarray(estimate), np.asarray(measured)
+    return bool(np.all(estimate <= factor * measured) and np.all(measured <= factor * estimate))
+
+
+def test_against_truth(t, maps):
+    """The sun's disk: the default within 0.03, the estimate within a factor 2."""
+    for seed, label, sun, name in TRUTHS:
+        hm, truth = maps[seed], np.load(os.path.join(HERE, name)).astype(float)
+        common = ["--heightmap", hm, "--tile", "1", *sun]
         errors = {}
-        for s in (1, 2, 4, 8):
-            a = table(t, "beam", "--heightmap", hm, "--tile", "1", "--rays", str(s), *sun)
-            errors[s] = rough.error(a, disk) if a is not None else np.full(len(DEPTHS), np.inf)
-            print("# rough map, %s, the sun's disk: beam %d x %d against the truth at %s m: %s" % (
-                label, s, s, " ".join(map(str, DEPTHS)), " ".join("%.3f" % v for v in errors[s])))
-        check(np.all(errors[2] < errors[1]), "fidelity: on a rough map (%s, the sun's disk) beam 2 x 2 is nearer the "
-              "truth than beam 1 x 1 at every depth" % label, {s: np.round(v, 4).tolist() for s, v in errors.items()})
+        for s in (1, 2, 4):
+            a = table(t, "beam", *common, "--rays", str(s))
+            errors[s] = rough.error(a, truth) if a is not None else np.full(len(DEPTHS), np.inf)
+        a = table(t, "beam", *common)
+        errors["default"] = rough.error(a, truth) if a is not None else np.full(len(DEPTHS), np.inf)
+        chosen, given = plan(*common), plan(*common, "--rays", "1")
+        ref = chosen["refinement"] if chosen else None
+        for s in (1, 2, 4, "default"):
+            what = "beam %d x %d" % (s, s) if s != "default" else "the default (%d x %d cells, the disk's %d x %d grid)" % (
+                ref["rays"], ref["rays"], ref["disk_resolve"], ref["disk_resolve"]) if ref else "the default"
+            print("# rough map %d, %s, the sun's disk: %s against the truth at %s m: %s" % (
+                seed, label, what, " ".join(map(str, DEPTHS)), row(errors[s], 3)))
+        check(np.all(errors["default"] < 0.03), "fidelity: rough map %d (%s, the sun's disk): the default build is "
+              "within 0.03 of the truth at 0.15 .. 2.5 m" % (seed, label), np.round(errors["default"], 4).tolist())
+        check(np.all(errors[2] < errors[1]), "fidelity: rough map %d (%s, the sun's disk): beam 2 x 2 is nearer the "
+              "truth than beam 1 x 1 at every depth" % (seed, label), {s: np.round(v, 4).tolist() for s, v in errors.items()})
+        for what, p, measured in (("the default", chosen, errors["default"]), ("--rays 1", given, errors[1])):
+            estimate = p["refinement"]["estimated_error"] if p and p.get("refinement") else [np.nan] * len(DEPTHS)
+            print("# rough map %d, %s: %s's estimated error at %s m: %s (measured %s)" % (
+                seed, label, what, " ".join(map(str, DEPTHS)), row(estimate), row(measured)))
+            check(within_factor(estimate, measured), "fidelity: rough map %d (%s): the plan's estimated error of %s is "
+                  "within a factor 2 of the measured error at every depth" % (seed, label, what),
+                  {"estimate": np.round(estimate, 4).tolist(), "measured": np.round(measured, 4).tolist()})
+
+
+def test_refined_build(t, hm):
+    """Bit for bit for any thread count; the sidecar says what the plan said."""
+    common = ["--heightmap", hm, "--tile", "1", *SUN50]
+    one, two = table(t, "one", *common, threads=1), table(t, "two", *common, threads=2)
+    check(one is not None and two is not None and np.array_equal(one, two),
+          "fidelity: the refined default is the same table on 1 and 2 threads (bit for bit)")
+    side = json.load(open(os.path.join(t, "two.json")))
+    p = plan(*common)
+    ref, said = side.get("refinement"), p["refinement"] if p else None
+    same = ref and said and all(ref[k] == said[k] for k in ("rays", "disk_resolve", "tolerance")) and \
+        np.allclose(ref["estimated_error"], said["estimated_error"], rtol=0.01, atol=1e-4)
+    check(bool(same), "fidelity: the sidecar records the refinement and the estimated error per depth the plan gave",
+          {"sidecar": ref, "plan": said})
 
 
 def test_flat_rays(t):
@@ -99,13 +158,19 @@ def test_flat_rays(t):
 
 def main():
     with tempfile.TemporaryDirectory() as t:
-        hm = os.path.join(t, "rough.npy")
-        h = rough.rough_map(1)
-        np.save(hm, h)
-        print("# rough map: 256^2 on 1 m, rms height %.2g mm, rms slope %.3g, %.0f%% of the curvature variance above a "
-              "quarter of Nyquist" % (1e3 * np.std(h), rough.rms_slope(h, 1.0), 100 * rough.curvature_share_above(h, 1.0)))
-        test_rays_converge_to_beams(t, hm)
-        test_against_truth(t, hm)
+        maps = {}
+        for seed in (1, 2, 3):
+            maps[seed] = os.path.join(t, "rough%d.npy" % seed)
+            h = rough.rough_map(seed)
+            np.save(maps[seed], h)
+            print("# rough map %d: 256^2 on 1 m, rms height %.2g mm, rms slope %.3g, %.0f%% of the curvature variance "
+                  "above a quarter of Nyquist" % (seed, 1e3 * np.std(h), rough.rms_slope(h, 1.0),
+                                                   100 * rough.curvature_share_above(h, 1.0)))
+        os.chdir(t)
+        test_rays_converge_to_beams(t, maps[1])
+        test_point_sun(t, maps[1])
+        test_against_truth(t, maps)
+        test_refined_build(t, maps[2])
         test_flat_rays(t)
     return status()
 

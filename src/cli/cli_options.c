@@ -537,7 +537,9 @@ static const struct option options[] = {
     OPT("--wavelength", OPT_CUSTOM, 0, "W", "moravec (2 dx), auto (default) or meters", .custom = opt_wavelength),
     OPT("--preset", OPT_CUSTOM, 0, "NAME", "stam96: asm, wavelength 2 dx, a point sun overhead; pool: 4 m tile, N 1024, 1 m/s breeze, speed 0.3; sea: Elfouhaily's sea under a 3 m/s wind, 8 m tile, N 1024, sea water (n 1.339), coastal water, a clear sky, Fresnel transmittance (ray, beam)", .custom = opt_preset),
     OPT("--propagator", OPT_NAME, AT(job.propagator), "NAME", "beam (default: noise-free rays) | ray | asm (exact waves) | fresnel", .names = CT_NAMES_PROPAGATOR),
-    OPT("--rays", OPT_SIZE, AT(job.supersample), "S", "ray: S x S rays per pixel; beam: S x S cells per pixel (default 1)", .lo = 1, .hi = CT_MAX_RAYS, .field = CT_FIELD_SUPERSAMPLE),
+    OPT("--rays", OPT_SIZE, AT(job.supersample), "S", "ray: S x S rays per pixel (default 1); beam: S x S cells per pixel, uniform (default: refined to --beam-tolerance)", .lo = 1, .hi = CT_MAX_RAYS, .field = CT_FIELD_SUPERSAMPLE),
+    OPT("--beam-tolerance", OPT_POSITIVE, AT(job.beam_tolerance), "E", "beam without --rays: refine until the estimated error is within E (default 0.03; docs/physics.md, \"How faithful\")", .max = 1),
+    OPT("--disk-resolve", OPT_SIZE, AT(job.disk_resolve), "F", "beam with --rays: draw on an F x F finer grid where the sun's disk reaches past a pixel, and blur by the disk's moments inside one (default 0: neither)", .lo = 1, .hi = CT_MAX_DISK_RESOLVE),
     OPT("--sun-elevation", OPT_CUSTOM, 0, "DEG", "sun above the horizon, (0, 90] (default 90: overhead)", .custom = opt_sun_elevation),
     OPT("--sun-azimuth", OPT_REAL, AT(job.sun.azimuth_deg), "DEG", "direction toward the sun, from +x toward +y (default 0)", .min = -360, .max = 360),
     OPT("--sun-radius", OPT_CUSTOM, 0, "DEG", "sun's angular radius in air (default 0.2665: the sun; 0 = a point, a plane wave)", .custom = opt_sun_radius),
@@ -978,6 +980,15 @@ static int check_combinations(const struct cli *c)
         return cli_usage_error("--channels is for tables: a slice is mono");
     if (c->job.supersample && !geometric)
         return cli_usage_error("--rays is for --propagator ray and beam (%s is a wave)", ct_name(CT_NAMES_PROPAGATOR, kind));
+    if ((c->job.disk_resolve || c->job.beam_tolerance > 0) && kind != CT_PROP_BEAM)
+        return cli_usage_error("--%s is for --propagator beam (%s has no cells)",
+                               c->job.disk_resolve ? "disk-resolve" : "beam-tolerance", ct_name(CT_NAMES_PROPAGATOR, kind));
+    if (c->job.disk_resolve && !c->job.supersample)
+        return cli_usage_error("--disk-resolve is for a uniform beam (--rays S): without --rays the refinement "
+                               "chooses the disk's grid itself (--beam-tolerance sets its bound)");
+    if (c->job.beam_tolerance > 0 && c->job.supersample)
+        return cli_usage_error("--beam-tolerance bounds the default refinement: --rays %zu fixes the cells "
+                               "instead (give one or the other)", c->job.supersample);
     if (c->job.resume && !c->frames)  /* slices and plans too, which ct_job_run's check does not see */
         return cli_usage_error("--resume continues an animation (--frames F); a still is built whole");
     return 0;

@@ -353,12 +353,12 @@ static int write_df3(const struct cli *c, struct cli_share *s, struct shared_df3
 }
 
 /* Every .df3: its voxels, then rank 0 commits the files or removes them. */
-static int commit_df3(struct cli *c, struct cli_share *s, int rc, double wavelength)
+static int commit_df3(struct cli *c, struct cli_share *s, int rc, double wavelength, const ct_beam_refinement *refinement)
 {
     for (size_t k = 0; k < s->df3_count; k++) {
         struct shared_df3 *d = &s->df3[k];
         if (!rc) rc = write_df3(c, s, d);
-        ct_job_result built = {.wavelength = wavelength};
+        ct_job_result built = {.wavelength = wavelength, .refinement = *refinement};
         if (cli_rank() == 0 && !rc && ct_df3_shared_commit(&c->job, &built, d->path, s->token, d->peak) != CT_OK) {
             fprintf(stderr, "caustab: %s\n", cli_library_error());
             rc = CLI_EXIT_IO;
@@ -372,11 +372,43 @@ static int commit_df3(struct cli *c, struct cli_share *s, int rc, double wavelen
     return rc;
 }
 
+/* The default beam's refinement as text, for the sidecar of a shared
+ * table (every rank that built chose the same): "" for none. */
+static void refinement_text(const ct_beam_refinement *r, char *out, size_t size)
+{
+    out[0] = 0;
+    if (!r->rays) return;
+    int k = snprintf(out, size, "%a %zu %zu %a %a %d %zu", r->tolerance, r->rays, r->disk_resolve, r->finer_from,
+                     r->finer_to, r->capped, r->probes);
+    for (size_t p = 0; p < r->probes && k > 0 && (size_t)k < size; p++)
+        k += snprintf(out + k, size - (size_t)k, " %a %a %a", r->depth[p], r->cells[p], r->disk[p]);
+}
+
+static void refinement_of(const char *text, ct_beam_refinement *r)
+{
+    memset(r, 0, sizeof *r);
+    int used = 0;
+    if (sscanf(text, "%la %zu %zu %la %la %d %zu%n", &r->tolerance, &r->rays, &r->disk_resolve, &r->finer_from,
+               &r->finer_to, &r->capped, &r->probes, &used) != 7 || r->probes > CT_REFINE_PROBES) {
+        memset(r, 0, sizeof *r);
+        return;
+    }
+    for (size_t p = 0; p < r->probes; p++) {
+        int more = 0;
+        if (sscanf(text + used, " %la %la %la%n", &r->depth[p], &r->cells[p], &r->disk[p], &more) != 3) {
+            memset(r, 0, sizeof *r);
+            return;
+        }
+        used += more;
+    }
+}
+
 /* Rank 0 commits every shared .npy with its sidecar (the wavelength: of
  * any rank that built, all choose the same), or removes them. */
 static int commit_shared(struct cli *c, struct cli_share *s, int rc, const ct_job_result *res, int ran)
 {
-    char wavelength[64] = {0}, stats[160] = {0};
+    char wavelength[64] = {0}, stats[160] = {0}, refinement[1024] = {0};
+    if (ran && !rc) refinement_text(&res->refinement, refinement, sizeof refinement);
     if (ran && !rc) {
         snprintf(wavelength, sizeof wavelength, "%a", res->wavelength);
         snprintf(stats, sizeof stats, "%a %a %zu %a", res->stats.rms_height, res->stats.rms_slope, res->stats.modes,
@@ -385,11 +417,13 @@ static int commit_shared(struct cli *c, struct cli_share *s, int rc, const ct_jo
     cli_ranks_share_text(wavelength, sizeof wavelength);
     /* the sea as built and where its shadows begin, for the sidecar (every rank builds the same) */
     cli_ranks_share_text(stats, sizeof stats);
+    cli_ranks_share_text(refinement, sizeof refinement);
     ct_job_result built = {.wavelength = strtod(wavelength, NULL)};
+    refinement_of(refinement, &built.refinement);
     if (sscanf(stats, "%la %la %zu %la", &built.stats.rms_height, &built.stats.rms_slope, &built.stats.modes,
                &built.shadow_onset_deg) != 4)
         memset(&built.stats, 0, sizeof built.stats), built.shadow_onset_deg = NAN;
-    rc = commit_df3(c, s, rc, built.wavelength);
+    rc = commit_df3(c, s, rc, built.wavelength, &built.refinement);
     for (size_t k = 0; k < s->npy_count && cli_rank() == 0; k++) {
         if (!rc && ct_npy_shared_commit(&c->job, &built, s->npy[k].tmp, s->npy[k].path) != CT_OK) {
             fprintf(stderr, "caustab: %s\n", cli_library_error());

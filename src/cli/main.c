@@ -255,6 +255,24 @@ static void json_number(const char *key, double v, int applies)
 
 static int is_wave(const ct_job *j) { return !ct_propagator_kind_geometric(j->propagator); }
 
+/* A beam's refinement and estimated error per depth (null: not a beam). */
+static void refinement_json(const ct_job *j, const ct_beam_refinement *r)
+{
+    if (!r->probes) {
+        printf(", \"refinement\": null");
+        return;
+    }
+    printf(", \"refinement\": {\"tolerance\": %.6g, \"rays\": %zu, \"disk_resolve\": %zu, \"finer_depths\": [%.6g, %.6g], "
+           "\"given\": %s, \"capped\": %s, \"probes\": [", r->tolerance, r->rays, r->disk_resolve, r->finer_from,
+           r->finer_to, r->given ? "true" : "false", r->capped ? "true" : "false");
+    for (size_t k = 0; k < r->probes; k++)
+        printf("%s{\"depth\": %.6g, \"cells\": %.6g, \"disk\": %.6g}", k ? ", " : "", r->depth[k], r->cells[k], r->disk[k]);
+    printf("], \"estimated_error\": [");
+    for (size_t d = 0; d < j->depth_count; d++)
+        printf("%s%.6g", d ? ", " : "", ct_beam_refinement_error(r, j->depths[d], r->rays, r->disk_resolve));
+    printf("]}");
+}
+
 static void plan_json(const struct cli *c, const ct_plan *p, const struct ranks_plan *rp)
 {
     const ct_job *j = &c->job;
@@ -275,6 +293,7 @@ static void plan_json(const struct cli *c, const ct_plan *p, const struct ranks_
     json_number("shadow_onset_deg", p->shadow_onset_deg, !wave);
     json_number("shadowed_share", p->shadowed_share, !wave);
     json_number("shadowed_mean", p->shadowed_mean, !wave);
+    refinement_json(j, &p->refinement);
     printf(", \"transforms\": %zu, \"peak_memory_bytes\": %zu, \"max_memory_bytes\": %zu, "
            "\"calibration_seconds\": %.6g, \"predicted_seconds\": %.6g, \"output_bytes\": %zu, \"warnings\": [",
            p->transforms, p->peak_memory_bytes, j->max_memory, p->calibration_seconds, p->predicted_seconds,
@@ -366,6 +385,26 @@ static ct_status plan_ranks(struct cli *c, const ct_plan *whole, struct ranks_pl
     return CT_OK;
 }
 
+/* A beam: the refinement and the estimated error at each depth (the
+ * first and last 6 of a longer list). */
+static void plan_accuracy(const ct_job *j, const ct_plan *p)
+{
+    const ct_beam_refinement *r = &p->refinement;
+    if (!r->probes) return;
+    printf("accuracy    beam %zu x %zu cells a pixel", r->rays, r->rays);
+    if (r->disk_resolve > 1 && r->given) printf(", the disk on a %zu x %zu finer grid", r->disk_resolve, r->disk_resolve);
+    else if (r->disk_resolve > 1)
+        printf(", the disk on a %zu x %zu finer grid at %.3g .. %.3g m", r->disk_resolve, r->disk_resolve, r->finer_from,
+               r->finer_to);
+    printf(r->given ? " (given): estimated error" : " (chosen for --beam-tolerance %g): estimated error", r->tolerance);
+    for (size_t d = 0; d < j->depth_count; d++) {
+        if (j->depth_count > 12 && d == 6) printf(" ..."), d = j->depth_count - 6;
+        printf("%s %.2g at %.3g m", d ? "," : "", ct_beam_refinement_error(r, j->depths[d], r->rays, r->disk_resolve),
+               j->depths[d]);
+    }
+    printf("\n");
+}
+
 /* Ray and beam under a low sun: how much of the surface is in shadow. */
 static void plan_shadows(const ct_job *j, const ct_plan *p)
 {
@@ -413,6 +452,7 @@ static int run_plan(struct cli *c)
                ct_name(CT_NAMES_PROPAGATOR, j->propagator), p.max_slope);
     }
     if (!is_wave(j) && isfinite(p.max_slope)) plan_shadows(j, &p);
+    plan_accuracy(j, &p);
     if (j->water.scattering > 0) {
         double zmax = 0, b = ct_water_backscatter_fraction(&j->water);
         for (size_t d = 0; d < j->depth_count; d++) zmax = fmax(zmax, j->depths[d]);

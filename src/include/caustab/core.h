@@ -37,6 +37,7 @@ extern "C" {
 #define CT_MAX_DEPTHS 1000000  /* depths of one table */
 #define CT_MAX_FRAMES 100000   /* frames of one animation */
 #define CT_MAX_RAYS 16         /* rays per pixel side */
+#define CT_MAX_DISK_RESOLVE 5  /* beam: the finer grid of the sun's disk, per pixel side */
 #define CT_MAX_THREADS 1024
 /* Hex digits of a table's job id (ct_job_result.job_id). */
 #define CT_JOB_ID_LEN 16

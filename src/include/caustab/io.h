@@ -142,6 +142,9 @@ typedef struct ct_table_info {
     double shadow_onset_deg;   /* the elevation [deg] below which the
                                   waves shadow each other; NaN: not
                                   measured (nothing is in shadow) */
+    const ct_beam_refinement *refinement; /* the default beam's, or NULL
+                                  (none made): recorded in the sidecar, not
+                                  part of the table id */
     char job_id[17];           /* 16 hex digits naming the job's parameters
                                   (recorded in the files; --resume compares
                                   it); "" until the job sets it */

@@ -46,6 +46,12 @@ typedef struct ct_job {
     ct_output_options options;   /* per-format options of the outputs */
     size_t supersample;          /* ray, beam: S x S rays (ray) or cells (beam) a
                                     pixel (0 = 1); the CLI's --rays S */
+    size_t disk_resolve;         /* beam: ct_optics.disk_resolve (0 = 1); the
+                                    CLI's --disk-resolve F */
+    double beam_tolerance;       /* beam with supersample 0: the refinement's
+                                    bound on the estimated error
+                                    (ct_beam_refinement; 0 = CT_BEAM_TOLERANCE);
+                                    the CLI's --beam-tolerance E */
     ct_sun sun;                  /* direction and disk */
     ct_water water;              /* the water's scattering at 550 nm (zero:
                                     none); each channel takes it at its own
@@ -145,7 +151,8 @@ typedef enum ct_warning {
     CT_WARN_FROZEN,        /* loop quantization froze modes */
     CT_WARN_MEMORY,        /* plan: the build's peak memory is near or past the limit */
     CT_WARN_UNRESOLVED,    /* the grid misses over a third of the sea's slope variance */
-    CT_WARN_TILE           /* the tile's own waves focus above the deepest depth */
+    CT_WARN_TILE,          /* the tile's own waves focus above the deepest depth */
+    CT_WARN_ACCURACY       /* beam: the estimated error passes the tolerance */
 } ct_warning;
 
 /* Thresholds of the warnings. */
@@ -210,6 +217,7 @@ typedef struct ct_job_result {
     double shadow_onset_deg;
     double shadowed_share, shadowed_mean;
     size_t shadowed_frame;
+    ct_beam_refinement refinement;  /* the default beam's (rays 0: none made) */
 } ct_job_result;
 
 /* One vertical section instead of the table (caustab slice): the line along
@@ -260,6 +268,9 @@ typedef struct ct_plan {
     double shadowed_share, shadowed_mean; /* the largest and the mean share of a frame's
                                      N x N samples in shadow (ct_job_result's) */
     size_t shadowed_frame;        /* the frame of the largest (from 0) */
+    ct_beam_refinement refinement;/* beam: the estimate of the table's error, and the refinement
+                                     the build would choose (given: the job's supersample and
+                                     disk_resolve); probes 0 for other propagators */
     size_t warning_count;         /* the warnings a build would give, strict or not */
     ct_warning warning_kinds[CT_PLAN_MAX_WARNINGS];
     char warnings[CT_PLAN_MAX_WARNINGS][400]; /* one line each, as a build says them */

@@ -18,7 +18,7 @@ static const char *const names[][MAX_NAMES] = {
     [CT_NAMES_WAVELENGTH] = {"moravec", "auto", "given"},
     [CT_NAMES_FFT_EFFORT] = {"estimate", "measure", "patient"},
     [CT_NAMES_EXR_COMPRESSION] = {"auto", "none", "zip", "piz"},
-    [CT_NAMES_WARNING] = {"aliasing", "evanescent", "fresnel", "frozen", "memory", "unresolved", "tile"},
+    [CT_NAMES_WARNING] = {"aliasing", "evanescent", "fresnel", "frozen", "memory", "unresolved", "tile", "accuracy"},
     [CT_NAMES_OUT_FILTER] = {"area", "band"},
     [CT_NAMES_SKY] = {"none", "clear", "hazy", "overcast", "fraction"},
 };

@@ -43,6 +43,7 @@ typedef struct sun_disk {
     double pixel;            /* dx [m] */
     double along, across;    /* semi-axes along and across the azimuth, per meter of depth [m/m] */
     double toward[2];        /* the azimuth's unit vector */
+    int within_pixel;        /* an image inside its pixel blurs by its moments (else: the identity) */
     double *cosine, *sine;   /* of 2 pi k / N, k < N */
 } sun_disk;
 
@@ -221,14 +222,61 @@ static double row_sums(const sun_disk *d, sun_scratch *s, const ellipse *e, long
         gain[0] = (REAL)(1.0 / (double)nn); /* every gain's mean is 1 */            \
     } while (0)
 
-/* At the surface, and while the disk's image lies inside its own pixel,
- * the kernel is the identity; else *e is the image. */
-static int disk_is_identity(const sun_disk *d, double z, ellipse *e)
+/* Whether the disk's image at depth z lies inside its own pixel (where
+ * the areas' kernel is the identity); *e is the image (z != 0). */
+static int inside_pixel(const sun_disk *d, double z, ellipse *e)
 {
     if (z == 0) return 1;
     *e = ellipse_at(d, z);
     return e->ex <= 0.5 && e->ey <= 0.5;
 }
+
+/* At the surface, and (unless within_pixel) while the image lies inside
+ * its own pixel, the filter is the identity. */
+static int disk_is_identity(const sun_disk *d, double z, ellipse *e)
+{
+    return z == 0 || (inside_pixel(d, z, e) && !d->within_pixel);
+}
+
+/* An image inside its pixel, within_pixel: a 3 x 3 kernel with the
+ * image's second moments (a uniform ellipse's covariance is A^2 / 4 along
+ * its axis and B^2 / 4 across, in pixels^2): w(+-1, 0) = wx, w(0, +-1) =
+ * wy, w(1, 1) = w(-1, -1) = up, w(1, -1) = w(-1, 1) = down, the rest at
+ * the centre. Its variance is the disk's where the areas' kernel adds a
+ * pixel's 1/12 (and inside a pixel gives none): measured on a rough map's
+ * sunlight, the error of a sun disk on the pixels' means at 0.4 m fell
+ * from 0.0136 (none) to 0.0038. Non-negative: each weight is below 1/32. */
+typedef struct {
+    double wx, wy, up, down, centre;
+} moments;
+
+static moments moments_of(const sun_disk *d, double z)
+{
+    double a = fabs(z) * d->along / d->pixel, b = fabs(z) * d->across / d->pixel;
+    double ux = d->toward[0], uy = d->toward[1];
+    double sxx = 0.25 * (a * a * ux * ux + b * b * uy * uy), syy = 0.25 * (a * a * uy * uy + b * b * ux * ux);
+    double sxy = 0.25 * (a * a - b * b) * ux * uy;
+    moments m = {.up = 0.5 * fmax(sxy, 0), .down = 0.5 * fmax(-sxy, 0)};
+    m.wx = fmax(0.5 * sxx - m.up - m.down, 0), m.wy = fmax(0.5 * syy - m.up - m.down, 0);
+    m.centre = 1 - 2 * (m.wx + m.wy + m.up + m.down);
+    return m;
+}
+
+/* The moments' kernel's gain: its transfer function centre + 2 wx cos kx
+ * + 2 wy cos ky + 2 up cos(kx + ky) + 2 down cos(kx - ky), over N^2 unless
+ * multiplying. */
+#define MOMENTS_GAIN(REAL)                                                                   \
+    do {                                                                                     \
+        REAL *gain = gain_out;                                                               \
+        for (size_t j = 0; j < n; j++)                                                       \
+            for (size_t i = 0; i < nh; i++) {                                                \
+                double cx = d->cosine[i], sx = d->sine[i], cy = d->cosine[j], sy = d->sine[j]; \
+                double g = m.centre + 2 * (m.wx * cx + m.wy * cy + m.up * (cx * cy - sx * sy) +  \
+                                           m.down * (cx * cy + sx * sy));                    \
+                if (multiply) gain[j * nh + i] *= (REAL)g;                                   \
+                else gain[j * nh + i] = (REAL)(g / (double)nn);                              \
+            }                                                                                \
+    } while (0)
 
 /* The gain at a depth where the disk is not the identity. */
 CT_HOT static void disk_gain_cloned(const sun_disk *d, sun_scratch *s, const struct ct_filter_transform *t, double z,
@@ -236,7 +284,12 @@ CT_HOT static void disk_gain_cloned(const sun_disk *d, sun_scratch *s, const str
 {
     size_t n = d->n, nh = d->nh, nn = n * n;
     ellipse e;
-    disk_is_identity(d, z, &e);
+    if (inside_pixel(d, z, &e)) {
+        moments m = moments_of(d, z);
+        if (d->precision == CT_DOUBLE) MOMENTS_GAIN(double);
+        else MOMENTS_GAIN(float);
+        return;
+    }
     long reach = (long)ceil(e.ey - 0.5);     /* rows above the centre */
     int sums = reach < DIRECT_ROWS;
     double total = sums ? row_sums(d, s, &e, reach) : fill_kernel(d, s, t, &e);
@@ -253,7 +306,8 @@ static size_t disk_reach(const void *self, double z, int transposed)
 {
     const sun_disk *d = self;
     ellipse e;
-    return disk_is_identity(d, z, &e) ? 0 : (size_t)ceil((transposed ? e.ex : e.ey) - 0.5);
+    if (disk_is_identity(d, z, &e)) return 0;
+    return inside_pixel(d, z, &e) ? 1 : (size_t)ceil((transposed ? e.ex : e.ey) - 0.5);
 }
 
 /* out[x] += w src[x - i] around the periodic row: the convolution's term
@@ -310,11 +364,34 @@ static void disk_gain(const void *self, void *scratch, const struct ct_filter_tr
     disk_gain_cloned(self, scratch, t, z, multiply, gain);
 }
 
+/* Row y of the moments' kernel's result (transposed: of the transposed
+ * slice's, the kernel transposed: wx and wy swap, the diagonals keep). */
+static void moments_row(const sun_disk *d, double z, const void *slice, size_t y, int transposed, double *out)
+{
+    moments m = moments_of(d, z);
+    double wx = transposed ? m.wy : m.wx, wy = transposed ? m.wx : m.wy;
+    const struct { long j, i; double w; } taps[] = {
+        {0, 0, m.centre}, {0, 1, wx}, {0, -1, wx}, {1, 0, wy}, {-1, 0, wy},
+        {1, 1, m.up}, {-1, -1, m.up}, {1, -1, m.down}, {-1, 1, m.down},
+    };
+    long n = (long)d->n;
+    memset(out, 0, (size_t)n * sizeof *out);
+    for (size_t t = 0; t < sizeof taps / sizeof taps[0]; t++) {
+        if (taps[t].w == 0) continue;
+        size_t src = (size_t)wrap((long)y - taps[t].j, n) * (size_t)n, shift = (size_t)wrap(taps[t].i, n);
+        if (d->precision == CT_DOUBLE) add_shifted_double(out, (const double *)slice + src, (size_t)n, shift, taps[t].w);
+        else add_shifted_float(out, (const float *)slice + src, (size_t)n, shift, taps[t].w);
+    }
+}
+
 static void disk_row(const void *self, void *scratch, double z, const void *slice, size_t y, int transposed,
                      double *out)
 {
     ellipse e;
-    disk_is_identity(self, z, &e);
+    if (inside_pixel(self, z, &e)) {
+        moments_row(self, z, slice, y, transposed, out);
+        return;
+    }
     disk_row_cloned(self, scratch, &e, slice, y, transposed, out);
 }
 
@@ -349,6 +426,14 @@ static void disk_destroy(void *self)
     free(d);
 }
 
+int ct_sun_disk_within_pixel(const ct_refraction *light, double radius_deg, double pixel, double z)
+{
+    sun_disk d = {.pixel = pixel, .toward = {light->toward[0], light->toward[1]}};
+    disk_axes(light, radius_deg, &d.along, &d.across);
+    ellipse e;
+    return disk_is_identity(&d, z, &e);
+}
+
 static const struct ct_filter sun_disk_filter = {
     .name = "sun disk",
     .scratch_create = disk_scratch_create,
@@ -361,6 +446,12 @@ static const struct ct_filter sun_disk_filter = {
 };
 
 ct_status ct_filters_add_sun_disk(ct_filters *st, double tile, const ct_refraction *light, double radius_deg)
+{
+    return ct_filters_add_sun_disk_within(st, tile, light, radius_deg, 0);
+}
+
+ct_status ct_filters_add_sun_disk_within(ct_filters *st, double tile, const ct_refraction *light, double radius_deg,
+                                         int within_pixel)
 {
     size_t n = ct_filters_size(st);
     if (!(radius_deg > 0) || !(radius_deg <= CT_SUN_MAX_RADIUS))
@@ -377,6 +468,7 @@ ct_status ct_filters_add_sun_disk(ct_filters *st, double tile, const ct_refracti
     disk_axes(light, radius_deg, &d->along, &d->across);
     d->toward[0] = light->toward[0];
     d->toward[1] = light->toward[1];
+    d->within_pixel = within_pixel;
     d->sine = d->cosine + n;
     for (size_t k = 0; k < n; k++) {
         double t = CT_TWO_PI * (double)k / (double)n;

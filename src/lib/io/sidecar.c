@@ -45,6 +45,22 @@ static void put_shadows(struct ct_text *o, const ct_table_info *in)
     ct_text_put(o, "]},\n");
 }
 
+/* The default beam's refinement: the tolerance, the cells and the disk's
+ * grid it chose, the depths drawn finer, and the estimated error at each
+ * of the table's depths (ct_beam_refinement_error). Not in the id. */
+static void put_refinement(struct ct_text *o, const ct_table_info *in)
+{
+    const ct_beam_refinement *r = in->refinement;
+    if (!r) return;
+    ct_text_put(o, "  \"refinement\": {\"tolerance\": %.6g, \"rays\": %zu, \"disk_resolve\": %zu, ", r->tolerance,
+                r->rays, r->disk_resolve);
+    if (r->disk_resolve > 1) ct_text_put(o, "\"finer_depths\": [%.6g, %.6g], ", r->finer_from, r->finer_to);
+    ct_text_put(o, "\"capped\": %s, \"estimated_error\": [", r->capped ? "true" : "false");
+    for (size_t d = 0; d < in->depth_count; d++)
+        ct_text_put(o, "%s%.3g", d ? ", " : "", ct_beam_refinement_error(r, in->depths[d], r->rays, r->disk_resolve));
+    ct_text_put(o, "]},\n");
+}
+
 ct_status ct_sidecar_write(const char *tmp, const char *path, const ct_table_info *in)
 {
     struct ct_text o = {.fp = fopen(tmp, "w")};
@@ -53,6 +69,7 @@ ct_status ct_sidecar_write(const char *tmp, const char *path, const ct_table_inf
     ct_params_json(&o, in);
     put_built(&o, in);
     put_shadows(&o, in);
+    put_refinement(&o, in);
     if (in->job_id[0]) ct_text_put(&o, "  \"job\": \"%s\",\n", in->job_id);
     ct_text_put(&o, "  \"units\": {\"length\": \"m\", \"time\": \"s\", \"intensity\": \"%s\"}\n}\n",
         in->irradiance > 0 ? "irradiance on the horizontal plane, in the unit of the irradiance given"

@@ -11,6 +11,7 @@
 #include "propagate/section.h"
 #include "stack/timed.h"
 #include "job/prepare.h"
+#include "job/refine.h"
 #include "filter/filter.h"  /* the light below the surface */
 #include "io/writer.h"
 #include "io/encoder.h"
@@ -150,6 +151,7 @@ struct run {
     ct_status sink_status;
     char sink_message[512];  /* the writer's error, kept across the stack's */
     int line;                 /* ct_section_run */
+    int planning;             /* ct_job_prepare_only: a beam's error estimated even with supersample given */
     double *shadowed;         /* per frame of the table: the share of its N x N samples in shadow */
 };
 
@@ -186,7 +188,7 @@ static const struct carried to_table_info[] = {
 static const struct carried to_optics[] = {
     CARRY(ct_optics, ior), CARRY_AS(ct_optics, kind, propagator), CARRY(ct_optics, precision), CARRY(ct_optics, effort),
     CARRY(ct_optics, supersample), CARRY(ct_optics, sun), CARRY(ct_optics, fresnel), CARRY(ct_optics, water),
-    CARRY(ct_optics, sky),
+    CARRY(ct_optics, sky), CARRY(ct_optics, disk_resolve),
     CARRY_AS(ct_optics, tile, surface.tile),
 };
 #undef CARRY
@@ -207,6 +209,8 @@ ct_table_info ct_job_table_info(const ct_job *job, const ct_job_result *res)
     info.wavelength = res->wavelength, info.surface = &job->surface;
     info.built = job->surface.kind == CT_SURFACE_OCEAN && res->stats.modes ? &res->stats : NULL;
     info.supersample = ct_propagator_kind_geometric(job->propagator) ? (job->supersample ? job->supersample : 1) : 0;
+    if (res->refinement.rays) info.supersample = res->refinement.rays;
+    info.refinement = res->refinement.rays ? &res->refinement : NULL;
     info.channel_count = channel_count(job), info.channels = has_channels(job) ? job->channels : NULL;
     info.threads = job->threads > 0 ? (size_t)job->threads : 0;
     info.shadow_onset_deg = res->shadow_onset_deg;
@@ -266,6 +270,7 @@ static ct_status check_limits(const ct_job *j)
         {"the depth count", j->depth_count, 1, CT_MAX_DEPTHS},
         {"the frame count", j->frame_count, 1, CT_MAX_FRAMES},
         {"rays per pixel side", j->supersample, 0, CT_MAX_RAYS},
+        {"the disk's finer grid (--disk-resolve)", j->disk_resolve, 0, CT_MAX_DISK_RESOLVE},
         {"the thread count", (size_t)(j->threads > 0 ? j->threads : 0), 1, CT_MAX_THREADS},
     };
     for (size_t i = 0; i < sizeof limits / sizeof limits[0]; i++)
@@ -616,6 +621,68 @@ static void check_warnings(struct run *r)
              tile_focus, zmax);
 }
 
+/* Where the estimated error of the beam table passes the tolerance: a
+ * refinement past what is tried, or the job's own S, F (a plan). */
+static void accuracy_warning(struct run *r)
+{
+    const ct_job *j = r->job;
+    const ct_beam_refinement *e = &r->res->refinement;
+    double worst = 0, at = 0;
+    for (size_t d = 0; d < j->depth_count; d++) {
+        double v = ct_beam_refinement_error(e, j->depths[d], e->rays, e->disk_resolve);
+        if (v > worst) worst = v, at = j->depths[d];
+    }
+    if (!(worst > e->tolerance)) return;
+    if (e->given)
+        warn(r, CT_WARN_ACCURACY, "beam %zu x %zu: the estimated error is %.2g at %.3g m, past %g; leave out --rays "
+             "(the default refines until the estimate is within --beam-tolerance)", e->rays, e->rays, worst, at,
+             e->tolerance);
+    else
+        warn(r, CT_WARN_ACCURACY, "the finest refinement tried (%zu x %zu cells a pixel, the disk's %zu x %zu grid) "
+             "leaves an estimated error of %.2g at %.3g m, past --beam-tolerance %g: --rays 4 or more cuts the cells "
+             "finer (uniformly, up to %d)", e->rays, e->rays, e->disk_resolve, e->disk_resolve, worst, at,
+             e->tolerance, CT_MAX_RAYS);
+}
+
+/* The default beam's refinement (job/refine.h), from frame 0's heights
+ * under the most refracting channel's optics; the job refused if what it
+ * chose would pass max_memory. */
+static ct_status refine(struct run *r, size_t most)
+{
+    const ct_job *j = r->job;
+    ct_beam_refinement *e = &r->res->refinement;
+    if (j->propagator != CT_PROP_BEAM || (j->supersample && !r->planning)) return CT_OK;
+    ct_optics o = channel_optics(j, most, r->res->wavelength);
+    CT_TRY(ct_refine_choose(j, &o, r->h, r->hooks, e));
+    if (j->supersample) {  /* a plan of the job's own S, F */
+        e->given = 1, e->capped = 0, e->rays = j->supersample, e->disk_resolve = j->disk_resolve ? j->disk_resolve : 1;
+        e->finer_from = e->finer_to = 0;
+    }
+    size_t before = r->res->warnings;
+    accuracy_warning(r);
+    if (j->strict && r->res->warnings > before) return CT_EINVAL;  /* message set by warn() */
+    if (j->supersample) return CT_OK;
+    ct_job refined_job = *j;
+    refined_job.supersample = r->res->refinement.rays, refined_job.disk_resolve = r->res->refinement.disk_resolve;
+    size_t need = ct_job_memory(&refined_job);
+    if (j->max_memory && need > j->max_memory)
+        CT_FAIL_FIELD(CT_ELIMIT, CT_FIELD_MAX_MEMORY, "the refinement this surface needs (%zu x %zu cells a pixel, "
+                      "the disk's %zu x %zu grid) takes about %.2f GiB, over max_memory %.2f GiB: give --rays 1 (or "
+                      "raise --beam-tolerance) to build it unrefined, or raise max_memory",
+                      r->res->refinement.rays, r->res->refinement.rays, r->res->refinement.disk_resolve,
+                      r->res->refinement.disk_resolve, (double)need / 1073741824.0,
+                      (double)j->max_memory / 1073741824.0);
+    return CT_OK;
+}
+
+/* A channel's optics with the refinement chosen (none made: as they are). */
+static void refined(ct_optics *o, const ct_beam_refinement *r)
+{
+    if (!r->rays || r->given) return;
+    o->supersample = r->rays, o->disk_resolve = r->disk_resolve;
+    o->finer_from = r->finer_from, o->finer_to = r->finer_to;
+}
+
 static ct_status prepare(struct run *r)
 {
     const ct_job *j = r->job;
@@ -642,8 +709,10 @@ static ct_status prepare(struct run *r)
     wisdom_open(j, &r->wisdom);
     if (slope_time(j, 0) != j->times[0])  /* else r->h holds frame 0 already (a still: computed once) */
         CT_TRY(ct_surface_heights(r->surface, j->times[0], r->h));
+    CT_TRY(refine(r, most));
     for (size_t c = 0; c < r->channels; c++) {
         ct_optics o = channel_optics(j, c, r->res->wavelength);
+        refined(&o, &r->res->refinement);
         CT_TRY(ct_propagator_create(&o, &r->props[c]));
         CT_TRY(ct_propagator_set_heights(r->props[c], r->h));
     }
@@ -1314,7 +1383,7 @@ ct_status ct_job_check_only(const ct_job *job)
 
 ct_status ct_job_prepare_only(const ct_job *job, const ct_job_hooks *hooks, ct_job_result *result)
 {
-    struct run r = {.job = job, .hooks = hooks, .res = result};
+    struct run r = {.job = job, .hooks = hooks, .res = result, .planning = 1};
     memset(result, 0, sizeof *result);
     CT_TRY(check_inputs(job));
     CT_TRY(check_outputs(job));  /* a plan may have no outputs */

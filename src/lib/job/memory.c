@@ -70,6 +70,9 @@ size_t ct_job_memory(const ct_job *j)
     struct ct_filters_size filters = ct_filters_model(n, j->sun.radius_deg > 0, j->water.scattering > 0,
                                                       j->sky.kind != CT_SKY_NONE);
     workspace += filters.scratch;  /* the filters' scratch */
+    double fine = j->propagator == CT_PROP_BEAM && j->sun.radius_deg > 0 && j->disk_resolve > 1 ? (double)j->disk_resolve : 0;
+    if (fine > 0)  /* the finer grid's: its accumulator and slice, the disk's stage on it, a row of sums */
+        workspace += fine * fine * nn * (8 + e) + ct_filters_model(fine * n, 1, 0, 0).scratch + 8 * fine * n;
     if (ch > 1) workspace += e * nn;  /* each channel's slice before interleaving */
     double slots = (depths > 1 ? 2.0 * threads : 1.0) * e * nn * ch;
     double resample = m < n ? 8 * nn + half + half_m + 8.0 * m * m * ch + (ch > 1 ? 16 * nn : 0) : 0;

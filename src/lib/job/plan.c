@@ -115,6 +115,12 @@ ct_status ct_job_plan(const ct_job *j, ct_plan *plan)
     plan->shadow_onset_deg = res.shadow_onset_deg;
     plan->shadowed_share = res.shadowed_share, plan->shadowed_mean = res.shadowed_mean;
     plan->shadowed_frame = res.shadowed_frame;
+    plan->refinement = res.refinement;
+    ct_job chosen = *j;  /* the plan's sizes and costs at the refinement the build would choose */
+    if (res.refinement.rays && !res.refinement.given)
+        chosen.supersample = res.refinement.rays, chosen.disk_resolve = res.refinement.disk_resolve;
+    j = &chosen;
+    plan->peak_memory_bytes = ct_job_memory(j);
     struct ct_method_size_out method = ct_job_method_size(j);
     struct ct_filters_size filters = ct_filters_model((double)j->surface.n, j->sun.radius_deg > 0,
                                                       j->water.scattering > 0, j->sky.kind != CT_SKY_NONE);
@@ -124,6 +130,12 @@ ct_status ct_job_plan(const ct_job *j, ct_plan *plan)
     /* per-slice cost in calibration transforms: the method's and the
      * filters' (make bench) */
     double factor = method.slice_cost + filters.slice_cost;
+    if (j->disk_resolve > 1 && j->sun.radius_deg > 0 && j->propagator == CT_PROP_BEAM) {
+        /* the disk's finer grid, as if at every depth (an upper bound): S^2 + 0.9 F^2 against S^2 + 0.9
+         * (job/refine.c) */
+        double s2 = j->supersample ? (double)(j->supersample * j->supersample) : 1, f = (double)j->disk_resolve;
+        factor *= (s2 + 0.9 * f * f) / (s2 + 0.9);
+    }
     factor *= (double)ct_job_channel_count(j);
     size_t threads = (size_t)(j->threads > 0 ? j->threads : 1);
     double compute = (double)plan->slices * factor * plan->calibration_seconds / (0.85 * (double)(threads > 1 ? threads : 1) + (threads > 1 ? 0 : 0.15));

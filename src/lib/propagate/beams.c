@@ -124,7 +124,9 @@ struct long_edges {
 };
 
 struct ct_beam_scratch {
-    size_t n, m;       /* pixels and vertices per side */
+    size_t n, m;       /* pixels and vertices per side: n = F N */
+    size_t fine;       /* F: the pixels a surface pixel's side is drawn as (1: the surface's grid) */
+    double gain;       /* F^2: a cell's power per fine pixel^2 */
     size_t margin;     /* columns drawn either side of the tile (ct_beam_margin()) */
     size_t width;      /* N + 2 margin: one row of the accumulator */
     double *acc;       /* N x width: the coverage's derivative along x, per row;
@@ -256,11 +258,20 @@ static int parts_init(struct parts *p)
 
 ct_status ct_beam_scratch_create(const ct_beams *b, ct_beam_scratch **out)
 {
+    return ct_beam_scratch_create_fine(b, 1, out);
+}
+
+ct_status ct_beam_scratch_create_fine(const ct_beams *b, size_t fine, ct_beam_scratch **out)
+{
     *out = NULL;
+    if (fine < 1 || fine > CT_MAX_DISK_RESOLVE || b->n * fine > CT_MAX_N)
+        CT_FAIL(CT_EINVAL, "beams: a %zu x finer grid: accepted 1 .. %d up to %d pixels a side", fine,
+                CT_MAX_DISK_RESOLVE, CT_MAX_N);
     ct_beam_scratch *s = calloc(1, sizeof *s);
     if (!s) CT_FAIL(CT_ENOMEM, "beams: out of memory");
-    size_t n = b->n, m = b->m;
+    size_t n = b->n * fine, m = b->m;
     s->n = n, s->m = m;
+    s->fine = fine, s->gain = (double)(fine * fine);
     s->margin = ct_beam_margin(n), s->width = n + 2 * s->margin;
     s->acc = ct_alloc_big(n * s->width * sizeof *s->acc);
     size_t sums = SUM_ROWS * s->margin;
@@ -503,6 +514,19 @@ CT_HOT static void map_row(const ct_beams *b, size_t j, double z, double sx, dou
     vy[m] = vy[0];
 }
 
+/* map_row() on a scratch's grid: F times finer, a surface pixel's square
+ * [i, i + 1) is the fine pixels' [F i, F i + F), so a coordinate u
+ * becomes F u (the fine samples sit off the surface's by (F - 1) / 2 fine
+ * pixels: what is made there is only filtered and summed in blocks). */
+static void place_row(const ct_beams *b, const ct_beam_scratch *s, size_t j, double z, double sx, double sy,
+                      double *restrict vx, double *restrict vy)
+{
+    map_row(b, j, z, sx, sy, vx, vy);
+    if (s->fine == 1) return;
+    double f = (double)s->fine;
+    for (size_t i = 0; i <= b->m; i++) vx[i] *= f, vy[i] *= f;
+}
+
 /* Bits of a double, to OR flags across a loop: GCC 12 vectorizes an
  * integer OR over 64-bit lanes beside double arithmetic, not an int's. */
 static inline uint64_t bits_of(double x)
@@ -517,7 +541,7 @@ static inline uint64_t bits_of(double x)
  * did not). */
 CT_INLINE void cell_densities(size_t m, const double *restrict x0, const double *restrict y0,
                               const double *restrict x1, const double *restrict y1, const double *restrict p0,
-                              const double *restrict p1, double *restrict wa, double *restrict wb,
+                              const double *restrict p1, double gain, double *restrict wa, double *restrict wb,
                               double *restrict aa, double *restrict ab)
 {
     for (size_t i = 0; i < m; i++) {
@@ -525,7 +549,7 @@ CT_INLINE void cell_densities(size_t m, const double *restrict x0, const double 
         double dx = x1[i + 1] - x0[i], dy = y1[i + 1] - y0[i];   /* v11 - v00 */
         double vx = x1[i] - x0[i], vy = y1[i] - y0[i];           /* v01 - v00 */
         double a = 0.5 * (ux * dy - dx * uy), c = 0.5 * (dx * vy - vx * dy);
-        double power = 0.25 * (p0[i] + p0[i + 1] + p1[i] + p1[i + 1]);
+        double power = 0.25 * (p0[i] + p0[i + 1] + p1[i] + p1[i + 1]) * gain;  /* gain 1: the same bits */
         int whole = (a > 0) == (c > 0);
         aa[i] = a, ab[i] = c;
         /* two divisions, not three; -power / (2 a) is -0.5 power / a to the bit */
@@ -568,13 +592,13 @@ CT_HOT static int row_densities(const ct_beams *b, ct_beam_scratch *s, size_t j,
     size_t m = b->m;
     const double *p0 = b->power + (j % m) * (m + 1), *p1 = b->power + ((j + 1) % m) * (m + 1);
     double *wa = s->wa, *wb = s->wb, *aa = s->area_a, *ab = s->area_b;
-    cell_densities(m, x0, y0, x1, y1, p0, p1, wa, wb, aa, ab);
+    cell_densities(m, x0, y0, x1, y1, p0, p1, s->gain, wa, wb, aa, ab);
     int flags = cell_flags(m, aa, ab);
     for (size_t i = 0; flags & COLLAPSED && i < m; i++) {  /* the rare collapsed images */
         int whole = (aa[i] > 0) == (ab[i] > 0);
         if (whole ? fabs(aa[i] + ab[i]) >= DEGENERATE : fabs(aa[i]) >= DEGENERATE && fabs(ab[i]) >= DEGENERATE)
             continue;
-        double power = 0.25 * (p0[i] + p0[i + 1] + p1[i] + p1[i + 1]);
+        double power = 0.25 * (p0[i] + p0[i + 1] + p1[i] + p1[i + 1]) * s->gain;
         if (whole) {
             wa[i] = wb[i] = 0;
             if (deposit) point(s, 0.25 * (x0[i] + x0[i + 1] + x1[i] + x1[i + 1]),
@@ -823,11 +847,11 @@ static void start_row(const ct_beams *b, ct_beam_scratch *s, size_t j, double z,
                       double *y0, double *x1, double *y1)
 {
     size_t m = b->m, above = j == 0 ? m - 1 : j - 1;
-    map_row(b, above, z, dx, dy, x0, y0);
-    map_row(b, above + 1, z, dx, dy, x1, y1);
+    place_row(b, s, above, z, dx, dy, x0, y0);
+    place_row(b, s, above + 1, z, dx, dy, x1, y1);
     row_densities(b, s, above, x0, y0, x1, y1, 0);
     memcpy(s->wb_prev, s->wb, m * sizeof *s->wb);
-    map_row(b, j, z, dx, dy, x0, y0);
+    place_row(b, s, j, z, dx, dy, x0, y0);
     s->gathered = 0;
 }
 
@@ -856,7 +880,7 @@ static void clear_beside_band(ct_beam_scratch *s, size_t reach)
 CT_HOT static void beams_rows_cloned(const ct_beams *b, double z, ct_beam_scratch *s, ct_precision prec, size_t first,
                                      size_t count, void *out)
 {
-    size_t n = b->n, m = b->m;
+    size_t n = s->n, m = b->m;  /* n: the scratch's grid, F N */
     int all = count >= n;
     memset(s->row_base, 0, n * sizeof *s->row_base);
     s->batch.count = 0, s->gathered = 0;
@@ -865,7 +889,8 @@ CT_HOT static void beams_rows_cloned(const ct_beams *b, double z, ct_beam_scratc
      * slow) and not tiles away; the coverage is periodic, so moving it back
      * is an index shift. */
     double dx = nearbyint(z * b->drift[0]), dy = nearbyint(z * b->drift[1]), nd = (double)n;
-    size_t sx = (size_t)(dx - floor(dx / nd) * nd) % n, sy = (size_t)(dy - floor(dy / nd) * nd) % n;
+    double fx = dx * (double)s->fine, fy = dy * (double)s->fine;  /* on the scratch's grid */
+    size_t sx = (size_t)(fx - floor(fx / nd) * nd) % n, sy = (size_t)(fy - floor(fy / nd) * nd) % n;
     s->band_first = all ? 0 : (first + n - sy) % n;
     s->band_count = all ? n : count;
     double reach = all ? 0 : row_reach(b, z), step = 1.0 / (double)b->s;
@@ -876,7 +901,7 @@ CT_HOT static void beams_rows_cloned(const ct_beams *b, double z, ct_beam_scratc
                                     floor_px((double)(j + 1) * step + 0.5 + reach)))
             continue;
         if (next != j) start_row(b, s, j, z, dx, dy, x0, y0, x1, y1);
-        map_row(b, j + 1, z, dx, dy, x1, y1);
+        place_row(b, s, j + 1, z, dx, dy, x1, y1);
         int flags = row_densities(b, s, j, x0, y0, x1, y1, 1);
         row_edges(s, x0, y0, x1, y1, flags);
         memcpy(s->wb_prev, s->wb, m * sizeof *s->wb);
@@ -899,13 +924,13 @@ CT_HOT static void beams_rows_cloned(const ct_beams *b, double z, ct_beam_scratc
  * visibility (GCC 12): the entry point is a plain function. */
 void ct_beams_intensity(const ct_beams *b, double z, ct_beam_scratch *s, ct_precision prec, void *out)
 {
-    beams_rows_cloned(b, z, s, prec, 0, b->n, out);
+    beams_rows_cloned(b, z, s, prec, 0, s->n, out);
 }
 
 void ct_beams_intensity_rows(const ct_beams *b, double z, ct_beam_scratch *s, ct_precision prec, size_t first,
                              size_t count, void *out)
 {
-    beams_rows_cloned(b, z, s, prec, first % b->n, count, out);
+    beams_rows_cloned(b, z, s, prec, first % s->n, count, out);
 }
 
 /* ---------------------------------------------------------------- method */
@@ -915,7 +940,13 @@ typedef struct beam_method {
     ct_refraction light;
     double tile;
     ct_precision precision;
+    size_t fine;  /* F of the finer grid (1: none) */
 } beam_method;
+
+/* A thread's: the surface grid's accumulator, and the finer grid's when F > 1. */
+typedef struct beam_scratch {
+    ct_beam_scratch *grid, *fine;
+} beam_scratch;
 
 static void beams_method_destroy(void *state)
 {
@@ -933,6 +964,7 @@ static ct_status beams_method_create(const ct_optics *o, const ct_refraction *li
     m->light = *light;
     m->tile = o->tile;
     m->precision = o->precision;
+    m->fine = o->disk_resolve > 1 && o->sun.radius_deg > 0 ? o->disk_resolve : 1;
     ct_status st = ct_beams_create(o->n, o->supersample ? o->supersample : 1, &m->beams);
     if (st != CT_OK) {
         beams_method_destroy(m);
@@ -952,16 +984,28 @@ static double beams_method_shadowed(const void *state)
     return ct_beams_shadowed(((const beam_method *)state)->beams);
 }
 
+static void beams_method_scratch_destroy(void *scratch)
+{
+    beam_scratch *s = scratch;
+    if (!s) return;
+    ct_beam_scratch_destroy(s->grid), ct_beam_scratch_destroy(s->fine);
+    free(s);
+}
+
 static ct_status beams_method_scratch_create(const void *state, void **out)
 {
     const beam_method *m = state;
-    ct_beam_scratch *s = NULL;
-    ct_status st = ct_beam_scratch_create(m->beams, &s);
-    *out = s;
-    return st;
+    beam_scratch *s = calloc(1, sizeof *s);
+    *out = NULL;
+    if (!s) CT_FAIL(CT_ENOMEM, "beams: out of memory");
+    ct_status st = ct_beam_scratch_create(m->beams, &s->grid);
+    if (st == CT_OK && m->fine > 1) st = ct_beam_scratch_create_fine(m->beams, m->fine, &s->fine);
+    if (st != CT_OK) {
+        beams_method_scratch_destroy(s);
+        return st;
+    }
+    return *out = s, CT_OK;
 }
-
-static void beams_method_scratch_destroy(void *scratch) { ct_beam_scratch_destroy(scratch); }
 
 static ct_status beams_method_check_depth(const void *state, double z)
 {
@@ -971,13 +1015,19 @@ static ct_status beams_method_check_depth(const void *state, double z)
 static void beams_method_intensity(const void *state, double z, void *scratch, void *out)
 {
     const beam_method *m = state;
-    ct_beams_intensity(m->beams, z, scratch, m->precision, out);
+    ct_beams_intensity(m->beams, z, ((beam_scratch *)scratch)->grid, m->precision, out);
+}
+
+static void beams_method_intensity_fine(const void *state, double z, void *scratch, void *out)
+{
+    const beam_method *m = state;
+    ct_beams_intensity(m->beams, z, ((beam_scratch *)scratch)->fine, m->precision, out);
 }
 
 static void beams_method_rows(const void *state, double z, void *scratch, size_t first, size_t count, void *out)
 {
     const beam_method *m = state;
-    ct_beams_intensity_rows(m->beams, z, scratch, m->precision, first, count, out);
+    ct_beams_intensity_rows(m->beams, z, ((beam_scratch *)scratch)->grid, m->precision, first, count, out);
 }
 
 static ct_status beams_method_transposed(const void *state, void **out)
@@ -1020,6 +1070,7 @@ const struct ct_method ct_method_beam = {
     .scratch_destroy = beams_method_scratch_destroy,
     .check_depth = beams_method_check_depth,
     .intensity = beams_method_intensity,
+    .intensity_fine = beams_method_intensity_fine,
     .rows = beams_method_rows,
     .transposed = beams_method_transposed,
     .size = beams_method_size,

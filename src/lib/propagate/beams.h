@@ -18,6 +18,11 @@ ct_status ct_beams_set_heights(ct_beams *b, const double *h, double tile, const 
 /* The share of the vertices in shadow. */
 double ct_beams_shadowed(const ct_beams *b);
 ct_status ct_beam_scratch_create(const ct_beams *b, ct_beam_scratch **out);
+/* A scratch whose slices are drawn on a grid F times finer (F N x F N,
+ * the surface pixel (i, j) the fine pixels F i .. F i + F - 1 each way):
+ * ct_beams_intensity() into F N x F N, whole slices only. F = 1 is
+ * ct_beam_scratch_create(). */
+ct_status ct_beam_scratch_create_fine(const ct_beams *b, size_t fine, ct_beam_scratch **out);
 void ct_beam_scratch_destroy(ct_beam_scratch *s);
 /* CT_EINVAL if depth z is too far for the rasterizer's coordinates. */
 ct_status ct_beams_check_depth(const ct_beams *b, double z);
@@ -27,6 +32,7 @@ ct_status ct_beams_check_depth(const ct_beams *b, double z);
  * 2.5 m, and none by more than 64 columns down to 5 m (counted). */
 #define CT_BEAM_MARGIN 64
 static inline size_t ct_beam_margin(size_t n) { return n / 2 < CT_BEAM_MARGIN ? n / 2 : CT_BEAM_MARGIN; }
+/* The slice at depth z into out: the scratch's grid (N x N, or F N x F N). */
 void ct_beams_intensity(const ct_beams *b, double z, ct_beam_scratch *s, ct_precision precision, void *out);
 /* Only rows first .. first + count - 1 of the slice (mod N; the rest of
  * out is left as it was), at a cost that falls with the rows the light

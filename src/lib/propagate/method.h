@@ -58,6 +58,10 @@ struct ct_method {
     ct_status (*check_depth)(const void *state, double z);
     /* The slice at depth z [m] before the filters: N x N in o->precision. */
     void (*intensity)(const void *state, double z, void *scratch, void *out);
+    /* The same on the F times finer grid of o->disk_resolve, F N x F N
+     * (pixel (i, j)'s square the fine pixels F i .. F i + F - 1 each way);
+     * NULL: the method has no finer grid. */
+    void (*intensity_fine)(const void *state, double z, void *scratch, void *out);
     /* The complex field (2 N^2 doubles, interleaved); NULL: none. */
     void (*field)(const void *state, double z, void *scratch, double *out);
     /* Sections. rows: only rows first .. first + count - 1 (mod N) of the

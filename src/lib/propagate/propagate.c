@@ -43,6 +43,9 @@ struct ct_propagator {
     size_t n, element;  /* N, bytes of a value */
     ct_refraction light;/* the sun's direction in the water */
     ct_filters *filters;/* after propagation: the sun's disk, when it has a radius */
+    size_t fine;        /* F of o.disk_resolve where the method draws finer (else 1): */
+    ct_filters *fine_disk;  /* the disk on the F N grid */
+    ct_filters *after_fine; /* the filters but the disk on the N grid (NULL: none) */
     int has_screen;
 };
 
@@ -50,6 +53,9 @@ struct ct_workspace {
     const struct ct_propagator *owner;
     void *scratch;      /* the method's */
     ct_filters_scratch *filters; /* the filters' buffers */
+    void *fine_slice;   /* F N x F N, where the method draws finer */
+    double *fine_sums;  /* F N: a row of its pixels' means */
+    ct_filters_scratch *fine_disk, *after_fine;
 };
 
 struct ct_section {
@@ -84,6 +90,12 @@ static ct_status check_optics(const ct_optics *o)
     int spectral = o->water.scattering > 0 || o->sky.kind != CT_SKY_NONE;  /* the spectra run 400 .. 700 nm */
     if (spectral && o->light_nm != 0 && !(o->light_nm >= 400 && o->light_nm <= 700))
         CT_FAIL(CT_EINVAL, "light's wavelength %g nm: accepted 400 .. 700 (0: 550)", o->light_nm);
+    if (o->disk_resolve > CT_MAX_DISK_RESOLVE)
+        CT_FAIL(CT_EINVAL, "disk resolve %zu: accepted 0 or 1 (off) .. %d", o->disk_resolve,
+                CT_MAX_DISK_RESOLVE);
+    if (o->disk_resolve > 1 && o->n * o->disk_resolve > CT_MAX_N)
+        CT_FAIL(CT_ELIMIT, "disk resolve %zu at N = %zu: the finer grid's %zu pixels a side pass %d", o->disk_resolve,
+                o->n, o->n * o->disk_resolve, CT_MAX_N);
     if ((unsigned)o->effort > CT_FFT_PATIENT)
         CT_FAIL(CT_EINVAL, "unknown planning effort %d", (int)o->effort);
     return CT_OK;
@@ -94,28 +106,81 @@ static double light_nm(const ct_optics *o) { return o->light_nm > 0 ? o->light_n
 
 /* The sky's share just below the surface and the diffuse attenuations of
  * the sun's and the sky's light in this water at this light's wavelength. */
-static ct_status add_sky(ct_propagator *p)
+static ct_status add_sky(const ct_propagator *p, ct_filters *st)
 {
     struct ct_light_below l = ct_light_below_of(&p->o, &p->light);
-    return ct_filters_add_sky(p->filters, l.f0, l.k_sun, l.k_sky);
+    return ct_filters_add_sky(st, l.f0, l.k_sun, l.k_sky);
+}
+
+/* A stage of n x n slices with the filters asked for (*out NULL: none). */
+static ct_status stage_of(ct_propagator *p, size_t n, int disk, int water, int sky, ct_filters **out)
+{
+    *out = NULL;
+    if (!disk && !water && !sky) return CT_OK;
+    CT_TRY(ct_filters_create(n, p->o.precision, p->o.effort, out));
+    if (disk) CT_TRY(ct_filters_add_sun_disk_within(*out, p->o.tile, &p->light, p->o.sun.radius_deg, p->o.disk_resolve >= 1));
+    if (water) {
+        ct_water here = p->o.water;
+        here.scattering = ct_water_scattering_at(&p->o.water, light_nm(&p->o));
+        CT_TRY(ct_filters_add_water(*out, p->o.tile, &p->light, &here));
+    }
+    if (sky) CT_TRY(add_sky(p, *out));
+    return CT_OK;
 }
 
 /* The filters of each slice after propagation: the sun's disk, the
  * water's scattering at this light's wavelength, the sky's light; none
- * for a point sun in clear water under no sky. */
+ * for a point sun in clear water under no sky. Where the method draws
+ * finer (o.disk_resolve), also the disk alone on the finer grid and the
+ * others on the surface's, for the depths where the disk reaches past a
+ * pixel. */
 static ct_status create_filters(ct_propagator *p)
 {
     int disk = p->o.sun.radius_deg > 0, water = p->o.water.scattering > 0, sky = p->o.sky.kind != CT_SKY_NONE;
-    if (!disk && !water && !sky) return CT_OK;
-    CT_TRY(ct_filters_create(p->n, p->o.precision, p->o.effort, &p->filters));
-    if (disk) CT_TRY(ct_filters_add_sun_disk(p->filters, p->o.tile, &p->light, p->o.sun.radius_deg));
-    if (water) {
-        ct_water here = p->o.water;
-        here.scattering = ct_water_scattering_at(&p->o.water, light_nm(&p->o));
-        CT_TRY(ct_filters_add_water(p->filters, p->o.tile, &p->light, &here));
-    }
-    if (sky) CT_TRY(add_sky(p));
-    return CT_OK;
+    CT_TRY(stage_of(p, p->n, disk, water, sky, &p->filters));
+    if (!(disk && p->o.disk_resolve > 1 && p->m->intensity_fine)) return CT_OK;
+    p->fine = p->o.disk_resolve;
+    CT_TRY(stage_of(p, p->fine * p->n, 1, 0, 0, &p->fine_disk));
+    return stage_of(p, p->n, 0, water, sky, &p->after_fine);
+}
+
+/* Whether the slice at depth z is drawn on the finer grid: a depth of
+ * the optics' range whose disk's image reaches past its pixel. */
+static int drawn_finer(const ct_propagator *p, double z)
+{
+    int all = p->o.finer_from == 0 && p->o.finer_to == 0;
+    return p->fine > 1 && (all || (z >= p->o.finer_from && z <= p->o.finer_to)) &&
+           !ct_sun_disk_within_pixel(&p->light, p->o.sun.radius_deg, p->o.tile / (double)p->n, z);
+}
+
+/* Each pixel (i, j) of out (N x N) the mean of its F x F pixels of the
+ * finer slice, rows F j .. F j + F - 1 and columns F i .. F i + F - 1,
+ * summed in double: the F rows first, into sums (F N), then each
+ * pixel's F columns. */
+#define MEAN_OF_FINE(REAL)                                                                     \
+    do {                                                                                       \
+        const REAL *src = fine;                                                                \
+        REAL *dst = out;                                                                       \
+        for (size_t j = 0; j < n; j++) {                                                       \
+            memset(sums, 0, wide * sizeof *sums);                                              \
+            for (size_t r = 0; r < f; r++) {                                                   \
+                const REAL *row = src + (f * j + r) * wide;                                    \
+                for (size_t k = 0; k < wide; k++) sums[k] += (double)row[k];                   \
+            }                                                                                  \
+            for (size_t i = 0; i < n; i++) {                                                   \
+                double sum = 0;                                                                \
+                for (size_t c = f * i; c < f * i + f; c++) sum += sums[c];                     \
+                dst[j * n + i] = (REAL)(sum * scale);                                          \
+            }                                                                                  \
+        }                                                                                      \
+    } while (0)
+
+static void mean_of_fine(const ct_propagator *p, const void *fine, double *sums, void *out)
+{
+    size_t n = p->n, f = p->fine, wide = f * n;
+    double scale = 1.0 / (double)(f * f);
+    if (p->o.precision == CT_DOUBLE) MEAN_OF_FINE(double);
+    else MEAN_OF_FINE(float);
 }
 
 ct_status ct_propagator_create(const ct_optics *optics, ct_propagator **out)
@@ -144,6 +209,8 @@ void ct_propagator_destroy(ct_propagator *p)
     if (!p) return;
     if (p->state) p->m->destroy(p->state);
     ct_filters_destroy(p->filters);
+    ct_filters_destroy(p->fine_disk);
+    ct_filters_destroy(p->after_fine);
     free(p);
 }
 
@@ -184,6 +251,13 @@ ct_status ct_workspace_create(const ct_propagator *p, ct_workspace **out)
     ws->owner = p;
     ct_status st = p->m->scratch_create ? p->m->scratch_create(p->state, &ws->scratch) : CT_OK;
     if (st == CT_OK && p->filters) st = ct_filters_scratch_create(p->filters, &ws->filters);
+    if (st == CT_OK && p->fine > 1) {
+        ws->fine_sums = malloc(p->fine * p->n * sizeof *ws->fine_sums);
+        if (!(ws->fine_slice = ct_alloc_big(p->fine * p->fine * ct_propagator_slice_bytes(p))) || !ws->fine_sums)
+            st = ct_fail(CT_ENOMEM, "workspace: out of memory for the finer grid's slice");
+        if (st == CT_OK) st = ct_filters_scratch_create(p->fine_disk, &ws->fine_disk);
+        if (st == CT_OK && p->after_fine) st = ct_filters_scratch_create(p->after_fine, &ws->after_fine);
+    }
     if (st != CT_OK) {
         ct_workspace_destroy(ws);
         return st;
@@ -195,6 +269,10 @@ void ct_workspace_destroy(ct_workspace *ws)
 {
     if (!ws) return;
     ct_filters_scratch_destroy(ws->filters);
+    ct_filters_scratch_destroy(ws->fine_disk);
+    ct_filters_scratch_destroy(ws->after_fine);
+    ct_free_big(ws->fine_slice);
+    free(ws->fine_sums);
     if (ws->scratch) ws->owner->m->scratch_destroy(ws->scratch);
     free(ws);
 }
@@ -211,6 +289,13 @@ ct_status ct_propagator_intensity(const ct_propagator *p, double z, ct_workspace
 {
     CT_TRY(check_call(p, z, ws));
     if (p->m->check_depth) CT_TRY(p->m->check_depth(p->state, z));
+    if (drawn_finer(p, z)) {
+        p->m->intensity_fine(p->state, z, ws->scratch, ws->fine_slice);
+        ct_filters_apply(p->fine_disk, ws->fine_disk, z, ws->fine_slice);
+        mean_of_fine(p, ws->fine_slice, ws->fine_sums, out);
+        if (p->after_fine) ct_filters_apply(p->after_fine, ws->after_fine, z, out);
+        return CT_OK;
+    }
     p->m->intensity(p->state, z, ws->scratch, out);
     if (p->filters) ct_filters_apply(p->filters, ws->filters, z, out);
     return CT_OK;
@@ -249,7 +334,11 @@ int ct_section_summed(const ct_propagator *p)
     return p->m->line_summable && p->m->line_summable(p->state) && !p->filters;
 }
 
-int ct_section_from_rows(const ct_propagator *p) { return p->m->rows != NULL && ct_filters_compact(p->filters); }
+/* (Not where slices are drawn finer: those are whole slices.) */
+int ct_section_from_rows(const ct_propagator *p)
+{
+    return p->m->rows != NULL && p->fine <= 1 && ct_filters_compact(p->filters);
+}
 
 ct_status ct_section_create(const ct_propagator *p, int axis, double position, ct_section **out)
 {

@@ -1,0 +1,302 @@
+/*
+ * refine.c -- the default beam's refinement (refine.h): the error of a
+ * beam table estimated at a few of its depths from tables made there, and
+ * the cheapest cells and disk grid that keep it within the tolerance.
+ *
+ * Both parts of the error converge as the square of their step (the
+ * cells' straight images as 1 / S^2: the sag of an edge is (L^2 / 8) X'',
+ * and the disk's sampling as 1 / F^2: measured on rough maps, 0.033,
+ * 0.0085, 0.005 at F = 1, 2, 3), so the difference of two tables a step
+ * apart is 3/4 of the coarser one's error (Richardson). On a rough map
+ * 4/3 err(S 1, S 2) came within 10% of the error against the independent
+ * truth at every depth (docs/physics.md, "How faithful").
+ *
+ * The probes run on the calling thread in double precision, their
+ * transforms planned FFTW_ESTIMATE with the double wisdom set aside, so
+ * the choice is the same in every run, for any thread count and rank.
+ */
+#include "job/refine.h"
+#include "core/buffers.h"
+#include "core/fft.h"
+#include "core/base.h"
+#include "filter/filter.h"
+#include "screen/light.h"
+
+#include <fftw3.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define MAX_RAYS 3    /* S tried: 1 .. 3 */
+#define MAX_FINER 3   /* F tried: 1 .. 3 */
+
+/* The relative cost of a slice with S x S cells on the disk's F x F grid,
+ * against S = F = 1 (whole runs at N = 512, one thread, per added slice:
+ * 2.5x at S = 2, 1.9x at F = 2, 4.7x at both; S^2 + 0.9 F^2 over 1.9 fits
+ * them to 25%), only to order the choices. */
+static double slice_cost(size_t s, size_t f) { return ((double)(s * s) + 0.9 * (double)(f * f)) / 1.9; }
+
+/* The fidelity measure: a Gaussian blur of sigma one pixel by one r2c /
+ * c2r pair, then rms(blur(a) - blur(b)) / std(blur(b)). */
+typedef struct measure {
+    size_t n, nh;
+    double *real, *gain;
+    fftw_complex *spec;
+    fftw_plan fwd, inv;
+} measure;
+
+static void measure_destroy(measure *m)
+{
+    if (m->fwd) fftw_destroy_plan(m->fwd);
+    if (m->inv) fftw_destroy_plan(m->inv);
+    fftw_free(m->real), fftw_free(m->spec), free(m->gain);
+}
+
+static ct_status measure_create(size_t n, measure *m)
+{
+    memset(m, 0, sizeof *m);
+    m->n = n, m->nh = n / 2 + 1;
+    m->real = fftw_malloc(n * n * sizeof *m->real);
+    m->spec = fftw_malloc(n * m->nh * sizeof *m->spec);
+    m->gain = malloc(n * m->nh * sizeof *m->gain);
+    if (m->real && m->spec && m->gain) {
+        m->fwd = fftw_plan_dft_r2c_2d((int)n, (int)n, m->real, m->spec, FFTW_ESTIMATE);
+        m->inv = fftw_plan_dft_c2r_2d((int)n, (int)n, m->spec, m->real, FFTW_ESTIMATE);
+    }
+    if (!m->fwd || !m->inv) {
+        measure_destroy(m);
+        CT_FAIL(CT_ENOMEM, "refinement: out of memory for the error's transforms");
+    }
+    for (size_t j = 0; j < n; j++)
+        for (size_t i = 0; i < m->nh; i++) {
+            double fy = (double)(j <= n / 2 ? j : n - j) / (double)n, fx = (double)i / (double)n;
+            m->gain[j * m->nh + i] = exp(-2 * CT_PI * CT_PI * (fx * fx + fy * fy)) / (double)(n * n);
+        }
+    return CT_OK;
+}
+
+/* blur(src) into m->real; returns its mean. */
+static double blurred(measure *m, const double *src)
+{
+    size_t nn = m->n * m->n;
+    memcpy(m->real, src, nn * sizeof *src);
+    fftw_execute(m->fwd);
+    for (size_t b = 0; b < m->n * m->nh; b++) m->spec[b][0] *= m->gain[b], m->spec[b][1] *= m->gain[b];
+    fftw_execute(m->inv);
+    double sum = 0;
+    for (size_t v = 0; v < nn; v++) sum += m->real[v];
+    return sum / (double)nn;
+}
+
+/* rms(blur(a) - blur(b)) / std(blur(b)); diff is N x N scratch. */
+static double fidelity_error(measure *m, const double *a, const double *b, double *diff)
+{
+    size_t nn = m->n * m->n;
+    double mean = blurred(m, b), var = 0, rms = 0;
+    for (size_t v = 0; v < nn; v++) var += (m->real[v] - mean) * (m->real[v] - mean);
+    for (size_t v = 0; v < nn; v++) diff[v] = a[v] - b[v];
+    blurred(m, diff);
+    for (size_t v = 0; v < nn; v++) rms += m->real[v] * m->real[v];
+    return var > 0 ? sqrt(rms / var) : 0;
+}
+
+static int by_value(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+/* Up to CT_REFINE_PROBES depths spread over the table's (sorted, each
+ * once): all of them if there are so few, else the first, the last and
+ * three between, evenly by index. */
+static ct_status probe_depths(const ct_job *job, ct_beam_refinement *r)
+{
+    double *z = malloc(job->depth_count * sizeof *z);
+    if (!z) CT_FAIL(CT_ENOMEM, "refinement: out of memory");
+    memcpy(z, job->depths, job->depth_count * sizeof *z);
+    qsort(z, job->depth_count, sizeof *z, by_value);
+    size_t count = 0;
+    for (size_t d = 0; d < job->depth_count; d++)
+        if (count == 0 || z[d] != z[count - 1]) z[count++] = z[d];
+    r->probes = count < CT_REFINE_PROBES ? count : CT_REFINE_PROBES;
+    for (size_t k = 0; k < r->probes; k++)
+        r->depth[k] = z[r->probes == count ? k : (k * (count - 1) + (r->probes - 1) / 2) / (r->probes - 1)];
+    free(z);
+    return CT_OK;
+}
+
+/* One probe's propagator and workspace: the channel's optics with S, F. */
+typedef struct probe {
+    ct_propagator *p;
+    ct_workspace *ws;
+    double *slice;
+} probe;
+
+static void probe_destroy(probe *q)
+{
+    if (!q) return;
+    ct_workspace_destroy(q->ws);
+    ct_propagator_destroy(q->p);
+    ct_free_big(q->slice);
+}
+
+static ct_status probe_create(const ct_optics *base, size_t s, size_t f, const double *h, probe *q)
+{
+    memset(q, 0, sizeof *q);
+    ct_optics o = *base;
+    o.precision = CT_DOUBLE, o.effort = CT_FFT_ESTIMATE;
+    o.supersample = s, o.disk_resolve = f, o.finer_from = o.finer_to = 0;
+    ct_status st = ct_propagator_create(&o, &q->p);
+    if (st == CT_OK) st = ct_propagator_set_heights(q->p, h);
+    if (st == CT_OK) st = ct_workspace_create(q->p, &q->ws);
+    if (st == CT_OK && !(q->slice = ct_alloc_big(ct_propagator_slice_bytes(q->p))))
+        st = ct_fail(CT_ENOMEM, "refinement: out of memory");
+    if (st != CT_OK) probe_destroy(q);
+    return st;
+}
+
+/* Whether the sun's disk lies inside its pixel at depth z under o. */
+static int disk_inside_pixel(const ct_optics *o, double z)
+{
+    ct_refraction light;
+    ct_refraction_init(&light, &o->sun, o->ior, o->fresnel);
+    return ct_sun_disk_within_pixel(&light, o->sun.radius_deg, o->tile / (double)o->n, z);
+}
+
+/* The probes' estimates at each depth from three tables: S = 1, S = 2
+ * and, where the disk reaches past its pixel, F = 2. */
+enum { PLAIN, CELLS, FINER, PROBE_KINDS };
+
+static int cancelled(const ct_job_hooks *h) { return h && h->cancel && h->cancel(h->user); }
+
+static ct_status estimate_with(const ct_optics *o, probe *q, measure *m, double *diff, const ct_job_hooks *hooks,
+                               ct_beam_refinement *r)
+{
+    for (size_t k = 0; k < r->probes; k++) {
+        double z = r->depth[k];
+        if (cancelled(hooks)) CT_FAIL(CT_ECANCELED, "interrupted while the refinement was chosen; nothing written");
+        CT_TRY(ct_propagator_intensity(q[PLAIN].p, z, q[PLAIN].ws, q[PLAIN].slice));
+        CT_TRY(ct_propagator_intensity(q[CELLS].p, z, q[CELLS].ws, q[CELLS].slice));
+        r->cells[k] = 4.0 / 3.0 * fidelity_error(m, q[PLAIN].slice, q[CELLS].slice, diff);
+        r->disk[k] = 0;
+        if (!q[FINER].p || disk_inside_pixel(o, z)) continue;
+        CT_TRY(ct_propagator_intensity(q[FINER].p, z, q[FINER].ws, q[FINER].slice));
+        r->disk[k] = 4.0 / 3.0 * fidelity_error(m, q[PLAIN].slice, q[FINER].slice, diff);
+    }
+    return CT_OK;
+}
+
+static ct_status estimate(const ct_optics *o, const double *h, size_t plain_disk, const ct_job_hooks *hooks,
+                          ct_beam_refinement *r)
+{
+    static const size_t rays[PROBE_KINDS] = {1, 2, 1};
+    const size_t finer[PROBE_KINDS] = {plain_disk, plain_disk, 2};
+    probe q[PROBE_KINDS] = {{0}};
+    measure m = {0};
+    size_t kinds = o->sun.radius_deg > 0 ? PROBE_KINDS : FINER;  /* a point sun: no disk to sample */
+    double *diff = ct_alloc_big(o->n * o->n * sizeof *diff);
+    ct_status st = diff ? CT_OK : ct_fail(CT_ENOMEM, "refinement: out of memory");
+    for (size_t k = 0; st == CT_OK && k < kinds; k++) st = probe_create(o, rays[k], finer[k], h, &q[k]);
+    if (st == CT_OK) st = measure_create(o->n, &m);
+    if (st == CT_OK) st = estimate_with(o, q, &m, diff, hooks, r);
+    measure_destroy(&m);
+    for (size_t k = 0; k < PROBE_KINDS; k++) probe_destroy(&q[k]);
+    ct_free_big(diff);
+    return st;
+}
+
+static double estimated(double cells, double disk, size_t s, size_t f)
+{
+    double a = cells / (double)(s * s), b = disk / (double)(f * f);
+    return sqrt(a * a + b * b);
+}
+
+/* For S: the F each probe needs (0: none keeps the tolerance), and the cost. */
+static double needs(const ct_beam_refinement *r, size_t s, size_t *f_of, int *ok)
+{
+    double cost = 0;
+    *ok = 1;
+    for (size_t k = 0; k < r->probes; k++) {
+        size_t f = 1;
+        while (f < MAX_FINER && estimated(r->cells[k], r->disk[k], s, f) > r->tolerance) f++;
+        if (estimated(r->cells[k], r->disk[k], s, f) > r->tolerance) *ok = 0;
+        f_of[k] = f;
+        cost += slice_cost(s, f);
+    }
+    return cost;
+}
+
+/* The depths drawn finer: where the estimate at F = 1 passes the
+ * tolerance, the probes' values interpolated as ct_beam_refinement_error()
+ * does, found on RANGE_STEPS steps of each span between probes (from the
+ * step before the first that passes to the step after the last). Between
+ * two depths that keep it with F the estimate keeps it too: the root of a
+ * sum of squares of linear functions is convex. */
+#define RANGE_STEPS 64
+static void finer_range(ct_beam_refinement *r)
+{
+    double from = INFINITY, to = -INFINITY;
+    for (size_t k = 0; k + 1 < r->probes || (k == 0 && r->probes == 1); k++) {
+        size_t next = r->probes == 1 ? 0 : k + 1;
+        for (int t = 0; t <= RANGE_STEPS; t++) {
+            double w = (double)t / RANGE_STEPS, z = r->depth[k] + w * (r->depth[next] - r->depth[k]);
+            double cells = r->cells[k] + w * (r->cells[next] - r->cells[k]);
+            double disk = r->disk[k] + w * (r->disk[next] - r->disk[k]);
+            if (!(estimated(cells, disk, r->rays, 1) > r->tolerance)) continue;
+            double step = (r->depth[next] - r->depth[k]) / RANGE_STEPS;
+            from = fmin(from, fmax(r->depth[0], z - step)), to = fmax(to, fmin(r->depth[r->probes - 1], z + step));
+        }
+    }
+    if (from > to) r->disk_resolve = 1, from = to = 0;
+    r->finer_from = from, r->finer_to = to;
+}
+
+ct_status ct_refine_choose(const ct_job *job, const ct_optics *o, const double *h, const ct_job_hooks *hooks,
+                           ct_beam_refinement *r)
+{
+    memset(r, 0, sizeof *r);
+    r->tolerance = job->beam_tolerance > 0 ? job->beam_tolerance : CT_BEAM_TOLERANCE;
+    CT_TRY(probe_depths(job, r));
+    char *wisdom = ct_wisdom_set_aside();
+    /* the plain disk the build has: a job's given supersample keeps its
+     * disk_resolve (0: the identity inside a pixel), the refinement's has
+     * the moments' kernel there */
+    size_t plain_disk = job->supersample && !job->disk_resolve ? 0 : 1;
+    ct_status st = estimate(o, h, plain_disk, hooks, r);
+    ct_wisdom_restore(wisdom);
+    CT_TRY(st);
+    size_t f_of[CT_REFINE_PROBES], best_f[CT_REFINE_PROBES];
+    double best = INFINITY;
+    for (size_t s = 1; s <= MAX_RAYS; s++) {
+        int ok;
+        double cost = needs(r, s, f_of, &ok);
+        if (ok && cost < best) best = cost, r->rays = s, memcpy(best_f, f_of, sizeof f_of);
+    }
+    if (!(best < INFINITY)) {  /* past what is tried: the finest */
+        int ok;
+        needs(r, MAX_RAYS, best_f, &ok);
+        r->capped = 1, r->rays = MAX_RAYS;
+    }
+    r->disk_resolve = 1;
+    for (size_t k = 0; k < r->probes; k++) r->disk_resolve = best_f[k] > r->disk_resolve ? best_f[k] : r->disk_resolve;
+    if (r->disk_resolve > 1) finer_range(r);
+    return CT_OK;
+}
+
+/* The probes' value at z, linear between them, held past the ends. */
+static double between(const ct_beam_refinement *r, const double *v, double z)
+{
+    if (z <= r->depth[0]) return v[0];
+    for (size_t k = 1; k < r->probes; k++)
+        if (z <= r->depth[k])
+            return v[k - 1] + (v[k] - v[k - 1]) * (z - r->depth[k - 1]) / (r->depth[k] - r->depth[k - 1]);
+    return v[r->probes - 1];
+}
+
+double ct_beam_refinement_error(const ct_beam_refinement *r, double z, size_t rays, size_t disk_resolve)
+{
+    if (!r || r->probes == 0) return NAN;
+    size_t s = rays ? rays : 1, f = disk_resolve ? disk_resolve : 1;
+    if (f > 1 && r->finer_to > r->finer_from && !(z >= r->finer_from && z <= r->finer_to)) f = 1;
+    return estimated(between(r, r->cells, z), between(r, r->disk, z), s, f);
+}
