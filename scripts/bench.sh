@@ -10,8 +10,9 @@
 #   methods.csv whole builds of every method (default beam + sun), mono and rgb
 #   water.csv  --water coastal --sky clear against none, per slice, by depth
 #              and N (512, 1024, 4096: bench_water.sh)
-#   outputs.csv, startup.csv, e2e.csv  whole processes: each output against
-#              .npy, start-up, slice against build, threads (bench_e2e.py)
+#   outputs.csv, startup.csv, e2e.csv, refine.csv  whole processes: each output against
+#              .npy, start-up, slice against build, threads, the refined
+#              beam against --rays 1 (bench_e2e.py)
 # QUICK=1 runs a reduced sweep.
 set -euo pipefail
 cd "$(dirname "$0")/.."

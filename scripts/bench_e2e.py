@@ -11,6 +11,11 @@ alternate A B A B, so a machine whose speed drifts still gives a fair ratio.
   startup.csv  caustab --help against a C hello-world linked with FFTW
   e2e.csv      caustab slice against the table build it replaces (N = 512,
                256 depths, one thread); 2 threads against 1 (1024^2 x 64)
+  refine.csv   the refined default beam against --rays 1 (issue 30's targets:
+               <= 1.2x on caustab's default ocean at N = 512, <= 6x on a rough
+               map at N = 256), per added slice over 0.15 .. 2.5 m, one thread,
+               the sun's disk included: (T(64 depths) - T(16)) / 48 of whole
+               processes, and the set-up's extra (T(1) - T(1) of --rays 1)
 
 usage: bench_e2e.py CAUSTAB OUTDIR RUNS
 """
@@ -47,6 +52,31 @@ def paired(a, b, runs, clean=None):
 
 def du(d, stem):
     return sum(os.path.getsize(os.path.join(d, f)) for f in os.listdir(d) if f.startswith(stem + "."))
+
+
+def refine(ct, outdir, runs, shm, clean):
+    rough = os.path.join(shm, "..", "caustab_bench_rough.npy")
+    here = os.path.dirname(os.path.abspath(__file__))
+    subprocess.run(["/usr/bin/python3", "-c", "import sys; sys.path.insert(0, %r); import rough, numpy as np; "
+                    "np.save(%r, rough.rough_map(1))" % (os.path.join(here, "..", "tests"), rough)], check=True)
+    rows = ["surface,n,default_ms_per_slice,rays1_ms_per_slice,x_rays1,setup_extra_seconds,target"]
+    for name, n, args, target in (("default ocean", 512, [], 1.2), ("rough map", 256, ["--heightmap", rough, "--tile", "1"], 6)):
+        def cmd(depths, extra):
+            return [ct, "build", "--threads", "1", "--quiet", *args, *extra, "--depths", "0.15:2.5:%d" % depths,
+                    "-o", os.path.join(shm, "r.npy")]
+        t = {}
+        for label, extra in (("default", []), ("rays1", ["--rays", "1"])):
+            a64, a16, _ = paired(cmd(64, extra), cmd(16, extra), runs, clean)
+            t[label] = (a64 - a16) / 48
+            t[label + "1"] = statistics.median(wall(cmd(1, extra)) for _ in range(runs))
+        ratio = t["default"] / t["rays1"]
+        rows.append("%s,%d,%.2f,%.2f,%.2f,%.3f,%g" % (name, n, 1e3 * t["default"], 1e3 * t["rays1"], ratio,
+                                                      t["default1"] - t["rays11"], target))
+        print("# refined default vs --rays 1, %s (N %d): %.2f ms vs %.2f ms per added slice: %.2fx (target <= %gx); "
+              "set-up %.3f s more" % (name, n, 1e3 * t["default"], 1e3 * t["rays1"], ratio, target,
+                                      t["default1"] - t["rays11"]))
+    os.remove(rough)
+    open(os.path.join(outdir, "refine.csv"), "w").write("\n".join(rows) + "\n")
 
 
 def main():
@@ -106,6 +136,7 @@ def main():
         rows.append("2 threads vs 1 (1024^2 x 64 npy beam),%.3f,%.3f,%.2f" % (a, b, 1 / r))
         print("# 1024^2 x 64 beam: 2 threads %.3f s, 1 thread %.3f s: %.2fx" % (a, b, 1 / r))
         open(os.path.join(outdir, "e2e.csv"), "w").write("\n".join(rows) + "\n")
+        refine(ct, outdir, runs, shm, clean)
     finally:
         shutil.rmtree(shm, ignore_errors=True)
 

@@ -8,6 +8,10 @@ sigma 1 pixel. Debian's NumPy; test glue."""
 import numpy as np
 
 
+# the steep map's rms height: rms slope 0.18 on 256^2 over 1 m (the default's 2.5 mm gives 0.023)
+STEEP_RMS_HEIGHT = 2.5e-3 * 0.2 / 0.023
+
+
 def rough_map(seed, n=256, tile=1.0, rms_height=2.5e-3):
     rng = np.random.default_rng(seed)
     k = 2 * np.pi * np.fft.fftfreq(n, tile / n)

@@ -13,8 +13,8 @@ Nyquist, three quarters of the curvature variance above a quarter of it).
 - The sunlight truth (tests/data/, made by tests/fidelity_truth.py apart
   from caustab: Snell-exact rays from the map's interpolant, each binned by
   its tent's shares, the pixel means; a point sun, or directions over the
-  sun's disk), three maps (seeds 1, 2, 3), overhead and at 50 / 30, depths
-  0.15 .. 2.5 m:
+  sun's disk), three maps (seeds 1, 2, 3: rms slope 0.023) and a steep one
+  (seed 4, rms slope 0.18), overhead and at 50 / 30, depths 0.15 .. 2.5 m:
   - a point sun: beam 8 x 8 within 0.005 of it (the cells' geometry);
   - the sun's disk: the default build (the beam refined to
     --beam-tolerance, job/refine.c) within 0.03 of it at every depth; the
@@ -92,7 +92,7 @@ def test_point_sun(t, hm):
 # (tests/data/README: the two agree to 0.0006 - 0.0050)
 TRUTHS = ((1, "overhead", [], "truth_rough1_overhead.npy"), (1, "sun 50 / 30", SUN50, "truth_rough1_sun50.npy"),
           (2, "overhead", [], "truth_rough2_overhead.npy"), (2, "sun 50 / 30", SUN50, "truth_rough2_sun50.npy"),
-          (3, "overhead", [], "truth_rough3_overhead.npy"))
+          (3, "overhead", [], "truth_rough3_overhead.npy"), ("steep 4", "overhead", [], "truth_steep4_overhead.npy"))
 
 
 def within_factor(estimate, measured, factor=2.0):
@@ -116,17 +116,17 @@ def test_against_truth(t, maps):
         for s in (1, 2, 4, "default"):
             what = "beam %d x %d" % (s, s) if s != "default" else "the default (%d x %d cells, the disk's %d x %d grid)" % (
                 ref["rays"], ref["rays"], ref["disk_resolve"], ref["disk_resolve"]) if ref else "the default"
-            print("# rough map %d, %s, the sun's disk: %s against the truth at %s m: %s" % (
+            print("# rough map %s, %s, the sun's disk: %s against the truth at %s m: %s" % (
                 seed, label, what, " ".join(map(str, DEPTHS)), row(errors[s], 3)))
-        check(np.all(errors["default"] < 0.03), "fidelity: rough map %d (%s, the sun's disk): the default build is "
+        check(np.all(errors["default"] < 0.03), "fidelity: rough map %s (%s, the sun's disk): the default build is "
               "within 0.03 of the truth at 0.15 .. 2.5 m" % (seed, label), np.round(errors["default"], 4).tolist())
-        check(np.all(errors[2] < errors[1]), "fidelity: rough map %d (%s, the sun's disk): beam 2 x 2 is nearer the "
+        check(np.all(errors[2] < errors[1]), "fidelity: rough map %s (%s, the sun's disk): beam 2 x 2 is nearer the "
               "truth than beam 1 x 1 at every depth" % (seed, label), {s: np.round(v, 4).tolist() for s, v in errors.items()})
         for what, p, measured in (("the default", chosen, errors["default"]), ("--rays 1", given, errors[1])):
             estimate = p["refinement"]["estimated_error"] if p and p.get("refinement") else [np.nan] * len(DEPTHS)
-            print("# rough map %d, %s: %s's estimated error at %s m: %s (measured %s)" % (
+            print("# rough map %s, %s: %s's estimated error at %s m: %s (measured %s)" % (
                 seed, label, what, " ".join(map(str, DEPTHS)), row(estimate), row(measured)))
-            check(within_factor(estimate, measured), "fidelity: rough map %d (%s): the plan's estimated error of %s is "
+            check(within_factor(estimate, measured), "fidelity: rough map %s (%s): the plan's estimated error of %s is "
                   "within a factor 2 of the measured error at every depth" % (seed, label, what),
                   {"estimate": np.round(estimate, 4).tolist(), "measured": np.round(measured, 4).tolist()})
 
@@ -159,11 +159,11 @@ def test_flat_rays(t):
 def main():
     with tempfile.TemporaryDirectory() as t:
         maps = {}
-        for seed in (1, 2, 3):
-            maps[seed] = os.path.join(t, "rough%d.npy" % seed)
-            h = rough.rough_map(seed)
+        for seed, h in ((1, rough.rough_map(1)), (2, rough.rough_map(2)), (3, rough.rough_map(3)),
+                        ("steep 4", rough.rough_map(4, rms_height=rough.STEEP_RMS_HEIGHT))):
+            maps[seed] = os.path.join(t, "rough_%s.npy" % str(seed).replace(" ", "_"))
             np.save(maps[seed], h)
-            print("# rough map %d: 256^2 on 1 m, rms height %.2g mm, rms slope %.3g, %.0f%% of the curvature variance "
+            print("# rough map %s: 256^2 on 1 m, rms height %.2g mm, rms slope %.3g, %.0f%% of the curvature variance "
                   "above a quarter of Nyquist" % (seed, 1e3 * np.std(h), rough.rms_slope(h, 1.0),
                                                    100 * rough.curvature_share_above(h, 1.0)))
         os.chdir(t)

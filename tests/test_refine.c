@@ -233,23 +233,55 @@ static int grating(void)
 
 static int estimate(void)
 {
-    ct_beam_refinement r = {.tolerance = 0.03, .rays = 1, .disk_resolve = 2, .finer_from = 0.5, .finer_to = 2,
-                            .probes = 3, .depth = {0, 1, 2}, .cells = {0.04, 0.08, 0.02}, .disk = {0, 0.1, 0.2}};
-    double at_probe = ct_beam_refinement_error(&r, 1, 2, 1), between = ct_beam_refinement_error(&r, 1.5, 1, 2);
-    double past = ct_beam_refinement_error(&r, 3, 1, 1), outside = ct_beam_refinement_error(&r, 0.25, 1, 2);
-    double want_probe = sqrt(0.02 * 0.02 + 0.1 * 0.1), want_between = sqrt(0.05 * 0.05 + 0.0375 * 0.0375);
-    double want_past = sqrt(0.02 * 0.02 + 0.2 * 0.2), want_outside = sqrt(0.05 * 0.05 + 0.025 * 0.025);
+    ct_beam_refinement r = {.tolerance = 0.03, .rays = 2, .rays_from = 0.5, .rays_to = 1.2, .disk_resolve = 2,
+                            .finer_from = 0.5, .finer_to = 2, .probes = 3, .depth = {0, 1, 2},
+                            .cells = {0.04, 0.08, 0.02}, .disk = {0, 0.1, 0.2}};
+    /* at a probe, S 2 F 2; between, S 1 F 2; past the last, S 1 F 1; before the ranges, S 1 F 1 */
+    double at_probe = ct_beam_refinement_error(&r, 1), between = ct_beam_refinement_error(&r, 1.5);
+    double past = ct_beam_refinement_error(&r, 3), before = ct_beam_refinement_error(&r, 0.25);
+    double want_probe = sqrt(0.02 * 0.02 + 0.025 * 0.025), want_between = sqrt(0.05 * 0.05 + 0.0375 * 0.0375);
+    double want_past = sqrt(0.02 * 0.02 + 0.2 * 0.2), want_before = sqrt(0.05 * 0.05 + 0.025 * 0.025);
     CHECK(fabs(at_probe - want_probe) < 1e-15 && fabs(between - want_between) < 1e-15 &&
-              fabs(past - want_past) < 1e-15 && fabs(outside - want_outside) < 1e-15,
+              fabs(past - want_past) < 1e-15 && fabs(before - want_before) < 1e-15,
           "refine: the estimate is sqrt(e_cells^2 / S^4 + e_disk^2 / F^4), interpolated between probes, held past "
-          "them, F = 1 outside the depths drawn finer", "%.6g %.6g %.6g %.6g", at_probe, between, past, outside);
+          "them, S and F 1 outside their depths", "%.6g %.6g %.6g %.6g", at_probe, between, past, before);
+    CHECK(ct_beam_refinement_rays(&r, 0.49) == 1 && ct_beam_refinement_rays(&r, 0.5) == 2 &&
+              ct_beam_refinement_rays(&r, 1.21) == 1 && ct_beam_refinement_disk(&r, 2) == 2 &&
+              ct_beam_refinement_disk(&r, 2.01) == 1,
+          "refine: the cells and the disk's grid of a depth follow their ranges", "wrong");
     ct_beam_refinement none = {0};
-    CHECK(isnan(ct_beam_refinement_error(&none, 1, 1, 1)), "refine: no probes, no estimate (NaN)", "not NaN");
+    CHECK(isnan(ct_beam_refinement_error(&none, 1)), "refine: no probes, no estimate (NaN)", "not NaN");
+    return 0;
+}
+
+/* The propagator with S' x S' cells over a range of depths: those depths
+ * are the S' table's, the others the plain one's, to the bit. */
+static int refined_range(void)
+{
+    size_t n = 64, nn = n * n;
+    double *h = rough_heights(n, 0.05, 3), *a = malloc(nn * sizeof *a), *b = malloc(nn * sizeof *b);
+    if (!h) return 1;
+    ct_optics o = {.n = n, .tile = 0.25, .wavelength = 1e-3, .ior = 1.333, .kind = CT_PROP_BEAM,
+                   .precision = CT_DOUBLE, .effort = CT_FFT_ESTIMATE, .sun = {50, 30, CT_SUN_RADIUS},
+                   .refined_rays = 2, .refined_from = 0.3, .refined_to = 0.6};
+    ct_optics plain = o, two = o;
+    plain.refined_rays = 0, two.refined_rays = 0, two.supersample = 2;
+    int same = 1;
+    const double depths[] = {0.2, 0.3, 0.45, 0.6, 0.9};
+    for (size_t d = 0; d < 5; d++) {
+        if (slice(&o, h, depths[d], a)) return 1;
+        int inside = depths[d] >= 0.3 && depths[d] <= 0.6;
+        if (slice(inside ? &two : &plain, h, depths[d], b)) return 1;
+        same &= memcmp(a, b, nn * sizeof *a) == 0;
+    }
+    CHECK(same, "refine: S' x S' cells over a range of depths: each depth is the table of its own S, to the bit",
+          "differs");
+    free(h), free(a), free(b);
     return 0;
 }
 
 int main(void)
 {
-    if (additive() || propagator() || grating() || estimate()) return 1;
+    if (additive() || propagator() || grating() || estimate() || refined_range()) return 1;
     CHECK_DONE();
 }

@@ -20,10 +20,10 @@ Also: --fresnel (a flat surface still 1, a rough one's mean near 1) and
 --irradiance (E sin(e) T(flat) times the relative table, T from the Fresnel
 equations written here).
 
-Checked: beam within 0.03 of the truth at 0.15 .. 2.5 m with the sun
-overhead (one cell per pixel) and obliquely (2 x 2 cells per pixel; one
-cell per pixel within 0.05); the default build (no method flags) within
-0.05 for both suns; a flat surface
+Checked: the beam (refined to its estimate, job/refine.c) and the default
+build (no method flags) within 0.03 of the truth at 0.15 .. 2.5 m for both
+suns; the uniform beam 1 x 1 (--rays 1) within 0.03 overhead and 0.05
+obliquely, 2 x 2 within 0.03; a flat surface
 gives exactly 1 under any sun; tables are bitwise identical for 1 and 2
 threads; caustab slice of a beam build equals the table's row.
 Prints PASS/FAIL lines for tests/run.sh.
@@ -154,6 +154,7 @@ def main():
         sun = ["--sun-elevation", str(elevation), "--sun-azimuth", str(azimuth)]
         ref = truth(h, elevation, azimuth)
         rows = {"beam": build(t, "beam", *common, *sun, "--propagator", "beam", "--sun-radius", str(SUN_RADIUS)),
+                "beam 1x1": build(t, "beam1", *common, *sun, "--propagator", "beam", "--rays", "1"),
                 "beam 2x2": build(t, "beam2", *common, *sun, "--propagator", "beam", "--rays", "2"),
                 "default": build(t, "default", *common, *sun),
                 "ray 1": build(t, "ray", *common, *sun, "--propagator", "ray", "--sun-radius", str(SUN_RADIUS)),
@@ -163,12 +164,14 @@ def main():
             print("# %s, %s: error vs the ray truth at %s m: %s" % (label, name, depths,
                                                                      " ".join("%.4f" % e for e in errs)))
             if name == "beam":
+                check(max(errs) <= 0.03, "beam (refined) within 0.03 of sunlight, %s" % label, errs)
+            if name == "beam 1x1":
                 limit = 0.03 if elevation == 90 else 0.05
-                check(max(errs) <= limit, "beam within %g of sunlight, %s" % (limit, label), errs)
+                check(max(errs) <= limit, "beam 1 x 1 within %g of sunlight, %s" % (limit, label), errs)
             if name == "beam 2x2":
                 check(max(errs) <= 0.03, "beam, 2 x 2 cells per pixel, within 0.03 of sunlight, %s" % label, errs)
             if name == "default":
-                check(max(errs) <= 0.05, "the default build within 0.05 of sunlight, %s" % label, errs)
+                check(max(errs) <= 0.03, "the default build within 0.03 of sunlight, %s" % label, errs)
         check(all(abs(v.mean(axis=(1, 2)) - 1).max() < 1e-5 for k, v in rows.items() if k != "asm auto"),
               "geometric tables keep mean 1 (%s)" % label, [v.mean() for v in rows.values()])
 

@@ -378,8 +378,8 @@ static void refinement_text(const ct_beam_refinement *r, char *out, size_t size)
 {
     out[0] = 0;
     if (!r->rays) return;
-    int k = snprintf(out, size, "%a %zu %zu %a %a %d %zu", r->tolerance, r->rays, r->disk_resolve, r->finer_from,
-                     r->finer_to, r->capped, r->probes);
+    int k = snprintf(out, size, "%a %zu %a %a %zu %a %a %d %zu", r->tolerance, r->rays, r->rays_from, r->rays_to,
+                     r->disk_resolve, r->finer_from, r->finer_to, r->capped, r->probes);
     for (size_t p = 0; p < r->probes && k > 0 && (size_t)k < size; p++)
         k += snprintf(out + k, size - (size_t)k, " %a %a %a", r->depth[p], r->cells[p], r->disk[p]);
 }
@@ -388,8 +388,9 @@ static void refinement_of(const char *text, ct_beam_refinement *r)
 {
     memset(r, 0, sizeof *r);
     int used = 0;
-    if (sscanf(text, "%la %zu %zu %la %la %d %zu%n", &r->tolerance, &r->rays, &r->disk_resolve, &r->finer_from,
-               &r->finer_to, &r->capped, &r->probes, &used) != 7 || r->probes > CT_REFINE_PROBES) {
+    if (sscanf(text, "%la %zu %la %la %zu %la %la %d %zu%n", &r->tolerance, &r->rays, &r->rays_from, &r->rays_to,
+               &r->disk_resolve, &r->finer_from, &r->finer_to, &r->capped, &r->probes, &used) != 9 ||
+        r->probes > CT_REFINE_PROBES) {
         memset(r, 0, sizeof *r);
         return;
     }

@@ -255,6 +255,13 @@ static void json_number(const char *key, double v, int applies)
 
 static int is_wave(const ct_job *j) { return !ct_propagator_kind_geometric(j->propagator); }
 
+/* [from, to], or null (every depth, or none: rays and disk_resolve say which). */
+static void json_range(int applies, double from, double to)
+{
+    if (applies) printf("[%.6g, %.6g]", from, to);
+    else printf("null");
+}
+
 /* A beam's refinement and estimated error per depth (null: not a beam). */
 static void refinement_json(const ct_job *j, const ct_beam_refinement *r)
 {
@@ -262,14 +269,16 @@ static void refinement_json(const ct_job *j, const ct_beam_refinement *r)
         printf(", \"refinement\": null");
         return;
     }
-    printf(", \"refinement\": {\"tolerance\": %.6g, \"rays\": %zu, \"disk_resolve\": %zu, \"finer_depths\": [%.6g, %.6g], "
-           "\"given\": %s, \"capped\": %s, \"probes\": [", r->tolerance, r->rays, r->disk_resolve, r->finer_from,
-           r->finer_to, r->given ? "true" : "false", r->capped ? "true" : "false");
+    printf(", \"refinement\": {\"tolerance\": %.6g, \"rays\": %zu, \"rays_depths\": ", r->tolerance, r->rays);
+    json_range(r->rays > 1 && !r->given, r->rays_from, r->rays_to);
+    printf(", \"disk_resolve\": %zu, \"finer_depths\": ", r->disk_resolve);
+    json_range(r->disk_resolve > 1 && !r->given, r->finer_from, r->finer_to);
+    printf(", \"given\": %s, \"capped\": %s, \"probes\": [", r->given ? "true" : "false", r->capped ? "true" : "false");
     for (size_t k = 0; k < r->probes; k++)
         printf("%s{\"depth\": %.6g, \"cells\": %.6g, \"disk\": %.6g}", k ? ", " : "", r->depth[k], r->cells[k], r->disk[k]);
     printf("], \"estimated_error\": [");
     for (size_t d = 0; d < j->depth_count; d++)
-        printf("%s%.6g", d ? ", " : "", ct_beam_refinement_error(r, j->depths[d], r->rays, r->disk_resolve));
+        printf("%s%.6g", d ? ", " : "", ct_beam_refinement_error(r, j->depths[d]));
     printf("]}");
 }
 
@@ -392,6 +401,7 @@ static void plan_accuracy(const ct_job *j, const ct_plan *p)
     const ct_beam_refinement *r = &p->refinement;
     if (!r->probes) return;
     printf("accuracy    beam %zu x %zu cells a pixel", r->rays, r->rays);
+    if (r->rays > 1 && !r->given) printf(" at %.3g .. %.3g m (1 x 1 elsewhere)", r->rays_from, r->rays_to);
     if (r->disk_resolve > 1 && r->given) printf(", the disk on a %zu x %zu finer grid", r->disk_resolve, r->disk_resolve);
     else if (r->disk_resolve > 1)
         printf(", the disk on a %zu x %zu finer grid at %.3g .. %.3g m", r->disk_resolve, r->disk_resolve, r->finer_from,
@@ -399,8 +409,7 @@ static void plan_accuracy(const ct_job *j, const ct_plan *p)
     printf(r->given ? " (given): estimated error" : " (chosen for --beam-tolerance %g): estimated error", r->tolerance);
     for (size_t d = 0; d < j->depth_count; d++) {
         if (j->depth_count > 12 && d == 6) printf(" ..."), d = j->depth_count - 6;
-        printf("%s %.2g at %.3g m", d ? "," : "", ct_beam_refinement_error(r, j->depths[d], r->rays, r->disk_resolve),
-               j->depths[d]);
+        printf("%s %.2g at %.3g m", d ? "," : "", ct_beam_refinement_error(r, j->depths[d]), j->depths[d]);
     }
     printf("\n");
 }

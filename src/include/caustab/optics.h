@@ -286,6 +286,10 @@ typedef struct ct_optics {
     double finer_from, finer_to; /* with disk_resolve > 1: only depths z in
                                  [finer_from, finer_to] [m] are drawn finer
                                  (both 0: every depth) */
+    size_t refined_rays;      /* beam: S' x S' cells a pixel at the depths z in
+                                 [refined_from, refined_to] [m], supersample's
+                                 elsewhere (0: supersample's at every depth) */
+    double refined_from, refined_to;
     int fresnel;              /* rays, beams: weight each by its facet's Fresnel
                                  transmittance over a flat surface's */
     ct_water water;           /* at 550 nm: its scattering blurs every slice
@@ -297,38 +301,39 @@ typedef struct ct_optics {
 } ct_optics;
 
 /* The default beam's refinement (docs/physics.md, "How faithful"): with
- * no supersample given, a beam table is cut into S x S cells a pixel and
- * drawn on the disk's F x F finer grid (ct_optics.disk_resolve) where its
- * error, estimated at up to CT_REFINE_PROBES of its depths on the first
- * frame, would pass the tolerance: the two parts of the error, of the
- * cells' straight images (e_cells, falling as 1 / S^2) and of the disk
- * applied to pixel means (e_disk, as 1 / F^2), each by Richardson's rule
- * from tables made there at S = 1, 2 and F = 1, 2. The error is
- * rms(blur(table) - blur(truth)) / std(blur(truth)), blur a Gaussian of
- * sigma one pixel. */
+ * no supersample given, a beam table's error is estimated before it is
+ * built, at up to CT_REFINE_PROBES of its depths on the first frame, and
+ * each depth gets the cheapest cells (S x S a pixel) and disk grid (F x F,
+ * ct_optics.disk_resolve) whose estimate keeps the tolerance. The error is
+ * rms(blur(table) - blur(truth)) / std(blur(truth)) (blur a Gaussian of
+ * sigma one pixel; the std taken as at least 0.01), in two parts: the
+ * cells' straight images (e_cells, falling as 1 / S^2) and the disk applied
+ * to pixel means (e_disk, as 1 / F^2), each by Richardson's rule from
+ * tables made at the probes with S = 1, 2 and F = 1, 2; the estimate is
+ * sqrt(e_cells^2 / S^4 + e_disk^2 / F^4), linear in depth between probes. */
 #define CT_REFINE_PROBES 5
-#define CT_BEAM_TOLERANCE 0.03  /* the default tolerance: the estimate came out above the measured error (docs/physics.md) */
+#define CT_BEAM_TOLERANCE 0.03  /* the default tolerance: the estimate came out at or above the measured error */
 typedef struct ct_beam_refinement {
     double tolerance;          /* the bound the choice keeps */
-    size_t rays;               /* S (0: no refinement was made) */
+    size_t rays;               /* S' (1: none); 0: no refinement was made */
+    double rays_from, rays_to; /* the depths with S' x S' cells, 1 x 1 elsewhere [m] */
     size_t disk_resolve;       /* F (1: none) */
-    double finer_from, finer_to; /* the depths drawn finer where F > 1 [m] */
-    int capped;                /* nothing tried (S <= 3, F <= 3) keeps the
-                                  tolerance: the finest was taken */
-    int given;                 /* S and F are the job's own (a plan's estimate
-                                  of a build with supersample given) */
+    double finer_from, finer_to; /* the depths drawn on the F x F grid [m] */
+    int capped;                /* some depth keeps the tolerance with nothing
+                                  tried (S <= 3, F <= 3): the finest was taken */
+    int given;                 /* S and F are the job's own at every depth (a
+                                  plan's estimate of a build with supersample given) */
     size_t probes;             /* depths probed, and at each: */
     double depth[CT_REFINE_PROBES];  /* [m] */
     double cells[CT_REFINE_PROBES];  /* e_cells at S = 1 */
     double disk[CT_REFINE_PROBES];   /* e_disk at F = 1 (0 where the disk lies inside its pixel) */
 } ct_beam_refinement;
 
-/* The estimated error at depth z [m] of a table made with S x S cells
- * and the disk's F x F grid: sqrt(e_cells^2 / S^4 + e_disk^2 / F^4), the
- * probes' estimates interpolated linearly in depth (held past the ends;
- * e_disk 0 where the disk lies inside its pixel, or beyond the depths
- * drawn finer). NaN without probes. */
-CT_API double ct_beam_refinement_error(const ct_beam_refinement *r, double z, size_t rays, size_t disk_resolve);
+/* The cells (S) and the disk's grid (F) of depth z [m] under r, and the
+ * estimated error there (NaN without probes). */
+CT_API size_t ct_beam_refinement_rays(const ct_beam_refinement *r, double z);
+CT_API size_t ct_beam_refinement_disk(const ct_beam_refinement *r, double z);
+CT_API double ct_beam_refinement_error(const ct_beam_refinement *r, double z);
 
 typedef struct ct_propagator ct_propagator;
 

@@ -120,9 +120,9 @@ struct ct_filters_size ct_filters_model(double n, int sun_disk, int water, int s
  * a convolution with the disk's image on the plane at depth z, weighted
  * by the image's area in each pixel. tile [m] is the grid's side. */
 ct_status ct_filters_add_sun_disk(ct_filters *st, double tile, const ct_refraction *light, double radius_deg);
-/* The same; within_pixel: where the disk's image lies inside its own
- * pixel, a 3 x 3 kernel of the image's second moments (else there the
- * identity). */
+/* The same; within_pixel: where the disk's image reaches no further than
+ * a pixel from its centre, a 3 x 3 kernel of the image's second moments
+ * (else: the identity inside its own pixel, the areas' weights beyond). */
 ct_status ct_filters_add_sun_disk_within(ct_filters *st, double tile, const ct_refraction *light, double radius_deg,
                                          int within_pixel);
 /* Whether the disk's image at depth z [m] lies inside its own pixel of side

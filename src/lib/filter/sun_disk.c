@@ -33,6 +33,7 @@
 #define ROW_SAMPLES 16  /* the ellipse's chords per pixel row */
 #define DIRECT_ROWS 32  /* a kernel reaching fewer rows above its centre is transformed by sums, not FFTW */
 
+
 static double radians(double deg) { return deg * (CT_PI / 180.0); }
 
 /* Shared by every thread (read only once made): the ellipse's semi-axes
@@ -223,12 +224,16 @@ static double row_sums(const sun_disk *d, sun_scratch *s, const ellipse *e, long
     } while (0)
 
 /* Whether the disk's image at depth z lies inside its own pixel (where
- * the areas' kernel is the identity); *e is the image (z != 0). */
+ * the areas' kernel is the identity) -- within_pixel: reaches no further
+ * than MOMENTS_REACH pixels, where the moments' kernel serves; *e is the
+ * image (z != 0). (ct_sun_disk_within_pixel() asks the first.) */
+#define MOMENTS_REACH 1.0
 static int inside_pixel(const sun_disk *d, double z, ellipse *e)
 {
     if (z == 0) return 1;
     *e = ellipse_at(d, z);
-    return e->ex <= 0.5 && e->ey <= 0.5;
+    double reach = d->within_pixel ? MOMENTS_REACH : 0.5;
+    return e->ex <= reach && e->ey <= reach;
 }
 
 /* At the surface, and (unless within_pixel) while the image lies inside
@@ -238,14 +243,16 @@ static int disk_is_identity(const sun_disk *d, double z, ellipse *e)
     return z == 0 || (inside_pixel(d, z, e) && !d->within_pixel);
 }
 
-/* An image inside its pixel, within_pixel: a 3 x 3 kernel with the
- * image's second moments (a uniform ellipse's covariance is A^2 / 4 along
- * its axis and B^2 / 4 across, in pixels^2): w(+-1, 0) = wx, w(0, +-1) =
- * wy, w(1, 1) = w(-1, -1) = up, w(1, -1) = w(-1, 1) = down, the rest at
- * the centre. Its variance is the disk's where the areas' kernel adds a
- * pixel's 1/12 (and inside a pixel gives none): measured on a rough map's
- * sunlight, the error of a sun disk on the pixels' means at 0.4 m fell
- * from 0.0136 (none) to 0.0038. Non-negative: each weight is below 1/32. */
+/* within_pixel, an image reaching no further than MOMENTS_REACH: a 3 x 3
+ * kernel with the image's second moments (a uniform ellipse's covariance
+ * is A^2 / 4 along its axis and B^2 / 4 across, in pixels^2): w(+-1, 0) =
+ * wx, w(0, +-1) = wy, w(1, 1) = w(-1, -1) = up, w(1, -1) = w(-1, 1) =
+ * down, the rest at the centre. Its variance is the disk's, where the
+ * areas' kernel gives none inside a pixel and adds a pixel's 1/12 an axis
+ * beyond (on a disk of radius 1 pixel, a third more than the disk's 1/4):
+ * measured on a rough map's sunlight, the error of a sun disk on the
+ * pixels' means at 0.4 m fell from 0.0136 (none) to 0.0038. Non-negative:
+ * each weight is at most 1/8, the centre at least 1/2. */
 typedef struct {
     double wx, wy, up, down, centre;
 } moments;

@@ -52,12 +52,13 @@ static void put_refinement(struct ct_text *o, const ct_table_info *in)
 {
     const ct_beam_refinement *r = in->refinement;
     if (!r) return;
-    ct_text_put(o, "  \"refinement\": {\"tolerance\": %.6g, \"rays\": %zu, \"disk_resolve\": %zu, ", r->tolerance,
-                r->rays, r->disk_resolve);
+    ct_text_put(o, "  \"refinement\": {\"tolerance\": %.6g, \"rays\": %zu, ", r->tolerance, r->rays);
+    if (r->rays > 1) ct_text_put(o, "\"rays_depths\": [%.6g, %.6g], ", r->rays_from, r->rays_to);
+    ct_text_put(o, "\"disk_resolve\": %zu, ", r->disk_resolve);
     if (r->disk_resolve > 1) ct_text_put(o, "\"finer_depths\": [%.6g, %.6g], ", r->finer_from, r->finer_to);
     ct_text_put(o, "\"capped\": %s, \"estimated_error\": [", r->capped ? "true" : "false");
     for (size_t d = 0; d < in->depth_count; d++)
-        ct_text_put(o, "%s%.3g", d ? ", " : "", ct_beam_refinement_error(r, in->depths[d], r->rays, r->disk_resolve));
+        ct_text_put(o, "%s%.3g", d ? ", " : "", ct_beam_refinement_error(r, in->depths[d]));
     ct_text_put(o, "]},\n");
 }
 

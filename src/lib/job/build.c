@@ -629,7 +629,7 @@ static void accuracy_warning(struct run *r)
     const ct_beam_refinement *e = &r->res->refinement;
     double worst = 0, at = 0;
     for (size_t d = 0; d < j->depth_count; d++) {
-        double v = ct_beam_refinement_error(e, j->depths[d], e->rays, e->disk_resolve);
+        double v = ct_beam_refinement_error(e, j->depths[d]);
         if (v > worst) worst = v, at = j->depths[d];
     }
     if (!(worst > e->tolerance)) return;
@@ -654,17 +654,15 @@ static ct_status refine(struct run *r, size_t most)
     if (j->propagator != CT_PROP_BEAM || (j->supersample && !r->planning)) return CT_OK;
     ct_optics o = channel_optics(j, most, r->res->wavelength);
     CT_TRY(ct_refine_choose(j, &o, r->h, r->hooks, e));
-    if (j->supersample) {  /* a plan of the job's own S, F */
+    if (j->supersample) {  /* a plan of the job's own S, F, at every depth */
         e->given = 1, e->capped = 0, e->rays = j->supersample, e->disk_resolve = j->disk_resolve ? j->disk_resolve : 1;
-        e->finer_from = e->finer_to = 0;
+        e->rays_from = e->finer_from = -INFINITY, e->rays_to = e->finer_to = INFINITY;
     }
     size_t before = r->res->warnings;
     accuracy_warning(r);
     if (j->strict && r->res->warnings > before) return CT_EINVAL;  /* message set by warn() */
     if (j->supersample) return CT_OK;
-    ct_job refined_job = *j;
-    refined_job.supersample = r->res->refinement.rays, refined_job.disk_resolve = r->res->refinement.disk_resolve;
-    size_t need = ct_job_memory(&refined_job);
+    size_t need = ct_job_memory_refined(j, e);
     if (j->max_memory && need > j->max_memory)
         CT_FAIL_FIELD(CT_ELIMIT, CT_FIELD_MAX_MEMORY, "the refinement this surface needs (%zu x %zu cells a pixel, "
                       "the disk's %zu x %zu grid) takes about %.2f GiB, over max_memory %.2f GiB: give --rays 1 (or "
@@ -679,8 +677,9 @@ static ct_status refine(struct run *r, size_t most)
 static void refined(ct_optics *o, const ct_beam_refinement *r)
 {
     if (!r->rays || r->given) return;
-    o->supersample = r->rays, o->disk_resolve = r->disk_resolve;
+    o->supersample = 1, o->disk_resolve = r->disk_resolve;
     o->finer_from = r->finer_from, o->finer_to = r->finer_to;
+    if (r->rays > 1) o->refined_rays = r->rays, o->refined_from = r->rays_from, o->refined_to = r->rays_to;
 }
 
 static ct_status prepare(struct run *r)

@@ -119,8 +119,8 @@ ct_status ct_job_plan(const ct_job *j, ct_plan *plan)
     ct_job chosen = *j;  /* the plan's sizes and costs at the refinement the build would choose */
     if (res.refinement.rays && !res.refinement.given)
         chosen.supersample = res.refinement.rays, chosen.disk_resolve = res.refinement.disk_resolve;
+    plan->peak_memory_bytes = ct_job_memory_refined(j, &res.refinement);
     j = &chosen;
-    plan->peak_memory_bytes = ct_job_memory(j);
     struct ct_method_size_out method = ct_job_method_size(j);
     struct ct_filters_size filters = ct_filters_model((double)j->surface.n, j->sun.radius_deg > 0,
                                                       j->water.scattering > 0, j->sky.kind != CT_SKY_NONE);

@@ -28,6 +28,10 @@ ct_status ct_job_frame_shadows(const ct_job *job, const ct_job_result *result, d
  * plan of a job too large to set up. */
 ct_status ct_job_check_only(const ct_job *job);
 
+/* ct_job_memory of a beam job under the refinement r chose (memory.c): at
+ * its finest cells and disk grid at every depth, an upper bound. */
+size_t ct_job_memory_refined(const ct_job *job, const ct_beam_refinement *r);
+
 /* The size and cost model of the job's propagator (memory.c): zero for an
  * unknown kind (the job is refused before it matters). */
 struct ct_method_size_out ct_job_method_size(const ct_job *job);

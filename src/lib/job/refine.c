@@ -88,7 +88,11 @@ static double blurred(measure *m, const double *src)
     return sum / (double)nn;
 }
 
-/* rms(blur(a) - blur(b)) / std(blur(b)); diff is N x N scratch. */
+/* rms(blur(a) - blur(b)) / std(blur(b)), the std taken as at least
+ * CONTRAST_FLOOR: near the surface a table is flat to a fraction of a
+ * percent and its errors, however large against that, are below what
+ * any look at it sees; diff is N x N scratch. */
+#define CONTRAST_FLOOR 0.01
 static double fidelity_error(measure *m, const double *a, const double *b, double *diff)
 {
     size_t nn = m->n * m->n;
@@ -97,7 +101,7 @@ static double fidelity_error(measure *m, const double *a, const double *b, doubl
     for (size_t v = 0; v < nn; v++) diff[v] = a[v] - b[v];
     blurred(m, diff);
     for (size_t v = 0; v < nn; v++) rms += m->real[v] * m->real[v];
-    return var > 0 ? sqrt(rms / var) : 0;
+    return sqrt(rms / fmax(var, CONTRAST_FLOOR * CONTRAST_FLOOR * (double)nn));
 }
 
 static int by_value(const void *a, const void *b)
@@ -155,16 +159,17 @@ static ct_status probe_create(const ct_optics *base, size_t s, size_t f, const d
     return st;
 }
 
-/* Whether the sun's disk lies inside its pixel at depth z under o. */
+/* Whether the sun's disk lies inside a pixel of the F = 2 grid at depth z
+ * under o (there the F = 2 probe draws nothing finer: no disk part). */
 static int disk_inside_pixel(const ct_optics *o, double z)
 {
     ct_refraction light;
     ct_refraction_init(&light, &o->sun, o->ior, o->fresnel);
-    return ct_sun_disk_within_pixel(&light, o->sun.radius_deg, o->tile / (double)o->n, z);
+    return ct_sun_disk_within_pixel(&light, o->sun.radius_deg, o->tile / (double)(2 * o->n), z);
 }
 
 /* The probes' estimates at each depth from three tables: S = 1, S = 2
- * and, where the disk reaches past its pixel, F = 2. */
+ * and, where the disk reaches past a pixel of the finer grid, F = 2. */
 enum { PLAIN, CELLS, FINER, PROBE_KINDS };
 
 static int cancelled(const ct_job_hooks *h) { return h && h->cancel && h->cancel(h->user); }
@@ -211,44 +216,51 @@ static double estimated(double cells, double disk, size_t s, size_t f)
     return sqrt(a * a + b * b);
 }
 
-/* For S: the F each probe needs (0: none keeps the tolerance), and the cost. */
-static double needs(const ct_beam_refinement *r, size_t s, size_t *f_of, int *ok)
+/* The probes' value at z, linear between them, held past the ends. */
+static double between(const ct_beam_refinement *r, const double *v, double z)
 {
-    double cost = 0;
-    *ok = 1;
-    for (size_t k = 0; k < r->probes; k++) {
-        size_t f = 1;
-        while (f < MAX_FINER && estimated(r->cells[k], r->disk[k], s, f) > r->tolerance) f++;
-        if (estimated(r->cells[k], r->disk[k], s, f) > r->tolerance) *ok = 0;
-        f_of[k] = f;
-        cost += slice_cost(s, f);
-    }
-    return cost;
+    if (z <= r->depth[0]) return v[0];
+    for (size_t k = 1; k < r->probes; k++)
+        if (z <= r->depth[k])
+            return v[k - 1] + (v[k] - v[k - 1]) * (z - r->depth[k - 1]) / (r->depth[k] - r->depth[k - 1]);
+    return v[r->probes - 1];
 }
 
-/* The depths drawn finer: where the estimate at F = 1 passes the
- * tolerance, the probes' values interpolated as ct_beam_refinement_error()
- * does, found on RANGE_STEPS steps of each span between probes (from the
- * step before the first that passes to the step after the last). Between
- * two depths that keep it with F the estimate keeps it too: the root of a
- * sum of squares of linear functions is convex. */
-#define RANGE_STEPS 64
-static void finer_range(ct_beam_refinement *r)
+static double estimate_at(const ct_beam_refinement *r, double z, size_t s, size_t f)
 {
-    double from = INFINITY, to = -INFINITY;
-    for (size_t k = 0; k + 1 < r->probes || (k == 0 && r->probes == 1); k++) {
-        size_t next = r->probes == 1 ? 0 : k + 1;
-        for (int t = 0; t <= RANGE_STEPS; t++) {
-            double w = (double)t / RANGE_STEPS, z = r->depth[k] + w * (r->depth[next] - r->depth[k]);
-            double cells = r->cells[k] + w * (r->cells[next] - r->cells[k]);
-            double disk = r->disk[k] + w * (r->disk[next] - r->disk[k]);
-            if (!(estimated(cells, disk, r->rays, 1) > r->tolerance)) continue;
-            double step = (r->depth[next] - r->depth[k]) / RANGE_STEPS;
-            from = fmin(from, fmax(r->depth[0], z - step)), to = fmax(to, fmin(r->depth[r->probes - 1], z + step));
-        }
+    return estimated(between(r, r->cells, z), between(r, r->disk, z), s, f);
+}
+
+/* A plan with S' = rays x rays cells where they are needed (1 x 1
+ * elsewhere): at each of the table's depths the cheapest S (1 or rays)
+ * and F (1 .. MAX_FINER) whose estimate keeps the tolerance (or the
+ * finest, and capped); then rays over the span of the depths that need
+ * them, F's largest over the span of those that need a finer grid. Each
+ * depth gets at least what it needed, and a higher S or F only lowers the
+ * estimate. Returns the cost of the table's slices. */
+static double plan_for(const ct_job *job, size_t rays, ct_beam_refinement *r)
+{
+    r->rays = rays, r->disk_resolve = 1, r->capped = 0;
+    double s_from = INFINITY, s_to = -INFINITY, f_from = INFINITY, f_to = -INFINITY;
+    for (size_t d = 0; d < job->depth_count; d++) {
+        double z = job->depths[d], best = INFINITY;
+        size_t bs = rays, bf = MAX_FINER;
+        for (size_t s = 1; s <= rays; s += rays > 1 ? rays - 1 : 1)
+            for (size_t f = 1; f <= MAX_FINER; f++)
+                if (estimate_at(r, z, s, f) <= r->tolerance && slice_cost(s, f) < best) best = slice_cost(s, f), bs = s, bf = f;
+        if (!(best < INFINITY)) r->capped = 1;
+        if (bs > 1) s_from = fmin(s_from, z), s_to = fmax(s_to, z);
+        if (bf > 1) f_from = fmin(f_from, z), f_to = fmax(f_to, z), r->disk_resolve = bf > r->disk_resolve ? bf : r->disk_resolve;
     }
-    if (from > to) r->disk_resolve = 1, from = to = 0;
-    r->finer_from = from, r->finer_to = to;
+    if (!(s_from <= s_to)) r->rays = 1, s_from = s_to = 0;
+    if (!(f_from <= f_to)) f_from = f_to = 0;
+    r->rays_from = s_from, r->rays_to = s_to, r->finer_from = f_from, r->finer_to = f_to;
+    double cost = 0;
+    for (size_t d = 0; d < job->depth_count; d++) {
+        double z = job->depths[d];
+        cost += slice_cost(ct_beam_refinement_rays(r, z), ct_beam_refinement_disk(r, z));
+    }
+    return cost;
 }
 
 ct_status ct_refine_choose(const ct_job *job, const ct_optics *o, const double *h, const ct_job_hooks *hooks,
@@ -265,38 +277,28 @@ ct_status ct_refine_choose(const ct_job *job, const ct_optics *o, const double *
     ct_status st = estimate(o, h, plain_disk, hooks, r);
     ct_wisdom_restore(wisdom);
     CT_TRY(st);
-    size_t f_of[CT_REFINE_PROBES], best_f[CT_REFINE_PROBES];
-    double best = INFINITY;
-    for (size_t s = 1; s <= MAX_RAYS; s++) {
-        int ok;
-        double cost = needs(r, s, f_of, &ok);
-        if (ok && cost < best) best = cost, r->rays = s, memcpy(best_f, f_of, sizeof f_of);
+    ct_beam_refinement best = *r, trial = *r;
+    double cheapest = INFINITY;
+    for (size_t rays = 1; rays <= MAX_RAYS; rays++) {  /* capped plans only if nothing else is left */
+        double cost = plan_for(job, rays, &trial) + (trial.capped ? 1e300 : 0);
+        if (cost < cheapest) cheapest = cost, best = trial;
     }
-    if (!(best < INFINITY)) {  /* past what is tried: the finest */
-        int ok;
-        needs(r, MAX_RAYS, best_f, &ok);
-        r->capped = 1, r->rays = MAX_RAYS;
-    }
-    r->disk_resolve = 1;
-    for (size_t k = 0; k < r->probes; k++) r->disk_resolve = best_f[k] > r->disk_resolve ? best_f[k] : r->disk_resolve;
-    if (r->disk_resolve > 1) finer_range(r);
+    *r = best;
     return CT_OK;
 }
 
-/* The probes' value at z, linear between them, held past the ends. */
-static double between(const ct_beam_refinement *r, const double *v, double z)
+size_t ct_beam_refinement_rays(const ct_beam_refinement *r, double z)
 {
-    if (z <= r->depth[0]) return v[0];
-    for (size_t k = 1; k < r->probes; k++)
-        if (z <= r->depth[k])
-            return v[k - 1] + (v[k] - v[k - 1]) * (z - r->depth[k - 1]) / (r->depth[k] - r->depth[k - 1]);
-    return v[r->probes - 1];
+    return r->rays > 1 && z >= r->rays_from && z <= r->rays_to ? r->rays : 1;
 }
 
-double ct_beam_refinement_error(const ct_beam_refinement *r, double z, size_t rays, size_t disk_resolve)
+size_t ct_beam_refinement_disk(const ct_beam_refinement *r, double z)
+{
+    return r->disk_resolve > 1 && z >= r->finer_from && z <= r->finer_to ? r->disk_resolve : 1;
+}
+
+double ct_beam_refinement_error(const ct_beam_refinement *r, double z)
 {
     if (!r || r->probes == 0) return NAN;
-    size_t s = rays ? rays : 1, f = disk_resolve ? disk_resolve : 1;
-    if (f > 1 && r->finer_to > r->finer_from && !(z >= r->finer_from && z <= r->finer_to)) f = 1;
-    return estimated(between(r, r->cells, z), between(r, r->disk, z), s, f);
+    return estimate_at(r, z, ct_beam_refinement_rays(r, z), ct_beam_refinement_disk(r, z));
 }

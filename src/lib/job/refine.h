@@ -1,7 +1,7 @@
 /*
  * job/refine.h -- the default beam's refinement (refine.c; not installed):
- * how finely the beams are cut and drawn, chosen per table from an
- * estimate of the error it would have.
+ * how finely the beams are cut and drawn at each depth, chosen from an
+ * estimate of the error the table would have.
  *
  * The error of a beam table is the fidelity measure of docs/physics.md
  * ("How faithful"): rms(blur(table) - blur(truth)) / std(blur(truth)), blur
@@ -19,9 +19,12 @@
 
 #include "caustab/job.h"
 
-/* Chooses S and F for the job's beam table from the heights h of its
- * first frame (N x N [m]) under channel optics o: the cheapest pair whose
- * estimated error is within job->beam_tolerance at every probed depth. */
+/* Chooses the cells and the disk's grid of each depth of the job's beam
+ * table from the heights h of its first frame (N x N [m]) under channel
+ * optics o: at each depth the cheapest whose estimate keeps
+ * job->beam_tolerance, S' (2 or 3) over the span of the depths that need
+ * it, F over the span of those that need a finer grid (ct_beam_refinement);
+ * the probes poll hooks->cancel (CT_ECANCELED). */
 ct_status ct_refine_choose(const ct_job *job, const ct_optics *o, const double *h, const ct_job_hooks *hooks,
                            ct_beam_refinement *out);
 

@@ -124,7 +124,8 @@ struct long_edges {
 };
 
 struct ct_beam_scratch {
-    size_t n, m;       /* pixels and vertices per side: n = F N */
+    size_t n, m;       /* pixels and vertices per side: n = F N; m that of the beams drawn */
+    size_t capacity;   /* the most vertices a row's arrays hold (the finest beams it was made for) */
     size_t fine;       /* F: the pixels a surface pixel's side is drawn as (1: the surface's grid) */
     double gain;       /* F^2: a cell's power per fine pixel^2 */
     size_t margin;     /* columns drawn either side of the tile (ct_beam_margin()) */
@@ -261,6 +262,8 @@ ct_status ct_beam_scratch_create(const ct_beams *b, ct_beam_scratch **out)
     return ct_beam_scratch_create_fine(b, 1, out);
 }
 
+int ct_beam_scratch_fits(const ct_beam_scratch *s, const ct_beams *b) { return b->m <= s->capacity && b->n * s->fine == s->n; }
+
 ct_status ct_beam_scratch_create_fine(const ct_beams *b, size_t fine, ct_beam_scratch **out)
 {
     *out = NULL;
@@ -270,7 +273,7 @@ ct_status ct_beam_scratch_create_fine(const ct_beams *b, size_t fine, ct_beam_sc
     ct_beam_scratch *s = calloc(1, sizeof *s);
     if (!s) CT_FAIL(CT_ENOMEM, "beams: out of memory");
     size_t n = b->n * fine, m = b->m;
-    s->n = n, s->m = m;
+    s->n = n, s->m = s->capacity = m;
     s->fine = fine, s->gain = (double)(fine * fine);
     s->margin = ct_beam_margin(n), s->width = n + 2 * s->margin;
     s->acc = ct_alloc_big(n * s->width * sizeof *s->acc);
@@ -881,6 +884,7 @@ CT_HOT static void beams_rows_cloned(const ct_beams *b, double z, ct_beam_scratc
                                      size_t count, void *out)
 {
     size_t n = s->n, m = b->m;  /* n: the scratch's grid, F N */
+    s->m = m;                   /* a scratch serves any beams of its N with as many vertices or fewer */
     int all = count >= n;
     memset(s->row_base, 0, n * sizeof *s->row_base);
     s->batch.count = 0, s->gathered = 0;
@@ -893,12 +897,13 @@ CT_HOT static void beams_rows_cloned(const ct_beams *b, double z, ct_beam_scratc
     size_t sx = (size_t)(fx - floor(fx / nd) * nd) % n, sy = (size_t)(fy - floor(fy / nd) * nd) % n;
     s->band_first = all ? 0 : (first + n - sy) % n;
     s->band_count = all ? n : count;
-    double reach = all ? 0 : row_reach(b, z), step = 1.0 / (double)b->s;
+    /* on the scratch's grid: F fine rows a surface row (f * x is x for F = 1) */
+    double reach = all ? 0 : row_reach(b, z), step = 1.0 / (double)b->s, f = (double)s->fine;
     double *x0 = s->vx, *y0 = s->vy, *x1 = s->vx + m + 1, *y1 = s->vy + m + 1;
     size_t next = m;  /* the cell row whose top vertices x0, y0 hold (none yet) */
     for (size_t j = 0; j < m; j++) {
-        if (!all && !rows_meet_band(s, floor_px((double)j * step + 0.5 - reach),
-                                    floor_px((double)(j + 1) * step + 0.5 + reach)))
+        if (!all && !rows_meet_band(s, floor_px(f * ((double)j * step + 0.5 - reach)),
+                                    floor_px(f * ((double)(j + 1) * step + 0.5 + reach))))
             continue;
         if (next != j) start_row(b, s, j, z, dx, dy, x0, y0, x1, y1);
         place_row(b, s, j + 1, z, dx, dy, x1, y1);
@@ -917,7 +922,7 @@ CT_HOT static void beams_rows_cloned(const ct_beams *b, double z, ct_beam_scratc
         (prec == CT_DOUBLE ? sum_rows_double : sum_rows_float)(s, r, rows, sx, sy, out);
         k += rows;
     }
-    if (!all) clear_beside_band(s, (size_t)ceil(2 * reach + step) + 2);
+    if (!all) clear_beside_band(s, (size_t)ceil(f * (2 * reach + step)) + 2);
 }
 
 /* The clones of a non-static function would be exported whatever the
@@ -936,7 +941,9 @@ void ct_beams_intensity_rows(const ct_beams *b, double z, ct_beam_scratch *s, ct
 /* ---------------------------------------------------------------- method */
 
 typedef struct beam_method {
-    ct_beams *beams;
+    ct_beams *beams;    /* S x S cells a pixel (o->supersample) */
+    ct_beams *refined;  /* S' x S' (o->refined_rays) at refined_from .. refined_to [m], or NULL */
+    double refined_from, refined_to;
     ct_refraction light;
     double tile;
     ct_precision precision;
@@ -953,8 +960,18 @@ static void beams_method_destroy(void *state)
     beam_method *m = state;
     if (!m) return;
     ct_beams_destroy(m->beams);
+    ct_beams_destroy(m->refined);
     free(m);
 }
+
+/* The beams that draw depth z. */
+static const ct_beams *beams_at(const beam_method *m, double z)
+{
+    return m->refined && z >= m->refined_from && z <= m->refined_to ? m->refined : m->beams;
+}
+
+/* The finer of the two: its scratch serves both. */
+static const ct_beams *finest(const beam_method *m) { return m->refined ? m->refined : m->beams; }
 
 static ct_status beams_method_create(const ct_optics *o, const ct_refraction *light, void **out)
 {
@@ -965,7 +982,12 @@ static ct_status beams_method_create(const ct_optics *o, const ct_refraction *li
     m->tile = o->tile;
     m->precision = o->precision;
     m->fine = o->disk_resolve > 1 && o->sun.radius_deg > 0 ? o->disk_resolve : 1;
-    ct_status st = ct_beams_create(o->n, o->supersample ? o->supersample : 1, &m->beams);
+    size_t s = o->supersample ? o->supersample : 1;
+    ct_status st = ct_beams_create(o->n, s, &m->beams);
+    if (st == CT_OK && o->refined_rays > s) {
+        m->refined_from = o->refined_from, m->refined_to = o->refined_to;
+        st = ct_beams_create(o->n, o->refined_rays, &m->refined);
+    }
     if (st != CT_OK) {
         beams_method_destroy(m);
         return st;
@@ -976,7 +998,8 @@ static ct_status beams_method_create(const ct_optics *o, const ct_refraction *li
 static ct_status beams_method_set_heights(void *state, const double *h)
 {
     beam_method *m = state;
-    return ct_beams_set_heights(m->beams, h, m->tile, &m->light);
+    CT_TRY(ct_beams_set_heights(m->beams, h, m->tile, &m->light));
+    return m->refined ? ct_beams_set_heights(m->refined, h, m->tile, &m->light) : CT_OK;
 }
 
 static double beams_method_shadowed(const void *state)
@@ -998,8 +1021,8 @@ static ct_status beams_method_scratch_create(const void *state, void **out)
     beam_scratch *s = calloc(1, sizeof *s);
     *out = NULL;
     if (!s) CT_FAIL(CT_ENOMEM, "beams: out of memory");
-    ct_status st = ct_beam_scratch_create(m->beams, &s->grid);
-    if (st == CT_OK && m->fine > 1) st = ct_beam_scratch_create_fine(m->beams, m->fine, &s->fine);
+    ct_status st = ct_beam_scratch_create(finest(m), &s->grid);
+    if (st == CT_OK && m->fine > 1) st = ct_beam_scratch_create_fine(finest(m), m->fine, &s->fine);
     if (st != CT_OK) {
         beams_method_scratch_destroy(s);
         return st;
@@ -1009,25 +1032,31 @@ static ct_status beams_method_scratch_create(const void *state, void **out)
 
 static ct_status beams_method_check_depth(const void *state, double z)
 {
-    return ct_beams_check_depth(((const beam_method *)state)->beams, z);
+    return ct_beams_check_depth(beams_at(state, z), z);
 }
 
 static void beams_method_intensity(const void *state, double z, void *scratch, void *out)
 {
     const beam_method *m = state;
-    ct_beams_intensity(m->beams, z, ((beam_scratch *)scratch)->grid, m->precision, out);
+    ct_beams_intensity(beams_at(m, z), z, ((beam_scratch *)scratch)->grid, m->precision, out);
 }
 
 static void beams_method_intensity_fine(const void *state, double z, void *scratch, void *out)
 {
     const beam_method *m = state;
-    ct_beams_intensity(m->beams, z, ((beam_scratch *)scratch)->fine, m->precision, out);
+    ct_beams_intensity(beams_at(m, z), z, ((beam_scratch *)scratch)->fine, m->precision, out);
 }
 
 static void beams_method_rows(const void *state, double z, void *scratch, size_t first, size_t count, void *out)
 {
     const beam_method *m = state;
-    ct_beams_intensity_rows(m->beams, z, ((beam_scratch *)scratch)->grid, m->precision, first, count, out);
+    ct_beams_intensity_rows(beams_at(m, z), z, ((beam_scratch *)scratch)->grid, m->precision, first, count, out);
+}
+
+static void beams_method_rows_fine(const void *state, double z, void *scratch, size_t first, size_t count, void *out)
+{
+    const beam_method *m = state;
+    ct_beams_intensity_rows(beams_at(m, z), z, ((beam_scratch *)scratch)->fine, m->precision, first, count, out);
 }
 
 static ct_status beams_method_transposed(const void *state, void **out)
@@ -1037,9 +1066,14 @@ static ct_status beams_method_transposed(const void *state, void **out)
     beam_method *t = malloc(sizeof *t);
     if (!t) CT_FAIL(CT_ENOMEM, "beams: out of memory");
     *t = *m;
+    t->refined = NULL;
     ct_status st = ct_beams_transposed(m->beams, &t->beams);
     if (st != CT_OK) {
         free(t);
+        return st;
+    }
+    if (m->refined && (st = ct_beams_transposed(m->refined, &t->refined)) != CT_OK) {
+        beams_method_destroy(t);
         return st;
     }
     return *out = t, CT_OK;
@@ -1072,6 +1106,7 @@ const struct ct_method ct_method_beam = {
     .intensity = beams_method_intensity,
     .intensity_fine = beams_method_intensity_fine,
     .rows = beams_method_rows,
+    .rows_fine = beams_method_rows_fine,
     .transposed = beams_method_transposed,
     .size = beams_method_size,
 };

@@ -69,6 +69,8 @@ struct ct_method {
      * rows (NULL: whole slices only); transposed: the same method with x
      * and y swapped, whose slices are the transposes (rows along y). */
     void (*rows)(const void *state, double z, void *scratch, size_t first, size_t count, void *out);
+    /* The same on the finer grid (rows of F N; NULL: none). */
+    void (*rows_fine)(const void *state, double z, void *scratch, size_t first, size_t count, void *out);
     ct_status (*transposed)(const void *state, void **out);
     /* A line summed directly from the screen's spectrum (NULL: none; or
      * line_summable 0 for this state): made at line_create, each depth by

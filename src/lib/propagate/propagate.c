@@ -66,6 +66,7 @@ struct ct_section {
     ct_workspace *ws;   /* from the full slice or its rows: */
     void *slice;        /* its workspace and one slice */
     double *rows;       /* rows: the two rows the line lies between, 2 N */
+    double *fine_rows;  /* where drawn finer: a fine row filtered and the sums of F of them, 2 F N */
     void *transposed;   /* rows along y: the method transposed (its rows are the slice's columns) */
 };
 
@@ -90,6 +91,8 @@ static ct_status check_optics(const ct_optics *o)
     int spectral = o->water.scattering > 0 || o->sky.kind != CT_SKY_NONE;  /* the spectra run 400 .. 700 nm */
     if (spectral && o->light_nm != 0 && !(o->light_nm >= 400 && o->light_nm <= 700))
         CT_FAIL(CT_EINVAL, "light's wavelength %g nm: accepted 400 .. 700 (0: 550)", o->light_nm);
+    if (o->refined_rays > CT_MAX_RAYS)
+        CT_FAIL_FIELD(CT_EINVAL, CT_FIELD_SUPERSAMPLE, "refined rays %zu: accepted 0 .. %d", o->refined_rays, CT_MAX_RAYS);
     if (o->disk_resolve > CT_MAX_DISK_RESOLVE)
         CT_FAIL(CT_EINVAL, "disk resolve %zu: accepted 0 or 1 (off) .. %d", o->disk_resolve,
                 CT_MAX_DISK_RESOLVE);
@@ -150,7 +153,7 @@ static int drawn_finer(const ct_propagator *p, double z)
 {
     int all = p->o.finer_from == 0 && p->o.finer_to == 0;
     return p->fine > 1 && (all || (z >= p->o.finer_from && z <= p->o.finer_to)) &&
-           !ct_sun_disk_within_pixel(&p->light, p->o.sun.radius_deg, p->o.tile / (double)p->n, z);
+           !ct_sun_disk_within_pixel(&p->light, p->o.sun.radius_deg, p->o.tile / (double)(p->fine * p->n), z);
 }
 
 /* Each pixel (i, j) of out (N x N) the mean of its F x F pixels of the
@@ -334,10 +337,12 @@ int ct_section_summed(const ct_propagator *p)
     return p->m->line_summable && p->m->line_summable(p->state) && !p->filters;
 }
 
-/* (Not where slices are drawn finer: those are whole slices.) */
+/* Where slices are drawn finer, the finer grid's rows too: its disk
+ * compact and nothing after it. */
 int ct_section_from_rows(const ct_propagator *p)
 {
-    return p->m->rows != NULL && p->fine <= 1 && ct_filters_compact(p->filters);
+    int fine = p->fine <= 1 || (p->m->rows_fine && !p->after_fine && ct_filters_compact(p->fine_disk));
+    return p->m->rows != NULL && fine && ct_filters_compact(p->filters);
 }
 
 ct_status ct_section_create(const ct_propagator *p, int axis, double position, ct_section **out)
@@ -360,6 +365,8 @@ ct_status ct_section_create(const ct_propagator *p, int axis, double position, c
         if (st == CT_OK && !(ln->slice = ct_alloc_big(ct_propagator_slice_bytes(p))))
             st = ct_fail(CT_ENOMEM, "line: out of memory");
         if (st == CT_OK && ct_section_from_rows(p) && !(ln->rows = malloc(2 * p->n * sizeof *ln->rows)))
+            st = ct_fail(CT_ENOMEM, "line: out of memory");
+        if (st == CT_OK && ln->rows && p->fine > 1 && !(ln->fine_rows = malloc(2 * p->fine * p->n * sizeof *ln->fine_rows)))
             st = ct_fail(CT_ENOMEM, "line: out of memory");
         if (st == CT_OK && ln->rows && axis == 'y') st = p->m->transposed(p->state, &ln->transposed);
     }
@@ -415,22 +422,56 @@ static void row_of(const ct_section *ln, double z, size_t y, double *out)
         for (size_t i = 0; i < n; i++) out[i] = (float)out[i];
 }
 
+/* Row y of a depth drawn finer (its transpose's, along y): the F fine
+ * rows F y .. F y + F - 1 through the finer grid's disk, each pixel the
+ * mean of its F x F, rounded as the slice holds it. */
+static void fine_row_of(const ct_section *ln, double z, size_t y, double *out)
+{
+    const ct_propagator *p = ln->owner;
+    size_t n = p->n, f = p->fine, wide = f * n;
+    double *row = ln->fine_rows, *sums = row + wide;
+    memset(sums, 0, wide * sizeof *sums);
+    for (size_t r = f * y; r < f * y + f; r++) {
+        if (!ct_filters_row(p->fine_disk, ln->ws->fine_disk, z, ln->ws->fine_slice, r, ln->transposed != NULL, row))
+            for (size_t i = 0; i < wide; i++)
+                row[i] = p->o.precision == CT_DOUBLE ? ((const double *)ln->ws->fine_slice)[r * wide + i]
+                                                     : ((const float *)ln->ws->fine_slice)[r * wide + i];
+        for (size_t i = 0; i < wide; i++) sums[i] += p->o.precision == CT_FLOAT ? (double)(float)row[i] : row[i];
+    }
+    for (size_t i = 0; i < n; i++) {
+        double sum = 0;
+        for (size_t c = f * i; c < f * i + f; c++) sum += sums[c];
+        out[i] = sum / (double)(f * f);
+        if (p->o.precision == CT_FLOAT) out[i] = (float)out[i];
+    }
+}
+
 /* A line from rows: of each depth only the rows the line lies between
  * and those the filter reaches from them are drawn (along y, rows of the
- * transposed method: the slice's columns). */
+ * transposed method: the slice's columns); at a depth drawn finer, the
+ * finer grid's rows of those two and those its disk reaches. */
 static ct_status line_from_rows(ct_section *ln, double z, void *out)
 {
     const ct_propagator *p = ln->owner;
     const void *state = ln->transposed ? ln->transposed : p->state;
     if (p->m->check_depth) CT_TRY(p->m->check_depth(state, z));
-    size_t n = p->n, a, b, reach = ct_filters_reach(p->filters, z, ln->transposed != NULL);
+    size_t n = p->n, a, b;
     double f;
     grid_position(p, ln->position, &a, &b, &f);
-    size_t rows = 2 * reach + (f == 0 ? 1 : 2);
-    p->m->rows(state, z, ln->ws->scratch, (a + n - reach % n) % n, rows, ln->slice);
     double *ra = ln->rows, *rb = ln->rows + n;
-    row_of(ln, z, a, ra);
-    if (f != 0) row_of(ln, z, b, rb);
+    if (drawn_finer(p, z)) {
+        size_t wide = p->fine * n, reach = ct_filters_reach(p->fine_disk, z, ln->transposed != NULL);
+        size_t rows = 2 * reach + p->fine * (f == 0 ? 1 : 2);
+        p->m->rows_fine(state, z, ln->ws->scratch, (p->fine * a + wide - reach % wide) % wide, rows, ln->ws->fine_slice);
+        fine_row_of(ln, z, a, ra);
+        if (f != 0) fine_row_of(ln, z, b, rb);
+    } else {
+        size_t reach = ct_filters_reach(p->filters, z, ln->transposed != NULL);
+        size_t rows = 2 * reach + (f == 0 ? 1 : 2);
+        p->m->rows(state, z, ln->ws->scratch, (a + n - reach % n) % n, rows, ln->slice);
+        row_of(ln, z, a, ra);
+        if (f != 0) row_of(ln, z, b, rb);
+    }
     for (size_t i = 0; i < n; i++) {
         double v = mix(f, ra[i], f != 0 ? rb[i] : 0);
         if (p->o.precision == CT_DOUBLE) ((double *)out)[i] = v;
@@ -460,6 +501,7 @@ void ct_section_destroy(ct_section *ln)
     ct_workspace_destroy(ln->ws);
     ct_free_big(ln->slice);
     free(ln->rows);
+    free(ln->fine_rows);
     if (ln->transposed) p->m->destroy(ln->transposed);
     free(ln);
 }
