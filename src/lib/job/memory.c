@@ -49,6 +49,7 @@ struct ct_method_size_out ct_job_method_size(const ct_job *j)
     struct ct_method_size_in in = {
         .n = (double)j->surface.n, .value = j->precision == CT_DOUBLE ? 8 : 4,
         .supersample = j->supersample ? (double)j->supersample : 1, .oblique = ct_sun_zenith_deg(&j->sun) > 0,
+        .fine = j->propagator == CT_PROP_BEAM && j->sun.radius_deg > 0 && j->disk_resolve > 1 ? (double)j->disk_resolve : 1,
     };
     struct ct_method_size_out out = {0};
     const struct ct_method *m = ct_method_of(j->propagator);
@@ -79,9 +80,11 @@ size_t ct_job_memory(const ct_job *j)
     struct ct_filters_size filters = ct_filters_model(n, j->sun.radius_deg > 0, j->water.scattering > 0,
                                                       j->sky.kind != CT_SKY_NONE);
     workspace += filters.scratch;  /* the filters' scratch */
-    double fine = j->propagator == CT_PROP_BEAM && j->sun.radius_deg > 0 && j->disk_resolve > 1 ? (double)j->disk_resolve : 0;
-    if (fine > 0)  /* the finer grid's: its accumulator and slice, the disk's stage on it, a row of sums */
-        workspace += fine * fine * nn * (8 + e) + ct_filters_model(fine * n, 1, 0, 0).scratch + 8 * fine * n;
+    double fine = j->propagator == CT_PROP_BEAM && j->sun.radius_deg > 0 && j->disk_resolve > 1 ? (double)j->disk_resolve * n : 0;
+    if (fine > 0)  /* the finer grid's slice, its disk's stage in the slices' precision (a real array, a half
+                    * spectrum, a gain; the disk's rows and sums), a row of sums; its accumulator: the method's */
+        workspace += e * fine * fine + e * (fine * fine + 3 * fine * (floor(fine / 2) + 1)) +
+                     8 * (3 * fine + 2 * 32 * (floor(fine / 2) + 1)) + 8 * fine;
     if (ch > 1) workspace += e * nn;  /* each channel's slice before interleaving */
     double slots = (depths > 1 ? 2.0 * threads : 1.0) * e * nn * ch;
     double resample = m < n ? 8 * nn + half + half_m + 8.0 * m * m * ch + (ch > 1 ? 16 * nn : 0) : 0;

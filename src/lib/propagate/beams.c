@@ -1085,10 +1085,11 @@ static ct_status beams_method_transposed(const void *state, void **out)
  * row parts; ~12 + 8 S^2 calibration transforms a slice (make bench). */
 static void beams_method_size(const struct ct_method_size_in *in, struct ct_method_size_out *out)
 {
-    double n = in->n, nn = n * n, s = in->supersample;
+    double n = in->n, nn = n * n, s = in->supersample, f = in->fine > 1 ? in->fine * n : 0;
     double margin = n <= CT_MAX_N ? (double)ct_beam_margin((size_t)n) : CT_BEAM_MARGIN;
+    double fine_margin = f > 0 && f <= CT_MAX_N ? (double)ct_beam_margin((size_t)f) : CT_BEAM_MARGIN;
     *out = (struct ct_method_size_out){
-        .scratch = 8 * n * (n + 2.0 * margin) + 76 * n * s + 30000,
+        .scratch = 8 * n * (n + 2.0 * margin) + 76 * n * s + 30000 + (f > 0 ? 8 * f * (f + 2 * fine_margin) : 0),
         .traced = 32.0 * nn * s * s + (3 * 8 + 1) * nn * s * s,
         .slice_cost = 12.0 + 8.0 * s * s,
     };

@@ -22,6 +22,7 @@ struct ct_method_size_in {
     double n;            /* N */
     double value;        /* bytes of a value: 4 (float) or 8 (double) */
     double supersample;  /* S: S x S rays or cells a pixel (1 for waves) */
+    double fine;         /* F of the disk's finer grid (1: none) */
     int oblique;         /* the sun not overhead */
 };
 /* ... and what they answer (memory.c, plan.c). */
