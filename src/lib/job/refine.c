@@ -169,26 +169,31 @@ static int disk_inside_pixel(const ct_optics *o, double z)
 }
 
 /* The probes' estimates at each depth from three tables: S = 1, S = 2
- * and, where the disk reaches past a pixel of the finer grid, F = 2. */
+ * and, where the disk reaches past a pixel of the finer grid, F = 2; one
+ * propagator at a time (the plain tables kept, one a probed depth), so
+ * the set-up holds no more than the finest of them. */
 enum { PLAIN, CELLS, FINER, PROBE_KINDS };
 
 static int cancelled(const ct_job_hooks *h) { return h && h->cancel && h->cancel(h->user); }
 
-static ct_status estimate_with(const ct_optics *o, probe *q, measure *m, double *diff, const ct_job_hooks *hooks,
-                               ct_beam_refinement *r)
+/* The tables of kind k at every probed depth: PLAIN's into plain[], the
+ * others' errors against them into out[] (4/3 of the measure). */
+static ct_status probe_kind(const ct_optics *o, const double *h, size_t rays, size_t finer, int kind,
+                            const ct_job_hooks *hooks, measure *m, double *diff, double **plain,
+                            const ct_beam_refinement *r, double *out)
 {
-    for (size_t k = 0; k < r->probes; k++) {
+    probe q;
+    CT_TRY(probe_create(o, rays, finer, h, &q));
+    ct_status st = CT_OK;
+    for (size_t k = 0; st == CT_OK && k < r->probes; k++) {
         double z = r->depth[k];
-        if (cancelled(hooks)) CT_FAIL(CT_ECANCELED, "interrupted while the refinement was chosen; nothing written");
-        CT_TRY(ct_propagator_intensity(q[PLAIN].p, z, q[PLAIN].ws, q[PLAIN].slice));
-        CT_TRY(ct_propagator_intensity(q[CELLS].p, z, q[CELLS].ws, q[CELLS].slice));
-        r->cells[k] = 4.0 / 3.0 * fidelity_error(m, q[PLAIN].slice, q[CELLS].slice, diff);
-        r->disk[k] = 0;
-        if (!q[FINER].p || disk_inside_pixel(o, z)) continue;
-        CT_TRY(ct_propagator_intensity(q[FINER].p, z, q[FINER].ws, q[FINER].slice));
-        r->disk[k] = 4.0 / 3.0 * fidelity_error(m, q[PLAIN].slice, q[FINER].slice, diff);
+        if (kind == FINER && disk_inside_pixel(o, z)) continue;  /* no disk part there */
+        if (cancelled(hooks)) st = ct_fail(CT_ECANCELED, "interrupted while the refinement was chosen; nothing written");
+        if (st == CT_OK) st = ct_propagator_intensity(q.p, z, q.ws, kind == PLAIN ? plain[k] : q.slice);
+        if (st == CT_OK && kind != PLAIN) out[k] = 4.0 / 3.0 * fidelity_error(m, plain[k], q.slice, diff);
     }
-    return CT_OK;
+    probe_destroy(&q);
+    return st;
 }
 
 static ct_status estimate(const ct_optics *o, const double *h, size_t plain_disk, const ct_job_hooks *hooks,
@@ -196,16 +201,19 @@ static ct_status estimate(const ct_optics *o, const double *h, size_t plain_disk
 {
     static const size_t rays[PROBE_KINDS] = {1, 2, 1};
     const size_t finer[PROBE_KINDS] = {plain_disk, plain_disk, 2};
-    probe q[PROBE_KINDS] = {{0}};
+    size_t kinds = o->sun.radius_deg > 0 ? PROBE_KINDS : FINER, nn = o->n * o->n;  /* a point sun: no disk */
+    double *plain[CT_REFINE_PROBES] = {0}, *out[PROBE_KINDS] = {NULL, r->cells, r->disk};
     measure m = {0};
-    size_t kinds = o->sun.radius_deg > 0 ? PROBE_KINDS : FINER;  /* a point sun: no disk to sample */
-    double *diff = ct_alloc_big(o->n * o->n * sizeof *diff);
+    double *diff = ct_alloc_big(nn * sizeof *diff);
     ct_status st = diff ? CT_OK : ct_fail(CT_ENOMEM, "refinement: out of memory");
-    for (size_t k = 0; st == CT_OK && k < kinds; k++) st = probe_create(o, rays[k], finer[k], h, &q[k]);
+    for (size_t k = 0; st == CT_OK && k < r->probes; k++)
+        if (!(plain[k] = ct_alloc_big(nn * sizeof *plain[k]))) st = ct_fail(CT_ENOMEM, "refinement: out of memory");
     if (st == CT_OK) st = measure_create(o->n, &m);
-    if (st == CT_OK) st = estimate_with(o, q, &m, diff, hooks, r);
+    for (size_t k = 0; k < r->probes; k++) r->disk[k] = 0;
+    for (int kind = PLAIN; st == CT_OK && kind < (int)kinds; kind++)
+        st = probe_kind(o, h, rays[kind], finer[kind], kind, hooks, &m, diff, plain, r, out[kind]);
     measure_destroy(&m);
-    for (size_t k = 0; k < PROBE_KINDS; k++) probe_destroy(&q[k]);
+    for (size_t k = 0; k < r->probes; k++) ct_free_big(plain[k]);
     ct_free_big(diff);
     return st;
 }
