@@ -45,9 +45,12 @@ typedef struct ct_job {
                                     N the grid size, saving only what is new */
     ct_output_options options;   /* per-format options of the outputs */
     size_t supersample;          /* ray, beam: S x S rays (ray) or cells (beam) a
-                                    pixel (0 = 1); the CLI's --rays S */
-    size_t disk_resolve;         /* beam: ct_optics.disk_resolve (0 = 1); the
-                                    CLI's --disk-resolve F */
+                                    pixel, at every depth; 0: rays 1, and the
+                                    beam refines itself to beam_tolerance
+                                    (ct_beam_refinement); the CLI's --rays S */
+    size_t disk_resolve;         /* beam with supersample given:
+                                    ct_optics.disk_resolve at every depth (0:
+                                    none); the CLI's --disk-resolve F */
     double beam_tolerance;       /* beam with supersample 0: the refinement's
                                     bound on the estimated error
                                     (ct_beam_refinement; 0 = CT_BEAM_TOLERANCE);
