@@ -258,6 +258,17 @@ for p in beam ray; do
     pass "$p under a sun at 3 degrees builds under --strict, one note, the shadowed share in the sidecar"
   else fail "$p under a sun at 3 degrees builds under --strict, one note, the shadowed share in the sidecar" "$(head -c 400 "$T/low.err")"; fi
 done
+# the beam's refinement (issue 30): its flags, the plan's accuracy line, --strict past the tolerance
+expect 2 '--disk-resolve is for a uniform beam \(--rays S\).*--beam-tolerance' "--disk-resolve without --rays is refused" -- --disk-resolve 2 -o "$O"
+expect 2 '--beam-tolerance bounds the default refinement: --rays 2 fixes' "--beam-tolerance with --rays is refused" -- --rays 2 --beam-tolerance 0.02 -o "$O"
+expect 2 '--beam-tolerance.*must be > 0' "--beam-tolerance 0 is refused" -- --beam-tolerance 0 -o "$O"
+expect 2 '--beam-tolerance is for --propagator beam' "--beam-tolerance for a ray table is refused" -- --propagator ray --beam-tolerance 0.02 -o "$O"
+expect 2 '--disk-resolve.*1 \.\. 5' "--disk-resolve past 5 is refused" -- --rays 1 --disk-resolve 6 -o "$O"
+expect 2 'strict.*finest refinement tried.*past --beam-tolerance 0.0001.*--rays 4' "--strict refuses a refinement past what is tried, nothing written" -- --strict --beam-tolerance 0.0001 --depths 0.3,0.8 -o "$O"
+if "$CT" plan --size 64 --depths 0.2,0.6 -o "$T/acc.npy" 2>/dev/null | grep -qE '^accuracy    beam [123] x [123] cells a pixel.*chosen for --beam-tolerance 0.03\): estimated error [0-9.]+ at 0.2 m, [0-9.]+ at 0.6 m$' &&
+   "$CT" plan --size 64 --rays 1 --depths 0.2,0.6 -o "$T/acc.npy" 2>/dev/null | grep -qE '^accuracy    beam 1 x 1 cells a pixel \(given\)'; then
+  pass "plan prints the beam's refinement and its estimated error at each depth (chosen, or given)"
+else fail "plan prints the beam's refinement and its estimated error at each depth (chosen, or given)" "$("$CT" plan --size 64 --depths 0.2,0.6 -o "$T/acc.npy" 2>&1 | grep accuracy)"; fi
 # the sea state from the wind
 expect 2 '--inverse-wave-age.*0.84' "an inverse wave age past 5 is refused" -- --spectrum elfouhaily --inverse-wave-age 6 -o "$O"
 expect 2 '--fetch is for --spectrum elfouhaily' "--fetch with another spectrum is refused" -- --fetch 1000 -o "$O"

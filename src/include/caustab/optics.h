@@ -275,14 +275,18 @@ typedef struct ct_optics {
     size_t supersample;       /* ray, beam: S x S rays (ray) or cells (beam) a
                                  pixel (0 = 1) */
     ct_sun sun;               /* direction and disk (zero: a point overhead) */
-    size_t disk_resolve;      /* beam, under a sun with a disk: F (1 ..
-                                 CT_MAX_DISK_RESOLVE; 0 = 1): at each depth where
-                                 the disk's image reaches past its pixel, the
-                                 beams are drawn on an F x F finer grid, the disk
-                                 applied there and each pixel the mean of its
-                                 F x F (the disk then blurs the light before it
-                                 is sampled, as sunlight does); 1: the disk
-                                 applied to the pixels' means */
+    size_t disk_resolve;      /* beam, under a sun with a disk: 0, the disk's
+                                 pixel-area weights on the pixels' means (the
+                                 identity while its image lies inside a pixel);
+                                 1, the same but a 3 x 3 kernel of the image's
+                                 second moments while it reaches no further
+                                 than a pixel; F = 2 .. CT_MAX_DISK_RESOLVE, as 1,
+                                 and at each depth where the image reaches past
+                                 a pixel of an F x F finer grid the beams are
+                                 drawn on that grid, the disk applied there and
+                                 each pixel the mean of its F x F (the disk then
+                                 blurs the light before it is sampled, as
+                                 sunlight does) */
     double finer_from, finer_to; /* with disk_resolve > 1: only depths z in
                                  [finer_from, finer_to] [m] are drawn finer
                                  (both 0: every depth) */

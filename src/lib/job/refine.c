@@ -287,11 +287,12 @@ ct_status ct_refine_choose(const ct_job *job, const ct_optics *o, const double *
     CT_TRY(st);
     ct_beam_refinement best = *r, trial = *r;
     double cheapest = INFINITY;
-    for (size_t rays = 1; rays <= MAX_RAYS; rays++) {  /* capped plans only if nothing else is left */
-        double cost = plan_for(job, rays, &trial) + (trial.capped ? 1e300 : 0);
-        if (cost < cheapest) cheapest = cost, best = trial;
+    for (size_t rays = 1; rays <= MAX_RAYS; rays++) {
+        double cost = plan_for(job, rays, &trial);
+        if (!trial.capped && cost < cheapest) cheapest = cost, best = trial;
     }
-    *r = best;
+    if (cheapest < INFINITY) *r = best;
+    else plan_for(job, MAX_RAYS, r);  /* nothing keeps the tolerance everywhere: the finest, capped */
     return CT_OK;
 }
 
