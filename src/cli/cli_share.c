@@ -381,7 +381,7 @@ static void refinement_text(const ct_beam_refinement *r, char *out, size_t size)
     int k = snprintf(out, size, "%a %zu %a %a %zu %a %a %d %zu", r->tolerance, r->rays, r->rays_from, r->rays_to,
                      r->disk_resolve, r->finer_from, r->finer_to, r->capped, r->probes);
     for (size_t p = 0; p < r->probes && k > 0 && (size_t)k < size; p++)
-        k += snprintf(out + k, size - (size_t)k, " %a %a %a", r->depth[p], r->cells[p], r->disk[p]);
+        k += snprintf(out + k, size - (size_t)k, " %a %a %a %d", r->depth[p], r->cells[p], r->disk[p], r->disk_order[p]);
 }
 
 static void refinement_of(const char *text, ct_beam_refinement *r)
@@ -396,7 +396,8 @@ static void refinement_of(const char *text, ct_beam_refinement *r)
     }
     for (size_t p = 0; p < r->probes; p++) {
         int more = 0;
-        if (sscanf(text + used, " %la %la %la%n", &r->depth[p], &r->cells[p], &r->disk[p], &more) != 3) {
+        if (sscanf(text + used, " %la %la %la %d%n", &r->depth[p], &r->cells[p], &r->disk[p], &r->disk_order[p],
+                   &more) != 4) {
             memset(r, 0, sizeof *r);
             return;
         }

@@ -312,9 +312,11 @@ typedef struct ct_optics {
  * rms(blur(table) - blur(truth)) / std(blur(truth)) (blur a Gaussian of
  * sigma one pixel; the std taken as at least 0.01), in two parts: the
  * cells' straight images (e_cells, falling as 1 / S^2) and the disk applied
- * to pixel means (e_disk, as 1 / F^2), each by Richardson's rule from
+ * to pixel means (e_disk, as 1 / F^p, p = 2 or 1), each by Richardson's rule from
  * tables made at the probes with S = 1, 2 and F = 1, 2; the estimate is
- * sqrt(e_cells^2 / S^4 + e_disk^2 / F^4), linear in depth between probes. */
+ * sqrt(e_cells^2 / S^4 + (e_disk / F^p)^2), each part linear in depth
+ * between probes, p the disk part's order (2; 1 where the disk's image
+ * lies inside its pixel). */
 #define CT_REFINE_PROBES 5
 #define CT_BEAM_TOLERANCE 0.03  /* the default tolerance: the estimate came out at or above the measured error */
 typedef struct ct_beam_refinement {
@@ -330,7 +332,9 @@ typedef struct ct_beam_refinement {
     size_t probes;             /* depths probed, and at each: */
     double depth[CT_REFINE_PROBES];  /* [m] */
     double cells[CT_REFINE_PROBES];  /* e_cells at S = 1 */
-    double disk[CT_REFINE_PROBES];   /* e_disk at F = 1 (0 where the disk lies inside its pixel) */
+    double disk[CT_REFINE_PROBES];   /* e_disk at F = 1 (0 where the disk lies inside a fine pixel) */
+    int disk_order[CT_REFINE_PROBES];/* how e_disk falls with F: as 1 / F^order (1 where the disk's
+                                        image lies inside its pixel, 2 past it) */
 } ct_beam_refinement;
 
 /* The cells (S) and the disk's grid (F) of depth z [m] under r, and the

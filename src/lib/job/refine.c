@@ -3,11 +3,12 @@
  * beam table estimated at a few of its depths from tables made there, and
  * the cheapest cells and disk grid that keep it within the tolerance.
  *
- * Both parts of the error converge as the square of their step (the
- * cells' straight images as 1 / S^2: the sag of an edge is (L^2 / 8) X'',
- * and the disk's sampling as 1 / F^2: measured on rough maps, 0.033,
- * 0.0085, 0.005 at F = 1, 2, 3), so the difference of two tables a step
- * apart is 3/4 of the coarser one's error (Richardson). On a rough map
+ * Both parts of the error converge as a power of their step (the cells'
+ * straight images as 1 / S^2: the sag of an edge is (L^2 / 8) X''; the
+ * disk's sampling as 1 / F^2 where its image reaches past its pixel --
+ * measured on rough maps, 0.033, 0.0085, 0.005 at F = 1, 2, 3 -- and as
+ * 1 / F inside it: disk_order()), so the difference of two tables a step
+ * apart is 1 - 2^-p of the coarser one's error (Richardson). On a rough map
  * 4/3 err(S 1, S 2) came within 10% of the error against the independent
  * truth at every depth (docs/physics.md, "How faithful").
  *
@@ -168,6 +169,18 @@ static int disk_inside_pixel(const ct_optics *o, double z)
     return ct_sun_disk_within_pixel(&light, o->sun.radius_deg, o->tile / (double)(2 * o->n), z);
 }
 
+/* The disk part's order at depth z: 1 where the disk's image lies inside
+ * its pixel (there the light's detail finer than the image converges
+ * slowly: 0.027, 0.018, 0.011, 0.006 at F = 1 .. 4 on a steep map at 0.4
+ * m), 2 past it (0.033, 0.0085, 0.005 at F = 1 .. 3 on a rough map at
+ * 0.8 m). */
+static int disk_order(const ct_optics *o, double z)
+{
+    ct_refraction light;
+    ct_refraction_init(&light, &o->sun, o->ior, o->fresnel);
+    return ct_sun_disk_within_pixel(&light, o->sun.radius_deg, o->tile / (double)o->n, z) ? 1 : 2;
+}
+
 /* The probes' estimates at each depth from three tables: S = 1, S = 2
  * and, where the disk reaches past a pixel of the finer grid, F = 2; one
  * propagator at a time (the plain tables kept, one a probed depth), so
@@ -190,7 +203,9 @@ static ct_status probe_kind(const ct_optics *o, const double *h, size_t rays, si
         if (kind == FINER && disk_inside_pixel(o, z)) continue;  /* no disk part there */
         if (cancelled(hooks)) st = ct_fail(CT_ECANCELED, "interrupted while the refinement was chosen; nothing written");
         if (st == CT_OK) st = ct_propagator_intensity(q.p, z, q.ws, kind == PLAIN ? plain[k] : q.slice);
-        if (st == CT_OK && kind != PLAIN) out[k] = 4.0 / 3.0 * fidelity_error(m, plain[k], q.slice, diff);
+        /* Richardson for order p: e(1) = err(1, 2) / (1 - 2^-p) */
+        double rule = kind == FINER && r->disk_order[k] == 1 ? 2.0 : 4.0 / 3.0;
+        if (st == CT_OK && kind != PLAIN) out[k] = rule * fidelity_error(m, plain[k], q.slice, diff);
     }
     probe_destroy(&q);
     return st;
@@ -209,7 +224,7 @@ static ct_status estimate(const ct_optics *o, const double *h, size_t plain_disk
     for (size_t k = 0; st == CT_OK && k < r->probes; k++)
         if (!(plain[k] = ct_alloc_big(nn * sizeof *plain[k]))) st = ct_fail(CT_ENOMEM, "refinement: out of memory");
     if (st == CT_OK) st = measure_create(o->n, &m);
-    for (size_t k = 0; k < r->probes; k++) r->disk[k] = 0;
+    for (size_t k = 0; k < r->probes; k++) r->disk[k] = 0, r->disk_order[k] = disk_order(o, r->depth[k]);
     for (int kind = PLAIN; st == CT_OK && kind < (int)kinds; kind++)
         st = probe_kind(o, h, rays[kind], finer[kind], kind, hooks, &m, diff, plain, r, out[kind]);
     measure_destroy(&m);
@@ -218,25 +233,28 @@ static ct_status estimate(const ct_optics *o, const double *h, size_t plain_disk
     return st;
 }
 
-static double estimated(double cells, double disk, size_t s, size_t f)
+/* Probe k's two parts at S, F: the cells' and the disk's. */
+static double cells_at(const ct_beam_refinement *r, size_t k, size_t s) { return r->cells[k] / (double)(s * s); }
+static double disk_at(const ct_beam_refinement *r, size_t k, size_t f)
 {
-    double a = cells / (double)(s * s), b = disk / (double)(f * f);
-    return sqrt(a * a + b * b);
+    return r->disk[k] / (r->disk_order[k] == 1 ? (double)f : (double)(f * f));
 }
 
-/* The probes' value at z, linear between them, held past the ends. */
-static double between(const ct_beam_refinement *r, const double *v, double z)
-{
-    if (z <= r->depth[0]) return v[0];
-    for (size_t k = 1; k < r->probes; k++)
-        if (z <= r->depth[k])
-            return v[k - 1] + (v[k] - v[k - 1]) * (z - r->depth[k - 1]) / (r->depth[k] - r->depth[k - 1]);
-    return v[r->probes - 1];
-}
-
+/* The estimate at z: each part linear between the probes either side
+ * (held past the ends), their squares added. */
 static double estimate_at(const ct_beam_refinement *r, double z, size_t s, size_t f)
 {
-    return estimated(between(r, r->cells, z), between(r, r->disk, z), s, f);
+    size_t k = 1;
+    while (k < r->probes && z > r->depth[k]) k++;
+    double a, b;
+    if (r->probes == 1 || z <= r->depth[0]) a = cells_at(r, 0, s), b = disk_at(r, 0, f);
+    else if (k == r->probes) a = cells_at(r, k - 1, s), b = disk_at(r, k - 1, f);
+    else {
+        double w = (z - r->depth[k - 1]) / (r->depth[k] - r->depth[k - 1]);
+        a = cells_at(r, k - 1, s) + w * (cells_at(r, k, s) - cells_at(r, k - 1, s));
+        b = disk_at(r, k - 1, f) + w * (disk_at(r, k, f) - disk_at(r, k - 1, f));
+    }
+    return sqrt(a * a + b * b);
 }
 
 /* A plan with S' = rays x rays cells where they are needed (1 x 1

@@ -11,8 +11,9 @@
  * before it is sampled (falling as 1/F^2 with the F x F finer grid of
  * ct_optics.disk_resolve). Each is estimated at up to CT_REFINE_PROBES of
  * the table's depths on its first frame by Richardson's rule, from tables
- * made there: e_cells(1) = 4/3 err(S 1, S 2), e_disk(1) = 4/3 err(F 1,
- * F 2), and e(S, F) = sqrt(e_cells(1)^2 / S^4 + e_disk(1)^2 / F^4).
+ * made there: e_cells(1) = 4/3 err(S 1, S 2), e_disk(1) = err(F 1, F 2) /
+ * (1 - 2^-p), and e(S, F) = sqrt((e_cells(1) / S^2)^2 + (e_disk(1) /
+ * F^p)^2), p = 2 where the disk's image reaches past its pixel, 1 inside.
  */
 #ifndef CT_JOB_REFINE_H
 #define CT_JOB_REFINE_H
