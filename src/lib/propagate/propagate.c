@@ -1,7 +1,10 @@
 /*
  * propagate.c -- the propagator: the screen taken to any depth by one of
  * the methods (method.h: waves.c, rays.c, beams.c), each slice then handed
- * to the filters (filter/: the sun's disk); and vertical sections, each
+ * to the filters (filter/: the sun's disk) -- or, for the beams with
+ * o.disk_resolve = F, drawn on an F times finer grid where the disk
+ * reaches past its pixels, the disk applied there, the pixels averaged
+ * back and the other filters applied; and vertical sections, each
  * made the cheapest way its method allows: a line summed from the
  * spectrum (waves overhead, a point sun), only the rows the line needs
  * (beams, a compact filter), or else full slices.
@@ -136,7 +139,7 @@ static ct_status stage_of(ct_propagator *p, size_t n, int disk, int water, int s
  * for a point sun in clear water under no sky. Where the method draws
  * finer (o.disk_resolve), also the disk alone on the finer grid and the
  * others on the surface's, for the depths where the disk reaches past a
- * pixel. */
+ * pixel of the finer grid. */
 static ct_status create_filters(ct_propagator *p)
 {
     int disk = p->o.sun.radius_deg > 0, water = p->o.water.scattering > 0, sky = p->o.sky.kind != CT_SKY_NONE;
