@@ -38,10 +38,10 @@ struct ct_size_in ct_job_size_in(const ct_job *j)
 size_t ct_job_memory_refined(const ct_job *j, const ct_beam_refinement *r)
 {
     if (!r->rays || r->given) return ct_job_memory(j);
-    ct_job refined = *j;  /* the finer cells' model, and the 1 x 1 cells beside them (57 bytes a cell, beams.c) */
-    refined.supersample = r->rays, refined.disk_resolve = r->disk_resolve;
+    ct_job finest = *j;  /* the finer cells' model, and the 1 x 1 cells beside them (57 bytes a cell, beams.c) */
+    finest.supersample = r->rays, finest.disk_resolve = r->disk_resolve;
     double n = (double)j->surface.n;
-    return ct_saturate_size((double)ct_job_memory(&refined) + (r->rays > 1 ? 57 * n * n : 0));
+    return ct_saturate_size((double)ct_job_memory(&finest) + (r->rays > 1 ? 57 * n * n : 0));
 }
 
 struct ct_method_size_out ct_job_method_size(const ct_job *j)
