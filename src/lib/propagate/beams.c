@@ -124,8 +124,8 @@ struct long_edges {
 };
 
 struct ct_beam_scratch {
-    size_t n, m;       /* pixels and vertices per side: n = F N; m that of the beams drawn */
-    size_t capacity;   /* the most vertices a row's arrays hold (the finest beams it was made for) */
+    size_t n, m;       /* pixels and vertices per side: n = F N; m that of the beams drawn, the
+                          row arrays sized for the finest beams the scratch was made for */
     size_t fine;       /* F: the pixels a surface pixel's side is drawn as (1: the surface's grid) */
     double gain;       /* F^2: a cell's power per fine pixel^2 */
     size_t margin;     /* columns drawn either side of the tile (ct_beam_margin()) */
@@ -262,8 +262,6 @@ ct_status ct_beam_scratch_create(const ct_beams *b, ct_beam_scratch **out)
     return ct_beam_scratch_create_fine(b, 1, out);
 }
 
-int ct_beam_scratch_fits(const ct_beam_scratch *s, const ct_beams *b) { return b->m <= s->capacity && b->n * s->fine == s->n; }
-
 ct_status ct_beam_scratch_create_fine(const ct_beams *b, size_t fine, ct_beam_scratch **out)
 {
     *out = NULL;
@@ -273,7 +271,7 @@ ct_status ct_beam_scratch_create_fine(const ct_beams *b, size_t fine, ct_beam_sc
     ct_beam_scratch *s = calloc(1, sizeof *s);
     if (!s) CT_FAIL(CT_ENOMEM, "beams: out of memory");
     size_t n = b->n * fine, m = b->m;
-    s->n = n, s->m = s->capacity = m;
+    s->n = n, s->m = m;
     s->fine = fine, s->gain = (double)(fine * fine);
     s->margin = ct_beam_margin(n), s->width = n + 2 * s->margin;
     s->acc = ct_alloc_big(n * s->width * sizeof *s->acc);

@@ -23,9 +23,6 @@ ct_status ct_beam_scratch_create(const ct_beams *b, ct_beam_scratch **out);
  * ct_beams_intensity() into F N x F N, and its rows (of the F N).
  * F = 1 is ct_beam_scratch_create(). */
 ct_status ct_beam_scratch_create_fine(const ct_beams *b, size_t fine, ct_beam_scratch **out);
-/* Whether a scratch made for some beams also draws b: the same N, and b's
- * cells no finer (the scratch of the finest serves the coarser). */
-int ct_beam_scratch_fits(const ct_beam_scratch *s, const ct_beams *b);
 void ct_beam_scratch_destroy(ct_beam_scratch *s);
 /* CT_EINVAL if depth z is too far for the rasterizer's coordinates. */
 ct_status ct_beams_check_depth(const ct_beams *b, double z);
