@@ -365,30 +365,26 @@ for sig in INT TERM; do
 done
 
 # a slice stops at SIGINT too, whichever way it makes its lines: beams (their rows alone, one section a
-# thread) and rays (full slices from the depth stack); the calling thread polls, nothing is written
-for line in "--y 0.3 --size 512 --rays 1 --depths 0:2:20000" "--x 0.3 --propagator ray --size 256 --depths 0:2:3000"; do
+# thread) and rays (full slices from the depth stack), and while the default beam's refinement is chosen
+# (its probes poll the same hook); the calling thread polls, nothing is written.
+# slice_sigint NAME DELAY MESSAGE ARGS...: SIGINT after DELAY s, exit 130, nothing left, MESSAGE said
+slice_sigint() {
+  local name=$1 delay=$2 message=$3
+  shift 3
   rm -rf "$T/sig"; mkdir -p "$T/sig"
-  "$CT" slice --quiet $line -o "$T/sig/s.npy" -o "$T/sig/s.png" 2>"$T/err" &
-  pid=$!
-  sleep 0.7
+  "$CT" slice --quiet "$@" -o "$T/sig/s.npy" -o "$T/sig/s.png" 2>"$T/err" &
+  local pid=$!
+  sleep "$delay"
   kill -INT "$pid"
   wait "$pid"
-  rc=$?
-  if [ "$rc" -eq 130 ] && [ -z "$(ls -A "$T/sig")" ] && grep -q "interrupted after [0-9]* of [0-9]* depths" "$T/err"; then
-    pass "slice ${line%% --size*} at SIGINT: exit 130, nothing left"
-  else fail "slice ${line%% --size*} at SIGINT: exit 130, nothing left" "rc $rc, left: $(ls -A "$T/sig"), $(cat "$T/err")"; fi
-done
-# ... and while the default beam's refinement is chosen (its probes poll the same hook)
-rm -rf "$T/sig"; mkdir -p "$T/sig"
-"$CT" slice --quiet --y 0.3 --size 1024 --depths 0:2:2000 -o "$T/sig/s.npy" 2>"$T/err" &
-pid=$!
-sleep 0.1
-kill -INT "$pid"
-wait "$pid"
-rc=$?
-if [ "$rc" -eq 130 ] && [ -z "$(ls -A "$T/sig")" ] && grep -q "interrupted while the refinement was chosen; nothing written" "$T/err"; then
-  pass "a slice at SIGINT while the refinement is chosen: exit 130, nothing left"
-else fail "a slice at SIGINT while the refinement is chosen: exit 130, nothing left" "rc $rc, left: $(ls -A "$T/sig"), $(cat "$T/err")"; fi
+  local rc=$?
+  if [ "$rc" -eq 130 ] && [ -z "$(ls -A "$T/sig")" ] && grep -q "$message" "$T/err"; then
+    pass "$name at SIGINT: exit 130, nothing left"
+  else fail "$name at SIGINT: exit 130, nothing left" "rc $rc, left: $(ls -A "$T/sig"), $(cat "$T/err")"; fi
+}
+slice_sigint "slice --y 0.3" 0.7 "interrupted after [0-9]* of [0-9]* depths" --y 0.3 --size 512 --rays 1 --depths 0:2:20000
+slice_sigint "slice --x 0.3 --propagator ray" 0.7 "interrupted after [0-9]* of [0-9]* depths" --x 0.3 --propagator ray --size 256 --depths 0:2:3000
+slice_sigint "a slice while the refinement is chosen" 0.1 "interrupted while the refinement was chosen; nothing written" --y 0.3 --size 1024 --depths 0:2:2000
 
 # limits: absurd sizes and counts are refused, naming the limit, at once
 expect 2 '--size.*4 \.\. 65536' "size past the limit" -- --size 65537 -o "$O"

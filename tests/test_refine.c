@@ -19,6 +19,7 @@
  */
 #include "caustab.h"
 #include "propagate/beams.h"
+#include "filter/filter.h"
 #include "screen/light.h"
 #include "check.h"
 
@@ -280,8 +281,44 @@ static int refined_range(void)
     return 0;
 }
 
+/* The disk's moments' kernel against the disk's own second moments: a
+ * point of light at 0.4 m overhead (the image 0.36 of a pixel) spreads
+ * to a variance of R^2 / 4 an axis, R = z tan(asin(sin rho / n)) (a
+ * uniform disk's), no covariance, its sum kept, nothing below 0. */
+static int moments(void)
+{
+    size_t n = 64, nn = n * n;
+    double dx = 1.0 / 256, z = 0.4, ior = 1.333;  /* the rough maps' pixel, 3.9 mm */
+    ct_sun sun = {0, 0, CT_SUN_RADIUS};
+    ct_refraction light;
+    ct_refraction_init(&light, &sun, ior, 0);
+    ct_filters *st = NULL;
+    ct_filters_scratch *sc = NULL;
+    double *a = calloc(nn, sizeof *a);
+    MUST(ct_filters_create(n, CT_DOUBLE, CT_FFT_ESTIMATE, &st));
+    MUST(ct_filters_add_sun_disk_within(st, n * dx, &light, CT_SUN_RADIUS, 1));
+    MUST(ct_filters_scratch_create(st, &sc));
+    a[(n / 2) * n + n / 2] = 1;
+    ct_filters_apply(st, sc, z, a);
+    double sum = 0, sxx = 0, syy = 0, sxy = 0, lowest = 0;
+    for (size_t j = 0; j < n; j++)
+        for (size_t i = 0; i < n; i++) {
+            double v = a[j * n + i], x = (double)i - (double)(n / 2), y = (double)j - (double)(n / 2);
+            sum += v, sxx += v * x * x, syy += v * y * y, sxy += v * x * y, lowest = fmin(lowest, v);
+        }
+    double r = z * tan(asin(sin(CT_SUN_RADIUS * M_PI / 180) / ior)) / dx, want = r * r / 4;
+    CHECK(r < 0.5 && fabs(sxx - want) < 1e-9 && fabs(syy - want) < 1e-9 && fabs(sxy) < 1e-12 &&
+              fabs(sum - 1) < 1e-12 && lowest > -1e-15,
+          "refine: the disk's moments' kernel inside a pixel has the disk's variance R^2 / 4 an axis", 
+          "R %.3f px, want %.6g, got %.6g %.6g %.3g, sum %.15g, lowest %.3g", r, want, sxx, syy, sxy, sum, lowest);
+    ct_filters_scratch_destroy(sc);
+    ct_filters_destroy(st);
+    free(a);
+    return 0;
+}
+
 int main(void)
 {
-    if (additive() || propagator() || grating() || estimate() || refined_range()) return 1;
+    if (additive() || propagator() || grating() || estimate() || refined_range() || moments()) return 1;
     CHECK_DONE();
 }

@@ -160,26 +160,25 @@ static ct_status probe_create(const ct_optics *base, size_t s, size_t f, const d
     return st;
 }
 
-/* Whether the sun's disk lies inside a pixel of the F = 2 grid at depth z
- * under o (there the F = 2 probe draws nothing finer: no disk part). */
-static int disk_inside_pixel(const ct_optics *o, double z)
+/* Whether the sun's disk at depth z under o lies inside a pixel of the
+ * grid f times finer than o's. */
+static int disk_inside(const ct_optics *o, double z, size_t f)
 {
     ct_refraction light;
     ct_refraction_init(&light, &o->sun, o->ior, o->fresnel);
-    return ct_sun_disk_within_pixel(&light, o->sun.radius_deg, o->tile / (double)(2 * o->n), z);
+    return ct_sun_disk_within_pixel(&light, o->sun.radius_deg, o->tile / (double)(f * o->n), z);
 }
+
+/* Inside a pixel of the F = 2 grid the F = 2 probe draws nothing finer:
+ * no disk part there. */
+static int disk_inside_pixel(const ct_optics *o, double z) { return disk_inside(o, z, 2); }
 
 /* The disk part's order at depth z: 1 where the disk's image lies inside
  * its pixel (there the light's detail finer than the image converges
  * slowly: 0.027, 0.018, 0.011, 0.006 at F = 1 .. 4 on a steep map at 0.4
  * m), 2 past it (0.033, 0.0085, 0.005 at F = 1 .. 3 on a rough map at
  * 0.8 m). */
-static int disk_order(const ct_optics *o, double z)
-{
-    ct_refraction light;
-    ct_refraction_init(&light, &o->sun, o->ior, o->fresnel);
-    return ct_sun_disk_within_pixel(&light, o->sun.radius_deg, o->tile / (double)o->n, z) ? 1 : 2;
-}
+static int disk_order(const ct_optics *o, double z) { return disk_inside(o, z, 1) ? 1 : 2; }
 
 /* The probes' estimates at each depth from three tables: S = 1, S = 2
  * and, where the disk reaches past a pixel of the finer grid, F = 2; one
